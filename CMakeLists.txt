@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.25)
+project(hrc VERSION 0.1.0 DESCRIPTION "Human-robot collaboration: goal inference and task allocation" LANGUAGES CXX)
+
+# Tests, apps and benchmarks are for hrc's own developers: off when hrc is a subproject.
+set(hrc_top_level OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(hrc_top_level ON)
+endif()
+option(HRC_WITH_GLPK "Build the GLPK MILP allocator (hrc::glpk)" ON)
+option(HRC_BUILD_TESTS "Build hrc's tests" ${hrc_top_level})
+option(HRC_BUILD_APPS "Build the hrc command-line tool" ${hrc_top_level})
+option(HRC_BUILD_BENCHMARKS "Build hrc_bench (Google Benchmark)" ${hrc_top_level})
+option(HRC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(hrc_top_level AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Private warnings and sanitizer flags: never global, never exported.
+add_library(hrc_warnings INTERFACE)
+target_compile_options(hrc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+if(HRC_SANITIZE)
+  target_compile_options(hrc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                -fno-sanitize-recover=undefined)
+  target_link_options(hrc_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# hrc::hrc, the core: headers plus the few definitions that must be compiled.
+file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hrc ${hrc_core_sources})
+add_library(hrc::hrc ALIAS hrc)
+target_compile_features(hrc PUBLIC cxx_std_20)
+target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json
+                                 $<BUILD_INTERFACE:hrc_warnings>)
+set_target_properties(hrc PROPERTIES EXPORT_NAME hrc POSITION_INDEPENDENT_CODE ON)
+set(hrc_install_targets hrc)
+
+# hrc::glpk, the MILP allocator: the only target that sees glpk.h.
+if(HRC_WITH_GLPK)
+  find_package(GLPK REQUIRED)
+  file(GLOB hrc_glpk_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/glpk/*.cpp)
+  add_library(hrc_glpk ${hrc_glpk_sources})
+  add_library(hrc::glpk ALIAS hrc_glpk)
+  target_link_libraries(hrc_glpk PUBLIC hrc PRIVATE GLPK::GLPK $<BUILD_INTERFACE:hrc_warnings>)
+  set_target_properties(hrc_glpk PROPERTIES EXPORT_NAME glpk POSITION_INDEPENDENT_CODE ON)
+  target_compile_definitions(hrc_glpk PUBLIC HRC_HAS_GLPK=1)
+  list(APPEND hrc_install_targets hrc_glpk)
+endif()
+
+# Installation: find_package(hrc CONFIG) gives hrc::hrc and (when built) hrc::glpk.
+install(TARGETS ${hrc_install_targets} EXPORT hrcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/hrc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(hrc_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/hrc)
+install(EXPORT hrcTargets NAMESPACE hrc:: DESTINATION ${hrc_cmake_dir})
+configure_package_config_file(cmake/hrcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hrcConfig.cmake
+                              INSTALL_DESTINATION ${hrc_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hrcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hrcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hrcConfigVersion.cmake
+              cmake/FindGLPK.cmake DESTINATION ${hrc_cmake_dir})
+
+if(HRC_BUILD_APPS)
+  add_subdirectory(apps/hrc)
+endif()
+if(HRC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HRC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,161 @@
+// Layout JSON IO and validation (MODEL.md 1).
+
+#include "hrc/error.hpp"
+#include "hrc/layout.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace hrc {
+namespace {
+
+using nlohmann::json;
+
+std::string json_quoted(std::string_view s) { return json(std::string(s)).dump(); }
+
+[[noreturn]] void fail(std::string_view source, const std::string& what) {
+    throw InputError(std::string(source) + ": " + what);
+}
+
+std::string fmt_point(const Vec2& p) {
+    std::ostringstream out;
+    out.precision(17);
+    out << "[" << p.x() << ", " << p.y() << "]";
+    return out.str();
+}
+
+bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+Vec2 read_point(const json& value, std::string_view source, const std::string& key) {
+    if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number())
+        fail(source, key + " must be an array of two numbers, got " + value.dump());
+    Vec2 p(value[0].get<double>(), value[1].get<double>());
+    if (!finite(p)) fail(source, key + " " + value.dump() + " is not finite");
+    return p;
+}
+
+void reject_unknown_keys(const json& object, std::initializer_list<std::string_view> known,
+                         std::string_view source, const std::string& where) {
+    for (const auto& item : object.items()) {
+        bool ok = false;
+        for (auto k : known) ok = ok || item.key() == k;
+        if (!ok) fail(source, where + "unknown key " + json_quoted(item.key()));
+    }
+}
+
+}  // namespace
+
+void validate_layout(const Layout& layout, std::string_view source) {
+    if (!(std::isfinite(layout.speed) && layout.speed > 0))
+        fail(source, "speed " + std::to_string(layout.speed) + " must be a finite number > 0");
+    if (!finite(layout.human)) fail(source, "human " + fmt_point(layout.human) + " is not finite");
+    if (!finite(layout.robot)) fail(source, "robot " + fmt_point(layout.robot) + " is not finite");
+    if (layout.tasks.empty()) fail(source, "tasks is empty: a layout needs at least one task");
+    std::set<std::string, std::less<>> seen;
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
+        const Task& t = layout.tasks[i];
+        const std::string where = "tasks[" + std::to_string(i) + "]";
+        if (t.id.empty()) fail(source, where + ".id is empty");
+        if (!seen.insert(t.id).second) fail(source, where + ".id " + json_quoted(t.id) + " is a duplicate");
+        if (!finite(t.pos)) fail(source, where + ".pos " + fmt_point(t.pos) + " is not finite");
+        for (std::size_t j = 0; j < i; ++j) {
+            if ((layout.tasks[j].pos - t.pos).norm() < min_task_separation)
+                fail(source, where + " " + json_quoted(t.id) + " at " + fmt_point(t.pos) +
+                                 " coincides with tasks[" + std::to_string(j) + "] " +
+                                 json_quoted(layout.tasks[j].id) + " (tasks must be at least 1e-6 apart)");
+        }
+    }
+}
+
+Layout parse_layout(std::string_view json_text, std::string_view source, std::string_view default_name) {
+    json doc;
+    try {
+        doc = json::parse(json_text);
+    } catch (const json::exception& e) {
+        fail(source, std::string("not valid JSON: ") + e.what());
+    }
+    if (!doc.is_object()) fail(source, "the top level must be a JSON object, got " + std::string(doc.type_name()));
+    reject_unknown_keys(doc, {"name", "human", "robot", "speed", "tasks"}, source, "");
+
+    Layout layout;
+    layout.name = std::string(default_name);
+    if (doc.contains("name")) {
+        if (!doc["name"].is_string()) fail(source, "name must be a string, got " + doc["name"].dump());
+        layout.name = doc["name"].get<std::string>();
+    }
+    for (const char* key : {"human", "robot", "tasks"})
+        if (!doc.contains(key)) fail(source, std::string("missing key \"") + key + "\"");
+    layout.human = read_point(doc["human"], source, "human");
+    layout.robot = read_point(doc["robot"], source, "robot");
+    if (doc.contains("speed")) {
+        const json& s = doc["speed"];
+        if (!s.is_number()) fail(source, "speed must be a number, got " + s.dump());
+        layout.speed = s.get<double>();
+        if (!(std::isfinite(layout.speed) && layout.speed > 0))
+            fail(source, "speed " + s.dump() + " must be a finite number > 0");
+    }
+    const json& tasks = doc["tasks"];
+    if (!tasks.is_array()) fail(source, "tasks must be an array, got " + tasks.dump());
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+        const json& t = tasks[i];
+        const std::string where = "tasks[" + std::to_string(i) + "]";
+        if (!t.is_object()) fail(source, where + " must be an object, got " + t.dump());
+        reject_unknown_keys(t, {"id", "type", "pos"}, source, where + ": ");
+        for (const char* key : {"id", "type", "pos"})
+            if (!t.contains(key)) fail(source, where + ": missing key \"" + key + "\"");
+        Task task;
+        if (!t["id"].is_string()) fail(source, where + ".id must be a string, got " + t["id"].dump());
+        task.id = t["id"].get<std::string>();
+        const json& type = t["type"];
+        if (type == "single")
+            task.kind = TaskKind::single;
+        else if (type == "joint")
+            task.kind = TaskKind::joint;
+        else
+            fail(source, where + ".type " + type.dump() + " must be \"single\" or \"joint\"");
+        task.pos = read_point(t["pos"], source, where + ".pos");
+        layout.tasks.push_back(std::move(task));
+    }
+    validate_layout(layout, source);
+    return layout;
+}
+
+Layout load_layout(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path.string() + ": cannot open file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw InputError(path.string() + ": read error");
+    return parse_layout(text.str(), path.string(), path.stem().string());
+}
+
+std::string layout_to_json(const Layout& layout) {
+    using ojson = nlohmann::ordered_json;  // keeps the file format's key order
+    auto point = [](const Vec2& p) { return ojson::array({p.x(), p.y()}); };
+    ojson doc;
+    doc["name"] = layout.name;
+    doc["human"] = point(layout.human);
+    doc["robot"] = point(layout.robot);
+    doc["speed"] = layout.speed;
+    doc["tasks"] = ojson::array();
+    for (const Task& t : layout.tasks) {
+        ojson task;
+        task["id"] = t.id;
+        task["type"] = t.kind == TaskKind::joint ? "joint" : "single";
+        task["pos"] = point(t.pos);
+        doc["tasks"].push_back(std::move(task));
+    }
+    return doc.dump(2) + "\n";
+}
+
+TaskIndex find_task(const Layout& layout, std::string_view id) {
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i)
+        if (layout.tasks[i].id == id) return static_cast<TaskIndex>(i);
+    return -1;
+}
+
+}  // namespace hrc

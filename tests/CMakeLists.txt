@@ -1,0 +1,26 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+file(GLOB hrc_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(hrc_tests ${hrc_test_sources})
+target_link_libraries(hrc_tests PRIVATE hrc::hrc Catch2::Catch2 hrc_warnings)
+if(HRC_WITH_GLPK)
+  target_link_libraries(hrc_tests PRIVATE hrc::glpk)
+endif()
+target_compile_definitions(hrc_tests PRIVATE HRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             HRC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+catch_discover_tests(hrc_tests)
+
+# CLI tests drive the real binary: a shell script per area, under tests/cli/.
+if(HRC_BUILD_APPS)
+  file(GLOB hrc_cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+  foreach(script IN LISTS hrc_cli_tests)
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
+  endforeach()
+endif()
+
+# The installed package works for a consumer (find_package) and so does add_subdirectory.
+add_test(NAME package.consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(package.consumer PROPERTIES TIMEOUT 600)

@@ -1,0 +1,217 @@
+// Allocation: hand-computed plans, plan re-simulation, and the search
+// allocator against brute force on random instances (MODEL.md 5).
+
+#include "hrc/allocation.hpp"
+#include "hrc/error.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace hrc;
+
+namespace {
+
+AllocationProblem line_problem(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
+    AllocationProblem p;
+    for (std::size_t i = 0; i < tasks.size(); ++i)
+        p.tasks.push_back({Vec2(tasks[i].first, 0.0), tasks[i].second, static_cast<TaskIndex>(i)});
+    p.agent(Agent::human).pos = Vec2(human_x, 0);
+    p.agent(Agent::robot).pos = Vec2(robot_x, 0);
+    return p;
+}
+
+void check_plan_valid(const AllocationProblem& problem, const Plan& plan) {
+    const auto s = schedule_plan(problem, plan.sequence[0], plan.sequence[1]);
+    REQUIRE(s.has_value());
+    CHECK(s->makespan == Approx(plan.makespan).margin(1e-9));
+    CHECK(s->total == Approx(plan.total).margin(1e-9));
+    REQUIRE(s->completion.size() == plan.completion.size());
+    for (std::size_t i = 0; i < s->completion.size(); ++i)
+        CHECK(s->completion[i] == Approx(plan.completion[i]).margin(1e-9));
+}
+
+}  // namespace
+
+TEST_CASE("schedule_plan times a plan by hand", "[allocation]") {
+    // Human at 0, robot at 10; single at 2, joint at 5, single at 8.
+    const auto p = line_problem({{2, false}, {5, true}, {8, false}}, 0, 10);
+    // Human: s0 (t=2), j1 (arrives 5); robot: s2 (t=2), j1 (arrives 5): j1 at 5.
+    auto s = schedule_plan(p, {0, 1}, {2, 1});
+    REQUIRE(s);
+    CHECK(s->completion[0] == Approx(2));
+    CHECK(s->completion[1] == Approx(5));
+    CHECK(s->completion[2] == Approx(2));
+    CHECK(s->makespan == Approx(5));
+    CHECK(s->total == Approx(9));
+    // Human does both singles: 2, then 8 (t=8), then back to 5 (t=11); robot waits at 5.
+    s = schedule_plan(p, {0, 2, 1}, {1});
+    REQUIRE(s);
+    CHECK(s->completion[2] == Approx(8));
+    CHECK(s->completion[1] == Approx(11));
+    CHECK(s->total == Approx(21));
+    // Invalid plans.
+    CHECK_FALSE(schedule_plan(p, {0, 1}, {1}));        // single 2 missing
+    CHECK_FALSE(schedule_plan(p, {0, 1, 2}, {2, 1}));  // single 2 twice
+    CHECK_FALSE(schedule_plan(p, {0, 1}, {2}));        // joint 1 only in one sequence
+    CHECK_FALSE(schedule_plan(p, {0, 1, 7}, {2, 1}));  // index out of range
+}
+
+TEST_CASE("schedule_plan rejects joint tasks in different orders", "[allocation]") {
+    const auto p = line_problem({{2, true}, {5, true}}, 0, 10);
+    CHECK(schedule_plan(p, {0, 1}, {0, 1}));
+    CHECK_FALSE(schedule_plan(p, {0, 1}, {1, 0}));
+}
+
+TEST_CASE("schedule_plan honours forced first tasks and waiting", "[allocation]") {
+    auto p = line_problem({{2, false}, {5, true}}, 0, 10);
+    p.agent(Agent::human).first = 1;
+    CHECK_FALSE(schedule_plan(p, {0, 1}, {1}));
+    CHECK(schedule_plan(p, {1, 0}, {1}));
+    // The robot waits on the joint task: it is there at time 0 whatever its position says.
+    p.agent(Agent::human).first = -1;
+    p.agent(Agent::robot).first = 1;
+    p.agent(Agent::robot).waiting = true;
+    const auto s = schedule_plan(p, {1, 0}, {1});
+    REQUIRE(s);
+    CHECK(s->completion[1] == Approx(5));
+    CHECK(s->completion[0] == Approx(8));
+}
+
+TEST_CASE("search: one task", "[allocation][search]") {
+    auto solver = make_search_allocator();
+    SECTION("single: the nearer agent takes it") {
+        const auto p = line_problem({{3, false}}, 0, 10);
+        const Plan plan = solver->solve(p);
+        CHECK(plan.status == SolveStatus::optimal);
+        CHECK(plan.makespan == Approx(3));
+        CHECK(plan.of(Agent::human) == std::vector<int>{0});
+        CHECK(plan.of(Agent::robot).empty());
+    }
+    SECTION("joint: both go, the later arrival decides") {
+        const auto p = line_problem({{3, true}}, 0, 10);
+        const Plan plan = solver->solve(p);
+        CHECK(plan.makespan == Approx(7));
+        CHECK(plan.total == Approx(7));
+        CHECK(plan.of(Agent::human) == std::vector<int>{0});
+        CHECK(plan.of(Agent::robot) == std::vector<int>{0});
+    }
+}
+
+TEST_CASE("search: all single tasks split between the agents", "[allocation][search]") {
+    // Tasks at 1, 2 (near the human at 0) and 8, 9 (near the robot at 10).
+    const auto p = line_problem({{1, false}, {2, false}, {8, false}, {9, false}}, 0, 10);
+    const Plan plan = make_search_allocator()->solve(p);
+    CHECK(plan.makespan == Approx(2));
+    CHECK(plan.total == Approx(1 + 2 + 1 + 2));
+    CHECK(plan.of(Agent::human) == std::vector<int>{0, 1});
+    CHECK(plan.of(Agent::robot) == std::vector<int>{3, 2});
+    check_plan_valid(p, plan);
+}
+
+TEST_CASE("search: all joint tasks", "[allocation][search]") {
+    // Joint tasks at 4 and 6; human at 0, robot at 10. Order 4,6: 4 done at
+    // max(4, 6) = 6, then 6 at 8; order 6,4: 6 at max(6,4) = 6, then 4 at 8.
+    // Both have makespan 8 and total 14.
+    const auto p = line_problem({{4, true}, {6, true}}, 0, 10);
+    const Plan plan = make_search_allocator()->solve(p);
+    CHECK(plan.makespan == Approx(8));
+    CHECK(plan.total == Approx(14));
+    check_plan_valid(p, plan);
+}
+
+TEST_CASE("search: the second objective makes the idle agent not dawdle", "[allocation][search]") {
+    // Human at 0 does the far joint chain; a single task near the robot at 10.
+    // Robot: s at 9 is done at 1 whether it goes first or not, and the total
+    // prefers doing it early.
+    const auto p = line_problem({{9, false}, {5, true}}, 0, 10);
+    const Plan plan = make_search_allocator()->solve(p);
+    CHECK(plan.makespan == Approx(5));
+    CHECK(plan.completion[0] == Approx(1));
+    CHECK(plan.total == Approx(6));
+}
+
+TEST_CASE("search: a forced first task that makes the plan worse", "[allocation][search]") {
+    // Human at 0, robot at 10; singles at 1 and 9. Best: each takes its near one,
+    // makespan 1. Forcing the human to the far task at 9 first: the human reaches
+    // it at 9; the robot takes the task at 1 (arrives at 9): makespan 9, total 18.
+    auto p = line_problem({{1, false}, {9, false}}, 0, 10);
+    auto solver = make_search_allocator();
+    CHECK(solver->solve(p).makespan == Approx(1));
+    p.agent(Agent::human).first = 1;
+    const Plan plan = solver->solve(p);
+    CHECK(plan.status == SolveStatus::optimal);
+    CHECK(plan.makespan == Approx(9));
+    CHECK(plan.total == Approx(18));
+    CHECK(plan.of(Agent::human).front() == 1);
+    check_plan_valid(p, plan);
+}
+
+TEST_CASE("search: infeasible forced first tasks", "[allocation][search]") {
+    auto p = line_problem({{1, true}, {9, true}, {5, false}}, 0, 10);
+    p.agent(Agent::human).first = 0;
+    p.agent(Agent::robot).first = 1;
+    CHECK(make_search_allocator()->solve(p).status == SolveStatus::infeasible);
+    p.agent(Agent::human).first = 2;
+    p.agent(Agent::robot).first = 2;
+    CHECK(make_search_allocator()->solve(p).status == SolveStatus::infeasible);
+}
+
+TEST_CASE("search: malformed problems throw hrc::Error", "[allocation][search]") {
+    auto p = line_problem({{1, false}}, 0, 10);
+    p.agent(Agent::human).first = 3;
+    CHECK_THROWS_AS(make_search_allocator()->solve(p), ProblemError);
+    p.agent(Agent::human).first = 0;
+    p.agent(Agent::human).waiting = true;  // waiting on a single task
+    CHECK_THROWS_AS(make_search_allocator()->solve(p), Error);
+    p = line_problem({{1, false}}, 0, 10);
+    p.speed = 0;
+    CHECK_THROWS_AS(make_search_allocator()->solve(p), ProblemError);
+    CHECK_THROWS_AS(make_search_allocator({.time_limit = 0}), ParameterError);
+}
+
+TEST_CASE("search agrees with brute force on random instances", "[allocation][search][property]") {
+    std::mt19937_64 rng(test::property_seed);
+    auto solver = make_search_allocator();
+    std::uniform_int_distribution<int> size(1, 6);
+    for (int c = 0; c < test::property_cases; ++c) {
+        AllocationProblem p = test::random_problem(rng, size(rng), 0.35);
+        const int n = static_cast<int>(p.tasks.size());
+        // A third of the cases force a human first task, a sixth also a robot one,
+        // a sixth make the robot wait on a joint task.
+        std::uniform_int_distribution<int> pick(0, n - 1), kind(0, 5);
+        const int k = kind(rng);
+        if (k <= 1) p.agent(Agent::human).first = pick(rng);
+        if (k == 1) p.agent(Agent::robot).first = pick(rng);
+        if (k == 2) {
+            const int t = pick(rng);
+            if (p.tasks[t].joint) {
+                p.agent(Agent::robot).first = t;
+                p.agent(Agent::robot).waiting = true;
+                p.agent(Agent::robot).pos = p.tasks[t].pos;
+            }
+        }
+        INFO("case " << c << " n=" << n << " kind=" << k);
+        const auto expected = test::brute_force(p);
+        const Plan plan = solver->solve(p);
+        if (!expected.feasible) {
+            CHECK(plan.status == SolveStatus::infeasible);
+            continue;
+        }
+        REQUIRE(plan.status == SolveStatus::optimal);
+        CHECK(plan.makespan == Approx(expected.makespan).margin(1e-6));
+        CHECK(plan.total == Approx(expected.total).margin(1e-6));
+        check_plan_valid(p, plan);
+    }
+}
+
+TEST_CASE("search returns a valid plan at 40 tasks under a time limit", "[allocation][search]") {
+    std::mt19937_64 rng(7);
+    AllocationProblem p = test::random_problem(rng, 40, 0.33);
+    const Plan plan = make_search_allocator({.time_limit = 0.2})->solve(p);
+    CHECK(plan.status == SolveStatus::time_limit);
+    check_plan_valid(p, plan);
+    CHECK(plan.solve_seconds < 5.0);  // a sanity bound on the time limit, not a timing target
+}

@@ -1,0 +1,60 @@
+#pragma once
+// Shared helpers for hrc's tests: property-test settings, random instances,
+// and a brute-force reference allocator.
+
+#include "hrc/allocation.hpp"
+
+#include <cstdint>
+#include <random>
+#include <string>
+
+namespace hrc::test {
+
+extern int property_cases;
+extern std::uint64_t property_seed;
+
+inline std::string source_path(const std::string& rel) { return std::string(HRC_SOURCE_DIR) + "/" + rel; }
+
+/// A random problem: n tasks uniform in [0,10]^2, each joint with probability
+/// p_joint, agents uniform too.
+inline AllocationProblem random_problem(std::mt19937_64& rng, int n, double p_joint) {
+    std::uniform_real_distribution<double> coord(0.0, 10.0);
+    std::bernoulli_distribution joint(p_joint);
+    AllocationProblem p;
+    for (int i = 0; i < n; ++i) p.tasks.push_back({Vec2(coord(rng), coord(rng)), joint(rng), i});
+    p.agent(Agent::human).pos = Vec2(coord(rng), coord(rng));
+    p.agent(Agent::robot).pos = Vec2(coord(rng), coord(rng));
+    return p;
+}
+
+struct BruteForceResult {
+    bool feasible = false;
+    double makespan = 0;
+    double total = 0;
+};
+
+/// Every plan there is: each subset of single tasks for the human, every
+/// order of each agent's tasks; schedule_plan rejects the invalid ones.
+inline BruteForceResult brute_force(const AllocationProblem& problem) {
+    const int n = static_cast<int>(problem.tasks.size());
+    std::vector<int> joints, singles;
+    for (int t = 0; t < n; ++t) (problem.tasks[t].joint ? joints : singles).push_back(t);
+    BruteForceResult best;
+    const int ns = static_cast<int>(singles.size());
+    for (std::uint32_t mask = 0; mask < (1u << ns); ++mask) {
+        std::vector<int> h = joints, r = joints;
+        for (int s = 0; s < ns; ++s) (mask >> s & 1u ? h : r).push_back(singles[s]);
+        std::sort(h.begin(), h.end());
+        do {
+            std::sort(r.begin(), r.end());
+            do {
+                const auto sched = schedule_plan(problem, h, r);
+                if (sched && (!best.feasible || lex_better(sched->makespan, sched->total, best.makespan, best.total)))
+                    best = {true, sched->makespan, sched->total};
+            } while (std::next_permutation(r.begin(), r.end()));
+        } while (std::next_permutation(h.begin(), h.end()));
+    }
+    return best;
+}
+
+}  // namespace hrc::test
