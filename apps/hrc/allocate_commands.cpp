@@ -1,0 +1,196 @@
+// `hrc allocate` and `hrc layout check`: parse, call the library, print.
+
+#include "commands.hpp"
+
+#include "hrc/allocation.hpp"
+#include "hrc/error.hpp"
+#include "hrc/layout.hpp"
+#include "hrc/problem_builder.hpp"
+#if HRC_HAS_GLPK
+#include "hrc/milp_allocator.hpp"
+#endif
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace hrc::cli {
+namespace {
+
+/// A value as it goes into a message: JSON-quoted, so that it stays one line.
+std::string json_quote(const std::string& s) {
+    return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+std::string format_number(double x) {
+    std::ostringstream out;
+    out << x;
+    return out.str();
+}
+
+/// "X,Y" -> a finite point; throws InputError naming the option and the value.
+Vec2 parse_point(const std::string& text, const std::string& option) {
+    auto bad = [&](const std::string& why) {
+        return InputError(option + ": " + json_quote(text) + " is not a point X,Y (" + why + ")");
+    };
+    const auto comma = text.find(',');
+    if (comma == std::string::npos) throw bad("no comma");
+    double xy[2] = {0, 0};
+    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int i = 0; i < 2; ++i) {
+        const std::string& part = parts[i];
+        const char* end = part.data() + part.size();
+        const auto [ptr, ec] = std::from_chars(part.data(), end, xy[i]);
+        if (ec == std::errc::result_out_of_range) throw bad(json_quote(part) + " is out of range");
+        if (part.empty() || ec != std::errc() || ptr != end) throw bad(json_quote(part) + " is not a number");
+        if (!std::isfinite(xy[i])) throw bad(json_quote(part) + " is not finite");
+    }
+    return {xy[0], xy[1]};
+}
+
+std::unique_ptr<Allocator> make_allocator(const std::string& solver, double time_limit) {
+    const AllocatorOptions options{.time_limit = time_limit};
+    if (solver == "search") return make_search_allocator(options);
+#if HRC_HAS_GLPK
+    if (solver == "milp") return make_milp_allocator(options);
+#else
+    if (solver == "milp")
+        throw ParameterError("--solver milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use --solver search");
+#endif
+    throw ParameterError("--solver: unknown solver " + json_quote(solver));  // CLI11 checks first
+}
+
+struct AllocateArgs {
+    std::string layout;
+    std::string solver = "search";
+    std::string human_first, robot_first;
+    std::string human_pos, robot_pos;
+    std::vector<std::string> done;
+    double time_limit = 10.0;  // [s]
+};
+
+/// The longest time limit accepted [s]: larger values would overflow the
+/// solvers' clocks, and no solve here takes a day.
+constexpr double max_time_limit = 86400.0;
+
+void run_allocate(const AllocateArgs& args) {
+    if (!(std::isfinite(args.time_limit) && args.time_limit > 0 && args.time_limit <= max_time_limit))
+        throw ParameterError("--time-limit: " + format_number(args.time_limit) +
+                             " must be a number of seconds in (0, 86400]");
+    auto allocator = make_allocator(args.solver, args.time_limit);
+    const Layout layout = load_layout(args.layout);
+
+    LayoutState state;
+    for (const std::string& id : args.done) state.done.push_back(require_task(layout, id, "--done"));
+    const std::string* first_arg[2] = {&args.human_first, &args.robot_first};
+    const char* first_option[2] = {"--human-first", "--robot-first"};
+    const std::string* pos_arg[2] = {&args.human_pos, &args.robot_pos};
+    const char* pos_option[2] = {"--human-pos", "--robot-pos"};
+    for (int a = 0; a < 2; ++a) {
+        if (!first_arg[a]->empty()) {
+            const TaskIndex t = require_task(layout, *first_arg[a], first_option[a]);
+            for (TaskIndex d : state.done)
+                if (d == t)
+                    throw InputError(std::string(first_option[a]) + ": task " + json_quote(*first_arg[a]) +
+                                     " is also in --done");
+            state.first[static_cast<std::size_t>(a)] = t;
+        }
+        if (!pos_arg[a]->empty()) state.position[static_cast<std::size_t>(a)] = parse_point(*pos_arg[a], pos_option[a]);
+    }
+    if (!args.done.empty()) {
+        std::vector<bool> is_done(layout.tasks.size(), false);
+        for (TaskIndex d : state.done) is_done[static_cast<std::size_t>(d)] = true;
+        if (std::find(is_done.begin(), is_done.end(), false) == is_done.end())
+            throw InputError("--done: all " + std::to_string(layout.tasks.size()) + " tasks of " + args.layout +
+                             " are done, nothing to allocate");
+    }
+
+    const AllocationProblem problem = make_problem(layout, state);
+    const Plan plan = allocator->solve(problem);
+
+    // The plan in layout ids; an infeasible problem has no plan: null objectives.
+    using ojson = nlohmann::ordered_json;
+    const bool has_plan = plan.status != SolveStatus::infeasible;
+    auto id_of = [&](int problem_task) {
+        return layout.tasks[static_cast<std::size_t>(problem.tasks[static_cast<std::size_t>(problem_task)].layout_index)].id;
+    };
+    ojson out;
+    out["makespan"] = has_plan ? ojson(plan.makespan) : ojson(nullptr);
+    out["total"] = has_plan ? ojson(plan.total) : ojson(nullptr);
+    for (Agent a : agents) {
+        ojson seq = ojson::array();
+        if (has_plan)
+            for (int t : plan.of(a)) seq.push_back(id_of(t));
+        out[std::string(to_string(a))] = std::move(seq);
+    }
+    ojson completion = ojson::object();
+    if (has_plan)
+        for (std::size_t t = 0; t < problem.tasks.size(); ++t)
+            completion[id_of(static_cast<int>(t))] = plan.completion[t];
+    out["completion"] = std::move(completion);
+    out["solver"] = std::string(allocator->name());
+    out["status"] = std::string(to_string(plan.status));
+    out["solve_ms"] = std::round(plan.solve_seconds * 1e6) / 1e3;  // [ms], to the microsecond
+    std::cout << out.dump(-1, ' ', false, ojson::error_handler_t::replace) << std::endl;
+}
+
+/// One line per file; throws when any failed, so that the exit code is 1.
+void run_layout_check(const std::vector<std::string>& files) {
+    std::size_t failed = 0;
+    for (const std::string& file : files) {
+        try {
+            const Layout layout = load_layout(file);
+            std::size_t joint = 0;
+            for (const Task& t : layout.tasks) joint += is_joint(t) ? 1 : 0;
+            std::cout << file << ": ok (" << layout.tasks.size() << " tasks: " << layout.tasks.size() - joint
+                      << " single, " << joint << " joint)" << std::endl;
+        } catch (const Error& e) {
+            ++failed;
+            std::cout << std::flush;
+            std::cerr << e.what() << std::endl;  // already "FILE: what is wrong"
+        }
+    }
+    if (failed > 0)
+        throw InputError("layout check: " + std::to_string(failed) + " of " + std::to_string(files.size()) +
+                         " files failed");
+}
+
+}  // namespace
+
+void register_allocate(CLI::App& app) {
+    // CLI11 binds options to variables that must outlive this function and are
+    // read by the callback: both own the arguments.
+    auto args = std::make_shared<AllocateArgs>();
+    CLI::App* allocate = app.add_subcommand(
+        "allocate", "Optimal team task allocation for a layout (MODEL.md 5): prints the plan as one JSON object");
+    allocate->add_option("layout", args->layout, "Layout file (JSON, MODEL.md 1)")->required();
+    allocate->add_option("--solver", args->solver, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
+        ->check(CLI::IsMember({"search", "milp"}))
+        ->capture_default_str();
+    allocate->add_option("--human-first", args->human_first, "Task id forced to be the human's first task");
+    allocate->add_option("--robot-first", args->robot_first, "Task id forced to be the robot's first task");
+    allocate->add_option("--human-pos", args->human_pos, "Human position X,Y instead of the layout's start");
+    allocate->add_option("--robot-pos", args->robot_pos, "Robot position X,Y instead of the layout's start");
+    allocate->add_option("--done", args->done, "Task ids already done (comma-separated), left out of the plan")
+        ->delimiter(',');
+    allocate->add_option("--time-limit", args->time_limit, "Solver time limit [s]; on expiry the best plan found")
+        ->capture_default_str();
+    allocate->callback([args] { run_allocate(*args); });
+
+    CLI::App* layout = app.add_subcommand("layout", "Layout files");
+    layout->require_subcommand(1);
+    auto files = std::make_shared<std::vector<std::string>>();
+    CLI::App* check = layout->add_subcommand("check", "Validate layout files (MODEL.md 1): one line per file");
+    check->add_option("files", *files, "Layout files")->required();
+    check->callback([files] { run_layout_check(*files); });
+}
+
+}  // namespace hrc::cli

@@ -1,0 +1,34 @@
+#pragma once
+// Building an allocation problem from a layout part-way through (MODEL.md 5):
+// some tasks already done, agents somewhere else than their start, forced
+// first tasks. The CLI's `hrc allocate` and any caller that plans from a
+// described state (rather than from a simulation) use it.
+
+#include "hrc/allocation.hpp"
+#include "hrc/layout.hpp"
+
+#include <array>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace hrc {
+
+/// A layout's state to plan from, in layout terms.
+struct LayoutState {
+    std::vector<TaskIndex> done;                    // completed tasks; duplicates are harmless
+    std::array<TaskIndex, 2> first = {-1, -1};      // forced first task per agent (index(Agent)), -1 = none
+    std::array<std::optional<Vec2>, 2> position{};  // per agent [units]; none = the layout's start
+};
+
+/// The problem of planning the tasks of `layout` that `state` has not done.
+/// Problem tasks keep layout order, and AllocationTask::layout_index maps
+/// them back. Throws ProblemError when an index is out of range, a forced
+/// first task is done, a position is not finite, or every task is done.
+AllocationProblem make_problem(const Layout& layout, const LayoutState& state);
+
+/// Index of the task with this id; throws InputError naming `what` (say an
+/// option or a key), the id and the layout's ids when there is none.
+TaskIndex require_task(const Layout& layout, std::string_view id, std::string_view what);
+
+}  // namespace hrc
