@@ -1,0 +1,425 @@
+// The MILP allocator: the paper's formulation (MODEL.md 5), solved with GLPK
+// through glpk_mip.hpp. docs/allocation.md writes the model out in full.
+//
+// Nodes are the tasks plus one start node per agent. Binary x^v_ij says agent
+// v goes from node i straight to task j; continuous C_j is task j's
+// completion time and T the makespan. Visits: a single task has exactly one
+// incoming arc over both agents, a joint task one per agent. Continuity: an
+// agent leaves a node at most once and only a node it visited. Precedence:
+// x^v_ij = 1 forces C_j >= C_i + d_ij (big-M rows); as every d_ij > 0 they
+// also rule out subtours, and because both agents share a joint task's C_j
+// and times grow along each route, two joint tasks cannot be in different
+// orders for the two agents. A joint task's C_j is at least both agents'
+// arrivals, so it completes at the later one (the earlier waits). The forced
+// first task is the only start arc of its agent, fixed to 1.
+//
+// The objective is lexicographic: one solve minimises T; a second, with
+// T <= T* + eps, minimises the sum of the C_j. Both models are tightened by a
+// valid incumbent plan: time windows [earliest arrival, makespan bound] on
+// every C_j, a big-M per arc from those windows, arcs that cannot fit left
+// out, and rows T >= each agent's route length. Every plan GLPK returns is
+// re-simulated with schedule_plan, which also gives the reported times.
+
+#include "hrc/milp_allocator.hpp"
+
+#include "glpk_mip.hpp"
+#include "hrc/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace hrc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using glpk::inf;
+
+// Slack on the makespan bound of the first solve, so that the incumbent stays
+// strictly inside the model despite rounding [s].
+constexpr double bound_slack = 1e-7;
+// The second solve's T <= T* + lex_slack: the lexicographic tie of MODEL.md 5.
+constexpr double lex_slack = makespan_tie;
+
+// The problem's geometry as the model needs it. Travel times [s].
+struct Instance {
+    int n = 0;
+    std::vector<char> joint;
+    std::vector<double> d;                  // task i to task j, [i * n + j]
+    std::array<std::vector<double>, 2> ds;  // agent start to task j (0 to the task it waits on)
+    std::array<int, 2> first = {-1, -1};
+    std::array<std::vector<char>, 2> may_visit;  // a single forced on the other agent is not
+    std::array<std::vector<double>, 2> arrive;   // lower bound of the agent's arrival at task j
+    std::vector<double> earliest;                // lower bound of C_j
+
+    double dist(int i, int j) const { return d[static_cast<std::size_t>(i * n + j)]; }
+};
+
+Instance make_instance(const AllocationProblem& problem) {
+    Instance in;
+    in.n = static_cast<int>(problem.tasks.size());
+    const int n = in.n;
+    const auto un = static_cast<std::size_t>(n);
+    in.joint.resize(un);
+    for (int j = 0; j < n; ++j) in.joint[j] = problem.tasks[j].joint ? 1 : 0;
+    in.d.resize(un * un);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            in.d[static_cast<std::size_t>(i * n + j)] = (problem.tasks[i].pos - problem.tasks[j].pos).norm() / problem.speed;
+    for (int v = 0; v < 2; ++v) {
+        const AgentStart& s = problem.agents[v];
+        in.first[v] = s.first;
+        in.ds[v].resize(un);
+        for (int j = 0; j < n; ++j) in.ds[v][j] = (problem.tasks[j].pos - s.pos).norm() / problem.speed;
+        if (s.waiting) in.ds[v][s.first] = 0.0;
+    }
+    for (double x : in.d)
+        if (!std::isfinite(x)) throw ProblemError("milp allocator: a travel time between tasks is not finite");
+    for (int v = 0; v < 2; ++v)
+        for (double x : in.ds[v])
+            if (!std::isfinite(x)) throw ProblemError("milp allocator: a travel time from an agent is not finite");
+    for (int v = 0; v < 2; ++v) {
+        in.may_visit[v].assign(un, 1);
+        const int f = in.first[1 - v];
+        if (f >= 0 && !in.joint[f]) in.may_visit[v][f] = 0;
+    }
+    // Arrival bounds: straight from the start, or via the forced first task; a
+    // forced joint task completes no earlier than both agents can get there.
+    for (int v = 0; v < 2; ++v) {
+        in.arrive[v].resize(un);
+        const int f = in.first[v];
+        for (int j = 0; j < n; ++j)
+            in.arrive[v][j] = f < 0 || j == f ? in.ds[v][j] : in.ds[v][f] + in.dist(f, j);
+    }
+    for (int v = 0; v < 2; ++v) {
+        const int f = in.first[v];
+        if (f < 0 || !in.joint[f]) continue;
+        const double done = std::max(in.arrive[0][f], in.arrive[1][f]);
+        for (int j = 0; j < n; ++j)
+            if (j != f) in.arrive[v][j] = done + in.dist(f, j);
+    }
+    in.earliest.resize(un);
+    for (int j = 0; j < n; ++j) {
+        if (in.joint[j]) {
+            in.earliest[j] = std::max(in.arrive[0][j], in.arrive[1][j]);
+        } else {
+            double e = inf;
+            for (int v = 0; v < 2; ++v)
+                if (in.may_visit[v][j]) e = std::min(e, in.arrive[v][j]);
+            in.earliest[j] = e;
+        }
+    }
+    return in;
+}
+
+enum class Objective { makespan, total };
+
+// The model of MODEL.md 5 with every completion time bounded by `bound` [s].
+struct Model {
+    glpk::LinearModel lp;
+    // Column of x^v_ij, or -1 where the arc is left out; i = -1 is the start.
+    std::vector<int> arc;
+    int n = 0;
+    int c0 = 0;  // column of C_0; C_j is c0 + j
+    int t = 0;   // column of T
+    int& arc_col(int v, int i, int j) {
+        return arc[(static_cast<std::size_t>(v) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i + 1)) *
+                       static_cast<std::size_t>(n) +
+                   static_cast<std::size_t>(j)];
+    }
+    int arc_col(int v, int i, int j) const { return const_cast<Model*>(this)->arc_col(v, i, j); }
+};
+
+Model build_model(const Instance& in, double bound, Objective objective, double total_bound) {
+    Model m;
+    const int n = in.n;
+    m.n = n;
+    m.arc.assign(static_cast<std::size_t>(2 * (n + 1) * n), -1);
+    auto& lp = m.lp;
+
+    // Arcs. A forced first task is its agent's only start arc, fixed to 1, and
+    // no other arc enters it; an arc that cannot end by the bound is left out.
+    for (int v = 0; v < 2; ++v) {
+        const int f = in.first[v];
+        for (int j = 0; j < n; ++j) {
+            if (!in.may_visit[v][j]) continue;
+            if (f >= 0 ? j == f : in.ds[v][j] <= bound) m.arc_col(v, -1, j) = lp.add_col(f >= 0 ? 1 : 0, 1, 0, true);
+        }
+        for (int i = 0; i < n; ++i) {
+            if (!in.may_visit[v][i]) continue;
+            const double done_i = in.joint[i] ? in.earliest[i] : in.arrive[v][i];
+            for (int j = 0; j < n; ++j) {
+                if (j == i || j == f || !in.may_visit[v][j]) continue;
+                if (done_i + in.dist(i, j) > bound) continue;
+                m.arc_col(v, i, j) = lp.add_col(0, 1, 0, true);
+            }
+        }
+    }
+    m.c0 = lp.n_cols();
+    for (int j = 0; j < n; ++j)
+        lp.add_col(in.earliest[j], std::max(bound, in.earliest[j]), objective == Objective::total ? 1 : 0, false);
+    const double t_low = n > 0 ? *std::max_element(in.earliest.begin(), in.earliest.end()) : 0.0;
+    m.t = lp.add_col(t_low, std::max(bound, t_low), objective == Objective::makespan ? 1 : 0, false);
+
+    // Visits: a single task once over both agents, a joint task once per agent.
+    for (int j = 0; j < n; ++j) {
+        for (int v = 0; v < 2; ++v) {
+            for (int i = -1; i < n; ++i)
+                if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, 1);
+            if (in.joint[j]) lp.end_row(1, 1);
+        }
+        if (!in.joint[j]) lp.end_row(1, 1);
+    }
+    // Continuity: out(v, i) <= in(v, i); the start is left at most once.
+    for (int v = 0; v < 2; ++v) {
+        bool any = false;
+        for (int j = 0; j < n; ++j)
+            if (const int c = m.arc_col(v, -1, j); c >= 0) lp.add_entry(c, 1), any = true;
+        if (any) lp.end_row(-inf, 1);
+        else lp.discard_row();
+        for (int i = 0; i < n; ++i) {
+            bool out = false;
+            for (int j = 0; j < n; ++j)
+                if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, 1), out = true;
+            if (!out) {
+                lp.discard_row();
+                continue;
+            }
+            for (int k = -1; k < n; ++k)
+                if (const int c = m.arc_col(v, k, i); c >= 0) lp.add_entry(c, -1);
+            lp.end_row(-inf, 0);
+        }
+    }
+    // Precedence: C_j - C_i - M sum_v x^v_ij >= d_ij - M, with M = d_ij + bound - earliest_j
+    // so that the row is void at x = 0. Only one agent can use an arc that touches
+    // a single task, so one row serves both; joint-to-joint arcs get a row per agent.
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            if (i == j) continue;
+            const double big_m = in.dist(i, j) + bound - in.earliest[j];
+            auto precedence_row = [&](int first_agent, int last_agent) {
+                bool any = false;
+                for (int v = first_agent; v <= last_agent; ++v)
+                    if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, -big_m), any = true;
+                if (!any) {
+                    lp.discard_row();
+                    return;
+                }
+                lp.add_entry(m.c0 + j, 1);
+                lp.add_entry(m.c0 + i, -1);
+                lp.end_row(in.dist(i, j) - big_m, inf);
+            };
+            if (in.joint[i] && in.joint[j]) {
+                precedence_row(0, 0);
+                precedence_row(1, 1);
+            } else {
+                precedence_row(0, 1);
+            }
+        }
+    // From the start: C_j >= ds_vj x^v_sj, where the window does not imply it.
+    for (int v = 0; v < 2; ++v)
+        for (int j = 0; j < n; ++j)
+            if (const int c = m.arc_col(v, -1, j); c >= 0 && in.ds[v][j] > in.earliest[j]) {
+                lp.add_entry(m.c0 + j, 1);
+                lp.add_entry(c, -in.ds[v][j]);
+                lp.end_row(0, inf);
+            }
+    // The makespan: T >= C_j, and T >= each agent's route length.
+    for (int j = 0; j < n; ++j) {
+        lp.add_entry(m.t, 1);
+        lp.add_entry(m.c0 + j, -1);
+        lp.end_row(0, inf);
+    }
+    for (int v = 0; v < 2; ++v) {
+        lp.add_entry(m.t, 1);
+        for (int i = -1; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                if (const int c = m.arc_col(v, i, j); c >= 0)
+                    lp.add_entry(c, -(i < 0 ? in.ds[v][j] : in.dist(i, j)));
+        lp.end_row(0, inf);
+    }
+    // The second solve: no plan worse than the best known total.
+    if (std::isfinite(total_bound)) {
+        for (int j = 0; j < n; ++j) lp.add_entry(m.c0 + j, 1);
+        lp.end_row(-inf, total_bound);
+    }
+    return m;
+}
+
+// The agents' sequences in a GLPK solution: follow each agent's arcs from its start.
+std::array<std::vector<int>, 2> read_sequences(const Model& m, const std::vector<double>& x) {
+    std::array<std::vector<int>, 2> seq;
+    for (int v = 0; v < 2; ++v) {
+        int at = -1;
+        for (int step = 0; step < m.n; ++step) {
+            int next = -1;
+            for (int j = 0; j < m.n && next < 0; ++j)
+                if (const int c = m.arc_col(v, at, j); c >= 0 && x[static_cast<std::size_t>(c)] > 0.5) next = j;
+            if (next < 0) break;
+            seq[v].push_back(next);
+            at = next;
+        }
+    }
+    return seq;
+}
+
+// A plan for two sequences, timed by re-simulation; nothing if they are not valid.
+std::optional<Plan> simulate(const AllocationProblem& problem, std::array<std::vector<int>, 2> seq) {
+    const auto schedule = schedule_plan(problem, seq[0], seq[1]);
+    if (!schedule) return std::nullopt;
+    Plan plan;
+    plan.sequence = std::move(seq);
+    plan.completion = schedule->completion;
+    plan.makespan = schedule->makespan;
+    plan.total = schedule->total;
+    return plan;
+}
+
+// Earliest-completion greedy (MODEL.md 5 timing): forced tasks first, then
+// repeatedly the (task, agent) that completes soonest. Always valid: joint
+// tasks are appended to both sequences at once.
+std::array<std::vector<int>, 2> greedy_sequences(const AllocationProblem& problem) {
+    const int n = static_cast<int>(problem.tasks.size());
+    std::array<std::vector<int>, 2> seq;
+    std::array<Vec2, 2> pos;
+    std::array<double, 2> time = {0, 0};
+    std::vector<char> done(static_cast<std::size_t>(n), 0);
+    for (int v = 0; v < 2; ++v) pos[v] = problem.agents[v].pos;
+    auto travel = [&](int v, int t) {
+        const bool waits_here = problem.agents[v].waiting && problem.agents[v].first == t && seq[v].empty();
+        return waits_here ? 0.0 : (problem.tasks[t].pos - pos[v]).norm() / problem.speed;
+    };
+    auto append = [&](int v, int t) {
+        time[v] += travel(v, t);
+        pos[v] = problem.tasks[t].pos;
+        seq[v].push_back(t);
+    };
+    auto append_joint = [&](int t) {
+        append(0, t);
+        append(1, t);
+        time[0] = time[1] = std::max(time[0], time[1]);
+    };
+    int forced_joint = -1;
+    for (int v = 0; v < 2; ++v) {
+        const int f = problem.agents[v].first;
+        if (f < 0) continue;
+        if (problem.tasks[f].joint) forced_joint = f;
+        else if (!done[f]) append(v, f), done[f] = 1;
+    }
+    if (forced_joint >= 0) append_joint(forced_joint), done[forced_joint] = 1;
+    for (;;) {
+        int best_task = -1, best_agent = -1;
+        double best_time = inf;
+        for (int t = 0; t < n; ++t) {
+            if (done[t]) continue;
+            if (problem.tasks[t].joint) {
+                const double c = std::max(time[0] + travel(0, t), time[1] + travel(1, t));
+                if (c < best_time) best_time = c, best_task = t, best_agent = -1;
+            } else {
+                for (int v = 0; v < 2; ++v) {
+                    const double c = time[v] + travel(v, t);
+                    if (c < best_time) best_time = c, best_task = t, best_agent = v;
+                }
+            }
+        }
+        if (best_task < 0) break;
+        if (best_agent < 0) append_joint(best_task);
+        else append(best_agent, best_task);
+        done[best_task] = 1;
+    }
+    return seq;
+}
+
+class MilpAllocator final : public Allocator {
+public:
+    MilpAllocator(AllocatorOptions options, MilpOptions milp) : options_(options), milp_(milp) {
+        if (milp_.incumbent == MilpIncumbent::search)
+            search_ = make_search_allocator({.time_limit = options_.time_limit * milp_.incumbent_share});
+    }
+    std::string_view name() const override { return "milp"; }
+    Plan solve(const AllocationProblem& problem) override;
+
+private:
+    AllocatorOptions options_;
+    MilpOptions milp_;
+    std::unique_ptr<Allocator> search_;
+};
+
+Plan MilpAllocator::solve(const AllocationProblem& problem) {
+    const auto started = Clock::now();
+    validate_problem(problem);
+    const auto deadline =
+        started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit));
+    auto remaining = [&] { return std::chrono::duration<double>(deadline - Clock::now()).count(); };
+    auto finish = [&](Plan plan, SolveStatus status) {
+        plan.status = status;
+        plan.solve_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+        return plan;
+    };
+    const int n = static_cast<int>(problem.tasks.size());
+
+    // Forced first tasks that no plan satisfies: two different joint tasks (the
+    // joint orders would differ), or one single task for both agents. The model
+    // would be infeasible too; this saves building it.
+    const int fh = problem.agents[0].first, fr = problem.agents[1].first;
+    if (fh >= 0 && fr >= 0) {
+        const bool both_joint = problem.tasks[fh].joint && problem.tasks[fr].joint;
+        if ((both_joint && fh != fr) || (fh == fr && !problem.tasks[fh].joint)) return finish(Plan{}, SolveStatus::infeasible);
+    }
+    if (n == 0) return finish(Plan{}, SolveStatus::optimal);
+
+    // The incumbent: bounds the model and is the answer of last resort.
+    std::optional<Plan> incumbent;
+    if (search_) {
+        Plan p = search_->solve(problem);
+        if (p.status != SolveStatus::infeasible) incumbent = simulate(problem, p.sequence);
+    }
+    if (!incumbent) incumbent = simulate(problem, greedy_sequences(problem));
+    if (!incumbent) throw SolverError("milp allocator: internal error, the greedy incumbent is not a valid plan");
+    Plan best = *incumbent;
+    auto consider = [&](const glpk::MipResult& r, const Model& m) -> bool {
+        if (r.outcome != glpk::MipOutcome::optimal && r.outcome != glpk::MipOutcome::feasible) return false;
+        auto plan = simulate(problem, read_sequences(m, r.x));
+        if (!plan) return false;  // a GLPK answer that is not a plan: keep the incumbent
+        if (lex_better(plan->makespan, plan->total, best.makespan, best.total)) best = std::move(*plan);
+        return true;
+    };
+
+    const Instance in = make_instance(problem);
+    glpk::MipSettings settings;
+
+    // First solve: the makespan.
+    if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
+    const Model first = build_model(in, best.makespan + bound_slack, Objective::makespan, inf);
+    settings.time_limit = remaining();
+    const glpk::MipResult r1 = glpk::solve_mip(first.lp, settings);
+    const bool valid1 = consider(r1, first);
+    if (r1.outcome != glpk::MipOutcome::optimal || !valid1) return finish(best, SolveStatus::time_limit);
+
+    // Second solve: the sum of completion times among plans of that makespan;
+    // the best plan so far bounds it (a cut-off row rather than a warm start).
+    if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
+    const Model second = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
+    settings.time_limit = remaining();
+    const glpk::MipResult r2 = glpk::solve_mip(second.lp, settings);
+    const bool valid2 = consider(r2, second);
+    return finish(best, r2.outcome == glpk::MipOutcome::optimal && valid2 ? SolveStatus::optimal : SolveStatus::time_limit);
+}
+
+}  // namespace
+
+std::unique_ptr<Allocator> make_milp_allocator(AllocatorOptions options, MilpOptions milp) {
+    if (!(options.time_limit > 0)) throw ParameterError("milp allocator: time_limit must be > 0 seconds");
+    if (!(milp.incumbent_share > 0 && milp.incumbent_share <= 1))
+        throw ParameterError("milp allocator: incumbent_share must be in (0, 1]");
+    return std::make_unique<MilpAllocator>(options, milp);
+}
+
+namespace detail {
+void provoke_glpk_error() { glpk::provoke_error(); }
+}  // namespace detail
+
+}  // namespace hrc
