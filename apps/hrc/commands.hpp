@@ -1,0 +1,13 @@
+#pragma once
+// The hrc CLI's subcommands. Each file registers one area's subcommands on the
+// app; the work itself is library code. Errors: hrc::Error -> exit 1 with a
+// one-line message on stderr; CLI11 usage errors -> exit 2.
+
+#include <CLI/CLI.hpp>
+
+namespace hrc::cli {
+
+void register_allocate(CLI::App& app);   // allocate, layout check
+void register_inference(CLI::App& app);  // infer, trajectory
+
+}  // namespace hrc::cli

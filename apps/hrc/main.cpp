@@ -1,0 +1,30 @@
+// hrc: the command-line tool. Thin: parse, call the library, print.
+
+#include "commands.hpp"
+
+#include "hrc/error.hpp"
+
+#include <exception>
+#include <iostream>
+
+int main(int argc, char** argv) {
+    CLI::App app{"hrc: human-robot collaboration with goal inference and optimal task allocation"};
+    app.set_version_flag("--version", std::string("hrc ") + HRC_VERSION);
+    app.require_subcommand(1);
+    hrc::cli::register_allocate(app);
+    hrc::cli::register_inference(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help and --version are "errors" with exit code 0.
+        const int rc = app.exit(e);
+        return rc == 0 ? 0 : 2;
+    } catch (const hrc::Error& e) {
+        std::cerr << "hrc: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "hrc: error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,104 @@
+#pragma once
+// Batch experiments (MODEL.md 8): designs, per-trial seeds, shards, a parallel
+// runner whose output is byte-identical at any thread count and sharding, and
+// the CSV format with resume and merge.
+
+#include "hrc/layout.hpp"
+#include "hrc/simulation.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace hrc {
+
+enum class Design {
+    paper,  ///< half the participants oracle, half bayesian; each with fixed, reactive and its predictive robot
+    all,    ///< every participant with all four robots
+};
+std::string_view to_string(Design design);
+Design parse_design(std::string_view text);  // throws ParameterError
+
+enum class AllocatorKind { search, milp };
+std::string_view to_string(AllocatorKind kind);
+AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterError
+/// A new allocator of this kind (milp needs hrc::glpk; see make_allocator in experiment.cpp).
+std::unique_ptr<Allocator> make_allocator(AllocatorKind kind, AllocatorOptions options = {});
+
+struct NamedLayout {
+    std::string name;  // file stem, the `layout` column
+    Layout layout;
+};
+
+/// Every *.json layout in a directory, sorted by file name. Throws InputError
+/// on an unreadable or invalid file or an empty directory.
+std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
+
+struct ExperimentSettings {
+    Design design = Design::paper;
+    int participants = 196;
+    std::uint64_t seed = 1;
+    AllocatorKind allocator = AllocatorKind::search;
+    double allocator_time_limit = 10.0;  // per solve [s]
+    HumanModel human;
+    InferenceParams inference;
+    TrialOptions trial;  // dt, time limit (trace ignored)
+};
+
+struct TrialSpec {
+    int participant = 0;
+    std::string_view condition;  // "oracle" or "bayesian" (paper design), "all"
+    RobotKind robot = RobotKind::fixed;
+    int layout = 0;  // index into the layout list
+    std::uint64_t seed = 0;
+};
+
+/// The trials of a design in their fixed order: participant, then layout, then
+/// robot (fixed, reactive, predictive / all four).
+std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
+
+/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name, robot).
+std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot);
+
+struct Shard {
+    int index = 1;  // K in K/N, 1-based
+    int count = 1;  // N
+};
+Shard parse_shard(std::string_view text);  // "K/N", throws ParameterError
+/// The contiguous block [begin, end) of `total` trials that shard K/N runs.
+std::pair<std::size_t, std::size_t> shard_range(std::size_t total, Shard shard);
+
+struct TrialRow {
+    TrialSpec spec;
+    std::string layout_name;
+    TrialResult result;
+};
+
+/// CSV header and one row (MODEL.md 7 measures); `timings` adds allocator_ms.
+std::string csv_header(bool timings);
+std::string csv_row(const TrialRow& row, bool timings);
+
+struct RunCallbacks {
+    /// A finished trial, in trial order (index into the list given to run_trials).
+    std::function<void(std::size_t, const TrialRow&)> on_row;
+    /// Progress: done, total.
+    std::function<void(std::size_t, std::size_t)> on_progress;
+    /// Checked before each trial starts: true stops the run (finished trials are still reported).
+    const std::atomic<bool>* stop = nullptr;
+};
+
+/// Runs the given trials on `jobs` threads, each with its own allocator.
+/// Rows are reported in order; after a stop, rows finished out of order are
+/// reported too (in index order), so no finished trial is lost.
+/// Returns the number of trials reported.
+std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
+                       const std::vector<TrialSpec>& trials, int jobs, const RunCallbacks& callbacks);
+
+/// The number of CPUs this process may use (sched_getaffinity), at least 1.
+int available_cpus();
+
+}  // namespace hrc

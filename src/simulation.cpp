@@ -1,0 +1,475 @@
+// The trial engine (MODEL.md 2, 3, 6, 7).
+//
+// Continuous time, advanced from event to event: an agent arriving at its
+// target is the only kind of event the motion produces, and its time is exact
+// (path length / speed). The fixed observation grid t_k = k dt only matters for
+// the bayesian robot, which sees the human's position at step boundaries.
+
+#include "hrc/error.hpp"
+#include "hrc/random.hpp"
+#include "hrc/simulation.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <ostream>
+
+namespace hrc {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double same_instant = 1e-9;  // MODEL.md 7: "at the same instant, within 1e-9" [s]
+
+class Trial final : public TrialView {
+public:
+    Trial(const Layout& layout, RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+          Allocator& allocator, const TrialOptions& options)
+        : layout_(layout), robot_(robot), human_model_(human), rng_(seed), allocator_(allocator),
+          options_(options), done_(layout.tasks.size(), 0), left_(static_cast<int>(layout.tasks.size())) {
+        for (const Task& t : layout.tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
+        human_pos_ = layout.human;
+        robot_pos_ = layout.robot;
+        local_.assign(layout.tasks.size(), -1);
+    }
+
+    TrialResult run();
+
+    // TrialView
+    const Layout& layout() const override { return layout_; }
+    double time() const override { return now_; }
+    bool done(TaskIndex task) const override { return done_[static_cast<std::size_t>(task)] != 0; }
+    int tasks_left() const override { return left_; }
+    Vec2 human_position() const override { return human_at(now_); }
+    bool human_waiting() const override { return human_waiting_; }
+    TaskIndex human_target() const override { return human_target_; }
+    TaskIndex planned_human_first() const override { return human_plan_.empty() ? -1 : human_plan_.front(); }
+    const std::vector<TaskIndex>& robot_sequence() const override { return robot_plan_; }
+    bool replan(TaskIndex human_first) override { return plan(human_first, -1, true); }
+    void record_inference_step(bool wrong) override {
+        ++result_.inference_steps;
+        result_.inference_errors += wrong ? 1 : 0;
+    }
+
+private:
+    // --- motion -----------------------------------------------------------
+    Vec2 task_pos(TaskIndex t) const { return layout_.tasks[static_cast<std::size_t>(t)].pos; }
+    bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
+    bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
+    Vec2 human_at(double t) const {
+        if (!human_moving()) return human_pos_;
+        return position_at(human_path_, layout_.speed * (t - human_t0_));
+    }
+    Vec2 robot_at(double t) const {
+        if (!robot_moving()) return robot_pos_;
+        const Vec2 to = task_pos(robot_target_);
+        const double len = (to - robot_from_).norm();
+        const double d = std::min(layout_.speed * (t - robot_t0_), len);
+        return len > 0 ? Vec2(robot_from_ + (to - robot_from_) * (d / len)) : to;
+    }
+    double human_arrival() const {
+        return human_moving() ? human_t0_ + length(human_path_) / layout_.speed : inf;
+    }
+    double robot_arrival() const {
+        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_.speed : inf;
+    }
+    void set_human_target(TaskIndex t) {
+        human_pos_ = human_at(now_);
+        human_waiting_ = false;
+        human_target_ = t;
+        if (t < 0) return;
+        // MODEL.md 2: the side of each movement is drawn from the trial's stream.
+        const int side = uniform01(rng_) < 0.5 ? +1 : -1;
+        human_path_ = make_path(human_pos_, task_pos(t), side, human_model_.motion);
+        human_t0_ = now_;
+        trace_event("human_target", t);
+    }
+    void set_robot_target(TaskIndex t) {
+        robot_pos_ = robot_at(now_);
+        robot_waiting_ = false;
+        robot_target_ = t;
+        robot_from_ = robot_pos_;
+        robot_t0_ = now_;
+        if (t >= 0) trace_event("robot_target", t);
+    }
+    /// The robot heads for the first task of its sequence (MODEL.md 6: a
+    /// re-plan that keeps the next target leaves its motion unchanged).
+    void follow_plan() {
+        if (robot_waiting_) return;
+        const TaskIndex next = robot_plan_.empty() ? -1 : robot_plan_.front();
+        if (next != robot_target_) set_robot_target(next);
+    }
+
+    // --- planning ---------------------------------------------------------
+    bool plan(TaskIndex human_first, TaskIndex robot_first, bool counted);
+    AllocationProblem problem_from_state(TaskIndex human_first, TaskIndex robot_first);
+
+    // --- the human --------------------------------------------------------
+    TaskIndex pick_target();
+    void human_picks() {
+        const TaskIndex t = left_ > 0 ? pick_target() : -1;
+        set_human_target(t);
+        if (t >= 0) robot_.on_human_picked(*this, t);
+    }
+
+    // --- events -----------------------------------------------------------
+    void complete(TaskIndex t, std::vector<TaskIndex>& completed) {
+        done_[static_cast<std::size_t>(t)] = 1;
+        --left_;
+        last_completion_ = now_;
+        completed.push_back(t);
+        std::erase(robot_plan_, t);
+        std::erase(human_plan_, t);
+    }
+    void process_instant(bool human_arrives, bool robot_arrives);
+    void resolve_deadlock();
+
+    // --- trace ------------------------------------------------------------
+    void trace_line(nlohmann::ordered_json& line) {
+        if (options_.trace) *options_.trace << line.dump() << '\n';
+    }
+    std::string id(TaskIndex t) const { return t >= 0 ? layout_.tasks[static_cast<std::size_t>(t)].id : ""; }
+    void trace_event(const char* what, TaskIndex task, const char* by = nullptr) {
+        if (!options_.trace) return;
+        nlohmann::ordered_json line{{"type", "event"}, {"t", now_}, {"event", what}, {"task", id(task)}};
+        if (by) line["by"] = by;
+        trace_line(line);
+    }
+    void trace_step();
+
+    const Layout& layout_;
+    RobotPolicy& robot_;
+    const HumanModel& human_model_;
+    SplitMix64 rng_;
+    Allocator& allocator_;
+    const TrialOptions& options_;
+
+    std::vector<char> done_;
+    int left_ = 0;
+    double now_ = 0;
+    double last_completion_ = 0;
+
+    Vec2 human_pos_;  // where the human was at human_t0_ (or is, when not moving)
+    TaskIndex human_target_ = -1;
+    bool human_waiting_ = false;
+    Path human_path_;
+    double human_t0_ = 0;
+
+    Vec2 robot_pos_;
+    TaskIndex robot_target_ = -1;
+    bool robot_waiting_ = false;
+    Vec2 robot_from_;
+    double robot_t0_ = 0;
+
+    std::vector<TaskIndex> robot_plan_;  // remaining tasks of the robot's sequence
+    std::vector<TaskIndex> human_plan_;  // remaining tasks the plan gives the human
+    AllocationProblem problem_;          // reused: re-plans happen thousands of times
+    std::vector<int> local_;             // layout task -> problem task
+    std::vector<double> weights_;
+
+    TrialResult result_;
+};
+
+AllocationProblem Trial::problem_from_state(TaskIndex human_first, TaskIndex robot_first) {
+    AllocationProblem& p = problem_;
+    p.tasks.clear();
+    p.speed = layout_.speed;
+    for (std::size_t i = 0; i < layout_.tasks.size(); ++i) {
+        local_[i] = -1;
+        if (done_[i]) continue;
+        local_[i] = static_cast<int>(p.tasks.size());
+        p.tasks.push_back({layout_.tasks[i].pos, is_joint(layout_.tasks[i]), static_cast<TaskIndex>(i)});
+    }
+    AgentStart& h = p.agent(Agent::human);
+    h = AgentStart{human_at(now_), -1, false};
+    if (human_waiting_)
+        h.first = local_[static_cast<std::size_t>(human_target_)], h.waiting = true;
+    else if (human_first >= 0 && !done(human_first))
+        h.first = local_[static_cast<std::size_t>(human_first)];
+    AgentStart& r = p.agent(Agent::robot);
+    r = AgentStart{robot_at(now_), -1, false};
+    if (robot_first >= 0)
+        r.first = local_[static_cast<std::size_t>(robot_first)];
+    else if (robot_waiting_)
+        r.first = local_[static_cast<std::size_t>(robot_target_)], r.waiting = true;
+    return p;
+}
+
+bool Trial::plan(TaskIndex human_first, TaskIndex robot_first, bool counted) {
+    const AllocationProblem& p = problem_from_state(human_first, robot_first);
+    const auto started = std::chrono::steady_clock::now();
+    const Plan result = allocator_.solve(p);
+    result_.allocator_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (counted) ++result_.replans;
+    const bool feasible = result.status != SolveStatus::infeasible;
+    if (feasible) {
+        robot_plan_.clear();
+        human_plan_.clear();
+        for (int t : result.of(Agent::robot)) robot_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+        for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+    }
+    if (options_.trace) {
+        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted},
+                                    {"human_first", id(human_first)}, {"status", to_string(result.status)}};
+        if (feasible) {
+            std::vector<std::string> h, r;
+            for (TaskIndex t : human_plan_) h.push_back(id(t));
+            for (TaskIndex t : robot_plan_) r.push_back(id(t));
+            line["human"] = h;
+            line["robot"] = r;
+            line["makespan"] = result.makespan;
+        }
+        trace_line(line);
+    }
+    if (feasible) follow_plan();
+    return feasible;
+}
+
+TaskIndex Trial::pick_target() {
+    auto optimal_first = [&]() -> TaskIndex {
+        const AllocationProblem& p = problem_from_state(-1, -1);
+        const Plan plan = allocator_.solve(p);
+        if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
+        return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
+    };
+    const Vec2 h = human_at(now_);
+    weights_.assign(layout_.tasks.size(), 0.0);
+    switch (human_model_.kind) {
+        case HumanKind::boltzmann: {
+            // exp(-beta d) relative to the nearest task, so that no weight underflows to all-zero.
+            double nearest = inf;
+            for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
+                if (!done_[i]) nearest = std::min(nearest, (layout_.tasks[i].pos - h).norm());
+            for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
+                if (!done_[i])
+                    weights_[i] = std::exp(-human_model_.beta_choice * ((layout_.tasks[i].pos - h).norm() - nearest));
+            return categorical(rng_, weights_);
+        }
+        case HumanKind::optimal: return optimal_first();
+        case HumanKind::epsilon: {
+            if (uniform01(rng_) < human_model_.alpha) return optimal_first();
+            for (std::size_t i = 0; i < layout_.tasks.size(); ++i) weights_[i] = done_[i] ? 0.0 : 1.0;
+            return categorical(rng_, weights_);
+        }
+        case HumanKind::scripted:
+            for (TaskIndex t : human_model_.script)
+                if (!done(t)) return t;
+            return -1;
+    }
+    return -1;
+}
+
+void Trial::process_instant(bool human_arrives, bool robot_arrives) {
+    std::vector<TaskIndex> completed;
+    const TaskIndex gh = human_arrives ? human_target_ : -1;
+    const TaskIndex gr = robot_arrives ? robot_target_ : -1;
+    if (human_arrives) {  // it stands on the task now, whatever it does next
+        human_pos_ = task_pos(gh);
+        human_path_ = straight_path(human_pos_, human_pos_);
+        human_t0_ = now_;
+    }
+    if (robot_arrives) robot_pos_ = task_pos(gr), robot_from_ = robot_pos_, robot_t0_ = now_;
+    auto single = [&](TaskIndex t) { return !is_joint(layout_.tasks[static_cast<std::size_t>(t)]); };
+
+    if (gh >= 0 && gh == gr) {
+        if (single(gh)) {
+            // MODEL.md 7: both at the same instant, counted for neither; both
+            // were heading for it, so it is contested too (docs/simulation.md).
+            ++result_.both_single;
+            ++result_.contested;
+        }
+        trace_event("complete", gh, "both");
+        complete(gh, completed);
+    } else {
+        if (gh >= 0) {
+            if (single(gh)) {
+                ++result_.human_single;
+                if (robot_moving() && robot_target_ == gh) ++result_.contested;
+                trace_event("complete", gh, "human");
+                complete(gh, completed);
+            } else if (robot_waiting_ && robot_target_ == gh) {
+                trace_event("complete", gh, "both");
+                complete(gh, completed);
+            } else {
+                human_waiting_ = true;
+                trace_event("wait", gh, "human");
+            }
+        }
+        if (gr >= 0) {
+            if (single(gr)) {
+                ++result_.robot_single;
+                if (human_moving() && human_target_ == gr) ++result_.contested;
+                trace_event("complete", gr, "robot");
+                complete(gr, completed);
+            } else if (human_waiting_ && human_target_ == gr) {
+                trace_event("complete", gr, "both");
+                complete(gr, completed);
+            } else {
+                robot_waiting_ = true;
+                trace_event("wait", gr, "robot");
+            }
+        }
+    }
+
+    // Agents whose target is gone (done by themselves or by the other) stop
+    // there; the human picks anew, the robot follows its plan.
+    const bool human_target_gone = human_target_ >= 0 && done(human_target_);
+    const bool human_idle_before = human_target_ < 0;
+    if (human_target_gone) {
+        if (!human_arrives && !human_waiting_) trace_event("vanished", human_target_, "human");
+        human_pos_ = human_at(now_), human_target_ = -1, human_waiting_ = false;
+    }
+    if (robot_target_ >= 0 && done(robot_target_)) {
+        robot_pos_ = robot_at(now_), robot_target_ = -1, robot_waiting_ = false;
+        robot_from_ = robot_pos_, robot_t0_ = now_;
+    }
+    if (left_ == 0) return;
+    follow_plan();
+
+    if (!completed.empty()) robot_.on_tasks_completed(*this, completed);
+    if (gh >= 0) robot_.on_human_arrived(*this, gh);
+    // MODEL.md 3: the human picks when it completed a task or its target
+    // vanished; an idle human (an optimal or scripted one with nothing to do)
+    // looks again whenever a task is completed.
+    if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
+    resolve_deadlock();
+}
+
+void Trial::resolve_deadlock() {
+    // MODEL.md 6: both wait on different joint tasks: the robot leaves its task
+    // and re-plans with the human's task first for both agents.
+    if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
+    trace_event("deadlock", human_target_);
+    robot_waiting_ = false;
+    robot_from_ = robot_pos_, robot_t0_ = now_;
+    robot_target_ = -1;
+    plan(-1, human_target_, true);
+}
+
+void Trial::trace_step() {
+    if (!options_.trace) return;
+    const Vec2 h = human_at(now_), r = robot_at(now_);
+    nlohmann::ordered_json line{{"type", "step"},
+                                {"t", now_},
+                                {"human", {h.x(), h.y()}},
+                                {"robot", {r.x(), r.y()}},
+                                {"human_target", id(human_target_)},
+                                {"robot_target", id(robot_target_)},
+                                {"human_waiting", human_waiting_},
+                                {"robot_waiting", robot_waiting_}};
+    trace_line(line);
+}
+
+TrialResult Trial::run() {
+    now_ = 0;
+    plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
+    robot_.on_start(*this);
+    human_picks();
+    resolve_deadlock();
+
+    Vec2 observed = human_at(0);
+    trace_step();
+    for (long k = 0; left_ > 0; ++k) {
+        const double boundary = static_cast<double>(k + 1) * options_.dt;
+        // Events inside (t_k, t_k+1], in time order, simultaneous ones together.
+        for (int events = 0; left_ > 0; ++events) {
+            const double th = human_arrival(), tr = robot_arrival();
+            const double te = std::min(th, tr);
+            if (te > boundary || te > options_.time_limit) break;
+            if (events > 100000) {  // a guard against an engine bug: report, never hang
+                result_.status = TrialStatus::failed;
+                result_.completion_time = now_;
+                return result_;
+            }
+            now_ = std::max(now_, te);
+            process_instant(th <= te + same_instant, tr <= te + same_instant);
+        }
+        if (left_ == 0) break;
+        if (boundary > options_.time_limit) {
+            result_.status = TrialStatus::failed;
+            result_.completion_time = options_.time_limit;
+            return result_;
+        }
+        now_ = boundary;
+        const Vec2 current = human_at(now_);
+        robot_.on_step(*this, observed, current);
+        observed = current;
+        trace_step();
+    }
+    result_.completion_time = last_completion_;
+    if (robot_.reports_error_rate())
+        result_.error_rate = result_.inference_steps > 0
+                                 ? static_cast<double>(result_.inference_errors) / result_.inference_steps
+                                 : 0.0;
+    return result_;
+}
+
+}  // namespace
+
+std::string_view to_string(HumanKind kind) {
+    switch (kind) {
+        case HumanKind::boltzmann: return "boltzmann";
+        case HumanKind::optimal: return "optimal";
+        case HumanKind::epsilon: return "epsilon";
+        case HumanKind::scripted: return "scripted";
+    }
+    return "unknown";
+}
+
+HumanKind parse_human_kind(std::string_view text) {
+    for (HumanKind k : {HumanKind::boltzmann, HumanKind::optimal, HumanKind::epsilon, HumanKind::scripted})
+        if (to_string(k) == text) return k;
+    throw ParameterError("human model \"" + std::string(text) +
+                         "\" is not one of boltzmann, optimal, epsilon, scripted");
+}
+
+std::string_view to_string(RobotKind kind) {
+    switch (kind) {
+        case RobotKind::fixed: return "fixed";
+        case RobotKind::reactive: return "reactive";
+        case RobotKind::oracle: return "oracle";
+        case RobotKind::bayesian: return "bayesian";
+    }
+    return "unknown";
+}
+
+RobotKind parse_robot_kind(std::string_view text) {
+    for (RobotKind k : all_robot_kinds)
+        if (to_string(k) == text) return k;
+    throw ParameterError("robot \"" + std::string(text) + "\" is not one of fixed, reactive, oracle, bayesian");
+}
+
+std::string_view to_string(TrialStatus status) { return status == TrialStatus::ok ? "ok" : "failed"; }
+
+void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
+    if (!(std::isfinite(options.dt) && options.dt > 0))
+        throw ParameterError("dt " + std::to_string(options.dt) + " must be a finite number of seconds > 0");
+    if (!(options.time_limit > 0))
+        throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
+    if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
+        throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
+    if (!(human.alpha >= 0 && human.alpha <= 1))
+        throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
+    validate(human.motion);
+    std::vector<char> seen(layout.tasks.size(), 0);
+    for (TaskIndex t : human.script) {
+        if (t < 0 || t >= static_cast<TaskIndex>(layout.tasks.size()))
+            throw ParameterError("scripted human: task index " + std::to_string(t) + " is not in the layout");
+        if (seen[static_cast<std::size_t>(t)]++)
+            throw ParameterError("scripted human: task \"" + layout.tasks[static_cast<std::size_t>(t)].id +
+                                 "\" appears twice in the order");
+    }
+    if (human.kind == HumanKind::scripted && human.script.empty())
+        throw ParameterError("scripted human: the task order is empty");
+}
+
+TrialResult run_trial(const Layout& layout, RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+                      Allocator& allocator, const TrialOptions& options) {
+    validate_trial(layout, human, options);
+    Trial trial(layout, robot, human, seed, allocator, options);
+    return trial.run();
+}
+
+}  // namespace hrc

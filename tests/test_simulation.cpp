@@ -1,0 +1,234 @@
+// Trials whose outcome is known by hand, and properties of the engine
+// (MODEL.md 2, 3, 6, 7).
+
+#include "hrc/error.hpp"
+#include "hrc/simulation.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace hrc;
+
+namespace {
+
+Layout line_layout(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
+    Layout l;
+    l.name = "line";
+    l.human = Vec2(human_x, 0);
+    l.robot = Vec2(robot_x, 0);
+    for (std::size_t i = 0; i < tasks.size(); ++i)
+        l.tasks.push_back({"t" + std::to_string(i), tasks[i].second ? TaskKind::joint : TaskKind::single,
+                           Vec2(tasks[i].first, 0.0)});
+    return l;
+}
+
+HumanModel straight_scripted(std::vector<TaskIndex> order) {
+    HumanModel h;
+    h.kind = HumanKind::scripted;
+    h.script = std::move(order);
+    h.motion.b = 0;
+    return h;
+}
+
+TrialResult run(const Layout& layout, RobotKind robot, const HumanModel& human, std::uint64_t seed = 1,
+                double dt = 0.05) {
+    auto allocator = make_search_allocator();
+    auto policy = make_robot(robot, layout);
+    TrialOptions options;
+    options.dt = dt;
+    return run_trial(layout, *policy, human, seed, *allocator, options);
+}
+
+Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
+    const AllocationProblem p = test::random_problem(rng, n, p_joint);
+    Layout l;
+    l.name = "random";
+    l.human = p.agent(Agent::human).pos;
+    l.robot = p.agent(Agent::robot).pos;
+    for (std::size_t i = 0; i < p.tasks.size(); ++i)
+        l.tasks.push_back({"t" + std::to_string(i), p.tasks[i].joint ? TaskKind::joint : TaskKind::single,
+                           p.tasks[i].pos});
+    return l;
+}
+
+}  // namespace
+
+TEST_CASE("simulation: a one-task layout", "[simulation]") {
+    // The human walks straight to the only task, 3 units away.
+    const Layout l = line_layout({{3, false}}, 0, 10);
+    HumanModel human;
+    human.motion.b = 0;
+    for (RobotKind robot : all_robot_kinds) {
+        INFO(to_string(robot));
+        const TrialResult r = run(l, robot, human);
+        CHECK(r.status == TrialStatus::ok);
+        CHECK(r.completion_time == Approx(3.0).margin(1e-12));
+        CHECK(r.human_single == 1);
+        CHECK(r.robot_single == 0);
+        CHECK(r.contested == 0);
+        CHECK(r.single_tasks == 1);
+        CHECK(r.error_rate.has_value() == (robot == RobotKind::bayesian));
+    }
+    // The oracle re-plans once, at the human's first pick; nobody else does.
+    CHECK(run(l, RobotKind::oracle, human).replans == 1);
+    CHECK(run(l, RobotKind::fixed, human).replans == 0);
+    CHECK(run(l, RobotKind::reactive, human).replans == 0);
+}
+
+TEST_CASE("simulation: a joint task completes when both are there", "[simulation]") {
+    const Layout l = line_layout({{3, true}}, 0, 10);
+    for (RobotKind robot : all_robot_kinds) {
+        const TrialResult r = run(l, robot, straight_scripted({0}));
+        CHECK(r.completion_time == Approx(7.0).margin(1e-12));
+        CHECK(r.human_single + r.robot_single + r.both_single == 0);
+    }
+}
+
+TEST_CASE("simulation: a scripted human following the optimal plan gives the optimum", "[simulation]") {
+    std::mt19937_64 rng(test::property_seed + 3);
+    auto allocator = make_search_allocator();
+    int checked = 0;
+    for (int c = 0; c < 40; ++c) {
+        const Layout l = random_layout(rng, 5, 0.4);
+        const Plan plan = allocator->solve(make_problem(l));
+        std::vector<TaskIndex> script;
+        for (int t : plan.of(Agent::human)) script.push_back(t);
+        const HumanModel human = straight_scripted(script);
+        for (RobotKind robot : {RobotKind::fixed, RobotKind::reactive, RobotKind::oracle}) {
+            INFO("case " << c << " robot " << to_string(robot));
+            const TrialResult r = run(l, robot, human);
+            CHECK(r.completion_time == Approx(plan.makespan).margin(1e-9));
+            ++checked;
+        }
+    }
+    CHECK(checked == 120);
+}
+
+TEST_CASE("simulation: the fixed robot drops a task the human took", "[simulation]") {
+    // Human at 0, robot at 10; singles a = 10.5, b = 3, c = -4. The optimal
+    // plan: robot [a, b] (makespan 8), human [c]. The scripted human goes to b
+    // first (t = 3, while the robot heads there: contested), then c (t = 10).
+    const Layout l = line_layout({{10.5, false}, {3, false}, {-4, false}}, 0, 10);
+    const Plan plan = make_search_allocator()->solve(make_problem(l));
+    REQUIRE(plan.of(Agent::robot) == std::vector<int>{0, 1});
+    REQUIRE(plan.of(Agent::human) == std::vector<int>{2});
+    const TrialResult r = run(l, RobotKind::fixed, straight_scripted({1, 2}));
+    CHECK(r.robot_single == 1);
+    CHECK(r.human_single == 2);
+    CHECK(r.contested == 1);
+    // Its sequence is then empty with c left: one re-plan, which leaves c to the human.
+    CHECK(r.replans == 1);
+    CHECK(r.completion_time == Approx(10.0).margin(1e-12));
+}
+
+TEST_CASE("simulation: the deadlock rule", "[simulation]") {
+    // Joint tasks J1 = 2 and J2 = 7; human at 0, robot at 10. The optimal plan
+    // does J2 first (7, then J1 at 12). The scripted human goes to J1 and waits
+    // from t = 2; the fixed robot waits on J2 from t = 3: deadlock. The robot
+    // goes to J1 (t = 8), then both go to J2 (t = 13).
+    const Layout l = line_layout({{2, true}, {7, true}}, 0, 10);
+    const Plan plan = make_search_allocator()->solve(make_problem(l));
+    REQUIRE(plan.of(Agent::robot).front() == 1);
+    const HumanModel human = straight_scripted({0, 1});
+    TrialResult r = run(l, RobotKind::fixed, human);
+    CHECK(r.status == TrialStatus::ok);
+    CHECK(r.completion_time == Approx(13.0).margin(1e-12));
+    CHECK(r.replans == 1);
+    // The reactive robot re-plans when the human starts to wait (t = 2, robot
+    // at 8) and goes to J1 at once: J1 at 8, J2 at 13, no deadlock.
+    r = run(l, RobotKind::reactive, human);
+    CHECK(r.completion_time == Approx(13.0).margin(1e-12));
+    CHECK(r.replans == 1);
+}
+
+TEST_CASE("simulation: fixed, reactive and oracle trials do not depend on dt", "[simulation][property]") {
+    std::mt19937_64 rng(test::property_seed + 5);
+    const int cases = std::max(10, test::property_cases / 10);
+    for (int c = 0; c < cases; ++c) {
+        const Layout l = random_layout(rng, 6, 0.35);
+        for (RobotKind robot : {RobotKind::fixed, RobotKind::reactive, RobotKind::oracle}) {
+            INFO("case " << c << " robot " << to_string(robot));
+            const TrialResult a = run(l, robot, HumanModel{}, 100 + static_cast<std::uint64_t>(c), 0.05);
+            const TrialResult b = run(l, robot, HumanModel{}, 100 + static_cast<std::uint64_t>(c), 0.0137);
+            CHECK(a.completion_time == Approx(b.completion_time).margin(1e-9));
+            CHECK(a.robot_single == b.robot_single);
+            CHECK(a.human_single == b.human_single);
+            CHECK(a.contested == b.contested);
+            CHECK(a.replans == b.replans);
+        }
+    }
+}
+
+TEST_CASE("simulation: the oracle never contests a task with a human who keeps its target", "[simulation][property]") {
+    std::mt19937_64 rng(test::property_seed + 7);
+    const int cases = std::max(10, test::property_cases / 10);
+    for (int c = 0; c < cases; ++c) {
+        const Layout l = random_layout(rng, 6, 0.35);
+        const TrialResult r = run(l, RobotKind::oracle, HumanModel{}, 200 + static_cast<std::uint64_t>(c));
+        INFO("case " << c);
+        CHECK(r.status == TrialStatus::ok);
+        CHECK(r.contested == 0);
+        CHECK(r.human_single + r.robot_single + r.both_single == r.single_tasks);
+    }
+}
+
+TEST_CASE("simulation: error rate 0 for a straight-line human heading to an isolated goal", "[simulation]") {
+    // Goal a straight ahead of the human, goal b far behind it.
+    Layout l;
+    l.human = Vec2(5, 5);
+    l.robot = Vec2(9, 9);
+    l.tasks = {{"a", TaskKind::single, Vec2(5, 0.5)}, {"b", TaskKind::single, Vec2(5, 9.5)}};
+    const TrialResult r = run(l, RobotKind::bayesian, straight_scripted({0, 1}));
+    REQUIRE(r.error_rate.has_value());
+    CHECK(r.inference_steps > 10);
+    CHECK(*r.error_rate == 0.0);
+}
+
+TEST_CASE("simulation: counts add up and seeds reproduce", "[simulation][property]") {
+    std::mt19937_64 rng(test::property_seed + 11);
+    const int cases = std::max(10, test::property_cases / 20);
+    for (int c = 0; c < cases; ++c) {
+        const Layout l = random_layout(rng, 6, 0.35);
+        for (RobotKind robot : all_robot_kinds) {
+            INFO("case " << c << " robot " << to_string(robot));
+            const TrialResult a = run(l, robot, HumanModel{}, 300 + static_cast<std::uint64_t>(c));
+            const TrialResult b = run(l, robot, HumanModel{}, 300 + static_cast<std::uint64_t>(c));
+            CHECK(a.status == TrialStatus::ok);
+            CHECK(a.human_single + a.robot_single + a.both_single == a.single_tasks);
+            CHECK(a.contested <= a.single_tasks);
+            CHECK(a.completion_time == b.completion_time);
+            CHECK(a.replans == b.replans);
+            // No robot beats the optimum of the whole layout.
+            const double optimum = make_search_allocator()->solve(make_problem(l)).makespan;
+            CHECK(a.completion_time >= optimum - 1e-9);
+        }
+    }
+}
+
+TEST_CASE("simulation: invalid settings are errors", "[simulation]") {
+    const Layout l = line_layout({{3, false}}, 0, 10);
+    auto allocator = make_search_allocator();
+    auto robot = make_robot(RobotKind::fixed, l);
+    TrialOptions options;
+    options.dt = 0;
+    CHECK_THROWS_AS(run_trial(l, *robot, HumanModel{}, 1, *allocator, options), ParameterError);
+    HumanModel h;
+    h.kind = HumanKind::scripted;
+    CHECK_THROWS_AS(run_trial(l, *robot, h, 1, *allocator), ParameterError);  // empty script
+    h.script = {0, 0};
+    CHECK_THROWS_AS(run_trial(l, *robot, h, 1, *allocator), ParameterError);
+    CHECK_THROWS_AS(parse_robot_kind("psychic"), ParameterError);
+}
+
+TEST_CASE("simulation: a trial that cannot finish fails at the time limit", "[simulation]") {
+    // A scripted human that never goes to the joint task: it never completes.
+    const Layout l = line_layout({{3, true}, {5, false}}, 0, 10);
+    auto allocator = make_search_allocator();
+    auto robot = make_robot(RobotKind::reactive, l);
+    TrialOptions options;
+    options.time_limit = 50;
+    const TrialResult r = run_trial(l, *robot, straight_scripted({1}), 1, *allocator, options);
+    CHECK(r.status == TrialStatus::failed);
+}
