@@ -1,0 +1,158 @@
+// Trajectory and belief CSV files (docs/inference.md).
+
+#include "hrc/trajectory_csv.hpp"
+
+#include "hrc/error.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <istream>
+#include <ostream>
+#include <vector>
+
+namespace hrc {
+namespace {
+
+[[noreturn]] void fail(std::string_view source, long line, const std::string& what) {
+    throw InputError(std::string(source) + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
+}
+
+std::string_view trim(std::string_view s) {
+    const auto first = s.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos) return {};
+    const auto last = s.find_last_not_of(" \t\r");
+    return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+    std::vector<std::string_view> fields;
+    std::size_t start = 0;
+    for (;;) {
+        const auto comma = line.find(',', start);
+        fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? line.size() - start
+                                                                                 : comma - start)));
+        if (comma == std::string_view::npos) return fields;
+        start = comma + 1;
+    }
+}
+
+std::string quoted(std::string_view s) {
+    std::string out;
+    out.reserve(s.size() + 2);
+    out.push_back('"');
+    out.append(s);
+    out.push_back('"');
+    return out;
+}
+
+std::string csv_field(std::string_view s) {
+    if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"') out += '"';
+        out += c;
+    }
+    return out + "\"";
+}
+
+}  // namespace
+
+std::string format_number(double value) {
+    if (value == 0) value = 0;  // no "-0"
+    std::array<char, 32> buf{};
+    const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value);
+    return std::string(buf.data(), res.ptr);
+}
+
+Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
+    static constexpr std::array<std::string_view, 3> names = {"t", "x", "y"};
+    std::array<std::size_t, 3> column{};
+    std::size_t n_fields = 0;
+    bool have_header = false;
+    Trajectory out;
+    std::string text;
+    long line = 0;
+    while (std::getline(in, text)) {
+        ++line;
+        std::string_view view = text;
+        if (line == 1 && view.starts_with("\xEF\xBB\xBF")) view.remove_prefix(3);  // UTF-8 BOM
+        if (trim(view).empty()) continue;
+        const auto fields = split(view);
+        if (!have_header) {
+            for (std::size_t c = 0; c < names.size(); ++c) {
+                std::size_t found = fields.size();
+                for (std::size_t f = 0; f < fields.size(); ++f) {
+                    if (fields[f] != names[c]) continue;
+                    if (found != fields.size())
+                        fail(source, line, "header has column " + quoted(names[c]) + " twice");
+                    found = f;
+                }
+                if (found == fields.size())
+                    fail(source, line,
+                         "header " + quoted(trim(view)) + " has no column " + quoted(names[c]) + " (expected t,x,y)");
+                column[c] = found;
+            }
+            n_fields = fields.size();
+            have_header = true;
+            continue;
+        }
+        if (fields.size() != n_fields)
+            fail(source, line,
+                 "expected " + std::to_string(n_fields) + " fields as in the header, got " +
+                     std::to_string(fields.size()));
+        std::array<double, 3> v{};
+        for (std::size_t c = 0; c < names.size(); ++c) {
+            std::string_view f = fields[column[c]];
+            const std::string_view shown = f;
+            if (f.starts_with('+')) f.remove_prefix(1);
+            const auto res = std::from_chars(f.data(), f.data() + f.size(), v[c]);
+            if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
+                fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not a number");
+            if (!std::isfinite(v[c]))
+                fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not finite");
+        }
+        if (!out.empty() && v[0] < out.back().t)
+            fail(source, line,
+                 "t = " + format_number(v[0]) + " is less than the previous row's t = " + format_number(out.back().t));
+        out.push_back({v[0], Vec2(v[1], v[2])});
+    }
+    if (in.bad()) fail(source, 0, "read error");
+    if (!have_header) fail(source, 0, "empty: expected a header t,x,y and at least one row");
+    if (out.empty()) fail(source, 0, "no data rows after the header (expected at least one t,x,y row)");
+    return out;
+}
+
+Trajectory read_trajectory_csv(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path.string() + ": cannot open the trajectory file");
+    return parse_trajectory_csv(in, path.string());
+}
+
+void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory) {
+    out << "t,x,y\n";
+    for (const auto& p : trajectory)
+        out << format_number(p.t) << ',' << format_number(p.pos.x()) << ',' << format_number(p.pos.y()) << '\n';
+}
+
+void write_belief_csv(std::ostream& out, const Layout& layout, const Trajectory& trajectory,
+                      const BeliefTrace& trace) {
+    if (trace.goals != static_cast<int>(layout.tasks.size()) || trace.steps() != trajectory.size())
+        throw ParameterError("write_belief_csv: the trace has " + std::to_string(trace.goals) + " goals and " +
+                             std::to_string(trace.steps()) + " steps, the layout " +
+                             std::to_string(layout.tasks.size()) + " tasks and the trajectory " +
+                             std::to_string(trajectory.size()) + " points");
+    out << "step,t,x,y";
+    for (const auto& task : layout.tasks) out << ',' << csv_field(task.id);
+    out << ",map\n";
+    for (std::size_t k = 0; k < trace.steps(); ++k) {
+        const auto& p = trajectory[k];
+        out << k << ',' << format_number(p.t) << ',' << format_number(p.pos.x()) << ',' << format_number(p.pos.y());
+        for (double prob : trace.row(k)) out << ',' << format_number(prob);
+        const int map = trace.map[k];
+        out << ',' << (map >= 0 ? csv_field(layout.tasks[static_cast<std::size_t>(map)].id) : std::string()) << '\n';
+    }
+}
+
+}  // namespace hrc
