@@ -7,6 +7,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <istream>
 #include <ostream>
@@ -108,7 +109,9 @@ Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
             const std::string_view shown = f;
             if (f.starts_with('+')) f.remove_prefix(1);
             const auto res = std::from_chars(f.data(), f.data() + f.size(), v[c]);
-            if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
+            if (res.ec == std::errc::result_out_of_range && res.ptr == f.data() + f.size())
+                v[c] = std::strtod(std::string(f).c_str(), nullptr);  // overflow: inf; underflow: 0 or subnormal
+            else if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
                 fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not a number");
             if (!std::isfinite(v[c]))
                 fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not finite");

@@ -332,6 +332,8 @@ TEST_CASE("bad trajectory CSV names the source and the line", "[inference][csv]"
     CHECK_THROWS_WITH(parse("t,x,y\n0,1,2\n0.1,1\n"), Contains("walk.csv:3") && Contains("expected 3 fields"));
     CHECK_THROWS_WITH(parse("t,x,y\n0,nan,2\n"), Contains("walk.csv:2") && Contains("not finite"));
     CHECK_THROWS_WITH(parse("t,x,y\n0,1,inf\n"), Contains("walk.csv:2") && Contains("not finite"));
+    CHECK_THROWS_WITH(parse("t,x,y\n0,1e999,2\n"), Contains("walk.csv:2") && Contains("not finite"));
+    CHECK(parse("t,x,y\n0,1e-999,2\n")[0].pos.x() == Approx(0).margin(1e-300));  // underflow is a number
     CHECK_THROWS_WITH(parse("t,x,y\n0,1,\n"), Contains("walk.csv:2") && Contains("not a number"));
     CHECK_THROWS_WITH(parse("t,x,y\n0,1,2x\n"), Contains("walk.csv:2") && Contains("not a number"));
     CHECK_THROWS_WITH(parse("t,x,y\n1,1,2\n0.5,1,2\n"), Contains("walk.csv:3") && Contains("previous"));

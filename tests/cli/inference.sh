@@ -1,0 +1,247 @@
+#!/usr/bin/env bash
+# CLI tests of `hrc trajectory` and `hrc infer`: paths end exactly on the
+# target at the exact arrival time, trajectory | infer converges to the target,
+# a hand-computed case end to end, and robustness against malformed input.
+# Usage: bash inference.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.inference)
+set -uo pipefail
+
+hrc=$(realpath "$1")
+src=$(realpath "$2")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$src"
+
+failures=0
+checks=0
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+# run ARGS...: runs hrc with a 20 s limit, stdin from $stdin (default
+# /dev/null); sets rc, out (stdout), err (stderr).
+stdin=/dev/null
+run() {
+    timeout 20 "$hrc" "$@" >"$tmp/out" 2>"$tmp/err" <"$stdin"
+    rc=$?
+    out=$(cat "$tmp/out")
+    err=$(cat "$tmp/err")
+}
+
+# expect CODE PATTERN ARGS...: exit code CODE; for 1, exactly one line on stderr
+# matching PATTERN (grep -E) and nothing on stdout; for 0, PATTERN matches stdout.
+expect() {
+    local code=$1 pattern=$2
+    shift 2
+    checks=$((checks + 1))
+    run "$@"
+    local what="hrc $*"
+    if ((rc >= 124)); then
+        fail "$what: crashed or hung (exit $rc); stderr: $err"
+        return
+    fi
+    if ((rc != code)); then
+        fail "$what: exit $rc, expected $code; stdout: ${out:0:300}; stderr: $err"
+        return
+    fi
+    case $code in
+    0) grep -Eq -- "$pattern" <<<"$out" || fail "$what: stdout does not match /$pattern/: ${out:0:300}" ;;
+    1)
+        [[ -z $out ]] || fail "$what: printed on stdout: ${out:0:300}"
+        [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "$what: stderr is not one line: $err"
+        grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
+        ;;
+    *) [[ -n $err ]] || fail "$what: usage error without a message" ;;
+    esac
+}
+
+# check CONDITION_DESCRIPTION COMMAND...: one check that COMMAND succeeds.
+check() {
+    local what=$1
+    shift
+    checks=$((checks + 1))
+    "$@" || fail "$what"
+}
+
+# near A B [TOL]: |A - B| <= TOL (default 1e-12)
+near() { awk -v a="$1" -v b="$2" -v t="${3:-1e-12}" 'BEGIN { d = a - b; exit !(d <= t && d >= -t) }'; }
+
+# rows_sum_to_one FILE: every data row's probability columns (5 .. NF-1) sum to 1.
+rows_sum_to_one() {
+    awk -F, 'NR > 1 { s = 0; for (i = 5; i < NF; ++i) { if ($i < 0) exit 1; s += $i }
+                      if (s < 1 - 1e-12 || s > 1 + 1e-12) exit 1 }' "$1"
+}
+
+# column FILE NAME: the values of the column NAME of a CSV file with a header.
+column() {
+    awk -F, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == name) c = i; next } c { print $c }' "$1"
+}
+
+g=data/layouts/examples/grid.json  # human at (1,2); s1 (1,5), s2 (9,5), s3 (5,5), j1 (5,8), j2 (5,2), j3 (9,8)
+
+# --- hrc trajectory ------------------------------------------------------------
+# Straight from the human start to s1, 3 units at speed 1: t = 0, 0.05, ..., 3.
+expect 0 '^t,x,y$' trajectory $g --to s1 --side none
+check "trajectory --side none: 62 lines" test "$(wc -l <<<"$out")" -eq 62
+check "trajectory --side none: starts at the human start" test "$(sed -n 2p <<<"$out")" = "0,1,2"
+check "trajectory --side none: row 3 is t = 0.1 at (1, 2.1)" test "$(sed -n 4p <<<"$out")" = "0.1,1,2.1"
+check "trajectory --side none: ends at t = 3 exactly on s1" test "$(tail -n 1 <<<"$out")" = "3,1,5"
+# --b 0 is straight too.
+expect 0 '^3,1,5$' trajectory $g --to s1 --b 0
+
+# Curved (default: left, a = 0.25, b = 0.35): the last row is the exact arrival on
+# the target, the same whatever dt.
+expect 0 '' trajectory $g --to s2
+cp "$tmp/out" "$tmp/s2.csv"
+last=$(tail -n 1 "$tmp/s2.csv")
+check "trajectory --to s2: ends exactly on s2 ($last)" test "${last#*,}" = "9,5"
+arrival=${last%%,*}
+# The curve is longer than the chord (sqrt(73) = 8.544...) and shorter than the control polygon.
+check "trajectory --to s2: arrival $arrival is beyond the chord" awk -v t="$arrival" 'BEGIN { exit !(t > 8.5440037453 && t < 10.5) }'
+for dt in 0.013 0.5 1 100; do
+    expect 0 '' trajectory $g --to s2 --dt $dt
+    check "trajectory --dt $dt: last row $(tail -n 1 <<<"$out"), expected $last" test "$(tail -n 1 <<<"$out")" = "$last"
+done
+# Left first veers to the left of the direction of travel (cross > 0), right to the right.
+side_of_row2() {  # the sign of cross(target - start, p - start) at the first sample after the start
+    awk -F, -v tx="$1" -v ty="$2" 'NR == 2 { sx = $2; sy = $3 } NR == 3 { c = (tx - sx) * ($3 - sy) - (ty - sy) * ($2 - sx); print (c > 0 ? "left" : c < 0 ? "right" : "none") }'
+}
+expect 0 '' trajectory $g --to s2 --side left
+check "trajectory --side left veers left" test "$(side_of_row2 9 5 <<<"$out")" = left
+expect 0 '' trajectory $g --to s2 --side right
+check "trajectory --side right veers right" test "$(side_of_row2 9 5 <<<"$out")" = right
+# Constant speed: consecutive samples are at most V dt apart and nearly exactly so.
+check "trajectory: samples dt apart along the path" awk -F, 'NR > 2 && prev { d = sqrt(($2 - x) ^ 2 + ($3 - y) ^ 2); dt = $1 - t
+    if (d > dt + 1e-9 || d < dt * (1 - 1e-3)) exit 1 } NR > 1 { x = $2; y = $3; t = $1; prev = 1 }' "$tmp/s2.csv"
+# --from overrides the start; a start on the target is a single row.
+expect 0 '^0,-1,2$' trajectory $g --to s1 --from -1,2 --side none
+check "trajectory --from -1,2: ends at t = 3.6055512754639891" test "$(tail -n 1 <<<"$out")" = "3.605551275463989,1,5"
+expect 0 '^t,x,y'$'\n''0,1,5$' trajectory $g --to s1 --from 1,5
+check "trajectory from the target: one row" test "$(wc -l <<<"$out")" -eq 2
+# Speed 2 halves the time.
+sed 's/"speed": 1.0/"speed": 2.0/' $g >"$tmp/fast.json"
+expect 0 '^1.5,1,5$' trajectory "$tmp/fast.json" --to s1 --side none
+
+# --- trajectory | infer ----------------------------------------------------------
+# Walking to each task makes it the MAP before arrival and near-certain at the end.
+for id in s1 s2 s3 j1 j2 j3; do
+    for side in left right none; do
+        "$hrc" trajectory $g --to $id --side $side >"$tmp/walk.csv" 2>"$tmp/err" || fail "trajectory --to $id: $(cat "$tmp/err")"
+        stdin="$tmp/walk.csv"
+        expect 0 "^step,t,x,y,s1,s2,s3,j1,j2,j3,map\$" infer $g --trajectory -
+        stdin=/dev/null
+        printf '%s\n' "$out" >"$tmp/belief.csv"
+        check "infer $id $side: one row per observation" test "$(wc -l <"$tmp/belief.csv")" -eq "$(wc -l <"$tmp/walk.csv")"
+        check "infer $id $side: step 0 is the uniform prior" test "$(sed -n 2p "$tmp/belief.csv" | cut -d, -f1,5-)" \
+            = "0,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,s1"
+        check "infer $id $side: rows are distributions" rows_sum_to_one "$tmp/belief.csv"
+        check "infer $id $side: t,x,y echo the input exactly" \
+            test "$(cut -d, -f2-4 "$tmp/belief.csv" | tail -n +2)" = "$(tail -n +2 "$tmp/walk.csv")"
+        final=$(tail -n 1 "$tmp/belief.csv")
+        check "infer $id $side: the MAP at arrival is $id: $final" test "${final##*,}" = "$id"
+        p=$(column "$tmp/belief.csv" $id | tail -n 1)
+        check "infer $id $side: P($id) = $p at arrival" awk -v p="$p" 'BEGIN { exit !(p > 0.5) }'
+        # The MAP is the target over the last 30% of a straight walk and the last 15%
+        # of a curved one (measured: from 0% to 60% and to 79% of the way on this
+        # layout; the right-hand curve to j3 passes s2 on the way).
+        n=$(($(wc -l <"$tmp/belief.csv") - 1))
+        from=$([[ $side == none ]] && echo 0.7 || echo 0.85)
+        check "infer $id $side: MAP = $id from $from of the way" \
+            awk -F, -v id=$id -v n=$n -v f=$from 'NR > 1 && NR - 2 >= f * n && $NF != id { exit 1 }' "$tmp/belief.csv"
+    done
+done
+# From a file too, and with the t column anywhere plus extra columns (infer's own output).
+"$hrc" trajectory $g --to j3 >"$tmp/walk.csv"
+expect 0 ',j3$' infer $g --trajectory "$tmp/walk.csv"
+printf '%s\n' "$out" >"$tmp/belief.csv"
+expect 0 ',j3$' infer $g --trajectory "$tmp/belief.csv"
+
+# beta = 0: observations carry no information, every row is uniform, MAP the first task.
+expect 0 '' infer $g --trajectory "$tmp/walk.csv" --beta 0
+check "infer --beta 0: uniform throughout" awk -F, 'NR > 1 { for (i = 5; i < NF; ++i) if ($i != "0.16666666666666666") exit 1; if ($NF != "s1") exit 1 }' <<<"$out"
+
+# --- The hand-computed case of tests/test_inference.cpp, end to end -------------
+# Goals g0 = (2,0), g1 = (0,2); K = 4; (0,0) -> (0.5,0.1) -> (1,0.3).
+printf '{"human":[0,0],"robot":[5,5],"tasks":[{"id":"g0","type":"single","pos":[2,0]},{"id":"g1","type":"joint","pos":[0,2]}]}\n' >"$tmp/two.json"
+printf 't,x,y\n0,0,0\n0.5,0.5,0.1\n1,1,0.3\n' >"$tmp/two.csv"
+expect 0 '^step,t,x,y,g0,g1,map$' infer "$tmp/two.json" --trajectory "$tmp/two.csv" --headings 4
+row1=$(sed -n 3p <<<"$out")
+row2=$(sed -n 4p <<<"$out")
+IFS=, read -r _ _ _ _ p0 p1 map <<<"$row1"
+check "hand case step 1: P(g0) = $p0, expected 0.6920937555127517" near "$p0" 0.6920937555127517
+check "hand case step 1: MAP $map" test "$map" = g0
+IFS=, read -r _ _ _ _ p0 p1 map <<<"$row2"
+check "hand case step 2: P(g0) = $p0, expected 0.8395919681543574" near "$p0" 0.8395919681543574
+check "hand case step 2: P(g1) = $p1, expected 0.16040803184564245" near "$p1" 0.16040803184564245
+# A zero-length step changes nothing; a single row is the prior alone.
+printf 't,x,y\n0,0,0\n0.5,0.5,0.1\n0.7,0.5,0.1\n' >"$tmp/stay.csv"
+expect 0 '' infer "$tmp/two.json" --trajectory "$tmp/stay.csv" --headings 4
+check "zero step: rows 1 and 2 equal" test "$(sed -n 3p <<<"$out" | cut -d, -f5-)" = "$(sed -n 4p <<<"$out" | cut -d, -f5-)"
+printf 't,x,y\n0,3,3\n' >"$tmp/one.csv"
+expect 0 '^0,0,3,3,0.5,0.5,g0$' infer "$tmp/two.json" --trajectory "$tmp/one.csv"
+
+# --- Bad trajectory CSV: exit 1, one line naming the file and the line --------
+bad_csv() {  # NAME CONTENT PATTERN: PATTERN follows the file name in the message
+    printf '%b' "$2" >"$tmp/$1.csv"
+    expect 1 "^hrc: $tmp/$1.csv$3" infer $g --trajectory "$tmp/$1.csv"
+}
+bad_csv empty '' ': empty'
+bad_csv header_only 't,x,y\n' ': no data rows'
+bad_csv blank_lines '\n\n  \n' ': empty'
+bad_csv missing_y 't,x\n0,1\n' ':1: .*"y"'
+bad_csv missing_t 'x,y\n1,2\n' ':1: .*"t"'
+bad_csv not_number 't,x,y\n0,1,2\n0.05,1,abc\n' ':3: column y: "abc" is not a number'
+bad_csv trailing 't,x,y\n0,1,2x\n' ':2: column y: "2x" is not a number'
+bad_csv empty_field 't,x,y\n0,,2\n' ':2: column x: "" is not a number'
+bad_csv nan 't,x,y\n0,1,2\n0.05,nan,2\n' ':3: column x: "nan" is not finite'
+bad_csv inf 't,x,y\n0,1,2\n0.05,1,-inf\n' ':3: column y: "-inf" is not finite'
+bad_csv huge 't,x,y\n0,1e999,2\n' ':2: column x: "1e999" is not finite'
+bad_csv short_row 't,x,y\n0,1,2\n0.05,1\n' ':3: expected 3 fields'
+bad_csv long_row 't,x,y\n0,1,2,3\n' ':2: expected 3 fields'
+bad_csv backwards 't,x,y\n1,1,2\n0.5,1,2\n' ':3: t = 0.5 is less than'
+head -c 300 /dev/urandom >"$tmp/garbage.csv"
+expect 1 "$tmp/garbage.csv" infer $g --trajectory "$tmp/garbage.csv"
+expect 1 "$tmp/missing.csv: cannot open" infer $g --trajectory "$tmp/missing.csv"
+mkdir "$tmp/dir.csv"
+expect 1 "$tmp/dir.csv" infer $g --trajectory "$tmp/dir.csv"
+printf 't,x,y\n0,1,2\nzz,1,2\n' >"$tmp/stdin.csv"
+stdin="$tmp/stdin.csv"
+expect 1 '<stdin>:3: column t: "zz" is not a number' infer $g --trajectory -
+stdin=/dev/null
+expect 1 "$tmp/nolayout.json" infer "$tmp/nolayout.json" --trajectory "$tmp/two.csv"
+
+# --- Bad options ---------------------------------------------------------------------
+for v in -1 nan inf; do expect 1 'beta' infer $g --trajectory "$tmp/two.csv" --beta $v; done
+for v in 0 1 1.5 -0.1 nan; do expect 1 'gamma' infer $g --trajectory "$tmp/two.csv" --gamma $v; done
+expect 1 'utility' infer $g --trajectory "$tmp/two.csv" --utility nan
+expect 1 'cost' infer $g --trajectory "$tmp/two.csv" --cost inf
+for v in 2 0 -5 100000000; do expect 1 'headings' infer $g --trajectory "$tmp/two.csv" --headings $v; done
+# Bad options are reported before any file is read.
+expect 1 'gamma' infer "$tmp/nolayout.json" --trajectory "$tmp/missing.csv" --gamma 2
+expect 1 '--to: .* has no task with id "zz"' trajectory $g --to zz
+for v in 0 -1 nan inf; do expect 1 '--dt' trajectory $g --to s1 --dt $v; done
+expect 1 '10\^7 rows' trajectory $g --to s1 --dt 1e-9
+for v in -0.1 1.5 nan; do expect 1 'parameter a' trajectory $g --to s1 --a $v; done
+for v in -1 inf; do expect 1 'parameter b' trajectory $g --to s1 --b $v; done
+expect 1 '--from: "1" is not a point' trajectory $g --to s1 --from 1
+expect 1 '--from: "1,x" is not a point' trajectory $g --to s1 --from 1,x
+expect 1 '--from: "1,2,3" is not a point' trajectory $g --to s1 --from 1,2,3
+expect 1 '--from: "nan,1" is not a point' trajectory $g --to s1 --from nan,1
+expect 1 "$tmp/nolayout.json" trajectory "$tmp/nolayout.json" --to s1
+
+# Usage errors: exit 2.
+expect 2 '' infer
+expect 2 '' infer $g
+expect 2 '' infer $g --trajectory
+expect 2 '' infer $g --trajectory "$tmp/two.csv" --headings 2.5
+expect 2 '' infer $g --trajectory "$tmp/two.csv" --beta abc
+expect 2 '' infer $g --trajectory "$tmp/two.csv" --bogus
+expect 2 '' trajectory
+expect 2 '' trajectory $g
+expect 2 '' trajectory $g --to s1 --side up
+expect 2 '' trajectory $g --to s1 --dt abc
+expect 0 'trajectory' infer --help
+expect 0 '--side' trajectory --help
+
+echo "cli.inference: $((checks - failures)) passed, $failures failed"
+((failures == 0))
