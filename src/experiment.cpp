@@ -4,9 +4,6 @@
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
 
-#if HRC_HAS_GLPK
-#include "hrc/milp_allocator.hpp"
-#endif
 
 #include <sched.h>
 
@@ -34,15 +31,6 @@ AllocatorKind parse_allocator_kind(std::string_view text) {
     if (text == "search") return AllocatorKind::search;
     if (text == "milp") return AllocatorKind::milp;
     throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
-}
-
-std::unique_ptr<Allocator> make_allocator(AllocatorKind kind, AllocatorOptions options) {
-    if (kind == AllocatorKind::search) return make_search_allocator(options);
-#if HRC_HAS_GLPK
-    return make_milp_allocator(options);
-#else
-    throw ParameterError("allocator \"milp\" needs hrc built with GLPK (HRC_WITH_GLPK=ON)");
-#endif
 }
 
 std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir) {
@@ -161,7 +149,8 @@ int available_cpus() {
 }
 
 std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
-                       const std::vector<TrialSpec>& trials, int jobs, const RunCallbacks& callbacks) {
+                       const std::vector<TrialSpec>& trials, int jobs, const AllocatorFactory& make_allocator,
+                       const RunCallbacks& callbacks) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
     for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
     const std::size_t total = trials.size();
@@ -174,7 +163,14 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
     std::exception_ptr error;
 
     auto worker = [&] {
-        auto allocator = make_allocator(settings.allocator, {settings.allocator_time_limit});
+        std::unique_ptr<Allocator> allocator;
+        try {
+            allocator = make_allocator();
+        } catch (...) {
+            std::lock_guard lock(mutex);
+            if (!error) error = std::current_exception();
+            return;
+        }
         TrialOptions options = settings.trial;
         options.trace = nullptr;
         for (;;) {

@@ -6,5 +6,5 @@ target_link_libraries(hrc_cli PRIVATE hrc::hrc CLI11::CLI11 nlohmann_json::nlohm
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_cli PRIVATE hrc::glpk)
 endif()
-target_compile_definitions(hrc_cli PRIVATE HRC_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(hrc_cli PRIVATE HRC_VERSION="${PROJECT_VERSION}" HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 install(TARGETS hrc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

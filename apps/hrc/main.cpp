@@ -13,12 +13,15 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     hrc::cli::register_allocate(app);
     hrc::cli::register_inference(app);
+    hrc::cli::register_simulation(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         // --help and --version are "errors" with exit code 0.
         const int rc = app.exit(e);
         return rc == 0 ? 0 : 2;
+    } catch (const hrc::cli::Exit& e) {
+        return e.code;
     } catch (const hrc::Error& e) {
         std::cerr << "hrc: " << e.what() << "\n";
         return 1;

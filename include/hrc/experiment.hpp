@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,8 +27,10 @@ Design parse_design(std::string_view text);  // throws ParameterError
 enum class AllocatorKind { search, milp };
 std::string_view to_string(AllocatorKind kind);
 AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterError
-/// A new allocator of this kind (milp needs hrc::glpk; see make_allocator in experiment.cpp).
-std::unique_ptr<Allocator> make_allocator(AllocatorKind kind, AllocatorOptions options = {});
+
+/// Makes one allocator per worker thread. The core library cannot make the
+/// milp allocator (that is hrc::glpk), so the caller supplies the factory.
+using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
 
 struct NamedLayout {
     std::string name;  // file stem, the `layout` column
@@ -91,12 +94,13 @@ struct RunCallbacks {
     const std::atomic<bool>* stop = nullptr;
 };
 
-/// Runs the given trials on `jobs` threads, each with its own allocator.
+/// Runs the given trials on `jobs` threads, each with its own allocator from `make_allocator`.
 /// Rows are reported in order; after a stop, rows finished out of order are
 /// reported too (in index order), so no finished trial is lost.
 /// Returns the number of trials reported.
 std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
-                       const std::vector<TrialSpec>& trials, int jobs, const RunCallbacks& callbacks);
+                       const std::vector<TrialSpec>& trials, int jobs, const AllocatorFactory& make_allocator,
+                       const RunCallbacks& callbacks);
 
 /// The number of CPUs this process may use (sched_getaffinity), at least 1.
 int available_cpus();

@@ -1,0 +1,354 @@
+// `hrc simulate`, `hrc experiment` and `hrc merge`: parse, call the library, print.
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+
+#include "hrc/error.hpp"
+#include "hrc/experiment.hpp"
+#include "hrc/problem_builder.hpp"
+#include "hrc/run_files.hpp"
+#include "hrc/simulation.hpp"
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace hrc::cli {
+namespace {
+
+/// Human model and inference options shared by simulate and experiment.
+struct ModelArgs {
+    std::string human = "boltzmann";
+    std::string order;
+    double alpha = 0.9;
+    double beta_choice = 1.05;
+    double bezier_a = 0.25, bezier_b = 0.35;
+    bool straight = false;
+    double dt = 0.05;
+    double time_limit = 1000;
+    std::string allocator = "search";
+    InferenceParams inference;
+};
+
+void add_model_options(CLI::App& cmd, ModelArgs& m) {
+    cmd.add_option("--human", m.human, "human model")
+        ->check(CLI::IsMember({"boltzmann", "optimal", "epsilon", "scripted"}))
+        ->capture_default_str();
+    cmd.add_option("--order", m.order, "scripted human: task ids in order, ID,ID,...");
+    cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
+    cmd.add_option("--beta-choice", m.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
+    cmd.add_option("--bezier-a", m.bezier_a, "human motion: control point along the track")->capture_default_str();
+    cmd.add_option("--bezier-b", m.bezier_b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
+    cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)");
+    cmd.add_option("--dt", m.dt, "observation time step [s]")->capture_default_str();
+    cmd.add_option("--time-limit", m.time_limit, "simulated seconds before a trial fails")->capture_default_str();
+    cmd.add_option("--allocator", m.allocator, "task allocator")
+        ->check(CLI::IsMember({"search", "milp"}))
+        ->capture_default_str();
+    cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str();
+    cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str();
+    cmd.add_option("--utility", m.inference.utility, "inference: goal reward U")->capture_default_str();
+    cmd.add_option("--cost", m.inference.cost, "inference: running cost c")->capture_default_str();
+    cmd.add_option("--headings", m.inference.headings, "inference: headings K")->capture_default_str();
+}
+
+HumanModel human_model(const ModelArgs& m, const Layout* layout) {
+    HumanModel h;
+    h.kind = parse_human_kind(m.human);
+    h.alpha = m.alpha;
+    h.beta_choice = m.beta_choice;
+    h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
+    if (!m.order.empty()) {
+        if (!layout) throw ParameterError("--order: a scripted order needs a single layout (hrc simulate)");
+        std::stringstream ids(m.order);
+        for (std::string id; std::getline(ids, id, ',');) h.script.push_back(require_task(*layout, id, "--order"));
+    }
+    if (h.kind == HumanKind::scripted && h.script.empty())
+        throw ParameterError("--human scripted needs --order ID,ID,...");
+    validate(m.inference);
+    return h;
+}
+
+std::string number(double x) {
+    std::ostringstream out;
+    out.precision(17);
+    out << x;
+    return out.str();
+}
+
+// ---------------------------------------------------------------------------
+// hrc simulate
+
+struct SimulateArgs {
+    std::string layout;
+    std::string robot;
+    std::uint64_t seed = 1;
+    std::string trace;
+    ModelArgs model;
+};
+
+void simulate(const SimulateArgs& a) {
+    const Layout layout = load_layout(a.layout);
+    const HumanModel human = human_model(a.model, &layout);
+    const RobotKind kind = parse_robot_kind(a.robot);
+    auto robot = make_robot(kind, layout, a.model.inference);
+    auto allocator = make_named_allocator(a.model.allocator, {}, "--allocator");
+    TrialOptions options;
+    options.dt = a.model.dt;
+    options.time_limit = a.model.time_limit;
+    std::ofstream trace;
+    if (!a.trace.empty()) {
+        trace.open(a.trace, std::ios::binary | std::ios::trunc);
+        if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing");
+        options.trace = &trace;
+    }
+    const TrialResult r = run_trial(layout, *robot, human, a.seed, *allocator, options);
+    if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error");
+    nlohmann::ordered_json out;
+    out["layout"] = layout.name;
+    out["robot"] = to_string(kind);
+    out["human"] = to_string(human.kind);
+    out["seed"] = a.seed;
+    out["status"] = to_string(r.status);
+    out["completion_time"] = r.completion_time;
+    out["robot_single"] = r.robot_single;
+    out["human_single"] = r.human_single;
+    out["both_single"] = r.both_single;
+    out["contested"] = r.contested;
+    out["single_tasks"] = r.single_tasks;
+    out["replans"] = r.replans;
+    out["error_rate"] = r.error_rate ? nlohmann::ordered_json(*r.error_rate) : nlohmann::ordered_json(nullptr);
+    out["allocator_ms"] = r.allocator_seconds * 1e3;
+    std::cout << out.dump() << "\n";
+}
+
+// ---------------------------------------------------------------------------
+// hrc experiment
+
+std::atomic<bool> interrupted{false};
+extern "C" void on_signal(int) { interrupted.store(true); }
+
+struct ExperimentArgs {
+    std::string layouts;
+    std::string design = "paper";
+    int participants = 196;
+    std::uint64_t seed = 1;
+    int jobs = 0;
+    std::string shard = "1/1";
+    std::string out;
+    bool resume = false;
+    bool timings = false;
+    bool progress = false;
+    ModelArgs model;
+};
+
+std::filesystem::path default_layouts() {
+    const std::filesystem::path paper = std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper";
+    if (std::filesystem::is_directory(paper)) return paper;
+    return std::filesystem::path(HRC_DATA_DIR) / "layouts" / "examples";
+}
+
+class Progress {
+public:
+    explicit Progress(bool on) : on_(on), start_(std::chrono::steady_clock::now()) {}
+    void update(std::size_t done, std::size_t total, bool final = false) {
+        if (!on_) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (!final && now - last_ < std::chrono::milliseconds(200)) return;
+        last_ = now;
+        const double secs = std::chrono::duration<double>(now - start_).count();
+        const double rate = secs > 0 ? static_cast<double>(done) / secs : 0.0;
+        const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+        std::fprintf(stderr, "\rhrc experiment: %zu/%zu trials, %.0f trials/s, ETA %.0f s   ", done, total, rate, eta);
+        if (final) std::fprintf(stderr, "\n");
+        std::fflush(stderr);
+    }
+
+private:
+    bool on_;
+    std::chrono::steady_clock::time_point start_, last_{};
+};
+
+int experiment(const ExperimentArgs& a) {
+    ExperimentSettings settings;
+    settings.design = parse_design(a.design);
+    settings.participants = a.participants;
+    settings.seed = a.seed;
+    settings.allocator = parse_allocator_kind(a.model.allocator);
+    settings.human = human_model(a.model, nullptr);
+    settings.inference = a.model.inference;
+    settings.trial.dt = a.model.dt;
+    settings.trial.time_limit = a.model.time_limit;
+    const Shard shard = parse_shard(a.shard);
+    const int jobs = a.jobs > 0 ? a.jobs : available_cpus();
+    if (a.resume && a.out.empty()) throw ParameterError("--resume needs --out FILE.csv");
+
+    const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
+    const auto all = make_trials(settings, layouts);
+    const auto [begin, end] = shard_range(all.size(), shard);
+    const RunMeta meta{settings_json(settings, layouts), shard, begin, end, all.size(), a.timings};
+    const std::string header = csv_header(a.timings);
+
+    // The rows this run already has (resume) and the trials still to run.
+    std::vector<std::string> kept;
+    std::vector<TrialSpec> todo;
+    std::vector<std::string> keys;  // per shard trial, its key
+    for (std::size_t i = begin; i < end; ++i)
+        keys.push_back(trial_key(all[i], layouts[static_cast<std::size_t>(all[i].layout)].name));
+    std::ofstream file;
+    std::ostream* out = &std::cout;
+    const std::filesystem::path path = a.out;
+    if (!a.out.empty()) {
+        std::set<std::string> have;
+        if (a.resume && std::filesystem::exists(path)) {
+            const RunMeta old = read_meta(path);
+            if (old.settings != meta.settings || old.shard.index != shard.index || old.shard.count != shard.count ||
+                old.timings != a.timings)
+                throw InputError(path.string() + ": was written with other settings (see " + meta_path(path).string() +
+                                 "); resume with the same options, or choose another --out");
+            TrialCsv csv = read_trial_csv(path);
+            if (csv.header != header) throw InputError(path.string() + ": its header is not " + header);
+            const std::set<std::string> valid(keys.begin(), keys.end());
+            for (auto& row : csv.rows) {
+                const std::string key = trial_key(row);
+                if (!valid.count(key)) throw InputError(path.string() + ": row for trial " + key + " is not in this run");
+                if (!have.insert(key).second) throw InputError(path.string() + ": trial " + key + " appears twice");
+                kept.push_back(std::move(row));
+            }
+            // Rewrite without a torn last row, then append.
+            {
+                std::ofstream rewrite(path, std::ios::binary | std::ios::trunc);
+                rewrite << header << '\n';
+                for (const auto& row : kept) rewrite << row << '\n';
+                if (!rewrite) throw InputError(path.string() + ": cannot write");
+            }
+            file.open(path, std::ios::binary | std::ios::app);
+        } else {
+            file.open(path, std::ios::binary | std::ios::trunc);
+            if (file) file << header << '\n';
+        }
+        if (!file) throw InputError(path.string() + ": cannot open for writing");
+        write_meta(path, meta);
+        out = &file;
+        for (std::size_t i = begin; i < end; ++i)
+            if (!have.count(keys[i - begin])) todo.push_back(all[i]);
+    } else {
+        std::cout << header << '\n';
+        todo.assign(all.begin() + static_cast<std::ptrdiff_t>(begin), all.begin() + static_cast<std::ptrdiff_t>(end));
+    }
+
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    Progress progress(a.progress || isatty(STDERR_FILENO));
+    std::vector<std::string> fresh;
+    RunCallbacks callbacks;
+    callbacks.stop = &interrupted;
+    callbacks.on_row = [&](std::size_t, const TrialRow& row) {
+        fresh.push_back(csv_row(row, a.timings));
+        *out << fresh.back() << '\n';
+        out->flush();  // a finished trial is never lost
+    };
+    callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
+    const std::string allocator_name = a.model.allocator;
+    run_trials(settings, layouts, todo, jobs,
+               [&] { return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator"); },
+               callbacks);
+    progress.update(fresh.size(), todo.size(), true);
+    if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error");
+    if (interrupted.load()) {
+        std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
+                     kept.size() + fresh.size(), keys.size(), a.out.empty() ? "stdout" : a.out.c_str());
+        return 130;
+    }
+    std::vector<std::string> rows = kept;
+    rows.insert(rows.end(), fresh.begin(), fresh.end());
+    if (!kept.empty()) {
+        // A resumed run: put the rows in trial order, as an uninterrupted run has them.
+        std::map<std::string, const std::string*> by_key;
+        for (const auto& row : rows) by_key[trial_key(row)] = &row;
+        const std::filesystem::path tmp = path.string() + ".tmp";
+        {
+            std::ofstream sorted(tmp, std::ios::binary | std::ios::trunc);
+            sorted << header << '\n';
+            for (const auto& key : keys) sorted << *by_key.at(key) << '\n';
+            if (!sorted) throw InputError(tmp.string() + ": cannot write");
+        }
+        file.close();
+        std::filesystem::rename(tmp, path);
+    }
+    std::cerr << summary_table(rows, layouts);
+    return 0;
+}
+
+// ---------------------------------------------------------------------------
+// hrc merge
+
+void merge(const std::vector<std::string>& files, const std::string& out_path) {
+    std::vector<std::filesystem::path> shards(files.begin(), files.end());
+    if (out_path.empty()) {
+        merge_shards(shards, std::cout);
+        return;
+    }
+    std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(out_path + ": cannot open for writing");
+    const RunMeta merged = merge_shards(shards, out);
+    if (!out.flush()) throw InputError(out_path + ": write error");
+    write_meta(out_path, merged);
+}
+
+}  // namespace
+
+void register_simulation(CLI::App& app) {
+    auto sim_args = std::make_shared<SimulateArgs>();
+    CLI::App* sim = app.add_subcommand("simulate", "run one trial and print its result as JSON");
+    sim->add_option("layout", sim_args->layout, "layout file (JSON)")->required();
+    sim->add_option("--robot", sim_args->robot, "robot policy")
+        ->required()
+        ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
+    sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream")->capture_default_str();
+    sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
+    add_model_options(*sim, sim_args->model);
+    sim->callback([sim_args] { simulate(*sim_args); });
+
+    auto ex_args = std::make_shared<ExperimentArgs>();
+    CLI::App* ex = app.add_subcommand("experiment", "run a batch of trials (MODEL.md 8) and write CSV");
+    ex->add_option("--layouts", ex_args->layouts, "folder of layouts (default: the shipped paper stimuli)");
+    ex->add_option("--design", ex_args->design, "paper or all")
+        ->check(CLI::IsMember({"paper", "all"}))
+        ->capture_default_str();
+    ex->add_option("--participants", ex_args->participants, "simulated participants")
+        ->check(CLI::Range(1, 10000000))
+        ->capture_default_str();
+    ex->add_option("--seed", ex_args->seed, "experiment seed")->capture_default_str();
+    ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
+        ->check(CLI::Range(1, 4096));
+    ex->add_option("--shard", ex_args->shard, "run only shard K of N: K/N")->capture_default_str();
+    ex->add_option("--out", ex_args->out, "CSV file (default: stdout); its settings go to FILE.meta.json");
+    ex->add_flag("--resume", ex_args->resume, "run only the trials missing from --out");
+    ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
+    ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
+    add_model_options(*ex, ex_args->model);
+    ex->callback([ex_args] {
+        const int rc = experiment(*ex_args);
+        if (rc != 0) throw Exit{rc};
+    });
+
+    auto merge_files = std::make_shared<std::vector<std::string>>();
+    auto merge_out = std::make_shared<std::string>();
+    CLI::App* mg = app.add_subcommand("merge", "check that shard CSVs form one complete run and write it");
+    mg->add_option("shards", *merge_files, "shard CSV files (each with its .meta.json)")->required();
+    mg->add_option("--out", *merge_out, "merged CSV file (default: stdout)");
+    mg->callback([merge_files, merge_out] { merge(*merge_files, *merge_out); });
+}
+
+}  // namespace hrc::cli
