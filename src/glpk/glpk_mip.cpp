@@ -181,6 +181,20 @@ void load(glp_prob* prob, const LinearModel& model) {
     });
 }
 
+// The warm start: at the first heuristic call, the given point becomes the incumbent.
+struct WarmStart {
+    const double* x = nullptr;  // 1-based, as glp_ios_heur_sol wants it
+    bool offered = false;
+    bool accepted = false;
+};
+
+extern "C" void offer_start(glp_tree* tree, void* info) {
+    auto* warm = static_cast<WarmStart*>(info);
+    if (warm->offered || glp_ios_reason(tree) != GLP_IHEUR) return;
+    warm->offered = true;
+    warm->accepted = glp_ios_heur_sol(tree, warm->x) == 0;
+}
+
 int milliseconds(double seconds) {
     const double ms = std::ceil(seconds * 1000.0);
     if (!(ms >= 1.0)) return 1;
@@ -202,16 +216,22 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
     glp_iocp parm;
     guarded([&] { glp_init_iocp(&parm); });
     parm.msg_lev = GLP_MSG_OFF;
-    parm.presolve = settings.presolve ? GLP_ON : GLP_OFF;
+    const bool warm = !settings.start.empty();
+    if (warm && settings.start.size() != model.cols().size())
+        throw SolverError("MILP model: the start point has " + std::to_string(settings.start.size()) +
+                          " values for " + std::to_string(model.n_cols()) + " columns");
+    const bool use_presolve = settings.presolve && !warm;
+    parm.presolve = use_presolve ? GLP_ON : GLP_OFF;
     const int cuts = settings.cuts ? GLP_ON : GLP_OFF;
     parm.mir_cuts = parm.gmi_cuts = parm.cov_cuts = parm.clq_cuts = cuts;
     parm.tm_lim = milliseconds(settings.time_limit);
     parm.mip_gap = 0.0;
     parm.tol_obj = settings.tol_obj;
+    if (settings.branch_last_fractional) parm.br_tech = GLP_BR_LFV;
 
     MipResult result;
     int code = 0;
-    if (!settings.presolve) {
+    if (!use_presolve) {
         // Without the MIP presolver glp_intopt needs an optimal LP basis first.
         glp_smcp lp;
         guarded([&] { glp_init_smcp(&lp); });
@@ -232,6 +252,17 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
             result.glpk_code = code;
             return result;  // failed
         }
+    }
+    // Filled before glp_intopt so that the callback allocates nothing.
+    std::vector<double> start_1based;
+    WarmStart start;
+    if (warm) {
+        start_1based.assign(settings.start.size() + 1, 0.0);
+        for (int c = 0; c < model.n_cols(); ++c)
+            start_1based[static_cast<std::size_t>(glpk_index(c))] = settings.start[static_cast<std::size_t>(c)];
+        start.x = start_1based.data();
+        parm.cb_func = offer_start;
+        parm.cb_info = &start;
     }
     code = guarded([&] { return glp_intopt(prob, &parm); });
     result.glpk_code = code;

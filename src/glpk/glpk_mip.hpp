@@ -49,8 +49,16 @@ private:
 
 struct MipSettings {
     double time_limit = 1.0;  // [s], rounded up to whole milliseconds (GLPK's tm_lim)
-    bool presolve = true;
+    /// A feasible point (one value per column) handed to GLPK as its first
+    /// incumbent. GLPK's MIP presolver is then off for the solve: with it on,
+    /// an incumbent that was already optimal made glp_intopt report GLP_OPT
+    /// with objective 0 and garbage columns (MODEL.md 5).
+    std::vector<double> start;
+    bool presolve = true;  // when there is no start
     bool cuts = false;     // MIR, Gomory, cover and clique cuts together
+    /// Branch on the last fractional column (GLP_BR_LFV) rather than GLPK's
+    /// default Driebeck-Tomlin heuristic, for models whose column order makes that work.
+    bool branch_last_fractional = false;
     double tol_obj = 1e-9;  // GLPK's relative pruning tolerance (its default 1e-7 is too coarse here)
 };
 

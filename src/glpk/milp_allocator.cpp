@@ -56,6 +56,8 @@ struct Instance {
     std::vector<double> earliest;                // lower bound of C_j
 
     double dist(int i, int j) const { return d[static_cast<std::size_t>(i * n + j)]; }
+    // Lower bound of C_i when agent v visits task i.
+    double done(int v, int i) const { return joint[i] ? earliest[i] : arrive[v][i]; }
 };
 
 Instance make_instance(const AllocationProblem& problem) {
@@ -139,9 +141,21 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
     m.n = n;
     m.arc.assign(static_cast<std::size_t>(2 * (n + 1) * n), -1);
     auto& lp = m.lp;
+    const bool any_joint = std::find(in.joint.begin(), in.joint.end(), 1) != in.joint.end();
+    // Rows over arcs: an arc that touches a single task can be used by one
+    // agent only, so one row serves both agents; joint-to-joint arcs get one
+    // row per agent. `first_agent..last_agent` is the group a row sums over.
+    struct Group {
+        int first_agent, last_agent;
+    };
+    auto groups = [](bool per_agent) {
+        return per_agent ? std::vector<Group>{{0, 0}, {1, 1}} : std::vector<Group>{{0, 1}};
+    };
 
-    // Arcs. A forced first task is its agent's only start arc, fixed to 1, and
-    // no other arc enters it; an arc that cannot end by the bound is left out.
+    // Arcs, per agent: start arcs, then task arcs by tail (this order suits
+    // GLPK's last-fractional-variable branching best). A forced first task is
+    // its agent's only start arc, fixed to 1, and no other arc enters it; an
+    // arc that cannot end by the bound is left out.
     for (int v = 0; v < 2; ++v) {
         const int f = in.first[v];
         for (int j = 0; j < n; ++j) {
@@ -150,14 +164,14 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
         }
         for (int i = 0; i < n; ++i) {
             if (!in.may_visit[v][i]) continue;
-            const double done_i = in.joint[i] ? in.earliest[i] : in.arrive[v][i];
             for (int j = 0; j < n; ++j) {
                 if (j == i || j == f || !in.may_visit[v][j]) continue;
-                if (done_i + in.dist(i, j) > bound) continue;
+                if (in.done(v, i) + in.dist(i, j) > bound) continue;
                 m.arc_col(v, i, j) = lp.add_col(0, 1, 0, true);
             }
         }
     }
+    // Completion times in their windows, and the makespan.
     m.c0 = lp.n_cols();
     for (int j = 0; j < n; ++j)
         lp.add_col(in.earliest[j], std::max(bound, in.earliest[j]), objective == Objective::total ? 1 : 0, false);
@@ -165,20 +179,20 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
     m.t = lp.add_col(t_low, std::max(bound, t_low), objective == Objective::makespan ? 1 : 0, false);
 
     // Visits: a single task once over both agents, a joint task once per agent.
-    for (int j = 0; j < n; ++j) {
-        for (int v = 0; v < 2; ++v) {
-            for (int i = -1; i < n; ++i)
-                if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, 1);
-            if (in.joint[j]) lp.end_row(1, 1);
+    for (int j = 0; j < n; ++j)
+        for (const Group g : groups(in.joint[j])) {
+            for (int v = g.first_agent; v <= g.last_agent; ++v)
+                for (int i = -1; i < n; ++i)
+                    if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, 1);
+            lp.end_row(1, 1);
         }
-        if (!in.joint[j]) lp.end_row(1, 1);
-    }
-    // Continuity: out(v, i) <= in(v, i); the start is left at most once.
+    // Continuity: out(v, i) <= in(v, i); the start is left at most once, and
+    // exactly once when there is a joint task (both agents have work).
     for (int v = 0; v < 2; ++v) {
         bool any = false;
         for (int j = 0; j < n; ++j)
             if (const int c = m.arc_col(v, -1, j); c >= 0) lp.add_entry(c, 1), any = true;
-        if (any) lp.end_row(-inf, 1);
+        if (any) lp.end_row(any_joint ? 1 : -inf, 1);
         else lp.discard_row();
         for (int i = 0; i < n; ++i) {
             bool out = false;
@@ -193,40 +207,51 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
             lp.end_row(-inf, 0);
         }
     }
-    // Precedence: C_j - C_i - M sum_v x^v_ij >= d_ij - M, with M = d_ij + bound - earliest_j
-    // so that the row is void at x = 0. Only one agent can use an arc that touches
-    // a single task, so one row serves both; joint-to-joint arcs get a row per agent.
+    // No 2-cycles: x_ij + x_ji <= 1 (implied by the times, but not in the LP relaxation).
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j)
+            for (const Group g : groups(in.joint[i] && in.joint[j])) {
+                bool any = false;
+                for (int v = g.first_agent; v <= g.last_agent; ++v) {
+                    const int a = m.arc_col(v, i, j), b = m.arc_col(v, j, i);
+                    if (a < 0 || b < 0) continue;
+                    lp.add_entry(a, 1);
+                    lp.add_entry(b, 1);
+                    any = true;
+                }
+                if (any) lp.end_row(-inf, 1);
+                else lp.discard_row();
+            }
+    // Precedence: C_j - C_i - M sum_v x^v_ij >= d_ij - M, with the big-M
+    // M = d_ij + bound - earliest_j, the least that leaves the row void at x = 0.
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             if (i == j) continue;
             const double big_m = in.dist(i, j) + bound - in.earliest[j];
-            auto precedence_row = [&](int first_agent, int last_agent) {
+            for (const Group g : groups(in.joint[i] && in.joint[j])) {
                 bool any = false;
-                for (int v = first_agent; v <= last_agent; ++v)
+                for (int v = g.first_agent; v <= g.last_agent; ++v)
                     if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, -big_m), any = true;
                 if (!any) {
                     lp.discard_row();
-                    return;
+                    continue;
                 }
                 lp.add_entry(m.c0 + j, 1);
                 lp.add_entry(m.c0 + i, -1);
                 lp.end_row(in.dist(i, j) - big_m, inf);
-            };
-            if (in.joint[i] && in.joint[j]) {
-                precedence_row(0, 0);
-                precedence_row(1, 1);
-            } else {
-                precedence_row(0, 1);
             }
         }
-    // From the start: C_j >= ds_vj x^v_sj, where the window does not imply it.
-    for (int v = 0; v < 2; ++v)
-        for (int j = 0; j < n; ++j)
-            if (const int c = m.arc_col(v, -1, j); c >= 0 && in.ds[v][j] > in.earliest[j]) {
-                lp.add_entry(m.c0 + j, 1);
-                lp.add_entry(c, -in.ds[v][j]);
-                lp.end_row(0, inf);
-            }
+    // Arrival: C_j >= sum over the arcs into j of (earliest completion of the
+    // tail + travel) x, which also times the start arcs (C_j >= ds_vj x^v_sj).
+    for (int j = 0; j < n; ++j)
+        for (const Group g : groups(in.joint[j])) {
+            for (int v = g.first_agent; v <= g.last_agent; ++v)
+                for (int i = -1; i < n; ++i)
+                    if (const int c = m.arc_col(v, i, j); c >= 0)
+                        lp.add_entry(c, -(i < 0 ? in.ds[v][j] : in.done(v, i) + in.dist(i, j)));
+            lp.add_entry(m.c0 + j, 1);
+            lp.end_row(0, inf);
+        }
     // The makespan: T >= C_j, and T >= each agent's route length.
     for (int j = 0; j < n; ++j) {
         lp.add_entry(m.t, 1);
@@ -237,8 +262,7 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
         lp.add_entry(m.t, 1);
         for (int i = -1; i < n; ++i)
             for (int j = 0; j < n; ++j)
-                if (const int c = m.arc_col(v, i, j); c >= 0)
-                    lp.add_entry(c, -(i < 0 ? in.ds[v][j] : in.dist(i, j)));
+                if (const int c = m.arc_col(v, i, j); c >= 0) lp.add_entry(c, -(i < 0 ? in.ds[v][j] : in.dist(i, j)));
         lp.end_row(0, inf);
     }
     // The second solve: no plan worse than the best known total.
@@ -264,6 +288,24 @@ std::array<std::vector<int>, 2> read_sequences(const Model& m, const std::vector
         }
     }
     return seq;
+}
+
+// A valid plan as a point of the model (arcs, completion times, T), for the
+// warm start; empty when one of its arcs was left out of the model.
+std::vector<double> model_point(const Model& m, const Plan& plan) {
+    std::vector<double> x(static_cast<std::size_t>(m.lp.n_cols()), 0.0);
+    for (int v = 0; v < 2; ++v) {
+        int at = -1;
+        for (int t : plan.sequence[v]) {
+            const int c = m.arc_col(v, at, t);
+            if (c < 0) return {};
+            x[static_cast<std::size_t>(c)] = 1.0;
+            at = t;
+        }
+    }
+    for (int j = 0; j < m.n; ++j) x[static_cast<std::size_t>(m.c0 + j)] = plan.completion[static_cast<std::size_t>(j)];
+    x[static_cast<std::size_t>(m.t)] = plan.makespan;
+    return x;
 }
 
 // A plan for two sequences, timed by re-simulation; nothing if they are not valid.
@@ -390,11 +432,13 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
 
     const Instance in = make_instance(problem);
     glpk::MipSettings settings;
+    settings.branch_last_fractional = true;
 
     // First solve: the makespan.
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
     const Model first = build_model(in, best.makespan + bound_slack, Objective::makespan, inf);
     settings.time_limit = remaining();
+    settings.start = model_point(first, best);
     const glpk::MipResult r1 = glpk::solve_mip(first.lp, settings);
     const bool valid1 = consider(r1, first);
     if (r1.outcome != glpk::MipOutcome::optimal || !valid1) return finish(best, SolveStatus::time_limit);
@@ -404,6 +448,7 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
     const Model second = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
     settings.time_limit = remaining();
+    settings.start = model_point(second, best);
     const glpk::MipResult r2 = glpk::solve_mip(second.lp, settings);
     const bool valid2 = consider(r2, second);
     return finish(best, r2.outcome == glpk::MipOutcome::optimal && valid2 ? SolveStatus::optimal : SolveStatus::time_limit);
