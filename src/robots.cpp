@@ -12,6 +12,7 @@ namespace {
 // (the engine already dropped tasks the human completed, so it "moves on").
 class FixedRobot final : public RobotPolicy {
 public:
+    std::unique_ptr<RobotPolicy> clone() const override { return std::make_unique<FixedRobot>(*this); }
     std::string_view name() const override { return "fixed"; }
     void on_tasks_completed(TrialView& trial, const std::vector<TaskIndex>&) override {
         if (trial.robot_sequence().empty() && trial.tasks_left() > 0) trial.replan();
@@ -21,6 +22,7 @@ public:
 // Re-plans whenever the human arrives at a task, with the human's state as it is then.
 class ReactiveRobot final : public RobotPolicy {
 public:
+    std::unique_ptr<RobotPolicy> clone() const override { return std::make_unique<ReactiveRobot>(*this); }
     std::string_view name() const override { return "reactive"; }
     void on_human_arrived(TrialView& trial, TaskIndex) override { trial.replan(); }
 };
@@ -28,6 +30,7 @@ public:
 // Knows each pick of the human the moment it is made.
 class OracleRobot final : public RobotPolicy {
 public:
+    std::unique_ptr<RobotPolicy> clone() const override { return std::make_unique<OracleRobot>(*this); }
     std::string_view name() const override { return "oracle"; }
     void on_human_picked(TrialView& trial, TaskIndex target) override { trial.replan(target); }
 };
@@ -36,6 +39,7 @@ public:
 // MAP goal is strictly more probable than the plan's first task for the human.
 class BayesianRobot final : public RobotPolicy {
 public:
+    std::unique_ptr<RobotPolicy> clone() const override { return std::make_unique<BayesianRobot>(*this); }
     BayesianRobot(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
     std::string_view name() const override { return "bayesian"; }
     bool reports_error_rate() const override { return true; }

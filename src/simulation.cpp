@@ -23,22 +23,39 @@ namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double same_instant = 1e-9;  // MODEL.md 7: "at the same instant, within 1e-9" [s]
 
-class Trial final : public TrialView {
+}  // namespace
+
+// The engine behind hrc::Trial. A value type: copying it at a decision point
+// copies the whole trial, the robot policy's state included.
+class Trial::Engine final : public TrialView {
 public:
-    Trial(const Layout& layout, RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
-          Allocator& allocator, const TrialOptions& options)
-        : layout_(layout), robot_(robot), human_model_(human), rng_(seed), allocator_(allocator),
-          options_(options), done_(layout.tasks.size(), 0), left_(static_cast<int>(layout.tasks.size())) {
+    Engine(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+           Allocator& allocator, const TrialOptions& options, bool external)
+        : layout_(layout), robot_(robot.clone()), human_model_(human), rng_(seed), allocator_(&allocator),
+          options_(options), external_(external), done_(layout.tasks.size(), 0),
+          left_(static_cast<int>(layout.tasks.size())) {
         for (const Task& t : layout.tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
         human_pos_ = layout.human;
         robot_pos_ = layout.robot;
         local_.assign(layout.tasks.size(), -1);
     }
 
-    TrialResult run();
+    Engine(const Engine& o) : Engine(o, o.robot_->clone()) {}
+    Engine& operator=(const Engine&) = delete;
+
+    bool advance();
+    bool pending() const { return pending_; }
+    void decide(TaskIndex target, int side);
+    const TrialResult& result() const { return result_; }
 
     // TrialView
     const Layout& layout() const override { return layout_; }
+    std::vector<TaskIndex> remaining() const {
+        std::vector<TaskIndex> r;
+        for (std::size_t i = 0; i < done_.size(); ++i)
+            if (!done_[i]) r.push_back(static_cast<TaskIndex>(i));
+        return r;
+    }
     double time() const override { return now_; }
     bool done(TaskIndex task) const override { return done_[static_cast<std::size_t>(task)] != 0; }
     int tasks_left() const override { return left_; }
@@ -75,13 +92,11 @@ private:
     double robot_arrival() const {
         return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_.speed : inf;
     }
-    void set_human_target(TaskIndex t) {
+    void set_human_target(TaskIndex t, int side) {
         human_pos_ = human_at(now_);
         human_waiting_ = false;
         human_target_ = t;
         if (t < 0) return;
-        // MODEL.md 2: the side of each movement is drawn from the trial's stream.
-        const int side = uniform01(rng_) < 0.5 ? +1 : -1;
         human_path_ = make_path(human_pos_, task_pos(t), side, human_model_.motion);
         human_t0_ = now_;
         trace_event("human_target", t);
@@ -108,10 +123,21 @@ private:
 
     // --- the human --------------------------------------------------------
     TaskIndex pick_target();
+    // The human picks now, or (external decisions) leaves the pick to the caller.
     void human_picks() {
+        if (external_ && left_ > 0) {
+            human_pos_ = human_at(now_), human_target_ = -1, human_waiting_ = false;
+            pending_ = true;
+            return;
+        }
         const TaskIndex t = left_ > 0 ? pick_target() : -1;
-        set_human_target(t);
-        if (t >= 0) robot_.on_human_picked(*this, t);
+        // MODEL.md 2: the side of each movement is drawn from the trial's stream, after the target.
+        const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? +1 : -1) : 0;
+        apply_pick(t, side);
+    }
+    void apply_pick(TaskIndex t, int side) {
+        set_human_target(t, side);
+        if (t >= 0) robot_->on_human_picked(*this, t);
     }
 
     // --- events -----------------------------------------------------------
@@ -139,12 +165,28 @@ private:
     }
     void trace_step();
 
+    Engine(const Engine& o, std::unique_ptr<RobotPolicy> robot)
+        : layout_(o.layout_), robot_(std::move(robot)), human_model_(o.human_model_), rng_(o.rng_),
+          allocator_(o.allocator_), options_(o.options_), external_(o.external_), pending_(o.pending_),
+          started_(o.started_), step_(o.step_), observed_(o.observed_), done_(o.done_), left_(o.left_),
+          now_(o.now_), last_completion_(o.last_completion_), human_pos_(o.human_pos_),
+          human_target_(o.human_target_), human_waiting_(o.human_waiting_), human_path_(o.human_path_),
+          human_t0_(o.human_t0_), robot_pos_(o.robot_pos_), robot_target_(o.robot_target_),
+          robot_waiting_(o.robot_waiting_), robot_from_(o.robot_from_), robot_t0_(o.robot_t0_),
+          robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_), local_(o.local_),
+          weights_(o.weights_), result_(o.result_) {}
+
     const Layout& layout_;
-    RobotPolicy& robot_;
+    std::unique_ptr<RobotPolicy> robot_;
     const HumanModel& human_model_;
     SplitMix64 rng_;
-    Allocator& allocator_;
-    const TrialOptions& options_;
+    Allocator* allocator_;
+    TrialOptions options_;
+    bool external_ = false;  // the caller makes the human's picks (decide)
+    bool pending_ = false;   // a pick is waiting for decide()
+    bool started_ = false;
+    long step_ = 0;          // index k of the current step (t_k, t_k+1]
+    Vec2 observed_ = Vec2::Zero();  // the human's position at the last step boundary
 
     std::vector<char> done_;
     int left_ = 0;
@@ -172,7 +214,7 @@ private:
     TrialResult result_;
 };
 
-AllocationProblem Trial::problem_from_state(TaskIndex human_first, TaskIndex robot_first) {
+AllocationProblem Trial::Engine::problem_from_state(TaskIndex human_first, TaskIndex robot_first) {
     AllocationProblem& p = problem_;
     p.tasks.clear();
     p.speed = layout_.speed;
@@ -197,10 +239,10 @@ AllocationProblem Trial::problem_from_state(TaskIndex human_first, TaskIndex rob
     return p;
 }
 
-bool Trial::plan(TaskIndex human_first, TaskIndex robot_first, bool counted) {
+bool Trial::Engine::plan(TaskIndex human_first, TaskIndex robot_first, bool counted) {
     const AllocationProblem& p = problem_from_state(human_first, robot_first);
     const auto started = std::chrono::steady_clock::now();
-    const Plan result = allocator_.solve(p);
+    const Plan result = allocator_->solve(p);
     result_.allocator_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (counted) ++result_.replans;
     const bool feasible = result.status != SolveStatus::infeasible;
@@ -227,10 +269,10 @@ bool Trial::plan(TaskIndex human_first, TaskIndex robot_first, bool counted) {
     return feasible;
 }
 
-TaskIndex Trial::pick_target() {
+TaskIndex Trial::Engine::pick_target() {
     auto optimal_first = [&]() -> TaskIndex {
         const AllocationProblem& p = problem_from_state(-1, -1);
-        const Plan plan = allocator_.solve(p);
+        const Plan plan = allocator_->solve(p);
         if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
         return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
     };
@@ -261,7 +303,7 @@ TaskIndex Trial::pick_target() {
     return -1;
 }
 
-void Trial::process_instant(bool human_arrives, bool robot_arrives) {
+void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     std::vector<TaskIndex> completed;
     const TaskIndex gh = human_arrives ? human_target_ : -1;
     const TaskIndex gr = robot_arrives ? robot_target_ : -1;
@@ -328,16 +370,16 @@ void Trial::process_instant(bool human_arrives, bool robot_arrives) {
     if (left_ == 0) return;
     follow_plan();
 
-    if (!completed.empty()) robot_.on_tasks_completed(*this, completed);
-    if (gh >= 0) robot_.on_human_arrived(*this, gh);
+    if (!completed.empty()) robot_->on_tasks_completed(*this, completed);
+    if (gh >= 0) robot_->on_human_arrived(*this, gh);
     // MODEL.md 3: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
     if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
-    resolve_deadlock();
+    resolve_deadlock();  // a no-op while a pick is pending: a picking human does not wait
 }
 
-void Trial::resolve_deadlock() {
+void Trial::Engine::resolve_deadlock() {
     // MODEL.md 6: both wait on different joint tasks: the robot leaves its task
     // and re-plans with the human's task first for both agents.
     if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
@@ -348,7 +390,7 @@ void Trial::resolve_deadlock() {
     plan(-1, human_target_, true);
 }
 
-void Trial::trace_step() {
+void Trial::Engine::trace_step() {
     if (!options_.trace) return;
     const Vec2 h = human_at(now_), r = robot_at(now_);
     nlohmann::ordered_json line{{"type", "step"},
@@ -362,17 +404,21 @@ void Trial::trace_step() {
     trace_line(line);
 }
 
-TrialResult Trial::run() {
-    now_ = 0;
-    plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
-    robot_.on_start(*this);
-    human_picks();
-    resolve_deadlock();
-
-    Vec2 observed = human_at(0);
-    trace_step();
-    for (long k = 0; left_ > 0; ++k) {
-        const double boundary = static_cast<double>(k + 1) * options_.dt;
+bool Trial::Engine::advance() {
+    if (pending_) throw Error("trial: advance() called while a human decision is pending (call decide)");
+    if (!started_) {
+        started_ = true;
+        now_ = 0;
+        plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
+        robot_->on_start(*this);
+        observed_ = human_at(0);
+        human_picks();
+        if (pending_) return true;
+        resolve_deadlock();
+        trace_step();
+    }
+    while (left_ > 0) {
+        const double boundary = static_cast<double>(step_ + 1) * options_.dt;
         // Events inside (t_k, t_k+1], in time order, simultaneous ones together.
         for (int events = 0; left_ > 0; ++events) {
             const double th = human_arrival(), tr = robot_arrival();
@@ -381,32 +427,42 @@ TrialResult Trial::run() {
             if (events > 100000) {  // a guard against an engine bug: report, never hang
                 result_.status = TrialStatus::failed;
                 result_.completion_time = now_;
-                return result_;
+                return false;
             }
             now_ = std::max(now_, te);
             process_instant(th <= te + same_instant, tr <= te + same_instant);
+            if (pending_) return true;
         }
         if (left_ == 0) break;
         if (boundary > options_.time_limit) {
             result_.status = TrialStatus::failed;
             result_.completion_time = options_.time_limit;
-            return result_;
+            return false;
         }
         now_ = boundary;
         const Vec2 current = human_at(now_);
-        robot_.on_step(*this, observed, current);
-        observed = current;
+        robot_->on_step(*this, observed_, current);
+        observed_ = current;
         trace_step();
+        ++step_;
     }
     result_.completion_time = last_completion_;
-    if (robot_.reports_error_rate())
+    if (robot_->reports_error_rate())
         result_.error_rate = result_.inference_steps > 0
                                  ? static_cast<double>(result_.inference_errors) / result_.inference_steps
                                  : 0.0;
-    return result_;
+    return false;
 }
 
-}  // namespace
+void Trial::Engine::decide(TaskIndex target, int side) {
+    if (!pending_) throw Error("trial: decide() called with no human decision pending");
+    if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
+        throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
+    pending_ = false;
+    apply_pick(target, side);
+    resolve_deadlock();
+    if (step_ == 0 && now_ == 0) trace_step();
+}
 
 std::string_view to_string(HumanKind kind) {
     switch (kind) {
@@ -465,11 +521,34 @@ void validate_trial(const Layout& layout, const HumanModel& human, const TrialOp
         throw ParameterError("scripted human: the task order is empty");
 }
 
-TrialResult run_trial(const Layout& layout, RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
-                      Allocator& allocator, const TrialOptions& options) {
+Trial::Trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+             Allocator& allocator, const TrialOptions& options, bool external_decisions) {
     validate_trial(layout, human, options);
+    engine_ = std::make_unique<Engine>(layout, robot, human, seed, allocator, options, external_decisions);
+}
+Trial::Trial(const Trial& other) : engine_(std::make_unique<Engine>(*other.engine_)) {}
+Trial& Trial::operator=(const Trial& other) {
+    if (this != &other) engine_ = std::make_unique<Engine>(*other.engine_);
+    return *this;
+}
+Trial::Trial(Trial&&) noexcept = default;
+Trial& Trial::operator=(Trial&&) noexcept = default;
+Trial::~Trial() = default;
+
+bool Trial::advance() { return engine_->advance(); }
+bool Trial::pending() const { return engine_->pending(); }
+void Trial::decide(TaskIndex target, int side) { engine_->decide(target, side); }
+Vec2 Trial::human_position() const { return engine_->human_position(); }
+std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
+double Trial::time() const { return engine_->time(); }
+const TrialResult& Trial::result() const { return engine_->result(); }
+
+TrialResult run_trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+                      Allocator& allocator, const TrialOptions& options) {
     Trial trial(layout, robot, human, seed, allocator, options);
-    return trial.run();
+    while (trial.advance()) {
+    }
+    return trial.result();
 }
 
 }  // namespace hrc

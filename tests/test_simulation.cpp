@@ -238,3 +238,39 @@ TEST_CASE("simulation: a trial that cannot finish fails at the time limit", "[si
     const TrialResult r = run_trial(l, *robot, straight_scripted({1}), 1, *allocator, options);
     CHECK(r.status == TrialStatus::failed);
 }
+
+TEST_CASE("simulation: external decisions and copies at decision points", "[simulation]") {
+    std::mt19937_64 rng(test::property_seed + 13);
+    auto allocator = make_search_allocator();
+    for (int c = 0; c < 20; ++c) {
+        const Layout l = random_layout(rng, 5, 0.4);
+        for (RobotKind kind : all_robot_kinds) {
+            INFO("case " << c << " robot " << to_string(kind));
+            const auto robot = make_robot(kind, l);
+            // The scripted order 0, 1, 2, ... as external decisions, straight motion.
+            std::vector<TaskIndex> order(l.tasks.size());
+            for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<TaskIndex>(i);
+            const HumanModel scripted = straight_scripted(order);
+            const TrialResult expected = run_trial(l, *robot, scripted, 5, *allocator);
+
+            HumanModel external;
+            external.motion.b = 0;
+            Trial trial(l, *robot, external, 5, *allocator, {}, true);
+            std::vector<Trial> copies;
+            while (trial.advance()) {
+                copies.push_back(trial);  // a copy at every decision point
+                trial.decide(trial.remaining().front(), side_none);
+            }
+            CHECK(trial.result().completion_time == Approx(expected.completion_time).margin(1e-12));
+            CHECK(trial.result().replans == expected.replans);
+            CHECK(trial.result().robot_single == expected.robot_single);
+            // Each copy, continued with the same choices, ends the same way.
+            for (Trial& copy : copies) {
+                copy.decide(copy.remaining().front(), side_none);
+                while (copy.advance()) copy.decide(copy.remaining().front(), side_none);
+                CHECK(copy.result().completion_time == trial.result().completion_time);
+                CHECK(copy.result().replans == trial.result().replans);
+            }
+        }
+    }
+}

@@ -72,6 +72,8 @@ class RobotPolicy {
 public:
     virtual ~RobotPolicy() = default;
     virtual std::string_view name() const = 0;
+    /// A copy with the same state: a trial copied at a decision point copies its robot.
+    virtual std::unique_ptr<RobotPolicy> clone() const = 0;
     /// Whether trials with this robot report an error rate (record_inference_step).
     virtual bool reports_error_rate() const { return false; }
     /// After the initial plan, before the human's first pick.
@@ -123,9 +125,45 @@ struct TrialResult {
     std::optional<double> error_rate;  // errors / steps, bayesian robot only
 };
 
-/// Runs one trial. `seed` drives the human's choices and movement sides.
-/// `allocator` is used for every plan (and by optimal/epsilon humans).
-TrialResult run_trial(const Layout& layout, RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+/// One trial, run from one human decision to the next. With external
+/// decisions the caller makes every pick of the human (decide); otherwise the
+/// human model does and advance() runs the trial to its end. A copy is a deep
+/// copy (the robot policy's state included), so a caller can explore every
+/// choice the human could make from a decision point, sharing the prefix
+/// (the stimulus selection's decision tree, MODEL.md 8).
+class Trial {
+public:
+    /// The trial keeps references to `layout`, `human` and `allocator`, and
+    /// its own copy of `robot`. Throws ParameterError on invalid settings.
+    Trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+          Allocator& allocator, const TrialOptions& options = {}, bool external_decisions = false);
+    Trial(const Trial& other);
+    Trial& operator=(const Trial& other);
+    Trial(Trial&&) noexcept;
+    Trial& operator=(Trial&&) noexcept;
+    ~Trial();
+
+    /// Runs until the human must pick a target (true, external decisions
+    /// only) or the trial has ended (false; result() is final).
+    bool advance();
+    bool pending() const;
+    /// The pending pick: the human heads for `target` (a remaining task), its
+    /// path first veering to `side` (+1 left, -1 right, 0 straight).
+    void decide(TaskIndex target, int side);
+    Vec2 human_position() const;
+    std::vector<TaskIndex> remaining() const;  // tasks not done, in layout order
+    double time() const;                       // [s]
+    const TrialResult& result() const;
+
+    class Engine;
+
+private:
+    std::unique_ptr<Engine> engine_;
+};
+
+/// Runs one trial to its end. `seed` drives the human's choices and movement
+/// sides. `allocator` is used for every plan (and by optimal/epsilon humans).
+TrialResult run_trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options = {});
 
 /// Throws ParameterError when the options or the human model are invalid for this layout.
