@@ -35,7 +35,8 @@ std::vector<hrc::AllocationProblem> make_pool(int n, bool forced) {
     std::vector<hrc::AllocationProblem> pool;
     const int joints = (n + 1) / 3;  // about a third: 4 -> 1, 5 -> 2, 6 -> 2, 8 -> 3, 10 -> 3
     for (int i = 0; i < pool_size; ++i) {
-        hrc::SplitMix64 rng(hrc::derive_seed({pool_seed, static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(i)}));
+        hrc::SplitMix64 rng(
+            hrc::derive_seed({pool_seed, static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(i)}));
         hrc::AllocationProblem p;
         for (int t = 0; t < n; ++t) p.tasks.push_back({random_point(rng), t < joints, t});
         p.agent(hrc::Agent::human).pos = random_point(rng);
@@ -63,7 +64,7 @@ void bm_allocate(benchmark::State& state, const Factory& factory, int n, bool fo
     state.counters["not_optimal"] = benchmark::Counter(not_optimal, benchmark::Counter::kAvgIterations);
 }
 
-void register_solver(const std::string& name, const Factory& factory, std::int64_t max_iterations_at_10) {
+void register_solver(const std::string& name, std::int64_t max_iterations_at_10, const Factory& factory) {
     for (int n : {4, 5, 6, 8, 10}) {
         for (bool forced : {false, true}) {
             const std::string label = "allocate/" + name + "/" + std::to_string(n) + (forced ? "/forced" : "");
@@ -75,10 +76,10 @@ void register_solver(const std::string& name, const Factory& factory, std::int64
 }
 
 [[maybe_unused]] const bool registered = [] {
-    register_solver("search", [] { return hrc::make_search_allocator(); }, 0);
+    register_solver("search", 0, [] { return hrc::make_search_allocator(); });
 #if HRC_HAS_GLPK
     // GLPK at 10 tasks takes up to seconds per solve: a fixed count, one pass over the pool.
-    register_solver("milp", [] { return hrc::make_milp_allocator(); }, pool_size);
+    register_solver("milp", pool_size, [] { return hrc::make_milp_allocator(); });
 #endif
     return true;
 }();

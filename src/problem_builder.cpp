@@ -25,8 +25,8 @@ AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
     std::vector<bool> done(static_cast<std::size_t>(n), false);
     for (TaskIndex t : state.done) {
         if (!in_range(t))
-            throw ProblemError("done task index " + std::to_string(t) + " is not a task of layout " + json_quote(layout.name) +
-                               " (0.." + std::to_string(n - 1) + ")");
+            throw ProblemError("done task index " + std::to_string(t) + " is not a task of layout " +
+                               json_quote(layout.name) + " (0.." + std::to_string(n - 1) + ")");
         done[static_cast<std::size_t>(t)] = true;
     }
     AllocationProblem problem;
@@ -52,7 +52,8 @@ AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
             throw ProblemError(who + " first task index " + std::to_string(f) + " is not a task of layout " +
                                json_quote(layout.name));
         if (problem_index[static_cast<std::size_t>(f)] < 0)
-            throw ProblemError(who + " first task " + json_quote(layout.tasks[static_cast<std::size_t>(f)].id) + " is done");
+            throw ProblemError(who + " first task " + json_quote(layout.tasks[static_cast<std::size_t>(f)].id) +
+                               " is done");
         start.first = problem_index[static_cast<std::size_t>(f)];
     }
     return problem;

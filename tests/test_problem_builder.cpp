@@ -19,9 +19,8 @@ Layout small_layout() {
     l.name = "small";
     l.human = Vec2(0, 0);
     l.robot = Vec2(10, 0);
-    l.tasks = {{"a", TaskKind::single, Vec2(1, 0)},
-               {"b", TaskKind::joint, Vec2(5, 0)},
-               {"c", TaskKind::single, Vec2(9, 0)}};
+    l.tasks = {
+        {"a", TaskKind::single, Vec2(1, 0)}, {"b", TaskKind::joint, Vec2(5, 0)}, {"c", TaskKind::single, Vec2(9, 0)}};
     return l;
 }
 

@@ -120,7 +120,9 @@ void run_allocate(const AllocateArgs& args) {
     using ojson = nlohmann::ordered_json;
     const bool has_plan = plan.status != SolveStatus::infeasible;
     auto id_of = [&](int problem_task) {
-        return layout.tasks[static_cast<std::size_t>(problem.tasks[static_cast<std::size_t>(problem_task)].layout_index)].id;
+        return layout
+            .tasks[static_cast<std::size_t>(problem.tasks[static_cast<std::size_t>(problem_task)].layout_index)]
+            .id;
     };
     ojson out;
     out["makespan"] = has_plan ? ojson(plan.makespan) : ojson(nullptr);
@@ -171,17 +173,25 @@ void register_allocate(CLI::App& app) {
     auto args = std::make_shared<AllocateArgs>();
     CLI::App* allocate = app.add_subcommand(
         "allocate", "Optimal team task allocation for a layout (MODEL.md 5): prints the plan as one JSON object");
-    allocate->add_option("layout", args->layout, "Layout file (JSON, MODEL.md 1)")->required();
+    allocate->add_option("LAYOUT", args->layout, "Layout file (JSON, MODEL.md 1)")->required();
     allocate->add_option("--solver", args->solver, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
-    allocate->add_option("--human-first", args->human_first, "Task id forced to be the human's first task");
-    allocate->add_option("--robot-first", args->robot_first, "Task id forced to be the robot's first task");
-    allocate->add_option("--human-pos", args->human_pos, "Human position X,Y instead of the layout's start");
-    allocate->add_option("--robot-pos", args->robot_pos, "Robot position X,Y instead of the layout's start");
-    allocate->add_option("--done", args->done, "Task ids already done (comma-separated), left out of the plan")
-        ->delimiter(',');
+    allocate->add_option("--human-first", args->human_first, "Task id forced to be the human's first task")
+        ->type_name("ID");
+    allocate->add_option("--robot-first", args->robot_first, "Task id forced to be the robot's first task")
+        ->type_name("ID");
+    allocate->add_option("--human-pos", args->human_pos, "Human position instead of the layout's start")
+        ->type_name("X,Y");
+    allocate->add_option("--robot-pos", args->robot_pos, "Robot position instead of the layout's start")
+        ->type_name("X,Y");
+    allocate
+        ->add_option("--done", args->done,
+                     "Tasks already done (ids, comma-separated or repeated): left out of the plan")
+        ->delimiter(',')
+        ->type_name("ID");
     allocate->add_option("--time-limit", args->time_limit, "Solver time limit [s]; on expiry the best plan found")
+        ->type_name("SECONDS")
         ->capture_default_str();
     allocate->callback([args] { run_allocate(*args); });
 
@@ -189,7 +199,7 @@ void register_allocate(CLI::App& app) {
     layout->require_subcommand(1);
     auto files = std::make_shared<std::vector<std::string>>();
     CLI::App* check = layout->add_subcommand("check", "Validate layout files (MODEL.md 1): one line per file");
-    check->add_option("files", *files, "Layout files")->required();
+    check->add_option("FILE", *files, "Layout files")->required();
     check->callback([files] { run_layout_check(*files); });
 }
 

@@ -1,0 +1,241 @@
+#!/usr/bin/env bash
+# CLI tests of `hrc allocate` and `hrc layout check`: the README's worked
+# example, hand-checked layouts, and robustness against malformed input.
+# Usage: bash allocate.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.allocate)
+set -uo pipefail
+
+hrc=$(realpath "$1")
+src=$(realpath "$2")
+[[ -x $hrc ]] || { echo "cli.allocate: $hrc is not an executable"; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$src"
+
+failures=0
+checks=0
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+
+# run ARGS...: runs hrc with a 10 s limit; sets rc, out (stdout), err (stderr).
+run() {
+    timeout 10 "$hrc" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+    rc=$?
+    out=$(cat "$tmp/out")
+    err=$(cat "$tmp/err")
+}
+
+# expect CODE PATTERN ARGS...: exit code CODE; for 1, nothing on stdout and
+# stderr one line matching PATTERN (grep -E) (`layout check`: that line, then
+# the count of failed files); for 0, PATTERN matches stdout.
+expect() {
+    local code=$1 pattern=$2
+    shift 2
+    checks=$((checks + 1))
+    run "$@"
+    local what="hrc $*"
+    if ((rc >= 124)); then
+        fail "$what: crashed or hung (exit $rc); stderr: $err"
+        return
+    fi
+    if ((rc != code)); then
+        fail "$what: exit $rc, expected $code; stdout: $out; stderr: $err"
+        return
+    fi
+    case $code in
+    0) grep -Eq -- "$pattern" <<<"$out" || fail "$what: stdout does not match /$pattern/: $out" ;;
+    1)
+        [[ -z $out ]] || fail "$what: printed on stdout: $out"
+        local lines=1
+        [[ $1 == layout ]] && lines=2
+        [[ $(wc -l <"$tmp/err") -eq $lines ]] || fail "$what: stderr is not $lines line(s): $err"
+        head -1 <<<"$err" | grep -Eaq -- "$pattern" || fail "$what: stderr does not match /$pattern/: $err"
+        ;;
+    *) [[ -n $err ]] || fail "$what: usage error without a message" ;;
+    esac
+}
+
+# json_field NAME: the raw value of a top-level scalar field of $out.
+json_field() { sed -nE "s/.*\"$1\":(null|-?[0-9.eE+-]+|\"[^\"]*\").*/\\1/p" <<<"$out"; }
+
+# near A B: |A - B| <= 1e-9
+near() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; exit !(d <= 1e-9 && d >= -1e-9) }'; }
+
+# expect_plan MAKESPAN TOTAL ARGS...: an optimal plan with these objectives.
+expect_plan() {
+    local makespan=$1 total=$2
+    shift 2
+    expect 0 '"status":"optimal"' "$@"
+    ((rc == 0)) || return
+    [[ $(wc -l <<<"$out") -eq 1 ]] || fail "hrc $*: output is not one line"
+    near "$(json_field makespan)" "$makespan" || fail "hrc $*: makespan $(json_field makespan), expected $makespan"
+    near "$(json_field total)" "$total" || fail "hrc $*: total $(json_field total), expected $total"
+}
+
+examples=data/layouts/examples
+
+# --- The README's worked example, verbatim ----------------------------------
+# Every "$ hrc allocate ..." line of README.md is run from the source dir; its
+# output must be the line that follows it, up to the measured solve_ms.
+readme_runs=0
+strip() { sed -E 's/"solve_ms":[0-9.eE+-]+/"solve_ms":_/'; }
+while IFS= read -r line; do
+    cmd=${line#\$ hrc }
+    expected=$(grep -F -x -A1 -- "$line" README.md | sed -n 2p)
+    read -r -a argv <<<"$cmd"
+    run "${argv[@]}"
+    readme_runs=$((readme_runs + 1))
+    checks=$((checks + 1))
+    if ((rc != 0)); then
+        fail "README: $line: exit $rc: $err"
+    elif [[ "$(strip <<<"$out")" != "$(strip <<<"$expected")" ]]; then
+        fail "README: $line: output differs from README.md"$'\n'"  got:      $out"$'\n'"  expected: $expected"
+    fi
+done < <(grep -E '^\$ hrc allocate ' README.md)
+((readme_runs >= 2)) || fail "README.md: expected at least 2 '\$ hrc allocate' examples, found $readme_runs"
+
+# Hand-computed (README.md "Worked example"): the human takes s1 (3 s), the
+# robot s2 (3 s); both meet at j2 ((1,5)->(5,2) and (9,5)->(5,2) are 5 s: 8 s);
+# the human does s3 on the way to j1 (11 s, 14 s), the robot goes straight
+# (6 s: 14 s); together to j3 (4 s): makespan 18, total 3+3+11+14+8+18 = 57.
+expect_plan 18 57 allocate $examples/grid.json
+# Forced human first task s3 (5 s), then j2 (8 s), s1 (13 s), j1 (18 s), j3 (22 s); robot s2 at 3.
+expect_plan 22 69 allocate $examples/grid.json --human-first s3
+expect 0 '"human":\["s1","j2","s3","j1","j3"\],"robot":\["s2","j2","j1","j3"\]' allocate $examples/grid.json
+
+# --- Hand-checked small layouts ----------------------------------------------
+# Human at 0, robot at 10 on a line.
+line_layout() {  # NAME TASKS_JSON
+    printf '{"name":"%s","human":[0,0],"robot":[10,0],"tasks":[%s]}\n' "$1" "$2" >"$tmp/$1.json"
+}
+line_layout single '{"id":"a","type":"single","pos":[3,0]}'
+expect_plan 3 3 allocate "$tmp/single.json"
+expect 0 '"human":\["a"\],"robot":\[\],"completion":\{"a":3(\.0)?\}' allocate "$tmp/single.json"
+line_layout joint '{"id":"a","type":"joint","pos":[3,0]}'
+expect_plan 7 7 allocate "$tmp/joint.json"
+# Singles at 1, 2, 8, 9: each agent takes its two (makespan 2, total 1+2+1+2).
+line_layout four '{"id":"a","type":"single","pos":[1,0]},{"id":"b","type":"single","pos":[2,0]},
+                  {"id":"c","type":"single","pos":[8,0]},{"id":"d","type":"single","pos":[9,0]}'
+expect_plan 2 6 allocate "$tmp/four.json"
+expect 0 '"human":\["a","b"\],"robot":\["d","c"\]' allocate "$tmp/four.json"
+# Speed 2 halves every time.
+printf '{"human":[0,0],"robot":[10,0],"speed":2,"tasks":[{"id":"a","type":"joint","pos":[3,0]}]}\n' >"$tmp/fast.json"
+expect_plan 3.5 3.5 allocate "$tmp/fast.json"
+# Positions override the layout's starts: human at 9, robot at 0.
+expect_plan 1 1 allocate "$tmp/four.json" --human-pos 9,0 --robot-pos 0,0 --done a,b,d
+# Done tasks leave the problem: grid.json without s1, s2, human on s3 (0 s);
+# j2 at 4 (the robot's 4 s from (9,2)), j1 at 10, j3 at 14.
+expect_plan 14 28 allocate $examples/grid.json --done s1,s2 --human-pos 5,5
+expect_plan 14 28 allocate $examples/grid.json --done s1 --done s2 --human-pos 5,5
+expect 0 '"completion":\{"s3":0(\.0)?,"j1":10(\.0)?,"j2":4(\.0)?,"j3":14(\.0)?\}' \
+    allocate $examples/grid.json --done s1,s2 --human-pos 5,5
+# The robot forced to the far single a: it reaches it at 9, the human takes d (9 s) ... both 9.
+expect_plan 9 18 allocate "$tmp/four.json" --robot-first a --done b,c
+# Infeasible: both agents forced to different joint tasks, or to the same single task.
+expect 0 '^\{"makespan":null,"total":null,"human":\[\],"robot":\[\],"completion":\{\},"solver":"search","status":"infeasible","solve_ms":' \
+    allocate $examples/grid.json --human-first j1 --robot-first j2
+expect 0 '"status":"infeasible"' allocate $examples/grid.json --human-first s1 --robot-first s1
+# Both forced to the same joint task is fine.
+expect 0 '"human":\["j1".*"robot":\["j1"' allocate $examples/grid.json --human-first j1 --robot-first j1
+expect 0 '"solver":"search"' allocate $examples/grid.json --solver search --time-limit 0.5
+# milp: the same optimum, or a clear error when hrc was built without GLPK.
+run allocate $examples/grid.json --solver milp
+checks=$((checks + 1))
+if ((rc == 1)); then
+    grep -q 'without GLPK' <<<"$err" || fail "--solver milp: $err"
+elif ((rc == 0)); then
+    near "$(json_field makespan)" 18 || fail "--solver milp: makespan $(json_field makespan), expected 18"
+    near "$(json_field total)" 57 || fail "--solver milp: total $(json_field total), expected 57"
+    grep -q '"solver":"milp"' <<<"$out" || fail "--solver milp: $out"
+else
+    fail "--solver milp: exit $rc: $err"
+fi
+
+# --- layout check -------------------------------------------------------------
+expect 0 '^data/layouts/examples/grid.json: ok \(6 tasks: 3 single, 3 joint\)$' layout check $examples/grid.json
+for f in $examples/*.json; do
+    expect 0 "^$f: ok \\([0-9]+ tasks: [0-9]+ single, [0-9]+ joint\\)\$" layout check "$f"
+done
+run layout check $examples/grid.json "$tmp/missing.json" $examples/scatter5.json
+checks=$((checks + 1))
+((rc == 1)) || fail "layout check with a missing file: exit $rc"
+[[ $(wc -l <<<"$out") -eq 2 ]] || fail "layout check: expected 2 ok lines: $out"
+grep -q "missing.json" <<<"$err" || fail "layout check: the failed file is not named: $err"
+
+# --- Bad input: exit 1, one line naming the file and the culprit ------------
+bad() {  # NAME CONTENT PATTERN: the layout NAME with CONTENT is rejected by both commands
+    printf '%s' "$2" >"$tmp/$1.json"
+    expect 1 "$tmp/$1.json: .*$3" allocate "$tmp/$1.json"
+    expect 1 "$tmp/$1.json: .*$3" layout check "$tmp/$1.json"
+}
+ok_tasks='"tasks":[{"id":"a","type":"single","pos":[1,1]},{"id":"b","type":"joint","pos":[2,2]}]'
+bad empty '' 'JSON'
+bad whitespace $'  \n' 'JSON'
+bad truncated '{"name":"x","human":[1,2],"robot":[3,' 'JSON'
+bad not_object '[1,2,3]' 'object'
+bad wrong_type_human '{"human":"here","robot":[1,1],'"$ok_tasks"'}' 'human'
+bad wrong_type_speed '{"human":[0,0],"robot":[1,1],"speed":"fast",'"$ok_tasks"'}' 'speed'
+bad wrong_type_tasks '{"human":[0,0],"robot":[1,1],"tasks":{"a":1}}' 'tasks'
+bad wrong_type_id '{"human":[0,0],"robot":[1,1],"tasks":[{"id":7,"type":"single","pos":[1,1]}]}' 'id'
+bad wrong_type_task_type '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"both","pos":[1,1]}]}' 'type'
+bad short_pos '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"single","pos":[1]}]}' 'pos'
+bad huge_number '{"human":[1e999,0],"robot":[1,1],'"$ok_tasks"'}' '1e999'
+bad huge_speed '{"human":[0,0],"robot":[1,1],"speed":1e999,'"$ok_tasks"'}' '1e999'
+bad unknown_key '{"human":[0,0],"robot":[1,1],"colour":"red",'"$ok_tasks"'}' 'colour'
+bad unknown_task_key '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"single","pos":[1,1],"w":2}]}' '"w"'
+bad missing_key '{"human":[0,0],'"$ok_tasks"'}' 'robot'
+bad no_tasks '{"human":[0,0],"robot":[1,1],"tasks":[]}' 'tasks'
+bad coincident '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"single","pos":[1,1]},{"id":"b","type":"joint","pos":[1,1]}]}' 'coincides'
+bad zero_speed '{"human":[0,0],"robot":[1,1],"speed":0,'"$ok_tasks"'}' 'speed'
+bad negative_speed '{"human":[0,0],"robot":[1,1],"speed":-1,'"$ok_tasks"'}' 'speed'
+bad duplicate_ids '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"single","pos":[1,1]},{"id":"a","type":"joint","pos":[2,2]}]}' 'duplicate'
+bad empty_id '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"","type":"single","pos":[1,1]}]}' 'id'
+head -c 200 /dev/urandom >"$tmp/garbage.json"
+expect 1 "$tmp/garbage.json: " allocate "$tmp/garbage.json"
+expect 1 "$tmp/garbage.json: " layout check "$tmp/garbage.json"
+head -c 4096 /dev/zero >"$tmp/zeros.json"
+expect 1 "$tmp/zeros.json: " allocate "$tmp/zeros.json"
+expect 1 "$tmp/missing.json" allocate "$tmp/missing.json"
+expect 1 "$tmp/missing.json" layout check "$tmp/missing.json"
+mkdir "$tmp/dir.json"
+expect 1 "$tmp/dir.json" allocate "$tmp/dir.json"
+expect 1 "$tmp/dir.json" layout check "$tmp/dir.json"
+
+# Bad options: exit 1 naming the option and the value.
+g=$examples/grid.json
+expect 1 '--human-first: unknown task id "zz"' allocate $g --human-first zz
+expect 1 '--robot-first: unknown task id "s9"' allocate $g --robot-first s9
+expect 1 '--done: unknown task id "zz"' allocate $g --done s1,zz
+expect 1 '--done: unknown task id ""' allocate $g --done ''
+expect 1 '--done: all 6 tasks .* are done' allocate $g --done s1,s2,s3,j1,j2,j3
+expect 1 '--human-first: task "s1" is also in --done' allocate $g --human-first s1 --done s1
+expect 1 '--human-pos: "1" is not a point' allocate $g --human-pos 1
+expect 1 '--human-pos: "1,x" is not a point' allocate $g --human-pos 1,x
+expect 1 '--human-pos: "1,2,3" is not a point' allocate $g --human-pos 1,2,3
+expect 1 '--robot-pos: "nan,1" is not a point' allocate $g --robot-pos nan,1
+expect 1 '--robot-pos: "1e999,1" is not a point' allocate $g --robot-pos 1e999,1
+expect 1 '--robot-pos: ",1" is not a point' allocate $g --robot-pos ,1
+for t in -1 0 nan inf 1e300; do
+    expect 1 "--time-limit: .* must be" allocate $g --time-limit "$t"
+done
+# Bad options are reported before the file is read.
+expect 1 '--time-limit' allocate "$tmp/missing.json" --time-limit -1
+
+# Usage errors: exit 2.
+expect 2 '' allocate
+expect 2 '' allocate $g $g
+expect 2 '' allocate $g --bogus
+expect 2 '' allocate $g --solver foo
+expect 2 '' allocate $g --time-limit abc
+expect 2 '' allocate $g --human-first
+expect 2 '' layout
+expect 2 '' layout check
+expect 2 '' frobnicate
+expect 2 ''
+expect 0 'hrc allocate|allocate' --help
+expect 0 'LAYOUT|layout' allocate --help
+expect 0 '^hrc [0-9]+\.[0-9]+\.[0-9]+' --version
+
+echo "cli.allocate: $checks checks, $failures failures"
+((failures == 0))
