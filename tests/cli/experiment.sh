@@ -1,0 +1,134 @@
+#!/usr/bin/env bash
+# CLI tests of `hrc simulate`, `hrc experiment` and `hrc merge`: byte-identical
+# output at any --jobs and sharding (also through GNU parallel), no lost rows
+# on SIGINT/SIGTERM and --resume to the uninterrupted result, clear errors.
+# Usage: bash experiment.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.experiment)
+set -uo pipefail
+
+hrc=$(realpath "$1")
+src=$(realpath "$2")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp"
+layouts="$src/data/layouts/examples"
+failures=0
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+ok() { echo "ok: $*"; }
+
+# --- hrc simulate: one JSON object with the MODEL.md 7 measures -------------
+for robot in fixed reactive oracle bayesian; do
+    out=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 7) || fail "simulate --robot $robot exited $?"
+    for key in completion_time robot_single human_single both_single contested replans error_rate status; do
+        grep -q "\"$key\":" <<<"$out" || fail "simulate --robot $robot: no $key in $out"
+    done
+    if [[ $robot == bayesian ]]; then
+        grep -q '"error_rate":null' <<<"$out" && fail "simulate bayesian: error_rate is null"
+    else
+        grep -q '"error_rate":null' <<<"$out" || fail "simulate $robot: error_rate should be null"
+    fi
+done
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot bayesian --trace trace.jsonl >/dev/null || fail "simulate --trace"
+grep -q '"type":"step"' trace.jsonl && grep -q '"type":"replan"' trace.jsonl || fail "trace has no step or replan lines"
+ok "simulate"
+
+# --- byte-identical at any --jobs --------------------------------------------
+args=(experiment --layouts "$layouts" --participants 30 --seed 11)
+timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment --jobs 1 exited $?"
+timeout 60 "$hrc" "${args[@]}" --jobs 2 >two.csv 2>/dev/null || fail "experiment --jobs 2"
+timeout 60 "$hrc" "${args[@]}" --jobs 7 >seven.csv 2>/dev/null || fail "experiment --jobs 7"
+cmp -s one.csv two.csv && cmp -s one.csv seven.csv || fail "output differs between --jobs 1, 2 and 7"
+[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status" ]] ||
+    fail "header is $(head -1 one.csv)"
+# 30 participants x 3 layouts x 3 robots, plus the header.
+[[ $(wc -l <one.csv) == 271 ]] || fail "expected 271 lines, got $(wc -l <one.csv)"
+ok "jobs"
+
+# --- shards, merged, equal the unsharded run --------------------------------
+for k in 1 2 3 4; do
+    timeout 60 "$hrc" "${args[@]}" --shard $k/4 --out shard$k.csv 2>/dev/null || fail "shard $k/4"
+done
+timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv >merged.csv || fail "merge exited $?"
+cmp -s merged.csv one.csv || fail "merged shards differ from the unsharded run"
+# Shards given out of order merge the same; plain concatenation without the repeated headers too.
+timeout 60 "$hrc" merge shard3.csv shard1.csv shard4.csv shard2.csv | cmp -s - one.csv || fail "merge order matters"
+{ cat shard1.csv; for k in 2 3 4; do tail -n +2 shard$k.csv; done; } | cmp -s - one.csv || fail "concatenated shards differ"
+# Missing, duplicated and foreign shards are errors naming the problem.
+timeout 10 "$hrc" merge shard1.csv shard2.csv shard3.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "shard 4/4 is missing" err.txt || fail "merge with a missing shard: $(cat err.txt)"
+timeout 10 "$hrc" merge shard1.csv shard1.csv shard2.csv shard3.csv shard4.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "given twice" err.txt || fail "merge with a duplicated shard: $(cat err.txt)"
+timeout 60 "$hrc" experiment --layouts "$layouts" --participants 30 --seed 12 --shard 4/4 --out other4.csv 2>/dev/null
+timeout 10 "$hrc" merge shard1.csv shard2.csv shard3.csv other4.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "settings differ" err.txt || fail "merge with a shard of another seed: $(cat err.txt)"
+ok "shards and merge"
+
+# --- three shards through GNU parallel ---------------------------------------
+if command -v parallel >/dev/null; then
+    timeout 120 parallel --will-cite --jobs 3 --joblog joblog.txt \
+        "$hrc" "${args[@]}" --shard {}/3 --out p{}.csv ::: 1 2 3 2>/dev/null || fail "GNU parallel run exited $?"
+    timeout 60 "$hrc" merge p1.csv p2.csv p3.csv | cmp -s - one.csv || fail "GNU parallel shards differ from the unsharded run"
+    ok "GNU parallel"
+else
+    fail "GNU parallel is not installed (scripts/setup installs the Debian package parallel)"
+fi
+
+# --- interrupted runs keep every finished row; --resume completes them --------
+big=(experiment --layouts "$layouts" --participants 3000 --seed 5 --jobs 2)
+timeout 300 "$hrc" "${big[@]}" --out full.csv 2>/dev/null || fail "uninterrupted big run"
+for sig in INT TERM; do
+    rm -f cut.csv cut.csv.meta.json
+    "$hrc" "${big[@]}" --out cut.csv 2>/dev/null &
+    pid=$!
+    sleep 1
+    kill -$sig $pid
+    wait $pid
+    rc=$?
+    [[ $rc == 130 ]] || fail "SIG$sig: exit code $rc, expected 130"
+    rows=$(($(wc -l <cut.csv) - 1))
+    total=$(($(wc -l <full.csv) - 1))
+    ((rows > 0 && rows < total)) || fail "SIG$sig: $rows of $total rows kept (the run was too fast or too slow to cut)"
+    # Every kept line is a complete row of the uninterrupted run.
+    [[ $(tail -c 1 cut.csv | od -An -c | tr -d ' ') == '\n' ]] || fail "SIG$sig: the last row is torn"
+    sort full.csv >full.sorted
+    sort cut.csv | comm -23 - full.sorted | grep -q . && fail "SIG$sig: a kept row is not a row of the full run"
+    timeout 300 "$hrc" "${big[@]}" --out cut.csv --resume 2>/dev/null || fail "SIG$sig: --resume exited $?"
+    cmp -s cut.csv full.csv || fail "SIG$sig: the resumed file differs from the uninterrupted run"
+    ok "SIG$sig after $rows rows, resumed"
+done
+# A torn last row (as a crash could leave) is dropped and re-run.
+head -c -7 full.csv >torn.csv
+cp full.csv.meta.json torn.csv.meta.json
+timeout 300 "$hrc" "${big[@]}" --out torn.csv --resume 2>/dev/null || fail "resume of a torn file"
+cmp -s torn.csv full.csv || fail "resume of a torn file differs"
+# Resume with other settings is refused.
+timeout 60 "$hrc" experiment --layouts "$layouts" --participants 3000 --seed 6 --out torn.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "other settings" err.txt || fail "resume with another seed: $(cat err.txt)"
+ok "resume"
+
+# --- bad input ---------------------------------------------------------------
+expect_error() {
+    local code=$1 pattern=$2
+    shift 2
+    timeout 20 "$hrc" "$@" >/dev/null 2>err.txt
+    local rc=$?
+    [[ $rc == "$code" ]] || fail "hrc $*: exit $rc, expected $code; stderr: $(cat err.txt)"
+    grep -Eq -- "$pattern" err.txt || fail "hrc $*: stderr does not match '$pattern': $(cat err.txt)"
+}
+expect_error 1 "not a directory" experiment --layouts /nonexistent
+mkdir empty && expect_error 1 "no \*.json" experiment --layouts empty
+expect_error 1 "shard" experiment --layouts "$layouts" --shard 3/2
+expect_error 1 "--resume needs --out" experiment --layouts "$layouts" --resume
+expect_error 2 "" experiment --layouts "$layouts" --participants 0
+expect_error 2 "" simulate "$layouts/scatter5.json" --robot psychic
+expect_error 1 "scripted" simulate "$layouts/scatter5.json" --robot fixed --human scripted
+expect_error 1 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order nope
+expect_error 1 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0
+expect_error 1 "gamma" simulate "$layouts/scatter5.json" --robot bayesian --gamma 1.5
+expect_error 1 "cannot open" merge /nonexistent.csv
+ok "errors"
+
+echo "cli.experiment: $failures failures"
+((failures == 0))
