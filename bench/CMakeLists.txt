@@ -7,3 +7,4 @@ target_link_libraries(hrc_bench PRIVATE hrc::hrc benchmark::benchmark_main hrc_w
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_bench PRIVATE hrc::glpk)
 endif()
+target_compile_definitions(hrc_bench PRIVATE HRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
