@@ -5,6 +5,8 @@
 
 #include "hrc/error.hpp"
 
+#include <Eigen/Core>
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -24,6 +26,54 @@ std::string point(const Vec2& p) { return "(" + number(p.x()) + ", " + number(p.
 constexpr int max_headings = 65536;
 
 }  // namespace
+
+// The update's kernel. On x86-64 it is also compiled for AVX2 and picked at
+// load time (an ifunc): the two clones do the same IEEE operations in the same
+// order (no FMA, no reassociation), so they give the same bits.
+#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define HRC_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef HRC_KERNEL_CLONES
+#define HRC_KERNEL_CLONES
+#endif
+
+HRC_KERNEL_CLONES
+void detail::log_partitions(const double* dx, const double* dy, std::size_t n, const double* r_cos,
+                            const double* r_sin, std::size_t k, double scale, double log_gamma, double* work,
+                            double* out) {
+    // Squared distances from the k alternative positions to each goal, then
+    // the distances (Eigen's sqrt is SIMD; std::sqrt in a loop is not, errno).
+    for (std::size_t j = 0; j < n; ++j) {
+        double* q = work + j * k;
+        for (std::size_t i = 0; i < k; ++i) {
+            const double ex = dx[j] - r_cos[i];
+            const double ey = dy[j] - r_sin[i];
+            q[i] = ex * ex + ey * ey;
+        }
+    }
+    Eigen::Map<Eigen::ArrayXd> all(work, static_cast<Eigen::Index>(n * k));
+    all = all.sqrt();
+    // beta V up to the constant: scale gamma^d = scale e^(d log gamma).
+    for (std::size_t i = 0; i < n * k; ++i) work[i] = scale * exp_branchless(log_gamma * work[i]);
+    for (std::size_t j = 0; j < n; ++j) {
+        double* z = work + j * k;
+        const double m = Eigen::Map<const Eigen::ArrayXd>(z, static_cast<Eigen::Index>(k)).maxCoeff();
+        for (std::size_t i = 0; i < k; ++i) z[i] = exp_branchless(z[i] - m);
+        // Four running sums in a fixed order: the same bits whatever the SIMD width.
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        std::size_t i = 0;
+        for (; i + 4 <= k; i += 4) {
+            s0 += z[i];
+            s1 += z[i + 1];
+            s2 += z[i + 2];
+            s3 += z[i + 3];
+        }
+        for (; i < k; ++i) s0 += z[i];
+        out[j] = m + std::log((s0 + s1) + (s2 + s3));
+    }
+}
 
 void validate(const InferenceParams& params) {
     if (!(std::isfinite(params.beta) && params.beta >= 0))
@@ -56,8 +106,9 @@ GoalInference::GoalInference(std::vector<Vec2> goals, const InferenceParams& par
     // theta_i = 2 pi i / K, mirror-exact: heading K - i is heading i reflected
     // in the x axis, and the axis headings are exact when K allows them.
     const int k = params_.headings;
-    cos_.resize(k);
-    sin_.resize(k);
+    const auto ku = static_cast<std::size_t>(k);
+    cos_.resize(ku);
+    sin_.resize(ku);
     for (int i = 0; i < k; ++i) {
         const int j = 2 * i > k ? k - i : i;  // j in [0, K/2]
         const double sign = 2 * i > k ? -1.0 : 1.0;
@@ -66,12 +117,15 @@ GoalInference::GoalInference(std::vector<Vec2> goals, const InferenceParams& par
         if (2 * j == k) c = -1, s = 0;
         if (4 * j == k) c = 0, s = 1;
         if (j == 0) c = 1, s = 0;
-        cos_[i] = c;
-        sin_[i] = sign * s;
+        cos_[static_cast<std::size_t>(i)] = c;
+        sin_[static_cast<std::size_t>(i)] = sign * s;
     }
-    r_cos_.resize(k);
-    r_sin_.resize(k);
-    work_.resize(k);
+    r_cos_.resize(ku);
+    r_sin_.resize(ku);
+    dx_.resize(goals_.size());
+    dy_.resize(goals_.size());
+    lse_.resize(goals_.size());
+    work_.resize(ku * goals_.size());
     log_post_.resize(goals_.size());
     post_.resize(goals_.size());
     reset();
@@ -119,9 +173,9 @@ double GoalInference::log_likelihood(int goal, const Vec2& from, const Vec2& to)
     // Straight from MODEL.md 4, without dropping the constant: the reference.
     const auto value = [&](const Vec2& h) { return params_.beta * goal_value((g - h).norm(), params_); };
     double m = -std::numeric_limits<double>::infinity();
-    for (int i = 0; i < params_.headings; ++i) m = std::max(m, value(from + r * Vec2(cos_[i], sin_[i])));
+    for (std::size_t i = 0; i < cos_.size(); ++i) m = std::max(m, value(from + r * Vec2(cos_[i], sin_[i])));
     double sum = 0;
-    for (int i = 0; i < params_.headings; ++i) sum += std::exp(value(from + r * Vec2(cos_[i], sin_[i])) - m);
+    for (std::size_t i = 0; i < cos_.size(); ++i) sum += std::exp(value(from + r * Vec2(cos_[i], sin_[i])) - m);
     return value(to) - (m + std::log(sum));
 }
 

@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -357,4 +358,61 @@ TEST_CASE("belief CSV has a column per task and the MAP id", "[inference][csv]")
     CHECK(row1.rfind("1,0.5,5.5,5,", 0) == 0);
     CHECK(row1.substr(row1.size() - 2) == ",a");
     CHECK_THROWS_AS(write_belief_csv(out, layout, Trajectory{tr[0]}, trace), ParameterError);
+}
+
+TEST_CASE("exp_branchless is within an ulp of std::exp", "[inference]") {
+    std::mt19937_64 rng(hrc::test::property_seed + 13);
+    std::uniform_real_distribution<double> wide(-708.0, 709.0), narrow(-1.0, 0.0);
+    double worst = 0;
+    for (int i = 0; i < 200 * hrc::test::property_cases; ++i) {
+        const double x = i % 2 ? wide(rng) : narrow(rng) * std::ldexp(1.0, -(i % 60));
+        const double e = std::exp(x);
+        worst = std::max(worst, std::abs(detail::exp_branchless(x) - e) / e);
+    }
+    CHECK(worst <= 2.3e-16);
+    CHECK(detail::exp_branchless(0.0) == 1.0);
+    CHECK(detail::exp_branchless(-0.0) == 1.0);
+    CHECK(detail::exp_branchless(-708.0) == Approx(std::exp(-708.0)).epsilon(1e-15));
+    CHECK(detail::exp_branchless(-709.0) >= 0.0);  // subnormal results: 0 or the value
+    CHECK(detail::exp_branchless(-800.0) == 0.0);
+    CHECK(detail::exp_branchless(-1e10) == 0.0);
+}
+
+TEST_CASE("the update kernel gives the bits of its scalar definition", "[inference]") {
+    // Whichever clone the loader picked (AVX2 or the baseline), the kernel must
+    // do exactly these operations in this order: the same bits on every machine.
+    std::mt19937_64 rng(hrc::test::property_seed + 14);
+    std::uniform_real_distribution<double> coord(-10.0, 10.0), unit(0.0, 1.0);
+    for (int c = 0; c < std::max(1, hrc::test::property_cases / 10); ++c) {
+        const std::size_t n = 1 + static_cast<std::size_t>(c % 13), k = 3 + static_cast<std::size_t>(c % 40);
+        const double r = 2 * unit(rng), scale = 40 * unit(rng) - 5, log_gamma = std::log(0.05 + 0.9 * unit(rng));
+        std::vector<double> dx(n), dy(n), rc(k), rs(k), work(n * k), out(n);
+        for (std::size_t j = 0; j < n; ++j) dx[j] = coord(rng), dy[j] = coord(rng);
+        for (std::size_t i = 0; i < k; ++i) {
+            rc[i] = r * std::cos(2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(k));
+            rs[i] = r * std::sin(2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(k));
+        }
+        detail::log_partitions(dx.data(), dy.data(), n, rc.data(), rs.data(), k, scale, log_gamma, work.data(),
+                               out.data());
+        for (std::size_t j = 0; j < n; ++j) {
+            std::vector<double> z(k);
+            for (std::size_t i = 0; i < k; ++i) {
+                const double ex = dx[j] - rc[i], ey = dy[j] - rs[i];
+                z[i] = scale * detail::exp_branchless(log_gamma * std::sqrt(ex * ex + ey * ey));
+            }
+            const double m = *std::max_element(z.begin(), z.end());
+            double s[4] = {0, 0, 0, 0};
+            std::size_t i = 0;
+            for (; i + 4 <= k; i += 4)
+                for (std::size_t l = 0; l < 4; ++l) s[l] += detail::exp_branchless(z[i + l] - m);
+            for (; i < k; ++i) s[0] += detail::exp_branchless(z[i] - m);
+            const double expect = m + std::log((s[0] + s[1]) + (s[2] + s[3]));
+            INFO("case " << c << " goal " << j);
+            CHECK(out[j] == expect);
+            // And the reference with std::exp, to 1e-13.
+            double ref = 0;
+            for (std::size_t h = 0; h < k; ++h) ref += std::exp(z[h] - m);
+            CHECK(out[j] == Approx(m + std::log(ref)).epsilon(1e-13));
+        }
+    }
 }

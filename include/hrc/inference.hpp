@@ -5,10 +5,10 @@
 
 #include "hrc/layout.hpp"
 
-#include <Eigen/Core>
-
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <vector>
@@ -33,6 +33,58 @@ inline double goal_value(double distance, const InferenceParams& params) {
     const double gd = std::pow(params.gamma, distance);
     return gd * params.utility - params.cost * (params.gamma - gd) / (1.0 - params.gamma);
 }
+
+namespace detail {
+
+/// e^x, branch-free so that loops over it vectorise (std::exp is a call): at
+/// most 1 ulp from the correctly rounded value for x in [-708, 709], 0 below
+/// about -708.4, meaningless above 709.7. x = n ln 2 + r with |r| <= ln 2 / 2
+/// (Cody-Waite), e^r by a degree-11 polynomial interpolating e^r at Chebyshev
+/// nodes (error < 1e-17), 2^n put into the exponent bits. docs/inference.md.
+inline double exp_branchless(double x) {
+    const auto bits = [](double v) {
+        std::uint64_t u;
+        std::memcpy(&u, &v, sizeof u);
+        return u;
+    };
+    const auto from_bits = [](std::uint64_t u) {
+        double v;
+        std::memcpy(&v, &u, sizeof v);
+        return v;
+    };
+    constexpr double shift = 0x1.8p52;  // adding it rounds to an integer, kept in the low bits
+    constexpr double log2e = 1.4426950408889634;
+    constexpr double ln2_hi = 6.93147180369123816490e-01;  // 32 trailing zero bits: n ln2_hi is exact
+    constexpr double ln2_lo = 1.90821492927058770002e-10;
+    double kd = x * log2e + shift;
+    const std::uint64_t ki = bits(kd);
+    kd -= shift;
+    const double r = (x - kd * ln2_hi) - kd * ln2_lo;
+    double p = 2.510520637395701e-08;
+    p = p * r + 2.7626357241447223e-07;
+    p = p * r + 2.7557255425746435e-06;
+    p = p * r + 2.4801504346997686e-05;
+    p = p * r + 0.00019841269874800493;
+    p = p * r + 0.0013888888932488599;
+    p = p * r + 0.008333333333326141;
+    p = p * r + 0.04166666666657314;
+    p = p * r + 0.1666666666666667;
+    p = p * r + 0.5000000000000006;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    // 2^n = bits(1.0) + n << 52 while n >= -1022; below that the scale is 0.
+    const std::uint64_t below = 0 - ((ki - bits(shift) + 1022) >> 63);
+    return p * from_bits((bits(1.0) + (ki << 52)) & ~below);
+}
+
+/// The update's kernel, out of line so that it can be compiled for more than
+/// one instruction set: for each of n goals at offset (dx[j], dy[j]) from the
+/// human, out[j] = log sum_i exp(scale gamma^{|(dx[j], dy[j]) - (r_cos[i], r_sin[i])|})
+/// over the k headings. `work` holds k n doubles.
+void log_partitions(const double* dx, const double* dy, std::size_t n, const double* r_cos, const double* r_sin,
+                    std::size_t k, double scale, double log_gamma, double* work, double* out);
+
+}  // namespace detail
 
 /// The belief over candidate goals (MODEL.md 4). Goals keep their index (layout
 /// order) when others are removed. Instances own their work buffers: one
@@ -92,9 +144,6 @@ private:
     [[noreturn]] void throw_bad_goal(int goal) const;
     [[noreturn]] static void throw_bad_point(const Vec2& from, const Vec2& to);
     void normalise();
-    /// log sum_i exp(beta V_g(from + r e_i)) up to the constant that cancels,
-    /// with r_cos_ = r cos(theta_i), r_sin_ = r sin(theta_i) already filled.
-    double log_partition(const Vec2& goal, const Vec2& from) const;
 
     std::vector<Vec2> goals_;
     InferenceParams params_;
@@ -102,8 +151,10 @@ private:
     // constant cancels between the two terms of the likelihood.
     double beta_scale_ = 0;  // beta (U + c / (1 - gamma))
     double log_gamma_ = 0;
-    Eigen::ArrayXd cos_, sin_;  // unit headings theta_i = 2 pi i / K
-    mutable Eigen::ArrayXd r_cos_, r_sin_, work_;
+    std::vector<double> cos_, sin_;      // unit headings theta_i = 2 pi i / K
+    std::vector<double> r_cos_, r_sin_;  // r cos(theta_i), r sin(theta_i) of the current step
+    std::vector<double> dx_, dy_, lse_;  // per active goal: offset from the human, log partition
+    std::vector<double> work_;           // K per goal
     std::vector<double> log_post_, post_;
     std::vector<unsigned char> active_;
     int active_count_ = 0;
@@ -137,26 +188,31 @@ inline std::size_t GoalInference::checked(int goal) const {
     return static_cast<std::size_t>(goal);
 }
 
-inline double GoalInference::log_partition(const Vec2& goal, const Vec2& from) const {
-    const double dx = goal.x() - from.x();
-    const double dy = goal.y() - from.y();
-    // beta V_g(h_k + r e_i) up to the constant, for every heading i.
-    work_ = beta_scale_ * (log_gamma_ * ((dx - r_cos_).square() + (dy - r_sin_).square()).sqrt()).exp();
-    const double m = work_.maxCoeff();
-    return m + std::log((work_ - m).exp().sum());
-}
-
 inline void GoalInference::observe(const Vec2& from, const Vec2& to) {
     if (!(std::isfinite(from.x()) && std::isfinite(from.y()) && std::isfinite(to.x()) && std::isfinite(to.y())))
         throw_bad_point(from, to);
     const double r = (to - from).norm();
     if (r == 0 || active_count_ == 0) return;
-    r_cos_ = r * cos_;
-    r_sin_ = r * sin_;
+    const std::size_t k = cos_.size();
+    for (std::size_t i = 0; i < k; ++i) {
+        r_cos_[i] = r * cos_[i];
+        r_sin_[i] = r * sin_[i];
+    }
+    std::size_t n = 0;
     for (std::size_t g = 0; g < goals_.size(); ++g) {
         if (!active_[g]) continue;
-        const double next = beta_scale_ * std::exp(log_gamma_ * (goals_[g] - to).norm());
-        log_post_[g] += next - log_partition(goals_[g], from);
+        dx_[n] = goals_[g].x() - from.x();
+        dy_[n] = goals_[g].y() - from.y();
+        ++n;
+    }
+    // MODEL.md 4 with V_g = A gamma^d - const: the constant cancels, so
+    // log P(to | g, from) = beta A gamma^|g - to| - log sum_i exp(beta A gamma^d_i).
+    detail::log_partitions(dx_.data(), dy_.data(), n, r_cos_.data(), r_sin_.data(), k, beta_scale_, log_gamma_,
+                           work_.data(), lse_.data());
+    n = 0;
+    for (std::size_t g = 0; g < goals_.size(); ++g) {
+        if (!active_[g]) continue;
+        log_post_[g] += beta_scale_ * std::exp(log_gamma_ * (goals_[g] - to).norm()) - lse_[n++];
     }
     normalise();
 }
