@@ -24,6 +24,7 @@
 #include <glpk.h>
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cmath>
 #include <csetjmp>
@@ -201,14 +202,8 @@ int milliseconds(double seconds) {
     return ms >= static_cast<double>(INT_MAX) ? INT_MAX : static_cast<int>(ms);
 }
 
-}  // namespace
-
-MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
-    for (const auto& col : model.cols())
-        if (!(col.lb <= col.ub)) throw SolverError("MILP model: a column has lower bound > upper bound");
-    for (const auto& row : model.rows())
-        if (!(row.lb <= row.ub)) throw SolverError("MILP model: a row has lower bound > upper bound");
-    prepare_thread();
+// One attempt: a fresh problem object, optionally warm started (presolve off).
+MipResult solve_once(const LinearModel& model, const MipSettings& settings, bool warm, double time_limit) {
     Problem problem;
     glp_prob* prob = problem.get();
     load(prob, model);
@@ -216,42 +211,42 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
     glp_iocp parm;
     guarded([&] { glp_init_iocp(&parm); });
     parm.msg_lev = GLP_MSG_OFF;
-    const bool warm = !settings.start.empty();
-    if (warm && settings.start.size() != model.cols().size())
-        throw SolverError("MILP model: the start point has " + std::to_string(settings.start.size()) +
-                          " values for " + std::to_string(model.n_cols()) + " columns");
     const bool use_presolve = settings.presolve && !warm;
     parm.presolve = use_presolve ? GLP_ON : GLP_OFF;
     const int cuts = settings.cuts ? GLP_ON : GLP_OFF;
     parm.mir_cuts = parm.gmi_cuts = parm.cov_cuts = parm.clq_cuts = cuts;
-    parm.tm_lim = milliseconds(settings.time_limit);
+    parm.tm_lim = milliseconds(time_limit);
     parm.mip_gap = 0.0;
     parm.tol_obj = settings.tol_obj;
     if (settings.branch_last_fractional) parm.br_tech = GLP_BR_LFV;
 
     MipResult result;
-    int code = 0;
     if (!use_presolve) {
         // Without the MIP presolver glp_intopt needs an optimal LP basis first.
+        // Scaled, from an advanced basis, dual simplex: GLPK's default (primal
+        // simplex on the unscaled model from the standard basis) has declared
+        // these degenerate models infeasible when they were not.
         glp_smcp lp;
-        guarded([&] { glp_init_smcp(&lp); });
+        guarded([&] {
+            glp_init_smcp(&lp);
+            glp_scale_prob(prob, GLP_SF_AUTO);
+            glp_adv_basis(prob, 0);
+        });
         lp.msg_lev = GLP_MSG_OFF;
+        lp.meth = GLP_DUALP;
         lp.tm_lim = parm.tm_lim;
-        code = guarded([&] { return glp_simplex(prob, &lp); });
+        const int code = guarded([&] { return glp_simplex(prob, &lp); });
         const int lp_status = guarded([&] { return glp_get_status(prob); });
+        result.glpk_code = code;
         if (code == GLP_ETMLIM) {
             result.outcome = MipOutcome::no_solution;
-            result.glpk_code = code;
             return result;
         }
-        if (code == 0 && (lp_status == GLP_NOFEAS || lp_status == GLP_INFEAS)) {
+        if (code == 0 && lp_status == GLP_NOFEAS && !warm) {
             result.outcome = MipOutcome::infeasible;
             return result;
         }
-        if (code != 0 || lp_status != GLP_OPT) {
-            result.glpk_code = code;
-            return result;  // failed
-        }
+        if (code != 0 || lp_status != GLP_OPT) return result;  // failed
     }
     // Filled before glp_intopt so that the callback allocates nothing.
     std::vector<double> start_1based;
@@ -264,7 +259,7 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
         parm.cb_func = offer_start;
         parm.cb_info = &start;
     }
-    code = guarded([&] { return glp_intopt(prob, &parm); });
+    const int code = guarded([&] { return glp_intopt(prob, &parm); });
     result.glpk_code = code;
     const int status = guarded([&] { return glp_mip_status(prob); });
     switch (code) {
@@ -284,6 +279,8 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
         case GLP_ENOPFS: result.outcome = MipOutcome::infeasible; break;
         default: result.outcome = MipOutcome::failed; break;
     }
+    // A model with a known feasible point is not infeasible: numerical trouble.
+    if (warm && result.outcome == MipOutcome::infeasible) result.outcome = MipOutcome::failed;
     if (result.outcome == MipOutcome::optimal || result.outcome == MipOutcome::feasible) {
         result.x.resize(static_cast<std::size_t>(model.n_cols()));
         guarded([&] {
@@ -293,6 +290,29 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
         });
     }
     return result;
+}
+
+}  // namespace
+
+MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
+    for (const auto& col : model.cols())
+        if (!(col.lb <= col.ub)) throw SolverError("MILP model: a column has lower bound > upper bound");
+    for (const auto& row : model.rows())
+        if (!(row.lb <= row.ub)) throw SolverError("MILP model: a row has lower bound > upper bound");
+    const bool warm = !settings.start.empty();
+    if (warm && settings.start.size() != model.cols().size())
+        throw SolverError("MILP model: the start point has " + std::to_string(settings.start.size()) +
+                          " values for " + std::to_string(model.n_cols()) + " columns");
+    prepare_thread();
+    const auto started = std::chrono::steady_clock::now();
+    if (warm) {
+        const MipResult r = solve_once(model, settings, true, settings.time_limit);
+        if (r.outcome != MipOutcome::failed) return r;
+    }
+    // No start, or the warm-started attempt failed numerically: GLPK's own way,
+    // with the presolver, in the time left.
+    const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return solve_once(model, settings, false, settings.time_limit - used);
 }
 
 void provoke_error() {

@@ -40,7 +40,7 @@ using glpk::inf;
 
 // Slack on the makespan bound of the first solve, so that the incumbent stays
 // strictly inside the model despite rounding [s].
-constexpr double bound_slack = 1e-7;
+constexpr double bound_slack = 1e-6;
 // The second solve's T <= T* + lex_slack: the lexicographic tie of MODEL.md 5.
 constexpr double lex_slack = makespan_tie;
 
