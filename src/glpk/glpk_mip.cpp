@@ -301,8 +301,8 @@ MipResult solve_mip(const LinearModel& model, const MipSettings& settings) {
         if (!(row.lb <= row.ub)) throw SolverError("MILP model: a row has lower bound > upper bound");
     const bool warm = !settings.start.empty();
     if (warm && settings.start.size() != model.cols().size())
-        throw SolverError("MILP model: the start point has " + std::to_string(settings.start.size()) +
-                          " values for " + std::to_string(model.n_cols()) + " columns");
+        throw SolverError("MILP model: the start point has " + std::to_string(settings.start.size()) + " values for " +
+                          std::to_string(model.n_cols()) + " columns");
     prepare_thread();
     const auto started = std::chrono::steady_clock::now();
     if (warm) {

@@ -70,7 +70,8 @@ Instance make_instance(const AllocationProblem& problem) {
     in.d.resize(un * un);
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)
-            in.d[static_cast<std::size_t>(i * n + j)] = (problem.tasks[i].pos - problem.tasks[j].pos).norm() / problem.speed;
+            in.d[static_cast<std::size_t>(i * n + j)] =
+                (problem.tasks[i].pos - problem.tasks[j].pos).norm() / problem.speed;
     for (int v = 0; v < 2; ++v) {
         const AgentStart& s = problem.agents[v];
         in.first[v] = s.first;
@@ -93,8 +94,7 @@ Instance make_instance(const AllocationProblem& problem) {
     for (int v = 0; v < 2; ++v) {
         in.arrive[v].resize(un);
         const int f = in.first[v];
-        for (int j = 0; j < n; ++j)
-            in.arrive[v][j] = f < 0 || j == f ? in.ds[v][j] : in.ds[v][f] + in.dist(f, j);
+        for (int j = 0; j < n; ++j) in.arrive[v][j] = f < 0 || j == f ? in.ds[v][j] : in.ds[v][f] + in.dist(f, j);
     }
     for (int v = 0; v < 2; ++v) {
         const int f = in.first[v];
@@ -127,12 +127,13 @@ struct Model {
     int n = 0;
     int c0 = 0;  // column of C_0; C_j is c0 + j
     int t = 0;   // column of T
-    int& arc_col(int v, int i, int j) {
-        return arc[(static_cast<std::size_t>(v) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i + 1)) *
-                       static_cast<std::size_t>(n) +
-                   static_cast<std::size_t>(j)];
+    int& arc_col(int v, int i, int j) { return arc[arc_index(v, i, j)]; }
+    int arc_col(int v, int i, int j) const { return arc[arc_index(v, i, j)]; }
+    std::size_t arc_index(int v, int i, int j) const {
+        return (static_cast<std::size_t>(v) * static_cast<std::size_t>(n + 1) + static_cast<std::size_t>(i + 1)) *
+                   static_cast<std::size_t>(n) +
+               static_cast<std::size_t>(j);
     }
-    int arc_col(int v, int i, int j) const { return const_cast<Model*>(this)->arc_col(v, i, j); }
 };
 
 Model build_model(const Instance& in, double bound, Objective objective, double total_bound) {
@@ -192,8 +193,10 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
         bool any = false;
         for (int j = 0; j < n; ++j)
             if (const int c = m.arc_col(v, -1, j); c >= 0) lp.add_entry(c, 1), any = true;
-        if (any) lp.end_row(any_joint ? 1 : -inf, 1);
-        else lp.discard_row();
+        if (any)
+            lp.end_row(any_joint ? 1 : -inf, 1);
+        else
+            lp.discard_row();
         for (int i = 0; i < n; ++i) {
             bool out = false;
             for (int j = 0; j < n; ++j)
@@ -219,8 +222,10 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
                     lp.add_entry(b, 1);
                     any = true;
                 }
-                if (any) lp.end_row(-inf, 1);
-                else lp.discard_row();
+                if (any)
+                    lp.end_row(-inf, 1);
+                else
+                    lp.discard_row();
             }
     // Precedence: C_j - C_i - M sum_v x^v_ij >= d_ij - M, with the big-M
     // M = d_ij + bound - earliest_j, the least that leaves the row void at x = 0.
@@ -348,8 +353,10 @@ std::array<std::vector<int>, 2> greedy_sequences(const AllocationProblem& proble
     for (int v = 0; v < 2; ++v) {
         const int f = problem.agents[v].first;
         if (f < 0) continue;
-        if (problem.tasks[f].joint) forced_joint = f;
-        else if (!done[f]) append(v, f), done[f] = 1;
+        if (problem.tasks[f].joint)
+            forced_joint = f;
+        else if (!done[f])
+            append(v, f), done[f] = 1;
     }
     if (forced_joint >= 0) append_joint(forced_joint), done[forced_joint] = 1;
     for (;;) {
@@ -368,8 +375,10 @@ std::array<std::vector<int>, 2> greedy_sequences(const AllocationProblem& proble
             }
         }
         if (best_task < 0) break;
-        if (best_agent < 0) append_joint(best_task);
-        else append(best_agent, best_task);
+        if (best_agent < 0)
+            append_joint(best_task);
+        else
+            append(best_agent, best_task);
         done[best_task] = 1;
     }
     return seq;
@@ -409,7 +418,8 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
     const int fh = problem.agents[0].first, fr = problem.agents[1].first;
     if (fh >= 0 && fr >= 0) {
         const bool both_joint = problem.tasks[fh].joint && problem.tasks[fr].joint;
-        if ((both_joint && fh != fr) || (fh == fr && !problem.tasks[fh].joint)) return finish(Plan{}, SolveStatus::infeasible);
+        if ((both_joint && fh != fr) || (fh == fr && !problem.tasks[fh].joint))
+            return finish(Plan{}, SolveStatus::infeasible);
     }
     if (n == 0) return finish(Plan{}, SolveStatus::optimal);
 
@@ -443,15 +453,16 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
     const bool valid1 = consider(r1, first);
     if (r1.outcome != glpk::MipOutcome::optimal || !valid1) return finish(best, SolveStatus::time_limit);
 
-    // Second solve: the sum of completion times among plans of that makespan;
-    // the best plan so far bounds it (a cut-off row rather than a warm start).
+    // Second solve: the sum of completion times among plans of that makespan
+    // (MODEL.md 5 tie); the best plan so far is its warm start and bounds it.
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
     const Model second = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
     settings.time_limit = remaining();
     settings.start = model_point(second, best);
     const glpk::MipResult r2 = glpk::solve_mip(second.lp, settings);
     const bool valid2 = consider(r2, second);
-    return finish(best, r2.outcome == glpk::MipOutcome::optimal && valid2 ? SolveStatus::optimal : SolveStatus::time_limit);
+    return finish(best,
+                  r2.outcome == glpk::MipOutcome::optimal && valid2 ? SolveStatus::optimal : SolveStatus::time_limit);
 }
 
 }  // namespace
