@@ -43,6 +43,7 @@ public:
     BayesianRobot(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
     std::string_view name() const override { return "bayesian"; }
     bool reports_error_rate() const override { return true; }
+    std::span<const double> belief() const override { return inference_.posterior(); }
 
     void on_tasks_completed(TrialView&, const std::vector<TaskIndex>& tasks) override {
         for (TaskIndex t : tasks) inference_.remove(t);

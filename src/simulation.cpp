@@ -401,6 +401,13 @@ void Trial::Engine::trace_step() {
                                 {"robot_target", id(robot_target_)},
                                 {"human_waiting", human_waiting_},
                                 {"robot_waiting", robot_waiting_}};
+    const auto belief = robot_->belief();
+    if (!belief.empty()) {
+        nlohmann::ordered_json b;
+        for (std::size_t i = 0; i < belief.size(); ++i)
+            if (!done_[i]) b[layout_.tasks[i].id] = belief[i];
+        line["belief"] = b;
+    }
     trace_line(line);
 }
 

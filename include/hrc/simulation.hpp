@@ -12,6 +12,7 @@
 #include <iosfwd>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -76,6 +77,8 @@ public:
     virtual std::unique_ptr<RobotPolicy> clone() const = 0;
     /// Whether trials with this robot report an error rate (record_inference_step).
     virtual bool reports_error_rate() const { return false; }
+    /// The robot's belief over the layout's tasks, for traces (empty: it has none).
+    virtual std::span<const double> belief() const { return {}; }
     /// After the initial plan, before the human's first pick.
     virtual void on_start(TrialView&) {}
     /// The human arrived at a task: completing it, or starting to wait on it.

@@ -32,6 +32,7 @@ for robot in fixed reactive oracle bayesian; do
 done
 timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot bayesian --trace trace.jsonl >/dev/null || fail "simulate --trace"
 grep -q '"type":"step"' trace.jsonl && grep -q '"type":"replan"' trace.jsonl || fail "trace has no step or replan lines"
+grep -q '"belief":{' trace.jsonl || fail "the bayesian trace has no belief"
 ok "simulate"
 
 # --- byte-identical at any --jobs --------------------------------------------
