@@ -124,6 +124,32 @@ expect 0 '^1.5,1,5$' trajectory "$tmp/fast.json" --to s1 --side none
 
 # --- trajectory | infer ----------------------------------------------------------
 # Walking to each task makes it the MAP before arrival and near-certain at the end.
+# belief_problems WALK BELIEF ID FROM: one line per violated property (awk, one process).
+belief_problems() {
+    awk -F, -v id="$3" -v from="$4" '
+        NR == FNR { walk[FNR] = $0; nwalk = FNR; next }
+        FNR == 1 { for (i = 1; i <= NF; ++i) if ($i == id) col = i; next }
+        {
+            step = FNR - 2
+            if ($1 != step) print "row " step ": step " $1
+            if ($2 "," $3 "," $4 != walk[FNR]) print "row " step ": t,x,y " $2 "," $3 "," $4 " differ from the input " walk[FNR]
+            s = 0
+            for (i = 5; i < NF; ++i) {
+                if ($i < 0) print "row " step ": negative probability " $i
+                if (step == 0 && $i != "0.16666666666666666") print "row 0: " $i " is not 1/6"
+                s += $i
+            }
+            if (s < 1 - 1e-12 || s > 1 + 1e-12) print "row " step ": probabilities sum to " s
+            if (step == 0 && $NF != "s1") print "row 0: the uniform tie goes to " $NF ", not s1"
+            map[step] = $NF; p = $col; last = $0; rows = step + 1
+        }
+        END {
+            if (rows != nwalk - 1) print rows " rows for " nwalk - 1 " observations"
+            if (map[rows - 1] != id) print "the MAP at arrival is " map[rows - 1] ": " last
+            if (!(p > 0.5)) print "P(" id ") = " p " at arrival"
+            for (k = 0; k < rows; ++k) if (k >= from * (rows - 1) && map[k] != id) { print "MAP " map[k] " at step " k " of " rows - 1; break }
+        }' "$1" "$2" 2>&1
+}
 for id in s1 s2 s3 j1 j2 j3; do
     for side in left right none; do
         "$hrc" trajectory $g --to $id --side $side >"$tmp/walk.csv" 2>"$tmp/err" || fail "trajectory --to $id: $(cat "$tmp/err")"
@@ -131,23 +157,12 @@ for id in s1 s2 s3 j1 j2 j3; do
         expect 0 "^step,t,x,y,s1,s2,s3,j1,j2,j3,map\$" infer $g --trajectory -
         stdin=/dev/null
         printf '%s\n' "$out" >"$tmp/belief.csv"
-        check "infer $id $side: one row per observation" test "$(wc -l <"$tmp/belief.csv")" -eq "$(wc -l <"$tmp/walk.csv")"
-        check "infer $id $side: step 0 is the uniform prior" test "$(sed -n 2p "$tmp/belief.csv" | cut -d, -f1,5-)" \
-            = "0,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,0.16666666666666666,s1"
-        check "infer $id $side: rows are distributions" rows_sum_to_one "$tmp/belief.csv"
-        check "infer $id $side: t,x,y echo the input exactly" \
-            test "$(cut -d, -f2-4 "$tmp/belief.csv" | tail -n +2)" = "$(tail -n +2 "$tmp/walk.csv")"
-        final=$(tail -n 1 "$tmp/belief.csv")
-        check "infer $id $side: the MAP at arrival is $id: $final" test "${final##*,}" = "$id"
-        p=$(column "$tmp/belief.csv" $id | tail -n 1)
-        check "infer $id $side: P($id) = $p at arrival" awk -v p="$p" 'BEGIN { exit !(p > 0.5) }'
         # The MAP is the target over the last 30% of a straight walk and the last 15%
         # of a curved one (measured: from 0% to 60% and to 79% of the way on this
         # layout; the right-hand curve to j3 passes s2 on the way).
-        n=$(($(wc -l <"$tmp/belief.csv") - 1))
         from=$([[ $side == none ]] && echo 0.7 || echo 0.85)
-        check "infer $id $side: MAP = $id from $from of the way" \
-            awk -F, -v id=$id -v n=$n -v f=$from 'NR > 1 && NR - 2 >= f * n && $NF != id { exit 1 }' "$tmp/belief.csv"
+        problems=$(belief_problems "$tmp/walk.csv" "$tmp/belief.csv" $id $from)
+        check "infer $id $side: $problems" test -z "$problems"
     done
 done
 # From a file too, and with the t column anywhere plus extra columns (infer's own output).
