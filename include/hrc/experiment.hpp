@@ -37,9 +37,11 @@ struct NamedLayout {
     Layout layout;
 };
 
-/// Every *.json layout in a directory, sorted by file name. Throws InputError
-/// on an unreadable or invalid file or an empty directory.
+/// Every *.json layout in a directory, sorted by file name, except the
+/// records `hrc layouts` writes beside them (selection.json, generation.json).
+/// Throws InputError on an unreadable or invalid file or an empty directory.
 std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
+bool is_layout_metadata(const std::filesystem::path& file);
 
 struct ExperimentSettings {
     Design design = Design::paper;

@@ -35,6 +35,12 @@ grep -q '"type":"step"' trace.jsonl && grep -q '"type":"replan"' trace.jsonl || 
 grep -q '"belief":{' trace.jsonl || fail "the bayesian trace has no belief"
 ok "simulate"
 
+# --- the default layouts: the shipped paper stimuli (selection.json beside them is not a layout)
+timeout 60 "$hrc" experiment --participants 2 >default.csv 2>/dev/null || fail "experiment with the default layouts exited $?"
+# 2 participants x 15 stimuli x 3 robots, plus the header.
+[[ $(wc -l <default.csv) == 91 ]] || fail "default layouts: expected 91 lines, got $(wc -l <default.csv)"
+ok "default layouts"
+
 # --- byte-identical at any --jobs --------------------------------------------
 args=(experiment --layouts "$layouts" --participants 30 --seed 11)
 timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment --jobs 1 exited $?"
