@@ -15,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
@@ -50,36 +51,52 @@ std::vector<hrc::AllocationProblem> make_pool(int n, bool forced) {
 
 using Factory = std::function<std::unique_ptr<hrc::Allocator>()>;
 
-void bm_allocate(benchmark::State& state, const Factory& factory, int n, bool forced) {
-    const auto pool = make_pool(n, forced);
-    auto allocator = factory();
+/// One benchmark's instances and its place in them. The place carries over
+/// between repetitions, so that a benchmark with a capped iteration count
+/// still covers the pool over its repetitions.
+struct Case {
+    Factory factory;
+    int n = 0;
+    bool forced = false;
+    std::vector<hrc::AllocationProblem> pool;  // built on first use
     std::size_t next = 0;
+};
+std::deque<Case> cases;  // stable addresses for the registered callbacks
+
+void bm_allocate(benchmark::State& state, Case* c) {
+    if (c->pool.empty()) c->pool = make_pool(c->n, c->forced);
+    auto allocator = c->factory();
     int not_optimal = 0;
     for (auto _ : state) {
-        const hrc::Plan plan = allocator->solve(pool[next]);
+        const hrc::Plan plan = allocator->solve(c->pool[c->next]);
         benchmark::DoNotOptimize(plan.makespan);
         not_optimal += plan.status == hrc::SolveStatus::optimal ? 0 : 1;
-        next = (next + 1) % pool.size();
+        c->next = (c->next + 1) % c->pool.size();
     }
+    // Share of solves that ended on the time limit rather than proven optimal.
     state.counters["not_optimal"] = benchmark::Counter(not_optimal, benchmark::Counter::kAvgIterations);
 }
 
-void register_solver(const std::string& name, std::int64_t max_iterations_at_10, const Factory& factory) {
+/// allocate/<name>/<n>[/forced] for every size; slow solvers get a fixed
+/// iteration count from `capped_from` tasks on (0: never).
+void register_solver(const std::string& name, int capped_from, std::int64_t iterations, const Factory& factory) {
     for (int n : {4, 5, 6, 8, 10}) {
         for (bool forced : {false, true}) {
+            cases.push_back({factory, n, forced, {}, 0});
             const std::string label = "allocate/" + name + "/" + std::to_string(n) + (forced ? "/forced" : "");
-            auto* b = benchmark::RegisterBenchmark(label.c_str(), bm_allocate, factory, n, forced);
+            auto* b = benchmark::RegisterBenchmark(label.c_str(), bm_allocate, &cases.back());
             b->Unit(benchmark::kMicrosecond);
-            if (n == 10 && max_iterations_at_10 > 0) b->Iterations(max_iterations_at_10);
+            if (capped_from > 0 && n >= capped_from) b->Iterations(iterations);
         }
     }
 }
 
 [[maybe_unused]] const bool registered = [] {
-    register_solver("search", 0, [] { return hrc::make_search_allocator(); });
+    register_solver("search", 0, 0, [] { return hrc::make_search_allocator(); });
 #if HRC_HAS_GLPK
-    // GLPK at 10 tasks takes up to seconds per solve: a fixed count, one pass over the pool.
-    register_solver("milp", pool_size, [] { return hrc::make_milp_allocator(); });
+    // GLPK takes up to seconds per solve at 10 tasks: 16 solves per repetition
+    // (5 repetitions cover 80 instances, more than the pool).
+    register_solver("milp", 10, 16, [] { return hrc::make_milp_allocator(); });
 #endif
     return true;
 }();
