@@ -222,6 +222,7 @@ TEST_CASE("milp agrees with search on random instances", "[milp][property]") {
         CHECK(a.makespan == Approx(b.makespan).margin(1e-6));
         CHECK(a.total == Approx(b.total).margin(1e-6));
         check_plan_valid(p, a);
+        check_plan_valid(p, b);
         ++solved;
     }
     CHECK(solved > test::property_cases / 2);
