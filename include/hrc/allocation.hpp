@@ -113,7 +113,7 @@ public:
     virtual std::string_view name() const = 0;
 };
 
-/// The exact combinatorial allocator (docs/allocation.md); see search_allocator.hpp.
+/// The exact combinatorial allocator (src/search_allocator.cpp, docs/allocation.md).
 std::unique_ptr<Allocator> make_search_allocator(AllocatorOptions options = {});
 
 }  // namespace hrc
