@@ -1,0 +1,16 @@
+# Each stimulus's optimal makespan (`hrc allocate LAYOUT --solver search`),
+# keyed by the layout's name as `hrc experiment` writes it.
+#   Rscript scripts/analysis/optimal.R HRC_BINARY LAYOUT_DIR > optimal.csv
+a <- commandArgs(trailingOnly = TRUE)
+if (length(a) != 2) stop("usage: optimal.R HRC_BINARY LAYOUT_DIR", call. = FALSE)
+files <- sort(list.files(a[2], pattern = "\\.json$", full.names = TRUE))
+if (length(files) == 0) stop(sprintf("%s: no layouts", a[2]), call. = FALSE)
+rows <- lapply(files, function(f) {
+    name <- jsonlite::fromJSON(f)$name
+    if (is.null(name)) name <- sub("\\.json$", "", basename(f))
+    out <- system2(a[1], c("allocate", shQuote(f), "--solver", "search"), stdout = TRUE)
+    plan <- jsonlite::fromJSON(paste(out, collapse = ""))
+    if (!identical(plan$status, "optimal")) stop(sprintf("%s: allocation status %s", f, plan$status), call. = FALSE)
+    data.frame(layout = name, optimal = plan$makespan)
+})
+utils::write.csv(do.call(rbind, rows), stdout(), row.names = FALSE, quote = FALSE)
