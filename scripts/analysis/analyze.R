@@ -1,9 +1,11 @@
 # The paper's objective analysis of an `hrc experiment --design paper` run.
 #   Rscript scripts/analysis/analyze.R --trials trials.csv --out DIR
-#           [--optimal optimal.csv] [--seed S] [--boot B] [--paper-stimuli yes|no]
+#           [--optimal optimal.csv] [--contested contested.csv] [--seed S] [--boot B]
+#           [--paper-stimuli yes|no]
 # --optimal: CSV layout,optimal (each stimulus's optimal makespan, from
 # `hrc allocate --solver search`); its mean is the completion-time figure's
-# axis floor. Writes DIR/summary.json, DIR/tables.md, DIR/completion_time.png,
+# axis floor. --contested: contested.R's replay (who wins the contested
+# tasks), reported beside the sensitivity of the robot's task count. Writes DIR/summary.json, DIR/tables.md, DIR/completion_time.png,
 # DIR/robot_single.png, DIR/error_rate.png and DIR/sessionInfo.txt.
 
 args <- commandArgs(trailingOnly = FALSE)
@@ -14,7 +16,7 @@ suppressPackageStartupMessages({
     library(jsonlite)
 })
 
-opts <- list(trials = NULL, out = NULL, optimal = NULL, seed = 20160509L, boot = 1000L,
+opts <- list(trials = NULL, out = NULL, optimal = NULL, contested = NULL, seed = 20160509L, boot = 1000L,
              `paper-stimuli` = "yes")
 a <- commandArgs(trailingOnly = TRUE)
 i <- 1
@@ -42,6 +44,13 @@ if (!is.null(opts$optimal)) {
     if (!setequal(optimal$layout, layouts)) stopf("%s: its layouts are not the trials' layouts", opts$optimal)
 }
 
+winners <- NULL
+if (!is.null(opts$contested)) {
+    winners <- utils::read.csv(opts$contested, colClasses = c(robot = "character"))
+    if (!identical(names(winners), c("robot", "trials", "contested", "won_by_robot", "won_by_human")))
+        stopf("%s: header is not robot,trials,contested,won_by_robot,won_by_human", opts$contested)
+}
+
 # ---- per-robot means with bootstrapped CIs (participants resampled) -------
 cells <- expand.grid(adaptivity = levels(pm$adaptivity), inference = levels(pm$inference),
                      stringsAsFactors = FALSE)
@@ -61,11 +70,12 @@ cell_stats <- do.call(rbind, lapply(seq_len(nrow(cells)), function(k) {
 num <- function(x) if (is.null(x) || length(x) == 0 || is.na(x)) NA else unname(x)
 contrast_json <- function(measure) {
     ct <- res[[measure]]$contrasts
+    ref <- if (measure == "robot_single_uncontested") "robot_single" else measure
     out <- lapply(seq_len(nrow(ct)), function(k) {
         r <- ct[k, ]
         list(estimate = r$estimate, se = r$se, df = r$df, t = r$t, p = r$p,
              ci95_unadjusted = c(r$lower, r$upper), p_adjust = paste("mvt over", r$family),
-             emmeans_contrast = r$source, paper = paper[[measure]]$contrasts[[r$contrast]])
+             emmeans_contrast = r$source, paper = paper[[ref]]$contrasts[[r$contrast]])
     })
     names(out) <- ct$contrast
     out
@@ -108,6 +118,12 @@ summary <- list(
         anova = anova_json("robot_single"),
         variance = res$robot_single$variance,
         means = means_json("robot_single", "rs_lower", "rs_upper")),
+    robot_single_uncontested = list(
+        unit = "sensitivity: robot_single minus contested tasks, per participant, summed over stimuli (docs/results.md)",
+        contrasts = contrast_json("robot_single_uncontested"),
+        variance = res$robot_single_uncontested$variance),
+    contested_winners = if (is.null(winners)) NA else
+        stats::setNames(lapply(seq_len(nrow(winners)), function(k) as.list(winners[k, -1])), winners$robot),
     competition_rate = lapply(stats::setNames(robots, robots), function(r)
         c(comp[[r]], list(paper = paper$competition_rate[[r]]))),
     error_rate = list(
@@ -133,14 +149,14 @@ lines <- c(lines, sprintf("%d simulated participants (%d oracle, %d bayesian), %
                           sum(pm$adaptivity == "fixed" & pm$inference == "bayesian"),
                           length(layouts), res$trials, res$failed,
                           if (opts$`paper-stimuli` == "yes") "" else " -- NOT the paper stimuli"), "")
-contrast_table <- function(measure, title, unit) {
+contrast_table <- function(measure, title, unit, ref = measure, anova = TRUE) {
     ct <- res[[measure]]$contrasts
     out <- c(sprintf("### %s", title), "",
              sprintf("| contrast | ours: estimate +/- SE [%s] | t (df) | p (mvt) | paper: estimate +/- SE | t (df) | p |", unit),
              "| --- | --- | --- | --- | --- | --- | --- |")
     for (k in seq_len(nrow(ct))) {
         r <- ct[k, ]
-        pp <- paper[[measure]]$contrasts[[r$contrast]]
+        pp <- paper[[ref]]$contrasts[[r$contrast]]
         out <- c(out, sprintf("| %s | %s +/- %s | %s (%s) | %s | %s +/- %s | %s (%s) | %s |",
                               r$contrast, f(r$estimate), f(r$se, 3), f(r$t), f(r$df, 1), fp(r$p),
                               f(pv(pp, "estimate")), f(pv(pp, "se"), 3), f(pv(pp, "t"), 2), f(pv(pp, "df"), 1), pp$p))
@@ -148,6 +164,7 @@ contrast_table <- function(measure, title, unit) {
     vc <- res[[measure]]$variance
     out <- c(out, "", sprintf("Random effects: participant SD %s, residual SD %s%s.", f(vc$participant_sd, 3),
                               f(vc$residual_sd, 3), if (isTRUE(vc$singular)) " (singular fit: no between-participant variance)" else ""))
+    if (!anova) return(c(out, ""))
     an <- res[[measure]]$anova
     out <- c(out, "", sprintf("F tests (anova of the lmer fit, Satterthwaite df), %s:", title), "",
              "| term | ours: F (df1, df2) | p | paper: F (df1, df2) | p |", "| --- | --- | --- | --- | --- |")
@@ -160,7 +177,18 @@ contrast_table <- function(measure, title, unit) {
 }
 lines <- c(lines, contrast_table("completion_time", "Completion time", "s"),
            "Paper's sign convention: completion time is first minus second (positive = the second robot is faster); one-agent tasks are first minus second (positive = the first robot does more). `fixed:bayesian-oracle` and `reactive:bayesian-oracle` are the between-participant comparisons of the same robot, reported in the paper by t and p only.", "",
-           contrast_table("robot_single", "One-agent tasks done by the robot (per participant, whole experiment)", "tasks"))
+           contrast_table("robot_single", "One-agent tasks done by the robot (per participant, whole experiment)", "tasks"),
+           contrast_table("robot_single_uncontested", "Sensitivity: one-agent tasks done by the robot, contested ones not credited", "tasks",
+                          ref = "robot_single", anova = FALSE),
+           "The sensitivity subtracts every contested task from the robot's count: a contested task the human won is subtracted too, so it is exact only as far as the robot wins the contested tasks (table below; docs/results.md).", "")
+if (!is.null(winners)) {
+    lines <- c(lines, "Who completed the contested one-agent tasks (`hrc simulate --trace` replays of the first participants' trials, every count checked against the trials file):", "",
+               "| robot | trials replayed | contested | won by the robot | won by the human |", "| --- | --- | --- | --- | --- |")
+    for (k in seq_len(nrow(winners)))
+        lines <- c(lines, sprintf("| %s | %d | %d | %d | %d |", winners$robot[k], winners$trials[k], winners$contested[k],
+                                  winners$won_by_robot[k], winners$won_by_human[k]))
+    lines <- c(lines, "")
+}
 lines <- c(lines, "### Mean per robot (bootstrapped 95% CI over participants)", "",
            "| robot | condition | completion time [s] | robot one-agent tasks |", "| --- | --- | --- | --- |")
 for (k in seq_len(nrow(cell_stats))) {

@@ -89,6 +89,11 @@ participant_means <- function(d) {
     pm <- d[first, c("participant", "condition", "robot", "adaptivity", "inference")]
     pm$completion_time <- as.numeric(tapply(d$completion_time, key, mean)[as.character(key[first])])
     pm$robot_single <- as.numeric(tapply(d$robot_single, key, sum)[as.character(key[first])])
+    # Sensitivity (docs/results.md): contested tasks not credited to the robot.
+    # Exact for a robot that wins the races it contests, which the fixed and
+    # reactive robots nearly always do; a contested task the human won is
+    # subtracted too, so for the predictive robots it is a lower bound.
+    pm$robot_single_uncontested <- as.numeric(tapply(d$robot_single - d$contested, key, sum)[as.character(key[first])])
     pm$trials <- as.numeric(tapply(d$robot_single, key, length)[as.character(key[first])])
     rownames(pm) <- NULL
     if (length(unique(pm$trials)) != 1)
@@ -260,7 +265,7 @@ analyze_trials <- function(d, seed) {
     if (any(n_per < 2)) stopf("need at least 2 participants in each condition")
     res <- list(pm = pm, participants = nlevels(droplevels(d$participant)),
                 failed = sum(d$status != "ok"), trials = nrow(d))
-    for (y in c("completion_time", "robot_single")) {
+    for (y in c("completion_time", "robot_single", "robot_single_uncontested")) {
         m <- fit_lmer(pm, y)
         ct <- paper_contrasts(m, y, seed)
         res[[y]] <- list(model = m, anova = anova_table(m), contrasts = ct$contrasts,

@@ -42,7 +42,7 @@ for (k in seq_len(nrow(runs))) {
         cache[[run$trials]] <- analyze_trials(d, seed)
     }
     res <- cache[[run$trials]]
-    for (measure in c("completion_time", "robot_single")) {
+    for (measure in c("completion_time", "robot_single", "robot_single_uncontested")) {
         ct <- res[[measure]]$contrasts
         ct <- ct[!grepl(":", ct$contrast), ]
         for (j in seq_len(nrow(ct)))

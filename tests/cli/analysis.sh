@@ -96,6 +96,19 @@ grep -qx 'grid,18' optimal.csv || fail "optimal.csv: grid should be 18 (README),
 [[ $(wc -l <optimal.csv) == 4 ]] || fail "optimal.csv: expected a header and 3 layouts"
 ok "optimal makespans"
 
+# --- contested.R replays experiment trials and agrees with their counts -----------
+timeout 60 "$hrc" experiment --layouts "$src/data/layouts/examples" --participants 4 --seed 3 --out exp.csv 2>/dev/null ||
+    fail "hrc experiment exited $?"
+timeout 120 Rscript "$analysis/contested.R" "$hrc" "$src/data/layouts/examples" exp.csv 2 >contested.csv ||
+    fail "contested.R exited $?"
+head -1 contested.csv | grep -qx 'robot,trials,contested,won_by_robot,won_by_human' || fail "contested.csv header"
+[[ $(awk -F, 'NR > 1 {t += $2} END {print t}' contested.csv) == 18 ]] || fail "contested.csv: expected 18 trials replayed"
+awk -F, 'NR > 1 && $3 != $4 + $5 {bad = 1} END {exit bad}' contested.csv || fail "contested.csv: winners do not add up"
+sed '2s/^\([^,]*,[^,]*,[^,]*,[^,]*,[^,]*\),[^,]*,/\1,1.5,/' exp.csv >exp-bad.csv
+timeout 120 Rscript "$analysis/contested.R" "$hrc" "$src/data/layouts/examples" exp-bad.csv 2 >/dev/null 2>&1 &&
+    fail "contested.R accepted a trial that hrc simulate does not replay"
+ok "contested replay"
+
 # --- scripts/reproduce rejects bad arguments before doing anything ----------------
 "$src/scripts/reproduce" --participants 0 2>/dev/null
 [[ $? == 2 ]] || fail "reproduce --participants 0 should exit 2"
