@@ -36,9 +36,9 @@ inline double goal_value(double distance, const InferenceParams& params) {
 
 namespace detail {
 
-/// e^x, branch-free so that loops over it vectorise (std::exp is a call): at
-/// most 1 ulp from the correctly rounded value for x in [-708, 709], 0 below
-/// about -708.4, meaningless above 709.7. x = n ln 2 + r with |r| <= ln 2 / 2
+/// e^x, branch-free so that loops over it vectorise (std::exp is a call):
+/// within about 1 ulp of std::exp for x in [-708, 709] (tested), 0 below about
+/// -708.4, meaningless above 709.7. x = n ln 2 + r with |r| <= ln 2 / 2
 /// (Cody-Waite), e^r by a degree-11 polynomial interpolating e^r at Chebyshev
 /// nodes (error < 1e-17), 2^n put into the exponent bits. docs/inference.md.
 inline double exp_branchless(double x) {
