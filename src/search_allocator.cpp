@@ -54,19 +54,36 @@ struct Cost {
 };
 bool better(const Cost& a, const Cost& b) { return lex_better(a.makespan, a.total, b.makespan, b.total); }
 
-// Removes labels dominated in (len, sum).
-void pareto_prune(std::vector<Label>& labels, std::size_t begin) {
-    std::sort(labels.begin() + static_cast<std::ptrdiff_t>(begin), labels.end(), [](const Label& a, const Label& b) {
-        return a.len < b.len || (a.len == b.len && a.sum < b.sum);
-    });
-    double best_sum = inf;
-    std::size_t out = begin;
-    for (std::size_t i = begin; i < labels.size(); ++i) {
-        if (labels[i].sum < best_sum) {
-            best_sum = labels[i].sum;
-            labels[out++] = labels[i];
-        }
+// Removes labels dominated in (len, sum); of equal labels the first stays.
+// The sets are tiny (a handful of labels), so a quadratic scan beats sorting.
+template <class L>
+void pareto_prune(std::vector<L>& labels, std::size_t begin) {
+    const std::size_t n = labels.size() - begin;
+    if (n <= 1) return;
+    if (n > 64) {  // rare: sort by (len, sum) and sweep
+        std::stable_sort(labels.begin() + static_cast<std::ptrdiff_t>(begin), labels.end(),
+                         [](const L& a, const L& b) { return a.len < b.len || (a.len == b.len && a.sum < b.sum); });
+        double best_sum = inf;
+        std::size_t out = begin;
+        for (std::size_t i = begin; i < labels.size(); ++i)
+            if (labels[i].sum < best_sum) best_sum = labels[i].sum, labels[out++] = labels[i];
+        labels.resize(out);
+        return;
     }
+    std::uint64_t keep = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const L& x = labels[begin + i];
+        bool dominated = false;
+        for (std::size_t j = 0; j < n && !dominated; ++j) {
+            if (j == i) continue;
+            const L& y = labels[begin + j];
+            dominated = y.len <= x.len && y.sum <= x.sum && (y.len < x.len || y.sum < x.sum || j < i);
+        }
+        if (!dominated) keep |= std::uint64_t{1} << i;
+    }
+    std::size_t out = begin;
+    for (std::size_t i = 0; i < n; ++i)
+        if (keep >> i & 1u) labels[out++] = labels[begin + i];
     labels.resize(out);
 }
 

@@ -79,13 +79,6 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout) {
     return h;
 }
 
-std::string number(double x) {
-    std::ostringstream out;
-    out.precision(17);
-    out << x;
-    return out.str();
-}
-
 // ---------------------------------------------------------------------------
 // hrc simulate
 
