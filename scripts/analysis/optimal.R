@@ -4,6 +4,7 @@
 a <- commandArgs(trailingOnly = TRUE)
 if (length(a) != 2) stop("usage: optimal.R HRC_BINARY LAYOUT_DIR", call. = FALSE)
 files <- sort(list.files(a[2], pattern = "\\.json$", full.names = TRUE))
+files <- files[!basename(files) %in% c("selection.json", "generation.json")]
 if (length(files) == 0) stop(sprintf("%s: no layouts", a[2]), call. = FALSE)
 rows <- lapply(files, function(f) {
     name <- jsonlite::fromJSON(f)$name
