@@ -49,6 +49,10 @@ void bm_generate(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(bm_tree, reactive, hrc::RobotKind::reactive)->Name("stimuli/tree/reactive")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(bm_tree, bayesian, hrc::RobotKind::bayesian)->Name("stimuli/tree/bayesian")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_tree, reactive, hrc::RobotKind::reactive)
+    ->Name("stimuli/tree/reactive")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(bm_tree, bayesian, hrc::RobotKind::bayesian)
+    ->Name("stimuli/tree/bayesian")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(bm_generate)->Name("stimuli/generate")->Unit(benchmark::kMicrosecond);

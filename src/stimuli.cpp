@@ -1,9 +1,9 @@
 // The paper's stimuli (MODEL.md 8): candidate generation, the decision tree of
 // the human's choices, and the selection by rank ratio. docs/layouts.md.
 
+#include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
-#include "hrc/stimuli.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -60,8 +60,7 @@ void validate(const GenerationSettings& s) {
     if (s.task_counts.empty()) throw ParameterError("tasks: the list of task counts is empty");
     if (s.single_counts.empty()) throw ParameterError("single: the list of single-task counts is empty");
     for (int n : s.task_counts)
-        if (n < 1 || n > 1000)
-            throw ParameterError("tasks: task count " + std::to_string(n) + " must be in [1, 1000]");
+        if (n < 1 || n > 1000) throw ParameterError("tasks: task count " + std::to_string(n) + " must be in [1, 1000]");
     const int fewest = *std::min_element(s.task_counts.begin(), s.task_counts.end());
     for (int n : s.single_counts)
         if (n < 0 || n > fewest)
@@ -113,9 +112,9 @@ Layout generate_layout(const GenerationSettings& s, int index) {
     const std::string name = generated_layout_name(s.prefix, index);
     if (placed.size() < points)
         throw ParameterError("layouts generate: cannot place " + std::to_string(points) + " points (2 starts, " +
-                             std::to_string(n) + " tasks) at least " + number(s.min_separation) +
-                             " apart in [0, " + number(s.size) + "]^2 for layout " + name + " (" +
-                             std::to_string(restarts) + " restarts of " + std::to_string(s.attempts) +
+                             std::to_string(n) + " tasks) at least " + number(s.min_separation) + " apart in [0, " +
+                             number(s.size) + "]^2 for layout " + name + " (" + std::to_string(restarts) +
+                             " restarts of " + std::to_string(s.attempts) +
                              " attempts per point); lower --min-separation or raise --size");
 
     Layout layout;
@@ -167,8 +166,8 @@ int movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
     const Vec2 b = layout.tasks[static_cast<std::size_t>(to)].pos;
     // + 0.0 maps -0.0 to 0.0: equal points give equal sides.
     auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x + 0.0); };
-    const std::uint64_t h = derive_seed({0x5349444552554C45ull /* "SIDERULE" */, bits(a.x()), bits(a.y()),
-                                         bits(b.x()), bits(b.y())});
+    const std::uint64_t h =
+        derive_seed({0x5349444552554C45ull /* "SIDERULE" */, bits(a.x()), bits(a.y()), bits(b.x()), bits(b.y())});
     return (h & 1u) ? side_left : side_right;
 }
 
@@ -340,8 +339,7 @@ std::vector<CandidateEvaluation> evaluate_candidates(const std::vector<NamedLayo
 void validate(const SelectionSettings& s) {
     if (!(std::isfinite(s.high) && s.high > 0)) throw ParameterError("high " + number(s.high) + " must be > 0");
     if (!(std::isfinite(s.low) && s.low > 0)) throw ParameterError("low " + number(s.low) + " must be > 0");
-    if (s.low > s.high)
-        throw ParameterError("low " + number(s.low) + " must not be above high " + number(s.high));
+    if (s.low > s.high) throw ParameterError("low " + number(s.low) + " must not be above high " + number(s.high));
     if (s.keep_high < 0) throw ParameterError("keep-high " + std::to_string(s.keep_high) + " must be >= 0");
     if (s.keep_low < 0) throw ParameterError("keep-low " + std::to_string(s.keep_low) + " must be >= 0");
 }
@@ -413,8 +411,10 @@ std::string selection_record(const std::vector<CandidateEvaluation>& evaluations
     sel["dt"] = options.trial.dt;
     sel["time_limit"] = options.trial.time_limit;
     sel["allocator"] = "search";
-    sel["inference"] = {{"beta", options.inference.beta},       {"gamma", options.inference.gamma},
-                        {"utility", options.inference.utility}, {"cost", options.inference.cost},
+    sel["inference"] = {{"beta", options.inference.beta},
+                        {"gamma", options.inference.gamma},
+                        {"utility", options.inference.utility},
+                        {"cost", options.inference.cost},
                         {"headings", options.inference.headings}};
     sel["rank"] = "(leaves faster than the expected time + half the tied leaves, within tie) / leaves";
     sel["tie"] = options.tie;

@@ -1,7 +1,7 @@
 // Layouts as SVG (docs/layouts.md pictures).
 
-#include "hrc/error.hpp"
 #include "hrc/svg.hpp"
+#include "hrc/error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -73,15 +73,15 @@ std::string layout_svg(const Layout& layout, const SvgOptions& options) {
     const double r = 0.28 * s;  // marker radius [px]
     auto label = [&](const Vec2& p, const std::string& text, const char* color) {
         out += "<text x=\"" + fmt(margin + (p.x() - lo) * s + r + 3) + "\" y=\"" +
-               fmt(margin + (hi - p.y()) * s - r + 2) + "\" font-size=\"13\" fill=\"" + color + "\">" +
-               escape(text) + "</text>\n";
+               fmt(margin + (hi - p.y()) * s - r + 2) + "\" font-size=\"13\" fill=\"" + color + "\">" + escape(text) +
+               "</text>\n";
     };
     for (const Task& t : layout.tasks) {
         const std::string cx = X(t.pos.x()), cy = Y(t.pos.y());
         if (is_joint(t)) {
             const double x = margin + (t.pos.x() - lo) * s, y = margin + (hi - t.pos.y()) * s, d = r * 1.25;
-            out += "<polygon points=\"" + fmt(x) + "," + fmt(y - d) + " " + fmt(x + d) + "," + fmt(y) + " " +
-                   fmt(x) + "," + fmt(y + d) + " " + fmt(x - d) + "," + fmt(y) +
+            out += "<polygon points=\"" + fmt(x) + "," + fmt(y - d) + " " + fmt(x + d) + "," + fmt(y) + " " + fmt(x) +
+                   "," + fmt(y + d) + " " + fmt(x - d) + "," + fmt(y) +
                    "\" fill=\"#4caf50\" stroke=\"#1b5e20\" stroke-width=\"1.5\"/>\n";
         } else {
             out += "<circle cx=\"" + cx + "\" cy=\"" + cy + "\" r=\"" + fmt(r) +

@@ -61,7 +61,7 @@ struct BruteLeaf {
 /// veering to movement_side(). Orders that give the same picks (the robot took
 /// a task first) are one leaf.
 std::map<std::vector<TaskIndex>, BruteLeaf> brute_force(const Layout& l, RobotKind kind,
-                                                          const DecisionTreeOptions& options) {
+                                                        const DecisionTreeOptions& options) {
     auto allocator = make_search_allocator();
     const auto robot = make_robot(kind, l, options.inference);
     HumanModel human;
@@ -297,7 +297,7 @@ TEST_CASE("stimuli: decision tree of two joint tasks, by hand", "[stimuli]") {
     CHECK(r.leaves[1].probability == Approx(1 - p_a).epsilon(1e-14));
     CHECK(r.leaves[1].completion_time == Approx(2 + 2 * s5).margin(1e-12));
     CHECK(r.expected_time == Approx(p_a * (1 + s5) + (1 - p_a) * (2 + 2 * s5)).epsilon(1e-14));
-    CHECK(r.rank == 0.5);  // between the two leaves
+    CHECK(r.rank == 0.5);           // between the two leaves
     CHECK(r.decision_points == 3);  // the start, after A, after B
 
     // The bayesian robot sees the human head for B within a step or two and

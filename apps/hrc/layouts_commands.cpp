@@ -135,8 +135,8 @@ void select(const SelectArgs& a) {
     for (const SelectedLayout& s : selection.selected) kept_high += s.high ? 1 : 0;
     const int kept_low = static_cast<int>(selection.selected.size()) - kept_high;
     std::cout << "kept " << kept_high << " of " << selection.high_available << " candidates with ratio > "
-              << a.selection.high << " and " << kept_low << " of " << selection.low_available
-              << " with ratio < " << a.selection.low << " (" << candidates.size() << " candidates); wrote "
+              << a.selection.high << " and " << kept_low << " of " << selection.low_available << " with ratio < "
+              << a.selection.low << " (" << candidates.size() << " candidates); wrote "
               << (out_dir / "selection.json").string() << std::endl;
     if (selection.high_available < a.selection.keep_high)
         std::cerr << "hrc layouts select: warning: only " << selection.high_available << " candidates have ratio > "
@@ -172,7 +172,8 @@ void svg(const SvgArgs& a) {
 }  // namespace
 
 void register_layouts(CLI::App& app) {
-    CLI::App* layouts = app.add_subcommand("layouts", "Generate candidate layouts, select the paper's stimuli, draw them");
+    CLI::App* layouts =
+        app.add_subcommand("layouts", "Generate candidate layouts, select the paper's stimuli, draw them");
     layouts->require_subcommand(1);
 
     auto gen = std::make_shared<GenerateArgs>();
@@ -197,8 +198,9 @@ void register_layouts(CLI::App& app) {
 
     auto sel = std::make_shared<SelectArgs>();
     CLI::App* s = layouts->add_subcommand(
-        "select", "Rank candidates by the bayesian/reactive rank ratio (MODEL.md 8); copy the kept ones and write "
-                  "selection.json");
+        "select",
+        "Rank candidates by the bayesian/reactive rank ratio (MODEL.md 8); copy the kept ones and write "
+        "selection.json");
     s->add_option("--candidates", sel->candidates, "folder of candidate layouts")->required();
     s->add_option("--out", sel->out, "output folder (new or without *.json files)")->required();
     s->add_option("--high", sel->selection.high, "keep layouts with ratio above this")->capture_default_str();

@@ -41,7 +41,7 @@ struct GenerationSettings {
     double size = 10.0;                       ///< side of the square domain [units]
     double min_separation = 1.0;              ///< between any two tasks or starts [units]
     std::string prefix = "candidate";         ///< layout names: PREFIX-001, PREFIX-002, ...
-    int attempts = 10000;  ///< draws per point before the layout starts over (at most 100 times)
+    int attempts = 10000;                     ///< draws per point before the layout starts over (at most 100 times)
 };
 
 /// Throws ParameterError naming the setting when one is out of range.
@@ -74,11 +74,11 @@ std::string generation_record(const GenerationSettings& settings);
 int movement_side(const Layout& layout, TaskIndex from, TaskIndex to);
 
 struct DecisionTreeOptions {
-    double beta_choice = 1.05;  ///< the Boltzmann human's choices [1/units] (MODEL.md 3)
-    MotionParams motion;        ///< the human's Bezier paths (MODEL.md 2)
-    InferenceParams inference;  ///< the bayesian robot's inference (MODEL.md 4)
-    TrialOptions trial;         ///< dt and the time limit (trace ignored)
-    double tie = 1e-9;          ///< completion times this close count as equal in the rank [s]
+    double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (MODEL.md 3)
+    MotionParams motion;                 ///< the human's Bezier paths (MODEL.md 2)
+    InferenceParams inference;           ///< the bayesian robot's inference (MODEL.md 4)
+    TrialOptions trial;                  ///< dt and the time limit (trace ignored)
+    double tie = 1e-9;                   ///< completion times this close count as equal in the rank [s]
     std::size_t max_leaves = 2'000'000;  ///< a tree larger than this is an error, not a hang
 };
 
@@ -95,12 +95,12 @@ struct DecisionTreeStats {
     RobotKind robot = RobotKind::reactive;
     /// Depth first; at each decision the branches in layout order.
     std::vector<DecisionLeaf> leaves;
-    std::size_t leaf_count = 0; ///< leaves.size(), kept when the leaves are dropped
-    long decision_points = 0;   ///< nodes of the tree where the human picks
-    double expected_time = 0;   ///< sum of probability * completion time over the leaves [s]
-    double probability_sum = 0; ///< 1 up to rounding
-    double min_time = 0;        ///< [s]
-    double max_time = 0;        ///< [s]
+    std::size_t leaf_count = 0;  ///< leaves.size(), kept when the leaves are dropped
+    long decision_points = 0;    ///< nodes of the tree where the human picks
+    double expected_time = 0;    ///< sum of probability * completion time over the leaves [s]
+    double probability_sum = 0;  ///< 1 up to rounding
+    double min_time = 0;         ///< [s]
+    double max_time = 0;         ///< [s]
     /// Where expected_time falls among the leaves' completion times, every
     /// leaf counted once: (leaves faster than it + half the leaves tied with
     /// it) / leaves, in (0, 1] (see expected_rank).
@@ -165,8 +165,8 @@ struct SelectedLayout {
 
 struct Selection {
     std::vector<SelectedLayout> selected;  ///< the high ones by ratio descending, then the low ones ascending
-    int high_available = 0;  ///< candidates with ratio > high (before the keep limit)
-    int low_available = 0;   ///< candidates with ratio < low
+    int high_available = 0;                ///< candidates with ratio > high (before the keep limit)
+    int low_available = 0;                 ///< candidates with ratio < low
 };
 
 /// The keep_high candidates with the highest ratios above `high` and the
