@@ -195,7 +195,7 @@ void register_allocate(CLI::App& app) {
         ->capture_default_str();
     allocate->callback([args] { run_allocate(*args); });
 
-    CLI::App* layout = app.add_subcommand("layout", "Layout files");
+    CLI::App* layout = app.add_subcommand("layout", "Check layout files (MODEL.md 1)");
     layout->require_subcommand(1);
     auto files = std::make_shared<std::vector<std::string>>();
     CLI::App* check = layout->add_subcommand("check", "Validate layout files (MODEL.md 1): one line per file");
