@@ -202,6 +202,11 @@ int experiment(const ExperimentArgs& a) {
     std::ostream* out = &std::cout;
     const std::filesystem::path path = a.out;
     if (!a.out.empty()) {
+        // The file is rewritten and renamed on resume and gets a .meta.json
+        // sibling: a device or a directory (say /dev/null) must not be.
+        std::error_code ec;
+        if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+            throw InputError(path.string() + ": --out must be a regular file (or a new one), not a device or directory");
         std::set<std::string> have;
         if (a.resume && std::filesystem::exists(path)) {
             const RunMeta old = read_meta(path);

@@ -135,6 +135,8 @@ expect_error 1 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed -
 expect_error 1 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0
 expect_error 1 "gamma" simulate "$layouts/scatter5.json" --robot bayesian --gamma 1.5
 expect_error 1 "cannot open" merge /nonexistent.csv
+expect_error 1 "regular file" experiment --layouts "$layouts" --participants 1 --out /dev/null --resume
+[[ -c /dev/null ]] || fail "/dev/null is no longer a device"
 ok "errors"
 
 echo "cli.experiment: $failures failures"
