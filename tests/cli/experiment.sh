@@ -41,6 +41,30 @@ timeout 60 "$hrc" experiment --participants 2 >default.csv 2>/dev/null || fail "
 [[ $(wc -l <default.csv) == 91 ]] || fail "default layouts: expected 91 lines, got $(wc -l <default.csv)"
 ok "default layouts"
 
+# --- the README's examples, verbatim ------------------------------------------
+# The quick start's summary is the default experiment's, digit for digit.
+readme="$src/README.md"
+awk '/^```text$/ {on = 1; next} on && /^```$/ {exit} on' "$readme" >readme_summary.txt
+[[ -s readme_summary.txt ]] || fail "README.md: no summary block"
+(cd "$src" && timeout 120 "$hrc" experiment 2>"$tmp/summary.txt" >/dev/null) || fail "default experiment exited $?"
+diff -u readme_summary.txt summary.txt >/dev/null || fail "README.md's summary differs from the default run: $(diff readme_summary.txt summary.txt)"
+# Every "$ hrc simulate ..." line gives the JSON below it (allocator_ms aside).
+runs=0
+while IFS= read -r line; do
+    runs=$((runs + 1))
+    expected=$(grep -F -x -A1 -- "$line" "$readme" | sed -n 2p | sed 's/,"allocator_ms":[^}]*//')
+    read -ra argv <<<"${line#\$ hrc }"
+    got=$(cd "$src" && timeout 20 "$hrc" "${argv[@]}" | sed 's/,"allocator_ms":[^}]*//')
+    [[ $got == "$expected" ]] || fail "README: $line"$'\n'"  got:      $got"$'\n'"  expected: $expected"
+done < <(grep -E '^\$ hrc simulate ' "$readme")
+((runs >= 1)) || fail "README.md: no '\$ hrc simulate' example"
+# The trajectory | infer pipe of the README runs and ends on the target.
+pipe=$(grep -E '^hrc trajectory .* \| hrc infer ' "$readme" | head -1)
+[[ -n $pipe ]] || fail "README.md: no trajectory | infer example"
+last=$(cd "$src" && eval "${pipe//hrc /\"$hrc\" }" | tail -1)
+[[ ${last##*,} == s3 ]] || fail "README pipe: the last MAP goal is ${last##*,}, expected s3"
+ok "README examples"
+
 # --- byte-identical at any --jobs --------------------------------------------
 args=(experiment --layouts "$layouts" --participants 30 --seed 11)
 timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment --jobs 1 exited $?"
