@@ -14,24 +14,8 @@ using namespace hrc;
 
 namespace {
 
-AllocationProblem line_problem(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
-    AllocationProblem p;
-    for (std::size_t i = 0; i < tasks.size(); ++i)
-        p.tasks.push_back({Vec2(tasks[i].first, 0.0), tasks[i].second, static_cast<TaskIndex>(i)});
-    p.agent(Agent::human).pos = Vec2(human_x, 0);
-    p.agent(Agent::robot).pos = Vec2(robot_x, 0);
-    return p;
-}
-
-void check_plan_valid(const AllocationProblem& problem, const Plan& plan) {
-    const auto s = schedule_plan(problem, plan.sequence[0], plan.sequence[1]);
-    REQUIRE(s.has_value());
-    CHECK(s->makespan == Approx(plan.makespan).margin(1e-9));
-    CHECK(s->total == Approx(plan.total).margin(1e-9));
-    REQUIRE(s->completion.size() == plan.completion.size());
-    for (std::size_t i = 0; i < s->completion.size(); ++i)
-        CHECK(s->completion[i] == Approx(plan.completion[i]).margin(1e-9));
-}
+using test::check_plan_valid;
+using test::line_problem;
 
 }  // namespace
 

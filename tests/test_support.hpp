@@ -4,6 +4,8 @@
 
 #include "hrc/allocation.hpp"
 
+#include <catch2/catch.hpp>
+
 #include <cstdint>
 #include <random>
 #include <string>
@@ -25,6 +27,27 @@ inline AllocationProblem random_problem(std::mt19937_64& rng, int n, double p_jo
     p.agent(Agent::human).pos = Vec2(coord(rng), coord(rng));
     p.agent(Agent::robot).pos = Vec2(coord(rng), coord(rng));
     return p;
+}
+
+/// Tasks on the x axis (position, joint?), the human and the robot on it too.
+inline AllocationProblem line_problem(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
+    AllocationProblem p;
+    for (std::size_t i = 0; i < tasks.size(); ++i)
+        p.tasks.push_back({Vec2(tasks[i].first, 0.0), tasks[i].second, static_cast<TaskIndex>(i)});
+    p.agent(Agent::human).pos = Vec2(human_x, 0);
+    p.agent(Agent::robot).pos = Vec2(robot_x, 0);
+    return p;
+}
+
+/// The plan is valid and its reported times are those of a re-simulation.
+inline void check_plan_valid(const AllocationProblem& problem, const Plan& plan) {
+    const auto s = schedule_plan(problem, plan.sequence[0], plan.sequence[1]);
+    REQUIRE(s.has_value());
+    CHECK(s->makespan == Approx(plan.makespan).margin(1e-9));
+    CHECK(s->total == Approx(plan.total).margin(1e-9));
+    REQUIRE(s->completion.size() == plan.completion.size());
+    for (std::size_t i = 0; i < s->completion.size(); ++i)
+        CHECK(s->completion[i] == Approx(plan.completion[i]).margin(1e-9));
 }
 
 struct BruteForceResult {

@@ -1,14 +1,12 @@
 // `hrc allocate` and `hrc layout check`: parse, call the library, print.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/problem_builder.hpp"
-#if HRC_HAS_GLPK
-#include "hrc/milp_allocator.hpp"
-#endif
 
 #include <nlohmann/json.hpp>
 
@@ -56,18 +54,6 @@ Vec2 parse_point(const std::string& text, const std::string& option) {
     return {xy[0], xy[1]};
 }
 
-std::unique_ptr<Allocator> make_allocator(const std::string& solver, double time_limit) {
-    const AllocatorOptions options{.time_limit = time_limit};
-    if (solver == "search") return make_search_allocator(options);
-#if HRC_HAS_GLPK
-    if (solver == "milp") return make_milp_allocator(options);
-#else
-    if (solver == "milp")
-        throw ParameterError("--solver milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use --solver search");
-#endif
-    throw ParameterError("--solver: unknown solver " + json_quote(solver));  // CLI11 checks first
-}
-
 struct AllocateArgs {
     std::string layout;
     std::string solver = "search";
@@ -85,7 +71,7 @@ void run_allocate(const AllocateArgs& args) {
     if (!(std::isfinite(args.time_limit) && args.time_limit > 0 && args.time_limit <= max_time_limit))
         throw ParameterError("--time-limit: " + format_number(args.time_limit) +
                              " must be a number of seconds in (0, 86400]");
-    auto allocator = make_allocator(args.solver, args.time_limit);
+    auto allocator = make_named_allocator(args.solver, {.time_limit = args.time_limit}, "--solver");
     const Layout layout = load_layout(args.layout);
 
     LayoutState state;
