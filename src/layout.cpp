@@ -5,7 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -125,8 +127,10 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
 }
 
 Layout load_layout(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory, not a layout file");
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open file");
+    if (!in) throw InputError(path.string() + ": cannot open file (" + std::strerror(errno) + ")");
     std::ostringstream text;
     text << in.rdbuf();
     if (in.bad()) throw InputError(path.string() + ": read error");

@@ -196,11 +196,11 @@ expect 1 "$tmp/garbage.json: " allocate "$tmp/garbage.json"
 expect 1 "$tmp/garbage.json: " layout check "$tmp/garbage.json"
 head -c 4096 /dev/zero >"$tmp/zeros.json"
 expect 1 "$tmp/zeros.json: " allocate "$tmp/zeros.json"
-expect 1 "$tmp/missing.json" allocate "$tmp/missing.json"
+expect 1 "$tmp/missing.json: cannot open file \(No such file" allocate "$tmp/missing.json"
 expect 1 "$tmp/missing.json" layout check "$tmp/missing.json"
 mkdir "$tmp/dir.json"
-expect 1 "$tmp/dir.json" allocate "$tmp/dir.json"
-expect 1 "$tmp/dir.json" layout check "$tmp/dir.json"
+expect 1 "$tmp/dir.json: is a directory" allocate "$tmp/dir.json"
+expect 1 "$tmp/dir.json: is a directory" layout check "$tmp/dir.json"
 
 # Bad options: exit 1 naming the option and the value.
 g=$examples/grid.json
