@@ -106,31 +106,37 @@ TEST_CASE("search: all joint tasks", "[allocation][search]") {
     check_plan_valid(p, plan);
 }
 
-TEST_CASE("search: the second objective makes the idle agent not dawdle", "[allocation][search]") {
-    // Human at 0 does the far joint chain; a single task near the robot at 10.
-    // Robot: s at 9 is done at 1 whether it goes first or not, and the total
-    // prefers doing it early.
+TEST_CASE("every allocator: the second objective makes the idle agent not dawdle", "[allocation][search][milp]") {
+    // The joint task at 5 completes at 5 whatever the robot does first; the
+    // single task at 9 is done at 1 by the robot on its way, not later.
     const auto p = line_problem({{9, false}, {5, true}}, 0, 10);
-    const Plan plan = make_search_allocator()->solve(p);
-    CHECK(plan.makespan == Approx(5));
-    CHECK(plan.completion[0] == Approx(1));
-    CHECK(plan.total == Approx(6));
+    for (auto& [name, solver] : test::every_allocator()) {
+        INFO(name);
+        const Plan plan = solver->solve(p);
+        CHECK(plan.status == SolveStatus::optimal);
+        CHECK(plan.makespan == Approx(5));
+        CHECK(plan.completion[0] == Approx(1));
+        CHECK(plan.total == Approx(6));
+        check_plan_valid(p, plan);
+    }
 }
 
-TEST_CASE("search: a forced first task that makes the plan worse", "[allocation][search]") {
+TEST_CASE("every allocator: a forced first task that makes the plan worse", "[allocation][search][milp]") {
     // Human at 0, robot at 10; singles at 1 and 9. Best: each takes its near one,
     // makespan 1. Forcing the human to the far task at 9 first: the human reaches
     // it at 9; the robot takes the task at 1 (arrives at 9): makespan 9, total 18.
-    auto p = line_problem({{1, false}, {9, false}}, 0, 10);
-    auto solver = make_search_allocator();
-    CHECK(solver->solve(p).makespan == Approx(1));
-    p.agent(Agent::human).first = 1;
-    const Plan plan = solver->solve(p);
-    CHECK(plan.status == SolveStatus::optimal);
-    CHECK(plan.makespan == Approx(9));
-    CHECK(plan.total == Approx(18));
-    CHECK(plan.of(Agent::human).front() == 1);
-    check_plan_valid(p, plan);
+    for (auto& [name, solver] : test::every_allocator()) {
+        INFO(name);
+        auto p = line_problem({{1, false}, {9, false}}, 0, 10);
+        CHECK(solver->solve(p).makespan == Approx(1));
+        p.agent(Agent::human).first = 1;
+        const Plan plan = solver->solve(p);
+        CHECK(plan.status == SolveStatus::optimal);
+        CHECK(plan.makespan == Approx(9));
+        CHECK(plan.total == Approx(18));
+        CHECK(plan.of(Agent::human).front() == 1);
+        check_plan_valid(p, plan);
+    }
 }
 
 TEST_CASE("search: infeasible forced first tasks", "[allocation][search]") {

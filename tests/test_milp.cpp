@@ -113,33 +113,7 @@ TEST_CASE("milp: all joint tasks", "[milp]") {
     check_plan_valid(q, plan3);
 }
 
-TEST_CASE("milp: the second objective makes the idle agent not dawdle", "[milp]") {
-    // The joint task at 5 completes at 5 whatever the robot does first; the
-    // single task at 9 is done at 1 by the robot on its way, not later.
-    const auto p = line_problem({{9, false}, {5, true}}, 0, 10);
-    const Plan plan = make_milp_allocator()->solve(p);
-    CHECK(plan.status == SolveStatus::optimal);
-    CHECK(plan.makespan == Approx(5));
-    CHECK(plan.completion[0] == Approx(1));
-    CHECK(plan.total == Approx(6));
-    check_plan_valid(p, plan);
-}
-
-TEST_CASE("milp: a forced first task that makes the plan worse", "[milp]") {
-    // Human at 0, robot at 10; singles at 1 and 9. Best: each takes its near one,
-    // makespan 1. Forcing the human to the far task at 9 first: the human reaches
-    // it at 9; the robot takes the task at 1 (arrives at 9): makespan 9, total 18.
-    auto p = line_problem({{1, false}, {9, false}}, 0, 10);
-    auto solver = make_milp_allocator();
-    CHECK(solver->solve(p).makespan == Approx(1));
-    p.agent(Agent::human).first = 1;
-    const Plan plan = solver->solve(p);
-    CHECK(plan.status == SolveStatus::optimal);
-    CHECK(plan.makespan == Approx(9));
-    CHECK(plan.total == Approx(18));
-    CHECK(plan.of(Agent::human).front() == 1);
-    check_plan_valid(p, plan);
-}
+// The second-objective and forced-first hand cases run for every allocator in test_allocation.cpp.
 
 TEST_CASE("milp: a waiting agent is on its joint task whatever its position says", "[milp]") {
     // The robot waits on the joint task at 5 but its position says 10; the

@@ -3,12 +3,18 @@
 // and a brute-force reference allocator.
 
 #include "hrc/allocation.hpp"
+#if HRC_HAS_GLPK
+#include "hrc/milp_allocator.hpp"
+#endif
 
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace hrc::test {
 
@@ -48,6 +54,16 @@ inline void check_plan_valid(const AllocationProblem& problem, const Plan& plan)
     REQUIRE(s->completion.size() == plan.completion.size());
     for (std::size_t i = 0; i < s->completion.size(); ++i)
         CHECK(s->completion[i] == Approx(plan.completion[i]).margin(1e-9));
+}
+
+/// Every allocator this build has, by name: hand cases run for each.
+inline std::vector<std::pair<std::string, std::unique_ptr<Allocator>>> every_allocator() {
+    std::vector<std::pair<std::string, std::unique_ptr<Allocator>>> all;
+    all.emplace_back("search", make_search_allocator());
+#if HRC_HAS_GLPK
+    all.emplace_back("milp", make_milp_allocator());
+#endif
+    return all;
 }
 
 struct BruteForceResult {
