@@ -1,4 +1,4 @@
-// Allocation benchmarks (MODEL.md 5): allocate/<solver>/<n>[/forced].
+// Allocation benchmarks (docs/model.md §5): allocate/<solver>/<n>[/forced].
 //
 // Each benchmark cycles over a fixed pool of random instances (tasks uniform in
 // [0,10]^2, a third of them joint, agents uniform too), so that its figure is a

@@ -1,4 +1,4 @@
-// Goal inference benchmarks (MODEL.md 4): infer/update/<goals>, one belief
+// Goal inference benchmarks (docs/model.md §4): infer/update/<goals>, one belief
 // update (GoalInference::observe) with K = 32 headings.
 //
 // The goals are uniform in [0,10]^2 (fixed seed); the observed steps are a

@@ -1,4 +1,4 @@
-// Motion benchmarks (MODEL.md 2): motion/bezier/step, the human's position one
+// Motion benchmarks (docs/model.md §2): motion/bezier/step, the human's position one
 // time step further along its Bezier path (what the simulator does for every
 // agent every step), plus the straight step and building a path.
 //

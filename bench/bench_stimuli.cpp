@@ -1,4 +1,4 @@
-// Stimulus selection benchmarks (MODEL.md 8): stimuli/tree/<robot>, the whole
+// Stimulus selection benchmarks (docs/model.md §9): stimuli/tree/<robot>, the whole
 // decision tree of the human's choices on one generated 6-task layout (every
 // leaf's completion time and probability, the expected time and its rank),
 // for the reactive and the bayesian robot; and stimuli/generate, one layout.

@@ -1,4 +1,4 @@
-// Allocation problem construction, validation and plan re-simulation (MODEL.md 5).
+// Allocation problem construction, validation and plan re-simulation (docs/model.md §5).
 
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"

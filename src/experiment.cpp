@@ -1,4 +1,4 @@
-// Batch experiments (MODEL.md 8): designs, seeds, shards, the parallel runner, CSV.
+// Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"

@@ -1,4 +1,4 @@
-// The four robots of MODEL.md 6. Each decides only when to re-plan and what it
+// The four robots of docs/model.md §6. Each decides only when to re-plan and what it
 // tells the allocator about the human; the engine does the rest (motion,
 // dropping completed tasks, the deadlock rule).
 
@@ -35,7 +35,7 @@ public:
     void on_human_picked(TrialView& trial, TaskIndex target) override { trial.replan(target); }
 };
 
-// Infers the human's goal from its motion (MODEL.md 4) and re-plans when the
+// Infers the human's goal from its motion (docs/model.md §4) and re-plans when the
 // MAP goal is strictly more probable than the plan's first task for the human.
 class BayesianRobot final : public RobotPolicy {
 public:

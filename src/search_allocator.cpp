@@ -1,4 +1,4 @@
-// The exact combinatorial allocator (MODEL.md 5; docs/allocation.md).
+// The exact combinatorial allocator (docs/model.md §5; docs/allocation.md).
 //
 // Both agents leave a joint task together, so a plan splits into segments
 // between consecutive joint tasks. Inside a segment each agent walks a path
@@ -351,7 +351,7 @@ std::array<std::vector<int>, 2> flatten(const SlotPlan& p) {
     return seq;
 }
 
-// Times a slot plan that may hold only some of the tasks (MODEL.md 5 timing).
+// Times a slot plan that may hold only some of the tasks (docs/model.md §5 timing).
 Cost evaluate(const AllocationProblem& problem, const SlotPlan& p) {
     std::array<Vec2, 2> pos;
     for (int a = 0; a < 2; ++a) {

@@ -1,4 +1,4 @@
-// The trial engine (MODEL.md 2, 3, 6, 7).
+// The trial engine (docs/model.md §2, 3, 6, 7).
 //
 // Continuous time, advanced from event to event: an agent arriving at its
 // target is the only kind of event the motion produces, and its time is exact
@@ -21,7 +21,7 @@ namespace hrc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-constexpr double same_instant = 1e-9;  // MODEL.md 7: "at the same instant, within 1e-9" [s]
+constexpr double same_instant = 1e-9;  // docs/model.md §7: "at the same instant, within 1e-9" [s]
 
 }  // namespace
 
@@ -109,7 +109,7 @@ private:
         robot_t0_ = now_;
         if (t >= 0) trace_event("robot_target", t);
     }
-    /// The robot heads for the first task of its sequence (MODEL.md 6: a
+    /// The robot heads for the first task of its sequence (docs/model.md §6: a
     /// re-plan that keeps the next target leaves its motion unchanged).
     void follow_plan() {
         if (robot_waiting_) return;
@@ -131,7 +131,7 @@ private:
             return;
         }
         const TaskIndex t = left_ > 0 ? pick_target() : -1;
-        // MODEL.md 2: the side of each movement is drawn from the trial's stream, after the target.
+        // docs/model.md §2: the side of each movement is drawn from the trial's stream, after the target.
         const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? +1 : -1) : 0;
         apply_pick(t, side);
     }
@@ -317,7 +317,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 
     if (gh >= 0 && gh == gr) {
         if (single(gh)) {
-            // MODEL.md 7: both at the same instant, counted for neither; both
+            // docs/model.md §7: both at the same instant, counted for neither; both
             // were heading for it, so it is contested too (docs/simulation.md).
             ++result_.both_single;
             ++result_.contested;
@@ -372,7 +372,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 
     if (!completed.empty()) robot_->on_tasks_completed(*this, completed);
     if (gh >= 0) robot_->on_human_arrived(*this, gh);
-    // MODEL.md 3: the human picks when it completed a task or its target
+    // docs/model.md §3: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
     if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
@@ -380,7 +380,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 }
 
 void Trial::Engine::resolve_deadlock() {
-    // MODEL.md 6: both wait on different joint tasks: the robot leaves its task
+    // docs/model.md §6: both wait on different joint tasks: the robot leaves its task
     // and re-plans with the human's task first for both agents.
     if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
     trace_event("deadlock", human_target_);

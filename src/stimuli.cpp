@@ -1,4 +1,4 @@
-// The paper's stimuli (MODEL.md 8): candidate generation, the decision tree of
+// The paper's stimuli (docs/model.md §9): candidate generation, the decision tree of
 // the human's choices, and the selection by rank ratio. docs/layouts.md.
 
 #include "hrc/stimuli.hpp"
@@ -200,7 +200,7 @@ public:
         ++out_.decision_points;
         const std::vector<TaskIndex> remaining = trial.remaining();
         const Vec2 h = trial.human_position();
-        // MODEL.md 3: exp(-beta d), relative to the nearest task so that no weight underflows.
+        // docs/model.md §3: exp(-beta d), relative to the nearest task so that no weight underflows.
         std::vector<double> weights(remaining.size());
         double nearest = std::numeric_limits<double>::infinity();
         for (TaskIndex t : remaining) nearest = std::min(nearest, (pos(t) - h).norm());

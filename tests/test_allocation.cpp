@@ -1,5 +1,5 @@
 // Allocation: hand-computed plans, plan re-simulation, and the search
-// allocator against brute force on random instances (MODEL.md 5).
+// allocator against brute force on random instances (docs/model.md §5).
 
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"

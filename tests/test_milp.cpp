@@ -1,4 +1,4 @@
-// The MILP allocator on GLPK (MODEL.md 5): hand-computed plans, agreement with
+// The MILP allocator on GLPK (docs/model.md §5): hand-computed plans, agreement with
 // the search allocator and brute force on random instances, threads, time
 // limits and GLPK's error hook.
 

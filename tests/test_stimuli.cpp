@@ -1,4 +1,4 @@
-// The paper's stimuli (MODEL.md 8): candidate generation, the decision tree
+// The paper's stimuli (docs/model.md §9): candidate generation, the decision tree
 // against an independent brute force and hand-computed cases, the rank, the
 // selection, and the SVG pictures.
 
@@ -43,7 +43,7 @@ Layout random_layout(SplitMix64& rng, int n, int n_joint) {
 }
 
 /// The Boltzmann probability of picking `target` among `remaining` from `h`,
-/// straight from MODEL.md 3 (no shift by the nearest distance).
+/// straight from docs/model.md §3 (no shift by the nearest distance).
 double pick_probability(const Layout& l, const std::vector<TaskIndex>& remaining, Vec2 h, TaskIndex target,
                         double beta) {
     double sum = 0;

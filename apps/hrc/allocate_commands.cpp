@@ -158,8 +158,8 @@ void register_allocate(CLI::App& app) {
     // read by the callback: both own the arguments.
     auto args = std::make_shared<AllocateArgs>();
     CLI::App* allocate = app.add_subcommand(
-        "allocate", "Optimal team task allocation for a layout (MODEL.md 5): prints the plan as one JSON object");
-    allocate->add_option("LAYOUT", args->layout, "Layout file (JSON, MODEL.md 1)")->required();
+        "allocate", "Optimal team task allocation for a layout (docs/model.md §5): prints the plan as one JSON object");
+    allocate->add_option("LAYOUT", args->layout, "Layout file (JSON, docs/model.md §1)")->required();
     allocate->add_option("--solver", args->solver, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
@@ -181,10 +181,10 @@ void register_allocate(CLI::App& app) {
         ->capture_default_str();
     allocate->callback([args] { run_allocate(*args); });
 
-    CLI::App* layout = app.add_subcommand("layout", "Check layout files (MODEL.md 1)");
+    CLI::App* layout = app.add_subcommand("layout", "Check layout files (docs/model.md §1)");
     layout->require_subcommand(1);
     auto files = std::make_shared<std::vector<std::string>>();
-    CLI::App* check = layout->add_subcommand("check", "Validate layout files (MODEL.md 1): one line per file");
+    CLI::App* check = layout->add_subcommand("check", "Validate layout files (docs/model.md §1): one line per file");
     check->add_option("FILE", *files, "Layout files")->required();
     check->callback([files] { run_layout_check(*files); });
 }

@@ -89,7 +89,7 @@ void run_trajectory(const TrajectoryOptions& o) {
 
 void register_inference(CLI::App& app) {
     auto infer_opts = std::make_shared<InferOptions>();
-    auto* infer = app.add_subcommand("infer", "Bayesian goal inference along an observed trajectory (MODEL.md 4)");
+    auto* infer = app.add_subcommand("infer", "Bayesian goal inference along an observed trajectory (docs/model.md §4)");
     infer->add_option("layout", infer_opts->layout, "layout JSON file; every task is a candidate goal")->required();
     infer->add_option("--trajectory", infer_opts->trajectory, "CSV with columns t,x,y, one observation a row; - = stdin")
         ->required();
@@ -103,7 +103,7 @@ void register_inference(CLI::App& app) {
     infer->callback([infer_opts] { run_infer(*infer_opts); });
 
     auto traj_opts = std::make_shared<TrajectoryOptions>();
-    auto* traj = app.add_subcommand("trajectory", "The human's path to a task as t,x,y CSV (MODEL.md 2)");
+    auto* traj = app.add_subcommand("trajectory", "The human's path to a task as t,x,y CSV (docs/model.md §2)");
     traj->add_option("layout", traj_opts->layout, "layout JSON file")->required();
     traj->add_option("--to", traj_opts->to, "id of the target task")->required();
     traj->add_option("--from", traj_opts->from, "start X,Y (default: the layout's human start)");

@@ -319,7 +319,7 @@ void register_simulation(CLI::App& app) {
     sim->callback([sim_args] { simulate(*sim_args); });
 
     auto ex_args = std::make_shared<ExperimentArgs>();
-    CLI::App* ex = app.add_subcommand("experiment", "run a batch of trials (MODEL.md 8) and write CSV");
+    CLI::App* ex = app.add_subcommand("experiment", "run a batch of trials (docs/model.md §8) and write CSV");
     ex->add_option("--layouts", ex_args->layouts, "folder of layouts (default: the shipped paper stimuli)");
     ex->add_option("--design", ex_args->design, "paper or all")
         ->check(CLI::IsMember({"paper", "all"}))

@@ -1,5 +1,5 @@
 #pragma once
-// Batch experiments (MODEL.md 8): designs, per-trial seeds, shards, a parallel
+// Batch experiments (docs/model.md §8): designs, per-trial seeds, shards, a parallel
 // runner whose output is byte-identical at any thread count and sharding, and
 // the CSV format with resume and merge.
 
@@ -83,7 +83,7 @@ struct TrialRow {
     TrialResult result;
 };
 
-/// CSV header and one row (MODEL.md 7 measures); `timings` adds allocator_ms.
+/// CSV header and one row (docs/model.md §7 measures); `timings` adds allocator_ms.
 std::string csv_header(bool timings);
 std::string csv_row(const TrialRow& row, bool timings);
 

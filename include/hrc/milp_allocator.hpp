@@ -1,5 +1,5 @@
 #pragma once
-// The MILP allocator on GLPK: the paper's formulation of MODEL.md 5
+// The MILP allocator on GLPK: the paper's formulation of docs/model.md §5
 // (docs/allocation.md). Needs the hrc::glpk target (HRC_HAS_GLPK).
 
 #include "hrc/allocation.hpp"

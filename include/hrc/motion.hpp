@@ -1,5 +1,5 @@
 #pragma once
-// Agent motion (MODEL.md 2): straight lines for the robot, quadratic Bezier
+// Agent motion (docs/model.md §2): straight lines for the robot, quadratic Bezier
 // curves for the human, both traversed at constant speed by arc length.
 //
 // A Path is built once per movement (make_path, straight_path) and then queried
@@ -15,7 +15,7 @@
 
 namespace hrc {
 
-/// The human's curved motion (MODEL.md 2): control point
+/// The human's curved motion (docs/model.md §2): control point
 /// c = p0 + a (g - p0) + s b |g - p0| n, n the left unit normal of (g - p0).
 struct MotionParams {
     double a = 0.25;  ///< along-track position of the control point, in [0, 1]
@@ -101,13 +101,13 @@ private:
     std::array<double, table_segments + 1> table_dudl_{};
 };
 
-/// MODEL.md 2: the human's path from `from` to `to`, veering first to `side`
+/// docs/model.md §2: the human's path from `from` to `to`, veering first to `side`
 /// (side_left, side_right; side_none = straight). Straight too when b = 0 or
 /// from == to. Throws ParameterError for a bad side, bad params or a
 /// non-finite point.
 Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params = {});
 
-/// MODEL.md 2: the robot's straight path.
+/// docs/model.md §2: the robot's straight path.
 Path straight_path(Vec2 from, Vec2 to);
 
 inline double length(const Path& path) { return path.length(); }

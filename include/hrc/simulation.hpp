@@ -1,5 +1,5 @@
 #pragma once
-// The trial engine (MODEL.md 2, 3, 6, 7): a layout, a robot policy, a human
+// The trial engine (docs/model.md §2, 3, 6, 7): a layout, a robot policy, a human
 // model and a seed in; a trial result out. Event-exact inside a time step; the
 // human's position is observed at step boundaries only.
 
@@ -20,7 +20,7 @@
 namespace hrc {
 
 // ---------------------------------------------------------------------------
-// The simulated human (MODEL.md 3).
+// The simulated human (docs/model.md §3).
 
 enum class HumanKind {
     boltzmann,  ///< next target with probability proportional to exp(-beta_choice * distance)
@@ -40,7 +40,7 @@ struct HumanModel {
 };
 
 // ---------------------------------------------------------------------------
-// Robot policies (MODEL.md 6): small types with one job each. The engine owns
+// Robot policies (docs/model.md §6): small types with one job each. The engine owns
 // the motion, the events, the deadlock rule and the bookkeeping; a policy only
 // decides when to re-plan and what to tell the allocator about the human.
 
@@ -65,7 +65,7 @@ public:
     /// false when the problem is infeasible and the current plan was kept.
     virtual bool replan(TaskIndex human_first = -1) = 0;
     /// The bayesian robot reports each observed step while the human moves,
-    /// and whether its MAP goal was wrong then (MODEL.md 7 error rate).
+    /// and whether its MAP goal was wrong then (docs/model.md §7 error rate).
     virtual void record_inference_step(bool wrong) = 0;
 };
 
@@ -97,7 +97,7 @@ inline constexpr std::array<RobotKind, 4> all_robot_kinds = {RobotKind::fixed, R
 std::string_view to_string(RobotKind kind);
 RobotKind parse_robot_kind(std::string_view text);  // throws ParameterError
 
-/// One of the four robots of MODEL.md 6, for this layout.
+/// One of the four robots of docs/model.md §6, for this layout.
 std::unique_ptr<RobotPolicy> make_robot(RobotKind kind, const Layout& layout,
                                         const InferenceParams& inference = {});
 
@@ -133,7 +133,7 @@ struct TrialResult {
 /// human model does and advance() runs the trial to its end. A copy is a deep
 /// copy (the robot policy's state included), so a caller can explore every
 /// choice the human could make from a decision point, sharing the prefix
-/// (the stimulus selection's decision tree, MODEL.md 8).
+/// (the stimulus selection's decision tree, docs/model.md §9).
 class Trial {
 public:
     /// The trial keeps references to `layout`, `human` and `allocator`, and

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's stimuli (MODEL.md 8, paper section "Layout Generation"): random
+// The paper's stimuli (docs/model.md §9, paper section "Layout Generation"): random
 // candidate layouts from a seed, the tree of every choice the human can make
 // on a layout with the robot's answers simulated, and the selection of the
 // layouts on which the bayesian and the reactive robot differ most.
@@ -62,7 +62,7 @@ std::vector<Layout> generate_layouts(const GenerationSettings& settings);
 std::string generation_record(const GenerationSettings& settings);
 
 // ---------------------------------------------------------------------------
-// The decision tree (MODEL.md 8): every completion time the human's choices can
+// The decision tree (docs/model.md §9): every completion time the human's choices can
 // produce on a layout with a given robot, and their Boltzmann probabilities.
 
 /// The side of the human's curved movement from `from` (a task index, or -1
@@ -74,9 +74,9 @@ std::string generation_record(const GenerationSettings& settings);
 int movement_side(const Layout& layout, TaskIndex from, TaskIndex to);
 
 struct DecisionTreeOptions {
-    double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (MODEL.md 3)
-    MotionParams motion;                 ///< the human's Bezier paths (MODEL.md 2)
-    InferenceParams inference;           ///< the bayesian robot's inference (MODEL.md 4)
+    double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (docs/model.md §3)
+    MotionParams motion;                 ///< the human's Bezier paths (docs/model.md §2)
+    InferenceParams inference;           ///< the bayesian robot's inference (docs/model.md §4)
     TrialOptions trial;                  ///< dt and the time limit (trace ignored)
     double tie = 1e-9;                   ///< completion times this close count as equal in the rank [s]
     std::size_t max_leaves = 2'000'000;  ///< a tree larger than this is an error, not a hang
@@ -123,7 +123,7 @@ DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, 
 double expected_rank(const std::vector<DecisionLeaf>& leaves, double value, double tie = 1e-9);
 
 // ---------------------------------------------------------------------------
-// Selection (MODEL.md 8).
+// Selection (docs/model.md §9).
 
 struct CandidateEvaluation {
     std::string name;  ///< file stem

@@ -1,5 +1,5 @@
 #pragma once
-// Pictures of layouts (MODEL.md 1) as standalone SVG text, for docs and for
+// Pictures of layouts (docs/model.md §1) as standalone SVG text, for docs and for
 // looking at stimuli: the domain, the two starts and the tasks with their ids.
 
 #include "hrc/layout.hpp"
