@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -54,19 +55,45 @@ std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir) {
     return out;
 }
 
-std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot) {
+std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
+                         std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
     // layouts are added to the folder.
     std::uint64_t name_hash = 0xcbf29ce484222325ull;
     for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
-    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash, static_cast<std::uint64_t>(robot)});
+    constexpr std::uint64_t any_robot = 0x616e79726f626f74ull;  // "anyrobot": common random numbers
+    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash,
+                        robot ? static_cast<std::uint64_t>(*robot) : any_robot});
+}
+
+ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
+    // docs/model.md §8.2: the participant's own stream, tagged so that it never
+    // coincides with a trial's; both normals are always drawn, so turning one
+    // spread on does not change the other parameter's draws.
+    constexpr std::uint64_t tag = 0x7061727469636970ull;  // "particip"
+    SplitMix64 rng(derive_seed({settings.seed, static_cast<std::uint64_t>(participant), tag}));
+    const double z_beta = standard_normal(rng);
+    const double z_b = standard_normal(rng);
+    return {settings.human.beta_choice * std::exp(settings.spread.beta_choice * z_beta),
+            settings.human.motion.b * std::exp(settings.spread.bezier_b * z_b)};
+}
+
+HumanModel participant_human(const HumanModel& model, const ParticipantParams& params) {
+    HumanModel h = model;
+    h.beta_choice = params.beta_choice;
+    h.motion.b = params.bezier_b;
+    return h;
 }
 
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts) {
     if (settings.participants < 1)
         throw ParameterError("participants " + std::to_string(settings.participants) + " must be >= 1");
+    for (double spread : {settings.spread.beta_choice, settings.spread.bezier_b})
+        if (!(std::isfinite(spread) && spread >= 0))
+            throw ParameterError("participant spread " + std::to_string(spread) + " must be a finite SD >= 0");
     std::vector<TrialSpec> trials;
     for (int p = 0; p < settings.participants; ++p) {
+        const ParticipantParams human = participant_params(settings, p);
         // Participants alternate between the two between-subjects conditions.
         const bool oracle = p % 2 == 0;
         const std::string_view condition = settings.design == Design::all ? "all" : oracle ? "oracle" : "bayesian";
@@ -78,7 +105,9 @@ std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std
         for (std::size_t l = 0; l < layouts.size(); ++l)
             for (RobotKind r : robots)
                 trials.push_back({p, condition, r, static_cast<int>(l),
-                                  trial_seed(settings.seed, p, layouts[l].name, r)});
+                                  trial_seed(settings.seed, p, layouts[l].name,
+                                             settings.common_random_numbers ? std::nullopt : std::optional(r)),
+                                  human});
     }
     return trials;
 }
@@ -111,8 +140,8 @@ std::string number(double x) {
 
 std::string csv_header(bool timings) {
     std::string h =
-        "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,"
-        "replans,error_rate,status";
+        "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"
+        "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status";
     if (timings) h += ",allocator_ms";
     return h;
 }
@@ -131,8 +160,13 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s += ',';
     s += std::to_string(row.spec.seed);
     s += ',';
+    s += number(row.spec.human.beta_choice);
+    s += ',';
+    s += number(row.spec.human.bezier_b);
+    s += ',';
     s += number(r.completion_time);
-    for (int v : {r.robot_single, r.human_single, r.both_single, r.contested, r.replans}) {
+    for (int v : {r.single_tasks, r.robot_single, r.human_single, r.both_single, robot_uncontested(r), human_uncontested(r),
+                  r.contested, r.replans}) {
         s += ',';
         s += std::to_string(v);
     }
@@ -159,6 +193,8 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
                        const RunCallbacks& callbacks) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
     for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
+    for (const TrialSpec& spec : trials)  // the participants' draws are valid when their medians are; say so if not
+        validate(participant_human(settings.human, spec.human).motion);
     const std::size_t total = trials.size();
     std::vector<std::optional<TrialRow>> rows(total);
     std::mutex mutex;
@@ -191,8 +227,9 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
                 const TrialSpec& spec = trials[i];
                 const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
                 auto robot = make_robot(spec.robot, layout, settings.inference);
+                const HumanModel human = participant_human(settings.human, spec.human);
                 TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
-                             run_trial(layout, *robot, settings.human, spec.seed, *allocator, options)};
+                             run_trial(layout, *robot, human, spec.seed, *allocator, options)};
                 std::lock_guard lock(mutex);
                 rows[i] = std::move(row);
                 ++finished;

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -55,11 +56,20 @@ std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLa
     ojson human;
     human["model"] = to_string(s.human.kind);
     human["beta_choice"] = s.human.beta_choice;
+    if (std::isfinite(s.human.avoid_penalty))  // JSON has no infinity
+        human["avoid_penalty"] = s.human.avoid_penalty;
+    else
+        human["avoid_penalty"] = "inf";
     human["alpha"] = s.human.alpha;
     human["script"] = s.human.script;
     human["a"] = s.human.motion.a;
     human["b"] = s.human.motion.b;
     j["human"] = human;
+    ojson spread;
+    spread["beta_choice"] = s.spread.beta_choice;
+    spread["bezier_b"] = s.spread.bezier_b;
+    j["participant_spread"] = spread;
+    j["common_random_numbers"] = s.common_random_numbers;
     ojson inference;
     inference["beta"] = s.inference.beta;
     inference["gamma"] = s.inference.gamma;
@@ -213,13 +223,23 @@ RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostr
     return merged;
 }
 
-std::string summary_table(const std::vector<std::string>& rows, const std::vector<NamedLayout>& layouts) {
+std::string summary_table(const std::string& header, const std::vector<std::string>& rows,
+                          const std::vector<NamedLayout>& layouts) {
     std::map<std::string, int> singles;
     for (const auto& l : layouts) {
         int s = 0;
         for (const auto& t : l.layout.tasks) s += is_joint(t) ? 0 : 1;
         singles[l.name] = s;
     }
+    const auto names = split(header);
+    auto column = [&](std::string_view name) {
+        const auto it = std::find(names.begin(), names.end(), name);
+        if (it == names.end()) throw InputError("summary: the CSV header has no column " + std::string(name));
+        return static_cast<std::size_t>(it - names.begin());
+    };
+    const std::size_t c_robot = column("robot"), c_layout = column("layout"), c_status = column("status"),
+                      c_time = column("completion_time"), c_single = column("robot_uncontested"),
+                      c_contested = column("contested"), c_error = column("error_rate");
     struct Acc {
         int trials = 0, failed = 0;
         double sum = 0, sum2 = 0;
@@ -231,28 +251,28 @@ std::string summary_table(const std::vector<std::string>& rows, const std::vecto
     std::vector<std::string> order = {"fixed", "reactive", "oracle", "bayesian"};
     for (const auto& row : rows) {
         const auto f = split(row);
-        if (f.size() < 13) continue;
-        Acc& a = acc[std::string(f[2])];
+        if (f.size() != names.size()) continue;
+        Acc& a = acc[std::string(f[c_robot])];
         ++a.trials;
-        if (f[12] != "ok") {
+        if (f[c_status] != "ok") {
             ++a.failed;
             continue;
         }
-        const double t = std::stod(std::string(f[5]));
+        const double t = std::stod(std::string(f[c_time]));
         a.sum += t;
         a.sum2 += t * t;
-        a.robot_single += std::stol(std::string(f[6]));
-        a.contested += std::stol(std::string(f[9]));
-        a.single_tasks += singles[std::string(f[3])];
-        if (!f[11].empty()) {
-            a.error_sum += std::stod(std::string(f[11]));
+        a.robot_single += std::stol(std::string(f[c_single]));
+        a.contested += std::stol(std::string(f[c_contested]));
+        a.single_tasks += singles[std::string(f[c_layout])];
+        if (!f[c_error].empty()) {
+            a.error_sum += std::stod(std::string(f[c_error]));
             ++a.error_n;
         }
     }
     std::ostringstream out;
     char line[256];
     std::snprintf(line, sizeof line, "%-9s %7s %7s %22s %13s %11s %10s\n", "robot", "trials", "failed",
-                  "completion [s] (95% CI)", "robot single", "competition", "error rate");
+                  "completion [s] (95% CI)", "robot single*", "competition", "error rate");
     out << line;
     for (const auto& name : order) {
         const auto it = acc.find(name);
@@ -274,6 +294,8 @@ std::string summary_table(const std::vector<std::string>& rows, const std::vecto
                       err);
         out << line;
     }
+    out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
+           "(docs/model.md §7.2)\n";
     return out.str();
 }
 

@@ -75,6 +75,10 @@ private:
     Vec2 task_pos(TaskIndex t) const { return layout_.tasks[static_cast<std::size_t>(t)].pos; }
     bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
     bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
+    /// docs/model.md §3.2: the robot's target as the human sees it: a target the
+    /// robot has been moving toward since before now (-1: none). One it took at
+    /// this very instant cannot be seen yet.
+    TaskIndex robot_visible_target() const { return robot_moving() && robot_t0_ < now_ ? robot_target_ : -1; }
     Vec2 human_at(double t) const {
         if (!human_moving()) return human_pos_;
         return position_at(human_path_, layout_.speed * (t - human_t0_));
@@ -136,6 +140,10 @@ private:
         apply_pick(t, side);
     }
     void apply_pick(TaskIndex t, int side) {
+        if (t >= 0 && options_.record_decisions) {
+            result_.decisions.push_back(
+                {now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, t});
+        }
         set_human_target(t, side);
         if (t >= 0) robot_->on_human_picked(*this, t);
     }
@@ -279,14 +287,28 @@ TaskIndex Trial::Engine::pick_target() {
     const Vec2 h = human_at(now_);
     weights_.assign(layout_.tasks.size(), 0.0);
     switch (human_model_.kind) {
-        case HumanKind::boltzmann: {
-            // exp(-beta d) relative to the nearest task, so that no weight underflows to all-zero.
+        case HumanKind::boltzmann:
+        case HumanKind::sees_robot: {
+            // docs/model.md §3.1-3.2: exp(-beta (d + penalty)), relative to the
+            // nearest task so that no weight underflows to all-zero. The one-agent
+            // task the robot is visibly moving to gets the avoidance penalty,
+            // unless it is the only task left.
+            TaskIndex avoid = -1;
+            if (human_model_.kind == HumanKind::sees_robot && left_ > 1) {
+                const TaskIndex seen = robot_visible_target();
+                if (seen >= 0 && !is_joint(layout_.tasks[static_cast<std::size_t>(seen)])) avoid = seen;
+            }
+            const double penalty = human_model_.avoid_penalty;
+            auto cost = [&](std::size_t i) {
+                const double d = (layout_.tasks[i].pos - h).norm();
+                return static_cast<TaskIndex>(i) == avoid ? d + penalty : d;
+            };
             double nearest = inf;
             for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i]) nearest = std::min(nearest, (layout_.tasks[i].pos - h).norm());
+                if (!done_[i]) nearest = std::min(nearest, cost(i));
             for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i])
-                    weights_[i] = std::exp(-human_model_.beta_choice * ((layout_.tasks[i].pos - h).norm() - nearest));
+                if (!done_[i] && cost(i) < inf)  // an infinite penalty: never chosen (0 * inf is no weight)
+                    weights_[i] = std::exp(-human_model_.beta_choice * (cost(i) - nearest));
             return categorical(rng_, weights_);
         }
         case HumanKind::optimal: return optimal_first();
@@ -328,7 +350,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
         if (gh >= 0) {
             if (single(gh)) {
                 ++result_.human_single;
-                if (robot_moving() && robot_target_ == gh) ++result_.contested;
+                if (robot_moving() && robot_target_ == gh) ++result_.contested, ++result_.human_contested;
                 trace_event("complete", gh, "human");
                 complete(gh, completed);
             } else if (robot_waiting_ && robot_target_ == gh) {
@@ -342,7 +364,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
         if (gr >= 0) {
             if (single(gr)) {
                 ++result_.robot_single;
-                if (human_moving() && human_target_ == gr) ++result_.contested;
+                if (human_moving() && human_target_ == gr) ++result_.contested, ++result_.robot_contested;
                 trace_event("complete", gr, "robot");
                 complete(gr, completed);
             } else if (human_waiting_ && human_target_ == gr) {
@@ -474,6 +496,7 @@ void Trial::Engine::decide(TaskIndex target, int side) {
 std::string_view to_string(HumanKind kind) {
     switch (kind) {
         case HumanKind::boltzmann: return "boltzmann";
+        case HumanKind::sees_robot: return "sees-robot";
         case HumanKind::optimal: return "optimal";
         case HumanKind::epsilon: return "epsilon";
         case HumanKind::scripted: return "scripted";
@@ -482,10 +505,11 @@ std::string_view to_string(HumanKind kind) {
 }
 
 HumanKind parse_human_kind(std::string_view text) {
-    for (HumanKind k : {HumanKind::boltzmann, HumanKind::optimal, HumanKind::epsilon, HumanKind::scripted})
+    for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
+                        HumanKind::scripted})
         if (to_string(k) == text) return k;
     throw ParameterError("human model \"" + std::string(text) +
-                         "\" is not one of boltzmann, optimal, epsilon, scripted");
+                         "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
 }
 
 std::string_view to_string(RobotKind kind) {
@@ -513,6 +537,9 @@ void validate_trial(const Layout& layout, const HumanModel& human, const TrialOp
         throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
     if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
         throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
+    if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen
+        throw ParameterError("avoidance penalty " + std::to_string(human.avoid_penalty) +
+                             " must be >= 0 distance units (inf: never chosen)");
     if (!(human.alpha >= 0 && human.alpha <= 1))
         throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
     validate(human.motion);

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -28,10 +29,11 @@ namespace {
 
 /// Human model and inference options shared by simulate and experiment.
 struct ModelArgs {
-    std::string human = "boltzmann";
+    std::string human = "sees-robot";
     std::string order;
     double alpha = 0.9;
     double beta_choice = 1.05;
+    double avoid_penalty = std::numeric_limits<double>::infinity();
     double bezier_a = 0.25, bezier_b = 0.35;
     bool straight = false;
     double dt = 0.05;
@@ -41,8 +43,14 @@ struct ModelArgs {
 };
 
 void add_model_options(CLI::App& cmd, ModelArgs& m) {
-    cmd.add_option("--human", m.human, "human model")
-        ->check(CLI::IsMember({"boltzmann", "optimal", "epsilon", "scripted"}))
+    cmd.add_option("--human", m.human,
+                   "human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is visibly "
+                   "moving to; boltzmann is the same chooser blind to the robot")
+        ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
+        ->capture_default_str();
+    cmd.add_option("--avoid-penalty", m.avoid_penalty,
+                   "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
+                   "chosen while another task remains")
         ->capture_default_str();
     cmd.add_option("--order", m.order, "scripted human: task ids in order, ID,ID,...");
     cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
@@ -67,6 +75,7 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout) {
     h.kind = parse_human_kind(m.human);
     h.alpha = m.alpha;
     h.beta_choice = m.beta_choice;
+    h.avoid_penalty = m.avoid_penalty;
     h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
     if (!m.order.empty()) {
         if (!layout) throw ParameterError("--order: a scripted order needs a single layout (hrc simulate)");
@@ -117,6 +126,8 @@ void simulate(const SimulateArgs& a) {
     out["robot_single"] = r.robot_single;
     out["human_single"] = r.human_single;
     out["both_single"] = r.both_single;
+    out["robot_uncontested"] = robot_uncontested(r);
+    out["human_uncontested"] = human_uncontested(r);
     out["contested"] = r.contested;
     out["single_tasks"] = r.single_tasks;
     out["replans"] = r.replans;
@@ -142,6 +153,8 @@ struct ExperimentArgs {
     bool resume = false;
     bool timings = false;
     bool progress = false;
+    ParticipantSpread spread;
+    bool common_random_numbers = false;
     ModelArgs model;
 };
 
@@ -179,6 +192,8 @@ int experiment(const ExperimentArgs& a) {
     settings.seed = a.seed;
     settings.allocator = parse_allocator_kind(a.model.allocator);
     settings.human = human_model(a.model, nullptr);
+    settings.spread = a.spread;
+    settings.common_random_numbers = a.common_random_numbers;
     settings.inference = a.model.inference;
     settings.trial.dt = a.model.dt;
     settings.trial.time_limit = a.model.time_limit;
@@ -215,7 +230,10 @@ int experiment(const ExperimentArgs& a) {
                 throw InputError(path.string() + ": was written with other settings (see " + meta_path(path).string() +
                                  "); resume with the same options, or choose another --out");
             TrialCsv csv = read_trial_csv(path);
-            if (csv.header != header) throw InputError(path.string() + ": its header is not " + header);
+            if (csv.header != header)
+                throw InputError(path.string() + ": was written by another version of hrc or with other columns: its "
+                                 "header is\n  " + csv.header + "\nwhere this run writes\n  " + header +
+                                 "\nstart a new --out file (results of different versions must not be mixed)");
             const std::set<std::string> valid(keys.begin(), keys.end());
             for (auto& row : csv.rows) {
                 const std::string key = trial_key(row);
@@ -284,7 +302,7 @@ int experiment(const ExperimentArgs& a) {
         file.close();
         std::filesystem::rename(tmp, path);
     }
-    std::cerr << summary_table(rows, layouts);
+    std::cerr << summary_table(header, rows, layouts);
     return 0;
 }
 
@@ -335,6 +353,17 @@ void register_simulation(CLI::App& app) {
     ex->add_flag("--resume", ex_args->resume, "run only the trials missing from --out");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
+    ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,
+                   "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
+                   "(docs/model.md §8.2; 0: all alike)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    ex->add_option("--bezier-b-spread", ex_args->spread.bezier_b,
+                   "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    ex->add_flag("--common-random-numbers", ex_args->common_random_numbers,
+                 "a participant's random stream for a layout is the same with every robot (docs/model.md §8.3)");
     add_model_options(*ex, ex_args->model);
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);

@@ -12,6 +12,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,16 +44,39 @@ struct NamedLayout {
 std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
 bool is_layout_metadata(const std::filesystem::path& file);
 
+/// How simulated participants differ (docs/model.md §8.2): each participant
+/// draws its own parameters once, log-normal around the human model's values,
+/// and keeps them for all its trials. 0 makes every participant alike.
+struct ParticipantSpread {
+    double beta_choice = 0.3;  // SD of ln(beta_choice) across participants
+    double bezier_b = 0.0;     // SD of ln(b), the path deviation, across participants
+};
+
 struct ExperimentSettings {
     Design design = Design::paper;
     int participants = 196;
     std::uint64_t seed = 1;
     AllocatorKind allocator = AllocatorKind::search;
     double allocator_time_limit = 10.0;  // per solve [s]
-    HumanModel human;
+    HumanModel human;                    // beta_choice and motion.b are the participants' medians
+    ParticipantSpread spread;
+    /// A participant's stream for a layout does not depend on the robot, so the
+    /// same person in the same situation chooses alike with every robot.
+    bool common_random_numbers = false;
     InferenceParams inference;
     TrialOptions trial;  // dt, time limit (trace ignored)
 };
+
+/// One simulated participant's own human parameters.
+struct ParticipantParams {
+    double beta_choice = 1.05;  // [1/units]
+    double bezier_b = 0.35;     // path deviation
+};
+/// Drawn from the participant's own stream (seed, participant), independent of
+/// layouts, robots and the other participants.
+ParticipantParams participant_params(const ExperimentSettings& settings, int participant);
+/// The settings' human model with this participant's parameters.
+HumanModel participant_human(const HumanModel& model, const ParticipantParams& params);
 
 struct TrialSpec {
     int participant = 0;
@@ -60,14 +84,17 @@ struct TrialSpec {
     RobotKind robot = RobotKind::fixed;
     int layout = 0;  // index into the layout list
     std::uint64_t seed = 0;
+    ParticipantParams human;  // the participant's parameters
 };
 
 /// The trials of a design in their fixed order: participant, then layout, then
 /// robot (fixed, reactive, predictive / all four).
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
 
-/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name, robot).
-std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot);
+/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name,
+/// robot); with no robot (common random numbers) the same for every robot.
+std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
+                         std::optional<RobotKind> robot);
 
 struct Shard {
     int index = 1;  // K in K/N, 1-based

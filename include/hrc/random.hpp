@@ -5,6 +5,7 @@
 // between standard libraries), so results are the same on every platform, at
 // any thread count and under any sharding.
 
+#include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <span>
@@ -40,6 +41,14 @@ inline std::uint64_t derive_seed(std::initializer_list<std::uint64_t> parts) {
 template <class Rng>
 double uniform01(Rng& rng) {
     return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+/// A standard normal draw (Box-Muller, the cosine branch) from two uniforms:
+/// the first for the radius, the second for the angle.
+template <class Rng>
+double standard_normal(Rng& rng) {
+    const double u1 = uniform01(rng), u2 = uniform01(rng);
+    return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * 3.141592653589793 * u2);  // 1 - u1 in (0, 1]
 }
 
 /// Index i with probability weights[i] / sum(weights); weights >= 0, sum > 0.

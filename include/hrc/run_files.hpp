@@ -49,9 +49,11 @@ std::string trial_key(const TrialSpec& spec, std::string_view layout_name);
 /// run's meta (shard 1/1). Throws InputError naming the file at fault.
 RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostream& out);
 
-/// Per robot: trials, mean completion time with a 95% CI, robot single tasks
-/// per trial, competition rate (contested / single tasks), error rate.
-/// `rows` are CSV rows; `single_tasks` gives each layout's single-task count.
-std::string summary_table(const std::vector<std::string>& rows, const std::vector<NamedLayout>& layouts);
+/// Per robot: trials, mean completion time with a 95% CI, the robot's
+/// uncontested single tasks per trial (the paper's count, docs/model.md §7.2),
+/// competition rate (contested / single tasks), error rate. `rows` are CSV
+/// rows under `header`; `layouts` give each layout's single-task count.
+std::string summary_table(const std::string& header, const std::vector<std::string>& rows,
+                          const std::vector<NamedLayout>& layouts);
 
 }  // namespace hrc

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -23,17 +24,21 @@ namespace hrc {
 // The simulated human (docs/model.md §3).
 
 enum class HumanKind {
-    boltzmann,  ///< next target with probability proportional to exp(-beta_choice * distance)
-    optimal,    ///< the human's first task of the team-optimal plan from the current state
+    boltzmann,   ///< blind: next target with probability proportional to exp(-beta_choice * distance)
+    sees_robot,  ///< boltzmann, but the one-agent task the robot is visibly moving to is avoided
+    optimal,     ///< the human's first task of the team-optimal plan from the current state
     epsilon,    ///< optimal with probability alpha, else a uniformly random remaining task
     scripted,   ///< the first task of `script` still to do
 };
-std::string_view to_string(HumanKind kind);
+std::string_view to_string(HumanKind kind);          // "sees-robot" for sees_robot
 HumanKind parse_human_kind(std::string_view text);  // throws ParameterError
 
 struct HumanModel {
-    HumanKind kind = HumanKind::boltzmann;
+    HumanKind kind = HumanKind::sees_robot;
     double beta_choice = 1.05;      // [1/units] (the paper's fitted value)
+    /// sees-robot human: added to the distance of the one-agent task the robot
+    /// is visibly moving to [units]; infinity: never chosen while another task remains.
+    double avoid_penalty = std::numeric_limits<double>::infinity();
     double alpha = 0.9;             // epsilon human: probability of the optimal choice
     std::vector<TaskIndex> script;  // scripted human: task order (layout indices)
     MotionParams motion;            // Bezier deviation; motion.b = 0 gives straight lines
@@ -108,6 +113,18 @@ struct TrialOptions {
     double dt = 0.05;            // observation step [s]
     double time_limit = 1000.0;  // simulated time after which a trial fails [s]
     std::ostream* trace = nullptr;  // JSON Lines trace of steps, events and re-plans
+    bool record_decisions = false;  // fill TrialResult::decisions
+};
+
+/// One pick of the human (docs/model.md §3.1): what it saw and what it chose.
+/// The record `hrc fit` estimates the human model from.
+struct HumanDecision {
+    double t = 0;                        // [s]
+    Vec2 human = Vec2::Zero();           // the human's position [units]
+    std::vector<TaskIndex> remaining;    // the tasks not done, in layout order
+    TaskIndex robot_target = -1;         // the robot's current target (-1: none)
+    bool robot_target_visible = false;   // the robot has been moving toward it since before t
+    TaskIndex chosen = -1;
 };
 
 enum class TrialStatus { ok, failed };
@@ -120,13 +137,21 @@ struct TrialResult {
     int human_single = 0;        // ... by the human alone
     int both_single = 0;         // ... by both at the same instant (counted for neither)
     int contested = 0;           // single tasks the other agent was heading for when completed
+    int robot_contested = 0;     // ... of robot_single: the human was moving toward it
+    int human_contested = 0;     // ... of human_single: the robot was moving toward it
     int single_tasks = 0;        // single tasks in the layout
     int replans = 0;             // allocator calls after the initial plan
     double allocator_seconds = 0;      // wall time in the allocator [s]; not deterministic
     int inference_steps = 0;           // observed steps while the human moved (bayesian)
     int inference_errors = 0;          // ... in which the MAP goal was not the human's target
     std::optional<double> error_rate;  // errors / steps, bayesian robot only
+    std::vector<HumanDecision> decisions;  // every pick, when TrialOptions::record_decisions
 };
+
+/// The paper's counting (docs/model.md §7.2): a single task completed while the
+/// other agent was moving toward it counts for neither agent.
+inline int robot_uncontested(const TrialResult& r) { return r.robot_single - r.robot_contested; }
+inline int human_uncontested(const TrialResult& r) { return r.human_single - r.human_contested; }
 
 /// One trial, run from one human decision to the next. With external
 /// decisions the caller makes every pick of the human (decide); otherwise the
