@@ -1,0 +1,121 @@
+#pragma once
+// The human's choice model fitted to recorded decisions (docs/fitting.md,
+// docs/model.md §3): the likelihood of a choices CSV under the blind and the
+// sees-robot Boltzmann human, maximum-likelihood estimates with standard
+// errors from the observed information, and the likelihood-ratio test
+// between the two.
+
+#include "hrc/choices.hpp"
+#include "hrc/layout.hpp"
+
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hrc {
+
+/// The two choice models of docs/model.md §3. Both pick the next task g among
+/// the remaining tasks R with P(g) proportional to exp(-beta * cost(g)).
+enum class ChoiceModel {
+    blind,       ///< cost = distance from the human to g (the "boltzmann" human)
+    sees_robot,  ///< cost = distance + lambda if g is the robot's visible one-agent target
+};
+std::string_view to_string(ChoiceModel model);         // "blind", "sees-robot"
+ChoiceModel parse_choice_model(std::string_view text);  // throws ParameterError
+
+struct ChoiceParams {
+    double beta = 1.05;                                    ///< [1/units], >= 0
+    double lambda = std::numeric_limits<double>::infinity();  ///< [units], >= 0; +inf: never chosen while another remains
+};
+
+/// One decision reduced to what the likelihood needs.
+struct Decision {
+    std::vector<double> distance;  ///< [units] from the human to each remaining task
+    int chosen = 0;                ///< index into `distance`
+    int visible = -1;              ///< index of the robot's visible one-agent target in `distance`; -1: none
+};
+
+/// The decisions of a choices file that carry information: those with at
+/// least two remaining tasks (a decision with one has probability 1 under
+/// every model and parameter).
+struct ChoiceData {
+    std::vector<Decision> decisions;
+    int skipped = 0;  ///< decisions with a single remaining task
+};
+
+/// Resolves records against their layouts (matched by Layout::name): distances
+/// from the recorded position, the chosen task, and the robot's target when it
+/// is visible, a one-agent task and still remaining (joint tasks are never
+/// penalised). Throws InputError "SOURCE:LINE: column N (NAME): ..." for a
+/// layout name not among `layouts` or a task id not in its layout, and for
+/// two layouts with the same name.
+ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+                           const std::string& source_name);
+
+/// P(g) for each remaining task of one decision under the model. The blind
+/// model ignores `params.lambda`. Throws ParameterError for beta < 0, lambda
+/// < 0 or NaN.
+std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model, const ChoiceParams& params);
+
+/// Sum over decisions of log P(chosen); -inf when a decision chose the robot's
+/// visible target with lambda = +inf while another task remained.
+double choice_log_likelihood(const ChoiceData& data, ChoiceModel model, const ChoiceParams& params);
+
+/// Where an estimate lies in its parameter space [0, +inf].
+enum class Bound {
+    interior,        ///< a stationary point; the standard error applies
+    zero,            ///< on the boundary 0 (the likelihood falls as it grows from 0)
+    infinite,        ///< the likelihood rises without limit toward +inf: the estimate is +inf
+    not_identified,  ///< the likelihood does not depend on it (no decision where it could matter)
+    fixed,           ///< not a parameter of the model (lambda of the blind model, fixed at 0)
+};
+std::string_view to_string(Bound bound);  // "interior", "zero", "infinite", "not identified", "fixed"
+
+struct Estimate {
+    double value = std::numeric_limits<double>::quiet_NaN();
+    std::optional<double> se;  ///< from the observed information; only for interior estimates
+    Bound bound = Bound::interior;
+};
+
+struct FitOptions {
+    int max_iterations = 200;
+    double tolerance = 1e-12;  ///< on the Newton decrement, i.e. on the log-likelihood
+};
+
+struct FitResult {
+    ChoiceModel model = ChoiceModel::blind;
+    Estimate beta;    ///< [1/units]
+    Estimate lambda;  ///< [units]; the blind model: 0, Bound::fixed
+    /// Covariance of (beta, lambda) when both are interior; NaN otherwise.
+    double covariance = std::numeric_limits<double>::quiet_NaN();
+    double log_likelihood = 0;  ///< at the estimate (at the limit for an infinite estimate)
+    int decisions = 0;          ///< informative decisions used (>= 2 remaining tasks)
+    int skipped = 0;            ///< decisions with a single remaining task
+    int parameters = 0;         ///< free parameters of the model: 1 (blind) or 2 (sees-robot)
+    double aic = 0;             ///< 2 * parameters - 2 * log_likelihood
+    bool converged = false;
+    int iterations = 0;
+};
+
+/// The maximum-likelihood fit (docs/fitting.md): damped Newton on the
+/// natural parameters (beta, beta * lambda), in which the log-likelihood is
+/// concave, with the boundaries 0 and +inf decided exactly. Standard errors
+/// are the square roots of the diagonal of the inverse observed information
+/// (the Hessian of -log L) in (beta, lambda) at the estimate.
+FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options = {});
+
+/// The likelihood-ratio test of blind (lambda = 0) against sees-robot.
+struct LikelihoodRatioTest {
+    double statistic = 0;  ///< 2 (ll_sees - ll_blind), >= 0
+    /// Under lambda = 0 the null lies on the boundary of lambda >= 0, so the
+    /// statistic is a 50:50 mixture of chi2_0 and chi2_1 (Self and Liang 1987):
+    /// p = 0.5 P(chi2_1 > statistic) for statistic > 0, and 1 at 0.
+    double p_value = 1;
+};
+/// Throws ParameterError unless `blind` and `sees` are fits of those models to the same decisions.
+LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees);
+
+}  // namespace hrc
