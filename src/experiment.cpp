@@ -138,6 +138,31 @@ std::string number(double x) {
 }
 }  // namespace
 
+std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
+                                         const std::vector<HumanDecision>& decisions) {
+    auto id = [&](TaskIndex t) { return t >= 0 ? layout.tasks[static_cast<std::size_t>(t)].id : std::string(); };
+    std::vector<ChoiceRecord> out;
+    out.reserve(decisions.size());
+    for (std::size_t k = 0; k < decisions.size(); ++k) {
+        const HumanDecision& d = decisions[k];
+        ChoiceRecord c;
+        c.participant = spec.participant;
+        c.condition = spec.condition;
+        c.robot = to_string(spec.robot);
+        c.layout = layout_name;
+        c.seed = spec.seed;
+        c.decision = static_cast<int>(k);
+        c.t = d.t;
+        c.human = d.human;
+        for (TaskIndex t : d.remaining) c.remaining.push_back(id(t));
+        c.robot_target = id(d.robot_target);
+        c.robot_target_visible = d.robot_target_visible;
+        c.chosen = id(d.chosen);
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
 std::string csv_header(bool timings) {
     std::string h =
         "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"

@@ -96,6 +96,7 @@ struct SimulateArgs {
     std::string robot;
     std::uint64_t seed = 1;
     std::string trace;
+    std::string choices;
     ModelArgs model;
 };
 
@@ -114,8 +115,22 @@ void simulate(const SimulateArgs& a) {
         if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing");
         options.trace = &trace;
     }
+    options.record_decisions = !a.choices.empty();
+    std::ofstream choices;
+    if (!a.choices.empty()) {
+        choices.open(a.choices, std::ios::binary | std::ios::trunc);
+        if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing");
+    }
     const TrialResult r = run_trial(layout, *robot, human, a.seed, *allocator, options);
     if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error");
+    if (choices.is_open()) {
+        TrialSpec spec;
+        spec.robot = kind;
+        spec.seed = a.seed;
+        write_choices_header(choices);
+        for (const ChoiceRecord& c : choice_records(layout, spec, layout.name, r.decisions)) write_choice_row(choices, c);
+        if (!choices.flush()) throw InputError(a.choices + ": write error");
+    }
     nlohmann::ordered_json out;
     out["layout"] = layout.name;
     out["robot"] = to_string(kind);
@@ -150,6 +165,7 @@ struct ExperimentArgs {
     int jobs = 0;
     std::string shard = "1/1";
     std::string out;
+    std::string choices;
     bool resume = false;
     bool timings = false;
     bool progress = false;
@@ -197,9 +213,13 @@ int experiment(const ExperimentArgs& a) {
     settings.inference = a.model.inference;
     settings.trial.dt = a.model.dt;
     settings.trial.time_limit = a.model.time_limit;
+    settings.trial.record_decisions = !a.choices.empty();
     const Shard shard = parse_shard(a.shard);
     const int jobs = a.jobs > 0 ? a.jobs : available_cpus();
     if (a.resume && a.out.empty()) throw ParameterError("--resume needs --out FILE.csv");
+    if (a.resume && !a.choices.empty())
+        throw ParameterError("--choices cannot be resumed (the finished trials' decisions are not in --out): "
+                             "run the experiment again without --resume");
 
     const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
     const auto all = make_trials(settings, layouts);
@@ -263,6 +283,13 @@ int experiment(const ExperimentArgs& a) {
         todo.assign(all.begin() + static_cast<std::ptrdiff_t>(begin), all.begin() + static_cast<std::ptrdiff_t>(end));
     }
 
+    std::ofstream choices;
+    if (!a.choices.empty()) {
+        choices.open(a.choices, std::ios::binary | std::ios::trunc);
+        if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing");
+        write_choices_header(choices);
+    }
+
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Progress progress(a.progress || isatty(STDERR_FILENO));
@@ -271,6 +298,12 @@ int experiment(const ExperimentArgs& a) {
     callbacks.stop = &interrupted;
     callbacks.on_row = [&](std::size_t, const TrialRow& row) {
         fresh.push_back(csv_row(row, a.timings));
+        if (choices.is_open()) {  // before the trial's row: a row in --out always has its decisions
+            const Layout& layout = layouts[static_cast<std::size_t>(row.spec.layout)].layout;
+            for (const ChoiceRecord& c : choice_records(layout, row.spec, row.layout_name, row.result.decisions))
+                write_choice_row(choices, c);
+            choices.flush();
+        }
         *out << fresh.back() << '\n';
         out->flush();  // a finished trial is never lost
     };
@@ -281,6 +314,7 @@ int experiment(const ExperimentArgs& a) {
                callbacks);
     progress.update(fresh.size(), todo.size(), true);
     if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error");
+    if (choices.is_open() && !choices) throw InputError(a.choices + ": write error");
     if (interrupted.load()) {
         std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
                      kept.size() + fresh.size(), keys.size(), a.out.empty() ? "stdout" : a.out.c_str());
@@ -333,6 +367,8 @@ void register_simulation(CLI::App& app) {
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
     sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream")->capture_default_str();
     sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
+    sim->add_option("--choices", sim_args->choices,
+                    "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.4)");
     add_model_options(*sim, sim_args->model);
     sim->callback([sim_args] { simulate(*sim_args); });
 
@@ -351,6 +387,9 @@ void register_simulation(CLI::App& app) {
     ex->add_option("--shard", ex_args->shard, "run only shard K of N: K/N")->capture_default_str();
     ex->add_option("--out", ex_args->out, "CSV file (default: stdout); its settings go to FILE.meta.json");
     ex->add_flag("--resume", ex_args->resume, "run only the trials missing from --out");
+    ex->add_option("--choices", ex_args->choices,
+                   "write every decision of the simulated humans to this CSV, in trial order (the format hrc fit "
+                   "reads; docs/model.md §7.4)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
     ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,

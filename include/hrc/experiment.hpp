@@ -3,6 +3,7 @@
 // runner whose output is byte-identical at any thread count and sharding, and
 // the CSV format with resume and merge.
 
+#include "hrc/choices.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/simulation.hpp"
 
@@ -109,6 +110,11 @@ struct TrialRow {
     std::string layout_name;
     TrialResult result;
 };
+
+/// The human's decisions in a trial as choices-CSV records (docs/model.md §7.4),
+/// what `hrc fit` reads.
+std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
+                                         const std::vector<HumanDecision>& decisions);
 
 /// CSV header and one row (docs/model.md §7 measures); `timings` adds allocator_ms.
 std::string csv_header(bool timings);
