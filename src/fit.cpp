@@ -163,8 +163,9 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
     double x = hi;
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
         if (e.g[0] > 0) lo = x; else hi = x;
-        const double decrement = e.h[0][0] < 0 ? e.g[0] * e.g[0] / -e.h[0][0] : inf;
-        if (decrement < options.tolerance || hi - lo <= 4 * std::numeric_limits<double>::epsilon() * hi) {
+        const double newton = e.h[0][0] < 0 ? e.g[0] / -e.h[0][0] : inf;
+        if (std::abs(newton) <= options.tolerance * (1 + x) ||
+            hi - lo <= 4 * std::numeric_limits<double>::epsilon() * hi) {
             r.converged = true;
             break;
         }
@@ -218,18 +219,23 @@ TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
             }
         }
         const double decrement = e.g[0] * p[0] + e.g[1] * p[1];
-        if (decrement < options.tolerance) {
+        if (std::abs(p[0]) <= options.tolerance * (1 + x[0]) && std::abs(p[1]) <= options.tolerance * (1 + x[1])) {
             r.converged = true;
             break;
         }
         double step = 1;
         bool accepted = false;
         double next[2] = {x[0], x[1]};
+        // Close to the maximum the gain of a step (about the decrement) is
+        // below the rounding of log L itself, so a line search can no longer
+        // tell better from worse and would stall short of it; there the
+        // quadratic model is exact to rounding and the full step is taken.
+        const bool quadratic = decrement < 1e-10;
         for (int k = 0; k < 60; ++k, step *= 0.5) {
             next[0] = std::max(0.0, x[0] + step * p[0]);
             next[1] = std::max(0.0, x[1] + step * p[1]);
             const double gain = e.g[0] * (next[0] - x[0]) + e.g[1] * (next[1] - x[1]);
-            if (evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
+            if (quadratic || evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
                 accepted = true;
                 break;
             }
@@ -335,8 +341,9 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
 std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model, const ChoiceParams& params) {
     check_params(params);
     const std::size_t n = decision.distance.size();
-    const bool sees = model == ChoiceModel::sees_robot && decision.visible >= 0;
-    const bool exclude = sees && std::isinf(params.lambda) && n > 1;
+    // docs/model.md §3: when the robot's visible target is the only task left, the human takes it.
+    const bool sees = model == ChoiceModel::sees_robot && decision.visible >= 0 && n > 1;
+    const bool exclude = sees && std::isinf(params.lambda);
     const auto vis = static_cast<std::size_t>(decision.visible);
     std::vector<double> p(n, 0.0);
     double umax = -inf;

@@ -82,7 +82,7 @@ struct Estimate {
 
 struct FitOptions {
     int max_iterations = 200;
-    double tolerance = 1e-12;  ///< on the Newton decrement, i.e. on the log-likelihood
+    double tolerance = 1e-12;  ///< converged when the Newton step is below tolerance * (1 + |parameter|)
 };
 
 struct FitResult {

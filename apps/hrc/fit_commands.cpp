@@ -1,0 +1,187 @@
+// `hrc fit`: the human's choice model fitted to a choices CSV (docs/fitting.md).
+// Thin: parse, call the library, print.
+
+#include "commands.hpp"
+
+#include "hrc/choices.hpp"
+#include "hrc/error.hpp"
+#include "hrc/experiment.hpp"
+#include "hrc/fit.hpp"
+#include "hrc/trajectory_csv.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hrc::cli {
+namespace {
+
+struct FitArgs {
+    std::string choices;
+    std::string model = "both";
+    std::string layouts;
+    std::string by;
+    std::string format = "json";
+};
+
+/// The shipped paper stimuli, as `hrc experiment` finds them by default.
+std::filesystem::path default_layouts() {
+    const std::filesystem::path paper = std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper";
+    if (std::filesystem::is_directory(paper)) return paper;
+    return std::filesystem::path(HRC_DATA_DIR) / "layouts" / "examples";
+}
+
+/// JSON has no infinity: +inf is the string "inf", NaN (no value) is null.
+nlohmann::ordered_json number(double v) {
+    if (std::isnan(v)) return nullptr;
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    return v;
+}
+nlohmann::ordered_json number(const std::optional<double>& v) { return v ? number(*v) : nullptr; }
+
+/// CSV text of a number: empty for none, inf for +inf.
+std::string text(double v) {
+    if (std::isnan(v)) return "";
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    return format_number(v);
+}
+std::string text(const std::optional<double>& v) { return v ? text(*v) : ""; }
+
+struct Fits {
+    int records = 0;
+    std::vector<FitResult> models;
+    std::optional<LikelihoodRatioTest> lr;
+};
+
+Fits fit_all(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts, const std::string& source,
+             const std::string& which) {
+    Fits f;
+    f.records = static_cast<int>(records.size());
+    const ChoiceData data = prepare_choices(records, layouts, source);
+    if (which != "sees-robot") f.models.push_back(fit_choice_model(data, ChoiceModel::blind));
+    if (which != "blind") f.models.push_back(fit_choice_model(data, ChoiceModel::sees_robot));
+    if (f.models.size() == 2) f.lr = likelihood_ratio_test(f.models[0], f.models[1]);
+    return f;
+}
+
+nlohmann::ordered_json to_json(const FitResult& r) {
+    nlohmann::ordered_json j;
+    j["model"] = to_string(r.model);
+    j["beta"] = number(r.beta.value);
+    j["beta_se"] = number(r.beta.se);
+    j["beta_bound"] = to_string(r.beta.bound);
+    j["lambda"] = number(r.lambda.value);
+    j["lambda_se"] = number(r.lambda.se);
+    j["lambda_bound"] = to_string(r.lambda.bound);
+    j["log_likelihood"] = number(r.log_likelihood);
+    j["aic"] = number(r.aic);
+    j["decisions"] = r.decisions;
+    j["skipped"] = r.skipped;
+    j["parameters"] = r.parameters;
+    j["converged"] = r.converged;
+    j["iterations"] = r.iterations;
+    return j;
+}
+
+nlohmann::ordered_json to_json(const Fits& f) {
+    nlohmann::ordered_json j;
+    j["records"] = f.records;
+    j["models"] = nlohmann::ordered_json::array();
+    for (const auto& m : f.models) j["models"].push_back(to_json(m));
+    if (f.lr) {
+        j["lr_test"]["statistic"] = number(f.lr->statistic);
+        j["lr_test"]["p_value"] = number(f.lr->p_value);
+        j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
+    }
+    return j;
+}
+
+constexpr const char* csv_header =
+    "participant,model,decisions,skipped,beta,beta_se,beta_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,"
+    "converged,lr_statistic,lr_p_value";
+
+void write_csv(std::ostream& out, const std::string& participant, const Fits& f) {
+    for (const auto& m : f.models) {
+        const bool lr = f.lr && m.model == ChoiceModel::sees_robot;
+        out << participant << ',' << to_string(m.model) << ',' << m.decisions << ',' << m.skipped << ','
+            << text(m.beta.value) << ',' << text(m.beta.se) << ',' << to_string(m.beta.bound) << ','
+            << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
+            << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
+            << (lr ? text(f.lr->statistic) : "") << ',' << (lr ? text(f.lr->p_value) : "") << '\n';
+    }
+}
+
+void fit(const FitArgs& a) {
+    std::vector<ChoiceRecord> records;
+    std::string source = a.choices;
+    if (a.choices == "-") {
+        source = "stdin";
+        records = read_choices(std::cin, source);
+    } else {
+        std::ifstream in(a.choices, std::ios::binary);
+        if (!in || std::filesystem::is_directory(a.choices))
+            throw InputError(a.choices + ": cannot open the choices file");
+        records = read_choices(in, source);
+    }
+    if (records.empty()) throw InputError(source + ": no decisions after the header");
+    std::vector<Layout> layouts;
+    for (auto& named : load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts)))
+        layouts.push_back(std::move(named.layout));
+
+    if (a.by.empty()) {
+        const Fits f = fit_all(records, layouts, source, a.model);
+        if (a.format == "csv") {
+            std::cout << csv_header << '\n';
+            write_csv(std::cout, "", f);
+        } else {
+            nlohmann::ordered_json j;
+            j["choices"] = source;
+            j.update(to_json(f));
+            std::cout << j.dump() << '\n';
+        }
+        return;
+    }
+    // --by participant: each participant's decisions fitted on their own, in participant order.
+    std::map<int, std::vector<ChoiceRecord>> by;
+    for (auto& r : records) by[r.participant].push_back(std::move(r));
+    if (a.format == "csv") std::cout << csv_header << '\n';
+    for (const auto& [participant, rs] : by) {
+        const Fits f = fit_all(rs, layouts, source, a.model);
+        if (a.format == "csv") {
+            write_csv(std::cout, std::to_string(participant), f);
+        } else {
+            nlohmann::ordered_json j;
+            j["participant"] = participant;
+            j.update(to_json(f));
+            std::cout << j.dump() << '\n';
+        }
+    }
+}
+
+}  // namespace
+
+void register_fit(CLI::App& app) {
+    auto args = std::make_shared<FitArgs>();
+    CLI::App* cmd = app.add_subcommand("fit", "fit the human's choice model to a choices CSV (docs/fitting.md)");
+    cmd->add_option("choices", args->choices, "choices CSV file (- for stdin)")->required();
+    cmd->add_option("--model", args->model, "choice model to fit")
+        ->check(CLI::IsMember({"blind", "sees-robot", "both"}))
+        ->capture_default_str();
+    cmd->add_option("--layouts", args->layouts, "folder of the layouts named in the file (default: the paper stimuli)");
+    cmd->add_option("--by", args->by, "fit each participant separately (one JSON line or CSV rows each)")
+        ->check(CLI::IsMember({"participant"}));
+    cmd->add_option("--format", args->format, "json (JSON Lines with --by) or csv")
+        ->check(CLI::IsMember({"json", "csv"}))
+        ->capture_default_str();
+    cmd->callback([args] { fit(*args); });
+}
+
+}  // namespace hrc::cli

@@ -1,0 +1,108 @@
+// Choice-model fit benchmarks (docs/fitting.md): fit/<model>/10000, the
+// maximum-likelihood fit of 10,000 decisions, and choices/read/10000, reading
+// and resolving their CSV (what `hrc fit` does before fitting).
+//
+// The decisions are a sees-robot human's (beta 1.05, lambda 2) among 2-8
+// remaining tasks uniform in [0,10]^2, the robot's target visible in 70% of
+// them, from a fixed seed. docs/performance.md has the figures.
+
+#include "hrc/choices.hpp"
+#include "hrc/fit.hpp"
+#include "hrc/random.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int n_decisions = 10000;
+
+struct Log {
+    std::vector<hrc::Layout> layouts;
+    std::vector<hrc::ChoiceRecord> records;
+};
+
+const Log& log_of_decisions() {
+    static const Log log = [] {
+        Log l;
+        std::mt19937_64 rng(20161);
+        const auto u = [&] { return hrc::uniform01(rng); };
+        for (int i = 0; i < n_decisions; ++i) {
+            hrc::Layout layout;
+            layout.name = "L" + std::to_string(i % 100);
+            const int n = 2 + static_cast<int>(u() * 7);
+            if (i < 100) {
+                for (int k = 0; k < 8; ++k)
+                    layout.tasks.push_back({"t" + std::to_string(k), k % 3 == 2 ? hrc::TaskKind::joint
+                                                                                 : hrc::TaskKind::single,
+                                            hrc::Vec2(10 * u(), 10 * u())});
+                l.layouts.push_back(layout);
+            }
+            const hrc::Layout& lay = l.layouts[static_cast<std::size_t>(i % 100)];
+            hrc::ChoiceRecord r;
+            r.layout = lay.name;
+            r.robot = "bench";
+            r.decision = i;
+            r.human = hrc::Vec2(10 * u(), 10 * u());
+            for (int k = 0; k < n; ++k) r.remaining.push_back(lay.tasks[static_cast<std::size_t>(k)].id);
+            const int target = static_cast<int>(u() * n);
+            r.robot_target = r.remaining[static_cast<std::size_t>(target)];
+            r.robot_target_visible = u() < 0.7;
+            std::vector<double> w;
+            for (int k = 0; k < n; ++k) {
+                const auto& task = lay.tasks[static_cast<std::size_t>(k)];
+                const bool avoid = r.robot_target_visible && k == target && !hrc::is_joint(task);
+                w.push_back(std::exp(-1.05 * ((task.pos - r.human).norm() + (avoid ? 2.0 : 0.0))));
+            }
+            r.chosen = r.remaining[static_cast<std::size_t>(hrc::categorical(rng, std::span<const double>(w)))];
+            l.records.push_back(std::move(r));
+        }
+        return l;
+    }();
+    return log;
+}
+
+void bm_fit(benchmark::State& state, hrc::ChoiceModel model) {
+    const Log& log = log_of_decisions();
+    const hrc::ChoiceData data = hrc::prepare_choices(log.records, log.layouts, "bench");
+    hrc::FitResult r;
+    for (auto _ : state) {
+        r = hrc::fit_choice_model(data, model);
+        benchmark::DoNotOptimize(r.log_likelihood);
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(data.decisions.size()));
+    state.counters["decisions"] = static_cast<double>(data.decisions.size());
+    state.counters["iterations"] = r.iterations;
+    state.counters["beta"] = r.beta.value;
+    if (model == hrc::ChoiceModel::sees_robot) state.counters["lambda"] = r.lambda.value;
+}
+
+void bm_read(benchmark::State& state) {
+    const Log& log = log_of_decisions();
+    std::ostringstream csv;
+    hrc::write_choices_header(csv);
+    for (const auto& r : log.records) hrc::write_choice_row(csv, r);
+    const std::string text = csv.str();
+    for (auto _ : state) {
+        std::istringstream in(text);
+        const auto records = hrc::read_choices(in, "bench.csv");
+        const hrc::ChoiceData data = hrc::prepare_choices(records, log.layouts, "bench.csv");
+        benchmark::DoNotOptimize(data.decisions.data());
+    }
+    state.SetItemsProcessed(state.iterations() * n_decisions);
+    state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(text.size()));
+}
+
+const auto registered = [] {
+    benchmark::RegisterBenchmark("fit/blind/10000", bm_fit, hrc::ChoiceModel::blind);
+    benchmark::RegisterBenchmark("fit/sees-robot/10000", bm_fit, hrc::ChoiceModel::sees_robot);
+    benchmark::RegisterBenchmark("choices/read/10000", bm_read);
+    return 0;
+}();
+
+}  // namespace
