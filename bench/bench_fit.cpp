@@ -34,11 +34,11 @@ const Log& log_of_decisions() {
         const auto u = [&] { return hrc::uniform01(rng); };
         for (int i = 0; i < n_decisions; ++i) {
             hrc::Layout layout;
-            layout.name = "L" + std::to_string(i % 100);
+            layout.name = std::to_string(i % 100);  // (a plain number: GCC 12 warns falsely on "L" + string)
             const int n = 2 + static_cast<int>(u() * 7);
             if (i < 100) {
                 for (int k = 0; k < 8; ++k)
-                    layout.tasks.push_back({"t" + std::to_string(k), k % 3 == 2 ? hrc::TaskKind::joint
+                    layout.tasks.push_back({std::to_string(k), k % 3 == 2 ? hrc::TaskKind::joint
                                                                                  : hrc::TaskKind::single,
                                             hrc::Vec2(10 * u(), 10 * u())});
                 l.layouts.push_back(layout);
