@@ -405,6 +405,19 @@ FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitO
         r.lambda = {inf, std::nullopt, Bound::infinite};
     } else {
         const OneD blind = fit_beta(data, 0, false, options);
+        if (blind.bound == Bound::infinite) {
+            // Every decision chose a nearest task, the visible target among
+            // them at times: log L rises toward beta = inf with lambda = 0
+            // (with lambda > 0 those choices would lose probability). Up to
+            // exact ties in distance, which a penalty could break, this is
+            // the supremum.
+            r.beta = {inf, std::nullopt, Bound::infinite};
+            r.lambda = {0, std::nullopt, Bound::zero};
+            r.log_likelihood = blind.f;
+            r.converged = true;
+            r.aic = 2 * r.parameters - 2 * r.log_likelihood;
+            return r;
+        }
         const double beta0 = blind.bound == Bound::interior ? blind.beta : 1.0;
         const TwoD t = fit_both(data, beta0, options);
         r.log_likelihood = t.e.f;

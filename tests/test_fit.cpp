@@ -247,6 +247,16 @@ TEST_CASE("fit: boundaries are decided exactly", "[fit]") {
         CHECK(r.beta.value == inf);
         CHECK(r.log_likelihood == 0);
     }
+    SECTION("beta = inf with the visible target chosen: lambda = 0") {
+        ChoiceData data = two_groups(3, 0, 0, 0);
+        data.decisions.push_back({{1.0, 2.0}, 0, 0});  // the near task, which the robot visibly goes to
+        const FitResult r = fit_choice_model(data, ChoiceModel::sees_robot);
+        CHECK(r.converged);
+        CHECK(r.beta.bound == Bound::infinite);
+        CHECK(r.lambda.bound == Bound::zero);
+        CHECK(r.log_likelihood == 0);
+        CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {40, 0}) > -1e-15);
+    }
     SECTION("no informative decision") {
         const FitResult r = fit_choice_model(ChoiceData{{}, 3}, ChoiceModel::blind);
         CHECK(r.beta.bound == Bound::not_identified);
@@ -419,4 +429,36 @@ TEST_CASE("fit: standard errors match the spread of estimates over replications"
                      << mean(lambda_se));
     CHECK(sd(betas) / mean(beta_se) == Approx(1).margin(0.25));
     CHECK(sd(lambdas) / mean(lambda_se) == Approx(1).margin(0.25));
+}
+
+TEST_CASE("fit: no point of a fine grid beats the estimate (brute force)", "[fit]") {
+    // Small logs (8 trials), where boundaries and flat likelihoods are common:
+    // the fitted log-likelihood is >= the best of a 120 x 120 grid over
+    // beta in (0, 6] and lambda in [0, 12] plus lambda = inf.
+    const int cases = std::max(5, test::property_cases / 25);
+    for (int c = 0; c < cases; ++c) {
+        const double lambda_true = c % 3 == 0 ? inf : 0.5 * (c % 7);
+        const ChoiceData data = simulated_data(test::property_seed + 7919 * static_cast<std::uint64_t>(c), 8,
+                                               {0.3 + 0.2 * (c % 9), lambda_true});
+        for (ChoiceModel model : {ChoiceModel::blind, ChoiceModel::sees_robot}) {
+            const FitResult r = fit_choice_model(data, model);
+            INFO("case " << c << " model " << to_string(model) << " beta " << r.beta.value << " ("
+                         << to_string(r.beta.bound) << ") lambda " << r.lambda.value << " ("
+                         << to_string(r.lambda.bound) << ") ll " << r.log_likelihood);
+            CHECK(r.converged);
+            double best = -inf;
+            for (int i = 1; i <= 120; ++i) {
+                const double beta = 0.05 * i;
+                for (int j = 0; j <= 121; ++j) {
+                    const double lambda = j == 121 ? inf : 0.1 * j;
+                    best = std::max(best, choice_log_likelihood(data, model, {beta, lambda}));
+                    if (model == ChoiceModel::blind) break;
+                }
+            }
+            CHECK(r.log_likelihood >= best - 1e-9);
+            if (r.beta.bound == Bound::interior && r.lambda.bound != Bound::not_identified)
+                CHECK(choice_log_likelihood(data, model, {r.beta.value, r.lambda.value}) ==
+                      Approx(r.log_likelihood).epsilon(1e-12));
+        }
+    }
 }
