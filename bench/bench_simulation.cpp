@@ -1,4 +1,4 @@
-// Trial benchmarks (docs/model.md §2, 3, 6): trial/<robot>/<allocator>, one whole
+// Trial benchmarks (docs/model.md §2, §3, §6): trial/<robot>/<allocator>, one whole
 // trial on the shipped 6-task example layout with the default Boltzmann human,
 // a new seed per iteration so the figure is a typical trial.
 // docs/performance.md has the command and the figures.

@@ -170,7 +170,7 @@ double GoalInference::log_likelihood(int goal, const Vec2& from, const Vec2& to)
     const Vec2& g = goals_[checked(goal)];
     const double r = (to - from).norm();
     if (r == 0) return 0.0;
-    // Straight from docs/model.md §4, without dropping the constant: the reference.
+    // Straight from docs/model.md §4.2, without dropping the constant: the reference.
     const auto value = [&](const Vec2& h) { return params_.beta * goal_value((g - h).norm(), params_); };
     double m = -std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < cos_.size(); ++i) m = std::max(m, value(from + r * Vec2(cos_[i], sin_[i])));

@@ -1,4 +1,4 @@
-// Layout JSON IO and validation (docs/model.md §1).
+// Layout JSON IO and validation (docs/model.md §1.2).
 
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"

@@ -59,7 +59,7 @@ Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params) {
     const double dist = d.norm();
     if (side == side_none || params.b == 0 || !(dist > 0)) return straight;
 
-    // docs/model.md §2: c = p0 + a (g - p0) + s b |g - p0| n, n = (-d.y, d.x) / |d|.
+    // docs/model.md §2.3: c = p0 + a (g - p0) + s b |g - p0| n, n = (-d.y, d.x) / |d|.
     const Vec2 n(-d.y() / dist, d.x() / dist);
     Path p = straight;
     p.c_ = from + params.a * d + (side * params.b * dist) * n;

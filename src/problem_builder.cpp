@@ -1,4 +1,4 @@
-// Allocation problems from a layout and a state (docs/model.md §5).
+// Allocation problems from a layout and a state (docs/model.md §5.1).
 
 #include "hrc/problem_builder.hpp"
 

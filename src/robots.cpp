@@ -35,7 +35,7 @@ public:
     void on_human_picked(TrialView& trial, TaskIndex target) override { trial.replan(target); }
 };
 
-// Infers the human's goal from its motion (docs/model.md §4) and re-plans when the
+// Infers the human's goal from its motion (docs/model.md §4, §6.5) and re-plans when the
 // MAP goal is strictly more probable than the plan's first task for the human.
 class BayesianRobot final : public RobotPolicy {
 public:

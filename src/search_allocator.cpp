@@ -351,7 +351,7 @@ std::array<std::vector<int>, 2> flatten(const SlotPlan& p) {
     return seq;
 }
 
-// Times a slot plan that may hold only some of the tasks (docs/model.md §5 timing).
+// Times a slot plan that may hold only some of the tasks (docs/model.md §5.3 timing).
 Cost evaluate(const AllocationProblem& problem, const SlotPlan& p) {
     std::array<Vec2, 2> pos;
     for (int a = 0; a < 2; ++a) {

@@ -1,4 +1,5 @@
-// The trial engine (docs/model.md §2, 3, 6, 7).
+// The trial engine (docs/model.md §2, §3, §6, §7; the stepping is §2.6, the order of
+// events within an instant §2.7).
 //
 // Continuous time, advanced from event to event: an agent arriving at its
 // target is the only kind of event the motion produces, and its time is exact
@@ -21,7 +22,7 @@ namespace hrc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-constexpr double same_instant = 1e-9;  // docs/model.md §7: "at the same instant, within 1e-9" [s]
+constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
 
 }  // namespace
 
@@ -109,7 +110,7 @@ private:
         robot_t0_ = now_;
         if (t >= 0) trace_event("robot_target", t);
     }
-    /// The robot heads for the first task of its sequence (docs/model.md §6: a
+    /// The robot heads for the first task of its sequence (docs/model.md §6.1: a
     /// re-plan that keeps the next target leaves its motion unchanged).
     void follow_plan() {
         if (robot_waiting_) return;
@@ -131,7 +132,7 @@ private:
             return;
         }
         const TaskIndex t = left_ > 0 ? pick_target() : -1;
-        // docs/model.md §2: the side of each movement is drawn from the trial's stream, after the target.
+        // docs/model.md §2.4, §3.6: the side of each movement is drawn from the trial's stream, after the target.
         const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? +1 : -1) : 0;
         apply_pick(t, side);
     }
@@ -303,6 +304,8 @@ TaskIndex Trial::Engine::pick_target() {
     return -1;
 }
 
+// docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the
+// human's pick, the deadlock rule, in this order.
 void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     std::vector<TaskIndex> completed;
     const TaskIndex gh = human_arrives ? human_target_ : -1;
@@ -317,7 +320,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 
     if (gh >= 0 && gh == gr) {
         if (single(gh)) {
-            // docs/model.md §7: both at the same instant, counted for neither; both
+            // docs/model.md §7.1: both at the same instant, counted for neither; both
             // were heading for it, so it is contested too (docs/simulation.md).
             ++result_.both_single;
             ++result_.contested;
@@ -372,7 +375,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 
     if (!completed.empty()) robot_->on_tasks_completed(*this, completed);
     if (gh >= 0) robot_->on_human_arrived(*this, gh);
-    // docs/model.md §3: the human picks when it completed a task or its target
+    // docs/model.md §3.1: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
     if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
@@ -380,7 +383,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 }
 
 void Trial::Engine::resolve_deadlock() {
-    // docs/model.md §6: both wait on different joint tasks: the robot leaves its task
+    // docs/model.md §6.6: both wait on different joint tasks: the robot leaves its task
     // and re-plans with the human's task first for both agents.
     if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
     trace_event("deadlock", human_target_);
@@ -426,7 +429,7 @@ bool Trial::Engine::advance() {
     }
     while (left_ > 0) {
         const double boundary = static_cast<double>(step_ + 1) * options_.dt;
-        // Events inside (t_k, t_k+1], in time order, simultaneous ones together.
+        // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones together.
         for (int events = 0; left_ > 0; ++events) {
             const double th = human_arrival(), tr = robot_arrival();
             const double te = std::min(th, tr);

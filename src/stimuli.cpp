@@ -101,7 +101,12 @@ Layout generate_layout(const GenerationSettings& s, int index) {
         while (placed.size() < points) {
             bool ok = false;
             for (int attempt = 0; attempt < s.attempts && !ok; ++attempt) {
-                const Vec2 p(coordinate(rng, s.size), coordinate(rng, s.size));
+                // y is drawn before x (docs/model.md §9.1): the order GCC gave the
+                // two arguments of Vec2(x, y), whose evaluation order C++ leaves
+                // unspecified, made explicit so that every compiler draws the same layouts.
+                const double y = coordinate(rng, s.size);
+                const double x = coordinate(rng, s.size);
+                const Vec2 p(x, y);
                 ok = std::all_of(placed.begin(), placed.end(),
                                  [&](const Vec2& q) { return (p - q).norm() >= s.min_separation; });
                 if (ok) placed.push_back(p);
@@ -200,7 +205,7 @@ public:
         ++out_.decision_points;
         const std::vector<TaskIndex> remaining = trial.remaining();
         const Vec2 h = trial.human_position();
-        // docs/model.md §3: exp(-beta d), relative to the nearest task so that no weight underflows.
+        // docs/model.md §9.2, §3.2: exp(-beta d), relative to the nearest task so that no weight underflows.
         std::vector<double> weights(remaining.size());
         double nearest = std::numeric_limits<double>::infinity();
         for (TaskIndex t : remaining) nearest = std::min(nearest, (pos(t) - h).norm());

@@ -20,6 +20,10 @@ if(HRC_BUILD_APPS)
   endforeach()
 endif()
 
+# Every citation of docs/model.md names a section it has, every relative
+# Markdown link in README.md and docs/ resolves (tests/docs/check.sh).
+add_test(NAME docs.citations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${PROJECT_SOURCE_DIR})
+
 # The installed package works for a consumer (find_package) and so does add_subdirectory.
 add_test(NAME package.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})

@@ -76,7 +76,7 @@ TEST_CASE("inference parameters are validated by name", "[inference]") {
     CHECK_THROWS_AS(b.active(-1), ParameterError);
 }
 
-TEST_CASE("goal_value follows docs/model.md §4", "[inference]") {
+TEST_CASE("goal_value follows docs/model.md §4.1", "[inference]") {
     const InferenceParams p;
     CHECK(goal_value(0, p) == Approx(11.0).epsilon(1e-15));  // gamma^0 U - c (gamma - 1) / (1 - gamma) = U + c
     // d = 2: 0.81 * 10 - (0.9 - 0.81) / 0.1 = 8.1 - 0.9 = 7.2.

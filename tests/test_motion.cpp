@@ -96,7 +96,7 @@ TEST_CASE("make_path is straight when b = 0, side none or start == target", "[mo
     CHECK((position_at(s, 1.0) - (a + (b - a).normalized())).norm() < 1e-14);
 }
 
-TEST_CASE("the control point follows docs/model.md §2 and the left normal", "[motion]") {
+TEST_CASE("the control point follows docs/model.md §2.3 and the left normal", "[motion]") {
     // From (0,0) to (4,0): n = (0, 1); c = (0,0) + 0.25 (4,0) + s 0.35 * 4 (0,1).
     const Path left = make_path(Vec2(0, 0), Vec2(4, 0), side_left);
     CHECK((left.control() - Vec2(1.0, 1.4)).norm() < 1e-15);

@@ -88,7 +88,7 @@ TEST_CASE("the example layouts load and solve to the brute-force optimum", "[pro
         INFO(entry.path().string());
         ++count;
         const Layout l = load_layout(entry.path());
-        // Paper-like stimuli (docs/model.md §1): 5 or 6 tasks, in the default domain.
+        // Paper-like stimuli (docs/model.md §9.1): 5 or 6 tasks, in the default domain.
         CHECK(l.tasks.size() >= 5);
         CHECK(l.tasks.size() <= 6);
         for (const Task& t : l.tasks) CHECK(((t.pos.array() >= 0).all() && (t.pos.array() <= 10).all()));

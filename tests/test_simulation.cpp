@@ -1,5 +1,5 @@
 // Trials whose outcome is known by hand, and properties of the engine
-// (docs/model.md §2, 3, 6, 7).
+// (docs/model.md §2, §3, §6, §7).
 
 #include "hrc/error.hpp"
 #include "hrc/simulation.hpp"

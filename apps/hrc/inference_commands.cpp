@@ -103,7 +103,7 @@ void register_inference(CLI::App& app) {
     infer->callback([infer_opts] { run_infer(*infer_opts); });
 
     auto traj_opts = std::make_shared<TrajectoryOptions>();
-    auto* traj = app.add_subcommand("trajectory", "The human's path to a task as t,x,y CSV (docs/model.md §2)");
+    auto* traj = app.add_subcommand("trajectory", "The human's path to a task as t,x,y CSV (docs/model.md §2.3, §2.5)");
     traj->add_option("layout", traj_opts->layout, "layout JSON file")->required();
     traj->add_option("--to", traj_opts->to, "id of the target task")->required();
     traj->add_option("--from", traj_opts->from, "start X,Y (default: the layout's human start)");

@@ -112,7 +112,7 @@ void select(const SelectArgs& a) {
         if (done == total) std::fprintf(stderr, "\n");
         std::fflush(stderr);
     };
-    const DecisionTreeOptions options;  // docs/model.md defaults: beta_choice 1.05, a 0.25, b 0.35, dt 0.05
+    const DecisionTreeOptions options;  // docs/model.md §9.6: beta_choice 1.05, a 0.25, b 0.35, dt 0.05, ...
     const auto evaluations = evaluate_candidates(candidates, options, jobs, progress);
     const Selection selection = select_stimuli(evaluations, a.selection);
 
@@ -177,7 +177,7 @@ void register_layouts(CLI::App& app) {
     layouts->require_subcommand(1);
 
     auto gen = std::make_shared<GenerateArgs>();
-    CLI::App* g = layouts->add_subcommand("generate", "Write COUNT random layouts (docs/model.md §1) and generation.json");
+    CLI::App* g = layouts->add_subcommand("generate", "Write COUNT random layouts (docs/model.md §9.1) and generation.json");
     g->add_option("--count", gen->settings.count, "number of layouts")->required()->check(CLI::Range(1, 100000));
     g->add_option("--seed", gen->settings.seed, "seed; layout k draws from derive_seed({seed, k})")->required();
     g->add_option("--out", gen->out, "output folder (new or without *.json files)")->required();

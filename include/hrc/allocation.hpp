@@ -19,7 +19,7 @@ inline constexpr Agent other(Agent a) { return a == Agent::human ? Agent::robot 
 inline constexpr std::string_view to_string(Agent a) { return a == Agent::human ? "human" : "robot"; }
 
 /// Two plans whose makespans differ by at most this are tied on makespan and
-/// compared on the total completion time (docs/model.md §5) [s].
+/// compared on the total completion time (docs/model.md §5.4) [s].
 inline constexpr double makespan_tie = 1e-9;
 
 /// A task still to do, as the allocator sees it.
@@ -84,7 +84,7 @@ struct Plan {
     const std::vector<int>& of(Agent a) const { return sequence[static_cast<std::size_t>(index(a))]; }
 };
 
-/// Re-simulates two sequences (docs/model.md §5 timing): an agent completes a single
+/// Re-simulates two sequences (docs/model.md §5.3 timing, §5.2 validity): an agent completes a single
 /// task on arrival; a joint task completes at the later of the two arrivals and
 /// both leave then. Returns nothing when the sequences are not a valid plan:
 /// a single task not in exactly one sequence, a joint task not in both, joint

@@ -62,11 +62,11 @@ struct TrialSpec {
     std::uint64_t seed = 0;
 };
 
-/// The trials of a design in their fixed order: participant, then layout, then
+/// The trials of a design in their fixed order (docs/model.md §8.3): participant, then layout, then
 /// robot (fixed, reactive, predictive / all four).
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
 
-/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name, robot).
+/// Seed of one trial's stream (docs/model.md §3.7): SplitMix64 over (seed, participant, layout name, robot).
 std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot);
 
 struct Shard {
@@ -83,7 +83,7 @@ struct TrialRow {
     TrialResult result;
 };
 
-/// CSV header and one row (docs/model.md §7 measures); `timings` adds allocator_ms.
+/// CSV header and one row (docs/model.md §7.3); `timings` adds allocator_ms.
 std::string csv_header(bool timings);
 std::string csv_row(const TrialRow& row, bool timings);
 

@@ -15,7 +15,7 @@
 
 namespace hrc {
 
-/// docs/model.md §4 defaults.
+/// docs/model.md §4 defaults (the table at its start).
 struct InferenceParams {
     double beta = 1.0;     ///< rationality, finite and >= 0 (0: observations carry no information)
     double gamma = 0.9;    ///< discount per unit of distance, in (0, 1)
@@ -27,7 +27,7 @@ struct InferenceParams {
 /// Throws ParameterError naming the parameter when one is out of range.
 void validate(const InferenceParams& params);
 
-/// docs/model.md §4: V_g(h) = gamma^d U - c (gamma - gamma^d) / (1 - gamma) at
+/// docs/model.md §4.1: V_g(h) = gamma^d U - c (gamma - gamma^d) / (1 - gamma) at
 /// distance d = |g - h| [units].
 inline double goal_value(double distance, const InferenceParams& params) {
     const double gd = std::pow(params.gamma, distance);
@@ -86,7 +86,7 @@ void log_partitions(const double* dx, const double* dy, std::size_t n, const dou
 
 }  // namespace detail
 
-/// The belief over candidate goals (docs/model.md §4). Goals keep their index (layout
+/// The belief over candidate goals (docs/model.md §4.3-§4.5). Goals keep their index (layout
 /// order) when others are removed. Instances own their work buffers: one
 /// instance per thread.
 class GoalInference {
@@ -116,7 +116,7 @@ public:
     /// renormalised. Removing a removed goal does nothing.
     void remove(int goal);
 
-    /// One observed step from -> to (docs/model.md §4). A step of length 0 carries
+    /// One observed step from -> to (docs/model.md §4.2, §4.3). A step of length 0 carries
     /// no information and leaves the belief unchanged, as does any step when
     /// no goal is active. Throws ParameterError for a non-finite point.
     void observe(const Vec2& from, const Vec2& to);
@@ -135,7 +135,7 @@ public:
     /// task first in layout order); -1 when no goal is active.
     int map_goal() const;
 
-    /// log P(to | goal, from) of docs/model.md §4 for one goal, active or not
+    /// log P(to | goal, from) of docs/model.md §4.2 for one goal, active or not
     /// (0 when from == to): the reference the update uses.
     double log_likelihood(int goal, const Vec2& from, const Vec2& to) const;
 
@@ -175,7 +175,7 @@ struct BeliefTrace {
     }
 };
 
-/// Goal inference along observed positions (docs/model.md §4), every goal a candidate
+/// Goal inference along observed positions (docs/model.md §4.6), every goal a candidate
 /// throughout: one row per position.
 BeliefTrace infer_trajectory(std::vector<Vec2> goals, std::span<const Vec2> positions,
                              const InferenceParams& params = {});
@@ -205,7 +205,7 @@ inline void GoalInference::observe(const Vec2& from, const Vec2& to) {
         dy_[n] = goals_[g].y() - from.y();
         ++n;
     }
-    // docs/model.md §4 with V_g = A gamma^d - const: the constant cancels, so
+    // docs/model.md §4.2 with V_g = A gamma^d - const: the constant cancels, so
     // log P(to | g, from) = beta A gamma^|g - to| - log sum_i exp(beta A gamma^d_i).
     detail::log_partitions(dx_.data(), dy_.data(), n, r_cos_.data(), r_sin_.data(), k, beta_scale_, log_gamma_,
                            work_.data(), lse_.data());

@@ -34,11 +34,11 @@ struct Layout {
     std::vector<Task> tasks;
 };
 
-/// Minimum distance between two tasks of a layout (docs/model.md §1) [units].
+/// Minimum distance between two tasks of a layout (docs/model.md §1.2) [units].
 inline constexpr double min_task_separation = 1e-6;
 
 /// Throws InputError naming `source` and the offending entries when the layout
-/// breaks docs/model.md §1 (no task, non-finite coordinate, duplicate or empty id,
+/// breaks docs/model.md §1.2 (no task, non-finite coordinate, duplicate or empty id,
 /// coincident tasks, non-positive speed).
 void validate_layout(const Layout& layout, std::string_view source = "layout");
 
@@ -50,7 +50,7 @@ Layout parse_layout(std::string_view json_text, std::string_view source = "layou
 /// Reads, parses and validates a layout file; the name defaults to the file stem.
 Layout load_layout(const std::filesystem::path& path);
 
-/// The layout as JSON text in the file format of docs/model.md §1 (round-trips).
+/// The layout as JSON text in the file format of docs/model.md §1.2 (round-trips).
 std::string layout_to_json(const Layout& layout);
 
 /// Index of the task with this id, or -1.

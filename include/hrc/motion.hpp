@@ -15,7 +15,7 @@
 
 namespace hrc {
 
-/// The human's curved motion (docs/model.md §2): control point
+/// The human's curved motion (docs/model.md §2.3): control point
 /// c = p0 + a (g - p0) + s b |g - p0| n, n the left unit normal of (g - p0).
 struct MotionParams {
     double a = 0.25;  ///< along-track position of the control point, in [0, 1]
@@ -101,13 +101,13 @@ private:
     std::array<double, table_segments + 1> table_dudl_{};
 };
 
-/// docs/model.md §2: the human's path from `from` to `to`, veering first to `side`
+/// docs/model.md §2.3: the human's path from `from` to `to`, veering first to `side`
 /// (side_left, side_right; side_none = straight). Straight too when b = 0 or
 /// from == to. Throws ParameterError for a bad side, bad params or a
 /// non-finite point.
 Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params = {});
 
-/// docs/model.md §2: the robot's straight path.
+/// docs/model.md §2.2: the robot's straight path.
 Path straight_path(Vec2 from, Vec2 to);
 
 inline double length(const Path& path) { return path.length(); }
@@ -129,7 +129,7 @@ struct TrajectoryPoint {
 };
 using Trajectory = std::vector<TrajectoryPoint>;
 
-/// The path sampled every dt [s] at `speed` from t = 0 (the start) to the
+/// The path sampled every dt [s] at `speed` (docs/model.md §2.5) from t = 0 (the start) to the
 /// exact arrival: rows at t = k dt while k dt < T - 1e-9 dt, then a last row at
 /// T = arrival_time exactly, at the target exactly (a zero-length path gives
 /// the one row t = 0). Throws ParameterError for a non-positive or non-finite

@@ -1,5 +1,5 @@
 #pragma once
-// Building an allocation problem from a layout part-way through (docs/model.md §5):
+// Building an allocation problem from a layout part-way through (docs/model.md §5.1):
 // some tasks already done, agents somewhere else than their start, forced
 // first tasks. The CLI's `hrc allocate` and any caller that plans from a
 // described state (rather than from a simulation) use it.

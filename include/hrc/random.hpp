@@ -1,5 +1,5 @@
 #pragma once
-// Deterministic random streams (docs/model.md §3): every trial derives its own
+// Deterministic random streams (docs/model.md §3.6, §3.7): every trial derives its own
 // stream from (seed, participant, layout, robot) with SplitMix64, and draws go
 // through hrc's own transforms, not std::*_distribution (whose algorithms differ
 // between standard libraries), so results are the same on every platform, at

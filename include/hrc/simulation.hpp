@@ -1,5 +1,5 @@
 #pragma once
-// The trial engine (docs/model.md §2, 3, 6, 7): a layout, a robot policy, a human
+// The trial engine (docs/model.md §2, §3, §6, §7): a layout, a robot policy, a human
 // model and a seed in; a trial result out. Event-exact inside a time step; the
 // human's position is observed at step boundaries only.
 
@@ -65,7 +65,7 @@ public:
     /// false when the problem is infeasible and the current plan was kept.
     virtual bool replan(TaskIndex human_first = -1) = 0;
     /// The bayesian robot reports each observed step while the human moves,
-    /// and whether its MAP goal was wrong then (docs/model.md §7 error rate).
+    /// and whether its MAP goal was wrong then (docs/model.md §6.5, §7.1 error rate).
     virtual void record_inference_step(bool wrong) = 0;
 };
 
@@ -133,7 +133,7 @@ struct TrialResult {
 /// human model does and advance() runs the trial to its end. A copy is a deep
 /// copy (the robot policy's state included), so a caller can explore every
 /// choice the human could make from a decision point, sharing the prefix
-/// (the stimulus selection's decision tree, docs/model.md §9).
+/// (the stimulus selection's decision tree, docs/model.md §9.2).
 class Trial {
 public:
     /// The trial keeps references to `layout`, `human` and `allocator`, and

@@ -29,10 +29,10 @@ namespace hrc {
 /// stream SplitMix64(derive_seed({seed, k})): its number of tasks (uniform
 /// over `task_counts`), its number of single tasks (uniform over
 /// `single_counts`), then the human's start, the robot's start and every task
-/// uniform in [0, size]^2, rounded to 1e-3 units, each point rejected and
-/// redrawn while it is closer than `min_separation` to a point placed before.
-/// So layout k does not depend on `count`, and a seed gives the same layouts
-/// on every platform.
+/// uniform in [0, size]^2 (y drawn before x), rounded to 1e-3 units, each
+/// point rejected and redrawn while it is closer than `min_separation` to a
+/// point placed before (docs/model.md §9.1). So layout k does not depend on
+/// `count`, and a seed gives the same layouts on every platform.
 struct GenerationSettings {
     std::uint64_t seed = 1;
     int count = 104;
@@ -62,10 +62,10 @@ std::vector<Layout> generate_layouts(const GenerationSettings& settings);
 std::string generation_record(const GenerationSettings& settings);
 
 // ---------------------------------------------------------------------------
-// The decision tree (docs/model.md §9): every completion time the human's choices can
+// The decision tree (docs/model.md §9.2-§9.4): every completion time the human's choices can
 // produce on a layout with a given robot, and their Boltzmann probabilities.
 
-/// The side of the human's curved movement from `from` (a task index, or -1
+/// The side of the human's curved movement (docs/model.md §9.3) from `from` (a task index, or -1
 /// for the start) to task `to`: a pseudo-random but fixed function of the two
 /// end points' coordinates, so that the tree is finite and both robots face
 /// the same human. The bit 0 of SplitMix64 over the IEEE bits of the from
@@ -74,8 +74,8 @@ std::string generation_record(const GenerationSettings& settings);
 int movement_side(const Layout& layout, TaskIndex from, TaskIndex to);
 
 struct DecisionTreeOptions {
-    double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (docs/model.md §3)
-    MotionParams motion;                 ///< the human's Bezier paths (docs/model.md §2)
+    double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (docs/model.md §3.2)
+    MotionParams motion;                 ///< the human's Bezier paths (docs/model.md §2.3)
     InferenceParams inference;           ///< the bayesian robot's inference (docs/model.md §4)
     TrialOptions trial;                  ///< dt and the time limit (trace ignored)
     double tie = 1e-9;                   ///< completion times this close count as equal in the rank [s]
@@ -123,7 +123,7 @@ DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, 
 double expected_rank(const std::vector<DecisionLeaf>& leaves, double value, double tie = 1e-9);
 
 // ---------------------------------------------------------------------------
-// Selection (docs/model.md §9).
+// Selection (docs/model.md §9.5).
 
 struct CandidateEvaluation {
     std::string name;  ///< file stem

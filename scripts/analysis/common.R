@@ -23,7 +23,7 @@ trial_header <- c("participant", "condition", "robot", "layout", "seed", "comple
 
 robots <- c("fixed", "reactive", "oracle", "bayesian")
 
-# The paper's numbers (Results section of the .tex and docs/model.md §8).
+# The paper's numbers (its Results section; docs/results.md compares them with ours).
 paper <- list(
     completion_time = list(
         anova = list(

@@ -1,7 +1,7 @@
 # Who wins the contested one-agent tasks? Replays the first PARTICIPANTS
 # participants' trials of an experiment with `hrc simulate --seed S --trace`
 # and, at every one-agent completion, checks whether the other agent was
-# heading for that task (docs/model.md §7's "contested"); the count must equal the
+# heading for that task (docs/model.md §7.1's "contested"); the count must equal the
 # trials file's `contested` for every trial.
 #   Rscript scripts/analysis/contested.R HRC_BINARY LAYOUT_DIR TRIALS.csv PARTICIPANTS > contested.csv
 # Writes robot,trials,contested,won_by_robot,won_by_human. docs/results.md

@@ -52,7 +52,7 @@ struct MipSettings {
     /// A feasible point (one value per column) handed to GLPK as its first
     /// incumbent. GLPK's MIP presolver is then off for the solve: with it on,
     /// an incumbent that was already optimal made glp_intopt report GLP_OPT
-    /// with objective 0 and garbage columns (docs/model.md §5).
+    /// with objective 0 and garbage columns (docs/allocation.md, GLPK settings).
     std::vector<double> start;
     bool presolve = true;  // when there is no start
     bool cuts = false;     // MIR, Gomory, cover and clique cuts together

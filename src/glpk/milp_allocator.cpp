@@ -41,7 +41,7 @@ using glpk::inf;
 // Slack on the makespan bound of the first solve, so that the incumbent stays
 // strictly inside the model despite rounding [s].
 constexpr double bound_slack = 1e-6;
-// The second solve's T <= T* + lex_slack: the lexicographic tie of docs/model.md §5.
+// The second solve's T <= T* + lex_slack: the lexicographic tie of docs/model.md §5.4.
 constexpr double lex_slack = makespan_tie;
 
 // The problem's geometry as the model needs it. Travel times [s].
@@ -119,7 +119,7 @@ Instance make_instance(const AllocationProblem& problem) {
 
 enum class Objective { makespan, total };
 
-// The model of docs/model.md §5 with every completion time bounded by `bound` [s].
+// The model of docs/model.md §5.7 (docs/allocation.md) with every completion time bounded by `bound` [s].
 struct Model {
     glpk::LinearModel lp;
     // Column of x^v_ij, or -1 where the arc is left out; i = -1 is the start.
@@ -325,7 +325,7 @@ std::optional<Plan> simulate(const AllocationProblem& problem, std::array<std::v
     return plan;
 }
 
-// Earliest-completion greedy (docs/model.md §5 timing): forced tasks first, then
+// Earliest-completion greedy (docs/model.md §5.3 timing): forced tasks first, then
 // repeatedly the (task, agent) that completes soonest. Always valid: joint
 // tasks are appended to both sequences at once.
 std::array<std::vector<int>, 2> greedy_sequences(const AllocationProblem& problem) {
@@ -454,7 +454,7 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
     if (r1.outcome != glpk::MipOutcome::optimal || !valid1) return finish(best, SolveStatus::time_limit);
 
     // Second solve: the sum of completion times among plans of that makespan
-    // (docs/model.md §5 tie); the best plan so far is its warm start and bounds it.
+    // (docs/model.md §5.4 tie); the best plan so far is its warm start and bounds it.
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
     const Model second = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
     settings.time_limit = remaining();

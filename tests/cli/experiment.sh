@@ -18,7 +18,7 @@ fail() {
 }
 ok() { echo "ok: $*"; }
 
-# --- hrc simulate: one JSON object with the docs/model.md §7 measures -------------
+# --- hrc simulate: one JSON object with the docs/model.md §7.2 measures -----------
 for robot in fixed reactive oracle bayesian; do
     out=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 7) || fail "simulate --robot $robot exited $?"
     for key in completion_time robot_single human_single both_single contested replans error_rate status; do
