@@ -67,7 +67,7 @@ std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view l
 }
 
 ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
-    // docs/model.md §8.2: the participant's own stream, tagged so that it never
+    // docs/model.md §8.4: the participant's own stream, tagged so that it never
     // coincides with a trial's; both normals are always drawn, so turning one
     // spread on does not change the other parameter's draws.
     constexpr std::uint64_t tag = 0x7061727469636970ull;  // "particip"

@@ -295,7 +295,7 @@ std::string summary_table(const std::string& header, const std::vector<std::stri
         out << line;
     }
     out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
-           "(docs/model.md §7.2)\n";
+           "(docs/model.md §7.1)\n";
     return out.str();
 }
 

@@ -55,7 +55,7 @@ Logged log_decisions(const HumanModel& human, RobotKind robot, int trials, std::
     return out;
 }
 
-/// The choice probabilities of docs/model.md §3.1-3.2, computed here from the formula.
+/// The choice probabilities of docs/model.md §3.2, §3.9, computed here from the formula.
 std::vector<double> choice_probabilities(const Layout& l, const HumanDecision& d, double beta, double penalty) {
     const bool avoid = d.robot_target_visible && d.robot_target >= 0 && d.remaining.size() > 1 &&
                        !is_joint(l.tasks[static_cast<std::size_t>(d.robot_target)]);

@@ -368,7 +368,7 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream")->capture_default_str();
     sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
     sim->add_option("--choices", sim_args->choices,
-                    "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.4)");
+                    "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
     add_model_options(*sim, sim_args->model);
     sim->callback([sim_args] { simulate(*sim_args); });
 
@@ -389,12 +389,12 @@ void register_simulation(CLI::App& app) {
     ex->add_flag("--resume", ex_args->resume, "run only the trials missing from --out");
     ex->add_option("--choices", ex_args->choices,
                    "write every decision of the simulated humans to this CSV, in trial order (the format hrc fit "
-                   "reads; docs/model.md §7.4)");
+                   "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
     ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,
                    "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
-                   "(docs/model.md §8.2; 0: all alike)")
+                   "(docs/model.md §8.4; 0: all alike)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     ex->add_option("--bezier-b-spread", ex_args->spread.bezier_b,
@@ -402,7 +402,7 @@ void register_simulation(CLI::App& app) {
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     ex->add_flag("--common-random-numbers", ex_args->common_random_numbers,
-                 "a participant's random stream for a layout is the same with every robot (docs/model.md §8.3)");
+                 "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
     add_model_options(*ex, ex_args->model);
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);

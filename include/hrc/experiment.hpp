@@ -45,7 +45,7 @@ struct NamedLayout {
 std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
 bool is_layout_metadata(const std::filesystem::path& file);
 
-/// How simulated participants differ (docs/model.md §8.2): each participant
+/// How simulated participants differ (docs/model.md §8.4): each participant
 /// draws its own parameters once, log-normal around the human model's values,
 /// and keeps them for all its trials. 0 makes every participant alike.
 struct ParticipantSpread {
@@ -88,11 +88,11 @@ struct TrialSpec {
     ParticipantParams human;  // the participant's parameters
 };
 
-/// The trials of a design in their fixed order: participant, then layout, then
+/// The trials of a design in their fixed order (docs/model.md §8.3): participant, then layout, then
 /// robot (fixed, reactive, predictive / all four).
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
 
-/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name,
+/// Seed of one trial's stream (docs/model.md §3.7): SplitMix64 over (seed, participant, layout name,
 /// robot); with no robot (common random numbers) the same for every robot.
 std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
                          std::optional<RobotKind> robot);
@@ -111,12 +111,12 @@ struct TrialRow {
     TrialResult result;
 };
 
-/// The human's decisions in a trial as choices-CSV records (docs/model.md §7.4),
+/// The human's decisions in a trial as choices-CSV records (docs/model.md §7.8),
 /// what `hrc fit` reads.
 std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
                                          const std::vector<HumanDecision>& decisions);
 
-/// CSV header and one row (docs/model.md §7 measures); `timings` adds allocator_ms.
+/// CSV header and one row (docs/model.md §7.3); `timings` adds allocator_ms.
 std::string csv_header(bool timings);
 std::string csv_row(const TrialRow& row, bool timings);
 

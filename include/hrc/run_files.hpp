@@ -50,7 +50,7 @@ std::string trial_key(const TrialSpec& spec, std::string_view layout_name);
 RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostream& out);
 
 /// Per robot: trials, mean completion time with a 95% CI, the robot's
-/// uncontested single tasks per trial (the paper's count, docs/model.md §7.2),
+/// uncontested single tasks per trial (the paper's count, docs/model.md §7.1),
 /// competition rate (contested / single tasks), error rate. `rows` are CSV
 /// rows under `header`; `layouts` give each layout's single-task count.
 std::string summary_table(const std::string& header, const std::vector<std::string>& rows,

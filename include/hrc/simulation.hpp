@@ -1,5 +1,5 @@
 #pragma once
-// The trial engine (docs/model.md §2, 3, 6, 7): a layout, a robot policy, a human
+// The trial engine (docs/model.md §2, §3, §6, §7): a layout, a robot policy, a human
 // model and a seed in; a trial result out. Event-exact inside a time step; the
 // human's position is observed at step boundaries only.
 
@@ -70,7 +70,7 @@ public:
     /// false when the problem is infeasible and the current plan was kept.
     virtual bool replan(TaskIndex human_first = -1) = 0;
     /// The bayesian robot reports each observed step while the human moves,
-    /// and whether its MAP goal was wrong then (docs/model.md §7 error rate).
+    /// and whether its MAP goal was wrong then (docs/model.md §6.5, §7.1 error rate).
     virtual void record_inference_step(bool wrong) = 0;
 };
 
@@ -148,7 +148,7 @@ struct TrialResult {
     std::vector<HumanDecision> decisions;  // every pick, when TrialOptions::record_decisions
 };
 
-/// The paper's counting (docs/model.md §7.2): a single task completed while the
+/// The paper's counting (docs/model.md §7.1): a single task completed while the
 /// other agent was moving toward it counts for neither agent.
 inline int robot_uncontested(const TrialResult& r) { return r.robot_single - r.robot_contested; }
 inline int human_uncontested(const TrialResult& r) { return r.human_single - r.human_contested; }
@@ -158,7 +158,7 @@ inline int human_uncontested(const TrialResult& r) { return r.human_single - r.h
 /// human model does and advance() runs the trial to its end. A copy is a deep
 /// copy (the robot policy's state included), so a caller can explore every
 /// choice the human could make from a decision point, sharing the prefix
-/// (the stimulus selection's decision tree, docs/model.md §9).
+/// (the stimulus selection's decision tree, docs/model.md §9.2).
 class Trial {
 public:
     /// The trial keeps references to `layout`, `human` and `allocator`, and
