@@ -21,7 +21,14 @@ namespace {
 
 constexpr std::size_t n_columns = std::size(choices_columns);
 
-std::string quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
+std::string quote(std::string_view s) {
+    std::string q;  // not "\"" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+    q.reserve(s.size() + 2);
+    q += '"';
+    q += s;
+    q += '"';
+    return q;
+}
 
 /// A field as RFC 4180 needs it: quoted (with "" for ") when it holds a
 /// comma, a quote, CR or LF, or starts or ends with a space (so that readers
