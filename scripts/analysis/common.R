@@ -17,9 +17,19 @@ suppressPackageStartupMessages({
     library(emmeans)
 })
 
-trial_header <- c("participant", "condition", "robot", "layout", "seed", "completion_time",
-                  "robot_single", "human_single", "both_single", "contested", "replans",
-                  "error_rate", "status")
+trial_header <- c("participant", "condition", "robot", "layout", "seed", "beta_choice", "bezier_b",
+                  "completion_time", "single_tasks", "robot_single", "human_single", "both_single",
+                  "robot_uncontested", "human_uncontested", "contested", "replans", "error_rate", "status")
+# The header `hrc experiment` wrote before the contested tasks were split by agent.
+old_trial_header <- c("participant", "condition", "robot", "layout", "seed", "completion_time",
+                      "robot_single", "human_single", "both_single", "contested", "replans",
+                      "error_rate", "status")
+
+# The measures of one-agent tasks done by the robot. The paper's H2 measure
+# excludes tasks "completed simultaneously" (competed for); the raw count is
+# a named sensitivity.
+task_measures <- c("robot_uncontested", "robot_single")
+measures <- c("completion_time", task_measures)
 
 robots <- c("fixed", "reactive", "oracle", "bayesian")
 
@@ -37,7 +47,7 @@ paper <- list(
             `bayesian-oracle` = list(estimate = 0.34, se = 0.067, df = 329.53, t = 5.03, p = "<0.001"),
             `fixed:bayesian-oracle` = list(estimate = NA, se = NA, df = 329.53, t = 1.528, p = "0.61"),
             `reactive:bayesian-oracle` = list(estimate = NA, se = NA, df = 329.53, t = 1.756, p = "0.46"))),
-    robot_single = list(
+    robot_uncontested = list(
         anova = list(
             inference = list(numdf = 2, dendf = 194, F = 0.905, p = "0.34"),
             adaptivity = list(numdf = 2, dendf = 388, F = 171.15, p = "<0.001"),
@@ -50,18 +60,40 @@ paper <- list(
     competition_rate = list(fixed = 0.181, reactive = 0.146, bayesian = 0.086, oracle = 0.015),
     error_rate = list(mean = 0.27, se = 0.021, df = 14.043, t = 12.83, min = 0.150, max = 0.410,
                       min_max_se = 0.0118),
-    single_tasks = 39)
+    single_tasks = 39,
+    participants_per_condition = 98)
+# The raw count is compared with the same numbers as the paper's measure.
+paper$robot_single <- paper$robot_uncontested
+
+# Variance components the paper's SEs imply, assuming its balanced design
+# (98 participants per condition): a within-participant cell contrast has
+# SE = sqrt(2 / n) * residual SD, a between-participant one
+# SE = sqrt(2 / n) * sqrt(participant SD^2 + residual SD^2).
+paper_implied_sd <- function(se_within, se_between, n = paper$participants_per_condition) {
+    residual <- se_within * sqrt(n / 2)
+    total <- se_between * sqrt(n / 2)
+    list(participant_sd = sqrt(max(0, total^2 - residual^2)), residual_sd = residual,
+         from = "the paper's SEs of a within-participant (reactive vs predictive) and the between-participant (bayesian-oracle) cell contrast, 98 participants per condition")
+}
+paper$completion_time$variance <- paper_implied_sd(0.041, 0.067)
+paper$robot_uncontested$variance <- paper_implied_sd((0.34 + 0.35) / 2, 0.58)
+paper$robot_single$variance <- paper$robot_uncontested$variance
 
 stopf <- function(...) stop(sprintf(...), call. = FALSE)
 
 # Reads and checks a trials CSV; adds adaptivity/inference factors.
 read_trials <- function(path) {
     if (!file.exists(path)) stopf("%s: no such file", path)
+    first <- readLines(path, n = 1, warn = FALSE)
+    header <- strsplit(first, ",", fixed = TRUE)[[1]]
+    if (identical(header, old_trial_header))
+        stopf("%s: header is the one hrc experiment wrote before robot_uncontested and human_uncontested existed; rerun the experiment with this hrc (expected %s)",
+              path, paste(trial_header, collapse = ","))
+    if (!identical(header, trial_header))
+        stopf("%s: header is not %s", path, paste(trial_header, collapse = ","))
     d <- utils::read.csv(path, colClasses = c(seed = "character", layout = "character",
                                               condition = "character", robot = "character",
                                               status = "character"))
-    if (!identical(names(d), trial_header))
-        stopf("%s: header is not %s", path, paste(trial_header, collapse = ","))
     if (nrow(d) == 0) stopf("%s: no trials", path)
     if (!all(d$robot %in% robots)) stopf("%s: unknown robot %s", path, setdiff(d$robot, robots)[1])
     if (!all(d$condition %in% c("oracle", "bayesian")))
@@ -70,40 +102,50 @@ read_trials <- function(path) {
     pred <- d$robot %in% c("oracle", "bayesian")
     if (any(d$robot[pred] != d$condition[pred]))
         stopf("%s: a predictive robot differs from its participant's condition", path)
-    for (v in c("completion_time", "robot_single", "human_single", "both_single", "contested"))
+    counts <- c("single_tasks", "robot_single", "human_single", "both_single", "robot_uncontested",
+                "human_uncontested", "contested")
+    for (v in c("completion_time", counts))
         if (any(!is.finite(d[[v]]))) stopf("%s: non-finite %s", path, v)
+    # The counts must fit together (docs/model.md §7): a task contested by the
+    # other agent is in the raw count, not the uncontested one; contested is
+    # robot-won + human-won + both at once.
+    line <- function(bad) 1 + which(bad)[1]
+    bad <- d$robot_uncontested < 0 | d$robot_uncontested > d$robot_single |
+        d$human_uncontested < 0 | d$human_uncontested > d$human_single
+    if (any(bad)) stopf("%s: line %d: an uncontested count is negative or above its raw count", path, line(bad))
+    bad <- d$contested != (d$robot_single - d$robot_uncontested) + (d$human_single - d$human_uncontested) + d$both_single
+    if (any(bad)) stopf("%s: line %d: contested is not robot-won + human-won + both_single", path, line(bad))
+    bad <- d$robot_single + d$human_single + d$both_single > d$single_tasks
+    if (any(bad)) stopf("%s: line %d: more one-agent tasks completed than single_tasks", path, line(bad))
     d$adaptivity <- factor(ifelse(pred, "predictive", d$robot),
                            levels = c("fixed", "reactive", "predictive"))
     d$inference <- factor(d$condition, levels = c("oracle", "bayesian"))
     d$robot <- factor(d$robot, levels = robots)
     d$participant <- factor(d$participant)
-    d$singles <- d$robot_single + d$human_single + d$both_single
+    d$singles <- d$single_tasks
     d
 }
 
-# Per participant and robot: mean completion time over stimuli and the sum of
-# one-agent tasks done by the robot.
+# Per participant and robot: mean completion time over stimuli and the sums
+# of one-agent tasks done by the robot (the paper's uncontested count and the
+# raw count).
 participant_means <- function(d) {
     key <- interaction(d$participant, d$adaptivity, drop = TRUE)
     first <- !duplicated(key)
     pm <- d[first, c("participant", "condition", "robot", "adaptivity", "inference")]
-    pm$completion_time <- as.numeric(tapply(d$completion_time, key, mean)[as.character(key[first])])
-    pm$robot_single <- as.numeric(tapply(d$robot_single, key, sum)[as.character(key[first])])
-    # Sensitivity (docs/results.md): contested tasks not credited to the robot.
-    # Exact for a robot that wins the races it contests, which the fixed and
-    # reactive robots nearly always do; a contested task the human won is
-    # subtracted too, so for the predictive robots it is a lower bound.
-    pm$robot_single_uncontested <- as.numeric(tapply(d$robot_single - d$contested, key, sum)[as.character(key[first])])
-    pm$trials <- as.numeric(tapply(d$robot_single, key, length)[as.character(key[first])])
+    per <- function(v, fun) as.numeric(tapply(d[[v]], key, fun)[as.character(key[first])])
+    pm$completion_time <- per("completion_time", mean)
+    for (v in task_measures) pm[[v]] <- per(v, sum)
+    pm$trials <- per("completion_time", length)
     rownames(pm) <- NULL
     if (length(unique(pm$trials)) != 1)
         stopf("participants did not all do the same number of trials with every robot")
     pm
 }
 
-# Simulated participants have no individual traits (every trial has its own
-# random stream), so the participant variance is often estimated as 0 (a
-# singular fit): recorded, not printed.
+# With participants who do not differ (--beta-choice-spread 0, the blind
+# human) the participant variance is often estimated as 0 (a singular fit):
+# recorded, not printed.
 fit_lmer <- function(pm, y) {
     f <- stats::as.formula(paste(y, "~ inference * adaptivity + (1 | participant)"))
     quiet_lmer(f, pm)
@@ -140,8 +182,8 @@ contrast_frame <- function(ct, names, family) {
 }
 
 # The paper's contrasts for one measure. sign = +1: "first minus second" as
-# named for completion time (fixed-reactive: slower minus faster);
-# robot_single names them the other way (reactive-fixed).
+# named for completion time (fixed-reactive: slower minus faster); the task
+# counts name them the other way (reactive-fixed).
 #  - the within-participant adaptivity contrast averaged over inference type:
 #    pairwise among fixed, reactive, predictive (3 contrasts, mvt);
 #  - the cell contrasts (reactive vs predictive within each condition, and
@@ -198,12 +240,16 @@ paper_contrasts <- function(m, measure, seed) {
     list(contrasts = out, families = rbind(a, c15))
 }
 
-# Competition rate per robot: contested / one-agent tasks, over all trials.
+# Competition rate per robot: contested / one-agent tasks, over all trials;
+# and who completed the contested tasks (robot-won = robot_single -
+# robot_uncontested, human-won likewise, both at the same instant).
 competition_rates <- function(d) {
     out <- lapply(robots, function(r) {
         x <- d[d$robot == r, ]
         list(contested = sum(x$contested), single_tasks = sum(x$singles),
              rate = if (sum(x$singles) > 0) sum(x$contested) / sum(x$singles) else NA_real_,
+             won_by_robot = sum(x$robot_single - x$robot_uncontested),
+             won_by_human = sum(x$human_single - x$human_uncontested),
              both_single = sum(x$both_single))
     })
     names(out) <- robots
@@ -265,7 +311,7 @@ analyze_trials <- function(d, seed) {
     if (any(n_per < 2)) stopf("need at least 2 participants in each condition")
     res <- list(pm = pm, participants = nlevels(droplevels(d$participant)),
                 failed = sum(d$status != "ok"), trials = nrow(d))
-    for (y in c("completion_time", "robot_single", "robot_single_uncontested")) {
+    for (y in measures) {
         m <- fit_lmer(pm, y)
         ct <- paper_contrasts(m, y, seed)
         res[[y]] <- list(model = m, anova = anova_table(m), contrasts = ct$contrasts,
@@ -273,5 +319,13 @@ analyze_trials <- function(d, seed) {
     }
     res$competition <- competition_rates(d)
     res$error_rate <- error_rate_models(d)
+    # The participants' own human parameters (docs/model.md §8.2), one row each.
+    pp <- d[!duplicated(d$participant), c("beta_choice", "bezier_b")]
+    res$participant_params <- lapply(pp, function(x) {
+        x <- x[is.finite(x)]
+        if (length(x) == 0) return(list(n = 0))
+        list(n = length(x), median = stats::median(x), min = min(x), max = max(x),
+             sd_log = if (length(x) > 1 && all(x > 0)) stats::sd(log(x)) else NA_real_)
+    })
     res
 }
