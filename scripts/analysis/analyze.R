@@ -328,8 +328,12 @@ lines <- c(lines, block("variance", variance_rows()))
 writeLines(lines, file.path(opts$out, "tables.md"))
 
 # ---- figures: one panel per run --------------------------------------------
-cs <- do.call(rbind, lapply(run_names, function(n) cbind(run = n, results[[n]]$cells, stringsAsFactors = FALSE)))
-cs$run <- factor(cs$run, levels = run_names)
+run_label <- vapply(run_names, function(n) {
+    m <- results[[n]]$settings$human$model
+    if (is.null(m)) n else sprintf("%s: %s human", n, m)
+}, "")
+cs <- do.call(rbind, lapply(run_names, function(n) cbind(run = run_label[[n]], results[[n]]$cells, stringsAsFactors = FALSE)))
+cs$run <- factor(cs$run, levels = run_label)
 cs$adaptivity <- factor(cs$adaptivity, levels = c("fixed", "reactive", "predictive"))
 cs$condition <- factor(paste(cs$inference, "condition"), levels = c("oracle condition", "bayesian condition"))
 fill <- c(`oracle condition` = "#4C72B0", `bayesian condition` = "#DD8452")
@@ -364,7 +368,7 @@ half <- singles_per_participant / 2
 p2 <- ggplot(cs, aes(adaptivity, robot_uncontested, fill = condition)) +
     geom_col(position = dodge, width = 0.75) +
     geom_errorbar(aes(ymin = robot_uncontested_lower, ymax = robot_uncontested_upper), position = dodge, width = 0.25) +
-    geom_point(aes(y = robot_single, group = condition), position = dodge, shape = 4, size = 2.2) +
+    geom_point(aes(y = robot_single, group = condition), position = dodge, shape = 4, size = 2.2, show.legend = FALSE) +
     geom_text(aes(y = robot_uncontested_upper, label = sprintf("%.1f", robot_uncontested)), position = dodge, vjust = -0.5, size = 3.2) +
     geom_hline(yintercept = half, linetype = "dotted") +
     facet_wrap(~run, nrow = 1) +
@@ -377,11 +381,11 @@ p2 <- ggplot(cs, aes(adaptivity, robot_uncontested, fill = condition)) +
                             length(layouts), singles_per_participant, B))
 ggsave(file.path(opts$out, "robot_tasks.png"), p2, width = width, height = 4.6, dpi = 120)
 
-pl <- do.call(rbind, lapply(run_names, function(n) cbind(run = n, results[[n]]$error_rate$per_layout, stringsAsFactors = FALSE)))
+pl <- do.call(rbind, lapply(run_names, function(n) cbind(run = run_label[[n]], results[[n]]$error_rate$per_layout, stringsAsFactors = FALSE)))
 ord <- results[[1]]$error_rate$per_layout
 pl$layout <- factor(pl$layout, levels = ord$layout[order(ord$estimate)])
-pl$run <- factor(pl$run, levels = run_names)
-means <- data.frame(run = factor(run_names, levels = run_names),
+pl$run <- factor(pl$run, levels = run_label)
+means <- data.frame(run = factor(run_label, levels = run_label),
                     mean = vapply(results, function(r) 100 * r$error_rate$mean, 0))
 p3 <- ggplot(pl, aes(layout, 100 * estimate, colour = run)) +
     annotate("rect", xmin = -Inf, xmax = Inf, ymin = 15, ymax = 41, alpha = 0.12, fill = "#DD8452") +
