@@ -6,7 +6,7 @@
 # "default"); the first is the main result, the others sensitivity runs. A
 # run's FILE.meta.json, when there, says how it was made (its human model).
 # --optimal: CSV layout,optimal (each stimulus's optimal makespan, from
-# `hrc allocate --allocator search`); its mean is the completion-time figure's
+# `hrc allocate` with the search allocator); its mean is the completion-time figure's
 # axis floor. Writes DIR/summary.json, DIR/tables.md (blocks that
 # fill_doc.R pastes into docs/results.md), DIR/completion_time.png,
 # DIR/robot_tasks.png, DIR/error_rate.png and DIR/sessionInfo.txt.
