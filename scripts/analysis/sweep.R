@@ -97,8 +97,8 @@ writeLines(md, file.path(opts$out, "sweep.md"))
 
 # ---- the figure: completion-time contrasts (top) and error rate (bottom) ----
 labels <- c(human = "human model", avoid_penalty = "avoidance penalty",
-            beta_choice = "human choice beta_choice", beta_choice_spread = "participants' SD of ln beta_choice",
-            bezier_b = "human path deviation b", bezier_b_spread = "participants' SD of ln b",
+            beta_choice = "human choice beta_choice", beta_choice_spread = "spread of beta_choice",
+            bezier_b = "human path deviation b", bezier_b_spread = "spread of b",
             common_random_numbers = "common random numbers",
             beta = "inference rationality beta", dt = "observation step dt [s]")
 unknown <- setdiff(unique(runs$parameter), names(labels))
