@@ -63,7 +63,12 @@ for (k in seq_len(nrow(runs))) {
 }
 sw <- do.call(rbind, rows)
 dir.create(opts$out, showWarnings = FALSE, recursive = TRUE)
-utils::write.csv(sw, file.path(opts$out, "sweep.csv"), row.names = FALSE, quote = FALSE)
+# 9 significant digits: lmer's optimiser can differ in the 12th digit between
+# runs of the same data, and the file should not.
+num_cols <- vapply(sw, is.numeric, TRUE)
+out_sw <- sw
+out_sw[num_cols] <- lapply(sw[num_cols], signif, digits = 9)
+utils::write.csv(out_sw, file.path(opts$out, "sweep.csv"), row.names = FALSE, quote = FALSE)
 
 # ---- sweep.md: one row per run, the headline numbers -------------------------
 get <- function(p, v, measure, contrast) {
