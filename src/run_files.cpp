@@ -2,6 +2,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/run_files.hpp"
+#include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -52,21 +53,8 @@ std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLa
     j["allocator_time_limit"] = s.allocator_time_limit;
     j["dt"] = s.trial.dt;
     j["time_limit"] = s.trial.time_limit;
-    ojson human;
-    human["model"] = to_string(s.human.kind);
-    human["beta_choice"] = s.human.beta_choice;
-    human["alpha"] = s.human.alpha;
-    human["script"] = s.human.script;
-    human["a"] = s.human.motion.a;
-    human["b"] = s.human.motion.b;
-    j["human"] = human;
-    ojson inference;
-    inference["beta"] = s.inference.beta;
-    inference["gamma"] = s.inference.gamma;
-    inference["utility"] = s.inference.utility;
-    inference["cost"] = s.inference.cost;
-    inference["headings"] = s.inference.headings;
-    j["inference"] = inference;
+    j["human"] = detail::human_model_json(s.human);
+    j["inference"] = detail::inference_json(s.inference);
     ojson ls = ojson::array();
     for (const auto& l : layouts) {
         ojson e;

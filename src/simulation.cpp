@@ -137,7 +137,7 @@ private:
     }
     void apply_pick(TaskIndex t, int side) {
         set_human_target(t, side);
-        if (t >= 0) robot_->on_human_picked(*this, t);
+        if (t >= 0) cause_ = "human_picked", robot_->on_human_picked(*this, t);
     }
 
     // --- events -----------------------------------------------------------
@@ -161,6 +161,11 @@ private:
         if (!options_.trace) return;
         nlohmann::ordered_json line{{"type", "event"}, {"t", now_}, {"event", what}, {"task", id(task)}};
         if (by) line["by"] = by;
+        // Both positions, exact at the event, so that a replay interpolates
+        // between exact points only (docs/trace.md).
+        const Vec2 h = human_at(now_), r = robot_at(now_);
+        line["human"] = {h.x(), h.y()};
+        line["robot"] = {r.x(), r.y()};
         trace_line(line);
     }
     void trace_step();
@@ -174,7 +179,7 @@ private:
           human_t0_(o.human_t0_), robot_pos_(o.robot_pos_), robot_target_(o.robot_target_),
           robot_waiting_(o.robot_waiting_), robot_from_(o.robot_from_), robot_t0_(o.robot_t0_),
           robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_), local_(o.local_),
-          weights_(o.weights_), result_(o.result_) {}
+          weights_(o.weights_), cause_(o.cause_), result_(o.result_) {}
 
     const Layout& layout_;
     std::unique_ptr<RobotPolicy> robot_;
@@ -210,6 +215,7 @@ private:
     AllocationProblem problem_;          // reused: re-plans happen thousands of times
     std::vector<int> local_;             // layout task -> problem task
     std::vector<double> weights_;
+    const char* cause_ = "initial";  // why the next plan() is made: the trace's replan reason
 
     TrialResult result_;
 };
@@ -253,7 +259,7 @@ bool Trial::Engine::plan(TaskIndex human_first, TaskIndex robot_first, bool coun
         for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
     }
     if (options_.trace) {
-        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted},
+        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted}, {"reason", cause_},
                                     {"human_first", id(human_first)}, {"status", to_string(result.status)}};
         if (feasible) {
             std::vector<std::string> h, r;
@@ -370,8 +376,8 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     if (left_ == 0) return;
     follow_plan();
 
-    if (!completed.empty()) robot_->on_tasks_completed(*this, completed);
-    if (gh >= 0) robot_->on_human_arrived(*this, gh);
+    if (!completed.empty()) cause_ = "tasks_completed", robot_->on_tasks_completed(*this, completed);
+    if (gh >= 0) cause_ = "human_arrived", robot_->on_human_arrived(*this, gh);
     // docs/model.md §3: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
@@ -387,6 +393,7 @@ void Trial::Engine::resolve_deadlock() {
     robot_waiting_ = false;
     robot_from_ = robot_pos_, robot_t0_ = now_;
     robot_target_ = -1;
+    cause_ = "deadlock";
     plan(-1, human_target_, true);
 }
 
@@ -416,7 +423,9 @@ bool Trial::Engine::advance() {
     if (!started_) {
         started_ = true;
         now_ = 0;
+        cause_ = "initial";
         plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
+        cause_ = "start";
         robot_->on_start(*this);
         observed_ = human_at(0);
         human_picks();
@@ -448,6 +457,7 @@ bool Trial::Engine::advance() {
         }
         now_ = boundary;
         const Vec2 current = human_at(now_);
+        cause_ = "step";
         robot_->on_step(*this, observed_, current);
         observed_ = current;
         trace_step();

@@ -18,6 +18,16 @@ if(HRC_BUILD_APPS)
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
   endforeach()
+
+  # The replay page in headless Chromium (node, playwright-core and chromium from scripts/setup).
+  find_program(HRC_NODE node)
+  if(HRC_NODE)
+    add_test(NAME browser.replay COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/replay.test.js
+                                         $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
+  else()
+    add_test(NAME browser.replay COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
+  endif()
+  set_tests_properties(browser.replay PROPERTIES TIMEOUT 300)
 endif()
 
 # The installed package works for a consumer (find_package) and so does add_subdirectory.

@@ -11,6 +11,7 @@ void register_allocate(CLI::App& app);   // allocate, layout check
 void register_inference(CLI::App& app);  // infer, trajectory
 void register_simulation(CLI::App& app); // simulate, experiment, merge
 void register_layouts(CLI::App& app);    // layouts generate, select, svg
+void register_replay(CLI::App& app);     // replay
 
 /// Thrown by a subcommand that ends with a specific exit code (130: interrupted).
 struct Exit {

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     hrc::cli::register_inference(app);
     hrc::cli::register_simulation(app);
     hrc::cli::register_layouts(app);
+    hrc::cli::register_replay(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -8,6 +8,7 @@
 #include "hrc/problem_builder.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"
+#include "hrc/trace.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -92,37 +93,40 @@ struct SimulateArgs {
 
 void simulate(const SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
-    const HumanModel human = human_model(a.model, &layout);
-    const RobotKind kind = parse_robot_kind(a.robot);
-    auto robot = make_robot(kind, layout, a.model.inference);
-    auto allocator = make_named_allocator(a.model.allocator, {}, "--allocator");
-    TrialOptions options;
-    options.dt = a.model.dt;
-    options.time_limit = a.model.time_limit;
-    std::ofstream trace;
-    if (!a.trace.empty()) {
-        trace.open(a.trace, std::ios::binary | std::ios::trunc);
-        if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing");
-        options.trace = &trace;
+    TrialSettings settings;
+    settings.robot = parse_robot_kind(a.robot);
+    settings.seed = a.seed;
+    settings.allocator = parse_allocator_kind(a.model.allocator);
+    settings.human = human_model(a.model, &layout);
+    settings.inference = a.model.inference;
+    settings.trial.dt = a.model.dt;
+    settings.trial.time_limit = a.model.time_limit;
+    auto robot = make_robot(settings.robot, layout, settings.inference);
+    auto allocator = make_named_allocator(a.model.allocator, settings.allocator_options, "--allocator");
+    TrialOptions options = settings.trial;
+    validate_trial(layout, settings.human, options);  // before a trace file is created
+    // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
+    const bool trace_stdout = a.trace == "-";
+    std::ofstream trace_file;
+    std::ostream* trace = nullptr;
+    if (trace_stdout) {
+        trace = &std::cout;
+    } else if (!a.trace.empty()) {
+        trace_file.open(a.trace, std::ios::binary | std::ios::trunc);
+        if (!trace_file) throw InputError(a.trace + ": cannot open the trace file for writing");
+        trace = &trace_file;
     }
-    const TrialResult r = run_trial(layout, *robot, human, a.seed, *allocator, options);
-    if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error");
-    nlohmann::ordered_json out;
-    out["layout"] = layout.name;
-    out["robot"] = to_string(kind);
-    out["human"] = to_string(human.kind);
-    out["seed"] = a.seed;
-    out["status"] = to_string(r.status);
-    out["completion_time"] = r.completion_time;
-    out["robot_single"] = r.robot_single;
-    out["human_single"] = r.human_single;
-    out["both_single"] = r.both_single;
-    out["contested"] = r.contested;
-    out["single_tasks"] = r.single_tasks;
-    out["replans"] = r.replans;
-    out["error_rate"] = r.error_rate ? nlohmann::ordered_json(*r.error_rate) : nlohmann::ordered_json(nullptr);
-    out["allocator_ms"] = r.allocator_seconds * 1e3;
-    std::cout << out.dump() << "\n";
+    if (trace) {
+        *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
+        options.trace = trace;
+    }
+    const TrialResult r = run_trial(layout, *robot, settings.human, settings.seed, *allocator, options);
+    const std::string result = trial_result_json(layout, settings, r);
+    if (trace) {
+        *trace << trace_result_record(result) << '\n';
+        if (!trace->flush()) throw InputError((trace_stdout ? std::string("stdout") : a.trace) + ": write error");
+    }
+    (trace_stdout ? std::cerr : std::cout) << result << "\n";
 }
 
 // ---------------------------------------------------------------------------
@@ -314,7 +318,9 @@ void register_simulation(CLI::App& app) {
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
     sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream")->capture_default_str();
-    sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
+    sim->add_option("--trace", sim_args->trace,
+                    "write the trial's JSON Lines trace (docs/trace.md) to this file; - is stdout (the result "
+                    "JSON then goes to stderr)");
     add_model_options(*sim, sim_args->model);
     sim->callback([sim_args] { simulate(*sim_args); });
 

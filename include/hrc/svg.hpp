@@ -1,23 +1,31 @@
 #pragma once
-// Pictures of layouts (docs/model.md §1) as standalone SVG text, for docs and for
-// looking at stimuli: the domain, the two starts and the tasks with their ids.
+// Pictures of layouts (docs/model.md §1) and of whole trials (docs/trace.md)
+// as standalone SVG text, for docs, papers and for looking at stimuli.
 
 #include "hrc/layout.hpp"
+#include "hrc/trace.hpp"
 
 #include <string>
 
 namespace hrc {
 
 struct SvgOptions {
-    double domain = 10.0;  ///< the square [0, domain]^2 drawn (grown to fit every point) [units]
+    double domain = 10.0;  ///< the square [0, domain]^2 drawn (grown to whole units to fit every point) [units]
     double scale = 32.0;   ///< pixels per unit
-    std::string caption;   ///< a line under the picture (empty: the layout's name only)
+    std::string caption;   ///< the title above the picture (empty: the layout's name; for a trial, its summary)
 };
 
-/// The layout as an SVG document: y points up as in the layout's coordinates;
-/// the human start is a blue circle "H", the robot start a grey square "R",
-/// single tasks orange circles, joint tasks green diamonds, each with its id.
-/// Throws ParameterError for a non-positive domain or scale.
+/// The layout as an SVG document: a title, y pointing up as in the layout's
+/// coordinates with ticks on the bottom and left edges, the human start a
+/// blue circle "H", the robot start a grey square "R", single tasks orange
+/// circles, joint tasks green diamonds, each with its id placed where it
+/// overlaps no marker and no other label when there is room, and a legend
+/// under the plot. Throws ParameterError for a non-positive domain or scale.
 std::string layout_svg(const Layout& layout, const SvgOptions& options = {});
+
+/// The whole trial in one picture: the layout, the human's path (blue) and
+/// the robot's (purple, dashed), the human's picks numbered on its path, and
+/// at each task the order of its completion, who completed it and when.
+std::string trial_svg(const Trace& trace, const SvgOptions& options = {});
 
 }  // namespace hrc

@@ -1,0 +1,227 @@
+// `hrc replay`: a trial trace (docs/trace.md) as a self-contained HTML page
+// that animates it, or as one static SVG picture.
+
+#include "commands.hpp"
+
+#include "hrc/error.hpp"
+#include "hrc/svg.hpp"
+#include "hrc/trace.hpp"
+
+#include "replay_assets.hpp"  // generated from apps/hrc/replay/ (CMakeLists.txt)
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace hrc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+// Positions to 1e-6 units and beliefs to 1e-9: far below a pixel and a
+// displayed percent, and a page a third the size of full precision.
+double round_to(double x, double unit) { return std::round(x / unit) * unit; }
+
+ojson layout_json(const Layout& layout) {
+    ojson tasks = ojson::array();
+    for (const Task& t : layout.tasks)
+        tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", {t.pos.x(), t.pos.y()}}});
+    return {{"name", layout.name},
+            {"human", {layout.human.x(), layout.human.y()}},
+            {"robot", {layout.robot.x(), layout.robot.y()}},
+            {"speed", layout.speed},
+            {"tasks", tasks}};
+}
+
+/// What the page's script reads for one trace: columns of numbers rather than
+/// records, in the trace's own order (docs/trace.md, "hrc replay").
+ojson trace_json(const Trace& trace, const std::string& file) {
+    ojson j;
+    j["file"] = file;
+    j["robot"] = to_string(trace.robot);
+    j["seed"] = trace.seed;
+    j["dt"] = trace.dt;
+    j["hrc"] = trace.hrc_version;
+    j["settings"] = ojson::parse(trace.settings);
+    j["result"] = ojson::parse(trace.result);
+
+    // Keyframes: every recorded position (steps and events), in record order.
+    struct Key {
+        int line;
+        double t;
+        Vec2 h, r;
+    };
+    std::vector<Key> keys;
+    for (const TraceStep& s : trace.steps) keys.push_back({s.line, s.t, s.human, s.robot});
+    for (const TraceEvent& e : trace.events) keys.push_back({e.line, e.t, e.human, e.robot});
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.line < b.line; });
+    ojson kt = ojson::array(), kh = ojson::array(), kr = ojson::array();
+    for (const Key& k : keys) {
+        kt.push_back(k.t);
+        kh.push_back(round_to(k.h.x(), 1e-6)), kh.push_back(round_to(k.h.y(), 1e-6));
+        kr.push_back(round_to(k.r.x(), 1e-6)), kr.push_back(round_to(k.r.y(), 1e-6));
+    }
+    j["keys"] = {{"t", kt}, {"h", kh}, {"r", kr}};
+
+    ojson st = ojson::array(), ht = ojson::array(), rt = ojson::array(), hw = ojson::array(), rw = ojson::array();
+    ojson belief = ojson::array();
+    bool has_belief = false;
+    for (const TraceStep& s : trace.steps) {
+        st.push_back(s.t);
+        ht.push_back(s.human_target);
+        rt.push_back(s.robot_target);
+        hw.push_back(s.human_waiting ? 1 : 0);
+        rw.push_back(s.robot_waiting ? 1 : 0);
+        ojson b = ojson::array();
+        for (double p : s.belief) b.push_back(round_to(p, 1e-9));
+        has_belief = has_belief || !s.belief.empty();
+        belief.push_back(std::move(b));
+    }
+    j["steps"] = {{"t", st}, {"ht", ht}, {"rt", rt}, {"hw", hw}, {"rw", rw}};
+    j["steps"]["belief"] = has_belief ? belief : ojson(nullptr);
+
+    // Events and re-plans, one list in record order.
+    struct Rec {
+        int line;
+        ojson value;
+    };
+    std::vector<Rec> recs;
+    for (const TraceEvent& e : trace.events)
+        recs.push_back({e.line, ojson::array({e.t, to_string(e.kind), e.task, e.by})});
+    for (const TraceReplan& p : trace.replans)
+        recs.push_back({p.line, ojson::array({p.t, "replan", p.human_first, p.status, p.human, p.robot,
+                                              p.makespan ? ojson(*p.makespan) : ojson(nullptr), p.reason,
+                                              p.counted ? 1 : 0})});
+    std::sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) { return a.line < b.line; });
+    ojson records = ojson::array();
+    for (Rec& r : recs) records.push_back(std::move(r.value));
+    j["records"] = records;
+    return j;
+}
+
+std::string html_escape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+/// The template with each marker replaced, markers found in the template
+/// itself (never in a value put in: a layout may be named anything).
+std::string fill_template(std::string_view text, std::vector<std::pair<std::string, std::string>> parts) {
+    std::vector<std::pair<std::size_t, std::size_t>> at;  // position in `text`, index in `parts`
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        const auto pos = text.find(parts[i].first);
+        if (pos == std::string_view::npos) throw Error("replay page template: no " + parts[i].first + " (a build problem)");
+        at.emplace_back(pos, i);
+    }
+    std::sort(at.begin(), at.end());
+    std::string out;
+    std::size_t from = 0;
+    for (const auto& [pos, i] : at) {
+        out.append(text.substr(from, pos - from));
+        out += parts[i].second;
+        from = pos + parts[i].first.size();
+    }
+    out.append(text.substr(from));
+    return out;
+}
+
+std::string replay_page(const std::vector<Trace>& traces, const std::vector<std::string>& files) {
+    ojson data;
+    data["generator"] = std::string("hrc ") + HRC_VERSION;
+    data["format"] = trace_format_version;
+    data["layout"] = layout_json(traces.front().layout);
+    data["traces"] = ojson::array();
+    for (std::size_t i = 0; i < traces.size(); ++i) data["traces"].push_back(trace_json(traces[i], files[i]));
+    // Inside <script>: no "</script>" or "<!--" can appear once '<' is escaped.
+    std::string json = data.dump();
+    std::string safe;
+    safe.reserve(json.size());
+    for (char c : json) safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
+
+    std::string title = "hrc replay: " + traces.front().layout.name;
+    for (const Trace& t : traces) title += std::string(" · ") + std::string(to_string(t.robot));
+    return fill_template(replay_assets::html, {{"@HRC_TITLE@", html_escape(title)},
+                                                {"/*@HRC_CSS@*/", replay_assets::css},
+                                                {"@HRC_DATA@", safe},
+                                                {"/*@HRC_JS@*/", replay_assets::js}});
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory");
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path + ": cannot open for writing");
+    out << text;
+    if (!out.flush()) throw InputError(path + ": write error");
+}
+
+struct ReplayArgs {
+    std::vector<std::string> traces;
+    std::string out;
+    std::string svg;
+    SvgOptions svg_options;
+};
+
+void replay(const ReplayArgs& a) {
+    // Usage errors (exit 2), as CLI11 reports its own.
+    if (a.out.empty() && a.svg.empty()) throw CLI::ValidationError("replay: give --out PAGE.html, --svg PICTURE.svg or both");
+    if (!a.svg.empty() && a.traces.size() != 1)
+        throw CLI::ValidationError("replay --svg: draws one trial; give one trace");
+    std::vector<Trace> traces;
+    for (const std::string& f : a.traces) traces.push_back(load_trace(f));
+    if (traces.size() == 2) {
+        const Trace &x = traces[0], &y = traces[1];
+        if (layout_to_json(x.layout) != layout_to_json(y.layout))
+            throw InputError(a.traces[1] + ": its layout differs from " + a.traces[0] +
+                             "'s; side by side needs two trials of the same layout");
+        if (x.seed != y.seed)
+            std::cerr << "hrc replay: warning: " << a.traces[0] << " has seed " << x.seed << " and " << a.traces[1]
+                      << " seed " << y.seed << ": the two humans make different choices\n";
+    }
+    if (!a.svg.empty()) {
+        write_file(a.svg, trial_svg(traces.front(), a.svg_options));
+    }
+    if (!a.out.empty()) {
+        std::vector<std::string> names;
+        for (const std::string& f : a.traces) names.push_back(fs::path(f).filename().string());
+        write_file(a.out, replay_page(traces, names));
+    }
+}
+
+}  // namespace
+
+void register_replay(CLI::App& app) {
+    auto args = std::make_shared<ReplayArgs>();
+    CLI::App* r = app.add_subcommand(
+        "replay", "Draw a trial from its trace (hrc simulate --trace): an animated HTML page, or a static SVG");
+    r->add_option("TRACE", args->traces, "one trace, or two of the same layout to show side by side")
+        ->required()
+        ->expected(1, 2);
+    r->add_option("--out", args->out, "write the page here (one self-contained HTML file)");
+    r->add_option("--svg", args->svg, "write the whole trial as one SVG picture here (one trace)");
+    r->add_option("--scale", args->svg_options.scale, "--svg: pixels per unit")
+        ->check(CLI::Range(1.0, 1000.0))
+        ->capture_default_str();
+    r->callback([args] { replay(*args); });
+}
+
+}  // namespace hrc::cli

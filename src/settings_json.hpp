@@ -1,0 +1,35 @@
+#pragma once
+// The settings structs as JSON objects, in one place: an experiment's
+// .meta.json (run_files.cpp) and a trace's header (trace.cpp) write them with
+// these, so a new field is added here once. Private to src/ (nlohmann_json is
+// not part of hrc's public interface).
+
+#include "hrc/inference.hpp"
+#include "hrc/simulation.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace hrc::detail {
+
+inline nlohmann::ordered_json human_model_json(const HumanModel& h) {
+    nlohmann::ordered_json j;
+    j["model"] = to_string(h.kind);
+    j["beta_choice"] = h.beta_choice;
+    j["alpha"] = h.alpha;
+    j["script"] = h.script;  // layout task indices
+    j["a"] = h.motion.a;
+    j["b"] = h.motion.b;
+    return j;
+}
+
+inline nlohmann::ordered_json inference_json(const InferenceParams& p) {
+    nlohmann::ordered_json j;
+    j["beta"] = p.beta;
+    j["gamma"] = p.gamma;
+    j["utility"] = p.utility;
+    j["cost"] = p.cost;
+    j["headings"] = p.headings;
+    return j;
+}
+
+}  // namespace hrc::detail
