@@ -152,32 +152,43 @@ struct Label {
     const char* anchor = "start";
 };
 
-/// Greedy placement: each label takes the first of eight spots around its
-/// marker (right first, then above, below, left and the corners) that
-/// overlaps no marker, no label placed before it and stays inside the
-/// picture; when none is free, the spot with the least overlap.
-void place_labels(std::vector<Label>& labels, std::vector<Box> obstacles, const Box& bounds, double font) {
+/// Greedy placement: each label takes the spot around its marker, of eight
+/// next to it (right first, then above, below, left and the corners) and
+/// eight further out, that overlaps the least: markers and labels placed
+/// before count fully, `soft` boxes (samples of the drawn paths) 0.8,
+/// leaving the picture four times; a spot further out costs a little more,
+/// so a free spot next to the marker wins.
+void place_labels(std::vector<Label>& labels, std::vector<Box> obstacles, const Box& bounds, double font,
+                  const std::vector<Box>& soft = {}) {
     const double lh = font * 1.15;
     for (Label& l : labels) {
         double w = 0;
         for (const auto& s : l.lines) w = std::max(w, text_width(s, font));
         const double h = lh * static_cast<double>(l.lines.size());
-        const double g = l.r + 3;  // gap from the marker's centre
-        // Candidate boxes (x0, y0) with the text's box w x h.
-        const std::pair<double, double> spots[] = {
-            {l.x + g, l.y - h / 2},          {l.x + g * 0.7, l.y - g * 0.7 - h}, {l.x - w / 2, l.y - g - h},
-            {l.x - w / 2, l.y + g},          {l.x + g * 0.7, l.y + g * 0.7},     {l.x - g - w, l.y - h / 2},
-            {l.x - g * 0.7 - w, l.y - g * 0.7 - h}, {l.x - g * 0.7 - w, l.y + g * 0.7},
-        };
         double best = -1;
         Box chosen{};
-        for (const auto& [x0, y0] : spots) {
-            const Box b{x0, y0, x0 + w, y0 + h};
-            double cost = 0;
-            for (const Box& o : obstacles) cost += b.overlap(o);
-            if (b.x0 < bounds.x0 || b.x1 > bounds.x1 || b.y0 < bounds.y0 || b.y1 > bounds.y1) cost += 4 * w * h;
-            if (best < 0 || cost < best) best = cost, chosen = b;
-            if (cost == 0) break;
+        for (const double ring : {1.0, 1.9}) {
+            const double g = (l.r + 3) * ring;  // gap from the marker's centre
+            const double d = (l.r + 1) * ring;  // ... at the corners: clear of the marker's box
+            const std::pair<double, double> spots[] = {
+                {l.x + g, l.y - h / 2},
+                {l.x + d, l.y - d - h},
+                {l.x - w / 2, l.y - g - h},
+                {l.x - w / 2, l.y + g},
+                {l.x + d, l.y + d},
+                {l.x - g - w, l.y - h / 2},
+                {l.x - d - w, l.y - d - h},
+                {l.x - d - w, l.y + d},
+            };
+            for (const auto& [x0, y0] : spots) {
+                const Box b{x0, y0, x0 + w, y0 + h};
+                double cost = ring > 1 ? 0.05 * w * h : 0.0;
+                for (const Box& o : obstacles) cost += b.overlap(o);
+                for (const Box& o : soft) cost += 0.8 * b.overlap(o);
+                if (b.x0 < bounds.x0 || b.x1 > bounds.x1 || b.y0 < bounds.y0 || b.y1 > bounds.y1) cost += 4 * w * h;
+                if (best < 0 || cost < best) best = cost, chosen = b;
+            }
+            if (best == 0) break;
         }
         l.tx = chosen.x0;
         l.ty = chosen.y0 + font * 0.95;
@@ -217,9 +228,15 @@ std::string svg_open(double width, double height) {
            "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
 }
 
-void draw_title(std::string& out, const Frame& f, const std::string& title) {
-    out += "<text x=\"" + fmt(f.left) + "\" y=\"" + fmt(f.top - 12) + "\" font-size=\"" + fmt(font_title) +
+/// The title above the plot, and an optional second line in smaller type
+/// (the frame's top margin must hold both: Frame::top).
+void draw_title(std::string& out, const Frame& f, const std::string& title, const std::string& subtitle = {}) {
+    const double y = f.top - 12 - (subtitle.empty() ? 0 : 16);
+    out += "<text x=\"" + fmt(f.left) + "\" y=\"" + fmt(y) + "\" font-size=\"" + fmt(font_title) +
            "\" font-weight=\"bold\" fill=\"#222\">" + escape(title) + "</text>\n";
+    if (!subtitle.empty())
+        out += "<text x=\"" + fmt(f.left) + "\" y=\"" + fmt(y + 17) + "\" font-size=\"" + fmt(font_legend) +
+               "\" fill=\"#555\">" + escape(subtitle) + "</text>\n";
 }
 
 const std::vector<LegendItem>& layout_legend() {
@@ -283,6 +300,8 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     std::vector<Vec2> points;
     for (const auto& k : keys) points.push_back(k.second.first), points.push_back(k.second.second);
     Frame f = make_frame(layout, options, points);
+    const bool subtitle = options.caption.empty();
+    if (subtitle) f.top += 16;
     const double r = 0.28 * f.s;
 
     std::vector<LegendItem> legend = layout_legend();
@@ -301,9 +320,12 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     const double height = f.plot_bottom() + f.bottom + legend_h + 6;
 
     std::string out = svg_open(f.width(), height);
-    const std::string heading = layout.name + ": " + std::string(to_string(trace.robot)) + " robot, seed " +
-                          std::to_string(trace.seed) + ", done at " + fmt(trace.completion_time) + " s";
-    draw_title(out, f, options.caption.empty() ? heading : options.caption);
+    if (subtitle)
+        draw_title(out, f, layout.name,
+                   std::string(to_string(trace.robot)) + " robot, seed " + std::to_string(trace.seed) + ", " +
+                       fmt(trace.completion_time) + " s");
+    else
+        draw_title(out, f, options.caption);
     draw_axes(out, f);
 
     auto polyline = [&](bool human, const char* color, const char* dash) {
@@ -387,7 +409,20 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
         if (!done[i].empty()) l.lines.push_back(done[i]), l.colors.push_back(done_color[i]);
         labels.push_back(l);
     }
-    place_labels(labels, obstacles, {f.left, f.top, f.left + f.side(), f.plot_bottom()}, font_label);
+    // The paths, sampled every few pixels, as soft obstacles: a label may
+    // cross a path when nothing better is free, but not a marker.
+    std::vector<Box> soft;
+    for (bool human : {true, false}) {
+        Vec2 last(std::nan(""), std::nan(""));
+        for (const auto& k : keys) {
+            const Vec2 p = human ? k.second.first : k.second.second;
+            const Vec2 q(f.x(p.x()), f.y(p.y()));
+            if (!(std::isnan(last.x())) && (q - last).norm() < 4) continue;
+            soft.push_back({q.x() - 2, q.y() - 2, q.x() + 2, q.y() + 2});
+            last = q;
+        }
+    }
+    place_labels(labels, obstacles, {f.left, f.top, f.left + f.side(), f.plot_bottom()}, font_label, soft);
     draw_labels(out, labels, font_label);
     draw_legend(out, legend, f.left, f.plot_bottom() + f.bottom, f.side());
     out += "</svg>\n";

@@ -428,8 +428,8 @@ TEST_CASE("stimuli: layouts as SVG", "[stimuli]") {
     CHECK_THAT(svg, Catch::Contains(">s1</text>") && Catch::Contains(">j1</text>") &&
                         Catch::Contains("a&lt;b&gt;&amp;&quot;c&quot;") && Catch::Contains("<polygon"));
     CHECK(svg.find("a<b>") == std::string::npos);
-    // 12 units wide plus margins at 32 px per unit.
-    CHECK_THAT(svg, Catch::Contains("width=\"432.00\""));
+    // 12 units wide at 32 px per unit, plus the margins for the ticks (36 px left, 18 px right).
+    CHECK_THAT(svg, Catch::Contains("width=\"438.00\""));
     SvgOptions bad;
     bad.scale = 0;
     CHECK_THROWS_AS(layout_svg(l, bad), ParameterError);

@@ -28,8 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
-// Positions to 1e-6 units and beliefs to 1e-9: far below a pixel and a
-// displayed percent, and a page a third the size of full precision.
+// Positions to 1e-6 units: far below a pixel, and a smaller page than full precision.
 double round_to(double x, double unit) { return std::round(x / unit) * unit; }
 
 ojson layout_json(const Layout& layout) {
@@ -83,7 +82,7 @@ ojson trace_json(const Trace& trace, const std::string& file) {
         hw.push_back(s.human_waiting ? 1 : 0);
         rw.push_back(s.robot_waiting ? 1 : 0);
         ojson b = ojson::array();
-        for (double p : s.belief) b.push_back(round_to(p, 1e-9));
+        for (double p : s.belief) b.push_back(p);  // exact: the MAP goal is an argmax
         has_belief = has_belief || !s.belief.empty();
         belief.push_back(std::move(b));
     }

@@ -353,9 +353,10 @@ async function checkPage(context, file, traces, sideBySide) {
   let shotT = traces[0].result.completion_time / 2;
   if (bayes >= 0) {
     const tr = traces[bayes];
-    const wrong = tr.steps.find((s, k) => k > 0 && s.t > 2 && s.belief && s.human_target !== '' && !s.human_waiting &&
+    // The last such step: most of the trial is drawn by then.
+    const wrong = tr.steps.filter((s, k) => k > 0 && s.belief && s.human_target !== '' && !s.human_waiting &&
       Object.keys(s.belief).reduce((a, b) => (s.belief[b] > s.belief[a] ? b : a)) !== s.human_target);
-    if (wrong) shotT = wrong.t;
+    if (wrong.length) shotT = wrong[wrong.length - 1].t;
   }
   await page.evaluate((x) => window.hrcReplay.seek(x), shotT);
   const png = await page.screenshot({ fullPage: false });

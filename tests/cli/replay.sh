@@ -42,7 +42,7 @@ done
     fail "the last record is not the result as simulate prints it: $(tail -1 t.jsonl) vs $(cat result.json)"
 grep -q '"type":"event".*"human":\[.*"robot":\[' t.jsonl || fail "events have no positions"
 grep -q '"type":"replan".*"reason":"step"' t.jsonl || fail "no bayesian re-plan with reason step"
-grep -q '"type":"replan","t":0,"counted":false,"reason":"initial"' t.jsonl || fail "no initial plan record"
+grep -q '"type":"replan","t":0.0,"counted":false,"reason":"initial"' t.jsonl || fail "no initial plan record"
 # Deterministic: the same trial again gives the same records (the result's allocator_ms aside).
 timeout 20 "$hrc" simulate "$layout" --robot bayesian --seed 7 --trace again.jsonl >/dev/null
 cmp -s <(head -n -1 t.jsonl) <(head -n -1 again.jsonl) || fail "the same trial wrote a different trace"

@@ -261,10 +261,10 @@ window.addEventListener('error', (e) => {
     add(X(layout.robot[0]), Y(layout.robot[1]), R);
     const bounds = [M.left, M.top, M.left + side, M.top + side];
     return items.map((it) => {
-      const w = it.w, h = it.h, g = R + 3, x = it.x, y = it.y;
+      const w = it.w, h = it.h, g = R + 3, d = R + 1, x = it.x, y = it.y;
       const spots = [
-        [x + g, y - h / 2], [x + g * 0.7, y - g * 0.7 - h], [x - w / 2, y - g - h], [x - w / 2, y + g],
-        [x + g * 0.7, y + g * 0.7], [x - g - w, y - h / 2], [x - g * 0.7 - w, y - g * 0.7 - h], [x - g * 0.7 - w, y + g * 0.7],
+        [x + g, y - h / 2], [x + d, y - d - h], [x - w / 2, y - g - h], [x - w / 2, y + g],
+        [x + d, y + d], [x - g - w, y - h / 2], [x - d - w, y - d - h], [x - d - w, y + d],
       ];
       let best = -1, chosen = null;
       for (const [x0, y0] of spots) {
@@ -584,12 +584,12 @@ window.addEventListener('error', (e) => {
     if (playing) return;
     if (now >= duration - EPS) now = 0;
     playing = true; lastFrame = null;
-    playBtn.innerHTML = '&#x23F8;'; playBtn.setAttribute('aria-label', 'pause');
+    playBtn.classList.add('playing'); playBtn.setAttribute('aria-label', 'pause');
     requestAnimationFrame(frame);
   }
   function pause() {
     playing = false;
-    playBtn.innerHTML = '&#x25B6;'; playBtn.setAttribute('aria-label', 'play');
+    playBtn.classList.remove('playing'); playBtn.setAttribute('aria-label', 'play');
   }
   const toggle = () => (playing ? pause() : play());
   function nextEvent() { const i = lastAtOrBefore(eventTimes, now + EPS) + 1; if (i < eventTimes.length) seek(eventTimes[i]); }
@@ -639,6 +639,7 @@ window.addEventListener('error', (e) => {
     item('<polygon points="0,-6 6,0 0,6 -6,0" fill="#4caf50" stroke="#1b5e20" stroke-width="1.5"/>', 'joint task');
     item('<circle r="6" fill="none" stroke="#ffb300" stroke-width="2.5" stroke-dasharray="3 2"/>', 'waited on');
     item('<circle r="5" fill="#e0e0e0" stroke="#9e9e9e"/><path d="M-3 0l2 2.5 4-5" stroke="#1565c0" stroke-width="2" fill="none"/>', 'done (by H blue, R purple, both green)');
+    item('<circle r="5" fill="none" stroke="#1e88e5" stroke-width="1.5" stroke-dasharray="3 2"/>', 'start positions (dashed)');
     item('<circle r="6" fill="none" stroke="#1e88e5" stroke-width="2"/>', 'human\u2019s target');
     item('<circle r="6" fill="none" stroke="#7b1fa2" stroke-width="2" stroke-dasharray="3 2"/>', 'robot\u2019s target');
     item('<circle r="6" fill="#fff" stroke="#7b1fa2" stroke-width="1.5"/><text y="3.5" font-size="9" font-weight="700" fill="#7b1fa2" text-anchor="middle">1</text>', 'robot\u2019s plan, in order');
