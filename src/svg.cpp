@@ -105,8 +105,8 @@ void draw_axes(std::string& out, const Frame& f) {
         if (k % every != 0) continue;
         char label[32];
         std::snprintf(label, sizeof label, "%g", std::abs(g) < 1e-9 ? 0.0 : g);
-        out += "<line x1=\"" + fmt(f.x(g)) + "\" y1=\"" + fmt(f.plot_bottom()) + "\" x2=\"" + fmt(f.x(g)) +
-               "\" y2=\"" + fmt(f.plot_bottom() + 4) + "\" stroke=\"#888\"/>\n";
+        out += "<line x1=\"" + fmt(f.x(g)) + "\" y1=\"" + fmt(f.plot_bottom()) + "\" x2=\"" + fmt(f.x(g)) + "\" y2=\"" +
+               fmt(f.plot_bottom() + 4) + "\" stroke=\"#888\"/>\n";
         out += "<text x=\"" + fmt(f.x(g)) + "\" y=\"" + fmt(f.plot_bottom() + 15) + "\" text-anchor=\"middle\">" +
                label + "</text>\n";
         out += "<line x1=\"" + fmt(f.left - 4) + "\" y1=\"" + fmt(f.y(g)) + "\" x2=\"" + fmt(f.left) + "\" y2=\"" +
@@ -171,14 +171,8 @@ void place_labels(std::vector<Label>& labels, std::vector<Box> obstacles, const 
             const double g = (l.r + 3) * ring;  // gap from the marker's centre
             const double d = (l.r + 1) * ring;  // ... at the corners: clear of the marker's box
             const std::pair<double, double> spots[] = {
-                {l.x + g, l.y - h / 2},
-                {l.x + d, l.y - d - h},
-                {l.x - w / 2, l.y - g - h},
-                {l.x - w / 2, l.y + g},
-                {l.x + d, l.y + d},
-                {l.x - g - w, l.y - h / 2},
-                {l.x - d - w, l.y - d - h},
-                {l.x - d - w, l.y + d},
+                {l.x + g, l.y - h / 2}, {l.x + d, l.y - d - h},     {l.x - w / 2, l.y - g - h}, {l.x - w / 2, l.y + g},
+                {l.x + d, l.y + d},     {l.x - g - w, l.y - h / 2}, {l.x - d - w, l.y - d - h}, {l.x - d - w, l.y + d},
             };
             for (const auto& [x0, y0] : spots) {
                 const Box b{x0, y0, x0 + w, y0 + h};
@@ -305,14 +299,15 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     const double r = 0.28 * f.s;
 
     std::vector<LegendItem> legend = layout_legend();
-    legend.insert(legend.begin() + 2,
-                  {{"<line x1=\"-9\" y1=\"0\" x2=\"9\" y2=\"0\" stroke=\"#1e88e5\" stroke-width=\"2.5\"/>", "human path"},
-                   {"<line x1=\"-9\" y1=\"0\" x2=\"9\" y2=\"0\" stroke=\"#7b1fa2\" stroke-width=\"2.5\" "
-                    "stroke-dasharray=\"5 3\"/>",
-                    "robot path"},
-                   {"<circle r=\"7\" fill=\"white\" stroke=\"#1e88e5\" stroke-width=\"1.5\"/><text y=\"3.5\" "
-                    "font-size=\"9\" text-anchor=\"middle\" fill=\"#1e88e5\">k</text>",
-                    "the human's k-th pick, on its path"}});
+    legend.insert(
+        legend.begin() + 2,
+        {{"<line x1=\"-9\" y1=\"0\" x2=\"9\" y2=\"0\" stroke=\"#1e88e5\" stroke-width=\"2.5\"/>", "human path"},
+         {"<line x1=\"-9\" y1=\"0\" x2=\"9\" y2=\"0\" stroke=\"#7b1fa2\" stroke-width=\"2.5\" "
+          "stroke-dasharray=\"5 3\"/>",
+          "robot path"},
+         {"<circle r=\"7\" fill=\"white\" stroke=\"#1e88e5\" stroke-width=\"1.5\"/><text y=\"3.5\" "
+          "font-size=\"9\" text-anchor=\"middle\" fill=\"#1e88e5\">k</text>",
+          "the human's k-th pick, on its path"}});
     legend.push_back({"<text y=\"4\" font-size=\"11\" text-anchor=\"middle\" fill=\"#333\">#k</text>",
                       "k-th completion: by whom, when [s]"});
     std::string scratch;
@@ -329,9 +324,9 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     draw_axes(out, f);
 
     auto polyline = [&](bool human, const char* color, const char* dash) {
-        out += "<polyline fill=\"none\" stroke=\"" + std::string(color) + "\" stroke-width=\"2.5\" stroke-opacity=\"0.85\"" +
-               " stroke-linejoin=\"round\"" + (dash ? std::string(" stroke-dasharray=\"") + dash + "\"" : "") +
-               " points=\"";
+        out += "<polyline fill=\"none\" stroke=\"" + std::string(color) +
+               "\" stroke-width=\"2.5\" stroke-opacity=\"0.85\"" + " stroke-linejoin=\"round\"" +
+               (dash ? std::string(" stroke-dasharray=\"") + dash + "\"" : "") + " points=\"";
         Vec2 last(std::nan(""), std::nan(""));
         for (const auto& k : keys) {
             const Vec2 p = human ? k.second.first : k.second.second;
@@ -385,7 +380,8 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
         const double x = f.x(p.x()), y = f.y(p.y());
         out += "<circle cx=\"" + fmt(x) + "\" cy=\"" + fmt(y) + "\" r=\"" + fmt(badge) +
                "\" fill=\"white\" stroke=\"#1e88e5\" stroke-width=\"1.5\"/>\n";
-        out += "<text x=\"" + fmt(x) + "\" y=\"" + fmt(y + 3.8) + "\" font-size=\"10.5\" font-weight=\"bold\" fill=\"#1e88e5\" text-anchor=\"middle\">" +
+        out += "<text x=\"" + fmt(x) + "\" y=\"" + fmt(y + 3.8) +
+               "\" font-size=\"10.5\" font-weight=\"bold\" fill=\"#1e88e5\" text-anchor=\"middle\">" +
                std::to_string(pick) + "</text>\n";
         obstacles.push_back({x - badge, y - badge, x + badge, y + badge});
     }

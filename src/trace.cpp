@@ -38,7 +38,8 @@ public:
     }
     double number(const char* key) const {
         const ojson& v = at(key);
-        if (!v.is_number() || !std::isfinite(v.get<double>())) fail(std::string("\"") + key + "\" is not a finite number");
+        if (!v.is_number() || !std::isfinite(v.get<double>()))
+            fail(std::string("\"") + key + "\" is not a finite number");
         return v.get<double>();
     }
     std::string string(const char* key) const {
@@ -103,11 +104,10 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
                "(run hrc simulate --trace again)");
     if (r.string("format") != "hrc-trace") r.fail("\"format\" is not \"hrc-trace\"");
     const ojson& version = r.at("version");
-    if (!version.is_number_integer() || version.get<long long>() < 1)
-        r.fail("\"version\" is not a positive integer");
+    if (!version.is_number_integer() || version.get<long long>() < 1) r.fail("\"version\" is not a positive integer");
     if (version.get<long long>() > trace_format_version)
-        r.fail("trace format version " + std::to_string(version.get<long long>()) +
-               " is newer than this hrc reads (" + std::to_string(trace_format_version) + "); use a newer hrc");
+        r.fail("trace format version " + std::to_string(version.get<long long>()) + " is newer than this hrc reads (" +
+               std::to_string(trace_format_version) + "); use a newer hrc");
     trace.version = static_cast<int>(version.get<long long>());
     trace.hrc_version = r.string("hrc");
     const ojson& layout = r.at("layout");
@@ -210,8 +210,7 @@ Trace read_trace(std::istream& in, std::string_view source) {
             throw InputError(std::string(source) + ":" + std::to_string(line) + ": not valid JSON (" +
                              (in.eof() ? "the last line is cut short: a truncated trace? " : "") + e.what() + ")");
         }
-        if (!j.is_object())
-            throw InputError(std::string(source) + ":" + std::to_string(line) + ": not a JSON object");
+        if (!j.is_object()) throw InputError(std::string(source) + ":" + std::to_string(line) + ": not a JSON object");
         if (line == 1) {
             read_header(j, source, trace);
             continue;
@@ -234,7 +233,8 @@ Trace read_trace(std::istream& in, std::string_view source) {
         }
         const double t = r.number("t");
         if (t < 0) r.fail("\"t\" is negative");
-        if (t < last_t) r.fail("\"t\" " + std::to_string(t) + " is before the previous record's " + std::to_string(last_t));
+        if (t < last_t)
+            r.fail("\"t\" " + std::to_string(t) + " is before the previous record's " + std::to_string(last_t));
         last_t = t;
         if (type == "step") {
             TraceStep s;

@@ -146,8 +146,9 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
                         ++completed[static_cast<std::size_t>(e.task)];
                         if (e.by != "robot") CHECK((e.human - at).norm() == 0);
                         if (e.by != "human") CHECK((e.robot - at).norm() == 0);
-                        if (single && (e.by == "both" || (e.by == "human" && robot_target == e.task && !robot_waiting) ||
-                                       (e.by == "robot" && human_target == e.task && !human_waiting)))
+                        if (single &&
+                            (e.by == "both" || (e.by == "human" && robot_target == e.task && !robot_waiting) ||
+                             (e.by == "robot" && human_target == e.task && !human_waiting)))
                             ++contested;
                         if (human_target == e.task) human_target = -1, human_waiting = false;
                         if (robot_target == e.task) robot_target = -1, robot_waiting = false;
@@ -203,10 +204,14 @@ TEST_CASE("trace: the header holds every setting", "[trace]") {
     l.name = "one";
     l.tasks.push_back({"s1", TaskKind::single, Vec2(1, 1)});
     const std::string h = trace_header_record(l, s, "9.9");
-    CHECK_THAT(h, Catch::StartsWith(R"({"type":"header","format":"hrc-trace","version":1,"hrc":"9.9","layout":{"name":"one")"));
-    CHECK_THAT(h, Catch::Contains(R"("settings":{"robot":"oracle","seed":42,"allocator":"milp","allocator_time_limit":3.0,"dt":0.1,"time_limit":50.0,)"
-                                  R"("human":{"model":"epsilon","beta_choice":2.0,"alpha":0.7,"script":[],"a":0.4,"b":0.1},)"
-                                  R"("inference":{"beta":2.5,"gamma":0.9,"utility":10.0,"cost":1.0,"headings":16}})"));
+    CHECK_THAT(h, Catch::StartsWith(
+                      R"({"type":"header","format":"hrc-trace","version":1,"hrc":"9.9","layout":{"name":"one")"));
+    CHECK_THAT(
+        h,
+        Catch::Contains(
+            R"("settings":{"robot":"oracle","seed":42,"allocator":"milp","allocator_time_limit":3.0,"dt":0.1,"time_limit":50.0,)"
+            R"("human":{"model":"epsilon","beta_choice":2.0,"alpha":0.7,"script":[],"a":0.4,"b":0.1},)"
+            R"("inference":{"beta":2.5,"gamma":0.9,"utility":10.0,"cost":1.0,"headings":16}})"));
 }
 
 TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
@@ -255,8 +260,10 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     bad[2] = R"({"type":"teleport","t":0})";
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: unknown record type \"teleport\""));
     bad = good;
-    bad.insert(bad.end() - 1, R"({"type":"replan","t":0.0,"counted":true,"reason":"step","human_first":"","status":"infeasible"})");
-    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:" + n + ": \"t\" 0.000000 is before the previous record's"));
+    bad.insert(bad.end() - 1,
+               R"({"type":"replan","t":0.0,"counted":true,"reason":"step","human_first":"","status":"infeasible"})");
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:" + n + ": \"t\" 0.000000 is before the previous record's"));
     bad = good;
     bad.push_back(good.back());
     CHECK_THAT(error_of(join(bad)),
@@ -266,7 +273,8 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: empty line"));
     bad = good;
     bad[0].replace(bad[0].find("\"version\":1"), 11, "\"version\":7");
-    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:1: trace format version 7 is newer than this hrc reads (1)"));
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:1: trace format version 7 is newer than this hrc reads (1)"));
     bad = good;
     bad[0].replace(bad[0].find("\"robot\":\"bayesian\""), 18, "\"robot\":\"android\"");
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:1: settings: robot \"android\" is not one of"));
@@ -288,7 +296,8 @@ struct Rect {
 // back from the SVG; text is 0.6 em a character wide, as the placement assumes.
 std::pair<std::vector<Rect>, std::vector<Rect>> labels_and_markers(const std::string& svg) {
     std::vector<Rect> labels, markers;
-    const std::regex text(R"re(<text x="([-0-9.]+)" y="([-0-9.]+)" font-size="13.00" fill="#[0-9a-f]+">([^<]*)</text>)re");
+    const std::regex text(
+        R"re(<text x="([-0-9.]+)" y="([-0-9.]+)" font-size="13.00" fill="#[0-9a-f]+">([^<]*)</text>)re");
     for (auto it = std::sregex_iterator(svg.begin(), svg.end(), text); it != std::sregex_iterator(); ++it) {
         const double x = std::stod((*it)[1]), y = std::stod((*it)[2]);
         const double w = 0.6 * 13 * static_cast<double>((*it)[3].length());
@@ -344,7 +353,10 @@ TEST_CASE("svg: a trial picture numbers every pick and labels every completion",
         if (e.kind != TraceEventKind::complete) continue;
         char label[64];
         std::snprintf(label, sizeof label, "#%d %s %.2f s", ++order,
-                      e.by == "human" ? "H" : e.by == "robot" ? "R" : "H+R", e.t);
+                      e.by == "human"   ? "H"
+                      : e.by == "robot" ? "R"
+                                        : "H+R",
+                      e.t);
         CHECK_THAT(svg, Catch::Contains(std::string(">") + label + "</text>"));
     }
     CHECK(order == static_cast<int>(layout.tasks.size()));

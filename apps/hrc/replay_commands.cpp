@@ -98,9 +98,9 @@ ojson trace_json(const Trace& trace, const std::string& file) {
     for (const TraceEvent& e : trace.events)
         recs.push_back({e.line, ojson::array({e.t, to_string(e.kind), e.task, e.by})});
     for (const TraceReplan& p : trace.replans)
-        recs.push_back({p.line, ojson::array({p.t, "replan", p.human_first, p.status, p.human, p.robot,
-                                              p.makespan ? ojson(*p.makespan) : ojson(nullptr), p.reason,
-                                              p.counted ? 1 : 0})});
+        recs.push_back(
+            {p.line, ojson::array({p.t, "replan", p.human_first, p.status, p.human, p.robot,
+                                   p.makespan ? ojson(*p.makespan) : ojson(nullptr), p.reason, p.counted ? 1 : 0})});
     std::sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) { return a.line < b.line; });
     ojson records = ojson::array();
     for (Rec& r : recs) records.push_back(std::move(r.value));
@@ -128,7 +128,8 @@ std::string fill_template(std::string_view text, std::vector<std::pair<std::stri
     std::vector<std::pair<std::size_t, std::size_t>> at;  // position in `text`, index in `parts`
     for (std::size_t i = 0; i < parts.size(); ++i) {
         const auto pos = text.find(parts[i].first);
-        if (pos == std::string_view::npos) throw Error("replay page template: no " + parts[i].first + " (a build problem)");
+        if (pos == std::string_view::npos)
+            throw Error("replay page template: no " + parts[i].first + " (a build problem)");
         at.emplace_back(pos, i);
     }
     std::sort(at.begin(), at.end());
@@ -159,9 +160,9 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
     std::string title = "hrc replay: " + traces.front().layout.name;
     for (const Trace& t : traces) title += std::string(" · ") + std::string(to_string(t.robot));
     return fill_template(replay_assets::html, {{"@HRC_TITLE@", html_escape(title)},
-                                                {"/*@HRC_CSS@*/", replay_assets::css},
-                                                {"@HRC_DATA@", safe},
-                                                {"/*@HRC_JS@*/", replay_assets::js}});
+                                               {"/*@HRC_CSS@*/", replay_assets::css},
+                                               {"@HRC_DATA@", safe},
+                                               {"/*@HRC_JS@*/", replay_assets::js}});
 }
 
 void write_file(const std::string& path, const std::string& text) {
@@ -182,7 +183,8 @@ struct ReplayArgs {
 
 void replay(const ReplayArgs& a) {
     // Usage errors (exit 2), as CLI11 reports its own.
-    if (a.out.empty() && a.svg.empty()) throw CLI::ValidationError("replay: give --out PAGE.html, --svg PICTURE.svg or both");
+    if (a.out.empty() && a.svg.empty())
+        throw CLI::ValidationError("replay: give --out PAGE.html, --svg PICTURE.svg or both");
     if (!a.svg.empty() && a.traces.size() != 1)
         throw CLI::ValidationError("replay --svg: draws one trial; give one trace");
     std::vector<Trace> traces;

@@ -57,8 +57,8 @@ std::string trace_result_record(std::string_view result_json);
 
 /// The agents' state at a step boundary t_k = k dt (docs/model.md §2).
 struct TraceStep {
-    int line = 0;  // 1-based line in the trace file
-    double t = 0;  // [s]
+    int line = 0;                                     // 1-based line in the trace file
+    double t = 0;                                     // [s]
     Vec2 human = Vec2::Zero(), robot = Vec2::Zero();  // [units]
     TaskIndex human_target = -1, robot_target = -1;   // -1: none
     bool human_waiting = false, robot_waiting = false;
@@ -82,19 +82,19 @@ struct TraceEvent {
     double t = 0;  // [s], exact (not on the step grid)
     TraceEventKind kind = TraceEventKind::complete;
     TaskIndex task = -1;
-    std::string by;  // "human", "robot", "both" or empty
+    std::string by;                                   // "human", "robot", "both" or empty
     Vec2 human = Vec2::Zero(), robot = Vec2::Zero();  // positions at t [units]
 };
 
 /// An allocator call: the initial plan or a re-plan.
 struct TraceReplan {
     int line = 0;
-    double t = 0;  // [s]
+    double t = 0;         // [s]
     bool counted = true;  // false for the initial plan only
     /// Why: initial, start, human_arrived, human_picked, tasks_completed, step, deadlock (docs/trace.md).
     std::string reason;
-    TaskIndex human_first = -1;  // the task forced as the human's first (-1: none)
-    std::string status;          // optimal, time_limit, infeasible
+    TaskIndex human_first = -1;           // the task forced as the human's first (-1: none)
+    std::string status;                   // optimal, time_limit, infeasible
     std::vector<TaskIndex> human, robot;  // the new plan's sequences (empty when infeasible)
     std::optional<double> makespan;       // [s]; absent when infeasible
 };
@@ -103,14 +103,14 @@ struct Trace {
     int version = 0;          // the format version of the file
     std::string hrc_version;  // the hrc that wrote it
     Layout layout;
-    std::string settings;     // the header's settings object (JSON text)
+    std::string settings;  // the header's settings object (JSON text)
     RobotKind robot = RobotKind::fixed;
     std::uint64_t seed = 0;
-    double dt = 0;            // [s]
+    double dt = 0;  // [s]
     std::vector<TraceStep> steps;
     std::vector<TraceEvent> events;
     std::vector<TraceReplan> replans;
-    std::string result;       // the result record's object (JSON text, as hrc simulate printed it)
+    std::string result;          // the result record's object (JSON text, as hrc simulate printed it)
     double completion_time = 0;  // [s], from the result
     int lines = 0;               // records in the file
 };

@@ -15,7 +15,7 @@
 //   - controls and keys (next/previous event, play/pause);
 //   - a screenshot is not blank;
 //   - frame times of a 60 s trial played in the browser (printed, docs/performance.md).
-// Usage: node replay.test.js HRC_BINARY SOURCE_DIR [--screenshot FILE.png]
+// Usage: node replay.test.js HRC_BINARY SOURCE_DIR [--screenshot FILE.png] [--perf-only]
 // (ctest runs it as browser.replay).
 'use strict';
 
@@ -33,6 +33,7 @@ const hrc = path.resolve(hrcArg);
 const src = path.resolve(srcArg);
 const shotIndex = rest.indexOf('--screenshot');
 const screenshotOut = shotIndex >= 0 ? path.resolve(rest[shotIndex + 1]) : null;
+const perfOnly = rest.includes('--perf-only');  // only the frame-time measurement (docs/performance.md)
 
 let playwright;
 try {
@@ -144,6 +145,7 @@ const A = readTrace(traceA), B = readTrace(traceB), LONG = readTrace(traceLong);
 
 async function main() {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-chromium-profile-'));
+  profileDir = profile;
   const context = await playwright.chromium.launchPersistentContext(profile, {
     executablePath: chromiumPath,
     headless: true,
@@ -152,8 +154,10 @@ async function main() {
            '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   });
   try {
-    await checkPage(context, pair, [A, B], true);
-    await checkPage(context, single, [B], false);
+    if (!perfOnly) {
+      await checkPage(context, pair, [A, B], true);
+      await checkPage(context, single, [B], false);
+    }
     await perfPage(context, long, LONG);
   } finally {
     await context.close();
@@ -358,13 +362,15 @@ async function checkPage(context, file, traces, sideBySide) {
       Object.keys(s.belief).reduce((a, b) => (s.belief[b] > s.belief[a] ? b : a)) !== s.human_target);
     if (wrong.length) shotT = wrong[wrong.length - 1].t;
   }
-  await page.evaluate((x) => window.hrcReplay.seek(x), shotT);
+  await page.evaluate((x) => { window.hrcReplay.setSpeed(1); window.hrcReplay.seek(x); }, shotT);
   const png = await page.screenshot({ fullPage: false });
   const stats = await imageStats(context, png);
   check(stats.colors > 50 && stats.inked > 0.05, name + ': the screenshot looks blank (' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(1) + '% not background)');
   ok(name + ': screenshot has ' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(0) + '% of it drawn');
   if (sideBySide && screenshotOut) {
-    fs.writeFileSync(screenshotOut, png);
+    const bottom = await page.evaluate(() => document.getElementById('panels').getBoundingClientRect().bottom);
+    const vp = page.viewportSize();
+    fs.writeFileSync(screenshotOut, await page.screenshot({ clip: { x: 0, y: 0, width: vp.width, height: Math.min(vp.height, Math.ceil(bottom)) } }));
     console.log('wrote ' + screenshotOut + ' (t = ' + shotT.toFixed(2) + ' s)');
   }
 
@@ -398,28 +404,64 @@ async function imageStats(context, png) {
   return stats;
 }
 
+// CPU time [ms] used so far by the Chromium processes of this test (their
+// command lines name its profile folder): user + system, from /proc.
+let profileDir = null;
+function chromiumCpu() {
+  let ticks = 0;
+  for (const pid of fs.readdirSync('/proc').filter((d) => /^[0-9]+$/.test(d))) {
+    try {
+      if (!fs.readFileSync('/proc/' + pid + '/cmdline', 'utf8').includes(profileDir)) continue;
+      const stat = fs.readFileSync('/proc/' + pid + '/stat', 'utf8');
+      const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+      ticks += Number(fields[11]) + Number(fields[12]);  // utime, stime
+    } catch (e) { /* gone */ }
+  }
+  return ticks * 10;  // USER_HZ is 100 on Linux
+}
+
 // Frame times of a 60 s trial: played at 1x for a few seconds (requestAnimationFrame
 // intervals and the time each frame's rendering took), and every step scrubbed.
 async function perfPage(context, file, tr) {
   const name = path.basename(file);
   const { page, problems } = await open(context, file);
   const steps = tr.steps.length;
-  await page.evaluate(() => { window.hrcReplay.seek(0); window.hrcReplay.setSpeed(1); window.hrcReplay.resetFrames(); window.hrcReplay.play(); });
+  // The main thread's busy time (script, style, layout, paint recording) from
+  // Chromium's own counters, over the same 5 s.
+  const cdp = await context.newCDPSession(page);
+  await cdp.send('Performance.enable');
+  const metric = async () => Object.fromEntries((await cdp.send('Performance.getMetrics')).metrics.map((m) => [m.name, m.value]));
+  await page.evaluate(() => { window.hrcReplay.seek(0); window.hrcReplay.setSpeed(1); window.hrcReplay.resetFrames(); });
+  const before = await metric(), cpuBefore = chromiumCpu();
+  await page.evaluate(() => window.hrcReplay.play());
   await page.waitForTimeout(5000);
   const f = await page.evaluate(() => { window.hrcReplay.pause(); return window.hrcReplay.frames(); });
-  const scrub = await page.evaluate((times) => times.map((t) => window.hrcReplay.renderOnce(t)), tr.steps.map((s) => s.t));
+  const after = await metric(), cpuAfter = chromiumCpu();
+  // Every step scrubbed to: the script's render, then the style and layout it causes.
+  const scrub = await page.evaluate((times) => times.map((t) => {
+    const t0 = performance.now();
+    window.hrcReplay.renderOnce(t);
+    document.getElementById('panels').getBoundingClientRect();
+    return performance.now() - t0;
+  }), tr.steps.map((s) => s.t));
   const q = (xs, p) => { const s = [...xs].sort((a, b) => a - b); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
   const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
   check(f.intervals.length > 30, name + ': only ' + f.intervals.length + ' frames in 5 s of playing');
   const intervals = f.intervals.slice(5);  // the first frames include start-up
+  const frames = f.intervals.length;
+  const busy = (k) => (1000 * (after[k] - before[k])) / frames;
+  const load = os.loadavg()[0].toFixed(1);
   console.log('perf: ' + name + ': ' + steps + ' steps, ' + tr.result.completion_time.toFixed(1) + ' s trial, page ' +
-    (fs.statSync(file).size / 1024).toFixed(0) + ' KiB written by hrc replay in ' + writeMs.toFixed(0) + ' ms');
-  console.log('perf: playing at 1x for 5 s: ' + f.intervals.length + ' frames, interval mean ' + mean(intervals).toFixed(1) +
+    (fs.statSync(file).size / 1024).toFixed(0) + ' KiB written by hrc replay in ' + writeMs.toFixed(0) + ' ms (load average ' + load + ')');
+  console.log('perf: playing at 1x for 5 s: ' + frames + ' frames, interval mean ' + mean(intervals).toFixed(1) +
     ' ms, median ' + q(intervals, 0.5).toFixed(1) + ' ms, p95 ' + q(intervals, 0.95).toFixed(1) + ' ms (' + (1000 / mean(intervals)).toFixed(1) + ' fps)');
-  console.log('perf: render per frame while playing: mean ' + mean(f.renders).toFixed(3) + ' ms, p95 ' + q(f.renders, 0.95).toFixed(3) +
-    ' ms, max ' + Math.max(...f.renders).toFixed(3) + ' ms');
-  console.log('perf: scrubbing to each of the ' + steps + ' steps: render mean ' + mean(scrub).toFixed(3) + ' ms, p95 ' + q(scrub, 0.95).toFixed(3) +
-    ' ms, max ' + Math.max(...scrub).toFixed(3) + ' ms');
+  console.log('perf: per frame while playing: script render mean ' + mean(f.renders).toFixed(2) + ' ms, p95 ' + q(f.renders, 0.95).toFixed(2) +
+    ' ms; main thread busy ' + busy('TaskDuration').toFixed(2) + ' ms (script ' + busy('ScriptDuration').toFixed(2) + ', style ' +
+    busy('RecalcStyleDuration').toFixed(2) + ', layout ' + busy('LayoutDuration').toFixed(2) + ')');
+  console.log('perf: CPU time of all Chromium processes while playing: ' + ((cpuAfter - cpuBefore) / frames).toFixed(2) +
+    ' ms per frame (' + (cpuAfter - cpuBefore).toFixed(0) + ' ms over ' + frames + ' frames; 10 ms ticks)');
+  console.log('perf: scrubbing to each of the ' + steps + ' steps (render + style + layout): mean ' + mean(scrub).toFixed(2) + ' ms, p95 ' +
+    q(scrub, 0.95).toFixed(2) + ' ms, max ' + Math.max(...scrub).toFixed(2) + ' ms');
   check(problems.length === 0, name + ': ' + problems.join('; '));
   ok(name + ': played and scrubbed (' + steps + ' steps)');
   await page.close();

@@ -304,7 +304,7 @@ window.addEventListener('error', (e) => {
     el('rect', { class: 'border', x: X(lo), y: Y(hi), width: side, height: side }, svg);
     const every = hi - lo > 20 ? 5 : hi - lo > 10 ? 2 : 1;
     for (let g = lo; g <= hi; g++) {
-      if ((g - lo) % every) continue;
+      if (g % every !== 0) continue;  // ticks on multiples of `every`
       el('text', { class: 'tick', x: X(g), y: Y(lo) + 16, 'text-anchor': 'middle' }, svg).textContent = g;
       el('text', { class: 'tick', x: M.left - 6, y: Y(g) + 4, 'text-anchor': 'end' }, svg).textContent = g;
     }
@@ -384,7 +384,7 @@ window.addEventListener('error', (e) => {
         p.rows.push({ row, bar, pc, track });
       });
       p.mapLine = html('div', 'mapline', bel);
-      p.tally = html('div', 'note', bel);
+      p.tally = html('div', 'note tally', bel);
     } else {
       html('div', 'note', bel, 'The ' + tr.robot + ' robot keeps no belief: only the bayesian robot infers the human\u2019s goal from its motion.');
     }
