@@ -117,6 +117,9 @@ function errorTally(tr) {
   return { counted, errors };
 }
 
+// The page's script parses on its own (the source is kept lintable, apart from the page).
+execFileSync(process.execPath, ['--check', path.join(src, 'apps/hrc/replay/replay.js')]);
+
 // ---------------------------------------------------------------------------
 // Making the pages.
 
