@@ -367,9 +367,14 @@ async function checkPage(context, file, traces, sideBySide) {
   }
   await page.evaluate((x) => { window.hrcReplay.setSpeed(1); window.hrcReplay.seek(x); }, shotT);
   const png = await page.screenshot({ fullPage: false });
-  const stats = await imageStats(context, png);
-  check(stats.colors > 50 && stats.inked > 0.05, name + ': the screenshot looks blank (' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(1) + '% not background)');
-  ok(name + ': screenshot has ' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(0) + '% of it drawn');
+  const field = await page.evaluate(() => { const r = document.getElementById('p0-field').getBoundingClientRect(); return [r.x, r.y, r.width, r.height]; });
+  const stats = await imageStats(context, png, field);
+  check(stats.colors > 50 && stats.inked > 0.02, name + ': the screenshot looks blank (' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(1) + '% not background)');
+  // In the field: the human's blue, the robot's purple, tasks' orange and green.
+  for (const [colour, n] of Object.entries(stats.field))
+    check(n >= 40, name + ': the screenshot\'s field has only ' + n + ' pixels of the ' + colour + ' colour');
+  ok(name + ': screenshot has ' + stats.colors + ' colours, ' + (100 * stats.inked).toFixed(0) + '% of it drawn, the field ' +
+     Object.entries(stats.field).map(([c, n]) => n + ' ' + c).join(', ') + ' pixels');
   if (sideBySide && screenshotOut) {
     const bottom = await page.evaluate(() => document.getElementById('panels').getBoundingClientRect().bottom);
     const vp = page.viewportSize();
@@ -384,9 +389,9 @@ async function checkPage(context, file, traces, sideBySide) {
 
 // Colours and the share of pixels that are not the page background, decoded
 // by the browser itself.
-async function imageStats(context, png) {
+async function imageStats(context, png, field) {
   const page = await context.newPage();
-  const stats = await page.evaluate(async (b64) => {
+  const stats = await page.evaluate(async ([b64, box]) => {
     const img = new Image();
     img.src = 'data:image/png;base64,' + b64;
     await img.decode();
@@ -399,10 +404,19 @@ async function imageStats(context, png) {
     let inked = 0;
     for (let i = 0; i < px.length; i += 4) {
       colors.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
-      if (Math.abs(px[i] - 250) + Math.abs(px[i + 1] - 250) + Math.abs(px[i + 2] - 250) > 30 && !(px[i] > 250 && px[i + 1] > 250 && px[i + 2] > 250)) inked++;
+      if (!(px[i] > 240 && px[i + 1] > 240 && px[i + 2] > 240)) inked++;
     }
-    return { colors: colors.size, inked: inked / (px.length / 4) };
-  }, png.toString('base64'));
+    const ref = { 'human blue': [0x1e, 0x88, 0xe5], 'robot purple': [0x7b, 0x1f, 0xa2], 'single-task orange': [0xff, 0x98, 0x00], 'joint-task green': [0x4c, 0xaf, 0x50] };
+    const field = Object.fromEntries(Object.keys(ref).map((k) => [k, 0]));
+    const [x0, y0, w, h] = box.map(Math.round);
+    for (let y = Math.max(y0, 0); y < Math.min(y0 + h, c.height); y++)
+      for (let x = Math.max(x0, 0); x < Math.min(x0 + w, c.width); x++) {
+        const i = 4 * (y * c.width + x);
+        for (const [k, [r, gg, b]] of Object.entries(ref))
+          if (Math.abs(px[i] - r) + Math.abs(px[i + 1] - gg) + Math.abs(px[i + 2] - b) < 24) field[k]++;
+      }
+    return { colors: colors.size, inked: inked / (px.length / 4), field };
+  }, [png.toString('base64'), field]);
   await page.close();
   return stats;
 }
