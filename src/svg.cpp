@@ -206,7 +206,7 @@ struct LegendItem {
 double draw_legend(std::string& out, const std::vector<LegendItem>& items, double x0, double y0, double width) {
     double x = x0, y = y0 + 10;
     for (const LegendItem& it : items) {
-        const double w = 22 + text_width(it.text, font_legend) + 14;
+        const double w = 22 + 0.92 * text_width(it.text, font_legend) + 14;  // legend text is mostly lower case
         if (x > x0 && x + w > x0 + width) x = x0, y += 20;
         out += "<g transform=\"translate(" + fmt(x + 8) + "," + fmt(y) + ")\">" + it.icon + "</g>\n";
         out += "<text x=\"" + fmt(x + 22) + "\" y=\"" + fmt(y + 4) + "\" font-size=\"" + fmt(font_legend) +
