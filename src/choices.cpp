@@ -300,7 +300,10 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
     CsvReader reader(std::move(text), source_name);
     Record record;
     std::string expected;
-    for (std::size_t c = 0; c < n_columns; ++c) expected += (c ? "," : "") + std::string(choices_columns[c]);
+    for (std::size_t c = 0; c < n_columns; ++c) {
+        if (c) expected += ',';
+        expected += choices_columns[c];
+    }
 
     const auto blank = [](const Record& r) { return r.fields.size() == 1 && r.fields[0].text.empty(); };
     bool have_header = false;
