@@ -210,7 +210,7 @@ TEST_CASE("trace: the header holds every setting", "[trace]") {
         h,
         Catch::Contains(
             R"("settings":{"robot":"oracle","seed":42,"allocator":"milp","allocator_time_limit":3.0,"dt":0.1,"time_limit":50.0,)"
-            R"("human":{"model":"epsilon","beta_choice":2.0,"alpha":0.7,"script":[],"a":0.4,"b":0.1},)"
+            R"("human":{"model":"epsilon","beta_choice":2.0,"avoid_penalty":"inf","alpha":0.7,"script":[],"a":0.4,"b":0.1},)"
             R"("inference":{"beta":2.5,"gamma":0.9,"utility":10.0,"cost":1.0,"headings":16}})"));
 }
 

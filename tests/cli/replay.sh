@@ -34,7 +34,7 @@ timeout 20 "$hrc" simulate "$layout" --robot bayesian --seed 7 --trace t.jsonl >
 header=$(head -1 t.jsonl)
 for part in '"type":"header"' '"format":"hrc-trace"' '"version":1' '"hrc":"' '"layout":{"name":"candidate-012"' \
     '"tasks":[{"id":' '"settings":{"robot":"bayesian","seed":7,"allocator":"search","allocator_time_limit":10' \
-    '"dt":0.05' '"time_limit":1000' '"human":{"model":"boltzmann","beta_choice":1.05' '"a":0.25,"b":0.35' \
+    '"dt":0.05' '"time_limit":1000' '"human":{"model":"sees-robot","beta_choice":1.05,"avoid_penalty":"inf"' '"a":0.25,"b":0.35' \
     '"inference":{"beta":1' '"headings":32'; do
     grep -qF -- "$part" <<<"$header" || fail "the header has no $part: $header"
 done
