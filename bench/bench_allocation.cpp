@@ -34,7 +34,7 @@ hrc::Vec2 random_point(hrc::SplitMix64& rng) {
 /// The instances of one size: the same on every machine (SplitMix64 streams).
 std::vector<hrc::AllocationProblem> make_pool(int n, bool forced) {
     std::vector<hrc::AllocationProblem> pool;
-    const int joints = (n + 1) / 3;  // about a third: 4 -> 1, 5 -> 2, 6 -> 2, 8 -> 3, 10 -> 3
+    const int joints = (n + 1) / 3;  // about a third: 4 -> 1, 5 -> 2, 6 -> 2, 8 -> 3, 10 -> 3, 12 -> 4, 15 -> 5
     for (int i = 0; i < pool_size; ++i) {
         hrc::SplitMix64 rng(
             hrc::derive_seed({pool_seed, static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(i)}));
@@ -77,10 +77,11 @@ void bm_allocate(benchmark::State& state, Case* c) {
     state.counters["not_optimal"] = benchmark::Counter(not_optimal, benchmark::Counter::kAvgIterations);
 }
 
-/// allocate/<name>/<n>[/forced] for every size; slow solvers get a fixed
+/// allocate/<name>/<n>[/forced] for each size; slow solvers get a fixed
 /// iteration count from `capped_from` tasks on (0: never).
-void register_solver(const std::string& name, int capped_from, std::int64_t iterations, const Factory& factory) {
-    for (int n : {4, 5, 6, 8, 10}) {
+void register_solver(const std::string& name, const std::vector<int>& sizes, int capped_from, std::int64_t iterations,
+                     const Factory& factory) {
+    for (int n : sizes) {
         for (bool forced : {false, true}) {
             cases.push_back({factory, n, forced, {}, 0});
             const std::string label = "allocate/" + name + "/" + std::to_string(n) + (forced ? "/forced" : "");
@@ -92,11 +93,12 @@ void register_solver(const std::string& name, int capped_from, std::int64_t iter
 }
 
 [[maybe_unused]] const bool registered = [] {
-    register_solver("search", 0, 0, [] { return hrc::make_search_allocator(); });
+    register_solver("search", {4, 5, 6, 8, 10, 12, 15}, 0, 0, [] { return hrc::make_search_allocator(); });
 #if HRC_HAS_GLPK
     // GLPK takes up to seconds per solve at 10 tasks: 16 solves per repetition
     // (5 repetitions cover 80 instances, more than the pool).
-    register_solver("milp", 10, 16, [] { return hrc::make_milp_allocator(); });
+    // Beyond 10 tasks most solves would end on the time limit (docs/performance.md).
+    register_solver("milp", {4, 5, 6, 8, 10}, 10, 16, [] { return hrc::make_milp_allocator(); });
 #endif
     return true;
 }();

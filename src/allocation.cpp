@@ -44,6 +44,7 @@ std::string_view to_string(SolveStatus status) {
         case SolveStatus::optimal: return "optimal";
         case SolveStatus::time_limit: return "time_limit";
         case SolveStatus::infeasible: return "infeasible";
+        case SolveStatus::heuristic: return "heuristic";
     }
     return "unknown";
 }

@@ -197,11 +197,89 @@ TEST_CASE("search agrees with brute force on random instances", "[allocation][se
     }
 }
 
-TEST_CASE("search returns a valid plan at 40 tasks under a time limit", "[allocation][search]") {
+TEST_CASE("search returns the heuristic's valid plan at 40 tasks", "[allocation][search]") {
     std::mt19937_64 rng(7);
     AllocationProblem p = test::random_problem(rng, 40, 0.33);
     const Plan plan = make_search_allocator({.time_limit = 0.2})->solve(p);
-    CHECK(plan.status == SolveStatus::time_limit);
+    CHECK(plan.status == SolveStatus::heuristic);  // too big for the exact search: not tried
     check_plan_valid(p, plan);
     CHECK(plan.solve_seconds < 5.0);  // a sanity bound on the time limit, not a timing target
+}
+
+TEST_CASE("search under a tiny time limit returns a valid plan with status time_limit", "[allocation][search]") {
+    std::mt19937_64 rng(8);
+    AllocationProblem p = test::random_problem(rng, 18, 0.3);  // exact, but takes longer than 1 ms
+    const Plan plan = make_search_allocator({.time_limit = 1e-3})->solve(p);
+    CHECK(plan.status == SolveStatus::time_limit);
+    check_plan_valid(p, plan);
+}
+
+namespace {
+
+// A random case for the tie rule: no forced task, forced human (and robot)
+// first tasks, or the robot waiting on a joint task.
+void force_random(std::mt19937_64& rng, AllocationProblem& p, int kind) {
+    const int n = static_cast<int>(p.tasks.size());
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    if (kind == 1 || kind == 2) p.agent(Agent::human).first = pick(rng);
+    if (kind == 2) p.agent(Agent::robot).first = pick(rng);
+    if (kind == 3) {
+        const int t = pick(rng);
+        if (p.tasks[t].joint) {
+            p.agent(Agent::robot).first = t;
+            p.agent(Agent::robot).waiting = true;
+        }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("every allocator returns the canonical plan among equally good ones", "[allocation][search][milp][property]") {
+    // Brute force lists every optimal plan; the allocators must return the one
+    // of the tie rule (docs/model.md §5). Grid instances tie often; after a
+    // joint task both agents stand on the same point, so swapping their
+    // segments ties in every instance with singles after a joint task.
+    std::mt19937_64 rng(test::property_seed + 12);
+    std::uniform_int_distribution<int> size(1, 6), kind(0, 3), grid(0, 1);
+    auto allocators = test::every_allocator();
+    int tied = 0;
+    for (int c = 0; c < test::property_cases; ++c) {
+        const int n = size(rng), k = kind(rng);
+        AllocationProblem p = grid(rng) ? test::grid_problem(rng, n, 0.4, 3) : test::random_problem(rng, n, 0.4);
+        force_random(rng, p, k);
+        const auto expected = test::brute_force_optima(p);
+        if (expected.count > 1) ++tied;
+        for (auto& [name, solver] : allocators) {
+            INFO("case " << c << " n=" << n << " kind=" << k << " allocator " << name << " optimal plans "
+                         << expected.count);
+            const Plan plan = solver->solve(p);
+            if (!expected.feasible) {
+                CHECK(plan.status == SolveStatus::infeasible);
+                continue;
+            }
+            REQUIRE(plan.status == SolveStatus::optimal);
+            CHECK(plan.sequence == expected.canonical);
+        }
+    }
+    CHECK(tied > test::property_cases / 5);  // the rule was exercised
+}
+
+TEST_CASE("every allocator: the tie rule by hand", "[allocation][search][milp]") {
+    // Human at (0,0), robot at (10,0); the joint task 0 at (5,0), singles 1 at
+    // (5,1) and 2 at (5,-1). Best: meet at the joint task (5 s), then one single
+    // each (6 s): makespan 6, total 17, and which agent takes which single is a
+    // tie. The human's sequence [0, 1] comes before [0, 2]: the human takes 1.
+    AllocationProblem p;
+    p.tasks = {{Vec2(5, 0), true, 0}, {Vec2(5, 1), false, 1}, {Vec2(5, -1), false, 2}};
+    p.agent(Agent::human).pos = Vec2(0, 0);
+    p.agent(Agent::robot).pos = Vec2(10, 0);
+    for (auto& [name, solver] : test::every_allocator()) {
+        INFO(name);
+        const Plan plan = solver->solve(p);
+        CHECK(plan.status == SolveStatus::optimal);
+        CHECK(plan.makespan == Approx(6));
+        CHECK(plan.total == Approx(17));
+        CHECK(plan.of(Agent::human) == std::vector<int>{0, 1});
+        CHECK(plan.of(Agent::robot) == std::vector<int>{0, 2});
+    }
 }

@@ -9,7 +9,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -94,6 +97,70 @@ inline BruteForceResult brute_force(const AllocationProblem& problem) {
         } while (std::next_permutation(h.begin(), h.end()));
     }
     return best;
+}
+
+/// Tasks on distinct points of a small integer grid (side x side), agents on
+/// grid points too: many plans tie, which exercises the tie rule.
+inline AllocationProblem grid_problem(std::mt19937_64& rng, int n, double p_joint, int side) {
+    std::vector<Vec2> points;
+    for (int x = 0; x < side; ++x)
+        for (int y = 0; y < side; ++y) points.emplace_back(x, y);
+    std::shuffle(points.begin(), points.end(), rng);
+    std::bernoulli_distribution joint(p_joint);
+    std::uniform_int_distribution<int> coord(0, side - 1);
+    AllocationProblem p;
+    for (int i = 0; i < n; ++i) p.tasks.push_back({points[static_cast<std::size_t>(i)], joint(rng), i});
+    p.agent(Agent::human).pos = Vec2(coord(rng), coord(rng));
+    p.agent(Agent::robot).pos = Vec2(coord(rng), coord(rng));
+    return p;
+}
+
+/// Every optimal plan of a problem, and the canonical one (docs/model.md §5):
+/// makespan within makespan_tie of the least, total within 1e-9 of the least
+/// among those, then the smallest (human sequence, robot sequence).
+struct BruteForceOptima {
+    bool feasible = false;
+    int count = 0;  // optimal plans
+    std::array<std::vector<int>, 2> canonical;
+};
+
+inline BruteForceOptima brute_force_optima(const AllocationProblem& problem) {
+    const int n = static_cast<int>(problem.tasks.size());
+    std::vector<int> joints, singles;
+    for (int t = 0; t < n; ++t) (problem.tasks[t].joint ? joints : singles).push_back(t);
+    struct Candidate {
+        double makespan, total;
+        std::array<std::vector<int>, 2> seq;
+    };
+    std::vector<Candidate> all;
+    const int ns = static_cast<int>(singles.size());
+    for (std::uint32_t mask = 0; mask < (1u << ns); ++mask) {
+        std::vector<int> h = joints, r = joints;
+        for (int s = 0; s < ns; ++s) (mask >> s & 1u ? h : r).push_back(singles[s]);
+        std::sort(h.begin(), h.end());
+        do {
+            std::sort(r.begin(), r.end());
+            do {
+                if (const auto sched = schedule_plan(problem, h, r)) all.push_back({sched->makespan, sched->total, {h, r}});
+            } while (std::next_permutation(r.begin(), r.end()));
+        } while (std::next_permutation(h.begin(), h.end()));
+    }
+    BruteForceOptima out;
+    if (all.empty()) return out;
+    out.feasible = true;
+    double makespan = all.front().makespan;
+    for (const auto& c : all) makespan = std::min(makespan, c.makespan);
+    double total = std::numeric_limits<double>::infinity();
+    for (const auto& c : all)
+        if (c.makespan <= makespan + makespan_tie) total = std::min(total, c.total);
+    bool first = true;
+    for (const auto& c : all) {
+        if (c.makespan > makespan + makespan_tie || c.total > total + 1e-9) continue;
+        ++out.count;
+        if (first || c.seq < out.canonical) out.canonical = c.seq;
+        first = false;
+    }
+    return out;
 }
 
 }  // namespace hrc::test

@@ -28,12 +28,6 @@ std::string json_quote(const std::string& s) {
     return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-std::string format_number(double x) {
-    std::ostringstream out;
-    out << x;
-    return out.str();
-}
-
 /// "X,Y" -> a finite point; throws InputError naming the option and the value.
 Vec2 parse_point(const std::string& text, const std::string& option) {
     auto bad = [&](const std::string& why) {
@@ -63,15 +57,9 @@ struct AllocateArgs {
     double time_limit = 10.0;  // [s]
 };
 
-/// The longest time limit accepted [s]: larger values would overflow the
-/// solvers' clocks, and no solve here takes a day.
-constexpr double max_time_limit = 86400.0;
-
 void run_allocate(const AllocateArgs& args) {
-    if (!(std::isfinite(args.time_limit) && args.time_limit > 0 && args.time_limit <= max_time_limit))
-        throw ParameterError("--time-limit: " + format_number(args.time_limit) +
-                             " must be a number of seconds in (0, 86400]");
-    auto allocator = make_named_allocator(args.solver, {.time_limit = args.time_limit}, "--solver");
+    auto allocator =
+        make_named_allocator(args.solver, allocator_options(args.time_limit, "--allocator-time-limit"), "--solver");
     const Layout layout = load_layout(args.layout);
 
     LayoutState state;
@@ -176,9 +164,25 @@ void register_allocate(CLI::App& app) {
                      "Tasks already done (ids, comma-separated or repeated): left out of the plan")
         ->delimiter(',')
         ->type_name("ID");
-    allocate->add_option("--time-limit", args->time_limit, "Solver time limit [s]; on expiry the best plan found")
+    allocate
+        ->add_option("--allocator-time-limit", args->time_limit,
+                     "Per solve [s], in (0, 86400]; when it runs out, the best plan found (status time_limit)")
         ->type_name("SECONDS")
         ->capture_default_str();
+    allocate
+        ->add_option_function<double>(
+            "--time-limit",
+            [args](double seconds) {
+                std::cerr << "hrc: --time-limit is deprecated, use --allocator-time-limit" << std::endl;
+                args->time_limit = seconds;
+            },
+            "Deprecated alias of --allocator-time-limit")
+        ->type_name("SECONDS");
+    allocate->footer(
+        "Status: optimal (proven lexicographically optimal, and the canonical plan among equally good ones);\n"
+        "time_limit (the time limit ran out: the best valid plan found); infeasible (no plan satisfies the\n"
+        "forced first tasks); heuristic (search only: too many tasks for the exact search, which was not\n"
+        "tried: the plan of its greedy insertion and local search, valid but not proven optimal).");
     allocate->callback([args] { run_allocate(*args); });
 
     CLI::App* layout = app.add_subcommand("layout", "Check layout files (docs/model.md §1)");

@@ -7,7 +7,9 @@
 #include "hrc/milp_allocator.hpp"
 #endif
 
+#include <cmath>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -25,6 +27,21 @@ inline std::unique_ptr<Allocator> make_named_allocator(std::string_view name, Al
         throw ParameterError(std::string(option) +
                              " milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use search");
     throw ParameterError(std::string(option) + ": unknown allocator \"" + std::string(name) + "\"");
+}
+
+/// The longest allocator time limit accepted [s]: larger values would overflow
+/// the allocators' clocks, and no solve takes a day.
+inline constexpr double max_allocator_time_limit = 86400.0;
+
+/// The allocator options of `--allocator-time-limit SECONDS` (per solve);
+/// throws ParameterError naming `option` unless SECONDS is in (0, 86400].
+inline AllocatorOptions allocator_options(double seconds, std::string_view option) {
+    if (!(std::isfinite(seconds) && seconds > 0 && seconds <= max_allocator_time_limit)) {
+        std::ostringstream text;
+        text << seconds;
+        throw ParameterError(std::string(option) + ": " + text.str() + " must be a number of seconds in (0, 86400]");
+    }
+    return {.time_limit = seconds};
 }
 
 }  // namespace hrc::cli

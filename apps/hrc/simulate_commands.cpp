@@ -37,6 +37,7 @@ struct ModelArgs {
     double dt = 0.05;
     double time_limit = 1000;
     std::string allocator = "search";
+    double allocator_time_limit = 10.0;  // per solve [s]
     InferenceParams inference;
 };
 
@@ -54,6 +55,10 @@ void add_model_options(CLI::App& cmd, ModelArgs& m) {
     cmd.add_option("--time-limit", m.time_limit, "simulated seconds before a trial fails")->capture_default_str();
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
+        ->capture_default_str();
+    cmd.add_option("--allocator-time-limit", m.allocator_time_limit,
+                   "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found")
+        ->type_name("SECONDS")
         ->capture_default_str();
     cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str();
     cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str();
@@ -95,7 +100,8 @@ void simulate(const SimulateArgs& a) {
     const HumanModel human = human_model(a.model, &layout);
     const RobotKind kind = parse_robot_kind(a.robot);
     auto robot = make_robot(kind, layout, a.model.inference);
-    auto allocator = make_named_allocator(a.model.allocator, {}, "--allocator");
+    auto allocator = make_named_allocator(
+        a.model.allocator, allocator_options(a.model.allocator_time_limit, "--allocator-time-limit"), "--allocator");
     TrialOptions options;
     options.dt = a.model.dt;
     options.time_limit = a.model.time_limit;
@@ -178,6 +184,8 @@ int experiment(const ExperimentArgs& a) {
     settings.participants = a.participants;
     settings.seed = a.seed;
     settings.allocator = parse_allocator_kind(a.model.allocator);
+    settings.allocator_time_limit =
+        allocator_options(a.model.allocator_time_limit, "--allocator-time-limit").time_limit;
     settings.human = human_model(a.model, nullptr);
     settings.inference = a.model.inference;
     settings.trial.dt = a.model.dt;
@@ -259,7 +267,7 @@ int experiment(const ExperimentArgs& a) {
     callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
     const std::string allocator_name = a.model.allocator;
     run_trials(settings, layouts, todo, jobs,
-               [&] { return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator"); },
+               [&] { return make_named_allocator(allocator_name, {.time_limit = settings.allocator_time_limit}, "--allocator"); },
                callbacks);
     progress.update(fresh.size(), todo.size(), true);
     if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error");

@@ -61,8 +61,11 @@ void validate_problem(const AllocationProblem& problem);
 
 enum class SolveStatus {
     optimal,     ///< proven optimal (lexicographic makespan, total)
-    time_limit,  ///< the best valid plan found before the time limit
+    time_limit,  ///< the best valid plan found before the time limit ran out
     infeasible,  ///< no plan satisfies the forced first tasks
+    /// The search allocator's heuristic plan, not proven optimal: the problem
+    /// is too large for the exact search (docs/allocation.md), which was not tried.
+    heuristic,
 };
 std::string_view to_string(SolveStatus status);
 

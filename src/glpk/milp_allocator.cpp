@@ -394,6 +394,9 @@ public:
     Plan solve(const AllocationProblem& problem) override;
 
 private:
+    template <class Finish>
+    Plan canonical(const AllocationProblem& problem, Plan best, const Plan* incumbent, double seconds, Finish& finish);
+
     AllocatorOptions options_;
     MilpOptions milp_;
     std::unique_ptr<Allocator> search_;
@@ -425,9 +428,11 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
 
     // The incumbent: bounds the model and is the answer of last resort.
     std::optional<Plan> incumbent;
+    bool incumbent_canonical = false;  // the search's proven optimum: the canonical plan of its cost
     if (search_) {
         Plan p = search_->solve(problem);
         if (p.status != SolveStatus::infeasible) incumbent = simulate(problem, p.sequence);
+        incumbent_canonical = incumbent && p.status == SolveStatus::optimal;
     }
     if (!incumbent) incumbent = simulate(problem, greedy_sequences(problem));
     if (!incumbent) throw SolverError("milp allocator: internal error, the greedy incumbent is not a valid plan");
@@ -461,8 +466,30 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
     settings.start = model_point(second, best);
     const glpk::MipResult r2 = glpk::solve_mip(second.lp, settings);
     const bool valid2 = consider(r2, second);
-    return finish(best,
-                  r2.outcome == glpk::MipOutcome::optimal && valid2 ? SolveStatus::optimal : SolveStatus::time_limit);
+    if (r2.outcome != glpk::MipOutcome::optimal || !valid2) return finish(best, SolveStatus::time_limit);
+    return canonical(problem, std::move(best), incumbent_canonical ? &*incumbent : nullptr, remaining(), finish);
+}
+
+// The tie rule (docs/model.md §5): of the plans tied with the proven optimum,
+// the canonical one. The exact search finds it; it replaces GLPK's plan only
+// when the two tie, so the objective values stay the MILP's own (a
+// disagreement, which the tests would catch, keeps GLPK's plan). Without the
+// time to finish, the plan is not known to be canonical: status time_limit.
+template <class Finish>
+Plan MilpAllocator::canonical(const AllocationProblem& problem, Plan best, const Plan* incumbent, double seconds,
+                              Finish& finish) {
+    auto tied = [&](const Plan& p) {
+        return !lex_better(p.makespan, p.total, best.makespan, best.total) &&
+               !lex_better(best.makespan, best.total, p.makespan, p.total);
+    };
+    if (incumbent && tied(*incumbent)) return finish(*incumbent, SolveStatus::optimal);
+    if (seconds <= 0) return finish(best, SolveStatus::time_limit);
+    const Plan p = make_search_allocator({.time_limit = seconds})->solve(problem);
+    if (p.status != SolveStatus::optimal) return finish(best, SolveStatus::time_limit);
+    if (tied(p)) {
+        if (auto plan = simulate(problem, p.sequence)) best = std::move(*plan);
+    }
+    return finish(best, SolveStatus::optimal);
 }
 
 }  // namespace

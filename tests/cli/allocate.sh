@@ -138,7 +138,28 @@ expect 0 '^\{"makespan":null,"total":null,"human":\[\],"robot":\[\],"completion"
 expect 0 '"status":"infeasible"' allocate $examples/grid.json --human-first s1 --robot-first s1
 # Both forced to the same joint task is fine.
 expect 0 '"human":\["j1".*"robot":\["j1"' allocate $examples/grid.json --human-first j1 --robot-first j1
-expect 0 '"solver":"search"' allocate $examples/grid.json --solver search --time-limit 0.5
+expect 0 '"solver":"search"' allocate $examples/grid.json --solver search --allocator-time-limit 0.5
+# The deprecated spelling still works, with one line on stderr.
+expect 0 '"status":"optimal"' allocate $examples/grid.json --time-limit 0.5
+checks=$((checks + 1))
+[[ $err == "hrc: --time-limit is deprecated, use --allocator-time-limit" ]] || fail "--time-limit: stderr: $err"
+# 40 tasks: too many for the exact search; the heuristic's valid plan within the limit.
+{
+    printf '{"human":[0,0],"robot":[20,0],"tasks":['
+    for i in $(seq 0 39); do
+        ((i > 0)) && printf ','
+        type=single
+        ((i % 3 == 0)) && type=joint
+        printf '{"id":"t%d","type":"%s","pos":[%d,%d]}' "$i" "$type" $((i % 8 * 3)) $((i / 8 * 3 + 1))
+    done
+    printf ']}\n'
+} >"$tmp/forty.json"
+expect 0 '"status":"heuristic"' allocate "$tmp/forty.json" --allocator-time-limit 2
+checks=$((checks + 1))
+ids=$(grep -oE '"t[0-9]+"' <<<"$out" | sort -u | wc -l)
+((ids == 40)) || fail "40 tasks: the plan names $ids distinct tasks, expected 40"
+awk -v ms="$(json_field solve_ms)" 'BEGIN { exit !(ms <= 2000 + 500) }' || fail "40 tasks: solve_ms $(json_field solve_ms) beyond the 2 s limit"
+expect 0 'heuristic \(search only' allocate --help
 # milp: the same optimum, or a clear error when hrc was built without GLPK.
 run allocate $examples/grid.json --solver milp
 checks=$((checks + 1))
@@ -217,17 +238,17 @@ expect 1 '--robot-pos: "nan,1" is not a point' allocate $g --robot-pos nan,1
 expect 1 '--robot-pos: "1e999,1" is not a point' allocate $g --robot-pos 1e999,1
 expect 1 '--robot-pos: ",1" is not a point' allocate $g --robot-pos ,1
 for t in -1 0 nan inf 1e300; do
-    expect 1 "--time-limit: .* must be" allocate $g --time-limit "$t"
+    expect 1 "--allocator-time-limit: .* must be" allocate $g --allocator-time-limit "$t"
 done
 # Bad options are reported before the file is read.
-expect 1 '--time-limit' allocate "$tmp/missing.json" --time-limit -1
+expect 1 '--allocator-time-limit' allocate "$tmp/missing.json" --allocator-time-limit -1
 
 # Usage errors: exit 2.
 expect 2 '' allocate
 expect 2 '' allocate $g $g
 expect 2 '' allocate $g --bogus
 expect 2 '' allocate $g --solver foo
-expect 2 '' allocate $g --time-limit abc
+expect 2 '' allocate $g --allocator-time-limit abc
 expect 2 '' allocate $g --human-first
 expect 2 '' layout
 expect 2 '' layout check
