@@ -65,8 +65,14 @@ ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     size.joints = j;
     const double subsets = std::ldexp(1.0, s), splits = std::pow(3.0, s), joint_sets = std::ldexp(1.0, j);
     const double doubles = subsets * (s + (j + 2.0) * (j + 1.0) + (j + 1.0) * (j + 1.0) + j * joint_sets);
-    size.bytes = 8 * doubles + 4 * j * joint_sets * subsets + 12 * (j + 2.0) * s * subsets;
-    size.steps = (j + 2.0) * subsets * s * s + (j + 1.0) * (j + 1.0) * splits + j * j * joint_sets / 2 * splits;
+    // Labels: a range per (start, set, last) and about two 24-byte labels each, at most.
+    size.bytes = 8 * doubles + 4 * j * joint_sets * subsets + 60 * (j + 2.0) * s * subsets;
+    // Held-Karp and the walks to the ends; the segments (half the splits from a
+    // joint task, all from the starts); the states' choices.
+    const double held_karp = (j + 2.0) * (s * (s - 1.0) * subsets / 4 + (j + 1.0) * s * subsets / 2);
+    const double segments = (j * j / 2.0 + std::max(j, 1)) * splits;
+    const double states = j * (j - 1.0) * joint_sets / 4 * splits;
+    size.steps = held_karp + segments + states;
     return size;
 }
 

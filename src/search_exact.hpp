@@ -21,8 +21,8 @@ struct SearchTimeUp {};
 struct ExactSearchSize {
     int singles = 0;  // free single tasks (not forced on an agent)
     int joints = 0;
-    double bytes = 0;  // its tables, labels excluded [bytes]
-    double steps = 0;  // inner-loop steps of its first phase (a few ns each)
+    double bytes = 0;  // its tables and, at most, its labels [bytes]
+    double steps = 0;  // inner-loop steps of its first phase (about 1.3 ns each)
 };
 ExactSearchSize exact_search_size(const AllocationProblem& problem);
 
