@@ -137,6 +137,16 @@ cmp -s torn.csv full.csv || fail "resume of a torn file differs"
 # Resume with other settings is refused.
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 3000 --seed 6 --out torn.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q "other settings" err.txt || fail "resume with another seed: $(cat err.txt)"
+# The allocator's time limit is a setting: recorded, and compared on resume and merge.
+grep -Eq '"allocator_time_limit": 10(\.0)?,' full.csv.meta.json || fail "meta.json lacks allocator_time_limit 10"
+timeout 60 "$hrc" "${big[@]}" --allocator-time-limit 5 --out torn.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "other settings" err.txt || fail "resume with another allocator time limit: $(cat err.txt)"
+timeout 60 "$hrc" experiment --layouts "$layouts" --participants 2 --allocator-time-limit 5 --shard 1/2 --out tl1.csv 2>/dev/null ||
+    fail "experiment --allocator-time-limit 5 exited $?"
+grep -Eq '"allocator_time_limit": 5(\.0)?,' tl1.csv.meta.json || fail "meta.json lacks allocator_time_limit 5"
+timeout 60 "$hrc" experiment --layouts "$layouts" --participants 2 --shard 2/2 --out tl2.csv 2>/dev/null || fail "shard 2/2 exited $?"
+timeout 10 "$hrc" merge tl1.csv tl2.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "settings differ" err.txt || fail "merge of shards with other allocator time limits: $(cat err.txt)"
 ok "resume"
 
 # --- bad input ---------------------------------------------------------------
@@ -158,6 +168,11 @@ expect_error 1 "scripted" simulate "$layouts/scatter5.json" --robot fixed --huma
 expect_error 1 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order nope
 expect_error 1 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0
 expect_error 1 "gamma" simulate "$layouts/scatter5.json" --robot bayesian --gamma 1.5
+for t in 0 -1 nan 1e300; do
+    expect_error 1 "--allocator-time-limit: .* must be" simulate "$layouts/scatter5.json" --robot fixed --allocator-time-limit "$t"
+    expect_error 1 "--allocator-time-limit: .* must be" experiment --layouts "$layouts" --allocator-time-limit "$t"
+done
+expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --allocator-time-limit abc
 expect_error 1 "cannot open" merge /nonexistent.csv
 expect_error 1 "regular file" experiment --layouts "$layouts" --participants 1 --out /dev/null --resume
 [[ -c /dev/null ]] || fail "/dev/null is no longer a device"
