@@ -27,9 +27,11 @@ struct MilpOptions {
 /// parallel; one instance must not be used by two threads at once. GLPK's
 /// per-thread environment is freed when the thread exits, and after a GLPK
 /// internal error (which throws SolverError), so the calling thread must not
-/// hold GLPK objects of its own across a solve. Status time_limit: the best
-/// valid plan found (the incumbent at least) when a solve ran out of time or
-/// GLPK returned nothing usable.
+/// hold GLPK objects of its own across a solve. Of the plans tied with the
+/// proven optimum it returns the canonical one (docs/model.md §5), found by
+/// the exact search, which replaces GLPK's plan only when the two tie. Status
+/// time_limit: the best valid plan found (the incumbent at least) when a solve
+/// or the canonical step ran out of time or GLPK returned nothing usable.
 std::unique_ptr<Allocator> make_milp_allocator(AllocatorOptions options = {}, MilpOptions milp = {});
 
 namespace detail {

@@ -18,7 +18,9 @@
 // valid incumbent plan: time windows [earliest arrival, makespan bound] on
 // every C_j, a big-M per arc from those windows, arcs that cannot fit left
 // out, and rows T >= each agent's route length. Every plan GLPK returns is
-// re-simulated with schedule_plan, which also gives the reported times.
+// re-simulated with schedule_plan, which also gives the reported times. Of the
+// plans tied with the proven optimum the canonical one is returned (the tie
+// rule of docs/model.md §5), found by the exact search.
 
 #include "hrc/milp_allocator.hpp"
 
