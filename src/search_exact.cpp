@@ -392,8 +392,10 @@ ExactSearch::PathChoice ExactSearch::best_path(int st, int e, std::uint32_t mask
 }
 
 // The best split of a segment whose duration is within `bound`: least sum,
-// then the human's part first in the key order, then the robot's. Its words
-// are appended to words_ (joint task `e` closing both).
+// then the human's part first in the key order, then the robot's. Returned as
+// a node without a child: makespan = the segment's duration, total = its sum
+// (infinite makespan: no split fits); its words are appended to words_ (joint
+// task `e` closing both).
 ExactSearch::Node ExactSearch::best_split(int from, int e, std::uint32_t mask, double bound) {
     const bool first = from == j_;
     const int hs = first ? j_ : from, rs = first ? j_ + 1 : from;
