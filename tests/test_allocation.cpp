@@ -242,6 +242,10 @@ TEST_CASE("every allocator returns the canonical plan among equally good ones", 
     std::mt19937_64 rng(test::property_seed + 12);
     std::uniform_int_distribution<int> size(1, 6), kind(0, 3), grid(0, 1);
     auto allocators = test::every_allocator();
+#if HRC_HAS_GLPK
+    // GLPK's own plan, canonicalised by a second search rather than taken from the incumbent.
+    allocators.emplace_back("milp, greedy incumbent", make_milp_allocator({}, {.incumbent = MilpIncumbent::greedy}));
+#endif
     int tied = 0;
     for (int c = 0; c < test::property_cases; ++c) {
         const int n = size(rng), k = kind(rng);
