@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace hrc {
 namespace {
@@ -84,7 +85,11 @@ Plan SearchAllocator::solve(const AllocationProblem& problem) {
     if (too_big) return finish(SolveStatus::heuristic);
     try {
         const Plan heuristic = plan;
-        set_sequences(exact_.solve(problem, deadline));
+        detail::ExactSearch::Result exact = exact_.solve(problem, deadline);
+        set_sequences(std::move(exact.sequence));
+        // The re-simulated plan must have the cost the search found.
+        if (std::abs(plan.makespan - exact.makespan) > 1e-6 || std::abs(plan.total - exact.total) > 1e-6)
+            throw SolverError("search allocator: internal error, the plan does not have the cost the search found");
         if (have_heuristic && lex_better(heuristic.makespan, heuristic.total, plan.makespan, plan.total))
             throw SolverError("search allocator: internal error, the heuristic beat the exact search");
     } catch (const detail::SearchTimeUp&) {

@@ -76,7 +76,7 @@ ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     return size;
 }
 
-std::array<std::vector<int>, 2> ExactSearch::solve(const AllocationProblem& problem, Clock::time_point deadline) {
+ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
     work_ = 0;
@@ -95,7 +95,8 @@ std::array<std::vector<int>, 2> ExactSearch::solve(const AllocationProblem& prob
 
     // Points: free singles, joints, the human's and the robot's path starts.
     n_points_ = s_ + j_ + 2;
-    std::vector<Vec2> point(static_cast<std::size_t>(n_points_));
+    std::vector<Vec2>& point = point_;
+    point.resize(static_cast<std::size_t>(n_points_));
     for (int s = 0; s < s_; ++s) point[s] = problem.tasks[single_[s]].pos;
     for (int j = 0; j < j_; ++j) point[joint_point(j)] = problem.tasks[joint_[j]].pos;
     forced_joint_ = -1;
@@ -153,19 +154,17 @@ std::array<std::vector<int>, 2> ExactSearch::solve(const AllocationProblem& prob
     words_.clear();
     const int root = visit(j_, all_joints, all_singles, optimum);
 
-    std::array<std::vector<int>, 2> seq;
-    for (int a = 0; a < 2; ++a) {
-        if (first[a] >= 0 && !problem.tasks[first[a]].joint) seq[a].push_back(first[a]);
-        std::vector<int> rest;
-        full_word(nodes_[static_cast<std::size_t>(root)], a, rest);
-        seq[a].insert(seq[a].end(), rest.begin(), rest.end());
-    }
-    // The re-simulated plan must have the cost the tables claim.
-    const auto schedule = schedule_plan(problem, seq[0], seq[1]);
+    Result result;
     const Node& r = nodes_[static_cast<std::size_t>(root)];
-    if (!schedule || std::abs(schedule->makespan - r.makespan) > 1e-6 || std::abs(schedule->total - r.total) > 1e-6)
-        throw SolverError("search allocator: internal error, the plan does not have the cost the search found");
-    return seq;
+    for (int a = 0; a < 2; ++a) {
+        full_word(r, a, word_a_);
+        auto& seq = result.sequence[static_cast<std::size_t>(a)];
+        if (first[a] >= 0 && !problem.tasks[first[a]].joint) seq.push_back(first[a]);
+        seq.insert(seq.end(), word_a_.begin(), word_a_.end());
+    }
+    result.makespan = r.makespan;
+    result.total = r.total;
+    return result;
 }
 
 void ExactSearch::build_paths() {

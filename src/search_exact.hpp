@@ -30,11 +30,17 @@ ExactSearchSize exact_search_size(const AllocationProblem& problem);
 /// per thread).
 class ExactSearch {
 public:
-    /// The canonical optimal plan's sequences. `problem` must be valid, have a
-    /// task, and forced first tasks some plan satisfies. Throws SearchTimeUp
-    /// when `deadline` passes, SolverError on an internal inconsistency.
-    std::array<std::vector<int>, 2> solve(const AllocationProblem& problem,
-                                          std::chrono::steady_clock::time_point deadline);
+    /// The canonical optimal plan's sequences and the cost the search found
+    /// for them (which their re-simulation must confirm).
+    struct Result {
+        std::array<std::vector<int>, 2> sequence;
+        double makespan = 0;  // [s]
+        double total = 0;     // [s]
+    };
+    /// `problem` must be valid, have a task, and forced first tasks some plan
+    /// satisfies. Throws SearchTimeUp when `deadline` passes, SolverError on an
+    /// internal inconsistency.
+    Result solve(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
 
 private:
     // An agent's path through single tasks, relative to its segment's start:
@@ -76,6 +82,7 @@ private:
     std::array<bool, 2> empty_first_{};  // the agent's first segment is empty (forced to a joint task)
     std::array<Label, 2> base_{};        // each agent's forced single task, if any, as a path start
     int n_points_ = 0;
+    std::vector<Vec2> point_;
     std::vector<double> time_;  // travel times between points [s]
     double tt(int a, int b) const { return time_[static_cast<std::size_t>(a * n_points_ + b)]; }
     int joint_point(int j) const { return s_ + j; }
