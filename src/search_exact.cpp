@@ -202,8 +202,8 @@ void ExactSearch::build_paths() {
                 double best = inf;
                 for (std::uint32_t lasts = mask; lasts; lasts &= lasts - 1) {
                     const int last = lowest(lasts);
-                    best = std::min(best, path_[mask * us + static_cast<std::size_t>(last)] +
-                                              (to >= 0 ? tt(last, to) : 0.0));
+                    best = std::min(best,
+                                    path_[mask * us + static_cast<std::size_t>(last)] + (to >= 0 ? tt(last, to) : 0.0));
                 }
                 row[mask] = best;
             }
@@ -334,8 +334,7 @@ void ExactSearch::prune(int last, std::size_t begin) {
             if (k == i) continue;
             const Label a = labels_[begin + k];
             if (a.len > b.len + tie || a.sum > b.sum + tie) continue;
-            if (a.sum < b.sum - tie ||
-                path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
+            if (a.sum < b.sum - tie || path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
                 keep_[i] = 0;
         }
     }

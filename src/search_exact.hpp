@@ -68,8 +68,8 @@ private:
     // starts with (each agent's tasks in it, ending with the joint task) and
     // the state after it.
     struct Node {
-        double makespan = 0;  // [s]
-        double total = 0;     // [s]
+        double makespan = 0;                          // [s]
+        double total = 0;                             // [s]
         std::array<std::uint32_t, 2> begin{}, end{};  // each agent's segment in words_
         int child = -1;                               // the next node, -1 = none
     };

@@ -21,7 +21,7 @@ bool better(const Cost& a, const Cost& b) { return lex_better(a.makespan, a.tota
 // Heuristic: joint order plus, per agent and segment, a list of single tasks.
 
 struct SlotPlan {
-    std::vector<int> joints;                          // problem task indices, in order
+    std::vector<int> joints;                            // problem task indices, in order
     std::array<std::vector<std::vector<int>>, 2> slot;  // [agent][segment 0..J] singles
 };
 
@@ -181,7 +181,6 @@ SlotPlan heuristic_plan(const AllocationProblem& problem, Clock::time_point dead
     }
     return plan;
 }
-
 
 }  // namespace
 

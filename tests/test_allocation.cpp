@@ -234,7 +234,8 @@ void force_random(std::mt19937_64& rng, AllocationProblem& p, int kind) {
 
 }  // namespace
 
-TEST_CASE("every allocator returns the canonical plan among equally good ones", "[allocation][search][milp][property]") {
+TEST_CASE("every allocator returns the canonical plan among equally good ones",
+          "[allocation][search][milp][property]") {
     // Brute force lists every optimal plan; the allocators must return the one
     // of the tie rule (docs/model.md §5). Grid instances tie often; after a
     // joint task both agents stand on the same point, so swapping their

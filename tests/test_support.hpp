@@ -141,7 +141,8 @@ inline BruteForceOptima brute_force_optima(const AllocationProblem& problem) {
         do {
             std::sort(r.begin(), r.end());
             do {
-                if (const auto sched = schedule_plan(problem, h, r)) all.push_back({sched->makespan, sched->total, {h, r}});
+                if (const auto sched = schedule_plan(problem, h, r))
+                    all.push_back({sched->makespan, sched->total, {h, r}});
             } while (std::next_permutation(r.begin(), r.end()));
         } while (std::next_permutation(h.begin(), h.end()));
     }
