@@ -267,8 +267,9 @@ int experiment(const ExperimentArgs& a) {
     callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
     const std::string allocator_name = a.model.allocator;
     const AllocatorOptions per_solve{.time_limit = settings.allocator_time_limit};
-    run_trials(settings, layouts, todo, jobs,
-               [&] { return make_named_allocator(allocator_name, per_solve, "--allocator"); }, callbacks);
+    run_trials(
+        settings, layouts, todo, jobs, [&] { return make_named_allocator(allocator_name, per_solve, "--allocator"); },
+        callbacks);
     progress.update(fresh.size(), todo.size(), true);
     if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error");
     if (interrupted.load()) {
