@@ -11,6 +11,7 @@ option(HRC_BUILD_TESTS "Build hrc's tests" ${hrc_top_level})
 option(HRC_BUILD_APPS "Build the hrc command-line tool" ${hrc_top_level})
 option(HRC_BUILD_BENCHMARKS "Build hrc_bench (Google Benchmark)" ${hrc_top_level})
 option(HRC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(HRC_FUZZ "Build the libFuzzer harnesses (clang; scripts/fuzz)" OFF)
 
 if(hrc_top_level AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -29,6 +30,13 @@ add_library(hrc_warnings INTERFACE)
 target_compile_options(hrc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 if(HRC_SANITIZE)
   target_compile_options(hrc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                -fno-sanitize-recover=undefined)
+  target_link_options(hrc_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(HRC_FUZZ)
+  # Coverage instrumentation for libFuzzer in hrc itself, plus the sanitizers
+  # that turn silent memory errors and undefined behaviour into crashes.
+  target_compile_options(hrc_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                                                 -fno-sanitize-recover=undefined)
   target_link_options(hrc_warnings INTERFACE -fsanitize=address,undefined)
 endif()

@@ -1,9 +1,9 @@
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
-
 
 #include <sched.h>
 
@@ -59,12 +59,18 @@ std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view l
     // layouts are added to the folder.
     std::uint64_t name_hash = 0xcbf29ce484222325ull;
     for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
-    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash, static_cast<std::uint64_t>(robot)});
+    // The top 53 bits: every seed in the CSV is an integer a double holds
+    // exactly, so R, pandas and jq read it unchanged and it replays the trial.
+    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash, static_cast<std::uint64_t>(robot)}) >>
+           11;
 }
 
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts) {
     if (settings.participants < 1)
         throw ParameterError("participants " + std::to_string(settings.participants) + " must be >= 1");
+    if (settings.seed > max_seed)
+        throw ParameterError("seed " + std::to_string(settings.seed) + " must be at most 2^53 - 1 = " +
+                             std::to_string(max_seed));
     std::vector<TrialSpec> trials;
     for (int p = 0; p < settings.participants; ++p) {
         // Participants alternate between the two between-subjects conditions.
@@ -112,7 +118,7 @@ std::string number(double x) {
 std::string csv_header(bool timings) {
     std::string h =
         "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,"
-        "replans,error_rate,status";
+        "single_tasks,replans,error_rate,status";
     if (timings) h += ",allocator_ms";
     return h;
 }
@@ -123,16 +129,16 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s.reserve(128);
     s += std::to_string(row.spec.participant);
     s += ',';
-    s += row.spec.condition;
+    s += csv_quote(row.spec.condition);
     s += ',';
     s += to_string(row.spec.robot);
     s += ',';
-    s += row.layout_name;
+    s += csv_quote(row.layout_name);  // a file name may hold a comma
     s += ',';
     s += std::to_string(row.spec.seed);
     s += ',';
     s += number(r.completion_time);
-    for (int v : {r.robot_single, r.human_single, r.both_single, r.contested, r.replans}) {
+    for (int v : {r.robot_single, r.human_single, r.both_single, r.contested, r.single_tasks, r.replans}) {
         s += ',';
         s += std::to_string(v);
     }

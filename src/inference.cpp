@@ -29,8 +29,10 @@ constexpr int max_headings = 65536;
 
 // The update's kernel. On x86-64 it is also compiled for AVX2 and picked at
 // load time (an ifunc): the two clones do the same IEEE operations in the same
-// order (no FMA, no reassociation), so they give the same bits.
-#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
+// order (no FMA, no reassociation), so they give the same bits. Not with
+// clang (the fuzz build, scripts/fuzz): clang 14 refuses clones of a function
+// declared before.
+#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute) && !defined(__clang__)
 #if __has_attribute(target_clones)
 #define HRC_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
 #endif

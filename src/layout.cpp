@@ -17,7 +17,29 @@ namespace {
 
 using nlohmann::json;
 
-std::string json_quoted(std::string_view s) { return json(std::string(s)).dump(); }
+std::string json_quoted(std::string_view s) {
+    return json(std::string(s)).dump(-1, ' ', true, json::error_handler_t::replace);
+}
+
+/// A JSON value as it goes into a one-line message: ASCII, at most 80 characters.
+std::string shown(const json& value) {
+    const std::string text = value.dump(-1, ' ', true, json::error_handler_t::replace);
+    return text.size() <= 80 ? text : text.substr(0, 77) + "...";
+}
+
+/// "line L, column C" of byte `offset` (1-based) of `text`.
+std::string text_position(std::string_view text, std::size_t offset) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < offset && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
 
 [[noreturn]] void fail(std::string_view source, const std::string& what) {
     throw InputError(std::string(source) + ": " + what);
@@ -34,9 +56,9 @@ bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y())
 
 Vec2 read_point(const json& value, std::string_view source, const std::string& key) {
     if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number())
-        fail(source, key + " must be an array of two numbers, got " + value.dump());
+        fail(source, key + " must be an array of two numbers, got " + shown(value));
     Vec2 p(value[0].get<double>(), value[1].get<double>());
-    if (!finite(p)) fail(source, key + " " + value.dump() + " is not finite");
+    if (!finite(p)) fail(source, key + " " + shown(value) + " is not finite");
     return p;
 }
 
@@ -77,8 +99,16 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
     json doc;
     try {
         doc = json::parse(json_text);
-    } catch (const json::exception& e) {
-        fail(source, std::string("not valid JSON: ") + e.what());
+    } catch (const json::parse_error& e) {
+        // Our own words, not the library's text (which echoes the bytes read, binary ones too).
+        if (e.byte > json_text.size())
+            fail(source, json_text.find_first_not_of(" \t\r\n") == std::string_view::npos
+                             ? "not valid JSON: the file is empty"
+                             : "not valid JSON: it ends early (" + text_position(json_text, json_text.size()) + ")");
+        const std::size_t from = e.byte > 16 ? e.byte - 16 : 0;
+        const std::string_view near = json_text.substr(from, e.byte - from);
+        fail(source, std::string(e.id == 406 ? "not valid JSON (a number out of range" : "not valid JSON (syntax error") +
+                         " at " + text_position(json_text, e.byte) + ", after " + quoted_excerpt(near) + ")");
     }
     if (!doc.is_object()) fail(source, "the top level must be a JSON object, got " + std::string(doc.type_name()));
     reject_unknown_keys(doc, {"name", "human", "robot", "speed", "tasks"}, source, "");
@@ -86,7 +116,7 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
     Layout layout;
     layout.name = std::string(default_name);
     if (doc.contains("name")) {
-        if (!doc["name"].is_string()) fail(source, "name must be a string, got " + doc["name"].dump());
+        if (!doc["name"].is_string()) fail(source, "name must be a string, got " + shown(doc["name"]));
         layout.name = doc["name"].get<std::string>();
     }
     for (const char* key : {"human", "robot", "tasks"})
@@ -95,22 +125,22 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
     layout.robot = read_point(doc["robot"], source, "robot");
     if (doc.contains("speed")) {
         const json& s = doc["speed"];
-        if (!s.is_number()) fail(source, "speed must be a number, got " + s.dump());
+        if (!s.is_number()) fail(source, "speed must be a number, got " + shown(s));
         layout.speed = s.get<double>();
         if (!(std::isfinite(layout.speed) && layout.speed > 0))
-            fail(source, "speed " + s.dump() + " must be a finite number > 0");
+            fail(source, "speed " + shown(s) + " must be a finite number > 0");
     }
     const json& tasks = doc["tasks"];
-    if (!tasks.is_array()) fail(source, "tasks must be an array, got " + tasks.dump());
+    if (!tasks.is_array()) fail(source, "tasks must be an array, got " + shown(tasks));
     for (std::size_t i = 0; i < tasks.size(); ++i) {
         const json& t = tasks[i];
         const std::string where = "tasks[" + std::to_string(i) + "]";
-        if (!t.is_object()) fail(source, where + " must be an object, got " + t.dump());
+        if (!t.is_object()) fail(source, where + " must be an object, got " + shown(t));
         reject_unknown_keys(t, {"id", "type", "pos"}, source, where + ": ");
         for (const char* key : {"id", "type", "pos"})
             if (!t.contains(key)) fail(source, where + ": missing key \"" + key + "\"");
         Task task;
-        if (!t["id"].is_string()) fail(source, where + ".id must be a string, got " + t["id"].dump());
+        if (!t["id"].is_string()) fail(source, where + ".id must be a string, got " + shown(t["id"]));
         task.id = t["id"].get<std::string>();
         const json& type = t["type"];
         if (type == "single")
@@ -118,7 +148,7 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
         else if (type == "joint")
             task.kind = TaskKind::joint;
         else
-            fail(source, where + ".type " + type.dump() + " must be \"single\" or \"joint\"");
+            fail(source, where + ".type " + shown(type) + " must be \"single\" or \"joint\"");
         task.pos = read_point(t["pos"], source, where + ".pos");
         layout.tasks.push_back(std::move(task));
     }

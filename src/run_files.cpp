@@ -1,11 +1,14 @@
 // Run files: settings beside the CSV, reading rows back, merging shards, summaries.
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/run_files.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -29,19 +32,58 @@ std::uint64_t fnv1a(std::string_view s) {
     return h;
 }
 
-std::vector<std::string_view> split(std::string_view row) {
-    std::vector<std::string_view> out;
-    std::size_t start = 0;
-    for (;;) {
-        const auto comma = row.find(',', start);
-        out.push_back(row.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-        if (comma == std::string_view::npos) break;
-        start = comma + 1;
+/// A JSON value as it goes into a one-line message: short, printable.
+std::string shown(const ojson& v) {
+    const std::string text = v.dump(-1, ' ', false, ojson::error_handler_t::replace);
+    return text.size() <= 80 ? text : text.substr(0, 77) + "...";
+}
+
+std::string difference(const ojson& file, const ojson& now, const std::string& where) {
+    const std::string at = where.empty() ? "settings" : where;
+    if (file.type() != now.type() || (!file.is_object() && !file.is_array())) {
+        if (file == now) return "";
+        return at + ": " + shown(file) + " in the file, " + shown(now) + " now";
     }
-    return out;
+    if (file.is_array()) {
+        for (std::size_t i = 0; i < file.size() && i < now.size(); ++i) {
+            std::string d = difference(file[i], now[i], where + "[" + std::to_string(i) + "]");
+            if (!d.empty()) return d;
+        }
+        if (file.size() != now.size())
+            return at + ": " + std::to_string(file.size()) + " entries in the file, " + std::to_string(now.size()) +
+                   " now";
+        return "";
+    }
+    for (const auto& [key, value] : now.items()) {
+        const std::string path = where.empty() ? key : where + "." + key;
+        if (!file.contains(key)) return path + ": missing in the file, " + shown(value) + " now";
+        std::string d = difference(file[key], value, path);
+        if (!d.empty()) return d;
+    }
+    for (const auto& [key, value] : file.items())
+        if (!now.contains(key))
+            return (where.empty() ? key : where + "." + key) + ": " + shown(value) + " in the file, not a setting now";
+    return "";
 }
 
 }  // namespace
+
+void RowsHash::add(std::string_view row) {
+    for (unsigned char c : row) value = (value ^ c) * 0x100000001b3ull;
+    value = (value ^ static_cast<unsigned char>('\n')) * 0x100000001b3ull;
+}
+
+std::string RowsHash::hex() const { return hex64(value); }
+
+std::string settings_difference(std::string_view file, std::string_view now) {
+    if (file == now) return "";
+    try {
+        const std::string d = difference(ojson::parse(file), ojson::parse(now), "");
+        return d.empty() ? "settings: formatted differently" : d;
+    } catch (const ojson::exception&) {
+        return "settings: not valid JSON in the file";
+    }
+}
 
 std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLayout>& layouts) {
     ojson j;
@@ -88,75 +130,135 @@ void write_meta(const std::filesystem::path& csv, const RunMeta& meta) {
     j["end"] = meta.end;
     j["total"] = meta.total;
     j["timings"] = meta.timings;
+    j["rows"] = meta.rows;
+    j["rows_fnv1a"] = meta.rows_fnv1a;
     const auto path = meta_path(csv);
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path.string() + ": cannot write");
+    const std::filesystem::path tmp = path.string() + ".tmp";
+    {
+        errno = 0;
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
+        out << j.dump(2) << "\n";
+        if (!out.flush()) throw InputError(tmp.string() + ": cannot write (" + os_reason() + ")");
+    }
+    // A rename replaces the old settings at once: an interruption never leaves half a file.
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::error_code ignored;
+        std::filesystem::remove(tmp, ignored);
+        throw InputError(path.string() + ": cannot write (" + ec.message() + ")");
+    }
+}
+
+RunMeta parse_meta(std::string_view text, std::string_view source) {
+    const std::string name(source);
+    const auto bad = [&](const std::string& why) {
+        return InputError(name + ": not a valid run settings file (" + why + ")");
+    };
+    ojson j;
+    try {
+        j = ojson::parse(text);
+    } catch (const ojson::parse_error& e) {
+        throw bad("not valid JSON at byte " + std::to_string(e.byte));
+    }
+    if (!j.is_object()) throw bad("the top level is not a JSON object");
+    const auto need = [&](const char* key, bool (ojson::*is)() const noexcept, const char* what) -> const ojson& {
+        if (!j.contains(key)) throw bad("no \"" + std::string(key) + "\"");
+        const ojson& v = j[key];
+        if (!(v.*is)()) throw bad("\"" + std::string(key) + "\" is not " + what);
+        return v;
+    };
+    RunMeta m;
+    if (!need("settings", &ojson::is_object, "an object").is_object()) throw bad("settings");
+    m.settings = j["settings"].dump();
+    try {
+        m.shard = parse_shard(need("shard", &ojson::is_string, "a string").get<std::string>());
+    } catch (const ParameterError&) {
+        throw bad("\"shard\" " + shown(j["shard"]) + " is not K/N");
+    }
+    m.begin = need("begin", &ojson::is_number_unsigned, "a non-negative integer").get<std::size_t>();
+    m.end = need("end", &ojson::is_number_unsigned, "a non-negative integer").get<std::size_t>();
+    m.total = need("total", &ojson::is_number_unsigned, "a non-negative integer").get<std::size_t>();
+    m.timings = need("timings", &ojson::is_boolean, "true or false").get<bool>();
+    if (j.contains("rows") || j.contains("rows_fnv1a")) {
+        m.rows = need("rows", &ojson::is_number_unsigned, "a non-negative integer").get<std::size_t>();
+        m.rows_fnv1a = need("rows_fnv1a", &ojson::is_string, "a string").get<std::string>();
+    }
+    if (m.begin > m.end || m.end > m.total) throw InputError(name + ": begin/end/total are inconsistent");
+    if (m.rows > m.end - m.begin) throw InputError(name + ": rows is more than the shard's trials");
+    return m;
 }
 
 RunMeta read_meta(const std::filesystem::path& csv) {
     const auto path = meta_path(csv);
+    errno = 0;
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open the run's settings file (written beside the CSV by --out)");
-    RunMeta m;
-    try {
-        const ojson j = ojson::parse(in);
-        m.settings = j.at("settings").dump();
-        m.shard = parse_shard(j.at("shard").get<std::string>());
-        m.begin = j.at("begin").get<std::size_t>();
-        m.end = j.at("end").get<std::size_t>();
-        m.total = j.at("total").get<std::size_t>();
-        m.timings = j.at("timings").get<bool>();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw InputError(path.string() + ": not a valid run settings file: " + e.what());
-    }
-    if (m.begin > m.end || m.end > m.total) throw InputError(path.string() + ": begin/end/total are inconsistent");
-    return m;
+    if (!in)
+        throw InputError(path.string() + ": cannot open the run's settings file (" + os_reason() +
+                         "; hrc experiment --out writes it beside the CSV)");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw InputError(path.string() + ": cannot read (" + os_reason() + ")");
+    return parse_meta(text.str(), path.string());
 }
 
-TrialCsv read_trial_csv(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open");
-    std::stringstream buf;
-    buf << in.rdbuf();
-    const std::string text = buf.str();
+TrialCsv parse_trial_csv(std::string_view text, std::string_view source) {
     TrialCsv csv;
-    std::size_t start = 0;
+    std::size_t columns = 0;
     bool first = true;
-    while (start < text.size()) {
-        const auto nl = text.find('\n', start);
-        if (nl == std::string::npos) {
-            csv.torn = true;  // a row cut off by an interruption
-            break;
+    CsvOptions options;
+    options.allow_torn_end = true;
+    read_csv(text, source, [&](const CsvRecord& r) {
+        if (!r.terminated) {  // a row cut off by an interruption
+            csv.torn = true;
+            return;
         }
-        std::string line = text.substr(start, nl - start);
-        start = nl + 1;
         if (first) {
-            csv.header = std::move(line);
+            csv.header = std::string(r.raw);
+            columns = r.fields.size();
             first = false;
-        } else {
-            csv.rows.push_back(std::move(line));
+            return;
         }
-    }
-    if (csv.header.empty()) throw InputError(path.string() + ": no header line");
+        if (r.fields.size() != columns)
+            throw InputError(std::string(source) + ":" + std::to_string(r.line) + ": " +
+                             std::to_string(r.fields.size()) + " fields, the header has " + std::to_string(columns));
+        csv.rows.emplace_back(r.raw);
+        csv.lines.push_back(r.line);
+    }, options);
+    if (first) throw InputError(std::string(source) + ": no header line");
     return csv;
 }
 
+TrialCsv read_trial_csv(const std::filesystem::path& path) {
+    return parse_trial_csv(read_file_text(path, "trial CSV"), path.string());
+}
+
+void check_trial_header(std::string_view header, std::string_view expected, std::string_view source) {
+    if (header == expected) return;
+    const auto have = split_csv_record(header, source), want = split_csv_record(expected, source);
+    std::string what;
+    for (std::size_t i = 0; i < want.size() && what.empty(); ++i)
+        if (i >= have.size() || have[i] != want[i])
+            what = "column " + std::to_string(i + 1) + " is " +
+                   (i < have.size() ? quoted_excerpt(have[i]) : std::string("missing")) + ", expected \"" + want[i] +
+                   "\"";
+    if (what.empty()) what = "it has " + std::to_string(have.size()) + " columns, expected " + std::to_string(want.size());
+    throw InputError(std::string(source) + ": its header differs from this hrc's (" + what +
+                     "): written by another version of hrc or with other options; this hrc writes " +
+                     std::string(expected));
+}
+
 std::string trial_key(std::string_view row) {
-    std::size_t pos = 0;
-    for (int field = 0; field < 4; ++field) {
-        pos = row.find(',', pos);
-        if (pos == std::string_view::npos) return std::string(row);
-        ++pos;
-    }
-    return std::string(row.substr(0, pos - 1));
+    const auto fields = split_csv_record(row, "trial row");
+    std::string key;
+    for (std::size_t i = 0; i < 4 && i < fields.size(); ++i) key += (i ? "," : "") + csv_quote(fields[i]);
+    return key;
 }
 
 std::string trial_key(const TrialSpec& spec, std::string_view layout_name) {
-    return std::to_string(spec.participant) + "," + std::string(spec.condition) + "," +
-           std::string(to_string(spec.robot)) + "," + std::string(layout_name);
+    return std::to_string(spec.participant) + "," + csv_quote(spec.condition) + "," +
+           std::string(to_string(spec.robot)) + "," + csv_quote(layout_name);
 }
 
 RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostream& out) {
@@ -193,33 +295,48 @@ RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostr
         expected_begin = m.end;
         files.push_back(read_trial_csv(shards[i]));
         const TrialCsv& csv = files.back();
+        check_trial_header(csv.header, csv_header(m.timings), name);
         if (header.empty()) header = csv.header;
-        if (csv.header != header) throw InputError(name + ": its header differs from the other shards'");
         if (csv.torn || csv.rows.size() != m.end - m.begin)
             throw InputError(name + ": has " + std::to_string(csv.rows.size()) + " complete rows, expected " +
                              std::to_string(m.end - m.begin) + " (an interrupted shard: run it again with --resume)");
+        RowsHash hash;
+        for (std::size_t r = 0; r < m.rows; ++r) hash.add(csv.rows[r]);
+        if (hash.hex() != m.rows_fnv1a)
+            throw InputError(name + ": its rows were changed after hrc wrote them (their checksum differs from " +
+                             meta_path(shards[i]).string() + ")");
         for (const auto& row : csv.rows)
             if (!seen.insert(trial_key(row)).second)
                 throw InputError(name + ": trial " + trial_key(row) + " appears twice");
     }
     if (expected_begin != first.total) throw InputError("merge: the shards do not cover every trial");
     out << header << '\n';
+    RowsHash hash;
     for (const auto& csv : files)
-        for (const auto& row : csv.rows) out << row << '\n';
+        for (const auto& row : csv.rows) {
+            out << row << '\n';
+            hash.add(row);
+        }
     RunMeta merged = first;
     merged.shard = {1, 1};
     merged.begin = 0;
     merged.end = first.total;
+    merged.rows = first.total;
+    merged.rows_fnv1a = hash.hex();
     return merged;
 }
 
-std::string summary_table(const std::vector<std::string>& rows, const std::vector<NamedLayout>& layouts) {
-    std::map<std::string, int> singles;
-    for (const auto& l : layouts) {
-        int s = 0;
-        for (const auto& t : l.layout.tasks) s += is_joint(t) ? 0 : 1;
-        singles[l.name] = s;
-    }
+std::string summary_table(const std::vector<std::string>& rows) {
+    // Columns by name, from the header this hrc writes.
+    const auto names = split_csv_record(csv_header(false));
+    const auto col = [&](std::string_view name) {
+        for (std::size_t i = 0; i < names.size(); ++i)
+            if (names[i] == name) return i;
+        throw Error("summary_table: no column " + std::string(name));
+    };
+    const std::size_t c_robot = col("robot"), c_time = col("completion_time"), c_rs = col("robot_single"),
+                      c_cont = col("contested"), c_singles = col("single_tasks"), c_err = col("error_rate"),
+                      c_status = col("status");
     struct Acc {
         int trials = 0, failed = 0;
         double sum = 0, sum2 = 0;
@@ -229,23 +346,26 @@ std::string summary_table(const std::vector<std::string>& rows, const std::vecto
     };
     std::map<std::string, Acc> acc;
     std::vector<std::string> order = {"fixed", "reactive", "oracle", "bayesian"};
+    // Rows come from this hrc (fresh or checked on resume); a field that is
+    // not a number counts as 0 rather than aborting the summary.
+    const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
     for (const auto& row : rows) {
-        const auto f = split(row);
-        if (f.size() < 13) continue;
-        Acc& a = acc[std::string(f[2])];
+        const auto f = split_csv_record(row, "trial row");
+        if (f.size() < names.size()) continue;
+        Acc& a = acc[f[c_robot]];
         ++a.trials;
-        if (f[12] != "ok") {
+        if (f[c_status] != "ok") {
             ++a.failed;
             continue;
         }
-        const double t = std::stod(std::string(f[5]));
+        const double t = num(f[c_time]);
         a.sum += t;
         a.sum2 += t * t;
-        a.robot_single += std::stol(std::string(f[6]));
-        a.contested += std::stol(std::string(f[9]));
-        a.single_tasks += singles[std::string(f[3])];
-        if (!f[11].empty()) {
-            a.error_sum += std::stod(std::string(f[11]));
+        a.robot_single += static_cast<long>(num(f[c_rs]));
+        a.contested += static_cast<long>(num(f[c_cont]));
+        a.single_tasks += static_cast<long>(num(f[c_singles]));
+        if (!f[c_err].empty()) {
+            a.error_sum += num(f[c_err]);
             ++a.error_n;
         }
     }

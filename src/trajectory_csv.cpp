@@ -2,6 +2,7 @@
 
 #include "hrc/trajectory_csv.hpp"
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 
 #include <array>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <istream>
 #include <ostream>
+#include <sstream>
 #include <vector>
 
 namespace hrc {
@@ -27,18 +29,6 @@ std::string_view trim(std::string_view s) {
     return s.substr(first, last - first + 1);
 }
 
-std::vector<std::string_view> split(std::string_view line) {
-    std::vector<std::string_view> fields;
-    std::size_t start = 0;
-    for (;;) {
-        const auto comma = line.find(',', start);
-        fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? line.size() - start
-                                                                                 : comma - start)));
-        if (comma == std::string_view::npos) return fields;
-        start = comma + 1;
-    }
-}
-
 std::string quoted(std::string_view s) {
     std::string out;
     out.reserve(s.size() + 2);
@@ -46,16 +36,6 @@ std::string quoted(std::string_view s) {
     out.append(s);
     out.push_back('"');
     return out;
-}
-
-std::string csv_field(std::string_view s) {
-    if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += c;
-    }
-    return out + "\"";
 }
 
 }  // namespace
@@ -67,20 +47,17 @@ std::string format_number(double value) {
     return std::string(buf.data(), res.ptr);
 }
 
-Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
+Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) {
     static constexpr std::array<std::string_view, 3> names = {"t", "x", "y"};
     std::array<std::size_t, 3> column{};
     std::size_t n_fields = 0;
     bool have_header = false;
     Trajectory out;
-    std::string text;
-    long line = 0;
-    while (std::getline(in, text)) {
-        ++line;
-        std::string_view view = text;
-        if (line == 1 && view.starts_with("\xEF\xBB\xBF")) view.remove_prefix(3);  // UTF-8 BOM
-        if (trim(view).empty()) continue;
-        const auto fields = split(view);
+    read_csv(text, source, [&](const CsvRecord& record) {
+        const long line = static_cast<long>(record.line);
+        std::vector<std::string_view> fields;
+        for (const auto& f : record.fields) fields.push_back(trim(f));
+        if (fields.size() == 1 && fields[0].empty()) return;  // a blank line (spaces only)
         if (!have_header) {
             for (std::size_t c = 0; c < names.size(); ++c) {
                 std::size_t found = fields.size();
@@ -92,12 +69,13 @@ Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
                 }
                 if (found == fields.size())
                     fail(source, line,
-                         "header " + quoted(trim(view)) + " has no column " + quoted(names[c]) + " (expected t,x,y)");
+                         "header " + quoted_excerpt(trim(record.raw)) + " has no column " + quoted(names[c]) +
+                             " (expected t,x,y)");
                 column[c] = found;
             }
             n_fields = fields.size();
             have_header = true;
-            continue;
+            return;
         }
         if (fields.size() != n_fields)
             fail(source, line,
@@ -112,25 +90,29 @@ Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
             if (res.ec == std::errc::result_out_of_range && res.ptr == f.data() + f.size())
                 v[c] = std::strtod(std::string(f).c_str(), nullptr);  // overflow: inf; underflow: 0 or subnormal
             else if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
-                fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not a number");
+                fail(source, line, "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not a number");
             if (!std::isfinite(v[c]))
-                fail(source, line, "column " + std::string(names[c]) + ": " + quoted(shown) + " is not finite");
+                fail(source, line, "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not finite");
         }
         if (!out.empty() && v[0] < out.back().t)
             fail(source, line,
                  "t = " + format_number(v[0]) + " is less than the previous row's t = " + format_number(out.back().t));
         out.push_back({v[0], Vec2(v[1], v[2])});
-    }
-    if (in.bad()) fail(source, 0, "read error");
+    });
     if (!have_header) fail(source, 0, "empty: expected a header t,x,y and at least one row");
     if (out.empty()) fail(source, 0, "no data rows after the header (expected at least one t,x,y row)");
     return out;
 }
 
+Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) fail(source, 0, "read error");
+    return parse_trajectory_csv(text.str(), source);
+}
+
 Trajectory read_trajectory_csv(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path.string() + ": cannot open the trajectory file");
-    return parse_trajectory_csv(in, path.string());
+    return parse_trajectory_csv(read_file_text(path, "trajectory file"), path.string());
 }
 
 void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory) {
@@ -147,14 +129,14 @@ void write_belief_csv(std::ostream& out, const Layout& layout, const Trajectory&
                              std::to_string(layout.tasks.size()) + " tasks and the trajectory " +
                              std::to_string(trajectory.size()) + " points");
     out << "step,t,x,y";
-    for (const auto& task : layout.tasks) out << ',' << csv_field(task.id);
+    for (const auto& task : layout.tasks) out << ',' << csv_quote(task.id);
     out << ",map\n";
     for (std::size_t k = 0; k < trace.steps(); ++k) {
         const auto& p = trajectory[k];
         out << k << ',' << format_number(p.t) << ',' << format_number(p.pos.x()) << ',' << format_number(p.pos.y());
         for (double prob : trace.row(k)) out << ',' << format_number(prob);
         const int map = trace.map[k];
-        out << ',' << (map >= 0 ? csv_field(layout.tasks[static_cast<std::size_t>(map)].id) : std::string()) << '\n';
+        out << ',' << (map >= 0 ? csv_quote(layout.tasks[static_cast<std::size_t>(map)].id) : std::string()) << '\n';
     }
 }
 

@@ -24,3 +24,21 @@ endif()
 add_test(NAME package.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600)
+
+# Fuzz harnesses (tests/fuzz/, docs/fuzzing.md). Their committed corpus is
+# replayed by an ordinary driver with any compiler: fuzz.<harness> tests. With
+# -DHRC_FUZZ=ON (clang) the libFuzzer binaries fuzz_<harness> are built too;
+# scripts/fuzz runs them.
+file(GLOB hrc_fuzz_harnesses CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+foreach(harness IN LISTS hrc_fuzz_harnesses)
+  get_filename_component(target ${harness} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" name ${target})
+  add_executable(${target}_replay ${harness} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+  target_link_libraries(${target}_replay PRIVATE hrc::hrc hrc_warnings)
+  add_test(NAME fuzz.${name} COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
+  if(HRC_FUZZ)
+    add_executable(${target} ${harness})
+    target_link_libraries(${target} PRIVATE hrc::hrc hrc_warnings)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()

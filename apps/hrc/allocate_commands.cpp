@@ -1,4 +1,4 @@
-// `hrc allocate` and `hrc layout check`: parse, call the library, print.
+// `hrc allocate` and `hrc layouts check`: parse, call the library, print.
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -34,10 +34,10 @@ std::string format_number(double x) {
     return out.str();
 }
 
-/// "X,Y" -> a finite point; throws InputError naming the option and the value.
+/// "X,Y" -> a finite point; throws UsageError naming the option and the value.
 Vec2 parse_point(const std::string& text, const std::string& option) {
     auto bad = [&](const std::string& why) {
-        return InputError(option + ": " + json_quote(text) + " is not a point X,Y (" + why + ")");
+        return UsageError(option + ": " + json_quote(text) + " is not a point X,Y (" + why + ")");
     };
     const auto comma = text.find(',');
     if (comma == std::string::npos) throw bad("no comma");
@@ -56,7 +56,7 @@ Vec2 parse_point(const std::string& text, const std::string& option) {
 
 struct AllocateArgs {
     std::string layout;
-    std::string solver = "search";
+    std::string allocator = "search";
     std::string human_first, robot_first;
     std::string human_pos, robot_pos;
     std::vector<std::string> done;
@@ -69,23 +69,31 @@ constexpr double max_time_limit = 86400.0;
 
 void run_allocate(const AllocateArgs& args) {
     if (!(std::isfinite(args.time_limit) && args.time_limit > 0 && args.time_limit <= max_time_limit))
-        throw ParameterError("--time-limit: " + format_number(args.time_limit) +
-                             " must be a number of seconds in (0, 86400]");
-    auto allocator = make_named_allocator(args.solver, {.time_limit = args.time_limit}, "--solver");
+        throw UsageError("--time-limit: " + format_number(args.time_limit) +
+                         " must be a number of seconds in (0, 86400]");
+    auto allocator = make_named_allocator(args.allocator, {.time_limit = args.time_limit}, "--allocator");
     const Layout layout = load_layout(args.layout);
+    // A task id given on the command line that the layout lacks is a usage error.
+    const auto option_task = [&](const std::string& id, const char* option) {
+        try {
+            return require_task(layout, id, option);
+        } catch (const InputError& e) {
+            throw UsageError(e.what());
+        }
+    };
 
     LayoutState state;
-    for (const std::string& id : args.done) state.done.push_back(require_task(layout, id, "--done"));
+    for (const std::string& id : args.done) state.done.push_back(option_task(id, "--done"));
     const std::string* first_arg[2] = {&args.human_first, &args.robot_first};
     const char* first_option[2] = {"--human-first", "--robot-first"};
     const std::string* pos_arg[2] = {&args.human_pos, &args.robot_pos};
     const char* pos_option[2] = {"--human-pos", "--robot-pos"};
     for (int a = 0; a < 2; ++a) {
         if (!first_arg[a]->empty()) {
-            const TaskIndex t = require_task(layout, *first_arg[a], first_option[a]);
+            const TaskIndex t = option_task(*first_arg[a], first_option[a]);
             for (TaskIndex d : state.done)
                 if (d == t)
-                    throw InputError(std::string(first_option[a]) + ": task " + json_quote(*first_arg[a]) +
+                    throw UsageError(std::string(first_option[a]) + ": task " + json_quote(*first_arg[a]) +
                                      " is also in --done");
             state.first[static_cast<std::size_t>(a)] = t;
         }
@@ -95,7 +103,7 @@ void run_allocate(const AllocateArgs& args) {
         std::vector<bool> is_done(layout.tasks.size(), false);
         for (TaskIndex d : state.done) is_done[static_cast<std::size_t>(d)] = true;
         if (std::find(is_done.begin(), is_done.end(), false) == is_done.end())
-            throw InputError("--done: all " + std::to_string(layout.tasks.size()) + " tasks of " + args.layout +
+            throw UsageError("--done: all " + std::to_string(layout.tasks.size()) + " tasks of " + args.layout +
                              " are done, nothing to allocate");
     }
 
@@ -147,8 +155,8 @@ void run_layout_check(const std::vector<std::string>& files) {
         }
     }
     if (failed > 0)
-        throw InputError("layout check: " + std::to_string(failed) + " of " + std::to_string(files.size()) +
-                         " files failed");
+        throw InputError("layouts check: " + std::to_string(failed) + " of " + std::to_string(files.size()) +
+                         (files.size() == 1 ? " file" : " files") + " failed");
 }
 
 }  // namespace
@@ -160,9 +168,11 @@ void register_allocate(CLI::App& app) {
     CLI::App* allocate = app.add_subcommand(
         "allocate", "Optimal team task allocation for a layout (docs/model.md §5): prints the plan as one JSON object");
     allocate->add_option("LAYOUT", args->layout, "Layout file (JSON, docs/model.md §1)")->required();
-    allocate->add_option("--solver", args->solver, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
-        ->check(CLI::IsMember({"search", "milp"}))
-        ->capture_default_str();
+    CLI::Option* allocator =
+        allocate->add_option("--allocator", args->allocator, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
+            ->check(CLI::IsMember({"search", "milp"}))
+            ->capture_default_str();
+    deprecated_alias(*allocate, "--solver", allocator, args->allocator)->check(CLI::IsMember({"search", "milp"}));
     allocate->add_option("--human-first", args->human_first, "Task id forced to be the human's first task")
         ->type_name("ID");
     allocate->add_option("--robot-first", args->robot_first, "Task id forced to be the robot's first task")
@@ -181,12 +191,27 @@ void register_allocate(CLI::App& app) {
         ->capture_default_str();
     allocate->callback([args] { run_allocate(*args); });
 
-    CLI::App* layout = app.add_subcommand("layout", "Check layout files (docs/model.md §1)");
-    layout->require_subcommand(1);
+}
+
+void register_layout_check(CLI::App& app) {
+    // `hrc layouts check` sits with generate, select and svg; `hrc layout
+    // check` is its deprecated spelling (hidden from --help).
     auto files = std::make_shared<std::vector<std::string>>();
-    CLI::App* check = layout->add_subcommand("check", "Validate layout files (docs/model.md §1): one line per file");
-    check->add_option("FILE", *files, "Layout files")->required();
+    CLI::App* layouts = app.get_subcommand("layouts");
+    CLI::App* check =
+        layouts->add_subcommand("check", "Validate layout files (docs/model.md §1): one line per file");
+    check->add_option("LAYOUT", *files, "Layout files")->required();
     check->callback([files] { run_layout_check(*files); });
+
+    auto old_files = std::make_shared<std::vector<std::string>>();
+    CLI::App* layout = app.add_subcommand("layout", "deprecated: use hrc layouts check")->group("");
+    layout->require_subcommand(1);
+    CLI::App* old_check = layout->add_subcommand("check", "deprecated: use hrc layouts check");
+    old_check->add_option("LAYOUT", *old_files, "Layout files")->required();
+    old_check->callback([old_files] {
+        std::cerr << "hrc: layout check is deprecated, use layouts check" << std::endl;
+        run_layout_check(*old_files);
+    });
 }
 
 }  // namespace hrc::cli

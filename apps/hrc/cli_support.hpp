@@ -3,15 +3,86 @@
 
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
+#include "hrc/random.hpp"
 #if HRC_HAS_GLPK
 #include "hrc/milp_allocator.hpp"
 #endif
 
+#include <CLI/CLI.hpp>
+
+#include <charconv>
+#include <filesystem>
+#include <iostream>
 #include <memory>
 #include <string>
 #include <string_view>
 
 namespace hrc::cli {
+
+/// A wrong command line (a bad option value, options that do not go
+/// together, a task id the layout does not have): exit 2, like CLI11's own
+/// usage errors. Bad input files and failures stay hrc::Error: exit 1.
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
+
+/// Runs `f` (option validation) and turns its ParameterError into a UsageError.
+template <class F>
+void as_usage(F&& f) {
+    try {
+        f();
+    } catch (const ParameterError& e) {
+        throw UsageError(e.what());
+    }
+}
+
+/// A seed: decimal digits, at most 2^53 - 1 (so that it survives tools that
+/// read numbers as doubles); "-1" is not silently 2^64 - 1.
+inline const CLI::Validator seed_value(
+    [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || ptr != text.data() + text.size())
+            return text + " is not a seed (a whole number from 0 to 2^53 - 1 = " + std::to_string(max_seed) + ")";
+        if (ec == std::errc::result_out_of_range || v > max_seed)
+            return text + " is above the largest seed, 2^53 - 1 = " + std::to_string(max_seed);
+        return "";
+    },
+    "SEED", "seed");
+
+/// A whole number ("2.5" is not one, rather than "out of range").
+inline const CLI::Validator integer_value(
+    [](std::string& text) -> std::string {
+        long long v = 0;
+        const char* first = text.data() + (text.starts_with('+') ? 1 : 0);
+        const auto [ptr, ec] = std::from_chars(first, text.data() + text.size(), v);
+        if (text.empty() || ptr != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
+            return text + " is not a whole number";
+        return "";
+    },
+    "INT", "integer");
+
+/// `old` as a hidden, deprecated spelling of the option `current` (same
+/// variable): still works, with one line on stderr.
+template <class T>
+CLI::Option* deprecated_alias(CLI::App& cmd, const std::string& old, CLI::Option* current, T& variable) {
+    const std::string now = current->get_name();
+    CLI::Option* alias = cmd.add_option(old, variable, "deprecated: use " + now)->group("");
+    alias->each([old, now](const std::string&) { std::cerr << "hrc: " << old << " is deprecated, use " << now << "\n"; });
+    alias->excludes(current);
+    return alias;
+}
+
+/// Refuses to replace an existing output without --force (exit 1, naming the file).
+inline void refuse_overwrite(const std::filesystem::path& path, bool force, std::string_view hint = "") {
+    std::error_code ec;
+    if (force || !std::filesystem::exists(path, ec)) return;
+    throw InputError(path.string() + ": exists; add --force to replace it" + std::string(hint));
+}
+
+/// Was the option given on the command line?
+inline bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 
 /// The allocator named on the command line ("search" or "milp"); `option`
 /// names the flag in the error for a milp request in a build without GLPK.
@@ -22,9 +93,9 @@ inline std::unique_ptr<Allocator> make_named_allocator(std::string_view name, Al
     if (name == "milp") return make_milp_allocator(options);
 #endif
     if (name == "milp")
-        throw ParameterError(std::string(option) +
-                             " milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use search");
-    throw ParameterError(std::string(option) + ": unknown allocator \"" + std::string(name) + "\"");
+        throw InputError(std::string(option) +
+                         " milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use search");
+    throw UsageError(std::string(option) + ": unknown allocator \"" + std::string(name) + "\"");
 }
 
 }  // namespace hrc::cli

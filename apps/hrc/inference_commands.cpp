@@ -2,6 +2,7 @@
 // the human's path to a task as a CSV trajectory (docs/inference.md). Thin:
 // parse, call the library, print.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
@@ -37,10 +38,10 @@ struct TrajectoryOptions {
     MotionParams motion;
 };
 
-/// "X,Y" -> a finite point; throws InputError naming the option and the value.
+/// "X,Y" -> a finite point; throws UsageError naming the option and the value.
 Vec2 parse_point(const std::string& text, const std::string& option) {
     const auto bad = [&](const std::string& why) {
-        return InputError(option + ": \"" + text + "\" is not a point X,Y (" + why + ")");
+        return UsageError(option + ": " + quoted_excerpt(text) + " is not a point X,Y (" + why + ")");
     };
     const auto comma = text.find(',');
     if (comma == std::string::npos) throw bad("no comma");
@@ -52,14 +53,14 @@ Vec2 parse_point(const std::string& text, const std::string& option) {
         if (!part.empty() && part[0] == '+') ++first;
         const auto res = std::from_chars(first, part.data() + part.size(), v[i]);
         if (part.empty() || res.ec != std::errc() || res.ptr != part.data() + part.size())
-            throw bad("\"" + part + "\" is not a number");
-        if (!std::isfinite(v[i])) throw bad("\"" + part + "\" is not finite");
+            throw bad(quoted_excerpt(part) + " is not a number");
+        if (!std::isfinite(v[i])) throw bad(quoted_excerpt(part) + " is not finite");
     }
     return Vec2(v[0], v[1]);
 }
 
 void run_infer(const InferOptions& o) {
-    validate(o.params);  // bad options before any file is read
+    as_usage([&] { validate(o.params); });  // bad options before any file is read
     const Layout layout = load_layout(o.layout);
     const Trajectory trajectory =
         o.trajectory == "-" ? parse_trajectory_csv(std::cin, "<stdin>") : read_trajectory_csv(o.trajectory);
@@ -72,13 +73,13 @@ void run_infer(const InferOptions& o) {
 
 void run_trajectory(const TrajectoryOptions& o) {
     // Bad options before any file is read.
-    validate(o.motion);
+    as_usage([&] { validate(o.motion); });
     if (!(std::isfinite(o.dt) && o.dt > 0))
-        throw ParameterError("--dt: " + format_number(o.dt) + " must be a finite number of seconds > 0");
+        throw UsageError("--dt: " + format_number(o.dt) + " must be a finite number of seconds > 0");
     const std::optional<Vec2> start = o.from.empty() ? std::nullopt : std::optional(parse_point(o.from, "--from"));
     const Layout layout = load_layout(o.layout);
     const TaskIndex target = find_task(layout, o.to);
-    if (target < 0) throw InputError("--to: " + o.layout + " has no task with id \"" + o.to + "\"");
+    if (target < 0) throw UsageError("--to: " + o.layout + " has no task with id " + quoted_excerpt(o.to));
     const Vec2 from = start.value_or(layout.human);
     static const std::map<std::string, int> sides = {{"left", side_left}, {"right", side_right}, {"none", side_none}};
     const Path path = make_path(from, layout.tasks[static_cast<std::size_t>(target)].pos, sides.at(o.side), o.motion);
@@ -90,7 +91,7 @@ void run_trajectory(const TrajectoryOptions& o) {
 void register_inference(CLI::App& app) {
     auto infer_opts = std::make_shared<InferOptions>();
     auto* infer = app.add_subcommand("infer", "Bayesian goal inference along an observed trajectory (docs/model.md §4)");
-    infer->add_option("layout", infer_opts->layout, "layout JSON file; every task is a candidate goal")->required();
+    infer->add_option("LAYOUT", infer_opts->layout, "layout JSON file; every task is a candidate goal")->required();
     infer->add_option("--trajectory", infer_opts->trajectory, "CSV with columns t,x,y, one observation a row; - = stdin")
         ->required();
     infer->add_option("--beta", infer_opts->params.beta, "rationality beta >= 0")->capture_default_str();
@@ -99,21 +100,26 @@ void register_inference(CLI::App& app) {
     infer->add_option("--utility", infer_opts->params.utility, "utility U of reaching the goal")->capture_default_str();
     infer->add_option("--cost", infer_opts->params.cost, "cost c per unit of distance")->capture_default_str();
     infer->add_option("--headings", infer_opts->params.headings, "number K of alternative headings, >= 3")
+        ->check(integer_value)
         ->capture_default_str();
     infer->callback([infer_opts] { run_infer(*infer_opts); });
 
     auto traj_opts = std::make_shared<TrajectoryOptions>();
     auto* traj = app.add_subcommand("trajectory", "The human's path to a task as t,x,y CSV (docs/model.md §2)");
-    traj->add_option("layout", traj_opts->layout, "layout JSON file")->required();
+    traj->add_option("LAYOUT", traj_opts->layout, "layout JSON file")->required();
     traj->add_option("--to", traj_opts->to, "id of the target task")->required();
     traj->add_option("--from", traj_opts->from, "start X,Y (default: the layout's human start)");
     traj->add_option("--side", traj_opts->side, "side the path first veers to")
         ->check(CLI::IsMember({"left", "right", "none"}))
         ->capture_default_str();
     traj->add_option("--dt", traj_opts->dt, "sampling interval [s], > 0")->capture_default_str();
-    traj->add_option("--a", traj_opts->motion.a, "control point along the way, in [0,1]")->capture_default_str();
-    traj->add_option("--b", traj_opts->motion.b, "control point offset to the side, >= 0 (0: straight)")
-        ->capture_default_str();
+    CLI::Option* a =
+        traj->add_option("--bezier-a", traj_opts->motion.a, "control point along the way, in [0,1]")->capture_default_str();
+    CLI::Option* b = traj->add_option("--bezier-b", traj_opts->motion.b,
+                                      "control point offset to the side, >= 0 (0: straight)")
+                         ->capture_default_str();
+    deprecated_alias(*traj, "--a", a, traj_opts->motion.a);
+    deprecated_alias(*traj, "--b", b, traj_opts->motion.b);
     traj->callback([traj_opts] { run_trajectory(*traj_opts); });
 }
 

@@ -1,9 +1,11 @@
 // `hrc layouts generate`, `hrc layouts select` and `hrc layouts svg`: parse,
 // call the library (hrc/stimuli.hpp, hrc/svg.hpp), write files, print.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/csv.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/stimuli.hpp"
@@ -11,6 +13,7 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -28,35 +31,35 @@ namespace {
 namespace fs = std::filesystem;
 
 void write_text(const fs::path& path, const std::string& text) {
+    errno = 0;
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot open for writing");
+    if (!out) throw InputError(path.string() + ": cannot open for writing (" + os_reason() + ")");
     out << text;
-    if (!out.flush()) throw InputError(path.string() + ": write error");
+    if (!out.flush()) throw InputError(path.string() + ": write error (" + os_reason() + ")");
 }
 
 std::optional<std::string> read_text_if_exists(const fs::path& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) return std::nullopt;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path.string() + ": cannot open file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
+    return read_file_text(path, "file");
 }
 
-/// Creates `dir` if needed; refuses one that already holds *.json files, so
-/// that no stale layout of an earlier run is mixed in.
-void prepare_output_dir(const fs::path& dir, const char* option) {
+/// Creates `dir` if needed; without --force refuses one that already holds
+/// files with `extension`, so that no stale output of an earlier run is
+/// mixed in or replaced.
+void prepare_output_dir(const fs::path& dir, const char* option, bool force, const char* extension = ".json") {
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         throw InputError(std::string(option) + " " + dir.string() + ": exists and is not a directory");
     fs::create_directories(dir, ec);
-    if (ec) throw InputError(std::string(option) + " " + dir.string() + ": cannot create: " + ec.message());
+    if (ec) throw InputError(std::string(option) + " " + dir.string() + ": cannot create (" + ec.message() + ")");
+    if (force) return;
     for (const auto& entry : fs::directory_iterator(dir, ec))
-        if (entry.path().extension() == ".json")
+        if (entry.path().extension() == extension)
             throw InputError(std::string(option) + " " + dir.string() + ": already holds " +
-                             entry.path().filename().string() + "; choose an empty or new folder");
-    if (ec) throw InputError(std::string(option) + " " + dir.string() + ": cannot list: " + ec.message());
+                             entry.path().filename().string() +
+                             "; choose an empty or new folder, or add --force to write into it anyway");
+    if (ec) throw InputError(std::string(option) + " " + dir.string() + ": cannot list (" + ec.message() + ")");
 }
 
 std::string fixed(double x, int digits) {
@@ -71,16 +74,17 @@ std::string fixed(double x, int digits) {
 struct GenerateArgs {
     GenerationSettings settings;
     std::string out;
+    bool force = false;
 };
 
 void generate(const GenerateArgs& a) {
-    validate(a.settings);
+    as_usage([&] { validate(a.settings); });
     const std::vector<Layout> layouts = generate_layouts(a.settings);  // all or nothing
     const fs::path dir = a.out;
-    prepare_output_dir(dir, "--out");
+    prepare_output_dir(dir, "--out", a.force);
     for (const Layout& l : layouts) write_text(dir / (l.name + ".json"), layout_to_json(l));
     write_text(dir / "generation.json", generation_record(a.settings));
-    std::cout << "wrote " << layouts.size() << " layouts to " << dir.string() << " (seed " << a.settings.seed
+    std::cout << "wrote " << layouts.size() << (layouts.size() == 1 ? " layout to " : " layouts to ") << dir.string() << " (seed " << a.settings.seed
               << "; settings in " << (dir / "generation.json").string() << ")" << std::endl;
 }
 
@@ -93,14 +97,18 @@ struct SelectArgs {
     SelectionSettings selection;
     int jobs = 0;
     bool progress = false;
+    bool force = false;
 };
 
 void select(const SelectArgs& a) {
-    validate(a.selection);
+    as_usage([&] { validate(a.selection); });
     const fs::path in_dir = a.candidates, out_dir = a.out;
     const auto candidates = load_candidate_dir(in_dir);
     const std::optional<std::string> generation = read_text_if_exists(in_dir / "generation.json");
-    prepare_output_dir(out_dir, "--out");
+    std::error_code same;
+    if (fs::exists(out_dir, same) && fs::equivalent(in_dir, out_dir, same))
+        throw UsageError("--out " + out_dir.string() + " is the --candidates folder");
+    prepare_output_dir(out_dir, "--out", a.force);
     const int jobs = a.jobs > 0 ? a.jobs : available_cpus();
 
     const bool show = a.progress || isatty(STDERR_FILENO);
@@ -120,7 +128,7 @@ void select(const SelectArgs& a) {
         const std::string file = evaluations[s.candidate].name + ".json";
         std::error_code ec;
         fs::copy_file(in_dir / file, out_dir / file, fs::copy_options::overwrite_existing, ec);
-        if (ec) throw InputError((out_dir / file).string() + ": cannot copy: " + ec.message());
+        if (ec) throw InputError((out_dir / file).string() + ": cannot copy (" + ec.message() + ")");
     }
     write_text(out_dir / "selection.json", selection_record(evaluations, selection, a.selection, options, generation));
 
@@ -153,6 +161,7 @@ struct SvgArgs {
     std::vector<std::string> files;
     std::string out;
     SvgOptions options;
+    bool force = false;
 };
 
 void svg(const SvgArgs& a) {
@@ -161,11 +170,18 @@ void svg(const SvgArgs& a) {
     const fs::path dir = a.out;
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec) throw InputError("--out " + dir.string() + ": cannot create: " + ec.message());
+    if (ec) throw InputError("--out " + dir.string() + ": cannot create (" + ec.message() + ")");
+    std::vector<fs::path> paths;
+    for (const std::string& f : a.files) {
+        paths.push_back(dir / (fs::path(f).stem().string() + ".svg"));
+        for (std::size_t j = 0; j + 1 < paths.size(); ++j)
+            if (paths[j] == paths.back())
+                throw UsageError(f + " and " + a.files[j] + " would both be drawn to " + paths.back().string());
+        refuse_overwrite(paths.back(), a.force);  // none written unless all may be
+    }
     for (std::size_t i = 0; i < layouts.size(); ++i) {
-        const fs::path path = dir / (fs::path(a.files[i]).stem().string() + ".svg");
-        write_text(path, layout_svg(layouts[i], a.options));
-        std::cout << path.string() << "\n";
+        write_text(paths[i], layout_svg(layouts[i], a.options));
+        std::cout << paths[i].string() << "\n";
     }
 }
 
@@ -173,14 +189,20 @@ void svg(const SvgArgs& a) {
 
 void register_layouts(CLI::App& app) {
     CLI::App* layouts =
-        app.add_subcommand("layouts", "Generate candidate layouts, select the paper's stimuli, draw them");
+        app.add_subcommand("layouts", "Generate candidate layouts, select the paper's stimuli, draw and check them");
     layouts->require_subcommand(1);
 
     auto gen = std::make_shared<GenerateArgs>();
     CLI::App* g = layouts->add_subcommand("generate", "Write COUNT random layouts (docs/model.md §1) and generation.json");
-    g->add_option("--count", gen->settings.count, "number of layouts")->required()->check(CLI::Range(1, 100000));
-    g->add_option("--seed", gen->settings.seed, "seed; layout k draws from derive_seed({seed, k})")->required();
+    g->add_option("--count", gen->settings.count, "number of layouts")
+        ->required()
+        ->check(integer_value)
+        ->check(CLI::Range(1, 100000));
+    g->add_option("--seed", gen->settings.seed, "seed, 0 .. 2^53-1; layout k draws from derive_seed({seed, k})")
+        ->required()
+        ->check(seed_value);
     g->add_option("--out", gen->out, "output folder (new or without *.json files)")->required();
+    g->add_flag("--force", gen->force, "write into a folder that has *.json files (same names are replaced)");
     g->add_option("--tasks", gen->settings.task_counts, "task counts to draw from")
         ->delimiter(',')
         ->type_name("N,...")
@@ -203,15 +225,19 @@ void register_layouts(CLI::App& app) {
         "selection.json");
     s->add_option("--candidates", sel->candidates, "folder of candidate layouts")->required();
     s->add_option("--out", sel->out, "output folder (new or without *.json files)")->required();
+    s->add_flag("--force", sel->force, "write into a folder that has *.json files (same names are replaced)");
     s->add_option("--high", sel->selection.high, "keep layouts with ratio above this")->capture_default_str();
     s->add_option("--low", sel->selection.low, "keep layouts with ratio below this")->capture_default_str();
     s->add_option("--keep-high", sel->selection.keep_high, "at most this many above --high (the most extreme)")
+        ->check(integer_value)
         ->check(CLI::Range(0, 1000000))
         ->capture_default_str();
     s->add_option("--keep-low", sel->selection.keep_low, "at most this many below --low (the most extreme)")
+        ->check(integer_value)
         ->check(CLI::Range(0, 1000000))
         ->capture_default_str();
     s->add_option("--jobs", sel->jobs, "worker threads (default: the CPUs this process may use)")
+        ->check(integer_value)
         ->check(CLI::Range(1, 4096));
     s->add_flag("--progress", sel->progress, "show progress on stderr even when it is not a terminal");
     s->callback([sel] { select(*sel); });
@@ -220,6 +246,7 @@ void register_layouts(CLI::App& app) {
     CLI::App* v = layouts->add_subcommand("svg", "Draw layouts as SVG: OUT/<file stem>.svg per layout");
     v->add_option("LAYOUT", pic->files, "layout files (JSON)")->required();
     v->add_option("--out", pic->out, "output folder")->required();
+    v->add_flag("--force", pic->force, "replace existing .svg files");
     v->add_option("--scale", pic->options.scale, "pixels per unit")
         ->check(CLI::Range(1.0, 1000.0))
         ->capture_default_str();

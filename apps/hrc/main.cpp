@@ -1,5 +1,9 @@
 // hrc: the command-line tool. Thin: parse, call the library, print.
+// Exit codes: 0 ok; 1 bad input files and failures (hrc::Error); 2 usage
+// errors (CLI11's and UsageError: a bad option value, options that do not go
+// together); 130 interrupted.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
@@ -15,6 +19,7 @@ int main(int argc, char** argv) {
     hrc::cli::register_inference(app);
     hrc::cli::register_simulation(app);
     hrc::cli::register_layouts(app);
+    hrc::cli::register_layout_check(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -23,6 +28,9 @@ int main(int argc, char** argv) {
         return rc == 0 ? 0 : 2;
     } catch (const hrc::cli::Exit& e) {
         return e.code;
+    } catch (const hrc::cli::UsageError& e) {
+        std::cerr << "hrc: " << e.what() << "\n";
+        return 2;
     } catch (const hrc::Error& e) {
         std::cerr << "hrc: " << e.what() << "\n";
         return 1;

@@ -3,16 +3,20 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"
+#include "hrc/trajectory_csv.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -38,44 +42,106 @@ struct ModelArgs {
     double time_limit = 1000;
     std::string allocator = "search";
     InferenceParams inference;
+    // The options, to tell which were given (options that do nothing are refused).
+    CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr;
+    std::vector<CLI::Option*> inference_opts;
 };
 
 void add_model_options(CLI::App& cmd, ModelArgs& m) {
     cmd.add_option("--human", m.human, "human model")
         ->check(CLI::IsMember({"boltzmann", "optimal", "epsilon", "scripted"}))
         ->capture_default_str();
-    cmd.add_option("--order", m.order, "scripted human: task ids in order, ID,ID,...");
-    cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
-    cmd.add_option("--beta-choice", m.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
+    m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
+    m.alpha_opt =
+        cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
+    m.beta_choice_opt =
+        cmd.add_option("--beta-choice", m.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
     cmd.add_option("--bezier-a", m.bezier_a, "human motion: control point along the track")->capture_default_str();
-    cmd.add_option("--bezier-b", m.bezier_b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
-    cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)");
+    CLI::Option* b =
+        cmd.add_option("--bezier-b", m.bezier_b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
+    cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
     cmd.add_option("--dt", m.dt, "observation time step [s]")->capture_default_str();
-    cmd.add_option("--time-limit", m.time_limit, "simulated seconds before a trial fails")->capture_default_str();
+    CLI::Option* limit = cmd.add_option("--trial-time-limit", m.time_limit, "simulated seconds before a trial fails")
+                             ->type_name("SECONDS")
+                             ->capture_default_str();
+    deprecated_alias(cmd, "--time-limit", limit, m.time_limit);
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
-    cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str();
-    cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str();
-    cmd.add_option("--utility", m.inference.utility, "inference: goal reward U")->capture_default_str();
-    cmd.add_option("--cost", m.inference.cost, "inference: running cost c")->capture_default_str();
-    cmd.add_option("--headings", m.inference.headings, "inference: headings K")->capture_default_str();
+    m.inference_opts = {
+        cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str(),
+        cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str(),
+        cmd.add_option("--utility", m.inference.utility, "inference: goal reward U")->capture_default_str(),
+        cmd.add_option("--cost", m.inference.cost, "inference: running cost c")->capture_default_str(),
+        cmd.add_option("--headings", m.inference.headings, "inference: headings K")
+            ->check(integer_value)
+            ->capture_default_str(),
+    };
 }
 
-HumanModel human_model(const ModelArgs& m, const Layout* layout) {
+/// The human model; refuses options that the chosen model would ignore.
+/// `layout`: the single layout of hrc simulate (nullptr: hrc experiment).
+HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::string& layout_file = "") {
     HumanModel h;
-    h.kind = parse_human_kind(m.human);
+    as_usage([&] { h.kind = parse_human_kind(m.human); });
+    const std::string_view kind = to_string(h.kind);
+    if (given(m.order_opt) && h.kind != HumanKind::scripted)
+        throw UsageError("--order: only the scripted human follows an order (--human is " + std::string(kind) +
+                         "; add --human scripted)");
+    if (given(m.alpha_opt) && h.kind != HumanKind::epsilon)
+        throw UsageError("--alpha: only the epsilon human has alpha (--human is " + std::string(kind) +
+                         "; add --human epsilon)");
+    if (given(m.beta_choice_opt) && h.kind != HumanKind::boltzmann)
+        throw UsageError("--beta-choice: only the boltzmann human has beta_choice (--human is " + std::string(kind) +
+                         ")");
     h.alpha = m.alpha;
     h.beta_choice = m.beta_choice;
     h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
-    if (!m.order.empty()) {
-        if (!layout) throw ParameterError("--order: a scripted order needs a single layout (hrc simulate)");
+    if (h.kind == HumanKind::scripted) {
+        if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
+        if (!layout)
+            throw UsageError("--order: hrc experiment runs many layouts; a scripted human is for hrc simulate LAYOUT");
+        std::vector<bool> listed(layout->tasks.size(), false);
         std::stringstream ids(m.order);
-        for (std::string id; std::getline(ids, id, ',');) h.script.push_back(require_task(*layout, id, "--order"));
+        for (std::string id; std::getline(ids, id, ',');) {
+            const TaskIndex t = find_task(*layout, id);
+            if (t < 0) {
+                try {
+                    require_task(*layout, id, "--order");  // its message lists the known ids
+                } catch (const InputError& e) {
+                    throw UsageError(e.what());
+                }
+            }
+            if (listed[static_cast<std::size_t>(t)])
+                throw UsageError("--order: task " + quoted_excerpt(id) + " is listed twice");
+            listed[static_cast<std::size_t>(t)] = true;
+            h.script.push_back(t);
+        }
+        // A human whose order runs out stands still: the trial would run to
+        // --trial-time-limit and fail. So the order names every task.
+        std::string missing;
+        std::size_t n_missing = 0;
+        for (std::size_t t = 0; t < listed.size(); ++t)
+            if (!listed[t]) {
+                if (++n_missing <= 8) missing += (missing.empty() ? "" : ", ") + layout->tasks[t].id;
+            }
+        if (n_missing > 0)
+            throw UsageError("--order: " + std::to_string(n_missing) + " task(s) of " + layout_file + " are not in it (" +
+                             missing + (n_missing > 8 ? ", ..." : "") +
+                             "): a scripted human does every task, in the order given");
     }
-    if (h.kind == HumanKind::scripted && h.script.empty())
-        throw ParameterError("--human scripted needs --order ID,ID,...");
-    validate(m.inference);
+    as_usage([&] {
+        validate(m.inference);
+        validate(h.motion);
+        if (!(std::isfinite(h.beta_choice) && h.beta_choice >= 0))
+            throw ParameterError("--beta-choice " + format_number(h.beta_choice) + " must be finite and >= 0");
+        if (!(h.alpha >= 0 && h.alpha <= 1))
+            throw ParameterError("--alpha " + format_number(h.alpha) + " must be in [0, 1]");
+        if (!(std::isfinite(m.dt) && m.dt > 0))
+            throw ParameterError("--dt " + format_number(m.dt) + " must be a finite number of seconds > 0");
+        if (!(m.time_limit > 0))
+            throw ParameterError("--trial-time-limit " + format_number(m.time_limit) + " must be > 0 seconds");
+    });
     return h;
 }
 
@@ -87,28 +153,39 @@ struct SimulateArgs {
     std::string robot;
     std::uint64_t seed = 1;
     std::string trace;
+    bool force = false;
     ModelArgs model;
 };
 
 void simulate(const SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
-    const HumanModel human = human_model(a.model, &layout);
-    const RobotKind kind = parse_robot_kind(a.robot);
+    const HumanModel human = human_model(a.model, &layout, a.layout);
+    RobotKind kind{};
+    as_usage([&] { kind = parse_robot_kind(a.robot); });
+    if (kind != RobotKind::bayesian)
+        for (const CLI::Option* o : a.model.inference_opts)
+            if (given(o))
+                throw UsageError(o->get_name() + ": only the bayesian robot infers goals (--robot is " +
+                                 std::string(to_string(kind)) + ")");
     auto robot = make_robot(kind, layout, a.model.inference);
     auto allocator = make_named_allocator(a.model.allocator, {}, "--allocator");
     TrialOptions options;
     options.dt = a.model.dt;
     options.time_limit = a.model.time_limit;
+    as_usage([&] { validate_trial(layout, human, options); });
     std::ofstream trace;
     if (!a.trace.empty()) {
+        refuse_overwrite(a.trace, a.force);
+        errno = 0;
         trace.open(a.trace, std::ios::binary | std::ios::trunc);
-        if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing");
+        if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing (" + os_reason() + ")");
         options.trace = &trace;
     }
     const TrialResult r = run_trial(layout, *robot, human, a.seed, *allocator, options);
-    if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error");
+    if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error (" + os_reason() + ")");
     nlohmann::ordered_json out;
-    out["layout"] = layout.name;
+    // The layout as hrc experiment's CSV and seeds name it: the file's stem.
+    out["layout"] = std::filesystem::path(a.layout).stem().string();
     out["robot"] = to_string(kind);
     out["human"] = to_string(human.kind);
     out["seed"] = a.seed;
@@ -122,7 +199,7 @@ void simulate(const SimulateArgs& a) {
     out["replans"] = r.replans;
     out["error_rate"] = r.error_rate ? nlohmann::ordered_json(*r.error_rate) : nlohmann::ordered_json(nullptr);
     out["allocator_ms"] = r.allocator_seconds * 1e3;
-    std::cout << out.dump() << "\n";
+    std::cout << out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
 }
 
 // ---------------------------------------------------------------------------
@@ -140,6 +217,7 @@ struct ExperimentArgs {
     std::string shard = "1/1";
     std::string out;
     bool resume = false;
+    bool force = false;
     bool timings = false;
     bool progress = false;
     ModelArgs model;
@@ -160,9 +238,15 @@ public:
         if (!final && now - last_ < std::chrono::milliseconds(200)) return;
         last_ = now;
         const double secs = std::chrono::duration<double>(now - start_).count();
-        const double rate = secs > 0 ? static_cast<double>(done) / secs : 0.0;
-        const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
-        std::fprintf(stderr, "\rhrc experiment: %zu/%zu trials, %.0f trials/s, ETA %.0f s   ", done, total, rate, eta);
+        if (done == 0 || secs <= 0) {
+            // No rate and no ETA before the first trial: they would be 0 and mean nothing.
+            std::fprintf(stderr, "\rhrc experiment: %zu/%zu trials   ", done, total);
+        } else {
+            const double rate = static_cast<double>(done) / secs;
+            const double eta = static_cast<double>(total - done) / rate;
+            std::fprintf(stderr, "\rhrc experiment: %zu/%zu trials, %.0f trials/s, ETA %.0f s   ", done, total, rate,
+                         eta);
+        }
         if (final) std::fprintf(stderr, "\n");
         std::fflush(stderr);
     }
@@ -172,71 +256,190 @@ private:
     std::chrono::steady_clock::time_point start_, last_{};
 };
 
+/// Writes `header` and `rows` to `path` through a temporary file renamed over
+/// it, so that an interruption leaves either the old file or the new one.
+void write_rows_atomically(const std::filesystem::path& path, const std::string& header,
+                           const std::vector<const std::string*>& rows) {
+    const std::filesystem::path tmp = path.string() + ".tmp";
+    {
+        errno = 0;
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
+        out << header << '\n';
+        for (const std::string* row : rows) out << *row << '\n';
+        if (!out.flush()) throw InputError(tmp.string() + ": cannot write (" + os_reason() + ")");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw InputError(path.string() + ": cannot replace it (" + ec.message() + ")");
+}
+
+/// The first csv_header(false) fields of a row: what a re-run must reproduce
+/// (allocator_ms, with --timings, is a wall time).
+std::vector<std::string> deterministic_fields(std::string_view row) {
+    auto f = split_csv_record(row, "trial row");
+    const std::size_t n = split_csv_record(csv_header(false)).size();
+    if (f.size() > n) f.resize(n);
+    return f;
+}
+
+/// Re-runs the trials of `rows` (CSV rows of this run, with the lines they are
+/// on) and throws InputError naming the first one that a re-run does not give.
+/// Returns false when `rows` is empty.
+void verify_by_rerun(const std::filesystem::path& path, const ExperimentSettings& settings,
+                     const std::vector<NamedLayout>& layouts, const std::vector<TrialSpec>& all,
+                     const std::map<std::string, std::size_t>& index_of,
+                     const std::vector<std::pair<std::size_t, const std::string*>>& rows, int jobs,
+                     const AllocatorFactory& make_allocator) {
+    if (rows.empty()) return;
+    std::vector<TrialSpec> specs;
+    for (const auto& [line, row] : rows) specs.push_back(all[index_of.at(trial_key(*row))]);
+    std::vector<std::string> again(specs.size());
+    RunCallbacks callbacks;
+    callbacks.on_row = [&](std::size_t i, const TrialRow& r) { again[i] = csv_row(r, false); };
+    run_trials(settings, layouts, specs, jobs, make_allocator, callbacks);
+    const auto names = split_csv_record(csv_header(false));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto have = deterministic_fields(*rows[i].second), want = deterministic_fields(again[i]);
+        if (have == want) continue;
+        std::string what;
+        for (std::size_t c = 0; c < want.size() && what.empty(); ++c)
+            if (c >= have.size() || have[c] != want[c])
+                what = names[c] + " " + (c < have.size() ? quoted_excerpt(have[c]) : std::string("missing")) +
+                       " in the file, \"" + want[c] + "\" from a re-run";
+        throw InputError(path.string() + ":" + std::to_string(rows[i].first) + ": trial " + trial_key(*rows[i].second) +
+                         " was changed after hrc wrote it (" + what +
+                         "); restore the file, or start again with --force");
+    }
+}
+
 int experiment(const ExperimentArgs& a) {
     ExperimentSettings settings;
-    settings.design = parse_design(a.design);
+    as_usage([&] {
+        settings.design = parse_design(a.design);
+        settings.allocator = parse_allocator_kind(a.model.allocator);
+    });
     settings.participants = a.participants;
     settings.seed = a.seed;
-    settings.allocator = parse_allocator_kind(a.model.allocator);
     settings.human = human_model(a.model, nullptr);
     settings.inference = a.model.inference;
     settings.trial.dt = a.model.dt;
     settings.trial.time_limit = a.model.time_limit;
-    const Shard shard = parse_shard(a.shard);
+    Shard shard;
+    as_usage([&] { shard = parse_shard(a.shard); });
+    if (a.resume && a.out.empty()) throw UsageError("--resume needs --out FILE.csv (a run on stdout cannot be resumed)");
+    if (a.resume && a.force) throw UsageError("--resume and --force: choose one (finish the file, or replace it)");
     const int jobs = a.jobs > 0 ? a.jobs : available_cpus();
-    if (a.resume && a.out.empty()) throw ParameterError("--resume needs --out FILE.csv");
 
     const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
-    const auto all = make_trials(settings, layouts);
+    std::vector<TrialSpec> all;
+    as_usage([&] {
+        all = make_trials(settings, layouts);
+        for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
+    });
     const auto [begin, end] = shard_range(all.size(), shard);
-    const RunMeta meta{settings_json(settings, layouts), shard, begin, end, all.size(), a.timings};
+    RunMeta meta{settings_json(settings, layouts), shard, begin, end, all.size(), a.timings};
     const std::string header = csv_header(a.timings);
+    const std::string allocator_name = a.model.allocator;
+    const AllocatorFactory make_allocator = [&] {
+        return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator");
+    };
 
     // The rows this run already has (resume) and the trials still to run.
     std::vector<std::string> kept;
     std::vector<TrialSpec> todo;
     std::vector<std::string> keys;  // per shard trial, its key
-    for (std::size_t i = begin; i < end; ++i)
+    std::map<std::string, std::size_t> index_of;  // key -> index into `all`
+    for (std::size_t i = begin; i < end; ++i) {
         keys.push_back(trial_key(all[i], layouts[static_cast<std::size_t>(all[i].layout)].name));
+        index_of[keys.back()] = i;
+    }
     std::ofstream file;
     std::ostream* out = &std::cout;
     const std::filesystem::path path = a.out;
+    RowsHash hash;
     if (!a.out.empty()) {
         // The file is rewritten and renamed on resume and gets a .meta.json
         // sibling: a device or a directory (say /dev/null) must not be.
         std::error_code ec;
-        if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        const bool exists = std::filesystem::exists(path, ec);
+        if (exists && !std::filesystem::is_regular_file(path, ec))
             throw InputError(path.string() + ": --out must be a regular file (or a new one), not a device or directory");
+        if (!a.resume && !a.force) {
+            if (exists)
+                throw InputError(path.string() +
+                                 ": exists; add --resume to finish that run, or --force to replace it");
+            if (std::filesystem::exists(meta_path(path), ec))
+                throw InputError(meta_path(path).string() +
+                                 ": exists (the settings of an earlier run); add --force to replace it");
+        }
         std::set<std::string> have;
-        if (a.resume && std::filesystem::exists(path)) {
-            const RunMeta old = read_meta(path);
-            if (old.settings != meta.settings || old.shard.index != shard.index || old.shard.count != shard.count ||
-                old.timings != a.timings)
-                throw InputError(path.string() + ": was written with other settings (see " + meta_path(path).string() +
-                                 "); resume with the same options, or choose another --out");
+        if (a.resume && exists) {
             TrialCsv csv = read_trial_csv(path);
-            if (csv.header != header) throw InputError(path.string() + ": its header is not " + header);
-            const std::set<std::string> valid(keys.begin(), keys.end());
-            for (auto& row : csv.rows) {
-                const std::string key = trial_key(row);
-                if (!valid.count(key)) throw InputError(path.string() + ": row for trial " + key + " is not in this run");
-                if (!have.insert(key).second) throw InputError(path.string() + ": trial " + key + " appears twice");
-                kept.push_back(std::move(row));
+            check_trial_header(csv.header, header, path.string());
+            const RunMeta old = read_meta(path);
+            const auto settings_of = [](const RunMeta& m) {
+                return std::to_string(m.shard.index) + "/" + std::to_string(m.shard.count);
+            };
+            std::string diff = settings_difference(old.settings, meta.settings);
+            if (diff.empty() && (old.shard.index != shard.index || old.shard.count != shard.count))
+                diff = "--shard: " + settings_of(old) + " in the file, " + settings_of(meta) + " now";
+            if (diff.empty() && old.timings != a.timings)
+                diff = std::string("--timings: ") + (old.timings ? "on" : "off") + " in the file, " +
+                       (a.timings ? "on" : "off") + " now";
+            if (!diff.empty())
+                throw InputError(path.string() + ": was written with other settings (" + diff + ", see " +
+                                 meta_path(path).string() + "); resume with the same options, or choose another --out");
+            for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+                const std::string key = trial_key(csv.rows[r]);
+                const std::string where = path.string() + ":" + std::to_string(csv.lines[r]);
+                if (!index_of.count(key)) throw InputError(where + ": trial " + key + " is not in this run");
+                if (!have.insert(key).second) throw InputError(where + ": trial " + key + " appears twice");
             }
+            // Rows hrc wrote are unchanged: the checkpointed ones by their
+            // checksum (or, when it differs, a re-run that finds the row), the
+            // few written after the last checkpoint (a crash) by a re-run.
+            if (old.rows > csv.rows.size())
+                throw InputError(path.string() + ": has " + std::to_string(csv.rows.size()) + " rows, but " +
+                                 std::to_string(old.rows) + " were written (see " + meta_path(path).string() +
+                                 "); restore the file, or start again with --force");
+            RowsHash check;
+            for (std::size_t r = 0; r < old.rows; ++r) check.add(csv.rows[r]);
+            std::vector<std::pair<std::size_t, const std::string*>> rerun;
+            const std::size_t from = check.hex() == old.rows_fnv1a ? old.rows : 0;
+            for (std::size_t r = from; r < csv.rows.size(); ++r) rerun.emplace_back(csv.lines[r], &csv.rows[r]);
+            verify_by_rerun(path, settings, layouts, all, index_of, rerun, jobs, make_allocator);
+            if (from == 0 && old.rows > 0 && check.hex() != old.rows_fnv1a)
+                throw InputError(path.string() + ": its rows were changed after hrc wrote them (their checksum differs "
+                                 "from " + meta_path(path).string() + "); restore the file, or start again with --force");
+            kept = std::move(csv.rows);
             // Rewrite without a torn last row, then append.
-            {
-                std::ofstream rewrite(path, std::ios::binary | std::ios::trunc);
-                rewrite << header << '\n';
-                for (const auto& row : kept) rewrite << row << '\n';
-                if (!rewrite) throw InputError(path.string() + ": cannot write");
+            std::vector<const std::string*> ptrs;
+            for (const auto& row : kept) {
+                ptrs.push_back(&row);
+                hash.add(row);
             }
+            meta.rows = kept.size();
+            meta.rows_fnv1a = hash.hex();
+            write_meta(path, meta);
+            write_rows_atomically(path, header, ptrs);
+            std::fprintf(stderr, "hrc experiment: resuming %s: %zu of %zu trials already done, running %zu\n",
+                         path.string().c_str(), kept.size(), keys.size(), keys.size() - kept.size());
+            errno = 0;
             file.open(path, std::ios::binary | std::ios::app);
         } else {
+            // The settings first: when they cannot be written, no header-only CSV is left behind.
+            write_meta(path, meta);
+            errno = 0;
             file.open(path, std::ios::binary | std::ios::trunc);
-            if (file) file << header << '\n';
+            if (file) file << header << '\n' << std::flush;
+            if (!file) {
+                const std::string reason = os_reason();
+                std::filesystem::remove(meta_path(path), ec);
+                throw InputError(path.string() + ": cannot open for writing (" + reason + ")");
+            }
         }
-        if (!file) throw InputError(path.string() + ": cannot open for writing");
-        write_meta(path, meta);
+        if (!file) throw InputError(path.string() + ": cannot open for writing (" + os_reason() + ")");
         out = &file;
         for (std::size_t i = begin; i < end; ++i)
             if (!have.count(keys[i - begin])) todo.push_back(all[i]);
@@ -251,21 +454,38 @@ int experiment(const ExperimentArgs& a) {
     std::vector<std::string> fresh;
     RunCallbacks callbacks;
     callbacks.stop = &interrupted;
+    auto last_checkpoint = std::chrono::steady_clock::now();
+    const auto checkpoint = [&] {
+        meta.rows = kept.size() + fresh.size();
+        meta.rows_fnv1a = hash.hex();
+        write_meta(path, meta);
+        last_checkpoint = std::chrono::steady_clock::now();
+    };
     callbacks.on_row = [&](std::size_t, const TrialRow& row) {
         fresh.push_back(csv_row(row, a.timings));
         *out << fresh.back() << '\n';
         out->flush();  // a finished trial is never lost
+        if (a.out.empty()) return;
+        hash.add(fresh.back());
+        // The checksum follows the rows about once a second: a resume after
+        // a crash re-runs only the rows written since.
+        if (std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(1)) checkpoint();
     };
     callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
-    const std::string allocator_name = a.model.allocator;
-    run_trials(settings, layouts, todo, jobs,
-               [&] { return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator"); },
-               callbacks);
+    run_trials(settings, layouts, todo, jobs, make_allocator, callbacks);
     progress.update(fresh.size(), todo.size(), true);
-    if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error");
+    if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error (" + os_reason() + ")");
     if (interrupted.load()) {
-        std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
-                     kept.size() + fresh.size(), keys.size(), a.out.empty() ? "stdout" : a.out.c_str());
+        if (!a.out.empty()) {
+            checkpoint();
+            std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
+                         kept.size() + fresh.size(), keys.size(), a.out.c_str());
+        } else {
+            std::fprintf(stderr,
+                         "hrc experiment: interrupted; %zu trials of %zu were written to stdout (a run written with "
+                         "--out FILE can be finished with --resume)\n",
+                         fresh.size(), keys.size());
+        }
         return 130;
     }
     std::vector<std::string> rows = kept;
@@ -274,34 +494,62 @@ int experiment(const ExperimentArgs& a) {
         // A resumed run: put the rows in trial order, as an uninterrupted run has them.
         std::map<std::string, const std::string*> by_key;
         for (const auto& row : rows) by_key[trial_key(row)] = &row;
-        const std::filesystem::path tmp = path.string() + ".tmp";
-        {
-            std::ofstream sorted(tmp, std::ios::binary | std::ios::trunc);
-            sorted << header << '\n';
-            for (const auto& key : keys) sorted << *by_key.at(key) << '\n';
-            if (!sorted) throw InputError(tmp.string() + ": cannot write");
+        std::vector<const std::string*> sorted;
+        RowsHash sorted_hash;
+        for (const auto& key : keys) {
+            sorted.push_back(by_key.at(key));
+            sorted_hash.add(*sorted.back());
         }
         file.close();
-        std::filesystem::rename(tmp, path);
+        hash = sorted_hash;
+        checkpoint();  // the checksum of the sorted rows, before they replace the file
+        write_rows_atomically(path, header, sorted);
+    } else if (!a.out.empty()) {
+        checkpoint();
     }
-    std::cerr << summary_table(rows, layouts);
+    std::cerr << summary_table(rows);
     return 0;
 }
 
 // ---------------------------------------------------------------------------
 // hrc merge
 
-void merge(const std::vector<std::string>& files, const std::string& out_path) {
+void merge(const std::vector<std::string>& files, const std::string& out_path, bool force) {
     std::vector<std::filesystem::path> shards(files.begin(), files.end());
     if (out_path.empty()) {
         merge_shards(shards, std::cout);
         return;
     }
-    std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(out_path + ": cannot open for writing");
-    const RunMeta merged = merge_shards(shards, out);
-    if (!out.flush()) throw InputError(out_path + ": write error");
-    write_meta(out_path, merged);
+    const std::filesystem::path path = out_path;
+    refuse_overwrite(path, force);
+    std::error_code ec;
+    for (const auto& s : shards)
+        if (std::filesystem::equivalent(s, path, ec))
+            throw UsageError("--out " + out_path + " is one of the shards");
+    // Into a temporary file first: the shards are read before anything is replaced.
+    const std::filesystem::path tmp = out_path + ".tmp";
+    RunMeta merged;
+    {
+        errno = 0;
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
+        try {
+            merged = merge_shards(shards, out);
+        } catch (...) {
+            out.close();
+            std::filesystem::remove(tmp, ec);
+            throw;
+        }
+        if (!out.flush()) throw InputError(tmp.string() + ": write error (" + os_reason() + ")");
+    }
+    try {
+        write_meta(path, merged);
+    } catch (...) {
+        std::filesystem::remove(tmp, ec);
+        throw;
+    }
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw InputError(out_path + ": cannot write (" + ec.message() + ")");
 }
 
 }  // namespace
@@ -309,12 +557,15 @@ void merge(const std::vector<std::string>& files, const std::string& out_path) {
 void register_simulation(CLI::App& app) {
     auto sim_args = std::make_shared<SimulateArgs>();
     CLI::App* sim = app.add_subcommand("simulate", "run one trial and print its result as JSON");
-    sim->add_option("layout", sim_args->layout, "layout file (JSON)")->required();
+    sim->add_option("LAYOUT", sim_args->layout, "layout file (JSON)")->required();
     sim->add_option("--robot", sim_args->robot, "robot policy")
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
-    sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream")->capture_default_str();
+    sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
+        ->check(seed_value)
+        ->capture_default_str();
     sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
+    sim->add_flag("--force", sim_args->force, "replace an existing --trace file");
     add_model_options(*sim, sim_args->model);
     sim->callback([sim_args] { simulate(*sim_args); });
 
@@ -325,14 +576,17 @@ void register_simulation(CLI::App& app) {
         ->check(CLI::IsMember({"paper", "all"}))
         ->capture_default_str();
     ex->add_option("--participants", ex_args->participants, "simulated participants")
+        ->check(integer_value)
         ->check(CLI::Range(1, 10000000))
         ->capture_default_str();
-    ex->add_option("--seed", ex_args->seed, "experiment seed")->capture_default_str();
+    ex->add_option("--seed", ex_args->seed, "experiment seed, 0 .. 2^53-1")->check(seed_value)->capture_default_str();
     ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
+        ->check(integer_value)
         ->check(CLI::Range(1, 4096));
     ex->add_option("--shard", ex_args->shard, "run only shard K of N: K/N")->capture_default_str();
     ex->add_option("--out", ex_args->out, "CSV file (default: stdout); its settings go to FILE.meta.json");
-    ex->add_flag("--resume", ex_args->resume, "run only the trials missing from --out");
+    ex->add_flag("--resume", ex_args->resume, "finish the run in --out: run only the trials missing from it");
+    ex->add_flag("--force", ex_args->force, "replace an existing --out file");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
     add_model_options(*ex, ex_args->model);
@@ -343,10 +597,12 @@ void register_simulation(CLI::App& app) {
 
     auto merge_files = std::make_shared<std::vector<std::string>>();
     auto merge_out = std::make_shared<std::string>();
+    auto merge_force = std::make_shared<bool>(false);
     CLI::App* mg = app.add_subcommand("merge", "check that shard CSVs form one complete run and write it");
-    mg->add_option("shards", *merge_files, "shard CSV files (each with its .meta.json)")->required();
+    mg->add_option("SHARD", *merge_files, "shard CSV files (each with its .meta.json)")->required();
     mg->add_option("--out", *merge_out, "merged CSV file (default: stdout)");
-    mg->callback([merge_files, merge_out] { merge(*merge_files, *merge_out); });
+    mg->add_flag("--force", *merge_force, "replace an existing --out file");
+    mg->callback([merge_files, merge_out, merge_force] { merge(*merge_files, *merge_out, *merge_force); });
 }
 
 }  // namespace hrc::cli

@@ -3,8 +3,12 @@
 // subclass of hrc::Error whose message names the culprit (file, key, value);
 // expected outcomes such as "infeasible" or "time limit" are values in results.
 
+#include <cerrno>
+#include <cstddef>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace hrc {
 
@@ -37,5 +41,33 @@ class SolverError : public Error {
 public:
     using Error::Error;
 };
+
+/// The OS's reason for the last failed file operation (errno), for messages
+/// such as "out.csv: cannot open for writing (Permission denied)".
+inline std::string os_reason(int err = errno) { return err != 0 ? std::strerror(err) : "unknown reason"; }
+
+/// `text` as it may appear in a one-line message: in double quotes, at most
+/// `max` bytes of it (then "..."), and every byte that is not printable
+/// ASCII (a binary file's bytes, a line break, UTF-8) as \xHH, so that no
+/// message echoes control bytes to a terminal.
+inline std::string quoted_excerpt(std::string_view text, std::size_t max = 60) {
+    static constexpr char hex[] = "0123456789abcdef";
+    std::string out = "\"";
+    for (std::size_t i = 0; i < text.size() && i < max; ++i) {
+        const auto c = static_cast<unsigned char>(text[i]);
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += static_cast<char>(c);
+        } else if (c >= 0x20 && c < 0x7f) {
+            out += static_cast<char>(c);
+        } else {
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        }
+    }
+    if (text.size() > max) out += "...";
+    return out + "\"";
+}
 
 }  // namespace hrc

@@ -32,6 +32,10 @@ AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterE
 /// milp allocator (that is hrc::glpk), so the caller supplies the factory.
 using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
 
+/// A layout of an experiment. What identifies it everywhere (the CSV's
+/// `layout` column, the seed derivation, `hrc simulate`'s "layout") is its
+/// file name without ".json" (the stem), unique within a folder; the "name"
+/// inside the file is only a label.
 struct NamedLayout {
     std::string name;  // file stem, the `layout` column
     Layout layout;
@@ -46,7 +50,7 @@ bool is_layout_metadata(const std::filesystem::path& file);
 struct ExperimentSettings {
     Design design = Design::paper;
     int participants = 196;
-    std::uint64_t seed = 1;
+    std::uint64_t seed = 1;  // at most max_seed (make_trials throws ParameterError)
     AllocatorKind allocator = AllocatorKind::search;
     double allocator_time_limit = 10.0;  // per solve [s]
     HumanModel human;
@@ -66,7 +70,9 @@ struct TrialSpec {
 /// robot (fixed, reactive, predictive / all four).
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
 
-/// Seed of one trial's stream: SplitMix64 over (seed, participant, layout name, robot).
+/// Seed of one trial's stream: SplitMix64 over (seed, participant, FNV-1a of
+/// the layout's file stem, robot) (derive_seed), its top 53 bits: always at
+/// most max_seed, so the CSV's seed column survives R, pandas and jq.
 std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot);
 
 struct Shard {

@@ -28,6 +28,11 @@ private:
     std::uint64_t state_;
 };
 
+/// The largest seed hrc accepts and writes, 2^53 - 1: every seed is an
+/// integer that a double holds exactly, so tools that read numbers as doubles
+/// (R's read.csv, pandas, jq, JavaScript) keep it unchanged.
+inline constexpr std::uint64_t max_seed = (std::uint64_t{1} << 53) - 1;
+
 /// A seed for one trial from its coordinates: each part is folded in with a
 /// SplitMix64 step, so (1,2) and (2,1) give unrelated seeds.
 inline std::uint64_t derive_seed(std::initializer_list<std::uint64_t> parts) {

@@ -13,12 +13,15 @@
 
 namespace hrc {
 
-/// Parses a trajectory CSV: a header line naming the columns, which must
-/// include t, x and y (in any order; other columns are ignored), then one row
-/// per observed position with as many comma-separated fields as the header.
-/// Blank lines are skipped; t must be non-decreasing. Throws InputError naming
-/// `source` and the line for a missing column, a wrong field count, a field
-/// that is not a number or not finite, decreasing t, or no data row.
+/// Parses a trajectory CSV (RFC 4180, read by hrc/csv.hpp: quoted fields,
+/// CRLF, a UTF-8 BOM): a header naming the columns, which must include t, x
+/// and y (in any order; other columns are ignored; spaces around names and
+/// numbers are ignored), then one row per observed position with as many
+/// fields as the header. Blank lines are skipped; t must be non-decreasing.
+/// Throws InputError naming `source` and the line for a missing column, a
+/// wrong field count, a field that is not a number or not finite, decreasing
+/// t, malformed quoting, or no data row.
+Trajectory parse_trajectory_csv(std::string_view text, std::string_view source = "trajectory");
 Trajectory parse_trajectory_csv(std::istream& in, std::string_view source = "trajectory");
 
 /// Reads a trajectory CSV file (see parse_trajectory_csv).

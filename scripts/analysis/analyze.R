@@ -3,7 +3,7 @@
 #           [--optimal optimal.csv] [--contested contested.csv] [--seed S] [--boot B]
 #           [--paper-stimuli yes|no]
 # --optimal: CSV layout,optimal (each stimulus's optimal makespan, from
-# `hrc allocate --solver search`); its mean is the completion-time figure's
+# `hrc allocate --allocator search`); its mean is the completion-time figure's
 # axis floor. --contested: contested.R's replay (who wins the contested
 # tasks), reported beside the sensitivity of the robot's task count. Writes DIR/summary.json, DIR/tables.md, DIR/completion_time.png,
 # DIR/robot_single.png, DIR/error_rate.png and DIR/sessionInfo.txt.

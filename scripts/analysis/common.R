@@ -18,7 +18,7 @@ suppressPackageStartupMessages({
 })
 
 trial_header <- c("participant", "condition", "robot", "layout", "seed", "completion_time",
-                  "robot_single", "human_single", "both_single", "contested", "replans",
+                  "robot_single", "human_single", "both_single", "contested", "single_tasks", "replans",
                   "error_rate", "status")
 
 robots <- c("fixed", "reactive", "oracle", "bayesian")

@@ -1,4 +1,4 @@
-# Each stimulus's optimal makespan (`hrc allocate LAYOUT --solver search`),
+# Each stimulus's optimal makespan (`hrc allocate LAYOUT --allocator search`),
 # keyed by the layout's name as `hrc experiment` writes it.
 #   Rscript scripts/analysis/optimal.R HRC_BINARY LAYOUT_DIR > optimal.csv
 a <- commandArgs(trailingOnly = TRUE)
@@ -9,7 +9,7 @@ if (length(files) == 0) stop(sprintf("%s: no layouts", a[2]), call. = FALSE)
 rows <- lapply(files, function(f) {
     name <- jsonlite::fromJSON(f)$name
     if (is.null(name)) name <- sub("\\.json$", "", basename(f))
-    out <- system2(a[1], c("allocate", shQuote(f), "--solver", "search"), stdout = TRUE)
+    out <- system2(a[1], c("allocate", shQuote(f), "--allocator", "search"), stdout = TRUE)
     plan <- jsonlite::fromJSON(paste(out, collapse = ""))
     if (!identical(plan$status, "optimal")) stop(sprintf("%s: allocation status %s", f, plan$status), call. = FALSE)
     data.frame(layout = name, optimal = plan$makespan)

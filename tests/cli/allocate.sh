@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CLI tests of `hrc allocate` and `hrc layout check`: the README's worked
+# CLI tests of `hrc allocate` and `hrc layouts check`: the README's worked
 # example, hand-checked layouts, and robustness against malformed input.
 # Usage: bash allocate.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.allocate)
 set -uo pipefail
@@ -27,8 +27,9 @@ run() {
 }
 
 # expect CODE PATTERN ARGS...: exit code CODE; for 1, nothing on stdout and
-# stderr one line matching PATTERN (grep -E) (`layout check`: that line, then
-# the count of failed files); for 0, PATTERN matches stdout.
+# stderr one line matching PATTERN (grep -E) (`layouts check`: that line, then
+# the count of failed files); for 2, a message naming PATTERN; for 0, PATTERN
+# matches stdout.
 expect() {
     local code=$1 pattern=$2
     shift 2
@@ -48,11 +49,14 @@ expect() {
     1)
         [[ -z $out ]] || fail "$what: printed on stdout: $out"
         local lines=1
-        [[ $1 == layout ]] && lines=2
+        [[ $1 == layouts ]] && lines=2
         [[ $(wc -l <"$tmp/err") -eq $lines ]] || fail "$what: stderr is not $lines line(s): $err"
         head -1 <<<"$err" | grep -Eaq -- "$pattern" || fail "$what: stderr does not match /$pattern/: $err"
         ;;
-    *) [[ -n $err ]] || fail "$what: usage error without a message" ;;
+    *)
+        [[ -n $err ]] || fail "$what: usage error without a message"
+        grep -Eaq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
+        ;;
     esac
 }
 
@@ -138,36 +142,42 @@ expect 0 '^\{"makespan":null,"total":null,"human":\[\],"robot":\[\],"completion"
 expect 0 '"status":"infeasible"' allocate $examples/grid.json --human-first s1 --robot-first s1
 # Both forced to the same joint task is fine.
 expect 0 '"human":\["j1".*"robot":\["j1"' allocate $examples/grid.json --human-first j1 --robot-first j1
-expect 0 '"solver":"search"' allocate $examples/grid.json --solver search --time-limit 0.5
+expect 0 '"solver":"search"' allocate $examples/grid.json --allocator search --time-limit 0.5
+# The deprecated --solver still works, with one line on stderr.
+run allocate $examples/grid.json --solver search
+checks=$((checks + 1))
+[[ $rc == 0 && $out == *'"solver":"search"'* && $err == "hrc: --solver is deprecated, use --allocator" ]] ||
+    fail "--solver search: exit $rc, stderr $err"
+expect 2 'allocator' allocate $examples/grid.json --solver search --allocator milp
 # milp: the same optimum, or a clear error when hrc was built without GLPK.
-run allocate $examples/grid.json --solver milp
+run allocate $examples/grid.json --allocator milp
 checks=$((checks + 1))
 if ((rc == 1)); then
-    grep -q 'without GLPK' <<<"$err" || fail "--solver milp: $err"
+    grep -q 'without GLPK' <<<"$err" || fail "--allocator milp: $err"
 elif ((rc == 0)); then
-    near "$(json_field makespan)" 18 || fail "--solver milp: makespan $(json_field makespan), expected 18"
-    near "$(json_field total)" 57 || fail "--solver milp: total $(json_field total), expected 57"
-    grep -q '"solver":"milp"' <<<"$out" || fail "--solver milp: $out"
+    near "$(json_field makespan)" 18 || fail "--allocator milp: makespan $(json_field makespan), expected 18"
+    near "$(json_field total)" 57 || fail "--allocator milp: total $(json_field total), expected 57"
+    grep -q '"solver":"milp"' <<<"$out" || fail "--allocator milp: $out"
 else
-    fail "--solver milp: exit $rc: $err"
+    fail "--allocator milp: exit $rc: $err"
 fi
 
-# --- layout check -------------------------------------------------------------
-expect 0 '^data/layouts/examples/grid.json: ok \(6 tasks: 3 single, 3 joint\)$' layout check $examples/grid.json
+# --- layouts check ------------------------------------------------------------
+expect 0 '^data/layouts/examples/grid.json: ok \(6 tasks: 3 single, 3 joint\)$' layouts check $examples/grid.json
 for f in $examples/*.json; do
-    expect 0 "^$f: ok \\([0-9]+ tasks: [0-9]+ single, [0-9]+ joint\\)\$" layout check "$f"
+    expect 0 "^$f: ok \\([0-9]+ tasks: [0-9]+ single, [0-9]+ joint\\)\$" layouts check "$f"
 done
-run layout check $examples/grid.json "$tmp/missing.json" $examples/scatter5.json
+run layouts check $examples/grid.json "$tmp/missing.json" $examples/scatter5.json
 checks=$((checks + 1))
-((rc == 1)) || fail "layout check with a missing file: exit $rc"
-[[ $(wc -l <<<"$out") -eq 2 ]] || fail "layout check: expected 2 ok lines: $out"
-grep -q "missing.json" <<<"$err" || fail "layout check: the failed file is not named: $err"
+((rc == 1)) || fail "layouts check with a missing file: exit $rc"
+[[ $(wc -l <<<"$out") -eq 2 ]] || fail "layouts check: expected 2 ok lines: $out"
+grep -q "missing.json" <<<"$err" || fail "layouts check: the failed file is not named: $err"
 
 # --- Bad input: exit 1, one line naming the file and the culprit ------------
 bad() {  # NAME CONTENT PATTERN: the layout NAME with CONTENT is rejected by both commands
     printf '%s' "$2" >"$tmp/$1.json"
     expect 1 "$tmp/$1.json: .*$3" allocate "$tmp/$1.json"
-    expect 1 "$tmp/$1.json: .*$3" layout check "$tmp/$1.json"
+    expect 1 "$tmp/$1.json: .*$3" layouts check "$tmp/$1.json"
 }
 ok_tasks='"tasks":[{"id":"a","type":"single","pos":[1,1]},{"id":"b","type":"joint","pos":[2,2]}]'
 bad empty '' 'JSON'
@@ -193,44 +203,53 @@ bad duplicate_ids '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"a","type":"singl
 bad empty_id '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"","type":"single","pos":[1,1]}]}' 'id'
 head -c 200 /dev/urandom >"$tmp/garbage.json"
 expect 1 "$tmp/garbage.json: " allocate "$tmp/garbage.json"
-expect 1 "$tmp/garbage.json: " layout check "$tmp/garbage.json"
+expect 1 "$tmp/garbage.json: " layouts check "$tmp/garbage.json"
+LC_ALL=C grep -q '[^[:print:]]' "$tmp/err" && fail "allocate garbage.json: the message echoes binary bytes: $(od -c "$tmp/err" | head -3)"
+grep -q 'json.exception' "$tmp/err" && fail "allocate garbage.json: the JSON library's text in the message: $err"
+printf '{"human":[0,0],\n "robot":[1,1]\n  x' >"$tmp/syntax.json"
+expect 1 "$tmp/syntax.json: not valid JSON \(syntax error at line 3, column 3, after " allocate "$tmp/syntax.json"
 head -c 4096 /dev/zero >"$tmp/zeros.json"
 expect 1 "$tmp/zeros.json: " allocate "$tmp/zeros.json"
 expect 1 "$tmp/missing.json: cannot open file \(No such file" allocate "$tmp/missing.json"
-expect 1 "$tmp/missing.json" layout check "$tmp/missing.json"
+expect 1 "$tmp/missing.json" layouts check "$tmp/missing.json"
 mkdir "$tmp/dir.json"
 expect 1 "$tmp/dir.json: is a directory" allocate "$tmp/dir.json"
-expect 1 "$tmp/dir.json: is a directory" layout check "$tmp/dir.json"
+expect 1 "$tmp/dir.json: is a directory" layouts check "$tmp/dir.json"
 
-# Bad options: exit 1 naming the option and the value.
+# Bad options: exit 2 naming the option and the value.
 g=$examples/grid.json
-expect 1 '--human-first: unknown task id "zz"' allocate $g --human-first zz
-expect 1 '--robot-first: unknown task id "s9"' allocate $g --robot-first s9
-expect 1 '--done: unknown task id "zz"' allocate $g --done s1,zz
-expect 1 '--done: unknown task id ""' allocate $g --done ''
-expect 1 '--done: all 6 tasks .* are done' allocate $g --done s1,s2,s3,j1,j2,j3
-expect 1 '--human-first: task "s1" is also in --done' allocate $g --human-first s1 --done s1
-expect 1 '--human-pos: "1" is not a point' allocate $g --human-pos 1
-expect 1 '--human-pos: "1,x" is not a point' allocate $g --human-pos 1,x
-expect 1 '--human-pos: "1,2,3" is not a point' allocate $g --human-pos 1,2,3
-expect 1 '--robot-pos: "nan,1" is not a point' allocate $g --robot-pos nan,1
-expect 1 '--robot-pos: "1e999,1" is not a point' allocate $g --robot-pos 1e999,1
-expect 1 '--robot-pos: ",1" is not a point' allocate $g --robot-pos ,1
+expect 2 '--human-first: unknown task id "zz"' allocate $g --human-first zz
+expect 2 '--robot-first: unknown task id "s9"' allocate $g --robot-first s9
+expect 2 '--done: unknown task id "zz"' allocate $g --done s1,zz
+expect 2 '--done: unknown task id ""' allocate $g --done ''
+expect 2 '--done: all 6 tasks .* are done' allocate $g --done s1,s2,s3,j1,j2,j3
+expect 2 '--human-first: task "s1" is also in --done' allocate $g --human-first s1 --done s1
+expect 2 '--human-pos: "1" is not a point' allocate $g --human-pos 1
+expect 2 '--human-pos: "1,x" is not a point' allocate $g --human-pos 1,x
+expect 2 '--human-pos: "1,2,3" is not a point' allocate $g --human-pos 1,2,3
+expect 2 '--robot-pos: "nan,1" is not a point' allocate $g --robot-pos nan,1
+expect 2 '--robot-pos: "1e999,1" is not a point' allocate $g --robot-pos 1e999,1
+expect 2 '--robot-pos: ",1" is not a point' allocate $g --robot-pos ,1
 for t in -1 0 nan inf 1e300; do
-    expect 1 "--time-limit: .* must be" allocate $g --time-limit "$t"
+    expect 2 "--time-limit: .* must be" allocate $g --time-limit "$t"
 done
 # Bad options are reported before the file is read.
-expect 1 '--time-limit' allocate "$tmp/missing.json" --time-limit -1
+expect 2 '--time-limit' allocate "$tmp/missing.json" --time-limit -1
 
 # Usage errors: exit 2.
 expect 2 '' allocate
 expect 2 '' allocate $g $g
 expect 2 '' allocate $g --bogus
 expect 2 '' allocate $g --solver foo
+expect 2 '' allocate $g --allocator foo
 expect 2 '' allocate $g --time-limit abc
 expect 2 '' allocate $g --human-first
-expect 2 '' layout
-expect 2 '' layout check
+expect 2 '' layouts check
+# The deprecated `hrc layout check` still works, with one line on stderr.
+run layout check $examples/grid.json
+checks=$((checks + 1))
+[[ $rc == 0 && $out == *": ok (6 tasks"* && $err == "hrc: layout check is deprecated, use layouts check" ]] ||
+    fail "layout check: exit $rc, stderr $err"
 expect 2 '' frobnicate
 expect 2 ''
 expect 0 'hrc allocate|allocate' --help

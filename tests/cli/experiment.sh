@@ -71,7 +71,7 @@ timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment
 timeout 60 "$hrc" "${args[@]}" --jobs 2 >two.csv 2>/dev/null || fail "experiment --jobs 2"
 timeout 60 "$hrc" "${args[@]}" --jobs 7 >seven.csv 2>/dev/null || fail "experiment --jobs 7"
 cmp -s one.csv two.csv && cmp -s one.csv seven.csv || fail "output differs between --jobs 1, 2 and 7"
-[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status" ]] ||
+[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,single_tasks,replans,error_rate,status" ]] ||
     fail "header is $(head -1 one.csv)"
 # 30 participants x 3 layouts x 3 robots, plus the header.
 [[ $(wc -l <one.csv) == 271 ]] || fail "expected 271 lines, got $(wc -l <one.csv)"
@@ -129,15 +129,158 @@ for sig in INT TERM; do
     cmp -s cut.csv full.csv || fail "SIG$sig: the resumed file differs from the uninterrupted run"
     ok "SIG$sig after $rows rows, resumed"
 done
-# A torn last row (as a crash could leave) is dropped and re-run.
+# A crash (SIGKILL: no handler runs) keeps the rows written; --resume checks
+# those written after the last checkpoint by re-running them, and finishes.
+rm -f cut.csv cut.csv.meta.json
+"$hrc" "${big[@]}" --out cut.csv 2>/dev/null &
+pid=$!
+sleep 2
+kill -KILL $pid
+wait $pid 2>/dev/null
+timeout 300 "$hrc" "${big[@]}" --out cut.csv --resume 2>resume.txt || fail "resume after SIGKILL exited $?: $(cat resume.txt)"
+cmp -s cut.csv full.csv || fail "SIGKILL: the resumed file differs from the uninterrupted run"
+grep -Eq "^hrc experiment: resuming cut.csv: [0-9]+ of 27000 trials already done, running [0-9]+$" resume.txt ||
+    fail "resume does not say how many trials were done: $(cat resume.txt)"
+ok "SIGKILL, resumed"
+# A torn last row (as a crash can leave) written before any checkpoint is
+# dropped, the rows before it are checked by a re-run, and the file finished.
 head -c -7 full.csv >torn.csv
-cp full.csv.meta.json torn.csv.meta.json
+sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "cbf29ce484222325"/' full.csv.meta.json >torn.csv.meta.json
 timeout 300 "$hrc" "${big[@]}" --out torn.csv --resume 2>/dev/null || fail "resume of a torn file"
 cmp -s torn.csv full.csv || fail "resume of a torn file differs"
-# Resume with other settings is refused.
+# A row changed in the middle of a finished file is found (checksum, then a re-run names it).
+awk -F, -v OFS=, 'NR == 5000 { $6 = 1.5 } 1' full.csv >changed.csv
+cp full.csv.meta.json changed.csv.meta.json
+timeout 300 "$hrc" "${big[@]}" --out changed.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q '^hrc: changed.csv:5000: trial .* was changed after hrc wrote it (completion_time "1.5" in the file' err.txt ||
+    fail "resume of a file with a changed row: $(cat err.txt)"
+# ... and one changed after the last checkpoint (a crash) too.
+awk -F, -v OFS=, 'NR == 26990 { $7 = 9 } 1' full.csv >late.csv
+sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "cbf29ce484222325"/' full.csv.meta.json >late.csv.meta.json
+timeout 300 "$hrc" "${big[@]}" --out late.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q '^hrc: late.csv:26990: .*robot_single "9" in the file' err.txt ||
+    fail "resume of a file with a changed row after the checkpoint: $(cat err.txt)"
+# hrc merge checks the checksum too.
+timeout 60 "$hrc" merge changed.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "changed after hrc wrote them" err.txt || fail "merge of a changed file: $(cat err.txt)"
+# Resume with other settings is refused, naming the setting.
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 3000 --seed 6 --out torn.csv --resume >/dev/null 2>err.txt
-[[ $? == 1 ]] && grep -q "other settings" err.txt || fail "resume with another seed: $(cat err.txt)"
+[[ $? == 1 ]] && grep -q "other settings (seed: 5 in the file, 6 now" err.txt || fail "resume with another seed: $(cat err.txt)"
+timeout 60 "$hrc" "${big[@]}" --human optimal --out torn.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q 'human.model: "boltzmann" in the file, "optimal" now' err.txt || fail "resume with another human: $(cat err.txt)"
+timeout 60 "$hrc" "${big[@]}" --timings --out torn.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "resume with --timings: $(cat err.txt)"
+# A file written before single_tasks was added: its header differs.
+{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-10,12-; } >old.csv
+cp full.csv.meta.json old.csv.meta.json
+timeout 60 "$hrc" "${big[@]}" --out old.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q 'old.csv: its header differs from this hrc.s (column 11 is "replans", expected "single_tasks")' err.txt ||
+    fail "resume of an old file: $(cat err.txt)"
+timeout 60 "$hrc" merge old.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "merge of an old file: $(cat err.txt)"
 ok "resume"
+
+# --- no silent overwrite -------------------------------------------------------
+small=(experiment --layouts "$layouts" --participants 2 --seed 3)
+timeout 60 "$hrc" "${small[@]}" --out small.csv 2>/dev/null || fail "small run"
+cp small.csv small.before
+timeout 60 "$hrc" "${small[@]}" --seed 4 --out small.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "^hrc: small.csv: exists; add --resume to finish that run, or --force to replace it$" err.txt ||
+    fail "experiment over an existing file: $(cat err.txt)"
+cmp -s small.csv small.before || fail "a refused run changed the file"
+timeout 60 "$hrc" "${small[@]}" --seed 4 --out small.csv --force 2>/dev/null || fail "--force exited $?"
+cmp -s small.csv small.before && fail "--force did not replace the file"
+rm small.csv
+timeout 60 "$hrc" "${small[@]}" --out small.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "small.csv.meta.json: exists" err.txt || fail "experiment over a leftover .meta.json: $(cat err.txt)"
+timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv || fail "merge --out"
+cmp -s merged-out.csv one.csv || fail "merge --out differs"
+timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv 2>err.txt
+[[ $? == 1 ]] && grep -q "merged-out.csv: exists; add --force" err.txt || fail "merge over an existing file: $(cat err.txt)"
+timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv --force || fail "merge --force"
+timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out shard1.csv --force 2>err.txt
+[[ $? == 2 ]] && grep -q "is one of the shards" err.txt || fail "merge onto a shard: $(cat err.txt)"
+echo x >trace.jsonl
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --trace trace.jsonl >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "trace.jsonl: exists; add --force" err.txt || fail "simulate --trace over a file: $(cat err.txt)"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --trace trace.jsonl --force >/dev/null || fail "--trace --force"
+# The settings are written first: when they cannot be, no header-only CSV is left.
+mkdir nometa.csv.meta.json
+timeout 20 "$hrc" "${small[@]}" --out nometa.csv --force >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "nometa.csv.meta.json" err.txt || fail "unwritable meta: $(cat err.txt)"
+[[ -e nometa.csv ]] && fail "a CSV was left behind although its settings could not be written"
+timeout 20 "$hrc" "${small[@]}" --out /nonexistent/dir/x.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "(No such file or directory)" err.txt || fail "no OS reason: $(cat err.txt)"
+ok "no silent overwrite"
+
+# --- seeds survive doubles; a row replays with the README's one-liner ------------
+awk -F, 'NR > 1 && (length($5) > 16 || (length($5) == 16 && $5 > "9007199254740991")) { bad = 1 } END { exit bad }' full.csv ||
+    fail "a seed is 2^53 or more"
+awk -F, 'NR > 1 && length($5) == 16 { n++ } END { exit !(n > 0) }' full.csv || fail "no seed uses the top bits"
+replay=$(grep -E "^awk -F, -v row=7 .* \| xargs hrc simulate$" "$readme")
+[[ -n $replay ]] || fail "README.md: no replay one-liner"
+(cd "$src" && timeout 60 "$hrc" experiment --participants 4 --out "$tmp/paper.csv" 2>/dev/null) || fail "paper run"
+mkdir -p out && cp paper.csv out/trials.csv
+got=$(cd "$src" && eval "$(sed "s#out/trials.csv#$tmp/out/trials.csv#; s#xargs hrc#xargs $hrc#" <<<"$replay")")
+row=$(sed -n 8p paper.csv)
+IFS=, read -r _ _ robot layout seed time rs hs bs cont singles replans err status <<<"$row"
+expected="\"seed\":$seed,\"status\":\"$status\",\"completion_time\":$time,\"robot_single\":$rs,\"human_single\":$hs,\"both_single\":$bs,\"contested\":$cont,\"single_tasks\":$singles,\"replans\":$replans"
+[[ $got == *"\"layout\":\"$layout\",\"robot\":\"$robot\""* && $got == *"$expected"* ]] ||
+    fail "the README's replay of row 7 does not give the row"$'\n'"  row: $row"$'\n'"  got: $got"
+ok "seeds and replay"
+
+# --- the layout is its file stem in simulate and experiment ----------------------
+cp "$layouts/scatter5.json" renamed.json
+timeout 20 "$hrc" simulate renamed.json --robot fixed | grep -q '"layout":"renamed"' || fail "simulate: layout is not the file stem"
+mkdir stems && cp "$layouts/scatter5.json" "stems/a,b.json"
+timeout 20 "$hrc" experiment --layouts stems --participants 1 2>/dev/null | sed -n 2p | grep -q '^0,oracle,fixed,"a,b",' ||
+    fail "experiment: a layout name with a comma is not quoted"
+ok "layout identity"
+
+# --- RFC 4180: shards with CRLF line ends merge to the same run -------------------
+mkdir crlf
+for k in 1 2 3 4; do sed 's/$/\r/' shard$k.csv >crlf/shard$k.csv; cp shard$k.csv.meta.json crlf/; done
+timeout 60 "$hrc" merge crlf/shard1.csv crlf/shard2.csv crlf/shard3.csv crlf/shard4.csv | cmp -s - one.csv ||
+    fail "merge of CRLF shards differs"
+ok "CRLF shards"
+
+# --- deprecated spellings still work, with one line on stderr ---------------------
+a=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --trial-time-limit 500 | sed 's/,"allocator_ms".*//')
+b=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --time-limit 500 2>err.txt | sed 's/,"allocator_ms".*//')
+[[ $a == "$b" ]] || fail "--time-limit and --trial-time-limit differ"
+[[ $(cat err.txt) == "hrc: --time-limit is deprecated, use --trial-time-limit" ]] || fail "--time-limit: $(cat err.txt)"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --trial-time-limit 0.5 | grep -q '"status":"failed"' ||
+    fail "--trial-time-limit 0.5 does not fail the trial"
+ok "deprecated spellings"
+
+# --- scripts/run --out FILE: the caller's path, refused when it exists ------------
+mkdir -p caller/rel
+(cd caller && HRC_BIN="$hrc" timeout 60 "$src/scripts/run" --out rel/run.csv --participants 2 --layouts ../stems 2>run.err) ||
+    fail "scripts/run --out exited $?: $(cat caller/run.err)"
+[[ $(wc -l <caller/rel/run.csv 2>/dev/null) == 7 && -f caller/rel/run.csv.meta.json ]] || fail "scripts/run --out: no caller/rel/run.csv"
+(cd caller && HRC_BIN="$hrc" timeout 60 "$src/scripts/run" --out rel/run.csv --participants 2 --layouts ../stems 2>run.err)
+[[ $? == 1 ]] && grep -q "run.csv: exists" caller/run.err || fail "scripts/run over an existing file: $(cat caller/run.err)"
+(cd caller && HRC_BIN="$hrc" timeout 60 "$src/scripts/run" --out rel/run.csv --participants 2 --layouts ../stems --force 2>/dev/null) ||
+    fail "scripts/run --force"
+# scripts/reproduce resolves its paths against the caller's directory too.
+mkdir caller/nolayouts
+(cd caller && timeout 20 "$src/scripts/reproduce" --layouts nolayouts 2>reproduce.err)
+[[ $? == 1 ]] && grep -q "no layouts (\*.json) in $tmp/caller/nolayouts" caller/reproduce.err ||
+    fail "scripts/reproduce --layouts relative: $(cat caller/reproduce.err)"
+ok "scripts/run and scripts/reproduce paths"
+
+# --- progress: no rate or ETA before the first trial ------------------------------
+timeout 60 "$hrc" "${small[@]}" --progress >/dev/null 2>progress.txt || fail "--progress"
+tr '\r' '\n' <progress.txt | grep -Eq '^hrc experiment: 0/[0-9]+ trials, ' && fail "progress shows a rate before the first trial: $(cat progress.txt)"
+tr '\r' '\n' <progress.txt | grep -Eq '^hrc experiment: 18/18 trials' || fail "no final progress: $(cat progress.txt)"
+# Interrupted on stdout: no advice to --resume (it needs --out).
+"$hrc" "${big[@]}" >stdout.csv 2>err.txt &
+pid=$!
+sleep 1
+kill -INT $pid
+wait $pid
+grep -q "interrupted" err.txt && ! grep -q "finish with --resume" err.txt || fail "stdout interrupt message: $(cat err.txt)"
+ok "messages"
 
 # --- bad input ---------------------------------------------------------------
 expect_error() {
@@ -150,15 +293,39 @@ expect_error() {
 }
 expect_error 1 "not a directory" experiment --layouts /nonexistent
 mkdir empty && expect_error 1 "no \*.json" experiment --layouts empty
-expect_error 1 "shard" experiment --layouts "$layouts" --shard 3/2
-expect_error 1 "--resume needs --out" experiment --layouts "$layouts" --resume
+expect_error 2 "shard" experiment --layouts "$layouts" --shard 3/2
+expect_error 2 "shard" experiment --layouts "$layouts" --shard x
+expect_error 2 "--resume needs --out" experiment --layouts "$layouts" --resume
+expect_error 2 "--resume and --force" experiment --layouts "$layouts" --resume --force --out x.csv
 expect_error 2 "" experiment --layouts "$layouts" --participants 0
+expect_error 2 "--participants: 2.5 is not a whole number" experiment --layouts "$layouts" --participants 2.5
+expect_error 2 "--seed: -1 is not a seed" experiment --layouts "$layouts" --seed -1
+expect_error 2 "--seed: 9007199254740992 is above the largest seed" experiment --layouts "$layouts" --seed 9007199254740992
+expect_error 2 "--seed: -1 is not a seed" simulate "$layouts/scatter5.json" --robot fixed --seed -1
+expect_error 2 "--seed: 1e3 is not a seed" simulate "$layouts/scatter5.json" --robot fixed --seed 1e3
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --seed 9007199254740991 | grep -q '"seed":9007199254740991,' ||
+    fail "simulate --seed 2^53-1"
 expect_error 2 "" simulate "$layouts/scatter5.json" --robot psychic
-expect_error 1 "scripted" simulate "$layouts/scatter5.json" --robot fixed --human scripted
-expect_error 1 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order nope
-expect_error 1 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0
-expect_error 1 "gamma" simulate "$layouts/scatter5.json" --robot bayesian --gamma 1.5
-expect_error 1 "cannot open" merge /nonexistent.csv
+expect_error 2 "--human scripted needs --order" simulate "$layouts/scatter5.json" --robot fixed --human scripted
+expect_error 2 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order nope
+expect_error 2 "--order: only the scripted human" simulate "$layouts/scatter5.json" --robot fixed --order s1
+expect_error 2 "--order: .* are not in it" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order s1
+expect_error 2 "--order: task \"s1\" is listed twice" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order s1,s1
+expect_error 2 "--order: hrc experiment runs many layouts" experiment --layouts "$layouts" --human scripted --order s1
+expect_error 2 "--alpha: only the epsilon human" simulate "$layouts/scatter5.json" --robot fixed --alpha 0.5
+expect_error 2 "--alpha: only the epsilon human" experiment --layouts "$layouts" --alpha 0.5
+expect_error 2 "--beta-choice: only the boltzmann human" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2
+expect_error 2 "--gamma: only the bayesian robot" simulate "$layouts/scatter5.json" --robot fixed --gamma 0.5
+expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --straight --bezier-b 0.2
+expect_error 2 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0
+expect_error 2 "gamma" simulate "$layouts/scatter5.json" --robot bayesian --gamma 1.5
+expect_error 2 "--alpha .* must be in" simulate "$layouts/scatter5.json" --robot fixed --human epsilon --alpha 2
+expect_error 2 "--trial-time-limit" simulate "$layouts/scatter5.json" --robot fixed --trial-time-limit 0
+ids=$(sed -nE 's/.*"id": *"([^"]*)".*/\1/p' "$layouts/scatter5.json" | paste -sd,)
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order "$ids" | grep -q '"status":"ok"' ||
+    fail "a full --order $ids does not finish"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --human epsilon --alpha 0.5 >/dev/null || fail "--human epsilon --alpha"
+expect_error 1 "cannot open .*No such file" merge /nonexistent.csv
 expect_error 1 "regular file" experiment --layouts "$layouts" --participants 1 --out /dev/null --resume
 [[ -c /dev/null ]] || fail "/dev/null is no longer a device"
 ok "errors"

@@ -51,7 +51,10 @@ expect() {
         [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "$what: stderr is not one line: $err"
         grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
         ;;
-    *) [[ -n $err ]] || fail "$what: usage error without a message" ;;
+    *)
+        [[ -n $err ]] || fail "$what: usage error without a message"
+        grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
+        ;;
     esac
 }
 
@@ -86,8 +89,11 @@ check "trajectory --side none: 62 lines" test "$(wc -l <<<"$out")" -eq 62
 check "trajectory --side none: starts at the human start" test "$(sed -n 2p <<<"$out")" = "0,1,2"
 check "trajectory --side none: row 3 is t = 0.1 at (1, 2.1)" test "$(sed -n 4p <<<"$out")" = "0.1,1,2.1"
 check "trajectory --side none: ends at t = 3 exactly on s1" test "$(tail -n 1 <<<"$out")" = "3,1,5"
-# --b 0 is straight too.
+# --bezier-b 0 is straight too; --b is its deprecated spelling.
+expect 0 '^3,1,5$' trajectory $g --to s1 --bezier-b 0
 expect 0 '^3,1,5$' trajectory $g --to s1 --b 0
+check "--b: one deprecation line" test "$err" = "hrc: --b is deprecated, use --bezier-b"
+expect 2 '' trajectory $g --to s1 --b 0 --bezier-b 0
 
 # Curved (default: left, a = 0.25, b = 0.35): the last row is the exact arrival on
 # the target, the same whatever dt.
@@ -195,6 +201,20 @@ check "zero step: rows 1 and 2 equal" test "$(sed -n 3p <<<"$out" | cut -d, -f5-
 printf 't,x,y\n0,3,3\n' >"$tmp/one.csv"
 expect 0 '^0,0,3,3,0.5,0.5,g0$' infer "$tmp/two.json" --trajectory "$tmp/one.csv"
 
+# --- RFC 4180: R's write.csv (quoted header, row names), CRLF, a BOM -----------
+"$hrc" trajectory $g --to j3 >"$tmp/walk.csv"
+expect 0 '' infer $g --trajectory "$tmp/walk.csv"
+plain=$out
+awk -F, 'NR == 1 { print "\"\",\"t\",\"x\",\"y\""; next } { print "\"" NR - 1 "\"," $0 }' "$tmp/walk.csv" >"$tmp/rcsv.csv"
+expect 0 '' infer $g --trajectory "$tmp/rcsv.csv"
+check "infer: R's write.csv file gives the same beliefs" test "$out" = "$plain"
+sed 's/$/\r/' "$tmp/walk.csv" >"$tmp/crlf.csv"
+expect 0 '' infer $g --trajectory "$tmp/crlf.csv"
+check "infer: a CRLF file gives the same beliefs" test "$out" = "$plain"
+{ printf '\xef\xbb\xbf'; cat "$tmp/walk.csv"; } >"$tmp/bom.csv"
+expect 0 '' infer $g --trajectory "$tmp/bom.csv"
+check "infer: a file with a BOM gives the same beliefs" test "$out" = "$plain"
+
 # --- Bad trajectory CSV: exit 1, one line naming the file and the line --------
 bad_csv() {  # NAME CONTENT PATTERN: PATTERN follows the file name in the message
     printf '%b' "$2" >"$tmp/$1.csv"
@@ -214,9 +234,13 @@ bad_csv huge 't,x,y\n0,1e999,2\n' ':2: column x: "1e999" is not finite'
 bad_csv short_row 't,x,y\n0,1,2\n0.05,1\n' ':3: expected 3 fields'
 bad_csv long_row 't,x,y\n0,1,2,3\n' ':2: expected 3 fields'
 bad_csv backwards 't,x,y\n1,1,2\n0.5,1,2\n' ':3: t = 0.5 is less than'
+bad_csv open_quote 't,x,y\n0,"1,2\n' ':2: a quoted field is not closed'
+bad_csv stray_quote 't,x,y\n0,1"5,2\n' ':2: a quote inside the unquoted field'
+bad_csv binary_header '\x01\x02\xfft,x\n' ':1: header "\\x01\\x02\\xfft,x" has no column'
 head -c 300 /dev/urandom >"$tmp/garbage.csv"
 expect 1 "$tmp/garbage.csv" infer $g --trajectory "$tmp/garbage.csv"
-expect 1 "$tmp/missing.csv: cannot open" infer $g --trajectory "$tmp/missing.csv"
+check "infer garbage.csv: no binary bytes in the message" bash -c "! LC_ALL=C grep -q '[^[:print:]]' '$tmp/err'"
+expect 1 "$tmp/missing.csv: cannot open the trajectory file \(No such file or directory\)" infer $g --trajectory "$tmp/missing.csv"
 mkdir "$tmp/dir.csv"
 expect 1 "$tmp/dir.csv" infer $g --trajectory "$tmp/dir.csv"
 printf 't,x,y\n0,1,2\nzz,1,2\n' >"$tmp/stdin.csv"
@@ -225,23 +249,23 @@ expect 1 '<stdin>:3: column t: "zz" is not a number' infer $g --trajectory -
 stdin=/dev/null
 expect 1 "$tmp/nolayout.json" infer "$tmp/nolayout.json" --trajectory "$tmp/two.csv"
 
-# --- Bad options ---------------------------------------------------------------------
-for v in -1 nan inf; do expect 1 'beta' infer $g --trajectory "$tmp/two.csv" --beta $v; done
-for v in 0 1 1.5 -0.1 nan; do expect 1 'gamma' infer $g --trajectory "$tmp/two.csv" --gamma $v; done
-expect 1 'utility' infer $g --trajectory "$tmp/two.csv" --utility nan
-expect 1 'cost' infer $g --trajectory "$tmp/two.csv" --cost inf
-for v in 2 0 -5 100000000; do expect 1 'headings' infer $g --trajectory "$tmp/two.csv" --headings $v; done
+# --- Bad options: usage errors, exit 2 -------------------------------------------
+for v in -1 nan inf; do expect 2 'beta' infer $g --trajectory "$tmp/two.csv" --beta $v; done
+for v in 0 1 1.5 -0.1 nan; do expect 2 'gamma' infer $g --trajectory "$tmp/two.csv" --gamma $v; done
+expect 2 'utility' infer $g --trajectory "$tmp/two.csv" --utility nan
+expect 2 'cost' infer $g --trajectory "$tmp/two.csv" --cost inf
+for v in 2 0 -5 100000000; do expect 2 'headings' infer $g --trajectory "$tmp/two.csv" --headings $v; done
 # Bad options are reported before any file is read.
-expect 1 'gamma' infer "$tmp/nolayout.json" --trajectory "$tmp/missing.csv" --gamma 2
-expect 1 '--to: .* has no task with id "zz"' trajectory $g --to zz
-for v in 0 -1 nan inf; do expect 1 '--dt' trajectory $g --to s1 --dt $v; done
+expect 2 'gamma' infer "$tmp/nolayout.json" --trajectory "$tmp/missing.csv" --gamma 2
+expect 2 '--to: .* has no task with id "zz"' trajectory $g --to zz
+for v in 0 -1 nan inf; do expect 2 '--dt' trajectory $g --to s1 --dt $v; done
 expect 1 '10\^7 rows' trajectory $g --to s1 --dt 1e-9
-for v in -0.1 1.5 nan; do expect 1 'parameter a' trajectory $g --to s1 --a $v; done
-for v in -1 inf; do expect 1 'parameter b' trajectory $g --to s1 --b $v; done
-expect 1 '--from: "1" is not a point' trajectory $g --to s1 --from 1
-expect 1 '--from: "1,x" is not a point' trajectory $g --to s1 --from 1,x
-expect 1 '--from: "1,2,3" is not a point' trajectory $g --to s1 --from 1,2,3
-expect 1 '--from: "nan,1" is not a point' trajectory $g --to s1 --from nan,1
+for v in -0.1 1.5 nan; do expect 2 'parameter a' trajectory $g --to s1 --bezier-a $v; done
+for v in -1 inf; do expect 2 'parameter b' trajectory $g --to s1 --bezier-b $v; done
+expect 2 '--from: "1" is not a point' trajectory $g --to s1 --from 1
+expect 2 '--from: "1,x" is not a point' trajectory $g --to s1 --from 1,x
+expect 2 '--from: "1,2,3" is not a point' trajectory $g --to s1 --from 1,2,3
+expect 2 '--from: "nan,1" is not a point' trajectory $g --to s1 --from nan,1
 expect 1 "$tmp/nolayout.json" trajectory "$tmp/nolayout.json" --to s1
 
 # Usage errors: exit 2.

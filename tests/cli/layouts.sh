@@ -53,16 +53,22 @@ for f in candidate-001.json candidate-002.json; do
 done
 [[ $(ls six/*.json | wc -l) -eq 7 ]] || fail "generate --count 6: expected 6 layouts + generation.json"
 grep -q '"seed": 1,' six/generation.json || fail "generation.json has no seed"
-"$hrc" layout check six/candidate-*.json >/dev/null || fail "generated layouts fail hrc layout check"
+"$hrc" layouts check six/candidate-*.json >/dev/null || fail "generated layouts fail hrc layouts check"
 timeout 60 "$hrc" layouts generate --count 1 --seed 2 --out other >/dev/null
 cmp -s six/candidate-001.json other/candidate-001.json && fail "generate: seeds 1 and 2 give the same layout"
 ok "generate is deterministic"
 
-expect_error 1 "already holds" layouts generate --count 2 --seed 1 --out six
+expect_error 1 "already holds .*add --force" layouts generate --count 2 --seed 1 --out six
+timeout 60 "$hrc" layouts generate --count 1 --seed 9 --out one >one.txt || fail "generate --count 1 exited $?"
+grep -q "^wrote 1 layout to one " one.txt || fail "generate --count 1: $(cat one.txt)"
+timeout 60 "$hrc" layouts generate --count 1 --seed 9 --out one --force >/dev/null || fail "generate --force exited $?"
+cmp -s one/candidate-001.json other/candidate-001.json && fail "generate: seeds 2 and 9 give the same layout"
+expect_error 2 "" layouts generate --count 2 --seed -1 --out neg
+expect_error 2 "" layouts generate --count 2.5 --seed 1 --out frac
 expect_error 1 "cannot place .*--min-separation" layouts generate --count 2 --seed 1 --min-separation 20 --out far
 [[ -e far/candidate-001.json ]] && fail "generate wrote files before failing"
-expect_error 1 "single-task count 7" layouts generate --count 2 --seed 1 --single 7 --out bad
-expect_error 1 "prefix" layouts generate --count 2 --seed 1 --prefix a/b --out bad
+expect_error 2 "single-task count 7" layouts generate --count 2 --seed 1 --single 7 --out bad
+expect_error 2 "prefix" layouts generate --count 2 --seed 1 --prefix a/b --out bad
 expect_error 2 "" layouts generate --count 2 --seed 1 --tasks 5,x --out bad
 expect_error 2 "" layouts generate --count 0 --seed 3 --out bad
 expect_error 2 "" layouts generate --seed 3 --out bad
@@ -101,7 +107,8 @@ ok "select is byte-identical at any --jobs"
 expect_error 1 "not a directory" layouts select --candidates nonexistent --out x
 mkdir empty && expect_error 1 "no candidate" layouts select --candidates empty --out x
 expect_error 1 "already holds" layouts select --candidates six --out sel1
-expect_error 1 "low .* must not be above high" layouts select --candidates six --out x --low 2 --high 1
+expect_error 2 "low .* must not be above high" layouts select --candidates six --out x --low 2 --high 1
+expect_error 2 "" layouts select --candidates six --out six
 printf '{"human":[0,0]}\n' >empty/broken.json
 expect_error 1 "broken.json" layouts select --candidates empty --out x
 expect_error 2 "" layouts select --candidates six --out x --jobs 0
@@ -114,6 +121,8 @@ for f in pics/candidate-001.svg pics/candidate-002.svg; do
     grep -q '</svg>' "$f" || fail "$f is not complete"
 done
 expect_error 1 "nonexistent.json" layouts svg nonexistent.json --out pics
+expect_error 1 "pics/candidate-001.svg: exists; add --force" layouts svg six/candidate-001.json --out pics
+timeout 60 "$hrc" layouts svg six/candidate-001.json --out pics --force >/dev/null || fail "svg --force exited $?"
 ok "svg"
 
 # --- the shipped paper stimuli -------------------------------------------------
@@ -121,7 +130,7 @@ paper="$src/data/layouts/paper"
 if [[ -d $paper ]]; then
     ps="$paper/selection.json"
     [[ -f $ps ]] || fail "data/layouts/paper has no selection.json"
-    "$hrc" layout check $(ls "$paper"/*.json | grep -v '/selection.json$') >/dev/null || fail "a shipped stimulus is invalid"
+    "$hrc" layouts check $(ls "$paper"/*.json | grep -v '/selection.json$') >/dev/null || fail "a shipped stimulus is invalid"
     names=$(sed -n '/"selected": \[/,/^  \]/p' "$ps" | sed -nE 's/^      "layout": "([^"]*)".*/\1/p')
     [[ $(wc -w <<<"$names") -eq 15 ]] || fail "selection.json selects $(wc -w <<<"$names") layouts, not 15"
     [[ $(sed -n '/"selected": \[/,/^  \]/p' "$ps" | grep -c '"group": "high"') -eq 9 ]] || fail "not 9 high layouts"
