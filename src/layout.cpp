@@ -99,6 +99,13 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
     json doc;
     try {
         doc = json::parse(json_text);
+    } catch (const json::out_of_range& e) {
+        // A number too large for a double ("1e999"): the library names it in quotes.
+        const std::string what = e.what();
+        const auto open = what.find("parsing '"), close = what.rfind('\'');
+        const std::string number =
+            open != std::string::npos && close > open + 9 ? what.substr(open + 9, close - open - 9) : "";
+        fail(source, "not valid JSON: the number " + quoted_excerpt(number) + " is out of range");
     } catch (const json::parse_error& e) {
         // Our own words, not the library's text (which echoes the bytes read, binary ones too).
         if (e.byte > json_text.size())
@@ -107,8 +114,10 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
                              : "not valid JSON: it ends early (" + text_position(json_text, json_text.size()) + ")");
         const std::size_t from = e.byte > 16 ? e.byte - 16 : 0;
         const std::string_view near = json_text.substr(from, e.byte - from);
-        fail(source, std::string(e.id == 406 ? "not valid JSON (a number out of range" : "not valid JSON (syntax error") +
-                         " at " + text_position(json_text, e.byte) + ", after " + quoted_excerpt(near) + ")");
+        fail(source, "not valid JSON (syntax error at " + text_position(json_text, e.byte) + ", after " +
+                         quoted_excerpt(near) + ")");
+    } catch (const json::exception&) {
+        fail(source, "not valid JSON");
     }
     if (!doc.is_object()) fail(source, "the top level must be a JSON object, got " + std::string(doc.type_name()));
     reject_unknown_keys(doc, {"name", "human", "robot", "speed", "tasks"}, source, "");

@@ -6,7 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -252,7 +254,10 @@ void check_trial_header(std::string_view header, std::string_view expected, std:
 std::string trial_key(std::string_view row) {
     const auto fields = split_csv_record(row, "trial row");
     std::string key;
-    for (std::size_t i = 0; i < 4 && i < fields.size(); ++i) key += (i ? "," : "") + csv_quote(fields[i]);
+    for (std::size_t i = 0; i < 4 && i < fields.size(); ++i) {
+        if (i > 0) key += ',';
+        key += csv_quote(fields[i]);
+    }
     return key;
 }
 
@@ -349,6 +354,11 @@ std::string summary_table(const std::vector<std::string>& rows) {
     // Rows come from this hrc (fresh or checked on resume); a field that is
     // not a number counts as 0 rather than aborting the summary.
     const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
+    const auto count = [](const std::string& s) {  // an integer column; not a number: 0
+        long v = 0;
+        std::from_chars(s.data(), s.data() + s.size(), v);
+        return std::clamp(v, -1000000000L, 1000000000L);  // sums of them cannot overflow
+    };
     for (const auto& row : rows) {
         const auto f = split_csv_record(row, "trial row");
         if (f.size() < names.size()) continue;
@@ -361,9 +371,9 @@ std::string summary_table(const std::vector<std::string>& rows) {
         const double t = num(f[c_time]);
         a.sum += t;
         a.sum2 += t * t;
-        a.robot_single += static_cast<long>(num(f[c_rs]));
-        a.contested += static_cast<long>(num(f[c_cont]));
-        a.single_tasks += static_cast<long>(num(f[c_singles]));
+        a.robot_single += count(f[c_rs]);
+        a.contested += count(f[c_cont]);
+        a.single_tasks += count(f[c_singles]);
         if (!f[c_err].empty()) {
             a.error_sum += num(f[c_err]);
             ++a.error_n;

@@ -98,7 +98,10 @@ TEST_CASE("csv: csv_quote then the reader gives the fields back (random fields)"
         for (auto& f : fields)
             for (std::size_t n = rng() % 6; n > 0; --n) f += alphabet[rng() % alphabet.size()];
         std::string line;
-        for (std::size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + csv_quote(fields[i]);
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+            if (i > 0) line += ',';
+            line += csv_quote(fields[i]);
+        }
         INFO(line);
         CHECK(split_csv_record(line) == fields);
     }

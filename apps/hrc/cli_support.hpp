@@ -69,8 +69,14 @@ template <class T>
 CLI::Option* deprecated_alias(CLI::App& cmd, const std::string& old, CLI::Option* current, T& variable) {
     const std::string now = current->get_name();
     CLI::Option* alias = cmd.add_option(old, variable, "deprecated: use " + now)->group("");
-    alias->each([old, now](const std::string&) { std::cerr << "hrc: " << old << " is deprecated, use " << now << "\n"; });
-    alias->excludes(current);
+    // Checked once the whole command line is parsed, so the order of the two does not matter.
+    alias->check(CLI::Validator(
+        [old, now, current](std::string&) -> std::string {
+            if (current->count() > 0) return "give " + now + " only (" + old + " is its deprecated spelling)";
+            std::cerr << "hrc: " << old << " is deprecated, use " << now << "\n";
+            return "";
+        },
+        "", ""));
     return alias;
 }
 

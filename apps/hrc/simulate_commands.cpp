@@ -123,7 +123,9 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
         std::size_t n_missing = 0;
         for (std::size_t t = 0; t < listed.size(); ++t)
             if (!listed[t]) {
-                if (++n_missing <= 8) missing += (missing.empty() ? "" : ", ") + layout->tasks[t].id;
+                if (++n_missing > 8) continue;
+                if (!missing.empty()) missing += ", ";
+                missing += layout->tasks[t].id;
             }
         if (n_missing > 0)
             throw UsageError("--order: " + std::to_string(n_missing) + " task(s) of " + layout_file + " are not in it (" +
