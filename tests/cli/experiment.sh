@@ -181,8 +181,8 @@ timeout 60 "$hrc" merge old.csv >/dev/null 2>err.txt
 ok "resume"
 
 # --- no silent overwrite -------------------------------------------------------
-small=(experiment --layouts "$layouts" --participants 2 --seed 3)
-timeout 60 "$hrc" "${small[@]}" --out small.csv 2>/dev/null || fail "small run"
+small=(experiment --layouts "$layouts" --participants 2)
+timeout 60 "$hrc" "${small[@]}" --seed 3 --out small.csv 2>/dev/null || fail "small run"
 cp small.csv small.before
 timeout 60 "$hrc" "${small[@]}" --seed 4 --out small.csv >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q "^hrc: small.csv: exists; add --resume to finish that run, or --force to replace it$" err.txt ||
@@ -191,7 +191,7 @@ cmp -s small.csv small.before || fail "a refused run changed the file"
 timeout 60 "$hrc" "${small[@]}" --seed 4 --out small.csv --force 2>/dev/null || fail "--force exited $?"
 cmp -s small.csv small.before && fail "--force did not replace the file"
 rm small.csv
-timeout 60 "$hrc" "${small[@]}" --out small.csv >/dev/null 2>err.txt
+timeout 60 "$hrc" "${small[@]}" --seed 3 --out small.csv >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q "small.csv.meta.json: exists" err.txt || fail "experiment over a leftover .meta.json: $(cat err.txt)"
 timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv || fail "merge --out"
 cmp -s merged-out.csv one.csv || fail "merge --out differs"
