@@ -4,6 +4,7 @@
 
 #include "hrc/error.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <fstream>
 #include <istream>
@@ -64,7 +65,7 @@ std::size_t read_csv(std::string_view text, std::string_view source,
                     !(text[pos] == '\r' && pos + 1 < n && text[pos + 1] == '\n') &&
                     !(text[pos] == '\r' && pos + 1 == n))
                     fail(source, line,
-                         "text " + quoted_excerpt(text.substr(pos, 20)) +
+                         "text " + quoted_excerpt(text.substr(pos, std::min<std::size_t>(20, text.find_first_of("\r\n", pos) - pos))) +
                              " after a closing quote (a quoted field must end at a comma or the line's end)");
             } else {
                 while (pos < n) {
