@@ -163,6 +163,8 @@ RunMeta parse_meta(std::string_view text, std::string_view source) {
         j = ojson::parse(text);
     } catch (const ojson::parse_error& e) {
         throw bad("not valid JSON at byte " + std::to_string(e.byte));
+    } catch (const ojson::exception&) {
+        throw bad("not valid JSON: a number out of range");  // 1e999; the library's text is not for users
     }
     if (!j.is_object()) throw bad("the top level is not a JSON object");
     const auto need = [&](const char* key, bool (ojson::*is)() const noexcept, const char* what) -> const ojson& {

@@ -391,8 +391,11 @@ std::string selection_record(const std::vector<CandidateEvaluation>& evaluations
     if (generation_json) {
         try {
             doc["generation"] = ojson::parse(*generation_json);
-        } catch (const ojson::exception& e) {
-            throw InputError(std::string("generation.json: not valid JSON: ") + e.what());
+        } catch (const ojson::parse_error& e) {
+            // Not the library's text: it echoes the bytes read, binary ones too.
+            throw InputError("generation.json: not valid JSON (at byte " + std::to_string(e.byte) + ")");
+        } catch (const ojson::exception&) {
+            throw InputError("generation.json: not valid JSON (a number out of range)");
         }
     } else {
         doc["generation"] = nullptr;

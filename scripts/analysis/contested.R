@@ -12,10 +12,8 @@ a <- commandArgs(trailingOnly = TRUE)
 if (length(a) != 4) stop("usage: contested.R HRC_BINARY LAYOUT_DIR TRIALS.csv PARTICIPANTS", call. = FALSE)
 files <- sort(list.files(a[2], pattern = "\\.json$", full.names = TRUE))
 files <- files[!basename(files) %in% c("selection.json", "generation.json")]
-names(files) <- vapply(files, function(f) {
-    n <- jsonlite::fromJSON(f)$name
-    if (is.null(n)) sub("\\.json$", "", basename(f)) else n
-}, "")
+# The CSV's layout column is the file name without .json (not the "name" inside).
+names(files) <- sub("\\.json$", "", basename(files))
 d <- utils::read.csv(a[3], colClasses = c(seed = "character", layout = "character"))
 d <- d[d$participant < as.integer(a[4]), ]
 trace <- tempfile(fileext = ".jsonl")
@@ -29,7 +27,7 @@ for (k in seq_len(nrow(d))) {
         lay <- jsonlite::fromJSON(f)
         singles[[f]] <- lay$tasks$id[lay$tasks$type == "single"]
     }
-    out <- system2(a[1], c("simulate", shQuote(f), "--robot", r$robot, "--seed", r$seed, "--trace", trace), stdout = TRUE)
+    out <- system2(a[1], c("simulate", shQuote(f), "--robot", r$robot, "--seed", r$seed, "--trace", trace, "--force"), stdout = TRUE)
     sim <- jsonlite::fromJSON(paste(out, collapse = ""))
     if (abs(sim$completion_time - r$completion_time) > 1e-9 * max(1, r$completion_time))
         stop(sprintf("%s %s seed %s: hrc simulate does not replay the trial (completion %.17g vs %.17g)",
