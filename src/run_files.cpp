@@ -271,7 +271,12 @@ std::string trial_key(const TrialSpec& spec, std::string_view layout_name) {
 RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostream& out) {
     if (shards.empty()) throw InputError("merge: no shard files given");
     std::vector<RunMeta> metas;
-    for (const auto& s : shards) metas.push_back(read_meta(s));
+    for (const auto& s : shards) {
+        errno = 0;
+        if (!std::ifstream(s, std::ios::binary))  // the shard itself first, then its settings
+            throw InputError(s.string() + ": cannot open the shard (" + os_reason() + ")");
+        metas.push_back(read_meta(s));
+    }
     const RunMeta& first = metas.front();
     std::map<int, std::size_t> by_index;  // shard K -> position in `shards`
     for (std::size_t i = 0; i < shards.size(); ++i) {
