@@ -29,7 +29,7 @@ std::size_t read_csv(std::string_view text, std::string_view source,
     while (pos < n) {
         const std::size_t start = pos, start_line = line;
         fields.clear();
-        std::size_t end = n;       // end of the record's bytes (before its line break)
+        std::size_t end = n;  // end of the record's bytes (before its line break)
         bool terminated = false;
         for (;;) {  // one field per pass
             field.clear();
@@ -65,7 +65,9 @@ std::size_t read_csv(std::string_view text, std::string_view source,
                     !(text[pos] == '\r' && pos + 1 < n && text[pos + 1] == '\n') &&
                     !(text[pos] == '\r' && pos + 1 == n))
                     fail(source, line,
-                         "text " + quoted_excerpt(text.substr(pos, std::min<std::size_t>(20, text.find_first_of("\r\n", pos) - pos))) +
+                         "text " +
+                             quoted_excerpt(
+                                 text.substr(pos, std::min<std::size_t>(20, text.find_first_of("\r\n", pos) - pos))) +
                              " after a closing quote (a quoted field must end at a comma or the line's end)");
             } else {
                 while (pos < n) {
@@ -107,8 +109,8 @@ std::size_t read_csv(std::string_view text, std::string_view source,
     return count;
 }
 
-std::size_t read_csv(std::istream& in, std::string_view source,
-                     const std::function<void(const CsvRecord&)>& on_record, const CsvOptions& options) {
+std::size_t read_csv(std::istream& in, std::string_view source, const std::function<void(const CsvRecord&)>& on_record,
+                     const CsvOptions& options) {
     std::ostringstream text;
     text << in.rdbuf();
     if (in.bad()) throw InputError(std::string(source) + ": read error");
@@ -138,9 +140,12 @@ std::vector<std::string> split_csv_record(std::string_view record, std::string_v
     CsvOptions options;
     options.skip_blank_lines = false;
     std::size_t records = 0;
-    read_csv(record, source, [&](const CsvRecord& r) {
-        if (++records == 1) out = r.fields;
-    }, options);
+    read_csv(
+        record, source,
+        [&](const CsvRecord& r) {
+            if (++records == 1) out = r.fields;
+        },
+        options);
     if (records > 1) throw InputError(std::string(source) + ": one record expected, found a line break");
     if (records == 0) out.emplace_back();
     return out;

@@ -30,12 +30,15 @@ struct Seen {
 
 Seen read_all(std::string_view text, CsvOptions options = {}) {
     Seen s;
-    read_csv(text, "t.csv", [&](const CsvRecord& r) {
-        s.fields.push_back(r.fields);
-        s.lines.push_back(r.line);
-        s.raw.emplace_back(r.raw);
-        s.terminated.push_back(r.terminated);
-    }, options);
+    read_csv(
+        text, "t.csv",
+        [&](const CsvRecord& r) {
+            s.fields.push_back(r.fields);
+            s.lines.push_back(r.line);
+            s.raw.emplace_back(r.raw);
+            s.terminated.push_back(r.terminated);
+        },
+        options);
     return s;
 }
 
@@ -59,7 +62,8 @@ TEST_CASE("csv: plain records, LF and CRLF, blank lines, a last line without a b
 }
 
 TEST_CASE("csv: quotes as R's write.csv and RFC 4180 write them", "[csv]") {
-    const Seen s = read_all("\"\",\"t\",\"x\"\r\n\"1\",\"a,b\",\"say \"\"hi\"\"\"\r\n\"2\",\"two\nlines\",\"\"\r\n3,x,y\n");
+    const Seen s =
+        read_all("\"\",\"t\",\"x\"\r\n\"1\",\"a,b\",\"say \"\"hi\"\"\"\r\n\"2\",\"two\nlines\",\"\"\r\n3,x,y\n");
     REQUIRE(s.fields.size() == 4);
     CHECK(s.fields[0] == Fields{"", "t", "x"});
     CHECK(s.fields[1] == Fields{"1", "a,b", "say \"hi\""});
@@ -112,9 +116,9 @@ TEST_CASE("csv: csv_quote then the reader gives the fields back (random fields)"
 
 TEST_CASE("csv: the trajectory reader reads R's write.csv output, CRLF and a BOM", "[csv]") {
     const Trajectory plain = parse_trajectory_csv(std::string_view("t,x,y\n0,1,2\n0.5,1.5,2\n"), "plain");
-    for (const char* text : {"\"t\",\"x\",\"y\"\r\n\"0\",1,2\r\n0.5,\"1.5\",2\r\n",
-                             "\xEF\xBB\xBFt,x,y\n0,1,2\n0.5,1.5,2",
-                             "\"\",\"t\",\"x\",\"y\"\n\"1\",0,1,2\n\"2\",0.5,1.5,2\n"}) {
+    for (const char* text :
+         {"\"t\",\"x\",\"y\"\r\n\"0\",1,2\r\n0.5,\"1.5\",2\r\n", "\xEF\xBB\xBFt,x,y\n0,1,2\n0.5,1.5,2",
+          "\"\",\"t\",\"x\",\"y\"\n\"1\",0,1,2\n\"2\",0.5,1.5,2\n"}) {
         INFO(text);
         const Trajectory t = parse_trajectory_csv(std::string_view(text), "r");
         REQUIRE(t.size() == plain.size());
@@ -188,7 +192,9 @@ TEST_CASE("csv: run settings, their difference, the rows checksum", "[csv]") {
     CHECK(m.rows_fnv1a == "0123456789abcdef");
     CHECK_THROWS_WITH(parse_meta("{\"settings\":{}}", "m.json"),
                       Catch::Equals("m.json: not a valid run settings file (no \"shard\")"));
-    CHECK_THROWS_WITH(parse_meta("\x7f" "ELF\x01", "m.json"),
+    CHECK_THROWS_WITH(parse_meta("\x7f"
+                                 "ELF\x01",
+                                 "m.json"),
                       Catch::Equals("m.json: not a valid run settings file (not valid JSON at byte 1)"));
     CHECK_THROWS_WITH(parse_meta(R"({"settings":{},"shard":"1/1","begin":0,"end":1,"total":1,"timings":false,)"
                                  R"("rows":2,"rows_fnv1a":"x"})",

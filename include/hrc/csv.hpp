@@ -43,10 +43,10 @@ std::size_t read_csv(std::string_view text, std::string_view source,
 
 /// The same for a whole stream or file (read fully first). read_csv_file
 /// throws InputError with the OS's reason when the file cannot be read.
-std::size_t read_csv(std::istream& in, std::string_view source,
-                     const std::function<void(const CsvRecord&)>& on_record, const CsvOptions& options = {});
-std::size_t read_csv_file(const std::filesystem::path& path,
-                          const std::function<void(const CsvRecord&)>& on_record, const CsvOptions& options = {});
+std::size_t read_csv(std::istream& in, std::string_view source, const std::function<void(const CsvRecord&)>& on_record,
+                     const CsvOptions& options = {});
+std::size_t read_csv_file(const std::filesystem::path& path, const std::function<void(const CsvRecord&)>& on_record,
+                          const CsvOptions& options = {});
 
 /// The fields of one record given as text (no line break inside unquoted
 /// text); throws InputError naming `source` as read_csv does.

@@ -22,15 +22,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         hrc::CsvOptions options;
         options.allow_torn_end = true;
-        hrc::read_csv(text, "fuzz", [](const hrc::CsvRecord& r) {
-            std::string line;
-            for (std::size_t i = 0; i < r.fields.size(); ++i) {
-                if (i > 0) line += ',';
-                line += hrc::csv_quote(r.fields[i]);
-            }
-            const std::vector<std::string> again = hrc::split_csv_record(line, "round-trip");
-            require(again == r.fields, "csv_quote -> split_csv_record changes the fields");
-        }, options);
+        hrc::read_csv(
+            text, "fuzz",
+            [](const hrc::CsvRecord& r) {
+                std::string line;
+                for (std::size_t i = 0; i < r.fields.size(); ++i) {
+                    if (i > 0) line += ',';
+                    line += hrc::csv_quote(r.fields[i]);
+                }
+                const std::vector<std::string> again = hrc::split_csv_record(line, "round-trip");
+                require(again == r.fields, "csv_quote -> split_csv_record changes the fields");
+            },
+            options);
     } catch (const hrc::Error&) {
     }
 
