@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -54,15 +55,37 @@ std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir) {
     return out;
 }
 
-std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout, RobotKind robot) {
+std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
+                         std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
     // layouts are added to the folder.
     std::uint64_t name_hash = 0xcbf29ce484222325ull;
     for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
+    constexpr std::uint64_t any_robot = 0x616e79726f626f74ull;  // "anyrobot": common random numbers
     // The top 53 bits: every seed in the CSV is an integer a double holds
     // exactly, so R, pandas and jq read it unchanged and it replays the trial.
-    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash, static_cast<std::uint64_t>(robot)}) >>
+    return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash,
+                        robot ? static_cast<std::uint64_t>(*robot) : any_robot}) >>
            11;
+}
+
+ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
+    // docs/model.md §8.4: the participant's own stream, tagged so that it never
+    // coincides with a trial's; both normals are always drawn, so turning one
+    // spread on does not change the other parameter's draws.
+    constexpr std::uint64_t tag = 0x7061727469636970ull;  // "particip"
+    SplitMix64 rng(derive_seed({settings.seed, static_cast<std::uint64_t>(participant), tag}));
+    const double z_beta = standard_normal(rng);
+    const double z_b = standard_normal(rng);
+    return {settings.human.beta_choice * std::exp(settings.spread.beta_choice * z_beta),
+            settings.human.motion.b * std::exp(settings.spread.bezier_b * z_b)};
+}
+
+HumanModel participant_human(const HumanModel& model, const ParticipantParams& params) {
+    HumanModel h = model;
+    h.beta_choice = params.beta_choice;
+    h.motion.b = params.bezier_b;
+    return h;
 }
 
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts) {
@@ -71,8 +94,12 @@ std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std
     if (settings.seed > max_seed)
         throw ParameterError("seed " + std::to_string(settings.seed) + " must be at most 2^53 - 1 = " +
                              std::to_string(max_seed));
+    for (double spread : {settings.spread.beta_choice, settings.spread.bezier_b})
+        if (!(std::isfinite(spread) && spread >= 0))
+            throw ParameterError("participant spread " + std::to_string(spread) + " must be a finite SD >= 0");
     std::vector<TrialSpec> trials;
     for (int p = 0; p < settings.participants; ++p) {
+        const ParticipantParams human = participant_params(settings, p);
         // Participants alternate between the two between-subjects conditions.
         const bool oracle = p % 2 == 0;
         const std::string_view condition = settings.design == Design::all ? "all" : oracle ? "oracle" : "bayesian";
@@ -84,7 +111,9 @@ std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std
         for (std::size_t l = 0; l < layouts.size(); ++l)
             for (RobotKind r : robots)
                 trials.push_back({p, condition, r, static_cast<int>(l),
-                                  trial_seed(settings.seed, p, layouts[l].name, r)});
+                                  trial_seed(settings.seed, p, layouts[l].name,
+                                             settings.common_random_numbers ? std::nullopt : std::optional(r)),
+                                  human});
     }
     return trials;
 }
@@ -115,10 +144,35 @@ std::string number(double x) {
 }
 }  // namespace
 
+std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
+                                         const std::vector<HumanDecision>& decisions) {
+    auto id = [&](TaskIndex t) { return t >= 0 ? layout.tasks[static_cast<std::size_t>(t)].id : std::string(); };
+    std::vector<ChoiceRecord> out;
+    out.reserve(decisions.size());
+    for (std::size_t k = 0; k < decisions.size(); ++k) {
+        const HumanDecision& d = decisions[k];
+        ChoiceRecord c;
+        c.participant = spec.participant;
+        c.condition = spec.condition;
+        c.robot = to_string(spec.robot);
+        c.layout = layout_name;
+        c.seed = spec.seed;
+        c.decision = static_cast<int>(k);
+        c.t = d.t;
+        c.human = d.human;
+        for (TaskIndex t : d.remaining) c.remaining.push_back(id(t));
+        c.robot_target = id(d.robot_target);
+        c.robot_target_visible = d.robot_target_visible;
+        c.chosen = id(d.chosen);
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
 std::string csv_header(bool timings) {
     std::string h =
-        "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,"
-        "single_tasks,replans,error_rate,status";
+        "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"
+        "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status";
     if (timings) h += ",allocator_ms";
     return h;
 }
@@ -137,8 +191,13 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s += ',';
     s += std::to_string(row.spec.seed);
     s += ',';
+    s += number(row.spec.human.beta_choice);
+    s += ',';
+    s += number(row.spec.human.bezier_b);
+    s += ',';
     s += number(r.completion_time);
-    for (int v : {r.robot_single, r.human_single, r.both_single, r.contested, r.single_tasks, r.replans}) {
+    for (int v : {r.single_tasks, r.robot_single, r.human_single, r.both_single, robot_uncontested(r), human_uncontested(r),
+                  r.contested, r.replans}) {
         s += ',';
         s += std::to_string(v);
     }
@@ -165,6 +224,8 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
                        const RunCallbacks& callbacks) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
     for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
+    for (const TrialSpec& spec : trials)  // the participants' draws are valid when their medians are; say so if not
+        validate(participant_human(settings.human, spec.human).motion);
     const std::size_t total = trials.size();
     std::vector<std::optional<TrialRow>> rows(total);
     std::mutex mutex;
@@ -197,8 +258,9 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
                 const TrialSpec& spec = trials[i];
                 const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
                 auto robot = make_robot(spec.robot, layout, settings.inference);
+                const HumanModel human = participant_human(settings.human, spec.human);
                 TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
-                             run_trial(layout, *robot, settings.human, spec.seed, *allocator, options)};
+                             run_trial(layout, *robot, human, spec.seed, *allocator, options)};
                 std::lock_guard lock(mutex);
                 rows[i] = std::move(row);
                 ++finished;

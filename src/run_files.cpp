@@ -3,6 +3,7 @@
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/run_files.hpp"
+#include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -96,21 +97,13 @@ std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLa
     j["allocator_time_limit"] = s.allocator_time_limit;
     j["dt"] = s.trial.dt;
     j["time_limit"] = s.trial.time_limit;
-    ojson human;
-    human["model"] = to_string(s.human.kind);
-    human["beta_choice"] = s.human.beta_choice;
-    human["alpha"] = s.human.alpha;
-    human["script"] = s.human.script;
-    human["a"] = s.human.motion.a;
-    human["b"] = s.human.motion.b;
-    j["human"] = human;
-    ojson inference;
-    inference["beta"] = s.inference.beta;
-    inference["gamma"] = s.inference.gamma;
-    inference["utility"] = s.inference.utility;
-    inference["cost"] = s.inference.cost;
-    inference["headings"] = s.inference.headings;
-    j["inference"] = inference;
+    j["human"] = detail::human_model_json(s.human);
+    ojson spread;
+    spread["beta_choice"] = s.spread.beta_choice;
+    spread["bezier_b"] = s.spread.bezier_b;
+    j["participant_spread"] = spread;
+    j["common_random_numbers"] = s.common_random_numbers;
+    j["inference"] = detail::inference_json(s.inference);
     ojson ls = ojson::array();
     for (const auto& l : layouts) {
         ojson e;
@@ -338,17 +331,18 @@ RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostr
     return merged;
 }
 
-std::string summary_table(const std::vector<std::string>& rows) {
-    // Columns by name, from the header this hrc writes.
-    const auto names = split_csv_record(csv_header(false));
-    const auto col = [&](std::string_view name) {
-        for (std::size_t i = 0; i < names.size(); ++i)
-            if (names[i] == name) return i;
-        throw Error("summary_table: no column " + std::string(name));
+std::string summary_table(const std::string& header, const std::vector<std::string>& rows) {
+    // Columns by name from the file's own header (checked against csv_header
+    // on resume), so a reordered or extended header still sums the right ones.
+    const auto names = split_csv_record(header, "trial header");
+    auto column = [&](std::string_view name) {
+        const auto it = std::find(names.begin(), names.end(), name);
+        if (it == names.end()) throw InputError("summary: the CSV header has no column " + std::string(name));
+        return static_cast<std::size_t>(it - names.begin());
     };
-    const std::size_t c_robot = col("robot"), c_time = col("completion_time"), c_rs = col("robot_single"),
-                      c_cont = col("contested"), c_singles = col("single_tasks"), c_err = col("error_rate"),
-                      c_status = col("status");
+    const std::size_t c_robot = column("robot"), c_status = column("status"), c_time = column("completion_time"),
+                      c_single = column("robot_uncontested"), c_contested = column("contested"),
+                      c_singles = column("single_tasks"), c_error = column("error_rate");
     struct Acc {
         int trials = 0, failed = 0;
         double sum = 0, sum2 = 0;
@@ -368,7 +362,7 @@ std::string summary_table(const std::vector<std::string>& rows) {
     };
     for (const auto& row : rows) {
         const auto f = split_csv_record(row, "trial row");
-        if (f.size() < names.size()) continue;
+        if (f.size() != names.size()) continue;
         Acc& a = acc[f[c_robot]];
         ++a.trials;
         if (f[c_status] != "ok") {
@@ -378,18 +372,18 @@ std::string summary_table(const std::vector<std::string>& rows) {
         const double t = num(f[c_time]);
         a.sum += t;
         a.sum2 += t * t;
-        a.robot_single += count(f[c_rs]);
-        a.contested += count(f[c_cont]);
+        a.robot_single += count(f[c_single]);
+        a.contested += count(f[c_contested]);
         a.single_tasks += count(f[c_singles]);
-        if (!f[c_err].empty()) {
-            a.error_sum += num(f[c_err]);
+        if (!f[c_error].empty()) {
+            a.error_sum += num(f[c_error]);
             ++a.error_n;
         }
     }
     std::ostringstream out;
     char line[256];
     std::snprintf(line, sizeof line, "%-9s %7s %7s %22s %13s %11s %10s\n", "robot", "trials", "failed",
-                  "completion [s] (95% CI)", "robot single", "competition", "error rate");
+                  "completion [s] (95% CI)", "robot single*", "competition", "error rate");
     out << line;
     for (const auto& name : order) {
         const auto it = acc.find(name);
@@ -411,6 +405,8 @@ std::string summary_table(const std::vector<std::string>& rows) {
                       err);
         out << line;
     }
+    out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
+           "(docs/model.md §7.1)\n";
     return out.str();
 }
 

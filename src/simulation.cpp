@@ -1,4 +1,5 @@
-// The trial engine (docs/model.md §2, 3, 6, 7).
+// The trial engine (docs/model.md §2, §3, §6, §7; the stepping is §2.6, the order of
+// events within an instant §2.7).
 //
 // Continuous time, advanced from event to event: an agent arriving at its
 // target is the only kind of event the motion produces, and its time is exact
@@ -21,7 +22,7 @@ namespace hrc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-constexpr double same_instant = 1e-9;  // docs/model.md §7: "at the same instant, within 1e-9" [s]
+constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
 
 }  // namespace
 
@@ -75,6 +76,10 @@ private:
     Vec2 task_pos(TaskIndex t) const { return layout_.tasks[static_cast<std::size_t>(t)].pos; }
     bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
     bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
+    /// docs/model.md §3.9: the robot's target as the human sees it: a target the
+    /// robot has been moving toward since before now (-1: none). One it took at
+    /// this very instant cannot be seen yet.
+    TaskIndex robot_visible_target() const { return robot_moving() && robot_t0_ < now_ ? robot_target_ : -1; }
     Vec2 human_at(double t) const {
         if (!human_moving()) return human_pos_;
         return position_at(human_path_, layout_.speed * (t - human_t0_));
@@ -109,7 +114,7 @@ private:
         robot_t0_ = now_;
         if (t >= 0) trace_event("robot_target", t);
     }
-    /// The robot heads for the first task of its sequence (docs/model.md §6: a
+    /// The robot heads for the first task of its sequence (docs/model.md §6.1: a
     /// re-plan that keeps the next target leaves its motion unchanged).
     void follow_plan() {
         if (robot_waiting_) return;
@@ -131,13 +136,17 @@ private:
             return;
         }
         const TaskIndex t = left_ > 0 ? pick_target() : -1;
-        // docs/model.md §2: the side of each movement is drawn from the trial's stream, after the target.
+        // docs/model.md §2.4, §3.6: the side of each movement is drawn from the trial's stream, after the target.
         const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? +1 : -1) : 0;
         apply_pick(t, side);
     }
     void apply_pick(TaskIndex t, int side) {
+        if (t >= 0 && options_.record_decisions) {
+            result_.decisions.push_back(
+                {now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, t});
+        }
         set_human_target(t, side);
-        if (t >= 0) robot_->on_human_picked(*this, t);
+        if (t >= 0) cause_ = "human_picked", robot_->on_human_picked(*this, t);
     }
 
     // --- events -----------------------------------------------------------
@@ -161,6 +170,11 @@ private:
         if (!options_.trace) return;
         nlohmann::ordered_json line{{"type", "event"}, {"t", now_}, {"event", what}, {"task", id(task)}};
         if (by) line["by"] = by;
+        // Both positions, exact at the event, so that a replay interpolates
+        // between exact points only (docs/trace.md).
+        const Vec2 h = human_at(now_), r = robot_at(now_);
+        line["human"] = {h.x(), h.y()};
+        line["robot"] = {r.x(), r.y()};
         trace_line(line);
     }
     void trace_step();
@@ -174,7 +188,7 @@ private:
           human_t0_(o.human_t0_), robot_pos_(o.robot_pos_), robot_target_(o.robot_target_),
           robot_waiting_(o.robot_waiting_), robot_from_(o.robot_from_), robot_t0_(o.robot_t0_),
           robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_), local_(o.local_),
-          weights_(o.weights_), result_(o.result_) {}
+          weights_(o.weights_), cause_(o.cause_), result_(o.result_) {}
 
     const Layout& layout_;
     std::unique_ptr<RobotPolicy> robot_;
@@ -210,6 +224,7 @@ private:
     AllocationProblem problem_;          // reused: re-plans happen thousands of times
     std::vector<int> local_;             // layout task -> problem task
     std::vector<double> weights_;
+    const char* cause_ = "initial";  // why the next plan() is made: the trace's replan reason
 
     TrialResult result_;
 };
@@ -253,7 +268,7 @@ bool Trial::Engine::plan(TaskIndex human_first, TaskIndex robot_first, bool coun
         for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
     }
     if (options_.trace) {
-        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted},
+        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted}, {"reason", cause_},
                                     {"human_first", id(human_first)}, {"status", to_string(result.status)}};
         if (feasible) {
             std::vector<std::string> h, r;
@@ -279,14 +294,28 @@ TaskIndex Trial::Engine::pick_target() {
     const Vec2 h = human_at(now_);
     weights_.assign(layout_.tasks.size(), 0.0);
     switch (human_model_.kind) {
-        case HumanKind::boltzmann: {
-            // exp(-beta d) relative to the nearest task, so that no weight underflows to all-zero.
+        case HumanKind::boltzmann:
+        case HumanKind::sees_robot: {
+            // docs/model.md §3.2, §3.9: exp(-beta (d + penalty)), relative to the
+            // nearest task so that no weight underflows to all-zero. The one-agent
+            // task the robot is visibly moving to gets the avoidance penalty,
+            // unless it is the only task left.
+            TaskIndex avoid = -1;
+            if (human_model_.kind == HumanKind::sees_robot && left_ > 1) {
+                const TaskIndex seen = robot_visible_target();
+                if (seen >= 0 && !is_joint(layout_.tasks[static_cast<std::size_t>(seen)])) avoid = seen;
+            }
+            const double penalty = human_model_.avoid_penalty;
+            auto cost = [&](std::size_t i) {
+                const double d = (layout_.tasks[i].pos - h).norm();
+                return static_cast<TaskIndex>(i) == avoid ? d + penalty : d;
+            };
             double nearest = inf;
             for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i]) nearest = std::min(nearest, (layout_.tasks[i].pos - h).norm());
+                if (!done_[i]) nearest = std::min(nearest, cost(i));
             for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i])
-                    weights_[i] = std::exp(-human_model_.beta_choice * ((layout_.tasks[i].pos - h).norm() - nearest));
+                if (!done_[i] && cost(i) < inf)  // an infinite penalty: never chosen (0 * inf is no weight)
+                    weights_[i] = std::exp(-human_model_.beta_choice * (cost(i) - nearest));
             return categorical(rng_, weights_);
         }
         case HumanKind::optimal: return optimal_first();
@@ -303,6 +332,8 @@ TaskIndex Trial::Engine::pick_target() {
     return -1;
 }
 
+// docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the
+// human's pick, the deadlock rule, in this order.
 void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     std::vector<TaskIndex> completed;
     const TaskIndex gh = human_arrives ? human_target_ : -1;
@@ -317,7 +348,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 
     if (gh >= 0 && gh == gr) {
         if (single(gh)) {
-            // docs/model.md §7: both at the same instant, counted for neither; both
+            // docs/model.md §7.1: both at the same instant, counted for neither; both
             // were heading for it, so it is contested too (docs/simulation.md).
             ++result_.both_single;
             ++result_.contested;
@@ -328,7 +359,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
         if (gh >= 0) {
             if (single(gh)) {
                 ++result_.human_single;
-                if (robot_moving() && robot_target_ == gh) ++result_.contested;
+                if (robot_moving() && robot_target_ == gh) ++result_.contested, ++result_.human_contested;
                 trace_event("complete", gh, "human");
                 complete(gh, completed);
             } else if (robot_waiting_ && robot_target_ == gh) {
@@ -342,7 +373,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
         if (gr >= 0) {
             if (single(gr)) {
                 ++result_.robot_single;
-                if (human_moving() && human_target_ == gr) ++result_.contested;
+                if (human_moving() && human_target_ == gr) ++result_.contested, ++result_.robot_contested;
                 trace_event("complete", gr, "robot");
                 complete(gr, completed);
             } else if (human_waiting_ && human_target_ == gr) {
@@ -370,9 +401,9 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     if (left_ == 0) return;
     follow_plan();
 
-    if (!completed.empty()) robot_->on_tasks_completed(*this, completed);
-    if (gh >= 0) robot_->on_human_arrived(*this, gh);
-    // docs/model.md §3: the human picks when it completed a task or its target
+    if (!completed.empty()) cause_ = "tasks_completed", robot_->on_tasks_completed(*this, completed);
+    if (gh >= 0) cause_ = "human_arrived", robot_->on_human_arrived(*this, gh);
+    // docs/model.md §3.1: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
     if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
@@ -380,13 +411,14 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
 }
 
 void Trial::Engine::resolve_deadlock() {
-    // docs/model.md §6: both wait on different joint tasks: the robot leaves its task
+    // docs/model.md §6.6: both wait on different joint tasks: the robot leaves its task
     // and re-plans with the human's task first for both agents.
     if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
     trace_event("deadlock", human_target_);
     robot_waiting_ = false;
     robot_from_ = robot_pos_, robot_t0_ = now_;
     robot_target_ = -1;
+    cause_ = "deadlock";
     plan(-1, human_target_, true);
 }
 
@@ -416,7 +448,9 @@ bool Trial::Engine::advance() {
     if (!started_) {
         started_ = true;
         now_ = 0;
+        cause_ = "initial";
         plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
+        cause_ = "start";
         robot_->on_start(*this);
         observed_ = human_at(0);
         human_picks();
@@ -426,7 +460,7 @@ bool Trial::Engine::advance() {
     }
     while (left_ > 0) {
         const double boundary = static_cast<double>(step_ + 1) * options_.dt;
-        // Events inside (t_k, t_k+1], in time order, simultaneous ones together.
+        // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones together.
         for (int events = 0; left_ > 0; ++events) {
             const double th = human_arrival(), tr = robot_arrival();
             const double te = std::min(th, tr);
@@ -448,6 +482,7 @@ bool Trial::Engine::advance() {
         }
         now_ = boundary;
         const Vec2 current = human_at(now_);
+        cause_ = "step";
         robot_->on_step(*this, observed_, current);
         observed_ = current;
         trace_step();
@@ -474,6 +509,7 @@ void Trial::Engine::decide(TaskIndex target, int side) {
 std::string_view to_string(HumanKind kind) {
     switch (kind) {
         case HumanKind::boltzmann: return "boltzmann";
+        case HumanKind::sees_robot: return "sees-robot";
         case HumanKind::optimal: return "optimal";
         case HumanKind::epsilon: return "epsilon";
         case HumanKind::scripted: return "scripted";
@@ -482,10 +518,11 @@ std::string_view to_string(HumanKind kind) {
 }
 
 HumanKind parse_human_kind(std::string_view text) {
-    for (HumanKind k : {HumanKind::boltzmann, HumanKind::optimal, HumanKind::epsilon, HumanKind::scripted})
+    for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
+                        HumanKind::scripted})
         if (to_string(k) == text) return k;
     throw ParameterError("human model \"" + std::string(text) +
-                         "\" is not one of boltzmann, optimal, epsilon, scripted");
+                         "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
 }
 
 std::string_view to_string(RobotKind kind) {
@@ -513,6 +550,9 @@ void validate_trial(const Layout& layout, const HumanModel& human, const TrialOp
         throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
     if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
         throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
+    if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen
+        throw ParameterError("avoidance penalty " + std::to_string(human.avoid_penalty) +
+                             " must be >= 0 distance units (inf: never chosen)");
     if (!(human.alpha >= 0 && human.alpha <= 1))
         throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
     validate(human.motion);

@@ -13,6 +13,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -142,11 +143,11 @@ TEST_CASE("csv: the trajectory reader reads R's write.csv output, CRLF and a BOM
 
 TEST_CASE("csv: trial rows for merge and resume", "[csv]") {
     const std::string header = csv_header(false);
-    const std::string text = header + "\r\n0,oracle,fixed,\"a,b\",7,18.5,1,2,0,0,3,4,,ok\r\n1,oracle,fixed,c,8,1";
+    const std::string text = header + "\r\n0,oracle,fixed,\"a,b\",7,1.05,0.35,18.5,3,1,2,0,1,1,1,4,,ok\r\n1,oracle,fixed,c,8,1";
     const TrialCsv csv = parse_trial_csv(text, "t.csv");
     CHECK(csv.header == header);
     REQUIRE(csv.rows.size() == 1);
-    CHECK(csv.rows[0] == "0,oracle,fixed,\"a,b\",7,18.5,1,2,0,0,3,4,,ok");
+    CHECK(csv.rows[0] == "0,oracle,fixed,\"a,b\",7,1.05,0.35,18.5,3,1,2,0,1,1,1,4,,ok");
     CHECK(csv.lines[0] == 2);
     CHECK(csv.torn);
     CHECK(trial_key(csv.rows[0]) == "0,oracle,fixed,\"a,b\"");
@@ -156,15 +157,29 @@ TEST_CASE("csv: trial rows for merge and resume", "[csv]") {
     spec.robot = RobotKind::fixed;
     CHECK(trial_key(spec, "a,b") == trial_key(csv.rows[0]));
     CHECK_THROWS_WITH(parse_trial_csv(header + "\n1,2\n", "t.csv"),
-                      Catch::Contains("t.csv:2: 2 fields, the header has 14"));
-    // A file of an older hrc (no single_tasks column) is refused with what differs.
+                      Catch::Contains("t.csv:2: 2 fields, the header has 18"));
+    // A file of an older hrc (no beta_choice, ... columns) is refused with what differs.
     const std::string old =
         "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,"
         "replans,error_rate,status";
     CHECK_THROWS_WITH(check_trial_header(old, header, "old.csv"),
                       Catch::Contains("old.csv: its header differs") &&
-                          Catch::Contains("column 11 is \"replans\", expected \"single_tasks\""));
+                          Catch::Contains("column 6 is \"completion_time\", expected \"beta_choice\""));
     CHECK_NOTHROW(check_trial_header(header, header, "t.csv"));
+}
+
+TEST_CASE("csv: the summary reads its columns by the header's names", "[csv]") {
+    // Two ok fixed trials (3 and 5 s; 1 and 2 uncontested robot tasks; 1 of
+    // 4 and 1 of 4 single tasks contested) and one failed, under a header
+    // whose columns are in another order than csv_header's.
+    const std::string header = "status,robot,contested,single_tasks,robot_uncontested,completion_time,error_rate,layout";
+    const std::vector<std::string> rows = {"ok,fixed,1,4,1,3,,\"a,b\"", "ok,fixed,1,4,2,5,,c", "failed,fixed,0,4,0,1000,,c"};
+    const std::string table = summary_table(header, rows);
+    CHECK_THAT(table, Catch::Contains("fixed") && Catch::Contains("      3       1") &&
+                          Catch::Contains("4.000 +/- 1.960") && Catch::Contains("1.500") && Catch::Contains("25.0%"));
+    // Huge counts are clamped rather than overflowing the sums.
+    CHECK_NOTHROW(summary_table(header, {"ok,fixed,99999999999999999999,1,99999999999999999999,1,,a"}));
+    CHECK_THROWS_WITH(summary_table("robot,status", rows), Catch::Contains("no column completion_time"));
 }
 
 TEST_CASE("csv: run settings, their difference, the rows checksum", "[csv]") {
@@ -206,8 +221,10 @@ TEST_CASE("csv: trial seeds are below 2^53, so doubles (R, pandas, jq) hold them
     std::uint64_t max = 0;
     for (std::uint64_t seed : {std::uint64_t{0}, std::uint64_t{1}, std::uint64_t{2016}, max_seed})
         for (int p = 0; p < 200; ++p)
-            for (RobotKind r : all_robot_kinds) {
-                const std::uint64_t s = trial_seed(seed, p, "candidate-012", r);
+            for (std::optional<RobotKind> r : {std::optional<RobotKind>{}, std::optional{RobotKind::fixed},
+                                               std::optional{RobotKind::reactive}, std::optional{RobotKind::oracle},
+                                               std::optional{RobotKind::bayesian}}) {
+                const std::uint64_t s = trial_seed(seed, p, "candidate-012", r);  // nullopt: common random numbers
                 max = std::max(max, s);
                 CHECK(s <= max_seed);
                 CHECK(static_cast<std::uint64_t>(static_cast<double>(s)) == s);

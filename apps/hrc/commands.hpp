@@ -12,6 +12,8 @@ void register_layout_check(CLI::App& app);  // layouts check (after register_lay
 void register_inference(CLI::App& app);  // infer, trajectory
 void register_simulation(CLI::App& app); // simulate, experiment, merge
 void register_layouts(CLI::App& app);    // layouts generate, select, svg
+void register_fit(CLI::App& app);        // fit
+void register_replay(CLI::App& app);     // replay
 
 /// Thrown by a subcommand that ends with a specific exit code (130: interrupted).
 struct Exit {

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
     hrc::cli::register_simulation(app);
     hrc::cli::register_layouts(app);
     hrc::cli::register_layout_check(app);
+    hrc::cli::register_fit(app);
+    hrc::cli::register_replay(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/trajectory_csv.hpp"
+#include "hrc/trace.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -32,10 +34,11 @@ namespace {
 
 /// Human model and inference options shared by simulate and experiment.
 struct ModelArgs {
-    std::string human = "boltzmann";
+    std::string human = "sees-robot";
     std::string order;
     double alpha = 0.9;
     double beta_choice = 1.05;
+    double avoid_penalty = std::numeric_limits<double>::infinity();
     double bezier_a = 0.25, bezier_b = 0.35;
     bool straight = false;
     double dt = 0.05;
@@ -43,13 +46,19 @@ struct ModelArgs {
     std::string allocator = "search";
     InferenceParams inference;
     // The options, to tell which were given (options that do nothing are refused).
-    CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr;
+    CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr, *avoid_penalty_opt = nullptr;
     std::vector<CLI::Option*> inference_opts;
 };
 
 void add_model_options(CLI::App& cmd, ModelArgs& m) {
-    cmd.add_option("--human", m.human, "human model")
-        ->check(CLI::IsMember({"boltzmann", "optimal", "epsilon", "scripted"}))
+    cmd.add_option("--human", m.human,
+                   "human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is visibly "
+                   "moving to; boltzmann is the same chooser blind to the robot")
+        ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
+        ->capture_default_str();
+    m.avoid_penalty_opt = cmd.add_option("--avoid-penalty", m.avoid_penalty,
+                   "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
+                   "chosen while another task remains")
         ->capture_default_str();
     m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
     m.alpha_opt =
@@ -91,11 +100,15 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
     if (given(m.alpha_opt) && h.kind != HumanKind::epsilon)
         throw UsageError("--alpha: only the epsilon human has alpha (--human is " + std::string(kind) +
                          "; add --human epsilon)");
-    if (given(m.beta_choice_opt) && h.kind != HumanKind::boltzmann)
-        throw UsageError("--beta-choice: only the boltzmann human has beta_choice (--human is " + std::string(kind) +
-                         ")");
+    if (given(m.beta_choice_opt) && h.kind != HumanKind::boltzmann && h.kind != HumanKind::sees_robot)
+        throw UsageError("--beta-choice: only the sees-robot and boltzmann humans have beta_choice (--human is " +
+                         std::string(kind) + ")");
+    if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot)
+        throw UsageError("--avoid-penalty: only the sees-robot human avoids the robot's target (--human is " +
+                         std::string(kind) + "; add --human sees-robot)");
     h.alpha = m.alpha;
     h.beta_choice = m.beta_choice;
+    h.avoid_penalty = m.avoid_penalty;
     h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
     if (h.kind == HumanKind::scripted) {
         if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
@@ -156,52 +169,74 @@ struct SimulateArgs {
     std::uint64_t seed = 1;
     std::string trace;
     bool force = false;
+    std::string choices;
     ModelArgs model;
 };
 
 void simulate(const SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
-    const HumanModel human = human_model(a.model, &layout, a.layout);
-    RobotKind kind{};
-    as_usage([&] { kind = parse_robot_kind(a.robot); });
-    if (kind != RobotKind::bayesian)
+    TrialSettings settings;
+    as_usage([&] {
+        settings.robot = parse_robot_kind(a.robot);
+        settings.allocator = parse_allocator_kind(a.model.allocator);
+    });
+    settings.seed = a.seed;
+    settings.human = human_model(a.model, &layout, a.layout);
+    settings.inference = a.model.inference;
+    settings.trial.dt = a.model.dt;
+    settings.trial.time_limit = a.model.time_limit;
+    if (settings.robot != RobotKind::bayesian)
         for (const CLI::Option* o : a.model.inference_opts)
             if (given(o))
                 throw UsageError(o->get_name() + ": only the bayesian robot infers goals (--robot is " +
-                                 std::string(to_string(kind)) + ")");
-    auto robot = make_robot(kind, layout, a.model.inference);
-    auto allocator = make_named_allocator(a.model.allocator, {}, "--allocator");
-    TrialOptions options;
-    options.dt = a.model.dt;
-    options.time_limit = a.model.time_limit;
-    as_usage([&] { validate_trial(layout, human, options); });
-    std::ofstream trace;
-    if (!a.trace.empty()) {
-        refuse_overwrite(a.trace, a.force);
+                                 std::string(to_string(settings.robot)) + ")");
+    auto robot = make_robot(settings.robot, layout, settings.inference);
+    auto allocator = make_named_allocator(a.model.allocator, settings.allocator_options, "--allocator");
+    TrialOptions options = settings.trial;
+    as_usage([&] { validate_trial(layout, settings.human, options); });  // before a file is created
+    // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
+    const bool trace_stdout = a.trace == "-";
+    if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
+    if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);
+    std::ofstream trace_file;
+    std::ostream* trace = nullptr;
+    if (trace_stdout) {
+        trace = &std::cout;
+    } else if (!a.trace.empty()) {
         errno = 0;
-        trace.open(a.trace, std::ios::binary | std::ios::trunc);
-        if (!trace) throw InputError(a.trace + ": cannot open the trace file for writing (" + os_reason() + ")");
-        options.trace = &trace;
+        trace_file.open(a.trace, std::ios::binary | std::ios::trunc);
+        if (!trace_file) throw InputError(a.trace + ": cannot open the trace file for writing (" + os_reason() + ")");
+        trace = &trace_file;
     }
-    const TrialResult r = run_trial(layout, *robot, human, a.seed, *allocator, options);
-    if (trace.is_open() && !trace.flush()) throw InputError(a.trace + ": write error (" + os_reason() + ")");
-    nlohmann::ordered_json out;
+    options.record_decisions = !a.choices.empty();
+    std::ofstream choices;
+    if (!a.choices.empty()) {
+        errno = 0;
+        choices.open(a.choices, std::ios::binary | std::ios::trunc);
+        if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing (" + os_reason() + ")");
+    }
+    if (trace) {
+        *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
+        options.trace = trace;
+    }
+    const TrialResult r = run_trial(layout, *robot, settings.human, settings.seed, *allocator, options);
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.
-    out["layout"] = std::filesystem::path(a.layout).stem().string();
-    out["robot"] = to_string(kind);
-    out["human"] = to_string(human.kind);
-    out["seed"] = a.seed;
-    out["status"] = to_string(r.status);
-    out["completion_time"] = r.completion_time;
-    out["robot_single"] = r.robot_single;
-    out["human_single"] = r.human_single;
-    out["both_single"] = r.both_single;
-    out["contested"] = r.contested;
-    out["single_tasks"] = r.single_tasks;
-    out["replans"] = r.replans;
-    out["error_rate"] = r.error_rate ? nlohmann::ordered_json(*r.error_rate) : nlohmann::ordered_json(nullptr);
-    out["allocator_ms"] = r.allocator_seconds * 1e3;
-    std::cout << out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+    const std::string layout_id = std::filesystem::path(a.layout).stem().string();
+    const std::string result = trial_result_json(layout, settings, r, layout_id);
+    if (trace) {
+        *trace << trace_result_record(result) << '\n';
+        if (!trace->flush())
+            throw InputError((trace_stdout ? std::string("stdout") : a.trace) + ": write error (" + os_reason() + ")");
+    }
+    if (choices.is_open()) {
+        TrialSpec spec;
+        spec.robot = settings.robot;
+        spec.seed = a.seed;
+        write_choices_header(choices);
+        for (const ChoiceRecord& c : choice_records(layout, spec, layout_id, r.decisions)) write_choice_row(choices, c);
+        if (!choices.flush()) throw InputError(a.choices + ": write error (" + os_reason() + ")");
+    }
+    (trace_stdout ? std::cerr : std::cout) << result << "\n";
 }
 
 // ---------------------------------------------------------------------------
@@ -218,11 +253,15 @@ struct ExperimentArgs {
     int jobs = 0;
     std::string shard = "1/1";
     std::string out;
+    std::string choices;
     bool resume = false;
     bool force = false;
     bool timings = false;
     bool progress = false;
+    ParticipantSpread spread;
+    bool common_random_numbers = false;
     ModelArgs model;
+    CLI::Option *beta_choice_spread_opt = nullptr, *bezier_b_spread_opt = nullptr;
 };
 
 std::filesystem::path default_layouts() {
@@ -324,6 +363,14 @@ int experiment(const ExperimentArgs& a) {
     settings.participants = a.participants;
     settings.seed = a.seed;
     settings.human = human_model(a.model, nullptr);
+    settings.spread = a.spread;
+    if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
+        settings.human.kind != HumanKind::boltzmann)
+        throw UsageError("--beta-choice-spread: only the sees-robot and boltzmann humans have beta_choice (--human is " +
+                         std::string(to_string(settings.human.kind)) + ")");
+    if (given(a.bezier_b_spread_opt) && a.model.straight)
+        throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
+    settings.common_random_numbers = a.common_random_numbers;
     settings.inference = a.model.inference;
     settings.trial.dt = a.model.dt;
     settings.trial.time_limit = a.model.time_limit;
@@ -332,6 +379,10 @@ int experiment(const ExperimentArgs& a) {
     if (a.resume && a.out.empty()) throw UsageError("--resume needs --out FILE.csv (a run on stdout cannot be resumed)");
     if (a.resume && a.force) throw UsageError("--resume and --force: choose one (finish the file, or replace it)");
     const int jobs = a.jobs > 0 ? a.jobs : available_cpus();
+    settings.trial.record_decisions = !a.choices.empty();
+    if (a.resume && !a.choices.empty())
+        throw UsageError("--choices cannot be resumed (the finished trials' decisions are not in --out): "
+                         "run the experiment again without --resume");
 
     const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
     std::vector<TrialSpec> all;
@@ -356,6 +407,7 @@ int experiment(const ExperimentArgs& a) {
         keys.push_back(trial_key(all[i], layouts[static_cast<std::size_t>(all[i].layout)].name));
         index_of[keys.back()] = i;
     }
+    if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);  // before --out is created
     std::ofstream file;
     std::ostream* out = &std::cout;
     const std::filesystem::path path = a.out;
@@ -450,6 +502,14 @@ int experiment(const ExperimentArgs& a) {
         todo.assign(all.begin() + static_cast<std::ptrdiff_t>(begin), all.begin() + static_cast<std::ptrdiff_t>(end));
     }
 
+    std::ofstream choices;
+    if (!a.choices.empty()) {
+        errno = 0;
+        choices.open(a.choices, std::ios::binary | std::ios::trunc);
+        if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing (" + os_reason() + ")");
+        write_choices_header(choices);
+    }
+
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Progress progress(a.progress || isatty(STDERR_FILENO));
@@ -465,6 +525,12 @@ int experiment(const ExperimentArgs& a) {
     };
     callbacks.on_row = [&](std::size_t, const TrialRow& row) {
         fresh.push_back(csv_row(row, a.timings));
+        if (choices.is_open()) {  // before the trial's row: a row in --out always has its decisions
+            const Layout& layout = layouts[static_cast<std::size_t>(row.spec.layout)].layout;
+            for (const ChoiceRecord& c : choice_records(layout, row.spec, row.layout_name, row.result.decisions))
+                write_choice_row(choices, c);
+            choices.flush();
+        }
         *out << fresh.back() << '\n';
         out->flush();  // a finished trial is never lost
         if (a.out.empty()) return;
@@ -477,6 +543,7 @@ int experiment(const ExperimentArgs& a) {
     run_trials(settings, layouts, todo, jobs, make_allocator, callbacks);
     progress.update(fresh.size(), todo.size(), true);
     if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error (" + os_reason() + ")");
+    if (choices.is_open() && !choices) throw InputError(a.choices + ": write error (" + os_reason() + ")");
     if (interrupted.load()) {
         if (!a.out.empty()) {
             checkpoint();
@@ -509,7 +576,7 @@ int experiment(const ExperimentArgs& a) {
     } else if (!a.out.empty()) {
         checkpoint();
     }
-    std::cerr << summary_table(rows);
+    std::cerr << summary_table(header, rows);
     return 0;
 }
 
@@ -566,8 +633,12 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
         ->check(seed_value)
         ->capture_default_str();
-    sim->add_option("--trace", sim_args->trace, "write a JSON Lines trace of the trial to this file");
-    sim->add_flag("--force", sim_args->force, "replace an existing --trace file");
+    sim->add_option("--trace", sim_args->trace,
+                    "write the trial's JSON Lines trace (docs/trace.md) to this file; - is stdout (the result "
+                    "JSON then goes to stderr)");
+    sim->add_option("--choices", sim_args->choices,
+                    "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
+    sim->add_flag("--force", sim_args->force, "replace an existing --trace or --choices file");
     add_model_options(*sim, sim_args->model);
     sim->callback([sim_args] { simulate(*sim_args); });
 
@@ -588,9 +659,23 @@ void register_simulation(CLI::App& app) {
     ex->add_option("--shard", ex_args->shard, "run only shard K of N: K/N")->capture_default_str();
     ex->add_option("--out", ex_args->out, "CSV file (default: stdout); its settings go to FILE.meta.json");
     ex->add_flag("--resume", ex_args->resume, "finish the run in --out: run only the trials missing from it");
-    ex->add_flag("--force", ex_args->force, "replace an existing --out file");
+    ex->add_flag("--force", ex_args->force, "replace an existing --out (and its .meta.json) or --choices file");
+    ex->add_option("--choices", ex_args->choices,
+                   "write every decision of the simulated humans to this CSV, in trial order (the format hrc fit "
+                   "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
+    ex_args->beta_choice_spread_opt = ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,
+                   "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
+                   "(docs/model.md §8.4; 0: all alike)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    ex_args->bezier_b_spread_opt = ex->add_option("--bezier-b-spread", ex_args->spread.bezier_b,
+                   "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    ex->add_flag("--common-random-numbers", ex_args->common_random_numbers,
+                 "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
     add_model_options(*ex, ex_args->model);
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);

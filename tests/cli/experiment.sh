@@ -18,7 +18,7 @@ fail() {
 }
 ok() { echo "ok: $*"; }
 
-# --- hrc simulate: one JSON object with the docs/model.md §7 measures -------------
+# --- hrc simulate: one JSON object with the docs/model.md §7.2 measures -----------
 for robot in fixed reactive oracle bayesian; do
     out=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 7) || fail "simulate --robot $robot exited $?"
     for key in completion_time robot_single human_single both_single contested replans error_rate status; do
@@ -71,7 +71,7 @@ timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment
 timeout 60 "$hrc" "${args[@]}" --jobs 2 >two.csv 2>/dev/null || fail "experiment --jobs 2"
 timeout 60 "$hrc" "${args[@]}" --jobs 7 >seven.csv 2>/dev/null || fail "experiment --jobs 7"
 cmp -s one.csv two.csv && cmp -s one.csv seven.csv || fail "output differs between --jobs 1, 2 and 7"
-[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,single_tasks,replans,error_rate,status" ]] ||
+[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status" ]] ||
     fail "header is $(head -1 one.csv)"
 # 30 participants x 3 layouts x 3 robots, plus the header.
 [[ $(wc -l <one.csv) == 271 ]] || fail "expected 271 lines, got $(wc -l <one.csv)"
@@ -149,13 +149,13 @@ sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "
 timeout 300 "$hrc" "${big[@]}" --out torn.csv --resume 2>/dev/null || fail "resume of a torn file"
 cmp -s torn.csv full.csv || fail "resume of a torn file differs"
 # A row changed in the middle of a finished file is found (checksum, then a re-run names it).
-awk -F, -v OFS=, 'NR == 5000 { $6 = 1.5 } 1' full.csv >changed.csv
+awk -F, -v OFS=, 'NR == 5000 { $8 = 1.5 } 1' full.csv >changed.csv
 cp full.csv.meta.json changed.csv.meta.json
 timeout 300 "$hrc" "${big[@]}" --out changed.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q '^hrc: changed.csv:5000: trial .* was changed after hrc wrote it (completion_time "1.5" in the file' err.txt ||
     fail "resume of a file with a changed row: $(cat err.txt)"
 # ... and one changed after the last checkpoint (a crash) too.
-awk -F, -v OFS=, 'NR == 26990 { $7 = 9 } 1' full.csv >late.csv
+awk -F, -v OFS=, 'NR == 26990 { $10 = 9 } 1' full.csv >late.csv
 sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "cbf29ce484222325"/' full.csv.meta.json >late.csv.meta.json
 timeout 300 "$hrc" "${big[@]}" --out late.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q '^hrc: late.csv:26990: .*robot_single "9" in the file' err.txt ||
@@ -167,14 +167,14 @@ timeout 60 "$hrc" merge changed.csv >/dev/null 2>err.txt
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 3000 --seed 6 --out torn.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q "other settings (seed: 5 in the file, 6 now" err.txt || fail "resume with another seed: $(cat err.txt)"
 timeout 60 "$hrc" "${big[@]}" --human optimal --out torn.csv --resume >/dev/null 2>err.txt
-[[ $? == 1 ]] && grep -q 'human.model: "boltzmann" in the file, "optimal" now' err.txt || fail "resume with another human: $(cat err.txt)"
+[[ $? == 1 ]] && grep -q 'human.model: "sees-robot" in the file, "optimal" now' err.txt || fail "resume with another human: $(cat err.txt)"
 timeout 60 "$hrc" "${big[@]}" --timings --out torn.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "resume with --timings: $(cat err.txt)"
-# A file written before single_tasks was added: its header differs.
-{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-10,12-; } >old.csv
+# A file written before beta_choice, bezier_b, single_tasks and the uncontested counts were added: its header differs.
+{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-5,8,10-12,15-18; } >old.csv
 cp full.csv.meta.json old.csv.meta.json
 timeout 60 "$hrc" "${big[@]}" --out old.csv --resume >/dev/null 2>err.txt
-[[ $? == 1 ]] && grep -q 'old.csv: its header differs from this hrc.s (column 11 is "replans", expected "single_tasks")' err.txt ||
+[[ $? == 1 ]] && grep -q 'old.csv: its header differs from this hrc.s (column 6 is "completion_time", expected "beta_choice")' err.txt ||
     fail "resume of an old file: $(cat err.txt)"
 timeout 60 "$hrc" merge old.csv >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "merge of an old file: $(cat err.txt)"
@@ -193,6 +193,20 @@ cmp -s small.csv small.before && fail "--force did not replace the file"
 rm small.csv
 timeout 60 "$hrc" "${small[@]}" --seed 3 --out small.csv >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q "small.csv.meta.json: exists" err.txt || fail "experiment over a leftover .meta.json: $(cat err.txt)"
+timeout 60 "$hrc" "${small[@]}" --seed 3 --out small2.csv --choices small-choices.csv 2>/dev/null || fail "run with --choices"
+cp small-choices.csv choices.before
+timeout 60 "$hrc" "${small[@]}" --seed 4 --out small3.csv --choices small-choices.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "^hrc: small-choices.csv: exists; add --force to replace it$" err.txt ||
+    fail "experiment --choices over an existing file: $(cat err.txt)"
+[[ -e small3.csv ]] && fail "a run refused for its --choices file created --out"
+cmp -s small-choices.csv choices.before || fail "a refused run changed the choices file"
+timeout 60 "$hrc" "${small[@]}" --seed 4 --out small3.csv --choices small-choices.csv --force 2>/dev/null || fail "--choices --force"
+cmp -s small-choices.csv choices.before && fail "--force did not replace the choices file"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --choices sim-choices.csv >/dev/null || fail "simulate --choices"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --choices sim-choices.csv >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q "sim-choices.csv: exists; add --force" err.txt || fail "simulate --choices over an existing file: $(cat err.txt)"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --choices sim-choices.csv --force >/dev/null || fail "simulate --choices --force"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --trace - >/dev/null 2>&1 || fail "simulate --trace - (stdout is never refused)"
 timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv || fail "merge --out"
 cmp -s merged-out.csv one.csv || fail "merge --out differs"
 timeout 60 "$hrc" merge shard1.csv shard2.csv shard3.csv shard4.csv --out merged-out.csv 2>err.txt
@@ -314,7 +328,17 @@ expect_error 2 "--order: task \"s1\" is listed twice" simulate "$layouts/scatter
 expect_error 2 "--order: hrc experiment runs many layouts" experiment --layouts "$layouts" --human scripted --order s1
 expect_error 2 "--alpha: only the epsilon human" simulate "$layouts/scatter5.json" --robot fixed --alpha 0.5
 expect_error 2 "--alpha: only the epsilon human" experiment --layouts "$layouts" --alpha 0.5
-expect_error 2 "--beta-choice: only the boltzmann human" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2
+expect_error 2 "--beta-choice: only the sees-robot and boltzmann humans" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --beta-choice 2 >/dev/null || fail "--beta-choice with the default (sees-robot) human"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --human boltzmann --beta-choice 2 >/dev/null || fail "--beta-choice with the boltzmann human"
+timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --avoid-penalty 2 >/dev/null || fail "--avoid-penalty with the default human"
+expect_error 2 "--avoid-penalty: only the sees-robot human" simulate "$layouts/scatter5.json" --robot fixed --human boltzmann --avoid-penalty 2
+expect_error 2 "--avoid-penalty: only the sees-robot human" experiment --layouts "$layouts" --human optimal --avoid-penalty 2
+expect_error 2 "--beta-choice-spread: only the sees-robot and boltzmann humans" experiment --layouts "$layouts" --human epsilon --beta-choice-spread 0.5
+expect_error 2 "--bezier-b-spread: --straight" experiment --layouts "$layouts" --straight --bezier-b-spread 0.5
+expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --beta-choice-spread 0.5
+expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --common-random-numbers
+expect_error 2 "--choices cannot be resumed" experiment --layouts "$layouts" --out x.csv --resume --choices x-choices.csv
 expect_error 2 "--gamma: only the bayesian robot" simulate "$layouts/scatter5.json" --robot fixed --gamma 0.5
 expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --straight --bezier-b 0.2
 expect_error 2 "dt" simulate "$layouts/scatter5.json" --robot fixed --dt 0

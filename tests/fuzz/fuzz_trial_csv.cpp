@@ -54,6 +54,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const hrc::Error&) {
         return 0;  // merge and resume stop here
     }
-    (void)hrc::summary_table(csv.rows);
+    (void)hrc::summary_table(csv.header, csv.rows);
     return 0;
 }
