@@ -237,8 +237,8 @@ replay=$(grep -E "^awk -F, -v row=7 .* \| xargs hrc simulate$" "$readme")
 mkdir -p out && cp paper.csv out/trials.csv
 got=$(cd "$src" && eval "$(sed "s#out/trials.csv#$tmp/out/trials.csv#; s#xargs hrc#xargs $hrc#" <<<"$replay")")
 row=$(sed -n 8p paper.csv)
-IFS=, read -r _ _ robot layout seed time rs hs bs cont singles replans err status <<<"$row"
-expected="\"seed\":$seed,\"status\":\"$status\",\"completion_time\":$time,\"robot_single\":$rs,\"human_single\":$hs,\"both_single\":$bs,\"contested\":$cont,\"single_tasks\":$singles,\"replans\":$replans"
+IFS=, read -r _ _ robot layout seed _ _ time singles rs hs bs ru hu cont replans err status <<<"$row"
+expected="\"seed\":$seed,\"status\":\"$status\",\"completion_time\":$time,\"robot_single\":$rs,\"human_single\":$hs,\"both_single\":$bs,\"robot_uncontested\":$ru,\"human_uncontested\":$hu,\"contested\":$cont,\"single_tasks\":$singles,\"replans\":$replans"
 [[ $got == *"\"layout\":\"$layout\",\"robot\":\"$robot\""* && $got == *"$expected"* ]] ||
     fail "the README's replay of row 7 does not give the row"$'\n'"  row: $row"$'\n'"  got: $got"
 ok "seeds and replay"
