@@ -17,8 +17,8 @@
 namespace {
 
 bool same(const hrc::ChoiceRecord& a, const hrc::ChoiceRecord& b) {
-    return a.participant == b.participant && a.condition == b.condition && a.robot == b.robot &&
-           a.layout == b.layout && a.seed == b.seed && a.decision == b.decision && a.t == b.t && a.human == b.human &&
+    return a.participant == b.participant && a.condition == b.condition && a.robot == b.robot && a.layout == b.layout &&
+           a.seed == b.seed && a.decision == b.decision && a.t == b.t && a.human == b.human &&
            a.remaining == b.remaining && a.robot_target == b.robot_target &&
            a.robot_target_visible == b.robot_target_visible && a.chosen == b.chosen;
 }
