@@ -209,6 +209,15 @@ Trace read_trace(std::istream& in, std::string_view source) {
         ojson j;
         try {
             j = ojson::parse(text);
+        } catch (const nlohmann::json::out_of_range& e) {
+            // A number too large for a double ("1e999", found by the trace fuzz
+            // harness): an InputError in our words, not the library's exception.
+            const std::string what = e.what();
+            const auto open = what.find("parsing '"), close = what.rfind('\'');
+            const std::string number =
+                open != std::string::npos && close > open + 9 ? what.substr(open + 9, close - open - 9) : "";
+            throw InputError(std::string(source) + ":" + std::to_string(line) + ": not valid JSON: the number " +
+                             quoted_excerpt(number) + " is out of range");
         } catch (const nlohmann::json::parse_error& e) {
             throw InputError(std::string(source) + ":" + std::to_string(line) + ": not valid JSON (" +
                              (in.eof() ? "the last line is cut short: a truncated trace? " : "") + e.what() + ")");

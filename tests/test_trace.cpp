@@ -259,6 +259,10 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: a \"step\" record has no \"human\""));
     bad[2] = R"({"type":"teleport","t":0})";
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: unknown record type \"teleport\""));
+    // A number too large for a double is an InputError too, not the JSON library's exception.
+    bad[2] = R"({"type":"step","t":1e999})";
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:3: not valid JSON: the number \"1e999\" is out of range"));
     bad = good;
     bad.insert(bad.end() - 1,
                R"({"type":"replan","t":0.0,"counted":true,"reason":"step","human_first":"","status":"infeasible"})");
