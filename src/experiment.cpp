@@ -1,9 +1,9 @@
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
-
 
 #include <sched.h>
 
@@ -62,8 +62,11 @@ std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view l
     std::uint64_t name_hash = 0xcbf29ce484222325ull;
     for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
     constexpr std::uint64_t any_robot = 0x616e79726f626f74ull;  // "anyrobot": common random numbers
+    // The top 53 bits: every seed in the CSV is an integer a double holds
+    // exactly, so R, pandas and jq read it unchanged and it replays the trial.
     return derive_seed({seed, static_cast<std::uint64_t>(participant), name_hash,
-                        robot ? static_cast<std::uint64_t>(*robot) : any_robot});
+                        robot ? static_cast<std::uint64_t>(*robot) : any_robot}) >>
+           11;
 }
 
 ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
@@ -88,6 +91,9 @@ HumanModel participant_human(const HumanModel& model, const ParticipantParams& p
 std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts) {
     if (settings.participants < 1)
         throw ParameterError("participants " + std::to_string(settings.participants) + " must be >= 1");
+    if (settings.seed > max_seed)
+        throw ParameterError("seed " + std::to_string(settings.seed) + " must be at most 2^53 - 1 = " +
+                             std::to_string(max_seed));
     for (double spread : {settings.spread.beta_choice, settings.spread.bezier_b})
         if (!(std::isfinite(spread) && spread >= 0))
             throw ParameterError("participant spread " + std::to_string(spread) + " must be a finite SD >= 0");
@@ -177,11 +183,11 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s.reserve(128);
     s += std::to_string(row.spec.participant);
     s += ',';
-    s += row.spec.condition;
+    s += csv_quote(row.spec.condition);
     s += ',';
     s += to_string(row.spec.robot);
     s += ',';
-    s += row.layout_name;
+    s += csv_quote(row.layout_name);  // a file name may hold a comma
     s += ',';
     s += std::to_string(row.spec.seed);
     s += ',';

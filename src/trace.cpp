@@ -167,9 +167,10 @@ std::string trace_header_record(const Layout& layout, const TrialSettings& setti
     return j.dump();
 }
 
-std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& r) {
+std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& r,
+                              std::string_view layout_id) {
     ojson out;
-    out["layout"] = layout.name;
+    out["layout"] = layout_id.empty() ? layout.name : std::string(layout_id);
     out["robot"] = to_string(settings.robot);
     out["human"] = to_string(settings.human.kind);
     out["seed"] = settings.seed;
@@ -185,7 +186,7 @@ std::string trial_result_json(const Layout& layout, const TrialSettings& setting
     out["replans"] = r.replans;
     out["error_rate"] = r.error_rate ? ojson(*r.error_rate) : ojson(nullptr);
     out["allocator_ms"] = r.allocator_seconds * 1e3;
-    return out.dump();
+    return out.dump(-1, ' ', false, ojson::error_handler_t::replace);  // a file stem need not be UTF-8
 }
 
 std::string trace_result_record(std::string_view result_json) {
@@ -208,6 +209,15 @@ Trace read_trace(std::istream& in, std::string_view source) {
         ojson j;
         try {
             j = ojson::parse(text);
+        } catch (const nlohmann::json::out_of_range& e) {
+            // A number too large for a double ("1e999", found by the trace fuzz
+            // harness): an InputError in our words, not the library's exception.
+            const std::string what = e.what();
+            const auto open = what.find("parsing '"), close = what.rfind('\'');
+            const std::string number =
+                open != std::string::npos && close > open + 9 ? what.substr(open + 9, close - open - 9) : "";
+            throw InputError(std::string(source) + ":" + std::to_string(line) + ": not valid JSON: the number " +
+                             quoted_excerpt(number) + " is out of range");
         } catch (const nlohmann::json::parse_error& e) {
             throw InputError(std::string(source) + ":" + std::to_string(line) + ": not valid JSON (" +
                              (in.eof() ? "the last line is cut short: a truncated trace? " : "") + e.what() + ")");

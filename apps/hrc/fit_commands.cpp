@@ -133,8 +133,12 @@ void fit(const FitArgs& a) {
     }
     if (records.empty()) throw InputError(source + ": no decisions after the header");
     std::vector<Layout> layouts;
-    for (auto& named : load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts)))
+    // The choices CSV names a layout by its file stem (docs/model.md §7.8), as
+    // the experiment CSV does; the "name" inside the file is only a label.
+    for (auto& named : load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts))) {
+        named.layout.name = named.name;
         layouts.push_back(std::move(named.layout));
+    }
 
     if (a.by.empty()) {
         const Fits f = fit_all(records, layouts, source, a.model);

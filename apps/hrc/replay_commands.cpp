@@ -1,6 +1,7 @@
 // `hrc replay`: a trial trace (docs/trace.md) as a self-contained HTML page
 // that animates it, or as one static SVG picture.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
@@ -178,6 +179,7 @@ struct ReplayArgs {
     std::vector<std::string> traces;
     std::string out;
     std::string svg;
+    bool force = false;
     SvgOptions svg_options;
 };
 
@@ -187,6 +189,14 @@ void replay(const ReplayArgs& a) {
         throw CLI::ValidationError("replay: give --out PAGE.html, --svg PICTURE.svg or both");
     if (!a.svg.empty() && a.traces.size() != 1)
         throw CLI::ValidationError("replay --svg: draws one trial; give one trace");
+    if (!a.out.empty() && a.out == a.svg) throw UsageError("replay: --out and --svg name the same file " + a.out);
+    for (const std::string* f : {&a.out, &a.svg}) {
+        if (f->empty()) continue;
+        for (const std::string& t : a.traces)
+            if (fs::exists(*f) && fs::exists(t) && fs::equivalent(*f, t))
+                throw UsageError("replay: " + *f + " is the trace being drawn; choose another output file");
+        refuse_overwrite(*f, a.force);  // none written unless all may be
+    }
     std::vector<Trace> traces;
     for (const std::string& f : a.traces) traces.push_back(load_trace(f));
     if (traces.size() == 2) {
@@ -219,6 +229,7 @@ void register_replay(CLI::App& app) {
         ->expected(1, 2);
     r->add_option("--out", args->out, "write the page here (one self-contained HTML file)");
     r->add_option("--svg", args->svg, "write the whole trial as one SVG picture here (one trace)");
+    r->add_flag("--force", args->force, "replace an existing --out or --svg file");
     r->add_option("--scale", args->svg_options.scale, "--svg: pixels per unit")
         ->check(CLI::Range(1.0, 1000.0))
         ->capture_default_str();

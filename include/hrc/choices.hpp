@@ -19,7 +19,7 @@ struct ChoiceRecord {
     int participant = 0;
     std::string condition;  ///< between-subjects condition (oracle|bayesian in the paper design); may be empty
     std::string robot;      ///< fixed|reactive|oracle|bayesian, or a user's label
-    std::string layout;     ///< the layout's `name`
+    std::string layout;     ///< the layout file's stem (docs/model.md §7.8)
     std::uint64_t seed = 0;  ///< the trial's seed (the trials CSV's `seed`)
     int decision = 0;        ///< 0-based index of the decision within its trial
     double t = 0;            ///< time of the decision [s]

@@ -46,7 +46,10 @@ std::string trial_settings_json(const TrialSettings& settings);
 std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version);
 
 /// The result of a trial as `hrc simulate` prints it: one JSON object, one line.
-std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& result);
+/// Its "layout" is `layout_id`, the layout file's stem as hrc experiment's CSV
+/// names it (docs/model.md §7.2); empty: the layout's "name".
+std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& result,
+                              std::string_view layout_id = {});
 
 /// The trace's last record: {"type":"result","result":RESULT}, RESULT the
 /// text of trial_result_json verbatim.

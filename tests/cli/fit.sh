@@ -150,7 +150,15 @@ expect 0 '^,blind,8,1,1.09861228866810' fit "$tmp/hand.csv" "${L[@]}" --format c
     echo '0,oracle,fixed,candidate-012,5,1,9.9,8.718,1.481,s1;s3;j1;j2,,0,s1'
 } >"$tmp/paper.csv"
 expect 0 '"decisions":2' fit "$tmp/paper.csv"
-expect 1 'hand.csv:2: column 4 \(layout\): "two" is not one of the layouts \(candidate-012, ' fit "$tmp/hand.csv"
+expect 1 'hand.csv:2: column 4 \(layout\): "two" is not one of the layouts \(candidate-011, candidate-012, ' fit "$tmp/hand.csv"
+
+# A layout is its file stem (docs/model.md §7.8): simulate --choices writes the
+# stem, not the "name" inside the file, and fit finds the layout by it.
+mkdir -p "$tmp/renamed"
+sed 's/"name": "two"/"name": "a label, not the id"/' "$tmp/layouts/two.json" >"$tmp/renamed/stem-id.json"
+expect 0 '"layout":"stem-id"' simulate "$tmp/renamed/stem-id.json" --robot fixed --seed 3 --choices "$tmp/stem.csv"
+check "choices CSV: layout column is the file stem" test "$(tail -n +2 "$tmp/stem.csv" | cut -d, -f4 | sort -u)" = stem-id
+expect 0 '"records":' fit "$tmp/stem.csv" --layouts "$tmp/renamed"
 
 # Bad data: exit 1 with one line naming file, line and column.
 expect 1 'cannot open' fit "$tmp/missing.csv"

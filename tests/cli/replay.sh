@@ -106,7 +106,7 @@ expect_error 1 "after.jsonl:$((n + 1)): a record after the result record" replay
 expect_error 1 "empty.jsonl: empty" replay empty.jsonl --out x.html
 expect_error 1 "nonexistent.jsonl: cannot open" replay nonexistent.jsonl --out x.html
 [[ -e x.html ]] && fail "a broken trace left a page behind"
-other="$src/data/layouts/paper/candidate-016.json"
+other="$src/data/layouts/paper/candidate-011.json"
 timeout 20 "$hrc" simulate "$other" --robot fixed --seed 7 --trace other.jsonl >/dev/null
 expect_error 1 "other.jsonl: its layout differs from t.jsonl's" replay t.jsonl other.jsonl --out x.html
 expect_error 2 "--out|--svg" replay t.jsonl
