@@ -18,19 +18,6 @@ std::string fmt(double x) {
     return buf;
 }
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
 
 constexpr double font_label = 13, font_tick = 11, font_title = 15, font_legend = 12;
 // Width of a sans-serif string [px]: about 0.6 em a character (digits and
@@ -195,7 +182,7 @@ void draw_labels(std::string& out, const std::vector<Label>& labels, double font
         for (std::size_t i = 0; i < l.lines.size(); ++i)
             out += "<text x=\"" + fmt(l.tx) + "\" y=\"" + fmt(l.ty + static_cast<double>(i) * font * 1.15) +
                    "\" font-size=\"" + fmt(i == 0 ? font : font - 1) + "\" fill=\"" + l.colors[i] + "\">" +
-                   escape(l.lines[i]) + "</text>\n";
+                   xml_escape(l.lines[i]) + "</text>\n";
 }
 
 /// Legend entries laid out in rows under the plot; returns the height used.
@@ -210,7 +197,7 @@ double draw_legend(std::string& out, const std::vector<LegendItem>& items, doubl
         if (x > x0 && x + w > x0 + width) x = x0, y += 20;
         out += "<g transform=\"translate(" + fmt(x + 8) + "," + fmt(y) + ")\">" + it.icon + "</g>\n";
         out += "<text x=\"" + fmt(x + 22) + "\" y=\"" + fmt(y + 4) + "\" font-size=\"" + fmt(font_legend) +
-               "\" fill=\"#333\">" + escape(it.text) + "</text>\n";
+               "\" fill=\"#333\">" + xml_escape(it.text) + "</text>\n";
         x += w;
     }
     return y + 12 - y0;
@@ -227,10 +214,10 @@ std::string svg_open(double width, double height) {
 void draw_title(std::string& out, const Frame& f, const std::string& title, const std::string& subtitle = {}) {
     const double y = f.top - 12 - (subtitle.empty() ? 0 : 16);
     out += "<text x=\"" + fmt(f.left) + "\" y=\"" + fmt(y) + "\" font-size=\"" + fmt(font_title) +
-           "\" font-weight=\"bold\" fill=\"#222\">" + escape(title) + "</text>\n";
+           "\" font-weight=\"bold\" fill=\"#222\">" + xml_escape(title) + "</text>\n";
     if (!subtitle.empty())
         out += "<text x=\"" + fmt(f.left) + "\" y=\"" + fmt(y + 17) + "\" font-size=\"" + fmt(font_legend) +
-               "\" fill=\"#555\">" + escape(subtitle) + "</text>\n";
+               "\" fill=\"#555\">" + xml_escape(subtitle) + "</text>\n";
 }
 
 const std::vector<LegendItem>& layout_legend() {
@@ -422,6 +409,21 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     draw_labels(out, labels, font_label);
     draw_legend(out, legend, f.left, f.plot_bottom() + f.bottom, f.side());
     out += "</svg>\n";
+    return out;
+}
+
+std::string xml_escape(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    for (char c : text) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += c;
+        }
+    }
     return out;
 }
 

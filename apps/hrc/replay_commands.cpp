@@ -109,19 +109,6 @@ ojson trace_json(const Trace& trace, const std::string& file) {
     return j;
 }
 
-std::string html_escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
 
 /// The template with each marker replaced, markers found in the template
 /// itself (never in a value put in: a layout may be named anything).
@@ -160,7 +147,7 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
 
     std::string title = "hrc replay: " + traces.front().layout.name;
     for (const Trace& t : traces) title += std::string(" · ") + std::string(to_string(t.robot));
-    return fill_template(replay_assets::html, {{"@HRC_TITLE@", html_escape(title)},
+    return fill_template(replay_assets::html, {{"@HRC_TITLE@", xml_escape(title)},
                                                {"/*@HRC_CSS@*/", replay_assets::css},
                                                {"@HRC_DATA@", safe},
                                                {"/*@HRC_JS@*/", replay_assets::js}});

@@ -6,6 +6,7 @@
 #include "hrc/trace.hpp"
 
 #include <string>
+#include <string_view>
 
 namespace hrc {
 
@@ -27,5 +28,8 @@ std::string layout_svg(const Layout& layout, const SvgOptions& options = {});
 /// the robot's (purple, dashed), the human's picks numbered on its path, and
 /// at each task the order of its completion, who completed it and when.
 std::string trial_svg(const Trace& trace, const SvgOptions& options = {});
+
+/// Text made safe inside XML or HTML text and attribute values (& < > ").
+std::string xml_escape(std::string_view text);
 
 }  // namespace hrc
