@@ -18,20 +18,6 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
-    const AllocationProblem p = test::random_problem(rng, n, p_joint);
-    Layout l;
-    l.name = "random";
-    l.human = p.agent(Agent::human).pos;
-    l.robot = p.agent(Agent::robot).pos;
-    for (std::size_t i = 0; i < p.tasks.size(); ++i) {
-        std::string id = "t";
-        id += std::to_string(i);
-        l.tasks.push_back({id, p.tasks[i].joint ? TaskKind::joint : TaskKind::single, p.tasks[i].pos});
-    }
-    return l;
-}
-
 /// Every decision of `trials` random trials, with the layout each was made on.
 struct Logged {
     std::vector<Layout> layouts;
@@ -45,7 +31,7 @@ Logged log_decisions(const HumanModel& human, RobotKind robot, int trials, std::
     TrialOptions options;
     options.record_decisions = true;
     for (int k = 0; k < trials; ++k) {
-        out.layouts.push_back(random_layout(rng, 6, 0.4));
+        out.layouts.push_back(test::random_layout(rng, 6, 0.4));
         const Layout& l = out.layouts.back();
         auto policy = make_robot(robot, l);
         const TrialResult r = run_trial(l, *policy, human, seed + static_cast<std::uint64_t>(k), *allocator, options);
@@ -237,7 +223,7 @@ TEST_CASE("humans: contested tasks split by who completed them", "[humans][prope
     auto allocator = make_search_allocator();
     int contested = 0;
     for (int k = 0; k < 200; ++k) {
-        const Layout l = random_layout(rng, 6, 0.3);
+        const Layout l = test::random_layout(rng, 6, 0.3);
         for (RobotKind robot : all_robot_kinds) {
             HumanModel human;
             human.kind = k % 2 ? HumanKind::boltzmann : HumanKind::sees_robot;
@@ -284,7 +270,7 @@ TEST_CASE("humans: participants draw their own parameters once", "[humans][exper
 
     // Every trial of a participant carries its parameters.
     std::mt19937_64 rng(1);
-    std::vector<NamedLayout> layouts{{"a", random_layout(rng, 5, 0.4)}, {"b", random_layout(rng, 5, 0.4)}};
+    std::vector<NamedLayout> layouts{{"a", test::random_layout(rng, 5, 0.4)}, {"b", test::random_layout(rng, 5, 0.4)}};
     s.participants = 3;
     for (const TrialSpec& t : make_trials(s, layouts))
         CHECK(t.human.beta_choice == participant_params(s, t.participant).beta_choice);
@@ -298,7 +284,7 @@ TEST_CASE("humans: common random numbers give every robot the same person", "[hu
     for (int k = 0; k < 6; ++k) {
         std::string name = "l";
         name += std::to_string(k);  // not "l" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
-        layouts.push_back({name, random_layout(rng, 6, 0.4)});
+        layouts.push_back({name, test::random_layout(rng, 6, 0.4)});
     }
     ExperimentSettings s;
     s.design = Design::all;

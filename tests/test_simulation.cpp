@@ -47,18 +47,6 @@ TrialResult run(const Layout& layout, RobotKind robot, const HumanModel& human, 
     return run_trial(layout, *policy, human, seed, *allocator, options);
 }
 
-Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
-    const AllocationProblem p = test::random_problem(rng, n, p_joint);
-    Layout l;
-    l.name = "random";
-    l.human = p.agent(Agent::human).pos;
-    l.robot = p.agent(Agent::robot).pos;
-    for (std::size_t i = 0; i < p.tasks.size(); ++i)
-        l.tasks.push_back({task_id(i), p.tasks[i].joint ? TaskKind::joint : TaskKind::single,
-                           p.tasks[i].pos});
-    return l;
-}
-
 }  // namespace
 
 TEST_CASE("simulation: a one-task layout", "[simulation]") {
@@ -97,7 +85,7 @@ TEST_CASE("simulation: a scripted human following the optimal plan gives the opt
     auto allocator = make_search_allocator();
     int checked = 0;
     for (int c = 0; c < 40; ++c) {
-        const Layout l = random_layout(rng, 5, 0.4);
+        const Layout l = test::random_layout(rng, 5, 0.4);
         const Plan plan = allocator->solve(make_problem(l));
         std::vector<TaskIndex> script;
         for (int t : plan.of(Agent::human)) script.push_back(t);
@@ -153,7 +141,7 @@ TEST_CASE("simulation: fixed, reactive and oracle trials do not depend on dt", "
     std::mt19937_64 rng(test::property_seed + 5);
     const int cases = std::max(10, test::property_cases / 10);
     for (int c = 0; c < cases; ++c) {
-        const Layout l = random_layout(rng, 6, 0.35);
+        const Layout l = test::random_layout(rng, 6, 0.35);
         for (RobotKind robot : {RobotKind::fixed, RobotKind::reactive, RobotKind::oracle}) {
             INFO("case " << c << " robot " << to_string(robot));
             const TrialResult a = run(l, robot, HumanModel{}, 100 + static_cast<std::uint64_t>(c), 0.05);
@@ -171,7 +159,7 @@ TEST_CASE("simulation: the oracle never contests a task with a human who keeps i
     std::mt19937_64 rng(test::property_seed + 7);
     const int cases = std::max(10, test::property_cases / 10);
     for (int c = 0; c < cases; ++c) {
-        const Layout l = random_layout(rng, 6, 0.35);
+        const Layout l = test::random_layout(rng, 6, 0.35);
         const TrialResult r = run(l, RobotKind::oracle, HumanModel{}, 200 + static_cast<std::uint64_t>(c));
         INFO("case " << c);
         CHECK(r.status == TrialStatus::ok);
@@ -196,7 +184,7 @@ TEST_CASE("simulation: counts add up and seeds reproduce", "[simulation][propert
     std::mt19937_64 rng(test::property_seed + 11);
     const int cases = std::max(10, test::property_cases / 20);
     for (int c = 0; c < cases; ++c) {
-        const Layout l = random_layout(rng, 6, 0.35);
+        const Layout l = test::random_layout(rng, 6, 0.35);
         for (RobotKind robot : all_robot_kinds) {
             INFO("case " << c << " robot " << to_string(robot));
             const TrialResult a = run(l, robot, HumanModel{}, 300 + static_cast<std::uint64_t>(c));
@@ -243,7 +231,7 @@ TEST_CASE("simulation: external decisions and copies at decision points", "[simu
     std::mt19937_64 rng(test::property_seed + 13);
     auto allocator = make_search_allocator();
     for (int c = 0; c < 20; ++c) {
-        const Layout l = random_layout(rng, 5, 0.4);
+        const Layout l = test::random_layout(rng, 5, 0.4);
         for (RobotKind kind : all_robot_kinds) {
             INFO("case " << c << " robot " << to_string(kind));
             const auto robot = make_robot(kind, l);

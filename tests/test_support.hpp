@@ -3,6 +3,7 @@
 // and a brute-force reference allocator.
 
 #include "hrc/allocation.hpp"
+#include "hrc/layout.hpp"
 #if HRC_HAS_GLPK
 #include "hrc/milp_allocator.hpp"
 #endif
@@ -75,13 +76,13 @@ struct BruteForceResult {
     double total = 0;
 };
 
-/// Every plan there is: each subset of single tasks for the human, every
-/// order of each agent's tasks; schedule_plan rejects the invalid ones.
-inline BruteForceResult brute_force(const AllocationProblem& problem) {
+/// Calls f(human, robot, schedule) for every valid pair of sequences: each
+/// single task in one of them, every joint task in both, in every order.
+template <class F>
+void for_each_plan(const AllocationProblem& problem, F&& f) {
     const int n = static_cast<int>(problem.tasks.size());
     std::vector<int> joints, singles;
     for (int t = 0; t < n; ++t) (problem.tasks[t].joint ? joints : singles).push_back(t);
-    BruteForceResult best;
     const int ns = static_cast<int>(singles.size());
     for (std::uint32_t mask = 0; mask < (1u << ns); ++mask) {
         std::vector<int> h = joints, r = joints;
@@ -90,13 +91,36 @@ inline BruteForceResult brute_force(const AllocationProblem& problem) {
         do {
             std::sort(r.begin(), r.end());
             do {
-                const auto sched = schedule_plan(problem, h, r);
-                if (sched && (!best.feasible || lex_better(sched->makespan, sched->total, best.makespan, best.total)))
-                    best = {true, sched->makespan, sched->total};
+                if (const auto sched = schedule_plan(problem, h, r)) f(h, r, *sched);
             } while (std::next_permutation(r.begin(), r.end()));
         } while (std::next_permutation(h.begin(), h.end()));
     }
+}
+
+/// Every plan there is: each subset of single tasks for the human, every
+/// order of each agent's tasks; schedule_plan rejects the invalid ones.
+inline BruteForceResult brute_force(const AllocationProblem& problem) {
+    BruteForceResult best;
+    for_each_plan(problem, [&](const std::vector<int>&, const std::vector<int>&, const Schedule& sched) {
+        if (!best.feasible || lex_better(sched.makespan, sched.total, best.makespan, best.total))
+            best = {true, sched.makespan, sched.total};
+    });
     return best;
+}
+
+/// random_problem as a layout, named "random", tasks "t0", "t1", ...
+inline Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
+    const AllocationProblem p = random_problem(rng, n, p_joint);
+    Layout l;
+    l.name = "random";
+    l.human = p.agent(Agent::human).pos;
+    l.robot = p.agent(Agent::robot).pos;
+    for (std::size_t i = 0; i < p.tasks.size(); ++i) {
+        std::string id = "t";
+        id += std::to_string(i);  // not "t" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+        l.tasks.push_back({id, p.tasks[i].joint ? TaskKind::joint : TaskKind::single, p.tasks[i].pos});
+    }
+    return l;
 }
 
 /// Tasks on distinct points of a small integer grid (side x side), agents on
@@ -125,27 +149,14 @@ struct BruteForceOptima {
 };
 
 inline BruteForceOptima brute_force_optima(const AllocationProblem& problem) {
-    const int n = static_cast<int>(problem.tasks.size());
-    std::vector<int> joints, singles;
-    for (int t = 0; t < n; ++t) (problem.tasks[t].joint ? joints : singles).push_back(t);
     struct Candidate {
         double makespan, total;
         std::array<std::vector<int>, 2> seq;
     };
     std::vector<Candidate> all;
-    const int ns = static_cast<int>(singles.size());
-    for (std::uint32_t mask = 0; mask < (1u << ns); ++mask) {
-        std::vector<int> h = joints, r = joints;
-        for (int s = 0; s < ns; ++s) (mask >> s & 1u ? h : r).push_back(singles[s]);
-        std::sort(h.begin(), h.end());
-        do {
-            std::sort(r.begin(), r.end());
-            do {
-                if (const auto sched = schedule_plan(problem, h, r))
-                    all.push_back({sched->makespan, sched->total, {h, r}});
-            } while (std::next_permutation(r.begin(), r.end()));
-        } while (std::next_permutation(h.begin(), h.end()));
-    }
+    for_each_plan(problem, [&](const std::vector<int>& h, const std::vector<int>& r, const Schedule& sched) {
+        all.push_back({sched.makespan, sched.total, {h, r}});
+    });
     BruteForceOptima out;
     if (all.empty()) return out;
     out.feasible = true;
