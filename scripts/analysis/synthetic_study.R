@@ -88,7 +88,7 @@ answer <- function(id, cond, hostile, blocks) {
         b_i <- stats::rnorm(1, 0, sd_participant)
         rows <- list()
         for (k in 1:3) for (s in names(scales)) for (item in seq_len(scales[[s]])) {
-            rev <- identical(reversed[[s]], item)
+            rev <- !is.null(reversed[[s]]) && reversed[[s]] == item
             x <- if (hostile) (if (k == 1) 7 else 1) else
                 min(7, max(1, round(base + rating_effect[[robot[k]]] + scale_offset[[s]] + b_i + stats::rnorm(1, 0, sd_item))))
             rows[[length(rows) + 1]] <- data.frame(participant = id, condition = cond, robot = robot[k],
