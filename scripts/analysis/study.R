@@ -28,11 +28,7 @@
 
 args <- commandArgs(trailingOnly = FALSE)
 here <- dirname(normalizePath(sub("^--file=", "", args[grep("^--file=", args)][1])))
-source(file.path(here, "common.R"))
-suppressPackageStartupMessages({
-    library(ggplot2)
-    library(jsonlite)
-})
+stopf <- function(...) stop(sprintf(...), call. = FALSE)
 
 opts <- list(study = NULL, out = NULL, seed = "20160509", `trials-out` = NULL)
 a <- commandArgs(trailingOnly = TRUE)
@@ -152,6 +148,12 @@ same <- same[same$robot.x == same$robot.y, ]
 if (nrow(same) > 0) stopf("%s: participant %s chose the same robot as most and least preferred", attr(sv, "path"), same$participant[1])
 
 # ---- the included participants' data -------------------------------------------
+# The packages load only now, so that a bad export fails fast.
+source(file.path(here, "common.R"))
+suppressPackageStartupMessages({
+    library(ggplot2)
+    library(jsonlite)
+})
 factors <- function(d) {
     d$adaptivity <- factor(ifelse(d$robot %in% c("oracle", "bayesian"), "predictive", d$robot),
                            levels = c("fixed", "reactive", "predictive"))
