@@ -2,13 +2,14 @@
 # study with people, from the files `hrc study export` writes
 # (docs/study-analysis.md): preferences.csv, survey.csv, participants.csv.
 #   Rscript scripts/analysis/study.R --study DIR --out OUT [--seed S]
-#           [--trials-out FILE]
+#           [--trials-out FILE] [--label TEXT]
 # Participants who failed an attention check or did not complete are
 # excluded from everything (the paper excluded 32). --trials-out: also write
 # DIR/trials.csv's rows of the included participants there (the H1/H2
 # analysis, analyze.R, runs on that file). Writes OUT/study.json,
 # OUT/study.md (blocks that fill_doc.R can paste into a page),
-# OUT/preferences.png and OUT/survey.png.
+# OUT/preferences.png and OUT/survey.png. --label: the study's name in the
+# tables and figures (default: DIR's name).
 #
 # Models (docs/results.md, "H3 and H4: the study's subjective measures"):
 #  - H3, preferences over time: glmer(chosen ~ inference * adaptivity + trial
@@ -30,7 +31,7 @@ args <- commandArgs(trailingOnly = FALSE)
 here <- dirname(normalizePath(sub("^--file=", "", args[grep("^--file=", args)][1])))
 stopf <- function(...) stop(sprintf(...), call. = FALSE)
 
-opts <- list(study = NULL, out = NULL, seed = "20160509", `trials-out` = NULL)
+opts <- list(study = NULL, out = NULL, seed = "20160509", `trials-out` = NULL, label = NULL)
 a <- commandArgs(trailingOnly = TRUE)
 i <- 1
 while (i <= length(a)) {
@@ -399,7 +400,7 @@ participants_json <- list(
     excluded = pa$participant[!pa$included], excluded_because = reasons,
     paper = paper_study$participants)
 study <- list(
-    study = normalizePath(opts$study), analysis_seed = seed, participants = participants_json,
+    study = opts$study, analysis_seed = seed, participants = participants_json,
     preferences = list(
         model = "glmer(chosen ~ inference * adaptivity + trial + trial:predictive + (1 | participant), binomial); Wald chi-square (type III, treatment coding); contrasts at the mean trial, logit scale, mvt",
         rows = nrow(prefs), mean_trial = mean(prefs$trial), variance = variance_components_glmer(m_pref),
@@ -435,7 +436,7 @@ fd <- function(x) ifelse(!is.finite(x), "-", ifelse(abs(x - round(x)) < 0.05, sp
 fp <- function(p) ifelse(is.na(p), "-", ifelse(p < 0.001, "< 0.001", paste("=", formatC(p, format = "f", digits = 3))))
 paper_p <- function(p) if (grepl("^<", p)) sub("^<", "< ", p) else paste("=", p)
 block <- function(name, body) c(sprintf("<!-- begin generated %s -->", name), body, sprintf("<!-- end generated %s -->", name), "")
-label <- basename(normalizePath(opts$study))
+label <- if (is.null(opts$label)) basename(normalizePath(opts$study)) else opts$label
 head2 <- function(what) c(sprintf("| %s | paper | this study (%s) |", what, label), "| --- | --- | --- |")
 stat_cell <- function(r, z = TRUE) {
     if (z) sprintf("%s +/- %s, z = %s, p %s", f(r$estimate), f(r$se, 3), f(r$statistic), fp(r$p))
@@ -508,7 +509,7 @@ theme_set(theme_bw(base_size = 12) + theme(legend.position = "top", plot.subtitl
 pp <- stats::aggregate(chosen ~ inference + adaptivity + trial, data = prefs, FUN = mean)
 pp$n <- stats::aggregate(chosen ~ inference + adaptivity + trial, data = prefs, FUN = length)$chosen
 pp$se <- sqrt(pp$chosen * (1 - pp$chosen) / pp$n)
-pp$condition <- paste(pp$inference, "condition")
+pp$condition <- factor(paste(pp$inference, "condition"), levels = c("oracle condition", "bayesian condition"))
 p1 <- ggplot(pp, aes(trial, chosen, colour = adaptivity)) +
     geom_line() + geom_point() +
     geom_errorbar(aes(ymin = chosen - 1.96 * se, ymax = chosen + 1.96 * se), width = 1.2) +
@@ -519,7 +520,7 @@ p1 <- ggplot(pp, aes(trial, chosen, colour = adaptivity)) +
 ggsave(file.path(opts$out, "preferences.png"), p1, width = 8, height = 4.4, dpi = 110)
 sm <- stats::aggregate(response ~ inference + adaptivity + measure, data = sc, FUN = mean)
 sm$se <- stats::aggregate(response ~ inference + adaptivity + measure, data = sc, FUN = function(x) stats::sd(x) / sqrt(length(x)))$response
-sm$condition <- paste(sm$inference, "condition")
+sm$condition <- factor(paste(sm$inference, "condition"), levels = c("oracle condition", "bayesian condition"))
 dodge <- position_dodge(width = 0.8)
 p2 <- ggplot(sm, aes(measure, response, fill = adaptivity)) +
     geom_col(position = dodge, width = 0.75) +
@@ -527,7 +528,7 @@ p2 <- ggplot(sm, aes(measure, response, fill = adaptivity)) +
     facet_wrap(~condition) + coord_cartesian(ylim = c(1, 7)) +
     labs(x = NULL, y = "mean rating (1-7)", fill = NULL, title = sprintf("Survey scales per robot (%s)", label),
          subtitle = "per participant the mean of a scale's items (reversed items as 8 - x); error bars: +/- 1.96 SE")
-ggsave(file.path(opts$out, "survey.png"), p2, width = 9, height = 4.4, dpi = 110)
+ggsave(file.path(opts$out, "survey.png"), p2, width = 10.5, height = 4.4, dpi = 110)
 
 # ---- the included participants' trials (for analyze.R) ---------------------------------
 if (!is.null(opts$`trials-out`)) {
