@@ -294,6 +294,8 @@ prefs$trial_predictive <- prefs$trial * (prefs$adaptivity == "predictive")
 m_pref <- quiet(lme4::glmer(chosen ~ inference * adaptivity + trial + trial_predictive + (1 | participant),
                             data = prefs, family = stats::binomial,
                             control = lme4::glmerControl(optimizer = "bobyqa")))
+stopifnot(identical(attr(stats::terms(m_pref, fixed.only = TRUE), "term.labels"),
+                    c("inference", "adaptivity", "trial", "trial_predictive", "inference:adaptivity")))
 pref_wald <- glmer_wald(m_pref, c("inference", "adaptivity", "trial", "adaptivity:trial", "inference:adaptivity"))
 co <- summary(m_pref)$coefficients
 pref_coef <- lapply(c(trial = "trial", `trial:predictive` = "trial_predictive"), function(k)
