@@ -245,7 +245,7 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
             return;
         }
         TrialOptions options = settings.trial;
-        options.trace = nullptr;
+        options.observer = nullptr;
         for (;;) {
             std::size_t i;
             {

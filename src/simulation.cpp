@@ -4,53 +4,69 @@
 // Continuous time, advanced from event to event: an agent arriving at its
 // target is the only kind of event the motion produces, and its time is exact
 // (path length / speed). The fixed observation grid t_k = k dt only matters for
-// the bayesian robot, which sees the human's position at step boundaries.
+// robots that observe the human (the bayesian one), which see its position at
+// step boundaries. The robot is a Replanner driven exactly as a robot's own code
+// would drive it: the engine tells it what happened and moves the robot where
+// it says.
 
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
-#include <ostream>
 
 namespace hrc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
+constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
+
+// A non-owning handle for run_trial, whose references outlive the call.
+template <class T>
+std::shared_ptr<T> borrowed(T& object) {
+    return std::shared_ptr<T>(std::shared_ptr<T>(), &object);
+}
 
 }  // namespace
 
 // The engine behind hrc::Trial. A value type: copying it at a decision point
-// copies the whole trial, the robot policy's state included.
-class Trial::Engine final : public TrialView {
+// copies the whole trial, the robot's and the human's state included.
+class Trial::Engine final : private HumanContext, private ReplanObserver {
 public:
-    Engine(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
-           Allocator& allocator, const TrialOptions& options, bool external)
-        : layout_(layout), robot_(robot.clone()), human_model_(human), rng_(seed), allocator_(&allocator),
-          options_(options), external_(external), done_(layout.tasks.size(), 0),
-          left_(static_cast<int>(layout.tasks.size())) {
-        for (const Task& t : layout.tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
-        human_pos_ = layout.human;
-        robot_pos_ = layout.robot;
-        local_.assign(layout.tasks.size(), -1);
+    Engine(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, std::unique_ptr<HumanPolicy> human,
+           const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
+           const TrialOptions& options, bool external)
+        : layout_(std::move(layout)), human_(std::move(human)), motion_(motion), rng_(seed),
+          allocator_(allocator ? std::move(allocator) : std::shared_ptr<Allocator>(make_search_allocator())),
+          replanner_(layout_, robot, allocator_), options_(options), external_(external),
+          done_(layout_->tasks.size(), 0), left_(static_cast<int>(layout_->tasks.size())) {
+        for (const Task& t : layout_->tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
+        human_pos_ = layout_->human;
+        robot_pos_ = layout_->robot;
+        robot_from_ = robot_pos_;
+        replanner_.set_observer(this);
     }
 
-    Engine(const Engine& o) : Engine(o, o.robot_->clone()) {}
+    Engine(const Engine& o)
+        : layout_(o.layout_), human_(o.human_->clone()), motion_(o.motion_), rng_(o.rng_), allocator_(o.allocator_),
+          replanner_(o.replanner_), options_(o.options_), external_(o.external_), pending_(o.pending_),
+          started_(o.started_), step_(o.step_), done_(o.done_), left_(o.left_), now_(o.now_),
+          last_completion_(o.last_completion_), human_pos_(o.human_pos_), human_target_(o.human_target_),
+          human_waiting_(o.human_waiting_), human_path_(o.human_path_), human_t0_(o.human_t0_),
+          robot_pos_(o.robot_pos_), robot_target_(o.robot_target_), robot_waiting_(o.robot_waiting_),
+          robot_from_(o.robot_from_), robot_t0_(o.robot_t0_), input_(o.input_), result_(o.result_) {
+        replanner_.set_observer(this);
+    }
     Engine& operator=(const Engine&) = delete;
 
     bool advance();
     bool pending() const { return pending_; }
     void decide(TaskIndex target, int side);
     const TrialResult& result() const { return result_; }
-
-    // TrialView
-    const Layout& layout() const override { return layout_; }
+    const Layout& layout() const override { return *layout_; }
     std::vector<TaskIndex> remaining() const {
         std::vector<TaskIndex> r;
         for (std::size_t i = 0; i < done_.size(); ++i)
@@ -58,53 +74,64 @@ public:
         return r;
     }
     double time() const override { return now_; }
-    bool done(TaskIndex task) const override { return done_[static_cast<std::size_t>(task)] != 0; }
-    int tasks_left() const override { return left_; }
-    Vec2 human_position() const override { return human_at(now_); }
-    bool human_waiting() const override { return human_waiting_; }
-    TaskIndex human_target() const override { return human_target_; }
-    TaskIndex planned_human_first() const override { return human_plan_.empty() ? -1 : human_plan_.front(); }
-    const std::vector<TaskIndex>& robot_sequence() const override { return robot_plan_; }
-    bool replan(TaskIndex human_first) override { return plan(human_first, -1, true); }
-    void record_inference_step(bool wrong) override {
-        ++result_.inference_steps;
-        result_.inference_errors += wrong ? 1 : 0;
-    }
+    Vec2 human_position() const { return human_at(now_); }
 
 private:
-    // --- motion -----------------------------------------------------------
-    Vec2 task_pos(TaskIndex t) const { return layout_.tasks[static_cast<std::size_t>(t)].pos; }
-    bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
-    bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
+    // --- HumanContext -----------------------------------------------------
+    Vec2 position() const override { return human_at(now_); }
+    bool done(TaskIndex task) const override { return done_[static_cast<std::size_t>(task)] != 0; }
+    int tasks_left() const override { return left_; }
     /// docs/model.md §3.9: the robot's target as the human sees it: a target the
     /// robot has been moving toward since before now (-1: none). One it took at
     /// this very instant cannot be seen yet.
-    TaskIndex robot_visible_target() const { return robot_moving() && robot_t0_ < now_ ? robot_target_ : -1; }
+    TaskIndex robot_visible_target() const override {
+        return robot_moving() && robot_t0_ < now_ ? robot_target_ : -1;
+    }
+    TaskIndex team_optimal_first() override;
+
+    // --- ReplanObserver: the robot does what the Replanner says, at once ----
+    void on_robot_target(double, TaskIndex target) override {
+        if (target != robot_target_) set_robot_target(target);
+    }
+    void on_deadlock(double, TaskIndex human_task) override {
+        trace_event(TrialEventKind::deadlock, human_task);
+        robot_waiting_ = false;
+        robot_from_ = robot_pos_, robot_t0_ = now_;
+        robot_target_ = -1;
+    }
+    void on_replan(const ReplanRecord& record) override {
+        if (options_.observer) options_.observer->on_replan(record);
+    }
+
+    // --- motion -----------------------------------------------------------
+    Vec2 task_pos(TaskIndex t) const { return layout_->tasks[static_cast<std::size_t>(t)].pos; }
+    bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
+    bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
     Vec2 human_at(double t) const {
         if (!human_moving()) return human_pos_;
-        return position_at(human_path_, layout_.speed * (t - human_t0_));
+        return position_at(human_path_, layout_->speed * (t - human_t0_));
     }
     Vec2 robot_at(double t) const {
         if (!robot_moving()) return robot_pos_;
         const Vec2 to = task_pos(robot_target_);
         const double len = (to - robot_from_).norm();
-        const double d = std::min(layout_.speed * (t - robot_t0_), len);
+        const double d = std::min(layout_->speed * (t - robot_t0_), len);
         return len > 0 ? Vec2(robot_from_ + (to - robot_from_) * (d / len)) : to;
     }
     double human_arrival() const {
-        return human_moving() ? human_t0_ + length(human_path_) / layout_.speed : inf;
+        return human_moving() ? human_t0_ + length(human_path_) / layout_->speed : inf;
     }
     double robot_arrival() const {
-        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_.speed : inf;
+        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : inf;
     }
     void set_human_target(TaskIndex t, int side) {
         human_pos_ = human_at(now_);
         human_waiting_ = false;
         human_target_ = t;
         if (t < 0) return;
-        human_path_ = make_path(human_pos_, task_pos(t), side, human_model_.motion);
+        human_path_ = make_path(human_pos_, task_pos(t), side, motion_);
         human_t0_ = now_;
-        trace_event("human_target", t);
+        trace_event(TrialEventKind::human_target, t);
     }
     void set_robot_target(TaskIndex t) {
         robot_pos_ = robot_at(now_);
@@ -112,22 +139,29 @@ private:
         robot_target_ = t;
         robot_from_ = robot_pos_;
         robot_t0_ = now_;
-        if (t >= 0) trace_event("robot_target", t);
-    }
-    /// The robot heads for the first task of its sequence (docs/model.md §6.1: a
-    /// re-plan that keeps the next target leaves its motion unchanged).
-    void follow_plan() {
-        if (robot_waiting_) return;
-        const TaskIndex next = robot_plan_.empty() ? -1 : robot_plan_.front();
-        if (next != robot_target_) set_robot_target(next);
+        if (t >= 0) trace_event(TrialEventKind::robot_target, t);
     }
 
-    // --- planning ---------------------------------------------------------
-    bool plan(TaskIndex human_first, TaskIndex robot_first, bool counted);
-    AllocationProblem problem_from_state(TaskIndex human_first, TaskIndex robot_first);
+    // --- the robot --------------------------------------------------------
+    /// Tells the Replanner what the robot sees now; it moves the robot through
+    /// on_robot_target as it decides.
+    void update_robot(bool observation) {
+        input_.time = now_;
+        input_.human = human_at(now_);
+        input_.robot = robot_at(now_);
+        input_.human_activity = human_waiting_       ? HumanActivity::waiting
+                                : human_target_ >= 0 ? HumanActivity::moving
+                                                     : HumanActivity::idle;
+        input_.robot_waiting = robot_waiting_;
+        input_.human_goal = human_target_ >= 0 ? std::optional<TaskIndex>(human_target_) : std::nullopt;
+        input_.observation = observation;
+        if (options_.observer) options_.observer->on_replanner_input(input_);
+        replanner_.update(input_, output_);
+        result_.replans += output_.replans;
+        result_.allocator_seconds += output_.allocator_seconds;
+    }
 
     // --- the human --------------------------------------------------------
-    TaskIndex pick_target();
     // The human picks now, or (external decisions) leaves the pick to the caller.
     void human_picks() {
         if (external_ && left_ > 0) {
@@ -135,9 +169,12 @@ private:
             pending_ = true;
             return;
         }
-        const TaskIndex t = left_ > 0 ? pick_target() : -1;
+        const TaskIndex t = left_ > 0 ? human_->pick(*this, rng_) : -1;
+        if (t >= 0 && (t >= static_cast<TaskIndex>(done_.size()) || done(t)))
+            throw Error("human model \"" + std::string(human_->name()) + "\" picked task " + std::to_string(t) +
+                        ", which is not a remaining task");
         // docs/model.md §2.4, §3.6: the side of each movement is drawn from the trial's stream, after the target.
-        const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? +1 : -1) : 0;
+        const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? side_left : side_right) : side_none;
         apply_pick(t, side);
     }
     void apply_pick(TaskIndex t, int side) {
@@ -146,205 +183,106 @@ private:
                 {now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, t});
         }
         set_human_target(t, side);
-        if (t >= 0) cause_ = "human_picked", robot_->on_human_picked(*this, t);
+        if (t >= 0) update_robot(false);  // the goal is announced: the oracle re-plans
     }
 
     // --- events -----------------------------------------------------------
-    void complete(TaskIndex t, std::vector<TaskIndex>& completed) {
+    void complete(TaskIndex t) {
         done_[static_cast<std::size_t>(t)] = 1;
         --left_;
         last_completion_ = now_;
-        completed.push_back(t);
-        std::erase(robot_plan_, t);
-        std::erase(human_plan_, t);
+        input_.done.push_back(t);
     }
     void process_instant(bool human_arrives, bool robot_arrives);
-    void resolve_deadlock();
 
     // --- trace ------------------------------------------------------------
-    void trace_line(nlohmann::ordered_json& line) {
-        if (options_.trace) *options_.trace << line.dump() << '\n';
-    }
-    std::string id(TaskIndex t) const { return t >= 0 ? layout_.tasks[static_cast<std::size_t>(t)].id : ""; }
-    void trace_event(const char* what, TaskIndex task, const char* by = nullptr) {
-        if (!options_.trace) return;
-        nlohmann::ordered_json line{{"type", "event"}, {"t", now_}, {"event", what}, {"task", id(task)}};
-        if (by) line["by"] = by;
+    void trace_event(TrialEventKind kind, TaskIndex task, Actor by = Actor::none) {
+        if (!options_.observer) return;
         // Both positions, exact at the event, so that a replay interpolates
         // between exact points only (docs/trace.md).
-        const Vec2 h = human_at(now_), r = robot_at(now_);
-        line["human"] = {h.x(), h.y()};
-        line["robot"] = {r.x(), r.y()};
-        trace_line(line);
+        options_.observer->on_event({now_, kind, task, by, human_at(now_), robot_at(now_)});
     }
-    void trace_step();
+    void trace_step() {
+        if (!options_.observer) return;
+        options_.observer->on_step({now_, human_at(now_), robot_at(now_), human_target_, robot_target_,
+                                    human_waiting_, robot_waiting_, replanner_.belief(), done_});
+    }
 
-    Engine(const Engine& o, std::unique_ptr<RobotPolicy> robot)
-        : layout_(o.layout_), robot_(std::move(robot)), human_model_(o.human_model_), rng_(o.rng_),
-          allocator_(o.allocator_), options_(o.options_), external_(o.external_), pending_(o.pending_),
-          started_(o.started_), step_(o.step_), observed_(o.observed_), done_(o.done_), left_(o.left_),
-          now_(o.now_), last_completion_(o.last_completion_), human_pos_(o.human_pos_),
-          human_target_(o.human_target_), human_waiting_(o.human_waiting_), human_path_(o.human_path_),
-          human_t0_(o.human_t0_), robot_pos_(o.robot_pos_), robot_target_(o.robot_target_),
-          robot_waiting_(o.robot_waiting_), robot_from_(o.robot_from_), robot_t0_(o.robot_t0_),
-          robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_), local_(o.local_),
-          weights_(o.weights_), cause_(o.cause_), result_(o.result_) {}
-
-    const Layout& layout_;
-    std::unique_ptr<RobotPolicy> robot_;
-    const HumanModel& human_model_;
+    std::shared_ptr<const Layout> layout_;
+    std::unique_ptr<HumanPolicy> human_;
+    MotionParams motion_;
     SplitMix64 rng_;
-    Allocator* allocator_;
+    std::shared_ptr<Allocator> allocator_;
+    Replanner replanner_;
     TrialOptions options_;
     bool external_ = false;  // the caller makes the human's picks (decide)
     bool pending_ = false;   // a pick is waiting for decide()
     bool started_ = false;
-    long step_ = 0;          // index k of the current step (t_k, t_k+1]
-    Vec2 observed_ = Vec2::Zero();  // the human's position at the last step boundary
+    long step_ = 0;  // index k of the current step (t_k, t_k+1]
 
     std::vector<char> done_;
     int left_ = 0;
     double now_ = 0;
     double last_completion_ = 0;
 
-    Vec2 human_pos_;  // where the human was at human_t0_ (or is, when not moving)
+    Vec2 human_pos_ = Vec2::Zero();  // where the human was at human_t0_ (or is, when not moving)
     TaskIndex human_target_ = -1;
     bool human_waiting_ = false;
     Path human_path_;
     double human_t0_ = 0;
 
-    Vec2 robot_pos_;
+    Vec2 robot_pos_ = Vec2::Zero();
     TaskIndex robot_target_ = -1;
     bool robot_waiting_ = false;
-    Vec2 robot_from_;
+    Vec2 robot_from_ = Vec2::Zero();
     double robot_t0_ = 0;
 
-    std::vector<TaskIndex> robot_plan_;  // remaining tasks of the robot's sequence
-    std::vector<TaskIndex> human_plan_;  // remaining tasks the plan gives the human
-    AllocationProblem problem_;          // reused: re-plans happen thousands of times
-    std::vector<int> local_;             // layout task -> problem task
-    std::vector<double> weights_;
-    const char* cause_ = "initial";  // why the next plan() is made: the trace's replan reason
-
+    ReplanInput input_;    // kept between updates: `done` grows as tasks are completed
+    ReplanOutput output_;  // reused: its vectors keep their capacity
+    AllocationProblem problem_;  // for the optimal human's plans
     TrialResult result_;
 };
 
-AllocationProblem Trial::Engine::problem_from_state(TaskIndex human_first, TaskIndex robot_first) {
+TaskIndex Trial::Engine::team_optimal_first() {
+    // docs/model.md §3.3: the team-optimal plan from the current state, nothing forced
+    // but the tasks an agent waits on.
+    const Layout& layout = *layout_;
     AllocationProblem& p = problem_;
     p.tasks.clear();
-    p.speed = layout_.speed;
-    for (std::size_t i = 0; i < layout_.tasks.size(); ++i) {
-        local_[i] = -1;
+    p.speed = layout.speed;
+    std::vector<int> local(layout.tasks.size(), -1);
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
         if (done_[i]) continue;
-        local_[i] = static_cast<int>(p.tasks.size());
-        p.tasks.push_back({layout_.tasks[i].pos, is_joint(layout_.tasks[i]), static_cast<TaskIndex>(i)});
+        local[i] = static_cast<int>(p.tasks.size());
+        p.tasks.push_back({layout.tasks[i].pos, is_joint(layout.tasks[i]), static_cast<TaskIndex>(i)});
     }
-    AgentStart& h = p.agent(Agent::human);
-    h = AgentStart{human_at(now_), -1, false};
-    if (human_waiting_)
-        h.first = local_[static_cast<std::size_t>(human_target_)], h.waiting = true;
-    else if (human_first >= 0 && !done(human_first))
-        h.first = local_[static_cast<std::size_t>(human_first)];
-    AgentStart& r = p.agent(Agent::robot);
-    r = AgentStart{robot_at(now_), -1, false};
-    if (robot_first >= 0)
-        r.first = local_[static_cast<std::size_t>(robot_first)];
-    else if (robot_waiting_)
-        r.first = local_[static_cast<std::size_t>(robot_target_)], r.waiting = true;
-    return p;
-}
-
-bool Trial::Engine::plan(TaskIndex human_first, TaskIndex robot_first, bool counted) {
-    const AllocationProblem& p = problem_from_state(human_first, robot_first);
-    const auto started = std::chrono::steady_clock::now();
-    const Plan result = allocator_->solve(p);
-    result_.allocator_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (counted) ++result_.replans;
-    const bool feasible = result.status != SolveStatus::infeasible;
-    if (feasible) {
-        robot_plan_.clear();
-        human_plan_.clear();
-        for (int t : result.of(Agent::robot)) robot_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
-        for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
-    }
-    if (options_.trace) {
-        nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted}, {"reason", cause_},
-                                    {"human_first", id(human_first)}, {"status", to_string(result.status)}};
-        if (feasible) {
-            std::vector<std::string> h, r;
-            for (TaskIndex t : human_plan_) h.push_back(id(t));
-            for (TaskIndex t : robot_plan_) r.push_back(id(t));
-            line["human"] = h;
-            line["robot"] = r;
-            line["makespan"] = result.makespan;
-        }
-        trace_line(line);
-    }
-    if (feasible) follow_plan();
-    return feasible;
-}
-
-TaskIndex Trial::Engine::pick_target() {
-    auto optimal_first = [&]() -> TaskIndex {
-        const AllocationProblem& p = problem_from_state(-1, -1);
-        const Plan plan = allocator_->solve(p);
-        if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
-        return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
-    };
-    const Vec2 h = human_at(now_);
-    weights_.assign(layout_.tasks.size(), 0.0);
-    switch (human_model_.kind) {
-        case HumanKind::boltzmann:
-        case HumanKind::sees_robot: {
-            // docs/model.md §3.2, §3.9: exp(-beta (d + penalty)), relative to the
-            // nearest task so that no weight underflows to all-zero. The one-agent
-            // task the robot is visibly moving to gets the avoidance penalty,
-            // unless it is the only task left.
-            TaskIndex avoid = -1;
-            if (human_model_.kind == HumanKind::sees_robot && left_ > 1) {
-                const TaskIndex seen = robot_visible_target();
-                if (seen >= 0 && !is_joint(layout_.tasks[static_cast<std::size_t>(seen)])) avoid = seen;
-            }
-            const double penalty = human_model_.avoid_penalty;
-            auto cost = [&](std::size_t i) {
-                const double d = (layout_.tasks[i].pos - h).norm();
-                return static_cast<TaskIndex>(i) == avoid ? d + penalty : d;
-            };
-            double nearest = inf;
-            for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i]) nearest = std::min(nearest, cost(i));
-            for (std::size_t i = 0; i < layout_.tasks.size(); ++i)
-                if (!done_[i] && cost(i) < inf)  // an infinite penalty: never chosen (0 * inf is no weight)
-                    weights_[i] = std::exp(-human_model_.beta_choice * (cost(i) - nearest));
-            return categorical(rng_, weights_);
-        }
-        case HumanKind::optimal: return optimal_first();
-        case HumanKind::epsilon: {
-            if (uniform01(rng_) < human_model_.alpha) return optimal_first();
-            for (std::size_t i = 0; i < layout_.tasks.size(); ++i) weights_[i] = done_[i] ? 0.0 : 1.0;
-            return categorical(rng_, weights_);
-        }
-        case HumanKind::scripted:
-            for (TaskIndex t : human_model_.script)
-                if (!done(t)) return t;
-            return -1;
-    }
-    return -1;
+    p.agent(Agent::human) = AgentStart{human_at(now_), -1, false};
+    if (human_waiting_) p.agent(Agent::human) = AgentStart{human_at(now_), local[static_cast<std::size_t>(human_target_)], true};
+    p.agent(Agent::robot) = AgentStart{robot_at(now_), -1, false};
+    if (robot_waiting_) p.agent(Agent::robot) = AgentStart{robot_at(now_), local[static_cast<std::size_t>(robot_target_)], true};
+    const Plan plan = allocator_->solve(p);
+    if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
+    return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
 }
 
 // docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the
 // human's pick, the deadlock rule, in this order.
 void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
-    std::vector<TaskIndex> completed;
     const TaskIndex gh = human_arrives ? human_target_ : -1;
     const TaskIndex gr = robot_arrives ? robot_target_ : -1;
+    bool any_completed = false;
+    auto finish = [&](TaskIndex t, Actor by) {
+        trace_event(TrialEventKind::complete, t, by);
+        complete(t);
+        any_completed = true;
+    };
     if (human_arrives) {  // it stands on the task now, whatever it does next
         human_pos_ = task_pos(gh);
         human_path_ = straight_path(human_pos_, human_pos_);
         human_t0_ = now_;
     }
     if (robot_arrives) robot_pos_ = task_pos(gr), robot_from_ = robot_pos_, robot_t0_ = now_;
-    auto single = [&](TaskIndex t) { return !is_joint(layout_.tasks[static_cast<std::size_t>(t)]); };
+    auto single = [&](TaskIndex t) { return !is_joint(layout_->tasks[static_cast<std::size_t>(t)]); };
 
     if (gh >= 0 && gh == gr) {
         if (single(gh)) {
@@ -353,35 +291,30 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
             ++result_.both_single;
             ++result_.contested;
         }
-        trace_event("complete", gh, "both");
-        complete(gh, completed);
+        finish(gh, Actor::both);
     } else {
         if (gh >= 0) {
             if (single(gh)) {
                 ++result_.human_single;
                 if (robot_moving() && robot_target_ == gh) ++result_.contested, ++result_.human_contested;
-                trace_event("complete", gh, "human");
-                complete(gh, completed);
+                finish(gh, Actor::human);
             } else if (robot_waiting_ && robot_target_ == gh) {
-                trace_event("complete", gh, "both");
-                complete(gh, completed);
+                finish(gh, Actor::both);
             } else {
                 human_waiting_ = true;
-                trace_event("wait", gh, "human");
+                trace_event(TrialEventKind::wait, gh, Actor::human);
             }
         }
         if (gr >= 0) {
             if (single(gr)) {
                 ++result_.robot_single;
                 if (human_moving() && human_target_ == gr) ++result_.contested, ++result_.robot_contested;
-                trace_event("complete", gr, "robot");
-                complete(gr, completed);
+                finish(gr, Actor::robot);
             } else if (human_waiting_ && human_target_ == gr) {
-                trace_event("complete", gr, "both");
-                complete(gr, completed);
+                finish(gr, Actor::both);
             } else {
                 robot_waiting_ = true;
-                trace_event("wait", gr, "robot");
+                trace_event(TrialEventKind::wait, gr, Actor::robot);
             }
         }
     }
@@ -391,7 +324,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     const bool human_target_gone = human_target_ >= 0 && done(human_target_);
     const bool human_idle_before = human_target_ < 0;
     if (human_target_gone) {
-        if (!human_arrives && !human_waiting_) trace_event("vanished", human_target_, "human");
+        if (!human_arrives && !human_waiting_) trace_event(TrialEventKind::vanished, human_target_, Actor::human);
         human_pos_ = human_at(now_), human_target_ = -1, human_waiting_ = false;
     }
     if (robot_target_ >= 0 && done(robot_target_)) {
@@ -399,48 +332,11 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
         robot_from_ = robot_pos_, robot_t0_ = now_;
     }
     if (left_ == 0) return;
-    follow_plan();
-
-    if (!completed.empty()) cause_ = "tasks_completed", robot_->on_tasks_completed(*this, completed);
-    if (gh >= 0) cause_ = "human_arrived", robot_->on_human_arrived(*this, gh);
+    update_robot(false);  // completions, the human's arrival, the deadlock rule
     // docs/model.md §3.1: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
-    if (human_target_gone || (human_idle_before && !completed.empty())) human_picks();
-    resolve_deadlock();  // a no-op while a pick is pending: a picking human does not wait
-}
-
-void Trial::Engine::resolve_deadlock() {
-    // docs/model.md §6.6: both wait on different joint tasks: the robot leaves its task
-    // and re-plans with the human's task first for both agents.
-    if (!(human_waiting_ && robot_waiting_ && human_target_ != robot_target_)) return;
-    trace_event("deadlock", human_target_);
-    robot_waiting_ = false;
-    robot_from_ = robot_pos_, robot_t0_ = now_;
-    robot_target_ = -1;
-    cause_ = "deadlock";
-    plan(-1, human_target_, true);
-}
-
-void Trial::Engine::trace_step() {
-    if (!options_.trace) return;
-    const Vec2 h = human_at(now_), r = robot_at(now_);
-    nlohmann::ordered_json line{{"type", "step"},
-                                {"t", now_},
-                                {"human", {h.x(), h.y()}},
-                                {"robot", {r.x(), r.y()}},
-                                {"human_target", id(human_target_)},
-                                {"robot_target", id(robot_target_)},
-                                {"human_waiting", human_waiting_},
-                                {"robot_waiting", robot_waiting_}};
-    const auto belief = robot_->belief();
-    if (!belief.empty()) {
-        nlohmann::ordered_json b;
-        for (std::size_t i = 0; i < belief.size(); ++i)
-            if (!done_[i]) b[layout_.tasks[i].id] = belief[i];
-        line["belief"] = b;
-    }
-    trace_line(line);
+    if (human_target_gone || (human_idle_before && any_completed)) human_picks();
 }
 
 bool Trial::Engine::advance() {
@@ -448,16 +344,13 @@ bool Trial::Engine::advance() {
     if (!started_) {
         started_ = true;
         now_ = 0;
-        cause_ = "initial";
-        plan(-1, -1, false);  // the initial plan, with nothing known of the human's intent
-        cause_ = "start";
-        robot_->on_start(*this);
-        observed_ = human_at(0);
+        update_robot(false);  // the initial plan, with nothing known of the human's intent
         human_picks();
         if (pending_) return true;
-        resolve_deadlock();
         trace_step();
     }
+    const bool observes = replanner_.policy().observes();
+    const bool estimates = replanner_.policy().estimates_goal();
     while (left_ > 0) {
         const double boundary = static_cast<double>(step_ + 1) * options_.dt;
         // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones together.
@@ -465,7 +358,7 @@ bool Trial::Engine::advance() {
             const double th = human_arrival(), tr = robot_arrival();
             const double te = std::min(th, tr);
             if (te > boundary || te > options_.time_limit) break;
-            if (events > 100000) {  // a guard against an engine bug: report, never hang
+            if (events > max_events_per_step) {
                 result_.status = TrialStatus::failed;
                 result_.completion_time = now_;
                 return false;
@@ -481,15 +374,17 @@ bool Trial::Engine::advance() {
             return false;
         }
         now_ = boundary;
-        const Vec2 current = human_at(now_);
-        cause_ = "step";
-        robot_->on_step(*this, observed_, current);
-        observed_ = current;
+        if (observes) update_robot(true);
+        // docs/model.md §7.1: the error rate, from the policy's goal estimate while the human moves.
+        if (estimates && human_moving()) {
+            ++result_.inference_steps;
+            result_.inference_errors += output_.map_goal != human_target_ ? 1 : 0;
+        }
         trace_step();
         ++step_;
     }
     result_.completion_time = last_completion_;
-    if (robot_->reports_error_rate())
+    if (estimates)
         result_.error_rate = result_.inference_steps > 0
                                  ? static_cast<double>(result_.inference_errors) / result_.inference_steps
                                  : 0.0;
@@ -502,76 +397,56 @@ void Trial::Engine::decide(TaskIndex target, int side) {
         throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
     pending_ = false;
     apply_pick(target, side);
-    resolve_deadlock();
     if (step_ == 0 && now_ == 0) trace_step();
 }
 
-std::string_view to_string(HumanKind kind) {
-    switch (kind) {
-        case HumanKind::boltzmann: return "boltzmann";
-        case HumanKind::sees_robot: return "sees-robot";
-        case HumanKind::optimal: return "optimal";
-        case HumanKind::epsilon: return "epsilon";
-        case HumanKind::scripted: return "scripted";
-    }
-    return "unknown";
-}
-
-HumanKind parse_human_kind(std::string_view text) {
-    for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
-                        HumanKind::scripted})
-        if (to_string(k) == text) return k;
-    throw ParameterError("human model \"" + std::string(text) +
-                         "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
-}
-
-std::string_view to_string(RobotKind kind) {
-    switch (kind) {
-        case RobotKind::fixed: return "fixed";
-        case RobotKind::reactive: return "reactive";
-        case RobotKind::oracle: return "oracle";
-        case RobotKind::bayesian: return "bayesian";
-    }
-    return "unknown";
-}
-
-RobotKind parse_robot_kind(std::string_view text) {
-    for (RobotKind k : all_robot_kinds)
-        if (to_string(k) == text) return k;
-    throw ParameterError("robot \"" + std::string(text) + "\" is not one of fixed, reactive, oracle, bayesian");
-}
-
 std::string_view to_string(TrialStatus status) { return status == TrialStatus::ok ? "ok" : "failed"; }
+
+std::string_view to_string(TrialEventKind kind) {
+    switch (kind) {
+        case TrialEventKind::human_target: return "human_target";
+        case TrialEventKind::robot_target: return "robot_target";
+        case TrialEventKind::complete: return "complete";
+        case TrialEventKind::wait: return "wait";
+        case TrialEventKind::vanished: return "vanished";
+        case TrialEventKind::deadlock: return "deadlock";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(Actor actor) {
+    switch (actor) {
+        case Actor::none: return "";
+        case Actor::human: return "human";
+        case Actor::robot: return "robot";
+        case Actor::both: return "both";
+    }
+    return "";
+}
 
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
     if (!(std::isfinite(options.dt) && options.dt > 0))
         throw ParameterError("dt " + std::to_string(options.dt) + " must be a finite number of seconds > 0");
     if (!(options.time_limit > 0))
         throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
-    if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
-        throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
-    if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen
-        throw ParameterError("avoidance penalty " + std::to_string(human.avoid_penalty) +
-                             " must be >= 0 distance units (inf: never chosen)");
-    if (!(human.alpha >= 0 && human.alpha <= 1))
-        throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
-    validate(human.motion);
-    std::vector<char> seen(layout.tasks.size(), 0);
-    for (TaskIndex t : human.script) {
-        if (t < 0 || t >= static_cast<TaskIndex>(layout.tasks.size()))
-            throw ParameterError("scripted human: task index " + std::to_string(t) + " is not in the layout");
-        if (seen[static_cast<std::size_t>(t)]++)
-            throw ParameterError("scripted human: task \"" + layout.tasks[static_cast<std::size_t>(t)].id +
-                                 "\" appears twice in the order");
-    }
-    if (human.kind == HumanKind::scripted && human.script.empty())
-        throw ParameterError("scripted human: the task order is empty");
+    validate(human, layout);
 }
 
-Trial::Trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
-             Allocator& allocator, const TrialOptions& options, bool external_decisions) {
-    validate_trial(layout, human, options);
-    engine_ = std::make_unique<Engine>(layout, robot, human, seed, allocator, options, external_decisions);
+Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
+             std::uint64_t seed, std::shared_ptr<Allocator> allocator, const TrialOptions& options,
+             bool external_decisions) {
+    if (!layout) throw ParameterError("trial: no layout");
+    validate_trial(*layout, human, options);
+    engine_ = std::make_unique<Engine>(std::move(layout), robot, make_human(human), human.motion, seed,
+                                       std::move(allocator), options, external_decisions);
+}
+Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
+             const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
+             const TrialOptions& options, bool external_decisions) {
+    if (!layout) throw ParameterError("trial: no layout");
+    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, inf, 0.9, {}, motion}, options);
+    engine_ = std::make_unique<Engine>(std::move(layout), robot, human.clone(), motion, seed, std::move(allocator),
+                                       options, external_decisions);
 }
 Trial::Trial(const Trial& other) : engine_(std::make_unique<Engine>(*other.engine_)) {}
 Trial& Trial::operator=(const Trial& other) {
@@ -589,10 +464,20 @@ Vec2 Trial::human_position() const { return engine_->human_position(); }
 std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
 double Trial::time() const { return engine_->time(); }
 const TrialResult& Trial::result() const { return engine_->result(); }
+const Layout& Trial::layout() const { return engine_->layout(); }
 
-TrialResult run_trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options) {
-    Trial trial(layout, robot, human, seed, allocator, options);
+    Trial trial(borrowed(layout), robot, human, seed, borrowed(allocator), options);
+    while (trial.advance()) {
+    }
+    return trial.result();
+}
+
+TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
+                      const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
+                      const TrialOptions& options) {
+    Trial trial(borrowed(layout), robot, human, motion, seed, borrowed(allocator), options);
     while (trial.advance()) {
     }
     return trial.result();

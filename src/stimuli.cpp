@@ -261,12 +261,15 @@ DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, 
     human.beta_choice = options.beta_choice;
     human.motion = options.motion;
     TrialOptions trial_options = options.trial;
-    trial_options.trace = nullptr;
+    trial_options.observer = nullptr;
     const auto policy = make_robot(robot, layout, options.inference);
 
     DecisionTreeStats out;
     out.robot = robot;
-    Trial root(layout, *policy, human, 0, allocator, trial_options, true);
+    // The walk is synchronous: every trial copy shares the caller's allocator
+    // and one copy of the layout, and none outlives this call.
+    Trial root(std::make_shared<const Layout>(layout), *policy, human, 0,
+               std::shared_ptr<Allocator>(std::shared_ptr<Allocator>(), &allocator), trial_options, true);
     TreeWalker(layout, options, out).walk(root, -1, 1.0);
 
     out.min_time = std::numeric_limits<double>::infinity();

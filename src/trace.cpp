@@ -131,17 +131,6 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
 
 }  // namespace
 
-std::string_view to_string(TraceEventKind kind) {
-    switch (kind) {
-        case TraceEventKind::human_target: return "human_target";
-        case TraceEventKind::robot_target: return "robot_target";
-        case TraceEventKind::complete: return "complete";
-        case TraceEventKind::wait: return "wait";
-        case TraceEventKind::vanished: return "vanished";
-        case TraceEventKind::deadlock: return "deadlock";
-    }
-    return "unknown";
-}
 
 std::string trial_settings_json(const TrialSettings& s) {
     ojson j;

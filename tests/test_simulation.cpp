@@ -243,7 +243,7 @@ TEST_CASE("simulation: external decisions and copies at decision points", "[simu
 
             HumanModel external;
             external.motion.b = 0;
-            Trial trial(l, *robot, external, 5, *allocator, {}, true);
+            Trial trial(std::make_shared<const Layout>(l), *robot, external, 5, nullptr, {}, true);
             std::vector<Trial> copies;
             while (trial.advance()) {
                 copies.push_back(trial);  // a copy at every decision point

@@ -62,15 +62,16 @@ struct BruteLeaf {
 /// a task first) are one leaf.
 std::map<std::vector<TaskIndex>, BruteLeaf> brute_force(const Layout& l, RobotKind kind,
                                                         const DecisionTreeOptions& options) {
-    auto allocator = make_search_allocator();
+    std::shared_ptr<Allocator> allocator = make_search_allocator();
     const auto robot = make_robot(kind, l, options.inference);
+    const auto layout = std::make_shared<const Layout>(l);
     HumanModel human;
     human.motion = options.motion;
     std::vector<TaskIndex> order(l.tasks.size());
     std::iota(order.begin(), order.end(), 0);
     std::map<std::vector<TaskIndex>, BruteLeaf> leaves;
     do {
-        Trial trial(l, *robot, human, 99, *allocator, options.trial, true);
+        Trial trial(layout, *robot, human, 99, allocator, options.trial, true);
         std::vector<TaskIndex> picks;
         double p = 1;
         TaskIndex from = -1;

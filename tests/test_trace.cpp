@@ -47,7 +47,8 @@ Written write_trace(const Layout& layout, const TrialSettings& s) {
     std::ostringstream out;
     out << trace_header_record(layout, s, "test") << '\n';
     TrialOptions options = s.trial;
-    options.trace = &out;
+    TraceWriter writer(out, layout);
+    options.observer = &writer;
     Written w;
     w.result = run_trial(layout, *robot, s.human, s.seed, *allocator, options);
     w.result_json = trial_result_json(layout, s, w.result);

@@ -221,9 +221,10 @@ void simulate(const SimulateArgs& a) {
         choices.open(a.choices, std::ios::binary | std::ios::trunc);
         if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing (" + os_reason() + ")");
     }
+    std::optional<TraceWriter> trace_writer;
     if (trace) {
         *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
-        options.trace = trace;
+        options.observer = &trace_writer.emplace(*trace, layout);
     }
     const TrialResult r = run_trial(layout, *robot, settings.human, settings.seed, *allocator, options);
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.

@@ -42,6 +42,12 @@ public:
     using Error::Error;
 };
 
+/// A branch hrc's own invariants rule out was reached: a bug in hrc, never bad input.
+class LogicError : public Error {
+public:
+    using Error::Error;
+};
+
 /// The OS's reason for the last failed file operation (errno), for messages
 /// such as "out.csv: cannot open for writing (Permission denied)".
 inline std::string os_reason(int err = errno) { return err != 0 ? std::strerror(err) : "unknown reason"; }

@@ -1,12 +1,17 @@
 #pragma once
 // The trial engine (docs/model.md §2, §3, §6, §7): a layout, a robot policy, a human
 // model and a seed in; a trial result out. Event-exact inside a time step; the
-// human's position is observed at step boundaries only.
+// human's position is observed at step boundaries only. The robot is a
+// Replanner (hrc/replanner.hpp), exactly what a robot's own code links.
 
 #include "hrc/allocation.hpp"
+#include "hrc/error.hpp"
+#include "hrc/humans.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
+#include "hrc/replanner.hpp"
+#include "hrc/trial_observer.hpp"
 
 #include <cstdint>
 #include <iosfwd>
@@ -21,98 +26,12 @@
 namespace hrc {
 
 // ---------------------------------------------------------------------------
-// The simulated human (docs/model.md §3).
-
-enum class HumanKind {
-    boltzmann,   ///< blind: next target with probability proportional to exp(-beta_choice * distance)
-    sees_robot,  ///< boltzmann, but the one-agent task the robot is visibly moving to is avoided
-    optimal,     ///< the human's first task of the team-optimal plan from the current state
-    epsilon,    ///< optimal with probability alpha, else a uniformly random remaining task
-    scripted,   ///< the first task of `script` still to do
-};
-std::string_view to_string(HumanKind kind);          // "sees-robot" for sees_robot
-HumanKind parse_human_kind(std::string_view text);  // throws ParameterError
-
-struct HumanModel {
-    HumanKind kind = HumanKind::sees_robot;
-    double beta_choice = 1.05;      // [1/units] (the paper's fitted value)
-    /// sees-robot human: added to the distance of the one-agent task the robot
-    /// is visibly moving to [units]; infinity: never chosen while another task remains.
-    double avoid_penalty = std::numeric_limits<double>::infinity();
-    double alpha = 0.9;             // epsilon human: probability of the optimal choice
-    std::vector<TaskIndex> script;  // scripted human: task order (layout indices)
-    MotionParams motion;            // Bezier deviation; motion.b = 0 gives straight lines
-};
-
-// ---------------------------------------------------------------------------
-// Robot policies (docs/model.md §6): small types with one job each. The engine owns
-// the motion, the events, the deadlock rule and the bookkeeping; a policy only
-// decides when to re-plan and what to tell the allocator about the human.
-
-/// What a robot policy may see of a running trial and the one thing it may do.
-class TrialView {
-public:
-    virtual ~TrialView() = default;
-    virtual const Layout& layout() const = 0;
-    virtual double time() const = 0;                // [s]
-    virtual bool done(TaskIndex task) const = 0;    // completed already
-    virtual int tasks_left() const = 0;
-    virtual Vec2 human_position() const = 0;        // [units], exact now
-    virtual bool human_waiting() const = 0;         // waits on a joint task
-    /// The human's current target (-1 while it has none). Only the oracle may
-    /// base decisions on it; the engine also uses it for the error rate.
-    virtual TaskIndex human_target() const = 0;
-    /// The first task still to do in the human's part of the robot's plan (-1: none).
-    virtual TaskIndex planned_human_first() const = 0;
-    virtual const std::vector<TaskIndex>& robot_sequence() const = 0;
-    /// Re-plans now with `human_first` forced as the human's first task (-1:
-    /// none). A waiting human keeps its joint task whatever is passed. Returns
-    /// false when the problem is infeasible and the current plan was kept.
-    virtual bool replan(TaskIndex human_first = -1) = 0;
-    /// The bayesian robot reports each observed step while the human moves,
-    /// and whether its MAP goal was wrong then (docs/model.md §6.5, §7.1 error rate).
-    virtual void record_inference_step(bool wrong) = 0;
-};
-
-class RobotPolicy {
-public:
-    virtual ~RobotPolicy() = default;
-    virtual std::string_view name() const = 0;
-    /// A copy with the same state: a trial copied at a decision point copies its robot.
-    virtual std::unique_ptr<RobotPolicy> clone() const = 0;
-    /// Whether trials with this robot report an error rate (record_inference_step).
-    virtual bool reports_error_rate() const { return false; }
-    /// The robot's belief over the layout's tasks, for traces (empty: it has none).
-    virtual std::span<const double> belief() const { return {}; }
-    /// After the initial plan, before the human's first pick.
-    virtual void on_start(TrialView&) {}
-    /// The human arrived at a task: completing it, or starting to wait on it.
-    virtual void on_human_arrived(TrialView&, TaskIndex /*task*/) {}
-    /// The human picked a new target (only the oracle may act on this).
-    virtual void on_human_picked(TrialView&, TaskIndex /*target*/) {}
-    /// Tasks completed at one instant, already removed from the plan.
-    virtual void on_tasks_completed(TrialView&, const std::vector<TaskIndex>& /*tasks*/) {}
-    /// A step boundary: the human's position is observed.
-    virtual void on_step(TrialView&, Vec2 /*previous*/, Vec2 /*current*/) {}
-};
-
-enum class RobotKind { fixed, reactive, oracle, bayesian };
-inline constexpr std::array<RobotKind, 4> all_robot_kinds = {RobotKind::fixed, RobotKind::reactive,
-                                                             RobotKind::oracle, RobotKind::bayesian};
-std::string_view to_string(RobotKind kind);
-RobotKind parse_robot_kind(std::string_view text);  // throws ParameterError
-
-/// One of the four robots of docs/model.md §6, for this layout.
-std::unique_ptr<RobotPolicy> make_robot(RobotKind kind, const Layout& layout,
-                                        const InferenceParams& inference = {});
-
-// ---------------------------------------------------------------------------
 // Trials.
 
 struct TrialOptions {
     double dt = 0.05;            // observation step [s]
     double time_limit = 1000.0;  // simulated time after which a trial fails [s]
-    std::ostream* trace = nullptr;  // JSON Lines trace of steps, events and re-plans
+    TrialObserver* observer = nullptr;  // told of every event, step and plan (a trace: TraceWriter)
     bool record_decisions = false;  // fill TrialResult::decisions
 };
 
@@ -156,15 +75,22 @@ inline int human_uncontested(const TrialResult& r) { return r.human_single - r.h
 /// One trial, run from one human decision to the next. With external
 /// decisions the caller makes every pick of the human (decide); otherwise the
 /// human model does and advance() runs the trial to its end. A copy is a deep
-/// copy (the robot policy's state included), so a caller can explore every
-/// choice the human could make from a decision point, sharing the prefix
-/// (the stimulus selection's decision tree, docs/model.md §9.2).
+/// copy (the robot policy's and the human model's state included) that shares
+/// the layout and the allocator, so a caller can explore every choice the
+/// human could make from a decision point, sharing the prefix (the stimulus
+/// selection's decision tree, docs/model.md §9.2). A trial owns what it uses:
+/// nothing the caller passes must outlive it (the observer aside).
 class Trial {
 public:
-    /// The trial keeps references to `layout`, `human` and `allocator`, and
-    /// its own copy of `robot`. Throws ParameterError on invalid settings.
-    Trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
-          Allocator& allocator, const TrialOptions& options = {}, bool external_decisions = false);
+    /// `allocator` null: the trial makes a search allocator. Throws
+    /// ParameterError on invalid settings.
+    Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
+          std::uint64_t seed, std::shared_ptr<Allocator> allocator = nullptr, const TrialOptions& options = {},
+          bool external_decisions = false);
+    /// A human model of the caller's own, moving with `motion`.
+    Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
+          const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator = nullptr,
+          const TrialOptions& options = {}, bool external_decisions = false);
     Trial(const Trial& other);
     Trial& operator=(const Trial& other);
     Trial(Trial&&) noexcept;
@@ -176,12 +102,13 @@ public:
     bool advance();
     bool pending() const;
     /// The pending pick: the human heads for `target` (a remaining task), its
-    /// path first veering to `side` (+1 left, -1 right, 0 straight).
+    /// path first veering to `side` (docs/model.md §2.4).
     void decide(TaskIndex target, int side);
     Vec2 human_position() const;
     std::vector<TaskIndex> remaining() const;  // tasks not done, in layout order
     double time() const;                       // [s]
     const TrialResult& result() const;
+    const Layout& layout() const;
 
     class Engine;
 
@@ -191,8 +118,12 @@ private:
 
 /// Runs one trial to its end. `seed` drives the human's choices and movement
 /// sides. `allocator` is used for every plan (and by optimal/epsilon humans).
-TrialResult run_trial(const Layout& layout, const RobotPolicy& robot, const HumanModel& human, std::uint64_t seed,
+/// Synchronous: the references need only live for the call.
+TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options = {});
+TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
+                      const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
+                      const TrialOptions& options = {});
 
 /// Throws ParameterError when the options or the human model are invalid for this layout.
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options);

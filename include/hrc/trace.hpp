@@ -9,6 +9,7 @@
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/simulation.hpp"
+#include "hrc/trial_observer.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -55,6 +56,22 @@ std::string trial_result_json(const Layout& layout, const TrialSettings& setting
 /// text of trial_result_json verbatim.
 std::string trace_result_record(std::string_view result_json);
 
+/// Writes a running trial's events, steps and plans as the trace's JSON Lines
+/// records (docs/trace.md): pass it as TrialOptions::observer. The header and
+/// result records around them are the caller's (trace_header_record,
+/// trace_result_record). `layout` must outlive the writer.
+class TraceWriter final : public TrialObserver {
+public:
+    TraceWriter(std::ostream& out, const Layout& layout) : out_(out), layout_(layout) {}
+    void on_event(const TrialEvent& event) override;
+    void on_step(const TrialStep& step) override;
+    void on_replan(const ReplanRecord& record) override;
+
+private:
+    std::ostream& out_;
+    const Layout& layout_;
+};
+
 // ---------------------------------------------------------------------------
 // Reading a trace back.
 
@@ -70,15 +87,8 @@ struct TraceStep {
     std::vector<double> belief;
 };
 
-enum class TraceEventKind {
-    human_target,  ///< the human picked `task`
-    robot_target,  ///< the robot heads for `task`
-    complete,      ///< `task` was completed `by` human, robot or both
-    wait,          ///< `by` arrived at joint `task` and waits for the other
-    vanished,      ///< the human's target `task` was completed by the robot
-    deadlock,      ///< both wait on different joint tasks; `task` is the human's
-};
-std::string_view to_string(TraceEventKind kind);
+/// A trace's event kinds are the engine's (hrc/trial_observer.hpp).
+using TraceEventKind = TrialEventKind;
 
 struct TraceEvent {
     int line = 0;

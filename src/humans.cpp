@@ -1,0 +1,95 @@
+// The built-in human models (docs/model.md §3).
+
+#include "hrc/humans.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace hrc {
+
+TaskIndex BoltzmannHuman::pick(HumanContext& context, SplitMix64& rng) {
+    // docs/model.md §3.2, §3.9: exp(-beta (d + penalty)), relative to the nearest
+    // task so that no weight underflows to all-zero.
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const Layout& layout = context.layout();
+    const Vec2 h = context.position();
+    TaskIndex avoid = -1;
+    if (sees_robot_ && context.tasks_left() > 1) {
+        const TaskIndex seen = context.robot_visible_target();
+        if (seen >= 0 && !is_joint(layout.tasks[static_cast<std::size_t>(seen)])) avoid = seen;
+    }
+    auto cost = [&](std::size_t i) {
+        const double d = (layout.tasks[i].pos - h).norm();
+        return static_cast<TaskIndex>(i) == avoid ? d + penalty_ : d;
+    };
+    weights_.assign(layout.tasks.size(), 0.0);
+    double nearest = inf;
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i)
+        if (!context.done(static_cast<TaskIndex>(i))) nearest = std::min(nearest, cost(i));
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i)
+        if (!context.done(static_cast<TaskIndex>(i)) && cost(i) < inf)  // an infinite penalty: never chosen
+            weights_[i] = std::exp(-beta_ * (cost(i) - nearest));
+    return categorical(rng, weights_);
+}
+
+TaskIndex EpsilonHuman::pick(HumanContext& context, SplitMix64& rng) {
+    if (uniform01(rng) < alpha_) return context.team_optimal_first();
+    const std::size_t n = context.layout().tasks.size();
+    weights_.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) weights_[i] = context.done(static_cast<TaskIndex>(i)) ? 0.0 : 1.0;
+    return categorical(rng, weights_);
+}
+
+std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
+    switch (model.kind) {
+        case HumanKind::boltzmann: return std::make_unique<BoltzmannHuman>(model.beta_choice, false, model.avoid_penalty);
+        case HumanKind::sees_robot: return std::make_unique<BoltzmannHuman>(model.beta_choice, true, model.avoid_penalty);
+        case HumanKind::optimal: return std::make_unique<OptimalHuman>();
+        case HumanKind::epsilon: return std::make_unique<EpsilonHuman>(model.alpha);
+        case HumanKind::scripted: return std::make_unique<ScriptedHuman>(model.script);
+    }
+    throw LogicError("make_human: unknown human kind");
+}
+
+std::string_view to_string(HumanKind kind) {
+    switch (kind) {
+        case HumanKind::boltzmann: return "boltzmann";
+        case HumanKind::sees_robot: return "sees-robot";
+        case HumanKind::optimal: return "optimal";
+        case HumanKind::epsilon: return "epsilon";
+        case HumanKind::scripted: return "scripted";
+    }
+    return "unknown";
+}
+
+HumanKind parse_human_kind(std::string_view text) {
+    for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
+                        HumanKind::scripted})
+        if (to_string(k) == text) return k;
+    throw ParameterError("human model \"" + std::string(text) +
+                         "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
+}
+
+void validate(const HumanModel& human, const Layout& layout) {
+    if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
+        throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
+    if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen
+        throw ParameterError("avoidance penalty " + std::to_string(human.avoid_penalty) +
+                             " must be >= 0 distance units (inf: never chosen)");
+    if (!(human.alpha >= 0 && human.alpha <= 1))
+        throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
+    validate(human.motion);
+    std::vector<char> seen(layout.tasks.size(), 0);
+    for (TaskIndex t : human.script) {
+        if (t < 0 || t >= static_cast<TaskIndex>(layout.tasks.size()))
+            throw ParameterError("scripted human: task index " + std::to_string(t) + " is not in the layout");
+        if (seen[static_cast<std::size_t>(t)]++)
+            throw ParameterError("scripted human: task \"" + layout.tasks[static_cast<std::size_t>(t)].id +
+                                 "\" appears twice in the order");
+    }
+    if (human.kind == HumanKind::scripted && human.script.empty())
+        throw ParameterError("scripted human: the task order is empty");
+}
+
+}  // namespace hrc

@@ -1,0 +1,373 @@
+// The online re-planner and the paper's four robot policies (docs/model.md §6).
+
+#include "hrc/replanner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace hrc {
+namespace {
+
+// Plans once; re-plans only when its own sequence is empty while tasks remain
+// (the Replanner already dropped tasks the human completed, so it "moves on").
+class FixedRobot final : public ReplanPolicy {
+public:
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<FixedRobot>(*this); }
+    std::string_view name() const override { return "fixed"; }
+    void on_tasks_completed(ReplanContext& c, const std::vector<TaskIndex>&) override {
+        if (c.robot_sequence().empty() && c.tasks_left() > 0) c.replan();
+    }
+};
+
+// Re-plans whenever the human arrives at a task, with the human's state as it is then.
+class ReactiveRobot final : public ReplanPolicy {
+public:
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<ReactiveRobot>(*this); }
+    std::string_view name() const override { return "reactive"; }
+    void on_human_arrived(ReplanContext& c, TaskIndex) override { c.replan(); }
+};
+
+// Knows each goal of the human the moment it is chosen.
+class OracleRobot final : public ReplanPolicy {
+public:
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<OracleRobot>(*this); }
+    std::string_view name() const override { return "oracle"; }
+    void on_goal_announced(ReplanContext& c, TaskIndex goal) override { c.replan(goal); }
+};
+
+// Infers the human's goal from its motion (docs/model.md §4, §6.5) and re-plans when the
+// MAP goal is strictly more probable than the plan's first task for the human.
+class BayesianRobot final : public ReplanPolicy {
+public:
+    BayesianRobot(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<BayesianRobot>(*this); }
+    std::string_view name() const override { return "bayesian"; }
+    bool observes() const override { return true; }
+    bool estimates_goal() const override { return true; }
+    std::span<const double> belief() const override { return inference_.posterior(); }
+    TaskIndex goal_estimate() const override { return inference_.map_goal(); }
+
+    void on_tasks_completed(ReplanContext&, const std::vector<TaskIndex>& tasks) override {
+        for (TaskIndex t : tasks) inference_.remove(t);
+    }
+    void on_human_arrived(ReplanContext& c, TaskIndex) override {
+        inference_.restart();
+        c.replan();
+    }
+    void on_observation(ReplanContext& c, Vec2 previous, Vec2 current) override {
+        inference_.observe(previous, current);
+        if (c.human_activity() != HumanActivity::moving) return;
+        const int map = inference_.map_goal();
+        if (map < 0) return;
+        const auto& p = inference_.posterior();
+        const TaskIndex planned = c.planned_human_first();
+        const double p_planned = planned >= 0 ? p[static_cast<std::size_t>(planned)] : 0.0;
+        if (p[static_cast<std::size_t>(map)] > p_planned) c.replan(map);
+    }
+
+private:
+    static std::vector<Vec2> goals(const Layout& layout) {
+        std::vector<Vec2> g;
+        for (const Task& t : layout.tasks) g.push_back(t.pos);
+        return g;
+    }
+    GoalInference inference_;
+};
+
+std::string number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+}  // namespace
+
+std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout& layout, const InferenceParams& inference) {
+    switch (kind) {
+        case RobotKind::fixed: return std::make_unique<FixedRobot>();
+        case RobotKind::reactive: return std::make_unique<ReactiveRobot>();
+        case RobotKind::oracle: return std::make_unique<OracleRobot>();
+        case RobotKind::bayesian: return std::make_unique<BayesianRobot>(layout, inference);
+    }
+    throw LogicError("make_robot: unknown robot kind");
+}
+
+std::string_view to_string(RobotKind kind) {
+    switch (kind) {
+        case RobotKind::fixed: return "fixed";
+        case RobotKind::reactive: return "reactive";
+        case RobotKind::oracle: return "oracle";
+        case RobotKind::bayesian: return "bayesian";
+    }
+    return "unknown";
+}
+
+RobotKind parse_robot_kind(std::string_view text) {
+    for (RobotKind k : all_robot_kinds)
+        if (to_string(k) == text) return k;
+    throw ParameterError("robot \"" + std::string(text) + "\" is not one of fixed, reactive, oracle, bayesian");
+}
+
+std::string_view to_string(ReplanReason reason) {
+    switch (reason) {
+        case ReplanReason::none: return "none";
+        case ReplanReason::initial: return "initial";
+        case ReplanReason::start: return "start";
+        case ReplanReason::tasks_completed: return "tasks_completed";
+        case ReplanReason::human_arrived: return "human_arrived";
+        case ReplanReason::human_picked: return "human_picked";
+        case ReplanReason::step: return "step";
+        case ReplanReason::deadlock: return "deadlock";
+    }
+    return "unknown";
+}
+
+std::string_view to_string(ReplanStatus status) {
+    switch (status) {
+        case ReplanStatus::unchanged: return "unchanged";
+        case ReplanStatus::replanned: return "replanned";
+        case ReplanStatus::kept: return "kept";
+        case ReplanStatus::finished: return "finished";
+    }
+    return "unknown";
+}
+
+// ---------------------------------------------------------------------------
+
+Replanner::Replanner(Layout layout, RobotKind robot, const ReplannerOptions& options)
+    : Replanner(std::make_shared<const Layout>(std::move(layout)), robot, options) {}
+
+Replanner::Replanner(std::shared_ptr<const Layout> layout, RobotKind robot, const ReplannerOptions& options)
+    : Replanner(layout, *make_robot(robot, *layout, options.inference), make_search_allocator(options.allocator),
+                options) {}
+
+Replanner::Replanner(Layout layout, const ReplanPolicy& policy, const ReplannerOptions& options)
+    : Replanner(std::make_shared<const Layout>(std::move(layout)), policy, make_search_allocator(options.allocator),
+                options) {}
+
+Replanner::Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& policy,
+                     std::shared_ptr<Allocator> allocator, const ReplannerOptions& options)
+    : layout_(std::move(layout)), policy_(policy.clone()), allocator_(std::move(allocator)), options_(options) {
+    if (!layout_) throw ParameterError("Replanner: no layout");
+    if (!allocator_) allocator_ = make_search_allocator(options_.allocator);
+    if (!(options_.arrival_radius >= 0 && std::isfinite(options_.arrival_radius)))
+        throw ParameterError("Replanner: arrival_radius " + number(options_.arrival_radius) +
+                             " must be a finite distance >= 0");
+    const std::size_t n = layout_->tasks.size();
+    done_.assign(n, 0);
+    local_.assign(n, -1);
+    left_ = static_cast<int>(n);
+}
+
+Replanner::Replanner(const Replanner& o)
+    : layout_(o.layout_), policy_(o.policy_->clone()), allocator_(o.allocator_), options_(o.options_),
+      observer_(o.observer_), started_(o.started_), done_(o.done_), left_(o.left_), input_time_(o.input_time_),
+      human_(o.human_), robot_(o.robot_), activity_(o.activity_), robot_waiting_(o.robot_waiting_),
+      human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
+      robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_),
+      planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
+      problem_(o.problem_), local_(o.local_) {}
+
+Replanner& Replanner::operator=(const Replanner& other) {
+    if (this != &other) {
+        Replanner copy(other);
+        *this = std::move(copy);
+    }
+    return *this;
+}
+
+TaskIndex Replanner::waited_task() const {
+    // A waiting human stands at its joint task: the nearest joint task not done.
+    TaskIndex best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < layout_->tasks.size(); ++i) {
+        if (done_[i] || !is_joint(layout_->tasks[i])) continue;
+        const double d = (layout_->tasks[i].pos - human_).norm();
+        if (d < best_d) best_d = d, best = static_cast<TaskIndex>(i);
+    }
+    return best;
+}
+
+void Replanner::set_target(TaskIndex target) {
+    if (target == robot_target_) return;
+    robot_target_ = target;
+    if (observer_) observer_->on_robot_target(input_time_, target);
+}
+
+// docs/model.md §6.1: the robot heads for the first task of its sequence; a re-plan
+// that keeps the next target leaves its motion unchanged. A waiting robot stays.
+void Replanner::follow_plan() {
+    if (robot_waiting_) return;
+    set_target(robot_plan_.empty() ? -1 : robot_plan_.front());
+}
+
+bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bool counted, ReplanReason reason) {
+    const Layout& layout = *layout_;
+    AllocationProblem& p = problem_;
+    p.tasks.clear();
+    p.speed = layout.speed;
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
+        local_[i] = -1;
+        if (done_[i]) continue;
+        local_[i] = static_cast<int>(p.tasks.size());
+        p.tasks.push_back({layout.tasks[i].pos, is_joint(layout.tasks[i]), static_cast<TaskIndex>(i)});
+    }
+    AgentStart& h = p.agent(Agent::human);
+    h = AgentStart{human_, -1, false};
+    const TaskIndex waits_on = activity_ == HumanActivity::waiting ? waited_task() : -1;
+    if (waits_on >= 0)
+        h.first = local_[static_cast<std::size_t>(waits_on)], h.waiting = true;
+    else if (human_first >= 0 && !done(human_first))
+        h.first = local_[static_cast<std::size_t>(human_first)];
+    AgentStart& r = p.agent(Agent::robot);
+    r = AgentStart{robot_, -1, false};
+    if (robot_first >= 0)
+        r.first = local_[static_cast<std::size_t>(robot_first)];
+    else if (robot_waiting_ && robot_target_ >= 0 && !done(robot_target_))
+        r.first = local_[static_cast<std::size_t>(robot_target_)], r.waiting = true;
+
+    const auto started = std::chrono::steady_clock::now();
+    const Plan result = allocator_->solve(p);
+    allocator_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (counted) ++replans_;
+    last_reason_ = reason;
+    const bool feasible = result.status != SolveStatus::infeasible;
+    if (feasible) {
+        robot_plan_.clear();
+        human_plan_.clear();
+        for (int t : result.of(Agent::robot)) robot_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+        for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+        planned_at_ = input_time_, makespan_ = result.makespan, total_ = result.total;
+        plan_status_ = result.status;
+        any_plan_ = true;
+    } else {
+        any_kept_ = true;
+    }
+    if (observer_) {
+        ReplanRecord record{input_time_, counted, reason, human_first, result.status, {}, {}, result.makespan};
+        if (feasible) record.human = human_plan_, record.robot = robot_plan_;
+        observer_->on_replan(record);
+    }
+    if (feasible) follow_plan();
+    return feasible;
+}
+
+ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& out) {
+    const Layout& layout = *layout_;
+    const auto n = static_cast<TaskIndex>(layout.tasks.size());
+    if (!std::isfinite(in.time) || (started_ && in.time < input_time_))
+        throw ParameterError("Replanner: time " + number(in.time) + " s is not finite or before the previous update's " +
+                             number(input_time_) + " s");
+    if (!(in.human.allFinite() && in.robot.allFinite()))
+        throw ParameterError("Replanner: a position is not finite");
+
+    // The tasks done since the last update, in the order given.
+    completed_.clear();
+    for (TaskIndex t : in.done)
+        if (t < 0 || t >= n) throw ParameterError("Replanner: done task index " + std::to_string(t) + " is not in the layout");
+    int known = 0;
+    for (TaskIndex t : in.done) {
+        if (done_[static_cast<std::size_t>(t)] == 1) {
+            ++known, done_[static_cast<std::size_t>(t)] = 2;  // seen in this input
+        } else if (done_[static_cast<std::size_t>(t)] == 0) {
+            completed_.push_back(t), done_[static_cast<std::size_t>(t)] = 3;  // new in this input
+        }
+        // 2 or 3: listed twice, harmless.
+    }
+    const int known_before = static_cast<int>(layout.tasks.size()) - left_;
+    for (char& d : done_) d = d != 0 ? 1 : 0;
+    if (known < known_before) {
+        for (TaskIndex t : completed_) done_[static_cast<std::size_t>(t)] = 0;
+        throw ParameterError("Replanner: a task reported done earlier is missing from `done` (tasks stay done)");
+    }
+
+    const HumanActivity activity_before = activity_;
+    const TaskIndex waits_on_before = human_waits_on_;
+    input_time_ = in.time;
+    human_ = in.human;
+    robot_ = in.robot;
+    activity_ = in.human_activity;
+    robot_waiting_ = in.robot_waiting && robot_target_ >= 0;
+    replans_ = 0;
+    any_plan_ = any_kept_ = false;
+    allocator_seconds_ = 0;
+    left_ -= static_cast<int>(completed_.size());
+    for (TaskIndex t : completed_) {
+        std::erase(robot_plan_, t);
+        std::erase(human_plan_, t);
+    }
+
+    if (!started_) {
+        started_ = true;
+        observed_ = in.human;  // the first observation: nothing to compare it with yet
+        if (left_ > 0) {
+            plan(-1, -1, false, ReplanReason::initial);  // nothing known of the human's intent yet
+            reason_ = ReplanReason::start;
+            policy_->on_start(*this);
+        }
+    } else if (left_ > 0) {
+        follow_plan();
+        // docs/model.md §6: completions first, then the human's arrival, then its
+        // announced goal, then the observation (the trial engine's order, §2.7).
+        if (!completed_.empty()) reason_ = ReplanReason::tasks_completed, policy_->on_tasks_completed(*this, completed_);
+        TaskIndex arrived = -1;
+        if (activity_ == HumanActivity::waiting && activity_before != HumanActivity::waiting) {
+            arrived = waited_task();
+        } else {
+            for (TaskIndex t : completed_) {
+                const bool was_waiting_here = activity_before == HumanActivity::waiting && waits_on_before == t;
+                if (!was_waiting_here &&
+                    (layout.tasks[static_cast<std::size_t>(t)].pos - human_).norm() <= options_.arrival_radius)
+                    arrived = t;
+            }
+        }
+        if (arrived >= 0) reason_ = ReplanReason::human_arrived, policy_->on_human_arrived(*this, arrived);
+    }
+    if (left_ > 0 && in.human_goal != last_goal_) {
+        if (in.human_goal && (*in.human_goal < 0 || *in.human_goal >= n))
+            throw ParameterError("Replanner: human goal " + std::to_string(*in.human_goal) + " is not in the layout");
+        if (in.human_goal && !done(*in.human_goal))
+            reason_ = ReplanReason::human_picked, policy_->on_goal_announced(*this, *in.human_goal);
+    }
+    last_goal_ = in.human_goal;
+    if (in.observation) {
+        if (policy_->observes() && left_ > 0) reason_ = ReplanReason::step, policy_->on_observation(*this, observed_, human_);
+        observed_ = human_;
+    }
+    human_waits_on_ = activity_ == HumanActivity::waiting ? waited_task() : -1;
+
+    // docs/model.md §6.6: both wait on different joint tasks: the robot leaves its
+    // task and re-plans with the human's task first for both agents.
+    if (left_ > 0 && human_waits_on_ >= 0 && robot_waiting_ && robot_target_ != human_waits_on_) {
+        if (observer_) observer_->on_deadlock(input_time_, human_waits_on_);
+        robot_waiting_ = false;
+        set_target(-1);
+        plan(-1, human_waits_on_, true, ReplanReason::deadlock);
+    }
+
+    fill(out);
+    if (left_ == 0) out.status = ReplanStatus::finished;
+    else if (any_plan_) out.status = ReplanStatus::replanned;
+    else if (any_kept_) out.status = ReplanStatus::kept;
+    else out.status = ReplanStatus::unchanged;
+    return out.status;
+}
+
+void Replanner::fill(ReplanOutput& out) const {
+    out.reason = any_plan_ || any_kept_ ? last_reason_ : ReplanReason::none;
+    out.replans = replans_;
+    out.robot_target = robot_target_;
+    out.robot_sequence = robot_plan_;
+    out.human_sequence = human_plan_;
+    out.planned_at = planned_at_;
+    out.makespan = makespan_;
+    out.total = total_;
+    out.plan_status = plan_status_;
+    const auto b = policy_->belief();
+    out.belief.assign(b.begin(), b.end());
+    out.map_goal = policy_->goal_estimate();
+    out.allocator_seconds = allocator_seconds_;
+}
+
+}  // namespace hrc
