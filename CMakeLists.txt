@@ -41,11 +41,15 @@ if(HRC_FUZZ)
   target_link_options(hrc_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-# hrc::hrc, the core: headers plus the few definitions that must be compiled.
-file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# hrc::hrc, the core, precompiled: src/core/X.cpp compiles include/hrc/impl/X_inl.hpp
+# once, and HRC_COMPILED (PUBLIC) turns the headers' definitions into declarations
+# for every user (include/hrc/config.hpp).
+file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
 add_library(hrc ${hrc_core_sources})
 add_library(hrc::hrc ALIAS hrc)
 target_compile_features(hrc PUBLIC cxx_std_20)
+target_compile_definitions(hrc PUBLIC HRC_COMPILED)
 target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json

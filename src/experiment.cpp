@@ -34,27 +34,6 @@ AllocatorKind parse_allocator_kind(std::string_view text) {
     throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
 }
 
-bool is_layout_metadata(const std::filesystem::path& file) {
-    const auto name = file.filename();
-    return name == "selection.json" || name == "generation.json";
-}
-
-std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec))
-        throw InputError(dir.string() + ": not a directory of layouts");
-    std::vector<std::filesystem::path> files;
-    for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
-        if (entry.path().extension() == ".json" && entry.is_regular_file() && !is_layout_metadata(entry.path()))
-            files.push_back(entry.path());
-    if (ec) throw InputError(dir.string() + ": cannot list: " + ec.message());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw InputError(dir.string() + ": no *.json layout files");
-    std::vector<NamedLayout> out;
-    for (const auto& f : files) out.push_back({f.stem().string(), load_layout(f)});
-    return out;
-}
-
 std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
                          std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other

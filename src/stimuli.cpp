@@ -3,6 +3,7 @@
 
 #include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/random.hpp"
 
 #include <nlohmann/json.hpp>

@@ -3,6 +3,7 @@
 // selection, and the SVG pictures.
 
 #include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "hrc/stimuli.hpp"
 #include "hrc/svg.hpp"

@@ -3,6 +3,7 @@
 // broken trace is an error naming its line. Pictures of layouts and trials.
 
 #include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/svg.hpp"
 #include "hrc/trace.hpp"

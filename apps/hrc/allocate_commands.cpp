@@ -6,6 +6,7 @@
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 
 #include <nlohmann/json.hpp>

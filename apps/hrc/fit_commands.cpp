@@ -7,6 +7,7 @@
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/trajectory_csv.hpp"
 
 #include <nlohmann/json.hpp>

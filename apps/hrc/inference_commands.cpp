@@ -8,6 +8,7 @@
 #include "hrc/error.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/motion.hpp"
 #include "hrc/trajectory_csv.hpp"
 

@@ -8,6 +8,7 @@
 #include "hrc/csv.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/stimuli.hpp"
 #include "hrc/svg.hpp"
 

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/svg.hpp"
 #include "hrc/trace.hpp"
 

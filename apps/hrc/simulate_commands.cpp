@@ -6,6 +6,7 @@
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"

@@ -34,21 +34,6 @@ AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterE
 /// milp allocator (that is hrc::glpk), so the caller supplies the factory.
 using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
 
-/// A layout of an experiment. What identifies it everywhere (the CSV's
-/// `layout` column, the seed derivation, `hrc simulate`'s "layout") is its
-/// file name without ".json" (the stem), unique within a folder; the "name"
-/// inside the file is only a label.
-struct NamedLayout {
-    std::string name;  // file stem, the `layout` column
-    Layout layout;
-};
-
-/// Every *.json layout in a directory, sorted by file name, except the
-/// records `hrc layouts` writes beside them (selection.json, generation.json).
-/// Throws InputError on an unreadable or invalid file or an empty directory.
-std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
-bool is_layout_metadata(const std::filesystem::path& file);
-
 /// How simulated participants differ (docs/model.md §8.4): each participant
 /// draws its own parameters once, log-normal around the human model's values,
 /// and keeps them for all its trials. 0 makes every participant alike.

@@ -1,9 +1,11 @@
 #pragma once
-// Layouts: the planar domain model of docs/model.md §1 and its JSON file format.
+// Layouts: the planar domain model of docs/model.md §1. Its JSON file format
+// (reading, writing) is hrc::io's: hrc/layout_json.hpp.
+
+#include "hrc/config.hpp"
 
 #include <Eigen/Core>
 
-#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,6 +36,15 @@ struct Layout {
     std::vector<Task> tasks;
 };
 
+/// A layout of an experiment. What identifies it everywhere (the CSV's
+/// `layout` column, the seed derivation, `hrc simulate`'s "layout") is its
+/// file name without ".json" (the stem), unique within a folder; the "name"
+/// inside the file is only a label.
+struct NamedLayout {
+    std::string name;  // file stem, the `layout` column
+    Layout layout;
+};
+
 /// Minimum distance between two tasks of a layout (docs/model.md §1.2) [units].
 inline constexpr double min_task_separation = 1e-6;
 
@@ -42,20 +53,13 @@ inline constexpr double min_task_separation = 1e-6;
 /// coincident tasks, non-positive speed).
 void validate_layout(const Layout& layout, std::string_view source = "layout");
 
-/// Parses and validates the JSON text of a layout; `source` names it in errors.
-/// Unknown keys are errors. A missing "name" defaults to `default_name`.
-Layout parse_layout(std::string_view json_text, std::string_view source = "layout",
-                    std::string_view default_name = "layout");
-
-/// Reads, parses and validates a layout file; the name defaults to the file stem.
-Layout load_layout(const std::filesystem::path& path);
-
-/// The layout as JSON text in the file format of docs/model.md §1.2 (round-trips).
-std::string layout_to_json(const Layout& layout);
-
 /// Index of the task with this id, or -1.
 TaskIndex find_task(const Layout& layout, std::string_view id);
 
 inline bool is_joint(const Task& task) { return task.kind == TaskKind::joint; }
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/layout_inl.hpp"
+#endif

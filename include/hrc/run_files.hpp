@@ -5,6 +5,7 @@
 // whatever the thread count, the sharding and the interruptions were.
 
 #include "hrc/experiment.hpp"
+#include "hrc/layout_json.hpp"
 
 #include <cstddef>
 #include <cstdint>

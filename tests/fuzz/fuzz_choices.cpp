@@ -9,6 +9,7 @@
 #include "hrc/error.hpp"
 #include "hrc/fit.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/layout_json.hpp"
 
 #include <sstream>
 #include <string>

@@ -1,15 +1,17 @@
-// Layout JSON IO and validation (docs/model.md §1.2).
+// Layout files: JSON reading and writing (docs/model.md §1.2) and folders of
+// layouts. Validation is the core's (hrc/impl/layout_inl.hpp).
+
+#include "hrc/layout_json.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/layout.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <set>
 #include <sstream>
 
 namespace hrc {
@@ -45,13 +47,6 @@ std::string text_position(std::string_view text, std::size_t offset) {
     throw InputError(std::string(source) + ": " + what);
 }
 
-std::string fmt_point(const Vec2& p) {
-    std::ostringstream out;
-    out.precision(17);
-    out << "[" << p.x() << ", " << p.y() << "]";
-    return out.str();
-}
-
 bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
 Vec2 read_point(const json& value, std::string_view source, const std::string& key) {
@@ -72,28 +67,6 @@ void reject_unknown_keys(const json& object, std::initializer_list<std::string_v
 }
 
 }  // namespace
-
-void validate_layout(const Layout& layout, std::string_view source) {
-    if (!(std::isfinite(layout.speed) && layout.speed > 0))
-        fail(source, "speed " + std::to_string(layout.speed) + " must be a finite number > 0");
-    if (!finite(layout.human)) fail(source, "human " + fmt_point(layout.human) + " is not finite");
-    if (!finite(layout.robot)) fail(source, "robot " + fmt_point(layout.robot) + " is not finite");
-    if (layout.tasks.empty()) fail(source, "tasks is empty: a layout needs at least one task");
-    std::set<std::string, std::less<>> seen;
-    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
-        const Task& t = layout.tasks[i];
-        const std::string where = "tasks[" + std::to_string(i) + "]";
-        if (t.id.empty()) fail(source, where + ".id is empty");
-        if (!seen.insert(t.id).second) fail(source, where + ".id " + json_quoted(t.id) + " is a duplicate");
-        if (!finite(t.pos)) fail(source, where + ".pos " + fmt_point(t.pos) + " is not finite");
-        for (std::size_t j = 0; j < i; ++j) {
-            if ((layout.tasks[j].pos - t.pos).norm() < min_task_separation)
-                fail(source, where + " " + json_quoted(t.id) + " at " + fmt_point(t.pos) +
-                                 " coincides with tasks[" + std::to_string(j) + "] " +
-                                 json_quoted(layout.tasks[j].id) + " (tasks must be at least 1e-6 apart)");
-        }
-    }
-}
 
 Layout parse_layout(std::string_view json_text, std::string_view source, std::string_view default_name) {
     json doc;
@@ -195,10 +168,25 @@ std::string layout_to_json(const Layout& layout) {
     return doc.dump(2) + "\n";
 }
 
-TaskIndex find_task(const Layout& layout, std::string_view id) {
-    for (std::size_t i = 0; i < layout.tasks.size(); ++i)
-        if (layout.tasks[i].id == id) return static_cast<TaskIndex>(i);
-    return -1;
+bool is_layout_metadata(const std::filesystem::path& file) {
+    const auto name = file.filename();
+    return name == "selection.json" || name == "generation.json";
+}
+
+std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec))
+        throw InputError(dir.string() + ": not a directory of layouts");
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+        if (entry.path().extension() == ".json" && entry.is_regular_file() && !is_layout_metadata(entry.path()))
+            files.push_back(entry.path());
+    if (ec) throw InputError(dir.string() + ": cannot list: " + ec.message());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw InputError(dir.string() + ": no *.json layout files");
+    std::vector<NamedLayout> out;
+    for (const auto& f : files) out.push_back({f.stem().string(), load_layout(f)});
+    return out;
 }
 
 }  // namespace hrc
