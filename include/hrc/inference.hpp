@@ -3,6 +3,8 @@
 // observation model over K headings and a posterior over candidate goals kept
 // in log space. The per-step update is inline and allocation-free.
 
+#include "hrc/config.hpp"
+
 #include "hrc/layout.hpp"
 
 #include <cmath>
@@ -245,3 +247,7 @@ inline int GoalInference::map_goal() const {
 }
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/inference_inl.hpp"
+#endif

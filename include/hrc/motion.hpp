@@ -6,6 +6,8 @@
 // once per agent per time step (position_at), so construction precomputes what
 // it can and the query is a couple of closed-form evaluations (docs/inference.md).
 
+#include "hrc/config.hpp"
+
 #include "hrc/layout.hpp"
 
 #include <algorithm>
@@ -224,3 +226,7 @@ inline double Path::length_to_parameter(double u) const {
 }
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/motion_inl.hpp"
+#endif

@@ -83,9 +83,10 @@ inline std::string json_quote(std::string_view s, bool ensure_ascii) {
                     if (codepoint <= 0xFFFF)
                         std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(codepoint));
                     else
-                        std::snprintf(buf, sizeof buf, "\\u%04x\\u%04x",
-                                      static_cast<unsigned>(static_cast<std::uint16_t>(0xD7C0u + (codepoint >> 10u))),
-                                      static_cast<unsigned>(static_cast<std::uint16_t>(0xDC00u + (codepoint & 0x3FFu))));
+                        std::snprintf(
+                            buf, sizeof buf, "\\u%04x\\u%04x",
+                            static_cast<unsigned>(static_cast<std::uint16_t>(0xD7C0u + (codepoint >> 10u))),
+                            static_cast<unsigned>(static_cast<std::uint16_t>(0xDC00u + (codepoint & 0x3FFu))));
                     out += buf;
                 } else {
                     out += s[i];

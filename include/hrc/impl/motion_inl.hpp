@@ -1,9 +1,11 @@
+#pragma once
 // Path construction and sampling (docs/model.md §2); the per-step query is inline
 // in hrc/motion.hpp.
 
 #include "hrc/motion.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,34 +13,26 @@
 #include <string>
 
 namespace hrc {
-namespace {
+namespace detail {
 
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
+HRC_INLINE void require_finite(const Vec2& p, const char* what) {
+    if (!detail::finite(p))
+        throw ParameterError(std::string("motion: ") + what + " (" + detail::number_g17(p.x()) + ", " +
+                             detail::number_g17(p.y()) + ") is not finite");
 }
 
-bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+}  // namespace detail
 
-void require_finite(const Vec2& p, const char* what) {
-    if (!finite(p))
-        throw ParameterError(std::string("motion: ") + what + " (" + number(p.x()) + ", " + number(p.y()) +
-                             ") is not finite");
-}
-
-}  // namespace
-
-void validate(const MotionParams& params) {
+HRC_INLINE void validate(const MotionParams& params) {
     if (!(std::isfinite(params.a) && params.a >= 0 && params.a <= 1))
-        throw ParameterError("motion parameter a = " + number(params.a) + " must be in [0, 1]");
+        throw ParameterError("motion parameter a = " + detail::number_g17(params.a) + " must be in [0, 1]");
     if (!(std::isfinite(params.b) && params.b >= 0))
-        throw ParameterError("motion parameter b = " + number(params.b) + " must be a finite number >= 0");
+        throw ParameterError("motion parameter b = " + detail::number_g17(params.b) + " must be a finite number >= 0");
 }
 
-Path straight_path(Vec2 from, Vec2 to) {
-    require_finite(from, "start");
-    require_finite(to, "target");
+HRC_INLINE Path straight_path(Vec2 from, Vec2 to) {
+    detail::require_finite(from, "start");
+    detail::require_finite(to, "target");
     Path p;
     p.p0_ = from;
     p.g_ = to;
@@ -50,7 +44,7 @@ Path straight_path(Vec2 from, Vec2 to) {
     return p;
 }
 
-Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params) {
+HRC_INLINE Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params) {
     validate(params);
     if (side != side_left && side != side_right && side != side_none)
         throw ParameterError("motion: side " + std::to_string(side) + " must be +1 (left), -1 (right) or 0 (none)");
@@ -93,7 +87,7 @@ Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params) {
     return p;
 }
 
-void Path::build_table() {
+HRC_INLINE void Path::build_table() {
     inv_ds_ = table_segments / length_;
     const double ds = length_ / table_segments;
     table_u_.front() = 0.0;
@@ -109,17 +103,17 @@ void Path::build_table() {
         table_dudl_[j] = 1.0 / eval(table_u_[j]).speed;  // inf at a cusp: the guess falls back to linear
 }
 
-Trajectory sample_path(const Path& path, double speed, double dt) {
+HRC_INLINE Trajectory sample_path(const Path& path, double speed, double dt) {
     if (!(std::isfinite(speed) && speed > 0))
-        throw ParameterError("sample_path: speed " + number(speed) + " must be a finite number > 0");
+        throw ParameterError("sample_path: speed " + detail::number_g17(speed) + " must be a finite number > 0");
     if (!(std::isfinite(dt) && dt > 0))
-        throw ParameterError("sample_path: dt " + number(dt) + " must be a finite number > 0");
+        throw ParameterError("sample_path: dt " + detail::number_g17(dt) + " must be a finite number > 0");
     const double arrival = arrival_time(path, speed);
     const double last = arrival - 1e-9 * dt;  // samples closer than this to the arrival are dropped
     constexpr double max_rows = 1e7;
     if (arrival / dt > max_rows)
-        throw ParameterError("sample_path: dt " + number(dt) + " gives more than 10^7 rows for an arrival time of " +
-                             number(arrival) + " s");
+        throw ParameterError("sample_path: dt " + detail::number_g17(dt) +
+                             " gives more than 10^7 rows for an arrival time of " + detail::number_g17(arrival) + " s");
     Trajectory out;
     out.reserve(static_cast<std::size_t>(arrival / dt) + 2);
     out.push_back({0.0, path.start()});

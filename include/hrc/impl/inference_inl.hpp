@@ -1,9 +1,11 @@
+#pragma once
 // Goal inference set-up and the trajectory driver (docs/model.md §4); the per-step
 // update is inline in hrc/inference.hpp.
 
 #include "hrc/inference.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 
 #include <Eigen/Core>
 
@@ -13,26 +15,24 @@
 #include <string>
 
 namespace hrc {
-namespace {
+namespace detail {
 
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
+HRC_INLINE std::string inference_point(const Vec2& p) {
+    return "(" + detail::number_g17(p.x()) + ", " + detail::number_g17(p.y()) + ")";
 }
 
-std::string point(const Vec2& p) { return "(" + number(p.x()) + ", " + number(p.y()) + ")"; }
+inline constexpr int max_inference_headings = 65536;
 
-constexpr int max_headings = 65536;
-
-}  // namespace
+}  // namespace detail
 
 // The update's kernel. On x86-64 it is also compiled for AVX2 and picked at
 // load time (an ifunc): the two clones do the same IEEE operations in the same
 // order (no FMA, no reassociation), so they give the same bits. Not with
 // clang (the fuzz build, scripts/fuzz): clang 14 refuses clones of a function
-// declared before.
-#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute) && !defined(__clang__)
+// declared before. Only in the compiled hrc::hrc: header-only, the kernel is an
+// inline function of the user's program, compiled for the user's target.
+#if defined(HRC_COMPILED) && defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute) && \
+    !defined(__clang__)
 #if __has_attribute(target_clones)
 #define HRC_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
@@ -42,7 +42,7 @@ constexpr int max_headings = 65536;
 #endif
 
 HRC_KERNEL_CLONES
-void detail::log_partitions(const double* dx, const double* dy, std::size_t n, const double* r_cos,
+HRC_INLINE void detail::log_partitions(const double* dx, const double* dy, std::size_t n, const double* r_cos,
                             const double* r_sin, std::size_t k, double scale, double log_gamma, double* work,
                             double* out) {
     // Squared distances from the k alternative positions to each goal, then
@@ -77,31 +77,32 @@ void detail::log_partitions(const double* dx, const double* dy, std::size_t n, c
     }
 }
 
-void validate(const InferenceParams& params) {
+HRC_INLINE void validate(const InferenceParams& params) {
     if (!(std::isfinite(params.beta) && params.beta >= 0))
-        throw ParameterError("inference parameter beta = " + number(params.beta) + " must be a finite number >= 0");
+        throw ParameterError("inference parameter beta = " + detail::number_g17(params.beta) +
+                             " must be a finite number >= 0");
     if (!(params.gamma > 0 && params.gamma < 1))
-        throw ParameterError("inference parameter gamma = " + number(params.gamma) + " must be in (0, 1)");
+        throw ParameterError("inference parameter gamma = " + detail::number_g17(params.gamma) + " must be in (0, 1)");
     if (!std::isfinite(params.utility))
-        throw ParameterError("inference parameter utility = " + number(params.utility) + " must be finite");
+        throw ParameterError("inference parameter utility = " + detail::number_g17(params.utility) + " must be finite");
     if (!std::isfinite(params.cost))
-        throw ParameterError("inference parameter cost = " + number(params.cost) + " must be finite");
-    if (params.headings < 3 || params.headings > max_headings)
+        throw ParameterError("inference parameter cost = " + detail::number_g17(params.cost) + " must be finite");
+    if (params.headings < 3 || params.headings > detail::max_inference_headings)
         throw ParameterError("inference parameter headings = " + std::to_string(params.headings) +
-                             " must be in [3, " + std::to_string(max_headings) + "]");
+                             " must be in [3, " + std::to_string(detail::max_inference_headings) + "]");
     const double scale = params.beta * (params.utility + params.cost / (1.0 - params.gamma));
     if (!std::isfinite(scale) || std::abs(scale) > 1e300)
-        throw ParameterError("inference parameters beta = " + number(params.beta) +
+        throw ParameterError("inference parameters beta = " + detail::number_g17(params.beta) +
                              ", utility, cost, gamma: beta (U + c / (1 - gamma)) overflows");
 }
 
-GoalInference::GoalInference(std::vector<Vec2> goals, const InferenceParams& params)
+HRC_INLINE GoalInference::GoalInference(std::vector<Vec2> goals, const InferenceParams& params)
     : goals_(std::move(goals)), params_(params) {
     validate(params_);
     for (std::size_t g = 0; g < goals_.size(); ++g)
         if (!(std::isfinite(goals_[g].x()) && std::isfinite(goals_[g].y())))
-            throw ParameterError("goal inference: goal " + std::to_string(g) + " at " + point(goals_[g]) +
-                                 " is not finite");
+            throw ParameterError("goal inference: goal " + std::to_string(g) + " at " +
+                                 detail::inference_point(goals_[g]) + " is not finite");
     beta_scale_ = params_.beta * (params_.utility + params_.cost / (1.0 - params_.gamma));
     log_gamma_ = std::log(params_.gamma);
 
@@ -133,22 +134,23 @@ GoalInference::GoalInference(std::vector<Vec2> goals, const InferenceParams& par
     reset();
 }
 
-void GoalInference::throw_bad_goal(int goal) const {
+HRC_INLINE void GoalInference::throw_bad_goal(int goal) const {
     throw ParameterError("goal inference: goal index " + std::to_string(goal) + " is out of range [0, " +
                          std::to_string(size()) + ")");
 }
 
-void GoalInference::throw_bad_point(const Vec2& from, const Vec2& to) {
-    throw ParameterError("goal inference: observed step " + point(from) + " -> " + point(to) + " is not finite");
+HRC_INLINE void GoalInference::throw_bad_point(const Vec2& from, const Vec2& to) {
+    throw ParameterError("goal inference: observed step " + detail::inference_point(from) + " -> " +
+                         detail::inference_point(to) + " is not finite");
 }
 
-void GoalInference::reset() {
+HRC_INLINE void GoalInference::reset() {
     active_.assign(goals_.size(), 1);
     active_count_ = size();
     restart();
 }
 
-void GoalInference::restart() {
+HRC_INLINE void GoalInference::restart() {
     const double p = active_count_ > 0 ? 1.0 / active_count_ : 0.0;
     const double lp = active_count_ > 0 ? -std::log(static_cast<double>(active_count_))
                                         : -std::numeric_limits<double>::infinity();
@@ -158,7 +160,7 @@ void GoalInference::restart() {
     }
 }
 
-void GoalInference::remove(int goal) {
+HRC_INLINE void GoalInference::remove(int goal) {
     const std::size_t g = checked(goal);
     if (!active_[g]) return;
     active_[g] = 0;
@@ -168,7 +170,7 @@ void GoalInference::remove(int goal) {
     normalise();
 }
 
-double GoalInference::log_likelihood(int goal, const Vec2& from, const Vec2& to) const {
+HRC_INLINE double GoalInference::log_likelihood(int goal, const Vec2& from, const Vec2& to) const {
     const Vec2& g = goals_[checked(goal)];
     const double r = (to - from).norm();
     if (r == 0) return 0.0;
@@ -181,7 +183,7 @@ double GoalInference::log_likelihood(int goal, const Vec2& from, const Vec2& to)
     return value(to) - (m + std::log(sum));
 }
 
-BeliefTrace infer_trajectory(std::vector<Vec2> goals, std::span<const Vec2> positions,
+HRC_INLINE BeliefTrace infer_trajectory(std::vector<Vec2> goals, std::span<const Vec2> positions,
                              const InferenceParams& params) {
     GoalInference belief(std::move(goals), params);
     BeliefTrace trace;
