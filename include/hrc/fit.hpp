@@ -5,7 +5,9 @@
 // errors from the observed information, and the likelihood-ratio test
 // between the two.
 
-#include "hrc/choices.hpp"
+#include "hrc/config.hpp"
+
+#include "hrc/choice_record.hpp"
 #include "hrc/layout.hpp"
 
 #include <limits>
@@ -119,3 +121,7 @@ struct LikelihoodRatioTest {
 LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees);
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/fit_inl.hpp"
+#endif

@@ -1,3 +1,4 @@
+#pragma once
 // Maximum-likelihood fit of the human's choice model (docs/fitting.md,
 // docs/model.md §3).
 //
@@ -21,33 +22,33 @@
 #include <map>
 
 namespace hrc {
-namespace {
+namespace detail {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double fit_inf = std::numeric_limits<double>::infinity();
+inline constexpr double fit_nan = std::numeric_limits<double>::quiet_NaN();
 
-std::string quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
+HRC_INLINE std::string fit_quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
 
 /// The log-likelihood and its derivatives in (beta, mu).
-struct Eval {
+struct FitEval {
     double f = 0;
     double g[2] = {0, 0};              // gradient
     double h[2][2] = {{0, 0}, {0, 0}};  // Hessian (negative semidefinite)
 };
 
 /// `exclude`: the visible target has probability 0 (mu = +inf; `mu` is unused).
-Eval evaluate(const ChoiceData& data, double beta, double mu, bool exclude, bool derivatives = true) {
-    Eval e;
+HRC_INLINE FitEval fit_evaluate(const ChoiceData& data, double beta, double mu, bool exclude, bool derivatives = true) {
+    FitEval e;
     std::vector<double> p;
     for (const Decision& d : data.decisions) {
         const std::size_t n = d.distance.size();
         const auto vis = static_cast<std::size_t>(d.visible);  // huge for -1: never equal to an index
         if (exclude && d.chosen == d.visible) {
-            e.f = -inf;
+            e.f = -fit_inf;
             continue;
         }
         const auto utility = [&](std::size_t i) { return -beta * d.distance[i] - (i == vis ? mu : 0.0); };
-        double umax = -inf;
+        double umax = -fit_inf;
         for (std::size_t i = 0; i < n; ++i)
             if (!(exclude && i == vis)) umax = std::max(umax, utility(i));
         p.assign(n, 0.0);
@@ -86,7 +87,7 @@ Eval evaluate(const ChoiceData& data, double beta, double mu, bool exclude, bool
 }
 
 struct OneD {
-    double beta = nan;
+    double beta = fit_nan;
     Bound bound = Bound::interior;
     double f = 0;
     double h = 0;  // d2 log L / d beta2 at beta
@@ -95,9 +96,9 @@ struct OneD {
 };
 
 /// Whether beta matters: some decision offers allowed tasks at different distances.
-bool distances_vary(const ChoiceData& data, bool exclude) {
+HRC_INLINE bool distances_vary(const ChoiceData& data, bool exclude) {
     for (const Decision& d : data.decisions) {
-        double lo = inf, hi = -inf;
+        double lo = fit_inf, hi = -fit_inf;
         for (std::size_t i = 0; i < d.distance.size(); ++i) {
             if (exclude && static_cast<int>(i) == d.visible) continue;
             lo = std::min(lo, d.distance[i]);
@@ -110,12 +111,12 @@ bool distances_vary(const ChoiceData& data, bool exclude) {
 
 /// beta alone, mu fixed (0 or excluded), on [0, +inf]. log L is concave in
 /// beta, so its derivative falls: a bracketed, safeguarded Newton on it.
-OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions& options) {
+HRC_INLINE OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions& options) {
     OneD r;
     if (!distances_vary(data, exclude)) {
         // log L does not depend on beta (no decision, or only ties).
         r.bound = Bound::not_identified;
-        r.f = evaluate(data, 0, mu, exclude, false).f;
+        r.f = fit_evaluate(data, 0, mu, exclude, false).f;
         r.converged = true;
         return r;
     }
@@ -124,7 +125,7 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
     bool all_nearest = true;
     double limit = 0;
     for (const Decision& d : data.decisions) {
-        double best = inf;
+        double best = fit_inf;
         for (std::size_t i = 0; i < d.distance.size(); ++i)
             if (!(exclude && static_cast<int>(i) == d.visible)) best = std::min(best, d.distance[i]);
         const double dc = d.distance[static_cast<std::size_t>(d.chosen)];
@@ -138,13 +139,13 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
         limit -= std::log(static_cast<double>(ties));
     }
     if (all_nearest) {
-        r.beta = inf;
+        r.beta = fit_inf;
         r.bound = Bound::infinite;
         r.f = limit;
         r.converged = true;
         return r;
     }
-    Eval e = evaluate(data, 0, mu, exclude);
+    FitEval e = fit_evaluate(data, 0, mu, exclude);
     if (e.g[0] <= 0) {
         r.beta = 0;
         r.bound = Bound::zero;
@@ -155,7 +156,7 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
     }
     double lo = 0, hi = 1;
     for (;;) {
-        e = evaluate(data, hi, mu, exclude);
+        e = fit_evaluate(data, hi, mu, exclude);
         if (e.g[0] <= 0 || hi > 1e300) break;
         lo = hi;
         hi *= 2;  // ends: some decision chose a farther task, so the derivative turns negative
@@ -163,16 +164,16 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
     double x = hi;
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
         if (e.g[0] > 0) lo = x; else hi = x;
-        const double newton = e.h[0][0] < 0 ? e.g[0] / -e.h[0][0] : inf;
+        const double newton = e.h[0][0] < 0 ? e.g[0] / -e.h[0][0] : fit_inf;
         if (std::abs(newton) <= options.tolerance * (1 + x) ||
             hi - lo <= 4 * std::numeric_limits<double>::epsilon() * hi) {
             r.converged = true;
             break;
         }
-        double next = e.h[0][0] < 0 ? x - e.g[0] / e.h[0][0] : nan;
+        double next = e.h[0][0] < 0 ? x - e.g[0] / e.h[0][0] : fit_nan;
         if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
         x = next;
-        e = evaluate(data, x, mu, exclude);
+        e = fit_evaluate(data, x, mu, exclude);
     }
     r.beta = x;
     r.f = e.f;
@@ -181,8 +182,8 @@ OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const FitOptions&
 }
 
 struct TwoD {
-    double beta = nan, mu = nan;
-    Eval e;
+    double beta = fit_nan, mu = fit_nan;
+    FitEval e;
     bool converged = false;
     bool diverged = false;  // beta ran off to +inf
     int iterations = 0;
@@ -190,13 +191,13 @@ struct TwoD {
 
 /// (beta, mu) on the box [0, inf)^2: projected Newton with an active set and
 /// an Armijo line search. Called only when mu's maximiser is finite.
-TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
+HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
     TwoD r;
     double x[2] = {beta0, beta0};
     constexpr double beta_cap = 1e12;  // [1/units]: beyond this the choices are deterministic in distance
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
-        r.e = evaluate(data, x[0], x[1], false);
-        const Eval& e = r.e;
+        r.e = fit_evaluate(data, x[0], x[1], false);
+        const FitEval& e = r.e;
         const bool free[2] = {x[0] > 0 || e.g[0] > 0, x[1] > 0 || e.g[1] > 0};
         double p[2] = {0, 0};
         const double a = -e.h[0][0], b = -e.h[0][1], c = -e.h[1][1];
@@ -235,7 +236,7 @@ TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
             next[0] = std::max(0.0, x[0] + step * p[0]);
             next[1] = std::max(0.0, x[1] + step * p[1]);
             const double gain = e.g[0] * (next[0] - x[0]) + e.g[1] * (next[1] - x[1]);
-            if (quadratic || evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
+            if (quadratic || fit_evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
                 accepted = true;
                 break;
             }
@@ -254,33 +255,35 @@ TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
     }
     r.beta = x[0];
     r.mu = x[1];
-    r.e = evaluate(data, x[0], x[1], false);
+    r.e = fit_evaluate(data, x[0], x[1], false);
     return r;
 }
 
-std::optional<double> se_of(double information) {
+HRC_INLINE std::optional<double> se_of(double information) {
     if (!(information > 0) || !std::isfinite(information)) return std::nullopt;
     return 1 / std::sqrt(information);
 }
 
-void check_params(const ChoiceParams& params) {
+HRC_INLINE void check_choice_params(const ChoiceParams& params) {
     if (!(params.beta >= 0) || std::isinf(params.beta))
         throw ParameterError("beta_choice " + std::to_string(params.beta) + " must be finite and >= 0");
     if (!(params.lambda >= 0))
         throw ParameterError("lambda " + std::to_string(params.lambda) + " must be >= 0 (+inf allowed)");
 }
 
-}  // namespace
+}  // namespace detail
 
-std::string_view to_string(ChoiceModel model) { return model == ChoiceModel::blind ? "blind" : "sees-robot"; }
-
-ChoiceModel parse_choice_model(std::string_view text) {
-    if (text == "blind") return ChoiceModel::blind;
-    if (text == "sees-robot") return ChoiceModel::sees_robot;
-    throw ParameterError("unknown choice model " + quote(text) + " (expected blind or sees-robot)");
+HRC_INLINE std::string_view to_string(ChoiceModel model) {
+    return model == ChoiceModel::blind ? "blind" : "sees-robot";
 }
 
-std::string_view to_string(Bound bound) {
+HRC_INLINE ChoiceModel parse_choice_model(std::string_view text) {
+    if (text == "blind") return ChoiceModel::blind;
+    if (text == "sees-robot") return ChoiceModel::sees_robot;
+    throw ParameterError("unknown choice model " + detail::fit_quote(text) + " (expected blind or sees-robot)");
+}
+
+HRC_INLINE std::string_view to_string(Bound bound) {
     switch (bound) {
         case Bound::interior: return "interior";
         case Bound::zero: return "zero";
@@ -291,13 +294,13 @@ std::string_view to_string(Bound bound) {
     return "?";
 }
 
-ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+HRC_INLINE ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
                            const std::string& source_name) {
     std::map<std::string, const Layout*, std::less<>> by_name;
     std::string names;
     for (const Layout& layout : layouts) {
         if (!by_name.emplace(layout.name, &layout).second)
-            throw InputError(source_name + ": two layouts are named " + quote(layout.name));
+            throw InputError(source_name + ": two layouts are named " + detail::fit_quote(layout.name));
         names += (names.empty() ? "" : ", ") + layout.name;
     }
     ChoiceData data;
@@ -308,13 +311,15 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
         };
         const auto it = by_name.find(r.layout);
         if (it == by_name.end())
-            throw fail(3, quote(r.layout) + " is not one of the layouts (" +
+            throw fail(3, detail::fit_quote(r.layout) + " is not one of the layouts (" +
                               (names.size() > 300 ? names.substr(0, 300) + ", ..." : names) + ")");
         const Layout& layout = *it->second;
         if (r.remaining.empty()) throw fail(9, "is empty");
         const auto task_of = [&](const std::string& id, int column) {
             const TaskIndex k = find_task(layout, id);
-            if (k < 0) throw fail(column, "task " + quote(id) + " is not in layout " + quote(layout.name));
+            if (k < 0)
+                throw fail(column,
+                           "task " + detail::fit_quote(id) + " is not in layout " + detail::fit_quote(layout.name));
             return k;
         };
         Decision d;
@@ -328,7 +333,7 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
             // docs/model.md §3: only a one-agent target the human can see is avoided.
             if (r.robot_target_visible && k == target && !is_joint(task)) d.visible = static_cast<int>(i);
         }
-        if (d.chosen < 0) throw fail(12, quote(r.chosen) + " is not one of the remaining tasks");
+        if (d.chosen < 0) throw fail(12, detail::fit_quote(r.chosen) + " is not one of the remaining tasks");
         if (d.distance.size() < 2) {
             ++data.skipped;
             continue;
@@ -338,15 +343,16 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
     return data;
 }
 
-std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model, const ChoiceParams& params) {
-    check_params(params);
+HRC_INLINE std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model,
+                                                    const ChoiceParams& params) {
+    detail::check_choice_params(params);
     const std::size_t n = decision.distance.size();
     // docs/model.md §3: when the robot's visible target is the only task left, the human takes it.
     const bool sees = model == ChoiceModel::sees_robot && decision.visible >= 0 && n > 1;
     const bool exclude = sees && std::isinf(params.lambda);
     const auto vis = static_cast<std::size_t>(decision.visible);
     std::vector<double> p(n, 0.0);
-    double umax = -inf;
+    double umax = -detail::fit_inf;
     const auto utility = [&](std::size_t i) {
         return -params.beta * (decision.distance[i] + (sees && !exclude && i == vis ? params.lambda : 0.0));
     };
@@ -359,31 +365,31 @@ std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel m
     return p;
 }
 
-double choice_log_likelihood(const ChoiceData& data, ChoiceModel model, const ChoiceParams& params) {
-    check_params(params);
-    if (model == ChoiceModel::blind) return evaluate(data, params.beta, 0, false, false).f;
-    if (std::isinf(params.lambda)) return evaluate(data, params.beta, 0, true, false).f;
-    return evaluate(data, params.beta, params.beta * params.lambda, false, false).f;
+HRC_INLINE double choice_log_likelihood(const ChoiceData& data, ChoiceModel model, const ChoiceParams& params) {
+    detail::check_choice_params(params);
+    if (model == ChoiceModel::blind) return detail::fit_evaluate(data, params.beta, 0, false, false).f;
+    if (std::isinf(params.lambda)) return detail::fit_evaluate(data, params.beta, 0, true, false).f;
+    return detail::fit_evaluate(data, params.beta, params.beta * params.lambda, false, false).f;
 }
 
-FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
+HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
     FitResult r;
     r.model = model;
     r.decisions = static_cast<int>(data.decisions.size());
     r.skipped = data.skipped;
     r.parameters = model == ChoiceModel::blind ? 1 : 2;
-    const auto finish = [&](const OneD& b) {
+    const auto finish = [&](const detail::OneD& b) {
         r.beta.value = b.beta;
         r.beta.bound = b.bound;
-        if (b.bound == Bound::interior) r.beta.se = se_of(-b.h);
+        if (b.bound == Bound::interior) r.beta.se = detail::se_of(-b.h);
         r.log_likelihood = b.f;
         r.converged = b.converged;
         r.iterations = b.iterations;
     };
     if (model == ChoiceModel::blind || data.decisions.empty()) {
-        finish(fit_beta(data, 0, false, options));
+        finish(detail::fit_beta(data, 0, false, options));
         r.lambda = model == ChoiceModel::blind ? Estimate{0, std::nullopt, Bound::fixed}
-                                               : Estimate{nan, std::nullopt, Bound::not_identified};
+                                               : Estimate{detail::fit_nan, std::nullopt, Bound::not_identified};
         r.aic = 2 * r.parameters - 2 * r.log_likelihood;
         return r;
     }
@@ -395,23 +401,23 @@ FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitO
     }
     if (with_visible == 0) {
         // No decision had a visible one-agent target to avoid: log L does not depend on lambda.
-        finish(fit_beta(data, 0, false, options));
-        r.lambda = {nan, std::nullopt, Bound::not_identified};
+        finish(detail::fit_beta(data, 0, false, options));
+        r.lambda = {detail::fit_nan, std::nullopt, Bound::not_identified};
     } else if (chose_visible == 0) {
         // log L rises strictly with lambda (the visible target always has
         // probability > 0 at finite lambda and was never chosen): the MLE is
         // +inf, and the likelihood there is that of the data without it.
-        finish(fit_beta(data, 0, true, options));
-        r.lambda = {inf, std::nullopt, Bound::infinite};
+        finish(detail::fit_beta(data, 0, true, options));
+        r.lambda = {detail::fit_inf, std::nullopt, Bound::infinite};
     } else {
-        const OneD blind = fit_beta(data, 0, false, options);
+        const detail::OneD blind = detail::fit_beta(data, 0, false, options);
         if (blind.bound == Bound::infinite) {
             // Every decision chose a nearest task, the visible target among
             // them at times: log L rises toward beta = inf with lambda = 0
             // (with lambda > 0 those choices would lose probability). Up to
             // exact ties in distance, which a penalty could break, this is
             // the supremum.
-            r.beta = {inf, std::nullopt, Bound::infinite};
+            r.beta = {detail::fit_inf, std::nullopt, Bound::infinite};
             r.lambda = {0, std::nullopt, Bound::zero};
             r.log_likelihood = blind.f;
             r.converged = true;
@@ -419,23 +425,23 @@ FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitO
             return r;
         }
         const double beta0 = blind.bound == Bound::interior ? blind.beta : 1.0;
-        const TwoD t = fit_both(data, beta0, options);
+        const detail::TwoD t = detail::fit_both(data, beta0, options);
         r.log_likelihood = t.e.f;
         r.converged = t.converged;
         r.iterations = t.iterations;
-        if (!distances_vary(data, false)) {
+        if (!detail::distances_vary(data, false)) {
             // Only ties: beta has no effect, so neither it nor lambda = mu / beta is identified.
-            r.beta = {nan, std::nullopt, Bound::not_identified};
-            r.lambda = {nan, std::nullopt, Bound::not_identified};
+            r.beta = {detail::fit_nan, std::nullopt, Bound::not_identified};
+            r.lambda = {detail::fit_nan, std::nullopt, Bound::not_identified};
         } else if (t.diverged) {
-            r.beta = {inf, std::nullopt, Bound::infinite};
+            r.beta = {detail::fit_inf, std::nullopt, Bound::infinite};
             r.lambda = {0, std::nullopt, Bound::zero};  // mu finite, beta -> inf: lambda = mu / beta -> 0
         } else if (t.beta == 0) {
             r.beta = {0, std::nullopt, Bound::zero};
-            r.lambda = t.mu > 0 ? Estimate{inf, std::nullopt, Bound::infinite}
-                                : Estimate{nan, std::nullopt, Bound::not_identified};
+            r.lambda = t.mu > 0 ? Estimate{detail::fit_inf, std::nullopt, Bound::infinite}
+                                : Estimate{detail::fit_nan, std::nullopt, Bound::not_identified};
         } else if (t.mu == 0) {
-            r.beta = {t.beta, se_of(-t.e.h[0][0]), Bound::interior};
+            r.beta = {t.beta, detail::se_of(-t.e.h[0][0]), Bound::interior};
             r.lambda = {0, std::nullopt, Bound::zero};
         } else {
             // Observed information in (beta, mu), inverted, then the delta
@@ -459,7 +465,7 @@ FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitO
     return r;
 }
 
-LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees) {
+HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees) {
     if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
         throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
     if (blind.decisions != sees.decisions)
