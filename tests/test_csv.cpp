@@ -10,6 +10,7 @@
 #include "hrc/random.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/trajectory_csv.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -3,6 +3,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include "hrc/choices.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
@@ -12,6 +13,7 @@
 #include "hrc/simulation.hpp"
 #include "hrc/trajectory_csv.hpp"
 #include "hrc/trace.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>

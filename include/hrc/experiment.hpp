@@ -3,7 +3,9 @@
 // runner whose output is byte-identical at any thread count and sharding, and
 // the CSV format with resume and merge.
 
-#include "hrc/choices.hpp"
+#include "hrc/config.hpp"
+
+#include "hrc/choice_record.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/simulation.hpp"
 
@@ -107,10 +109,6 @@ struct TrialRow {
 std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
                                          const std::vector<HumanDecision>& decisions);
 
-/// CSV header and one row (docs/model.md §7.3); `timings` adds allocator_ms.
-std::string csv_header(bool timings);
-std::string csv_row(const TrialRow& row, bool timings);
-
 struct RunCallbacks {
     /// A finished trial, in trial order (index into the list given to run_trials).
     std::function<void(std::size_t, const TrialRow&)> on_row;
@@ -132,3 +130,7 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
 int available_cpus();
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/experiment_inl.hpp"
+#endif

@@ -6,6 +6,7 @@
 
 #include "hrc/experiment.hpp"
 #include "hrc/layout_json.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -10,6 +10,7 @@
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/run_files.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <string>
 #include <vector>

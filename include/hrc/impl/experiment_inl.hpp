@@ -1,6 +1,6 @@
+#pragma once
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
-#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
@@ -18,23 +18,23 @@
 
 namespace hrc {
 
-std::string_view to_string(Design design) { return design == Design::paper ? "paper" : "all"; }
+HRC_INLINE std::string_view to_string(Design design) { return design == Design::paper ? "paper" : "all"; }
 
-Design parse_design(std::string_view text) {
+HRC_INLINE Design parse_design(std::string_view text) {
     if (text == "paper") return Design::paper;
     if (text == "all") return Design::all;
     throw ParameterError("design \"" + std::string(text) + "\" is not one of paper, all");
 }
 
-std::string_view to_string(AllocatorKind kind) { return kind == AllocatorKind::search ? "search" : "milp"; }
+HRC_INLINE std::string_view to_string(AllocatorKind kind) { return kind == AllocatorKind::search ? "search" : "milp"; }
 
-AllocatorKind parse_allocator_kind(std::string_view text) {
+HRC_INLINE AllocatorKind parse_allocator_kind(std::string_view text) {
     if (text == "search") return AllocatorKind::search;
     if (text == "milp") return AllocatorKind::milp;
     throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
 }
 
-std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
+HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
                          std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
     // layouts are added to the folder.
@@ -48,7 +48,7 @@ std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view l
            11;
 }
 
-ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
+HRC_INLINE ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
     // docs/model.md §8.4: the participant's own stream, tagged so that it never
     // coincides with a trial's; both normals are always drawn, so turning one
     // spread on does not change the other parameter's draws.
@@ -60,14 +60,15 @@ ParticipantParams participant_params(const ExperimentSettings& settings, int par
             settings.human.motion.b * std::exp(settings.spread.bezier_b * z_b)};
 }
 
-HumanModel participant_human(const HumanModel& model, const ParticipantParams& params) {
+HRC_INLINE HumanModel participant_human(const HumanModel& model, const ParticipantParams& params) {
     HumanModel h = model;
     h.beta_choice = params.beta_choice;
     h.motion.b = params.bezier_b;
     return h;
 }
 
-std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts) {
+HRC_INLINE std::vector<TrialSpec> make_trials(const ExperimentSettings& settings,
+                                              const std::vector<NamedLayout>& layouts) {
     if (settings.participants < 1)
         throw ParameterError("participants " + std::to_string(settings.participants) + " must be >= 1");
     if (settings.seed > max_seed)
@@ -97,7 +98,7 @@ std::vector<TrialSpec> make_trials(const ExperimentSettings& settings, const std
     return trials;
 }
 
-Shard parse_shard(std::string_view text) {
+HRC_INLINE Shard parse_shard(std::string_view text) {
     Shard s;
     const auto slash = text.find('/');
     auto parse_int = [&](std::string_view part, int& out) {
@@ -110,21 +111,14 @@ Shard parse_shard(std::string_view text) {
     return s;
 }
 
-std::pair<std::size_t, std::size_t> shard_range(std::size_t total, Shard shard) {
+HRC_INLINE std::pair<std::size_t, std::size_t> shard_range(std::size_t total, Shard shard) {
     const auto k = static_cast<std::size_t>(shard.index), n = static_cast<std::size_t>(shard.count);
     return {total * (k - 1) / n, total * k / n};
 }
 
-namespace {
-std::string number(double x) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
-    return std::string(buf, r.ptr);
-}
-}  // namespace
-
-std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
-                                         const std::vector<HumanDecision>& decisions) {
+HRC_INLINE std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec,
+                                                    std::string_view layout_name,
+                                                    const std::vector<HumanDecision>& decisions) {
     auto id = [&](TaskIndex t) { return t >= 0 ? layout.tasks[static_cast<std::size_t>(t)].id : std::string(); };
     std::vector<ChoiceRecord> out;
     out.reserve(decisions.size());
@@ -148,57 +142,14 @@ std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& 
     return out;
 }
 
-std::string csv_header(bool timings) {
-    std::string h =
-        "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"
-        "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status";
-    if (timings) h += ",allocator_ms";
-    return h;
-}
-
-std::string csv_row(const TrialRow& row, bool timings) {
-    const TrialResult& r = row.result;
-    std::string s;
-    s.reserve(128);
-    s += std::to_string(row.spec.participant);
-    s += ',';
-    s += csv_quote(row.spec.condition);
-    s += ',';
-    s += to_string(row.spec.robot);
-    s += ',';
-    s += csv_quote(row.layout_name);  // a file name may hold a comma
-    s += ',';
-    s += std::to_string(row.spec.seed);
-    s += ',';
-    s += number(row.spec.human.beta_choice);
-    s += ',';
-    s += number(row.spec.human.bezier_b);
-    s += ',';
-    s += number(r.completion_time);
-    for (int v : {r.single_tasks, r.robot_single, r.human_single, r.both_single, robot_uncontested(r), human_uncontested(r),
-                  r.contested, r.replans}) {
-        s += ',';
-        s += std::to_string(v);
-    }
-    s += ',';
-    if (r.error_rate) s += number(*r.error_rate);
-    s += ',';
-    s += to_string(r.status);
-    if (timings) {
-        s += ',';
-        s += number(r.allocator_seconds * 1e3);
-    }
-    return s;
-}
-
-int available_cpus() {
+HRC_INLINE int available_cpus() {
     cpu_set_t set;
     CPU_ZERO(&set);
     if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
     return std::max(1u, std::thread::hardware_concurrency());
 }
 
-std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
+HRC_INLINE std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
                        const std::vector<TrialSpec>& trials, int jobs, const AllocatorFactory& make_allocator,
                        const RunCallbacks& callbacks) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
@@ -253,7 +204,8 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
         }
     };
 
-    const int threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), std::max<std::size_t>(total, 1)));
+    const int threads =
+        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), std::max<std::size_t>(total, 1)));
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
 
