@@ -6,6 +6,7 @@
 #include "hrc/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "hrc/stimuli.hpp"
+#include "hrc/stimuli_json.hpp"
 #include "hrc/svg.hpp"
 #include "test_support.hpp"
 

@@ -10,6 +10,7 @@
 #include "hrc/layout.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/stimuli.hpp"
+#include "hrc/stimuli_json.hpp"
 #include "hrc/svg.hpp"
 
 #include <unistd.h>

@@ -5,6 +5,8 @@
 // layouts on which the bayesian and the reactive robot differ most.
 // docs/layouts.md shows how the shipped set was made.
 
+#include "hrc/config.hpp"
+
 #include "hrc/experiment.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
@@ -13,7 +15,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -56,10 +57,6 @@ Layout generate_layout(const GenerationSettings& settings, int index);
 
 /// Layouts 1..count.
 std::vector<Layout> generate_layouts(const GenerationSettings& settings);
-
-/// The settings as the JSON text of generation.json (what `hrc layouts
-/// generate` writes beside the layouts and `hrc layouts select` copies).
-std::string generation_record(const GenerationSettings& settings);
 
 // ---------------------------------------------------------------------------
 // The decision tree (docs/model.md §9.2-§9.4): every completion time the human's choices can
@@ -173,16 +170,8 @@ struct Selection {
 /// keep_low with the lowest below `low`; equal ratios in candidate order.
 Selection select_stimuli(const std::vector<CandidateEvaluation>& evaluations, const SelectionSettings& settings);
 
-/// The candidates of a folder: every *.json but generation.json and
-/// selection.json, sorted by file name, named by file stem. Throws InputError
-/// for a missing folder, no candidates, or an invalid layout (naming the file).
-std::vector<NamedLayout> load_candidate_dir(const std::filesystem::path& dir);
-
-/// selection.json: the generation record (JSON text of generation.json, if
-/// any), the selection and tree settings, every candidate's expected times,
-/// ranks, leaves and ratio, and the selected layouts.
-std::string selection_record(const std::vector<CandidateEvaluation>& evaluations, const Selection& selection,
-                             const SelectionSettings& settings, const DecisionTreeOptions& options,
-                             const std::optional<std::string>& generation_json);
-
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/stimuli_inl.hpp"
+#endif

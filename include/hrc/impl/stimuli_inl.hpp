@@ -1,12 +1,10 @@
+#pragma once
 // The paper's stimuli (docs/model.md §9): candidate generation, the decision tree of
 // the human's choices, and the selection by rank ratio. docs/layouts.md.
 
 #include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
 #include "hrc/random.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -20,11 +18,9 @@
 #include <thread>
 
 namespace hrc {
-namespace {
+namespace detail {
 
-using ojson = nlohmann::ordered_json;
-
-std::string number(double x) {
+HRC_INLINE std::string stimuli_number(double x) {
     std::ostringstream out;
     out.precision(17);
     out << x;
@@ -45,18 +41,18 @@ double coordinate(Rng& rng, double size) {
     return std::round(uniform01(rng) * size * 1000.0) / 1000.0;
 }
 
-std::string task_id(char kind, int k) {
+HRC_INLINE std::string task_id(char kind, int k) {
     std::string id(1, kind);
     id += std::to_string(k);
     return id;
 }
 
-}  // namespace
+}  // namespace detail
 
 // ---------------------------------------------------------------------------
 // Generation.
 
-void validate(const GenerationSettings& s) {
+HRC_INLINE void validate(const GenerationSettings& s) {
     if (s.count < 0) throw ParameterError("count " + std::to_string(s.count) + " must be >= 0");
     if (s.task_counts.empty()) throw ParameterError("tasks: the list of task counts is empty");
     if (s.single_counts.empty()) throw ParameterError("single: the list of single-task counts is empty");
@@ -68,9 +64,10 @@ void validate(const GenerationSettings& s) {
             throw ParameterError("single: single-task count " + std::to_string(n) +
                                  " must be in [0, the smallest task count " + std::to_string(fewest) + "]");
     if (!(std::isfinite(s.size) && s.size > 0 && s.size <= 1e6))
-        throw ParameterError("size " + number(s.size) + " must be a number of units in (0, 1e6]");
+        throw ParameterError("size " + detail::stimuli_number(s.size) + " must be a number of units in (0, 1e6]");
     if (!(std::isfinite(s.min_separation) && s.min_separation >= 0))
-        throw ParameterError("min-separation " + number(s.min_separation) + " must be a number of units >= 0");
+        throw ParameterError("min-separation " + detail::stimuli_number(s.min_separation) +
+                             " must be a number of units >= 0");
     if (s.prefix.empty()) throw ParameterError("prefix: the layout name prefix is empty");
     for (char c : s.prefix)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'))
@@ -78,7 +75,7 @@ void validate(const GenerationSettings& s) {
     if (s.attempts < 1) throw ParameterError("attempts " + std::to_string(s.attempts) + " must be >= 1");
 }
 
-std::string generated_layout_name(std::string_view prefix, int index) {
+HRC_INLINE std::string generated_layout_name(std::string_view prefix, int index) {
     std::string digits = std::to_string(index);
     if (digits.size() < 3) digits.insert(0, 3 - digits.size(), '0');
     std::string name(prefix);
@@ -87,12 +84,12 @@ std::string generated_layout_name(std::string_view prefix, int index) {
     return name;
 }
 
-Layout generate_layout(const GenerationSettings& s, int index) {
+HRC_INLINE Layout generate_layout(const GenerationSettings& s, int index) {
     validate(s);
     if (index < 1) throw ParameterError("layout index " + std::to_string(index) + " must be >= 1");
     SplitMix64 rng(derive_seed({s.seed, static_cast<std::uint64_t>(index)}));
-    const int n = s.task_counts[uniform_index(rng, s.task_counts.size())];
-    const int n_single = s.single_counts[uniform_index(rng, s.single_counts.size())];
+    const int n = s.task_counts[detail::uniform_index(rng, s.task_counts.size())];
+    const int n_single = s.single_counts[detail::uniform_index(rng, s.single_counts.size())];
     const std::size_t points = static_cast<std::size_t>(n) + 2;  // human, robot, tasks
 
     constexpr int restarts = 100;
@@ -105,8 +102,8 @@ Layout generate_layout(const GenerationSettings& s, int index) {
                 // y is drawn before x (docs/model.md §9.1): the order GCC gave the
                 // two arguments of Vec2(x, y), whose evaluation order C++ leaves
                 // unspecified, made explicit so that every compiler draws the same layouts.
-                const double y = coordinate(rng, s.size);
-                const double x = coordinate(rng, s.size);
+                const double y = detail::coordinate(rng, s.size);
+                const double x = detail::coordinate(rng, s.size);
                 const Vec2 p(x, y);
                 ok = std::all_of(placed.begin(), placed.end(),
                                  [&](const Vec2& q) { return (p - q).norm() >= s.min_separation; });
@@ -118,9 +115,9 @@ Layout generate_layout(const GenerationSettings& s, int index) {
     const std::string name = generated_layout_name(s.prefix, index);
     if (placed.size() < points)
         throw ParameterError("layouts generate: cannot place " + std::to_string(points) + " points (2 starts, " +
-                             std::to_string(n) + " tasks) at least " + number(s.min_separation) + " apart in [0, " +
-                             number(s.size) + "]^2 for layout " + name + " (" + std::to_string(restarts) +
-                             " restarts of " + std::to_string(s.attempts) +
+                             std::to_string(n) + " tasks) at least " + detail::stimuli_number(s.min_separation) +
+                             " apart in [0, " + detail::stimuli_number(s.size) + "]^2 for layout " + name + " (" +
+                             std::to_string(restarts) + " restarts of " + std::to_string(s.attempts) +
                              " attempts per point); lower --min-separation or raise --size");
 
     Layout layout;
@@ -129,14 +126,14 @@ Layout generate_layout(const GenerationSettings& s, int index) {
     layout.robot = placed[1];
     for (int t = 0; t < n; ++t) {
         const bool single = t < n_single;
-        layout.tasks.push_back({single ? task_id('s', t + 1) : task_id('j', t - n_single + 1),
+        layout.tasks.push_back({single ? detail::task_id('s', t + 1) : detail::task_id('j', t - n_single + 1),
                                 single ? TaskKind::single : TaskKind::joint, placed[static_cast<std::size_t>(t) + 2]});
     }
     validate_layout(layout, name);
     return layout;
 }
 
-std::vector<Layout> generate_layouts(const GenerationSettings& settings) {
+HRC_INLINE std::vector<Layout> generate_layouts(const GenerationSettings& settings) {
     validate(settings);
     std::vector<Layout> out;
     out.reserve(static_cast<std::size_t>(settings.count));
@@ -144,26 +141,10 @@ std::vector<Layout> generate_layouts(const GenerationSettings& settings) {
     return out;
 }
 
-std::string generation_record(const GenerationSettings& s) {
-    ojson doc;
-    doc["generator"] = "hrc layouts generate";
-    doc["seed"] = s.seed;
-    doc["count"] = s.count;
-    doc["tasks"] = s.task_counts;
-    doc["single"] = s.single_counts;
-    doc["size"] = s.size;
-    doc["min_separation"] = s.min_separation;
-    doc["prefix"] = s.prefix;
-    doc["attempts"] = s.attempts;
-    doc["coordinates"] = "uniform in [0, size]^2, rounded to 0.001";
-    doc["stream"] = "layout k: SplitMix64(derive_seed({seed, k}))";
-    return doc.dump(2) + "\n";
-}
-
 // ---------------------------------------------------------------------------
 // The decision tree.
 
-int movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
+HRC_INLINE int movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     if (to < 0 || to >= n || from < -1 || from >= n)
         throw ParameterError("movement_side: task " + std::to_string(from) + " -> " + std::to_string(to) +
@@ -177,7 +158,7 @@ int movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
     return (h & 1u) ? side_left : side_right;
 }
 
-double expected_rank(const std::vector<DecisionLeaf>& leaves, double value, double tie) {
+HRC_INLINE double expected_rank(const std::vector<DecisionLeaf>& leaves, double value, double tie) {
     if (leaves.empty()) return 0.0;
     double below = 0, tied = 0;
     for (const DecisionLeaf& l : leaves) {
@@ -189,7 +170,7 @@ double expected_rank(const std::vector<DecisionLeaf>& leaves, double value, doub
     return (below + 0.5 * tied) / static_cast<double>(leaves.size());
 }
 
-namespace {
+namespace detail {
 
 /// Depth-first walk of the human's decisions. The trial at a node is copied
 /// for every branch but the last, which takes the node's trial itself.
@@ -236,7 +217,7 @@ private:
             }
             throw Error("decision tree of layout \"" + layout_.name + "\", robot " +
                         std::string(to_string(out_.robot)) + ": the trial failed (time limit " +
-                        number(options_.trial.time_limit) + " s) after the human's picks " + picks);
+                        stimuli_number(options_.trial.time_limit) + " s) after the human's picks " + picks);
         }
         if (out_.leaves.size() >= options_.max_leaves)
             throw ParameterError("decision tree of layout \"" + layout_.name + "\": more than " +
@@ -250,13 +231,14 @@ private:
     std::vector<TaskIndex> choices_;
 };
 
-}  // namespace
+}  // namespace detail
 
-DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, Allocator& allocator,
+HRC_INLINE DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, Allocator& allocator,
                                          const DecisionTreeOptions& options) {
     if (!(std::isfinite(options.beta_choice) && options.beta_choice >= 0))
-        throw ParameterError("beta_choice " + number(options.beta_choice) + " must be finite and >= 0");
-    if (!(options.tie >= 0)) throw ParameterError("tie " + number(options.tie) + " must be >= 0 seconds");
+        throw ParameterError("beta_choice " + detail::stimuli_number(options.beta_choice) + " must be finite and >= 0");
+    if (!(options.tie >= 0))
+        throw ParameterError("tie " + detail::stimuli_number(options.tie) + " must be >= 0 seconds");
     validate_layout(layout, layout.name);
     HumanModel human;  // only its motion matters: every pick is external
     human.beta_choice = options.beta_choice;
@@ -268,7 +250,7 @@ DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, 
     DecisionTreeStats out;
     out.robot = robot;
     Trial root(layout, *policy, human, 0, allocator, trial_options, true);
-    TreeWalker(layout, options, out).walk(root, -1, 1.0);
+    detail::TreeWalker(layout, options, out).walk(root, -1, 1.0);
 
     out.min_time = std::numeric_limits<double>::infinity();
     out.max_time = -std::numeric_limits<double>::infinity();
@@ -286,7 +268,7 @@ DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, 
 // ---------------------------------------------------------------------------
 // Selection.
 
-CandidateEvaluation evaluate_candidate(const NamedLayout& candidate, Allocator& allocator,
+HRC_INLINE CandidateEvaluation evaluate_candidate(const NamedLayout& candidate, Allocator& allocator,
                                        const DecisionTreeOptions& options, bool keep_leaves) {
     CandidateEvaluation e;
     e.name = candidate.name;
@@ -302,7 +284,7 @@ CandidateEvaluation evaluate_candidate(const NamedLayout& candidate, Allocator& 
     return e;
 }
 
-std::vector<CandidateEvaluation> evaluate_candidates(const std::vector<NamedLayout>& candidates,
+HRC_INLINE std::vector<CandidateEvaluation> evaluate_candidates(const std::vector<NamedLayout>& candidates,
                                                      const DecisionTreeOptions& options, int jobs,
                                                      const std::function<void(std::size_t, std::size_t)>& on_progress) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
@@ -342,15 +324,20 @@ std::vector<CandidateEvaluation> evaluate_candidates(const std::vector<NamedLayo
     return out;
 }
 
-void validate(const SelectionSettings& s) {
-    if (!(std::isfinite(s.high) && s.high > 0)) throw ParameterError("high " + number(s.high) + " must be > 0");
-    if (!(std::isfinite(s.low) && s.low > 0)) throw ParameterError("low " + number(s.low) + " must be > 0");
-    if (s.low > s.high) throw ParameterError("low " + number(s.low) + " must not be above high " + number(s.high));
+HRC_INLINE void validate(const SelectionSettings& s) {
+    if (!(std::isfinite(s.high) && s.high > 0))
+        throw ParameterError("high " + detail::stimuli_number(s.high) + " must be > 0");
+    if (!(std::isfinite(s.low) && s.low > 0))
+        throw ParameterError("low " + detail::stimuli_number(s.low) + " must be > 0");
+    if (s.low > s.high)
+        throw ParameterError("low " + detail::stimuli_number(s.low) + " must not be above high " +
+                             detail::stimuli_number(s.high));
     if (s.keep_high < 0) throw ParameterError("keep-high " + std::to_string(s.keep_high) + " must be >= 0");
     if (s.keep_low < 0) throw ParameterError("keep-low " + std::to_string(s.keep_low) + " must be >= 0");
 }
 
-Selection select_stimuli(const std::vector<CandidateEvaluation>& evaluations, const SelectionSettings& settings) {
+HRC_INLINE Selection select_stimuli(const std::vector<CandidateEvaluation>& evaluations,
+                                    const SelectionSettings& settings) {
     validate(settings);
     std::vector<std::size_t> high, low;
     for (std::size_t i = 0; i < evaluations.size(); ++i) {
@@ -369,112 +356,6 @@ Selection select_stimuli(const std::vector<CandidateEvaluation>& evaluations, co
     for (std::size_t k = 0; k < low.size() && k < static_cast<std::size_t>(settings.keep_low); ++k)
         s.selected.push_back({low[k], false});
     return s;
-}
-
-std::vector<NamedLayout> load_candidate_dir(const std::filesystem::path& dir) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir.string() + ": not a directory of layouts");
-    std::vector<std::filesystem::path> files;
-    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-        const auto& p = entry.path();
-        if (p.extension() != ".json" || !entry.is_regular_file()) continue;
-        if (p.filename() == "generation.json" || p.filename() == "selection.json") continue;
-        files.push_back(p);
-    }
-    if (ec) throw InputError(dir.string() + ": cannot list: " + ec.message());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw InputError(dir.string() + ": no candidate *.json layout files");
-    std::vector<NamedLayout> out;
-    for (const auto& f : files) out.push_back({f.stem().string(), load_layout(f)});
-    return out;
-}
-
-std::string selection_record(const std::vector<CandidateEvaluation>& evaluations, const Selection& selection,
-                             const SelectionSettings& settings, const DecisionTreeOptions& options,
-                             const std::optional<std::string>& generation_json) {
-    ojson doc;
-    doc["tool"] = "hrc layouts select";
-    if (generation_json) {
-        try {
-            doc["generation"] = ojson::parse(*generation_json);
-        } catch (const ojson::parse_error& e) {
-            // Not the library's text: it echoes the bytes read, binary ones too.
-            throw InputError("generation.json: not valid JSON (at byte " + std::to_string(e.byte) + ")");
-        } catch (const ojson::exception&) {
-            throw InputError("generation.json: not valid JSON (a number out of range)");
-        }
-    } else {
-        doc["generation"] = nullptr;
-    }
-    ojson& sel = doc["settings"];
-    sel["high"] = settings.high;
-    sel["low"] = settings.low;
-    sel["keep_high"] = settings.keep_high;
-    sel["keep_low"] = settings.keep_low;
-    sel["robots"] = {"reactive", "bayesian"};
-    sel["human"] = "boltzmann";
-    sel["beta_choice"] = options.beta_choice;
-    sel["bezier_a"] = options.motion.a;
-    sel["bezier_b"] = options.motion.b;
-    sel["side_rule"] = "movement_side: bit 0 of SplitMix64 over the end points' coordinates (docs/layouts.md)";
-    sel["dt"] = options.trial.dt;
-    sel["time_limit"] = options.trial.time_limit;
-    sel["allocator"] = "search";
-    sel["inference"] = {{"beta", options.inference.beta},
-                        {"gamma", options.inference.gamma},
-                        {"utility", options.inference.utility},
-                        {"cost", options.inference.cost},
-                        {"headings", options.inference.headings}};
-    sel["rank"] = "(leaves faster than the expected time + half the tied leaves, within tie) / leaves";
-    sel["tie"] = options.tie;
-    sel["ratio"] = "rank(bayesian) / rank(reactive)";
-
-    auto ratio_json = [](const CandidateEvaluation& e) { return e.ratio ? ojson(*e.ratio) : ojson(nullptr); };
-    doc["high_available"] = selection.high_available;
-    doc["low_available"] = selection.low_available;
-    ojson selected = ojson::array();
-    std::vector<const char*> group(evaluations.size(), nullptr);
-    for (const SelectedLayout& s : selection.selected) {
-        const CandidateEvaluation& e = evaluations[s.candidate];
-        group[s.candidate] = s.high ? "high" : "low";
-        ojson item;
-        item["layout"] = e.name;
-        item["group"] = group[s.candidate];
-        item["ratio"] = ratio_json(e);
-        item["rank_reactive"] = e.reactive.rank;
-        item["rank_bayesian"] = e.bayesian.rank;
-        item["expected_reactive"] = e.reactive.expected_time;
-        item["expected_bayesian"] = e.bayesian.expected_time;
-        selected.push_back(std::move(item));
-    }
-    doc["selected"] = std::move(selected);
-
-    auto tree_json = [](const DecisionTreeStats& t, std::size_t leaves) {
-        ojson j;
-        j["expected_time"] = t.expected_time;
-        j["rank"] = t.rank;
-        j["leaves"] = leaves;
-        j["decision_points"] = t.decision_points;
-        j["min_time"] = t.min_time;
-        j["max_time"] = t.max_time;
-        j["probability_sum"] = t.probability_sum;
-        return j;
-    };
-    ojson candidates = ojson::array();
-    for (std::size_t i = 0; i < evaluations.size(); ++i) {
-        const CandidateEvaluation& e = evaluations[i];
-        ojson c;
-        c["layout"] = e.name;
-        c["tasks"] = e.tasks;
-        c["single"] = e.single;
-        c["reactive"] = tree_json(e.reactive, e.reactive.leaf_count);
-        c["bayesian"] = tree_json(e.bayesian, e.bayesian.leaf_count);
-        c["ratio"] = ratio_json(e);
-        c["selected"] = group[i] ? ojson(group[i]) : ojson(nullptr);
-        candidates.push_back(std::move(c));
-    }
-    doc["candidates"] = std::move(candidates);
-    return doc.dump(2) + "\n";
 }
 
 }  // namespace hrc
