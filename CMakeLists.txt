@@ -41,23 +41,46 @@ if(HRC_FUZZ)
   target_link_options(hrc_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-# hrc::hrc, the core, precompiled: src/core/X.cpp compiles include/hrc/impl/X_inl.hpp
-# once, and HRC_COMPILED (PUBLIC) turns the headers' definitions into declarations
-# for every user (include/hrc/config.hpp).
-file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
-add_library(hrc ${hrc_core_sources})
+# hrc::hrc, the core (Eigen and the standard library only), precompiled. The
+# same headers work header-only (include <hrc/hrc.hpp>, build nothing): here
+# src/core/X.cpp compiles include/hrc/impl/X_inl.hpp once, and HRC_COMPILED
+# (PUBLIC) turns the headers' definitions into declarations for every user
+# (include/hrc/config.hpp). Hot paths stay inline in the headers either way.
+file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+# Transitional: the engine, the robots and the allocators, still plain sources
+# until they move to include/hrc/impl/ too (then their src/core/X.cpp replaces
+# them here).
+set(hrc_unconverted_sources src/allocation.cpp src/problem_builder.cpp src/robots.cpp src/search_allocator.cpp
+                            src/search_exact.cpp src/search_heuristic.cpp src/simulation.cpp)
+add_library(hrc ${hrc_core_sources} ${hrc_unconverted_sources})
 add_library(hrc::hrc ALIAS hrc)
 target_compile_features(hrc PUBLIC cxx_std_20)
 target_compile_definitions(hrc PUBLIC HRC_COMPILED)
 target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json
-                                 $<BUILD_INTERFACE:hrc_warnings>)
+target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:hrc_warnings>)
+# Transitional, goes with the engine's trace observer and the problem
+# builder's rewrite: src/simulation.cpp writes its trace with nlohmann_json
+# and src/problem_builder.cpp quotes ids with it. Header-only, so nothing is
+# linked; BUILD_INTERFACE keeps it out of the installed hrc::hrc.
+target_link_libraries(hrc PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(hrc PROPERTIES EXPORT_NAME hrc POSITION_INDEPENDENT_CODE ON)
 set(hrc_install_targets hrc)
 
-# hrc::glpk, the MILP allocator: the only target that sees glpk.h.
+# hrc::io, files: layout JSON, traces, CSV (trials, choices, trajectories),
+# run files, SVG. Always compiled. nlohmann_json is private to it and
+# header-only: users of the installed package neither see nor need it.
+file(GLOB hrc_io_new_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
+add_library(hrc_io src/choices.cpp src/csv.cpp src/run_files.cpp src/svg.cpp src/trace.cpp src/trajectory_csv.cpp
+                   ${hrc_io_new_sources})
+add_library(hrc::io ALIAS hrc_io)
+target_link_libraries(hrc_io PUBLIC hrc PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+                                                $<BUILD_INTERFACE:hrc_warnings>)
+set_target_properties(hrc_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+list(APPEND hrc_install_targets hrc_io)
+
+# hrc::glpk, the MILP allocator: the only target that sees glpk.h (GPL: kept
+# out of hrc::hrc and hrc::io). Always compiled.
 if(HRC_WITH_GLPK)
   find_package(GLPK REQUIRED)
   file(GLOB hrc_glpk_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/glpk/*.cpp)
@@ -69,7 +92,8 @@ if(HRC_WITH_GLPK)
   list(APPEND hrc_install_targets hrc_glpk)
 endif()
 
-# Installation: find_package(hrc CONFIG) gives hrc::hrc and (when built) hrc::glpk.
+# Installation: find_package(hrc CONFIG) gives hrc::hrc, hrc::io and (when
+# built) hrc::glpk; the headers include hrc/impl/ for header-only use.
 install(TARGETS ${hrc_install_targets} EXPORT hrcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -81,9 +105,17 @@ configure_package_config_file(cmake/hrcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DI
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hrcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hrcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hrcConfigVersion.cmake
               cmake/FindGLPK.cmake DESTINATION ${hrc_cmake_dir})
+# The shipped layouts, the paper's stimuli among them: data/layouts/paper is
+# installed as <prefix>/share/hrc/layouts/paper (HRC_INSTALL_DATADIR/layouts/paper),
+# where the installed CLI looks for them relative to its own prefix.
+set(HRC_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/hrc)
+install(DIRECTORY data/layouts DESTINATION ${HRC_INSTALL_DATADIR})
 
 if(HRC_BUILD_APPS)
   add_subdirectory(apps/hrc)
+  # With BUILD_SHARED_LIBS the installed CLI finds hrc's libraries beside its own prefix.
+  file(RELATIVE_PATH hrc_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  set_target_properties(hrc_cli PROPERTIES INSTALL_RPATH "$ORIGIN/${hrc_bin_to_lib}")
 endif()
 if(HRC_BUILD_TESTS)
   enable_testing()

@@ -17,7 +17,7 @@ add_custom_command(
 add_executable(hrc_cli ${hrc_cli_sources} ${hrc_replay_header})
 set_target_properties(hrc_cli PROPERTIES OUTPUT_NAME hrc)
 target_include_directories(hrc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(hrc_cli PRIVATE hrc::hrc CLI11::CLI11 nlohmann_json::nlohmann_json hrc_warnings)
+target_link_libraries(hrc_cli PRIVATE hrc::hrc hrc::io CLI11::CLI11 nlohmann_json::nlohmann_json hrc_warnings)
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_cli PRIVATE hrc::glpk)
 endif()
