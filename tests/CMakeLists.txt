@@ -3,7 +3,8 @@ include(Catch)
 
 file(GLOB hrc_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(hrc_tests ${hrc_test_sources})
-target_link_libraries(hrc_tests PRIVATE hrc::hrc Catch2::Catch2 hrc_warnings)
+# nlohmann_json: test_layout.cpp checks the core's JSON quoting against it.
+target_link_libraries(hrc_tests PRIVATE hrc::hrc hrc::io Catch2::Catch2 nlohmann_json::nlohmann_json hrc_warnings)
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_tests PRIVATE hrc::glpk)
 endif()
@@ -38,6 +39,14 @@ add_test(NAME docs.citations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citat
 add_test(NAME package.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600)
+# The same with BUILD_SHARED_LIBS=ON: hrc built, installed and used as shared libraries.
+add_test(NAME package.consumer_shared
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} --shared)
+set_tests_properties(package.consumer_shared PROPERTIES TIMEOUT 1200)
+# Header-only: <hrc/hrc.hpp> with a plain compiler command, no CMake, no hrc library.
+add_test(NAME package.header_only
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/header_only.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER})
+set_tests_properties(package.header_only PROPERTIES TIMEOUT 600)
 
 # Fuzz harnesses (tests/fuzz/, docs/fuzzing.md). Their committed corpus is
 # replayed by an ordinary driver with any compiler: fuzz.<harness> tests. With
@@ -48,11 +57,11 @@ foreach(harness IN LISTS hrc_fuzz_harnesses)
   get_filename_component(target ${harness} NAME_WE)
   string(REGEX REPLACE "^fuzz_" "" name ${target})
   add_executable(${target}_replay ${harness} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
-  target_link_libraries(${target}_replay PRIVATE hrc::hrc hrc_warnings)
+  target_link_libraries(${target}_replay PRIVATE hrc::hrc hrc::io hrc_warnings)
   add_test(NAME fuzz.${name} COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${name})
   if(HRC_FUZZ)
     add_executable(${target} ${harness})
-    target_link_libraries(${target} PRIVATE hrc::hrc hrc_warnings)
+    target_link_libraries(${target} PRIVATE hrc::hrc hrc::io hrc_warnings)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()

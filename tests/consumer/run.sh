@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
-# hrc as a dependency, both ways (ctest runs it as package.consumer):
-#  (a) cmake --install the build tree, then find_package(hrc CONFIG) from the prefix;
+# hrc as a dependency (ctest runs it as package.consumer and, with --shared,
+# package.consumer_shared):
+#  (a) cmake --install the build tree, then find_package(hrc CONFIG) from the
+#      prefix: the consumer (hrc::hrc, hrc::io, hrc::glpk) and consumer_core
+#      (hrc::hrc alone) whose output must equal the header-only build's; the
+#      shipped layouts are installed under share/hrc/layouts;
 #  (b) add_subdirectory(hrc source), where hrc's tests, apps and benchmarks stay out.
-# Usage: bash run.sh SOURCE_DIR BINARY_DIR
+# With --shared, (a) on a fresh build of hrc with BUILD_SHARED_LIBS=ON (and
+# its CLI, which must run from the prefix) instead of the given build tree.
+# Usage: bash run.sh SOURCE_DIR BINARY_DIR [--shared]
 set -euo pipefail
 
 src=$(realpath "$1")
 bin=$(realpath "$2")
+shared=${3:-}
 here=$(dirname "$(realpath "$0")")
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -14,17 +21,51 @@ layout=$src/data/layouts/examples/grid.json
 jobs=$(nproc)
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$bin/CMakeCache.txt")
 with_glpk=$(sed -n 's/^HRC_WITH_GLPK:[A-Z]*=//p' "$bin/CMakeCache.txt")
+cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$bin/CMakeCache.txt")
+
+if [[ $shared == --shared ]]; then
+    echo "== hrc with BUILD_SHARED_LIBS=ON"
+    # No build type: no optimisation, the quickest compile of the whole library.
+    cmake -S "$src" -B "$tmp/shared" -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE= -DHRC_BUILD_TESTS=OFF \
+        -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=ON -DHRC_WITH_GLPK="${with_glpk:-ON}" >"$tmp/shared.log" ||
+        { cat "$tmp/shared.log"; exit 1; }
+    cmake --build "$tmp/shared" -j"$jobs"
+    bin=$tmp/shared
+    build_type=
+fi
 
 echo "== (a) installed package: find_package(hrc CONFIG)"
 cmake --install "$bin" --prefix "$tmp/prefix" >"$tmp/install.log"
 test -f "$tmp/prefix/lib/cmake/hrc/hrcConfig.cmake" || test -f "$tmp/prefix/lib64/cmake/hrc/hrcConfig.cmake"
 test -f "$tmp/prefix/include/hrc/allocation.hpp"
+test -f "$tmp/prefix/include/hrc/impl/layout_inl.hpp"
+diff -r "$src/data/layouts" "$tmp/prefix/share/hrc/layouts"
+test -f "$tmp/prefix/share/hrc/layouts/paper/candidate-011.json"
+if [[ $shared == --shared ]]; then
+    ls "$tmp"/prefix/lib*/libhrc.so "$tmp"/prefix/lib*/libhrc_io.so >/dev/null
+    # The installed CLI runs from its prefix (RPATH) and reads the installed stimuli.
+    "$tmp/prefix/bin/hrc" --version
+    "$tmp/prefix/bin/hrc" layouts check "$tmp"/prefix/share/hrc/layouts/paper/candidate-*.json >/dev/null
+fi
 cmake -S "$here" -B "$tmp/a" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE="${build_type:-Release}" >"$tmp/a.log" ||
     { cat "$tmp/a.log"; exit 1; }
 cmake --build "$tmp/a" -j"$jobs"
 "$tmp/a/consumer" "$layout" 18 | tee "$tmp/a.out"
 if [[ ${with_glpk^^} == ON ]]; then
     grep -q '^milp: ' "$tmp/a.out" || { echo "hrc was built with GLPK, but the installed hrc::glpk is missing"; exit 1; }
+fi
+"$tmp/a/consumer_core" >"$tmp/core.out" || { cat "$tmp/core.out"; exit 1; }
+# The same program header-only, from the installed headers: the same output, bit for bit.
+# shellcheck disable=SC2046 # pkg-config gives several flags
+"${cxx:-c++}" -std=c++20 -O2 -I "$tmp/prefix/include" $(pkg-config --cflags eigen3) \
+    "$here/header_only.cpp" "$here/header_only_second.cpp" -o "$tmp/header_only"
+"$tmp/header_only" >"$tmp/header_only.out"
+cmp "$tmp/core.out" "$tmp/header_only.out" || { diff "$tmp/core.out" "$tmp/header_only.out"; exit 1; }
+echo "consumer_core: the precompiled and the header-only core agree"
+
+if [[ $shared == --shared ]]; then
+    echo "package.consumer_shared: 1 passed, 0 failed"
+    exit 0
 fi
 
 echo "== (b) add_subdirectory(hrc)"

@@ -1,0 +1,25 @@
+#pragma once
+// hrc's core in one include: the domain, motion, goal inference, allocation,
+// the trial engine, the experiment runner, stimulus selection and the
+// choice-model fit. Header-only with nothing but Eigen and the standard
+// library; with HRC_COMPILED (the CMake target hrc::hrc) the same headers
+// only declare, and the library holds the definitions (hrc/config.hpp).
+//
+// Files (layout JSON, traces, CSV, run files, SVG) are hrc::io and the MILP
+// allocator is hrc::glpk: both compiled libraries, included one by one
+// (hrc/layout_json.hpp, hrc/trace.hpp, hrc/milp_allocator.hpp, ...).
+
+#include "hrc/config.hpp"
+
+#include "hrc/allocation.hpp"
+#include "hrc/choice_record.hpp"
+#include "hrc/error.hpp"
+#include "hrc/experiment.hpp"
+#include "hrc/fit.hpp"
+#include "hrc/inference.hpp"
+#include "hrc/layout.hpp"
+#include "hrc/motion.hpp"
+#include "hrc/problem_builder.hpp"
+#include "hrc/random.hpp"
+#include "hrc/simulation.hpp"
+#include "hrc/stimuli.hpp"
