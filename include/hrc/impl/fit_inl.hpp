@@ -27,7 +27,14 @@ namespace detail {
 inline constexpr double fit_inf = std::numeric_limits<double>::infinity();
 inline constexpr double fit_nan = std::numeric_limits<double>::quiet_NaN();
 
-HRC_INLINE std::string fit_quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
+// Appended piece by piece: "..." + std::string(s) trips GCC 12's -Wrestrict
+// false positive (GCC bug 105329) once the function has external linkage.
+HRC_INLINE std::string fit_quote(std::string_view s) {
+    std::string out = "\"";
+    out += s;
+    out += '"';
+    return out;
+}
 
 /// The log-likelihood and its derivatives in (beta, mu).
 struct FitEval {

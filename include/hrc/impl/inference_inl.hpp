@@ -17,8 +17,15 @@
 namespace hrc {
 namespace detail {
 
+// Appended piece by piece: "(" + std::string trips GCC 12's -Wrestrict false
+// positive (GCC bug 105329) once the function has external linkage.
 HRC_INLINE std::string inference_point(const Vec2& p) {
-    return "(" + detail::number_g17(p.x()) + ", " + detail::number_g17(p.y()) + ")";
+    std::string out = "(";
+    out += detail::number_g17(p.x());
+    out += ", ";
+    out += detail::number_g17(p.y());
+    out += ')';
+    return out;
 }
 
 inline constexpr int max_inference_headings = 65536;
