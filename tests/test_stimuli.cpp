@@ -3,8 +3,10 @@
 // selection, and the SVG pictures.
 
 #include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "hrc/stimuli.hpp"
+#include "hrc/stimuli_json.hpp"
 #include "hrc/svg.hpp"
 #include "test_support.hpp"
 

@@ -8,7 +8,9 @@
 #include "hrc/csv.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/stimuli.hpp"
+#include "hrc/stimuli_json.hpp"
 #include "hrc/svg.hpp"
 
 #include <unistd.h>

@@ -3,14 +3,17 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include "hrc/choices.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/trajectory_csv.hpp"
 #include "hrc/trace.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>

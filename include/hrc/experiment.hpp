@@ -3,7 +3,9 @@
 // runner whose output is byte-identical at any thread count and sharding, and
 // the CSV format with resume and merge.
 
-#include "hrc/choices.hpp"
+#include "hrc/config.hpp"
+
+#include "hrc/choice_record.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/simulation.hpp"
 
@@ -33,21 +35,6 @@ AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterE
 /// Makes one allocator per worker thread. The core library cannot make the
 /// milp allocator (that is hrc::glpk), so the caller supplies the factory.
 using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
-
-/// A layout of an experiment. What identifies it everywhere (the CSV's
-/// `layout` column, the seed derivation, `hrc simulate`'s "layout") is its
-/// file name without ".json" (the stem), unique within a folder; the "name"
-/// inside the file is only a label.
-struct NamedLayout {
-    std::string name;  // file stem, the `layout` column
-    Layout layout;
-};
-
-/// Every *.json layout in a directory, sorted by file name, except the
-/// records `hrc layouts` writes beside them (selection.json, generation.json).
-/// Throws InputError on an unreadable or invalid file or an empty directory.
-std::vector<NamedLayout> load_layout_dir(const std::filesystem::path& dir);
-bool is_layout_metadata(const std::filesystem::path& file);
 
 /// How simulated participants differ (docs/model.md §8.4): each participant
 /// draws its own parameters once, log-normal around the human model's values,
@@ -122,10 +109,6 @@ struct TrialRow {
 std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
                                          const std::vector<HumanDecision>& decisions);
 
-/// CSV header and one row (docs/model.md §7.3); `timings` adds allocator_ms.
-std::string csv_header(bool timings);
-std::string csv_row(const TrialRow& row, bool timings);
-
 struct RunCallbacks {
     /// A finished trial, in trial order (index into the list given to run_trials).
     std::function<void(std::size_t, const TrialRow&)> on_row;
@@ -147,3 +130,7 @@ std::size_t run_trials(const ExperimentSettings& settings, const std::vector<Nam
 int available_cpus();
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/experiment_inl.hpp"
+#endif
