@@ -50,8 +50,8 @@ file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cor
 # Transitional: the engine, the robots and the allocators, still plain sources
 # until they move to include/hrc/impl/ too (then their src/core/X.cpp replaces
 # them here).
-set(hrc_unconverted_sources src/allocation.cpp src/problem_builder.cpp src/humans.cpp src/replanner.cpp src/search_allocator.cpp
-                            src/search_exact.cpp src/search_heuristic.cpp src/simulation.cpp)
+set(hrc_unconverted_sources src/allocation.cpp src/problem_builder.cpp src/search_allocator.cpp
+                            src/search_exact.cpp src/search_heuristic.cpp)
 add_library(hrc ${hrc_core_sources} ${hrc_unconverted_sources})
 add_library(hrc::hrc ALIAS hrc)
 target_compile_features(hrc PUBLIC cxx_std_20)

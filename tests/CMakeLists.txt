@@ -47,6 +47,9 @@ set_tests_properties(package.consumer_shared PROPERTIES TIMEOUT 1200)
 add_test(NAME package.header_only
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/header_only.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER})
 set_tests_properties(package.header_only PROPERTIES TIMEOUT 600)
+add_test(NAME package.examples
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(package.examples PROPERTIES TIMEOUT 900)
 
 # Fuzz harnesses (tests/fuzz/, docs/fuzzing.md). Their committed corpus is
 # replayed by an ordinary driver with any compiler: fuzz.<harness> tests. With

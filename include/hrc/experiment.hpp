@@ -102,6 +102,9 @@ struct TrialRow {
     TrialSpec spec;
     std::string layout_name;
     TrialResult result;
+    /// The robot policy's name(), the CSV's `robot` column: the spec's robot
+    /// kind unless a PolicyFactory ran a policy of the caller's own.
+    std::string robot;
 };
 
 /// The human's decisions in a trial as choices-CSV records (docs/model.md §7.8),
@@ -118,13 +121,19 @@ struct RunCallbacks {
     const std::atomic<bool>* stop = nullptr;
 };
 
+/// The robot's policy for one trial. The default runs the spec's robot
+/// (make_robot); a caller's own factory can run its own policies in any slot
+/// of a design, e.g. in place of RobotKind::bayesian.
+using PolicyFactory = std::function<std::unique_ptr<ReplanPolicy>(const TrialSpec&, const Layout&)>;
+
 /// Runs the given trials on `jobs` threads, each with its own allocator from `make_allocator`.
 /// Rows are reported in order; after a stop, rows finished out of order are
 /// reported too (in index order), so no finished trial is lost.
-/// Returns the number of trials reported.
+/// Returns the number of trials reported. `make_policy` is called on the
+/// worker threads, so it must be safe to call concurrently.
 std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
                        const std::vector<TrialSpec>& trials, int jobs, const AllocatorFactory& make_allocator,
-                       const RunCallbacks& callbacks);
+                       const RunCallbacks& callbacks, const PolicyFactory& make_policy = {});
 
 /// The number of CPUs this process may use (sched_getaffinity), at least 1.
 int available_cpus();

@@ -3,6 +3,7 @@
 // is a small type with one job; the trial engine owns the motion, the random
 // stream and the bookkeeping and asks the model only "which task next?".
 
+#include "hrc/config.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
@@ -132,3 +133,7 @@ private:
 std::unique_ptr<HumanPolicy> make_human(const HumanModel& model);
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/humans_inl.hpp"
+#endif

@@ -7,6 +7,7 @@
 // allocation when its policy says so. The deadlock rule (docs/model.md §6.6) and
 // infeasible re-plans are handled inside.
 
+#include "hrc/config.hpp"
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/inference.hpp"
@@ -249,3 +250,7 @@ private:
 };
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/replanner_inl.hpp"
+#endif

@@ -4,6 +4,7 @@
 // human's position is observed at step boundaries only. The robot is a
 // Replanner (hrc/replanner.hpp), exactly what a robot's own code links.
 
+#include "hrc/config.hpp"
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/humans.hpp"
@@ -129,3 +130,7 @@ TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const Hum
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options);
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/simulation_inl.hpp"
+#endif

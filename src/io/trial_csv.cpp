@@ -33,7 +33,7 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s += ',';
     s += csv_quote(row.spec.condition);
     s += ',';
-    s += to_string(row.spec.robot);
+    s += row.robot.empty() ? std::string(to_string(row.spec.robot)) : csv_quote(row.robot);
     s += ',';
     s += csv_quote(row.layout_name);  // a file name may hold a comma
     s += ',';

@@ -151,7 +151,7 @@ HRC_INLINE int available_cpus() {
 
 HRC_INLINE std::size_t run_trials(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts,
                        const std::vector<TrialSpec>& trials, int jobs, const AllocatorFactory& make_allocator,
-                       const RunCallbacks& callbacks) {
+                       const RunCallbacks& callbacks, const PolicyFactory& make_policy) {
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
     for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
     for (const TrialSpec& spec : trials)  // the participants' draws are valid when their medians are; say so if not
@@ -187,10 +187,11 @@ HRC_INLINE std::size_t run_trials(const ExperimentSettings& settings, const std:
             try {
                 const TrialSpec& spec = trials[i];
                 const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
-                auto robot = make_robot(spec.robot, layout, settings.inference);
+                auto robot = make_policy ? make_policy(spec, layout) : make_robot(spec.robot, layout, settings.inference);
+                if (!robot) throw ParameterError("run_trials: the policy factory made no policy");
                 const HumanModel human = participant_human(settings.human, spec.human);
                 TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
-                             run_trial(layout, *robot, human, spec.seed, *allocator, options)};
+                             run_trial(layout, *robot, human, spec.seed, *allocator, options), std::string(robot->name())};
                 std::lock_guard lock(mutex);
                 rows[i] = std::move(row);
                 ++finished;

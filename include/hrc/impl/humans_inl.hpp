@@ -1,3 +1,4 @@
+#pragma once
 // The built-in human models (docs/model.md §3).
 
 #include "hrc/humans.hpp"
@@ -8,7 +9,7 @@
 
 namespace hrc {
 
-TaskIndex BoltzmannHuman::pick(HumanContext& context, SplitMix64& rng) {
+HRC_INLINE TaskIndex BoltzmannHuman::pick(HumanContext& context, SplitMix64& rng) {
     // docs/model.md §3.2, §3.9: exp(-beta (d + penalty)), relative to the nearest
     // task so that no weight underflows to all-zero.
     constexpr double inf = std::numeric_limits<double>::infinity();
@@ -33,7 +34,7 @@ TaskIndex BoltzmannHuman::pick(HumanContext& context, SplitMix64& rng) {
     return categorical(rng, weights_);
 }
 
-TaskIndex EpsilonHuman::pick(HumanContext& context, SplitMix64& rng) {
+HRC_INLINE TaskIndex EpsilonHuman::pick(HumanContext& context, SplitMix64& rng) {
     if (uniform01(rng) < alpha_) return context.team_optimal_first();
     const std::size_t n = context.layout().tasks.size();
     weights_.assign(n, 0.0);
@@ -41,7 +42,7 @@ TaskIndex EpsilonHuman::pick(HumanContext& context, SplitMix64& rng) {
     return categorical(rng, weights_);
 }
 
-std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
+HRC_INLINE std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
     switch (model.kind) {
         case HumanKind::boltzmann: return std::make_unique<BoltzmannHuman>(model.beta_choice, false, model.avoid_penalty);
         case HumanKind::sees_robot: return std::make_unique<BoltzmannHuman>(model.beta_choice, true, model.avoid_penalty);
@@ -52,7 +53,7 @@ std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
     throw LogicError("make_human: unknown human kind");
 }
 
-std::string_view to_string(HumanKind kind) {
+HRC_INLINE std::string_view to_string(HumanKind kind) {
     switch (kind) {
         case HumanKind::boltzmann: return "boltzmann";
         case HumanKind::sees_robot: return "sees-robot";
@@ -63,7 +64,7 @@ std::string_view to_string(HumanKind kind) {
     return "unknown";
 }
 
-HumanKind parse_human_kind(std::string_view text) {
+HRC_INLINE HumanKind parse_human_kind(std::string_view text) {
     for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
                         HumanKind::scripted})
         if (to_string(k) == text) return k;
@@ -71,7 +72,7 @@ HumanKind parse_human_kind(std::string_view text) {
                          "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
 }
 
-void validate(const HumanModel& human, const Layout& layout) {
+HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
     if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
         throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
     if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen

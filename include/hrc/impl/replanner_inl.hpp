@@ -1,19 +1,22 @@
+#pragma once
 // The online re-planner and the paper's four robot policies (docs/model.md §6).
 
 #include "hrc/replanner.hpp"
+
+#include "hrc/impl/util.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <string>
 
 namespace hrc {
-namespace {
+namespace detail {
 
 // Plans once; re-plans only when its own sequence is empty while tasks remain
 // (the Replanner already dropped tasks the human completed, so it "moves on").
 class FixedRobot final : public ReplanPolicy {
 public:
-    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<FixedRobot>(*this); }
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::FixedRobot>(*this); }
     std::string_view name() const override { return "fixed"; }
     void on_tasks_completed(ReplanContext& c, const std::vector<TaskIndex>&) override {
         if (c.robot_sequence().empty() && c.tasks_left() > 0) c.replan();
@@ -23,7 +26,7 @@ public:
 // Re-plans whenever the human arrives at a task, with the human's state as it is then.
 class ReactiveRobot final : public ReplanPolicy {
 public:
-    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<ReactiveRobot>(*this); }
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::ReactiveRobot>(*this); }
     std::string_view name() const override { return "reactive"; }
     void on_human_arrived(ReplanContext& c, TaskIndex) override { c.replan(); }
 };
@@ -31,7 +34,7 @@ public:
 // Knows each goal of the human the moment it is chosen.
 class OracleRobot final : public ReplanPolicy {
 public:
-    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<OracleRobot>(*this); }
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::OracleRobot>(*this); }
     std::string_view name() const override { return "oracle"; }
     void on_goal_announced(ReplanContext& c, TaskIndex goal) override { c.replan(goal); }
 };
@@ -41,7 +44,7 @@ public:
 class BayesianRobot final : public ReplanPolicy {
 public:
     BayesianRobot(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
-    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<BayesianRobot>(*this); }
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::BayesianRobot>(*this); }
     std::string_view name() const override { return "bayesian"; }
     bool observes() const override { return true; }
     bool estimates_goal() const override { return true; }
@@ -75,25 +78,20 @@ private:
     GoalInference inference_;
 };
 
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
 
-}  // namespace
+}  // namespace detail
 
-std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout& layout, const InferenceParams& inference) {
+HRC_INLINE std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout& layout, const InferenceParams& inference) {
     switch (kind) {
-        case RobotKind::fixed: return std::make_unique<FixedRobot>();
-        case RobotKind::reactive: return std::make_unique<ReactiveRobot>();
-        case RobotKind::oracle: return std::make_unique<OracleRobot>();
-        case RobotKind::bayesian: return std::make_unique<BayesianRobot>(layout, inference);
+        case RobotKind::fixed: return std::make_unique<detail::FixedRobot>();
+        case RobotKind::reactive: return std::make_unique<detail::ReactiveRobot>();
+        case RobotKind::oracle: return std::make_unique<detail::OracleRobot>();
+        case RobotKind::bayesian: return std::make_unique<detail::BayesianRobot>(layout, inference);
     }
     throw LogicError("make_robot: unknown robot kind");
 }
 
-std::string_view to_string(RobotKind kind) {
+HRC_INLINE std::string_view to_string(RobotKind kind) {
     switch (kind) {
         case RobotKind::fixed: return "fixed";
         case RobotKind::reactive: return "reactive";
@@ -103,13 +101,13 @@ std::string_view to_string(RobotKind kind) {
     return "unknown";
 }
 
-RobotKind parse_robot_kind(std::string_view text) {
+HRC_INLINE RobotKind parse_robot_kind(std::string_view text) {
     for (RobotKind k : all_robot_kinds)
         if (to_string(k) == text) return k;
     throw ParameterError("robot \"" + std::string(text) + "\" is not one of fixed, reactive, oracle, bayesian");
 }
 
-std::string_view to_string(ReplanReason reason) {
+HRC_INLINE std::string_view to_string(ReplanReason reason) {
     switch (reason) {
         case ReplanReason::none: return "none";
         case ReplanReason::initial: return "initial";
@@ -123,7 +121,7 @@ std::string_view to_string(ReplanReason reason) {
     return "unknown";
 }
 
-std::string_view to_string(ReplanStatus status) {
+HRC_INLINE std::string_view to_string(ReplanStatus status) {
     switch (status) {
         case ReplanStatus::unchanged: return "unchanged";
         case ReplanStatus::replanned: return "replanned";
@@ -135,24 +133,24 @@ std::string_view to_string(ReplanStatus status) {
 
 // ---------------------------------------------------------------------------
 
-Replanner::Replanner(Layout layout, RobotKind robot, const ReplannerOptions& options)
+HRC_INLINE Replanner::Replanner(Layout layout, RobotKind robot, const ReplannerOptions& options)
     : Replanner(std::make_shared<const Layout>(std::move(layout)), robot, options) {}
 
-Replanner::Replanner(std::shared_ptr<const Layout> layout, RobotKind robot, const ReplannerOptions& options)
+HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, RobotKind robot, const ReplannerOptions& options)
     : Replanner(layout, *make_robot(robot, *layout, options.inference), make_search_allocator(options.allocator),
                 options) {}
 
-Replanner::Replanner(Layout layout, const ReplanPolicy& policy, const ReplannerOptions& options)
+HRC_INLINE Replanner::Replanner(Layout layout, const ReplanPolicy& policy, const ReplannerOptions& options)
     : Replanner(std::make_shared<const Layout>(std::move(layout)), policy, make_search_allocator(options.allocator),
                 options) {}
 
-Replanner::Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& policy,
+HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& policy,
                      std::shared_ptr<Allocator> allocator, const ReplannerOptions& options)
     : layout_(std::move(layout)), policy_(policy.clone()), allocator_(std::move(allocator)), options_(options) {
     if (!layout_) throw ParameterError("Replanner: no layout");
     if (!allocator_) allocator_ = make_search_allocator(options_.allocator);
     if (!(options_.arrival_radius >= 0 && std::isfinite(options_.arrival_radius)))
-        throw ParameterError("Replanner: arrival_radius " + number(options_.arrival_radius) +
+        throw ParameterError("Replanner: arrival_radius " + detail::number_g17(options_.arrival_radius) +
                              " must be a finite distance >= 0");
     const std::size_t n = layout_->tasks.size();
     done_.assign(n, 0);
@@ -160,7 +158,7 @@ Replanner::Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& p
     left_ = static_cast<int>(n);
 }
 
-Replanner::Replanner(const Replanner& o)
+HRC_INLINE Replanner::Replanner(const Replanner& o)
     : layout_(o.layout_), policy_(o.policy_->clone()), allocator_(o.allocator_), options_(o.options_),
       observer_(o.observer_), started_(o.started_), done_(o.done_), left_(o.left_), input_time_(o.input_time_),
       human_(o.human_), robot_(o.robot_), activity_(o.activity_), robot_waiting_(o.robot_waiting_),
@@ -169,7 +167,7 @@ Replanner::Replanner(const Replanner& o)
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
       problem_(o.problem_), local_(o.local_) {}
 
-Replanner& Replanner::operator=(const Replanner& other) {
+HRC_INLINE Replanner& Replanner::operator=(const Replanner& other) {
     if (this != &other) {
         Replanner copy(other);
         *this = std::move(copy);
@@ -177,7 +175,7 @@ Replanner& Replanner::operator=(const Replanner& other) {
     return *this;
 }
 
-TaskIndex Replanner::waited_task() const {
+HRC_INLINE TaskIndex Replanner::waited_task() const {
     // A waiting human stands at its joint task: the nearest joint task not done.
     TaskIndex best = -1;
     double best_d = std::numeric_limits<double>::infinity();
@@ -189,7 +187,7 @@ TaskIndex Replanner::waited_task() const {
     return best;
 }
 
-void Replanner::set_target(TaskIndex target) {
+HRC_INLINE void Replanner::set_target(TaskIndex target) {
     if (target == robot_target_) return;
     robot_target_ = target;
     if (observer_) observer_->on_robot_target(input_time_, target);
@@ -197,12 +195,12 @@ void Replanner::set_target(TaskIndex target) {
 
 // docs/model.md §6.1: the robot heads for the first task of its sequence; a re-plan
 // that keeps the next target leaves its motion unchanged. A waiting robot stays.
-void Replanner::follow_plan() {
+HRC_INLINE void Replanner::follow_plan() {
     if (robot_waiting_) return;
     set_target(robot_plan_.empty() ? -1 : robot_plan_.front());
 }
 
-bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bool counted, ReplanReason reason) {
+HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bool counted, ReplanReason reason) {
     const Layout& layout = *layout_;
     AllocationProblem& p = problem_;
     p.tasks.clear();
@@ -253,12 +251,12 @@ bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bool counted,
     return feasible;
 }
 
-ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& out) {
+HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& out) {
     const Layout& layout = *layout_;
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     if (!std::isfinite(in.time) || (started_ && in.time < input_time_))
-        throw ParameterError("Replanner: time " + number(in.time) + " s is not finite or before the previous update's " +
-                             number(input_time_) + " s");
+        throw ParameterError("Replanner: time " + detail::number_g17(in.time) + " s is not finite or before the previous update's " +
+                             detail::number_g17(input_time_) + " s");
     if (!(in.human.allFinite() && in.robot.allFinite()))
         throw ParameterError("Replanner: a position is not finite");
 
@@ -354,7 +352,7 @@ ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& out) {
     return out.status;
 }
 
-void Replanner::fill(ReplanOutput& out) const {
+HRC_INLINE void Replanner::fill(ReplanOutput& out) const {
     out.reason = any_plan_ || any_kept_ ? last_reason_ : ReplanReason::none;
     out.replans = replans_;
     out.robot_target = robot_target_;

@@ -1,3 +1,4 @@
+#pragma once
 // The trial engine (docs/model.md §2, §3, §6, §7; the stepping is §2.6, the order of
 // events within an instant §2.7).
 //
@@ -18,11 +19,11 @@
 #include <limits>
 
 namespace hrc {
-namespace {
+namespace detail {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
-constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
-constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+inline constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
+inline constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
 
 // A non-owning handle for run_trial, whose references outlive the call.
 template <class T>
@@ -30,7 +31,7 @@ std::shared_ptr<T> borrowed(T& object) {
     return std::shared_ptr<T>(std::shared_ptr<T>(), &object);
 }
 
-}  // namespace
+}  // namespace detail
 
 // The engine behind hrc::Trial. A value type: copying it at a decision point
 // copies the whole trial, the robot's and the human's state included.
@@ -119,10 +120,10 @@ private:
         return len > 0 ? Vec2(robot_from_ + (to - robot_from_) * (d / len)) : to;
     }
     double human_arrival() const {
-        return human_moving() ? human_t0_ + length(human_path_) / layout_->speed : inf;
+        return human_moving() ? human_t0_ + length(human_path_) / layout_->speed : detail::inf;
     }
     double robot_arrival() const {
-        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : inf;
+        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : detail::inf;
     }
     void set_human_target(TaskIndex t, int side) {
         human_pos_ = human_at(now_);
@@ -243,7 +244,7 @@ private:
     TrialResult result_;
 };
 
-TaskIndex Trial::Engine::team_optimal_first() {
+HRC_INLINE TaskIndex Trial::Engine::team_optimal_first() {
     // docs/model.md §3.3: the team-optimal plan from the current state, nothing forced
     // but the tasks an agent waits on.
     const Layout& layout = *layout_;
@@ -267,7 +268,7 @@ TaskIndex Trial::Engine::team_optimal_first() {
 
 // docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the
 // human's pick, the deadlock rule, in this order.
-void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
+HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     const TaskIndex gh = human_arrives ? human_target_ : -1;
     const TaskIndex gr = robot_arrives ? robot_target_ : -1;
     bool any_completed = false;
@@ -339,7 +340,7 @@ void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
     if (human_target_gone || (human_idle_before && any_completed)) human_picks();
 }
 
-bool Trial::Engine::advance() {
+HRC_INLINE bool Trial::Engine::advance() {
     if (pending_) throw Error("trial: advance() called while a human decision is pending (call decide)");
     if (!started_) {
         started_ = true;
@@ -358,13 +359,13 @@ bool Trial::Engine::advance() {
             const double th = human_arrival(), tr = robot_arrival();
             const double te = std::min(th, tr);
             if (te > boundary || te > options_.time_limit) break;
-            if (events > max_events_per_step) {
+            if (events > detail::max_events_per_step) {
                 result_.status = TrialStatus::failed;
                 result_.completion_time = now_;
                 return false;
             }
             now_ = std::max(now_, te);
-            process_instant(th <= te + same_instant, tr <= te + same_instant);
+            process_instant(th <= te + detail::same_instant, tr <= te + detail::same_instant);
             if (pending_) return true;
         }
         if (left_ == 0) break;
@@ -391,7 +392,7 @@ bool Trial::Engine::advance() {
     return false;
 }
 
-void Trial::Engine::decide(TaskIndex target, int side) {
+HRC_INLINE void Trial::Engine::decide(TaskIndex target, int side) {
     if (!pending_) throw Error("trial: decide() called with no human decision pending");
     if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
         throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
@@ -400,9 +401,9 @@ void Trial::Engine::decide(TaskIndex target, int side) {
     if (step_ == 0 && now_ == 0) trace_step();
 }
 
-std::string_view to_string(TrialStatus status) { return status == TrialStatus::ok ? "ok" : "failed"; }
+HRC_INLINE std::string_view to_string(TrialStatus status) { return status == TrialStatus::ok ? "ok" : "failed"; }
 
-std::string_view to_string(TrialEventKind kind) {
+HRC_INLINE std::string_view to_string(TrialEventKind kind) {
     switch (kind) {
         case TrialEventKind::human_target: return "human_target";
         case TrialEventKind::robot_target: return "robot_target";
@@ -414,7 +415,7 @@ std::string_view to_string(TrialEventKind kind) {
     return "unknown";
 }
 
-std::string_view to_string(Actor actor) {
+HRC_INLINE std::string_view to_string(Actor actor) {
     switch (actor) {
         case Actor::none: return "";
         case Actor::human: return "human";
@@ -424,7 +425,7 @@ std::string_view to_string(Actor actor) {
     return "";
 }
 
-void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
+HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
     if (!(std::isfinite(options.dt) && options.dt > 0))
         throw ParameterError("dt " + std::to_string(options.dt) + " must be a finite number of seconds > 0");
     if (!(options.time_limit > 0))
@@ -432,7 +433,7 @@ void validate_trial(const Layout& layout, const HumanModel& human, const TrialOp
     validate(human, layout);
 }
 
-Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
+HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
              std::uint64_t seed, std::shared_ptr<Allocator> allocator, const TrialOptions& options,
              bool external_decisions) {
     if (!layout) throw ParameterError("trial: no layout");
@@ -440,44 +441,44 @@ Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, co
     engine_ = std::make_unique<Engine>(std::move(layout), robot, make_human(human), human.motion, seed,
                                        std::move(allocator), options, external_decisions);
 }
-Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
+HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
              const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
              const TrialOptions& options, bool external_decisions) {
     if (!layout) throw ParameterError("trial: no layout");
-    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, inf, 0.9, {}, motion}, options);
+    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, detail::inf, 0.9, {}, motion}, options);
     engine_ = std::make_unique<Engine>(std::move(layout), robot, human.clone(), motion, seed, std::move(allocator),
                                        options, external_decisions);
 }
-Trial::Trial(const Trial& other) : engine_(std::make_unique<Engine>(*other.engine_)) {}
-Trial& Trial::operator=(const Trial& other) {
+HRC_INLINE Trial::Trial(const Trial& other) : engine_(std::make_unique<Engine>(*other.engine_)) {}
+HRC_INLINE Trial& Trial::operator=(const Trial& other) {
     if (this != &other) engine_ = std::make_unique<Engine>(*other.engine_);
     return *this;
 }
-Trial::Trial(Trial&&) noexcept = default;
-Trial& Trial::operator=(Trial&&) noexcept = default;
-Trial::~Trial() = default;
+HRC_INLINE Trial::Trial(Trial&&) noexcept = default;
+HRC_INLINE Trial& Trial::operator=(Trial&&) noexcept = default;
+HRC_INLINE Trial::~Trial() = default;
 
-bool Trial::advance() { return engine_->advance(); }
-bool Trial::pending() const { return engine_->pending(); }
-void Trial::decide(TaskIndex target, int side) { engine_->decide(target, side); }
+HRC_INLINE bool Trial::advance() { return engine_->advance(); }
+HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
+HRC_INLINE void Trial::decide(TaskIndex target, int side) { engine_->decide(target, side); }
 Vec2 Trial::human_position() const { return engine_->human_position(); }
-std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
+HRC_INLINE std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
 double Trial::time() const { return engine_->time(); }
 const TrialResult& Trial::result() const { return engine_->result(); }
 const Layout& Trial::layout() const { return engine_->layout(); }
 
-TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
+HRC_INLINE TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options) {
-    Trial trial(borrowed(layout), robot, human, seed, borrowed(allocator), options);
+    Trial trial(detail::borrowed(layout), robot, human, seed, detail::borrowed(allocator), options);
     while (trial.advance()) {
     }
     return trial.result();
 }
 
-TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
+HRC_INLINE TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
                       const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
                       const TrialOptions& options) {
-    Trial trial(borrowed(layout), robot, human, motion, seed, borrowed(allocator), options);
+    Trial trial(detail::borrowed(layout), robot, human, motion, seed, detail::borrowed(allocator), options);
     while (trial.advance()) {
     }
     return trial.result();
