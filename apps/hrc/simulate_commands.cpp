@@ -25,8 +25,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
-#include <map>
-#include <set>
+#include <optional>
 #include <sstream>
 
 namespace hrc::cli {
@@ -303,63 +302,6 @@ private:
     std::chrono::steady_clock::time_point start_, last_{};
 };
 
-/// Writes `header` and `rows` to `path` through a temporary file renamed over
-/// it, so that an interruption leaves either the old file or the new one.
-void write_rows_atomically(const std::filesystem::path& path, const std::string& header,
-                           const std::vector<const std::string*>& rows) {
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-        errno = 0;
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
-        out << header << '\n';
-        for (const std::string* row : rows) out << *row << '\n';
-        if (!out.flush()) throw InputError(tmp.string() + ": cannot write (" + os_reason() + ")");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(path.string() + ": cannot replace it (" + ec.message() + ")");
-}
-
-/// The first csv_header(false) fields of a row: what a re-run must reproduce
-/// (allocator_ms, with --timings, is a wall time).
-std::vector<std::string> deterministic_fields(std::string_view row) {
-    auto f = split_csv_record(row, "trial row");
-    const std::size_t n = split_csv_record(csv_header(false)).size();
-    if (f.size() > n) f.resize(n);
-    return f;
-}
-
-/// Re-runs the trials of `rows` (CSV rows of this run, with the lines they are
-/// on) and throws InputError naming the first one that a re-run does not give.
-/// Returns false when `rows` is empty.
-void verify_by_rerun(const std::filesystem::path& path, const ExperimentSettings& settings,
-                     const std::vector<NamedLayout>& layouts, const std::vector<TrialSpec>& all,
-                     const std::map<std::string, std::size_t>& index_of,
-                     const std::vector<std::pair<std::size_t, const std::string*>>& rows, int jobs,
-                     const AllocatorFactory& make_allocator) {
-    if (rows.empty()) return;
-    std::vector<TrialSpec> specs;
-    for (const auto& [line, row] : rows) specs.push_back(all[index_of.at(trial_key(*row))]);
-    std::vector<std::string> again(specs.size());
-    RunCallbacks callbacks;
-    callbacks.on_row = [&](std::size_t i, const TrialRow& r) { again[i] = csv_row(r, false); };
-    run_trials(settings, layouts, specs, jobs, make_allocator, callbacks);
-    const auto names = split_csv_record(csv_header(false));
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-        const auto have = deterministic_fields(*rows[i].second), want = deterministic_fields(again[i]);
-        if (have == want) continue;
-        std::string what;
-        for (std::size_t c = 0; c < want.size() && what.empty(); ++c)
-            if (c >= have.size() || have[c] != want[c])
-                what = names[c] + " " + (c < have.size() ? quoted_excerpt(have[c]) : std::string("missing")) +
-                       " in the file, \"" + want[c] + "\" from a re-run";
-        throw InputError(path.string() + ":" + std::to_string(rows[i].first) + ": trial " + trial_key(*rows[i].second) +
-                         " was changed after hrc wrote it (" + what +
-                         "); restore the file, or start again with --force");
-    }
-}
-
 int experiment(const ExperimentArgs& a) {
     ExperimentSettings settings;
     as_usage([&] {
@@ -393,121 +335,28 @@ int experiment(const ExperimentArgs& a) {
                          "run the experiment again without --resume");
 
     const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
-    std::vector<TrialSpec> all;
+    RunPlan plan;
     as_usage([&] {
-        all = make_trials(settings, layouts);
+        plan = plan_run(settings, layouts, shard, a.timings);
         for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
     });
-    const auto [begin, end] = shard_range(all.size(), shard);
-    RunMeta meta{settings_json(settings, layouts), shard, begin, end, all.size(), a.timings};
-    const std::string header = csv_header(a.timings);
     const std::string allocator_name = a.model.allocator;
     const AllocatorFactory make_allocator = [&] {
         return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator");
     };
 
-    // The rows this run already has (resume) and the trials still to run.
-    std::vector<std::string> kept;
-    std::vector<TrialSpec> todo;
-    std::vector<std::string> keys;  // per shard trial, its key
-    std::map<std::string, std::size_t> index_of;  // key -> index into `all`
-    for (std::size_t i = begin; i < end; ++i) {
-        keys.push_back(trial_key(all[i], layouts[static_cast<std::size_t>(all[i].layout)].name));
-        index_of[keys.back()] = i;
-    }
     if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);  // before --out is created
-    std::ofstream file;
-    std::ostream* out = &std::cout;
-    const std::filesystem::path path = a.out;
-    RowsHash hash;
+    std::optional<RunFileWriter> file;
     if (!a.out.empty()) {
-        // The file is rewritten and renamed on resume and gets a .meta.json
-        // sibling: a device or a directory (say /dev/null) must not be.
-        std::error_code ec;
-        const bool exists = std::filesystem::exists(path, ec);
-        if (exists && !std::filesystem::is_regular_file(path, ec))
-            throw InputError(path.string() + ": --out must be a regular file (or a new one), not a device or directory");
-        if (!a.resume && !a.force) {
-            if (exists)
-                throw InputError(path.string() +
-                                 ": exists; add --resume to finish that run, or --force to replace it");
-            if (std::filesystem::exists(meta_path(path), ec))
-                throw InputError(meta_path(path).string() +
-                                 ": exists (the settings of an earlier run); add --force to replace it");
-        }
-        std::set<std::string> have;
-        if (a.resume && exists) {
-            TrialCsv csv = read_trial_csv(path);
-            check_trial_header(csv.header, header, path.string());
-            const RunMeta old = read_meta(path);
-            const auto settings_of = [](const RunMeta& m) {
-                return std::to_string(m.shard.index) + "/" + std::to_string(m.shard.count);
-            };
-            std::string diff = settings_difference(old.settings, meta.settings);
-            if (diff.empty() && (old.shard.index != shard.index || old.shard.count != shard.count))
-                diff = "--shard: " + settings_of(old) + " in the file, " + settings_of(meta) + " now";
-            if (diff.empty() && old.timings != a.timings)
-                diff = std::string("--timings: ") + (old.timings ? "on" : "off") + " in the file, " +
-                       (a.timings ? "on" : "off") + " now";
-            if (!diff.empty())
-                throw InputError(path.string() + ": was written with other settings (" + diff + ", see " +
-                                 meta_path(path).string() + "); resume with the same options, or choose another --out");
-            for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-                const std::string key = trial_key(csv.rows[r]);
-                const std::string where = path.string() + ":" + std::to_string(csv.lines[r]);
-                if (!index_of.count(key)) throw InputError(where + ": trial " + key + " is not in this run");
-                if (!have.insert(key).second) throw InputError(where + ": trial " + key + " appears twice");
-            }
-            // Rows hrc wrote are unchanged: the checkpointed ones by their
-            // checksum (or, when it differs, a re-run that finds the row), the
-            // few written after the last checkpoint (a crash) by a re-run.
-            if (old.rows > csv.rows.size())
-                throw InputError(path.string() + ": has " + std::to_string(csv.rows.size()) + " rows, but " +
-                                 std::to_string(old.rows) + " were written (see " + meta_path(path).string() +
-                                 "); restore the file, or start again with --force");
-            RowsHash check;
-            for (std::size_t r = 0; r < old.rows; ++r) check.add(csv.rows[r]);
-            std::vector<std::pair<std::size_t, const std::string*>> rerun;
-            const std::size_t from = check.hex() == old.rows_fnv1a ? old.rows : 0;
-            for (std::size_t r = from; r < csv.rows.size(); ++r) rerun.emplace_back(csv.lines[r], &csv.rows[r]);
-            verify_by_rerun(path, settings, layouts, all, index_of, rerun, jobs, make_allocator);
-            if (from == 0 && old.rows > 0 && check.hex() != old.rows_fnv1a)
-                throw InputError(path.string() + ": its rows were changed after hrc wrote them (their checksum differs "
-                                 "from " + meta_path(path).string() + "); restore the file, or start again with --force");
-            kept = std::move(csv.rows);
-            // Rewrite without a torn last row, then append.
-            std::vector<const std::string*> ptrs;
-            for (const auto& row : kept) {
-                ptrs.push_back(&row);
-                hash.add(row);
-            }
-            meta.rows = kept.size();
-            meta.rows_fnv1a = hash.hex();
-            write_meta(path, meta);
-            write_rows_atomically(path, header, ptrs);
+        const std::filesystem::path path = a.out;
+        check_run_file(path, a.resume ? RunFileMode::resume : a.force ? RunFileMode::replace : RunFileMode::create);
+        if (a.resume) plan = plan_resume(path, std::move(plan), settings, layouts, jobs, make_allocator);
+        file.emplace(path, plan);
+        if (plan.resumed)
             std::fprintf(stderr, "hrc experiment: resuming %s: %zu of %zu trials already done, running %zu\n",
-                         path.string().c_str(), kept.size(), keys.size(), keys.size() - kept.size());
-            errno = 0;
-            file.open(path, std::ios::binary | std::ios::app);
-        } else {
-            // The settings first: when they cannot be written, no header-only CSV is left behind.
-            write_meta(path, meta);
-            errno = 0;
-            file.open(path, std::ios::binary | std::ios::trunc);
-            if (file) file << header << '\n' << std::flush;
-            if (!file) {
-                const std::string reason = os_reason();
-                std::filesystem::remove(meta_path(path), ec);
-                throw InputError(path.string() + ": cannot open for writing (" + reason + ")");
-            }
-        }
-        if (!file) throw InputError(path.string() + ": cannot open for writing (" + os_reason() + ")");
-        out = &file;
-        for (std::size_t i = begin; i < end; ++i)
-            if (!have.count(keys[i - begin])) todo.push_back(all[i]);
+                         path.string().c_str(), plan.kept.size(), plan.keys.size(), plan.todo.size());
     } else {
-        std::cout << header << '\n';
-        todo.assign(all.begin() + static_cast<std::ptrdiff_t>(begin), all.begin() + static_cast<std::ptrdiff_t>(end));
+        std::cout << plan.header << '\n';
     }
 
     std::ofstream choices;
@@ -521,70 +370,50 @@ int experiment(const ExperimentArgs& a) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Progress progress(a.progress || isatty(STDERR_FILENO));
-    std::vector<std::string> fresh;
+    std::size_t done = 0;
+    std::vector<std::string> printed;  // the rows written to stdout (no --out)
     RunCallbacks callbacks;
     callbacks.stop = &interrupted;
-    auto last_checkpoint = std::chrono::steady_clock::now();
-    const auto checkpoint = [&] {
-        meta.rows = kept.size() + fresh.size();
-        meta.rows_fnv1a = hash.hex();
-        write_meta(path, meta);
-        last_checkpoint = std::chrono::steady_clock::now();
-    };
     callbacks.on_row = [&](std::size_t, const TrialRow& row) {
-        fresh.push_back(csv_row(row, a.timings));
+        ++done;
+        std::string line = csv_row(row, a.timings);
         if (choices.is_open()) {  // before the trial's row: a row in --out always has its decisions
             const Layout& layout = layouts[static_cast<std::size_t>(row.spec.layout)].layout;
             for (const ChoiceRecord& c : choice_records(layout, row.spec, row.layout_name, row.result.decisions))
                 write_choice_row(choices, c);
             choices.flush();
         }
-        *out << fresh.back() << '\n';
-        out->flush();  // a finished trial is never lost
-        if (a.out.empty()) return;
-        hash.add(fresh.back());
-        // The checksum follows the rows about once a second: a resume after
-        // a crash re-runs only the rows written since.
-        if (std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(1)) checkpoint();
+        if (file) {
+            file->append(std::move(line));
+            return;
+        }
+        std::cout << line << '\n';
+        std::cout.flush();  // a finished trial is never lost
+        printed.push_back(std::move(line));
     };
-    callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
-    run_trials(settings, layouts, todo, jobs, make_allocator, callbacks);
-    progress.update(fresh.size(), todo.size(), true);
-    if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error (" + os_reason() + ")");
+    callbacks.on_progress = [&](std::size_t n, std::size_t total) { progress.update(n, total); };
+    run_trials(settings, layouts, plan.todo, jobs, make_allocator, callbacks);
+    progress.update(done, plan.todo.size(), true);
+    if (file)
+        file->check();
+    else if (!std::cout)
+        throw InputError("stdout: write error (" + os_reason() + ")");
     if (choices.is_open() && !choices) throw InputError(a.choices + ": write error (" + os_reason() + ")");
     if (interrupted.load()) {
-        if (!a.out.empty()) {
-            checkpoint();
+        if (file) {
+            file->checkpoint();
             std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
-                         kept.size() + fresh.size(), keys.size(), a.out.c_str());
+                         file->rows().size(), plan.keys.size(), a.out.c_str());
         } else {
             std::fprintf(stderr,
                          "hrc experiment: interrupted; %zu trials of %zu were written to stdout (a run written with "
                          "--out FILE can be finished with --resume)\n",
-                         fresh.size(), keys.size());
+                         printed.size(), plan.keys.size());
         }
         return 130;
     }
-    std::vector<std::string> rows = kept;
-    rows.insert(rows.end(), fresh.begin(), fresh.end());
-    if (!kept.empty()) {
-        // A resumed run: put the rows in trial order, as an uninterrupted run has them.
-        std::map<std::string, const std::string*> by_key;
-        for (const auto& row : rows) by_key[trial_key(row)] = &row;
-        std::vector<const std::string*> sorted;
-        RowsHash sorted_hash;
-        for (const auto& key : keys) {
-            sorted.push_back(by_key.at(key));
-            sorted_hash.add(*sorted.back());
-        }
-        file.close();
-        hash = sorted_hash;
-        checkpoint();  // the checksum of the sorted rows, before they replace the file
-        write_rows_atomically(path, header, sorted);
-    } else if (!a.out.empty()) {
-        checkpoint();
-    }
-    std::cerr << summary_table(header, rows);
+    if (file) file->finish();
+    std::cerr << summary_table(plan.header, file ? file->rows() : printed);
     return 0;
 }
 
@@ -603,30 +432,7 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
     for (const auto& s : shards)
         if (std::filesystem::equivalent(s, path, ec))
             throw UsageError("--out " + out_path + " is one of the shards");
-    // Into a temporary file first: the shards are read before anything is replaced.
-    const std::filesystem::path tmp = out_path + ".tmp";
-    RunMeta merged;
-    {
-        errno = 0;
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
-        try {
-            merged = merge_shards(shards, out);
-        } catch (...) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            throw;
-        }
-        if (!out.flush()) throw InputError(tmp.string() + ": write error (" + os_reason() + ")");
-    }
-    try {
-        write_meta(path, merged);
-    } catch (...) {
-        std::filesystem::remove(tmp, ec);
-        throw;
-    }
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(out_path + ": cannot write (" + ec.message() + ")");
+    merge_shard_files(shards, path);
 }
 
 }  // namespace

@@ -6,9 +6,11 @@
 
 #include "hrc/experiment.hpp"
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -76,10 +78,98 @@ void check_trial_header(std::string_view header, std::string_view expected, std:
 std::string trial_key(std::string_view row);
 std::string trial_key(const TrialSpec& spec, std::string_view layout_name);
 
+/// Writes a trial CSV (`header`, then `rows`) through a temporary file
+/// renamed over `path`, so that an interruption leaves either the old file or
+/// the new one. Throws InputError with the OS's reason.
+void write_trial_csv(const std::filesystem::path& path, std::string_view header,
+                     const std::vector<std::string>& rows);
+
+// ---------------------------------------------------------------------------
+// Running into a file: what a run (fresh or resumed) has to do, and the file
+// it writes. hrc experiment --out/--resume/--force is a thin caller of these.
+
+/// How a run treats an existing CSV (and its .meta.json).
+enum class RunFileMode {
+    create,   // refuse when either exists
+    replace,  // overwrite them
+    resume,   // finish the run they hold (a missing CSV starts a fresh one)
+};
+
+/// A run of one shard: its trials, the rows its file already has, what remains.
+struct RunPlan {
+    RunMeta meta;                   // settings, shard; rows/rows_fnv1a: the checkpoint of `kept`
+    std::string header;             // csv_header(meta.timings)
+    std::vector<TrialSpec> trials;  // the shard's trials, in trial order
+    std::vector<std::string> keys;  // trial_key of each of `trials`
+    std::vector<std::string> kept;  // rows already in the file (resume), in file order
+    std::vector<TrialSpec> todo;    // the trials not in `kept`, in trial order
+    bool resumed = false;           // the file exists and is being finished (plan_resume)
+};
+
+/// The plan of a fresh run of `shard`: every trial to do. Throws
+/// ParameterError (make_trials) for settings the layouts cannot run.
+RunPlan plan_run(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts, Shard shard,
+                 bool timings);
+
+/// Checks that a run in `mode` may write `csv`: it is a regular file (or
+/// new), and with RunFileMode::create neither it nor its .meta.json exists.
+/// Throws InputError naming the file (the hints name hrc experiment's flags).
+void check_run_file(const std::filesystem::path& csv, RunFileMode mode);
+
+/// Resuming the run in `csv`: `fresh` (plan_run with the same arguments) with
+/// the rows the file has moved to `kept` and its remaining trials in `todo`.
+/// Checks that the file has this hrc's header and was written with the same
+/// settings, shard and timings (its .meta.json), that each row is a trial of
+/// this run, once, and that rows hrc wrote are unchanged: the checkpointed ones
+/// by their checksum, the rest by re-running them (`jobs` threads, allocators
+/// from `make_allocator`; a changed row is named by file, line and column).
+/// A torn last row is dropped. A missing `csv` gives `fresh` unchanged.
+/// Throws InputError naming the file, line, column or setting at fault.
+RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const ExperimentSettings& settings,
+                    const std::vector<NamedLayout>& layouts, int jobs, const AllocatorFactory& make_allocator);
+
+/// The CSV of a run being written, with its .meta.json kept up to date: the
+/// checkpoint follows the rows about once a second, so that a resume after a
+/// crash re-runs only the rows written since.
+class RunFileWriter {
+public:
+    /// Starts the file of `plan`. Without kept rows: the .meta.json first (so
+    /// that no header-only CSV is left when it cannot be written), then the
+    /// header. With kept rows (a resume): the file rewritten with them (a torn
+    /// row dropped), to be appended to. Throws InputError with the OS's reason.
+    RunFileWriter(std::filesystem::path csv, const RunPlan& plan);
+    /// Appends a finished trial's row and flushes it: a finished trial is never lost.
+    void append(std::string row);
+    /// Records the rows written so far in the .meta.json.
+    void checkpoint();
+    /// Throws InputError when a write failed.
+    void check() const;
+    /// After the last trial: a resumed run's rows rewritten in trial order, as
+    /// an uninterrupted run has them, and the final checkpoint.
+    void finish();
+    /// The kept rows, then the appended ones.
+    const std::vector<std::string>& rows() const { return rows_; }
+
+private:
+    std::filesystem::path csv_;
+    RunMeta meta_;
+    std::string header_;
+    std::vector<std::string> keys_;
+    std::size_t kept_ = 0;
+    std::vector<std::string> rows_;
+    RowsHash hash_;
+    std::ofstream file_;
+    std::chrono::steady_clock::time_point last_checkpoint_;
+};
+
 /// Checks that shard files form one complete run (same settings, shards 1..N
 /// each once, every trial once) and writes the merged CSV. Returns the merged
 /// run's meta (shard 1/1). Throws InputError naming the file at fault.
 RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostream& out);
+
+/// merge_shards into the file `out` (through a temporary file: the shards are
+/// read before anything is replaced) and its .meta.json. Returns the meta.
+RunMeta merge_shard_files(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& out);
 
 /// Per robot: trials, mean completion time with a 95% CI, the robot's
 /// uncontested single tasks per trial (the paper's count, docs/model.md §7.1),
