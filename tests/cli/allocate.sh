@@ -2,69 +2,14 @@
 # CLI tests of `hrc allocate` and `hrc layouts check`: the README's worked
 # example, hand-checked layouts, and robustness against malformed input.
 # Usage: bash allocate.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.allocate)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-[[ -x $hrc ]] || { echo "cli.allocate: $hrc is not an executable"; exit 1; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$src"
-
-failures=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-
-# run ARGS...: runs hrc with a 10 s limit; sets rc, out (stdout), err (stderr).
-run() {
-    timeout 10 "$hrc" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-    rc=$?
-    out=$(cat "$tmp/out")
-    err=$(cat "$tmp/err")
-}
-
-# expect CODE PATTERN ARGS...: exit code CODE; for 1, nothing on stdout and
-# stderr one line matching PATTERN (grep -E) (`layouts check`: that line, then
-# the count of failed files); for 2, a message naming PATTERN; for 0, PATTERN
-# matches stdout.
-expect() {
-    local code=$1 pattern=$2
-    shift 2
-    checks=$((checks + 1))
-    run "$@"
-    local what="hrc $*"
-    if ((rc >= 124)); then
-        fail "$what: crashed or hung (exit $rc); stderr: $err"
-        return
-    fi
-    if ((rc != code)); then
-        fail "$what: exit $rc, expected $code; stdout: $out; stderr: $err"
-        return
-    fi
-    case $code in
-    0) grep -Eq -- "$pattern" <<<"$out" || fail "$what: stdout does not match /$pattern/: $out" ;;
-    1)
-        [[ -z $out ]] || fail "$what: printed on stdout: $out"
-        local lines=1
-        [[ $1 == layouts ]] && lines=2
-        [[ $(wc -l <"$tmp/err") -eq $lines ]] || fail "$what: stderr is not $lines line(s): $err"
-        head -1 <<<"$err" | grep -Eaq -- "$pattern" || fail "$what: stderr does not match /$pattern/: $err"
-        ;;
-    *)
-        [[ -n $err ]] || fail "$what: usage error without a message"
-        grep -Eaq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
-        ;;
-    esac
-}
+run_timeout=10
+# `layouts check` fails with one line per bad file, then their count.
+error_lines() { if [[ $1 == layouts ]]; then echo 2; else echo 1; fi; }
 
 # json_field NAME: the raw value of a top-level scalar field of $out.
 json_field() { sed -nE "s/.*\"$1\":(null|-?[0-9.eE+-]+|\"[^\"]*\").*/\\1/p" <<<"$out"; }
-
-# near A B: |A - B| <= 1e-9
-near() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; exit !(d <= 1e-9 && d >= -1e-9) }'; }
 
 # expect_plan MAKESPAN TOTAL ARGS...: an optimal plan with these objectives.
 expect_plan() {
@@ -226,8 +171,8 @@ bad empty_id '{"human":[0,0],"robot":[1,1],"tasks":[{"id":"","type":"single","po
 head -c 200 /dev/urandom >"$tmp/garbage.json"
 expect 1 "$tmp/garbage.json: " allocate "$tmp/garbage.json"
 expect 1 "$tmp/garbage.json: " layouts check "$tmp/garbage.json"
-LC_ALL=C grep -q '[^[:print:]]' "$tmp/err" && fail "allocate garbage.json: the message echoes binary bytes: $(od -c "$tmp/err" | head -3)"
-grep -q 'json.exception' "$tmp/err" && fail "allocate garbage.json: the JSON library's text in the message: $err"
+LC_ALL=C grep -q '[^[:print:]]' "$captured/err" && fail "allocate garbage.json: the message echoes binary bytes: $(od -c "$captured/err" | head -3)"
+grep -q 'json.exception' "$captured/err" && fail "allocate garbage.json: the JSON library's text in the message: $err"
 printf '{"human":[0,0],\n "robot":[1,1]\n  x' >"$tmp/syntax.json"
 expect 1 "$tmp/syntax.json: not valid JSON \(syntax error at line 3, column 3, after " allocate "$tmp/syntax.json"
 head -c 4096 /dev/zero >"$tmp/zeros.json"
@@ -279,5 +224,4 @@ expect 0 'hrc allocate|allocate' --help
 expect 0 'LAYOUT|layout' allocate --help
 expect 0 '^hrc [0-9]+\.[0-9]+\.[0-9]+' --version
 
-echo "cli.allocate: $checks checks, $failures failures"
-((failures == 0))
+finish

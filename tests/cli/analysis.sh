@@ -9,21 +9,10 @@
 # paths relative to the caller.
 # Usage: bash analysis.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.analysis)
 # Needs R with lme4, lmerTest, emmeans, ggplot2, jsonlite: scripts/setup installs them.
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$tmp"
 fixtures="$src/tests/fixtures/analysis"
 analysis="$src/scripts/analysis"
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
 
 if ! command -v Rscript >/dev/null ||
     ! Rscript -e 'for (p in c("lme4", "lmerTest", "emmeans", "ggplot2", "jsonlite")) if (!requireNamespace(p, quietly = TRUE)) quit(status = 1)' 2>/dev/null; then

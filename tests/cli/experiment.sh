@@ -3,20 +3,9 @@
 # output at any --jobs and sharding (also through GNU parallel), no lost rows
 # on SIGINT/SIGTERM and --resume to the uninterrupted result, clear errors.
 # Usage: bash experiment.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.experiment)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$tmp"
 layouts="$src/data/layouts/examples"
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
 
 # --- hrc simulate: one JSON object with the docs/model.md §7.2 measures -----------
 for robot in fixed reactive oracle bayesian; do
@@ -307,14 +296,6 @@ grep -q "interrupted" err.txt && ! grep -q "finish with --resume" err.txt || fai
 ok "messages"
 
 # --- bad input ---------------------------------------------------------------
-expect_error() {
-    local code=$1 pattern=$2
-    shift 2
-    timeout 20 "$hrc" "$@" >/dev/null 2>err.txt
-    local rc=$?
-    [[ $rc == "$code" ]] || fail "hrc $*: exit $rc, expected $code; stderr: $(cat err.txt)"
-    grep -Eq -- "$pattern" err.txt || fail "hrc $*: stderr does not match '$pattern': $(cat err.txt)"
-}
 expect_error 1 "not a directory" experiment --layouts /nonexistent
 mkdir empty && expect_error 1 "no \*.json" experiment --layouts empty
 expect_error 2 "shard" experiment --layouts "$layouts" --shard 3/2
@@ -369,5 +350,4 @@ expect_error 1 "regular file" experiment --layouts "$layouts" --participants 1 -
 [[ -c /dev/null ]] || fail "/dev/null is no longer a device"
 ok "errors"
 
-echo "cli.experiment: $failures failures"
-((failures == 0))
+finish

@@ -4,68 +4,8 @@
 # lambda = inf, stdin, --by participant as JSON Lines and CSV, the default
 # layouts, and exit codes for bad data and usage errors.
 # Usage: bash fit.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.fit)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$src"
-
-failures=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-
-# run ARGS...: runs hrc with a 20 s limit, stdin from $stdin (default
-# /dev/null); sets rc, out (stdout), err (stderr).
-stdin=/dev/null
-run() {
-    timeout 20 "$hrc" "$@" >"$tmp/out" 2>"$tmp/err" <"$stdin"
-    rc=$?
-    out=$(cat "$tmp/out")
-    err=$(cat "$tmp/err")
-}
-
-# expect CODE PATTERN ARGS...: exit code CODE; for 1, exactly one line on stderr
-# matching PATTERN (grep -E) and nothing on stdout; for 0, PATTERN matches stdout.
-expect() {
-    local code=$1 pattern=$2
-    shift 2
-    checks=$((checks + 1))
-    run "$@"
-    local what="hrc $*"
-    if ((rc >= 124)); then
-        fail "$what: crashed or hung (exit $rc); stderr: $err"
-        return
-    fi
-    if ((rc != code)); then
-        fail "$what: exit $rc, expected $code; stdout: ${out:0:300}; stderr: $err"
-        return
-    fi
-    case $code in
-    0) grep -Eq -- "$pattern" <<<"$out" || fail "$what: stdout does not match /$pattern/: ${out:0:300}" ;;
-    1)
-        [[ -z $out ]] || fail "$what: printed on stdout: ${out:0:300}"
-        [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "$what: stderr is not one line: $err"
-        grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
-        ;;
-    *) [[ -n $err ]] || fail "$what: usage error without a message" ;;
-    esac
-}
-
-# check DESCRIPTION COMMAND...: one check that COMMAND succeeds.
-check() {
-    local what=$1
-    shift
-    checks=$((checks + 1))
-    "$@" || fail "$what"
-}
-
-# near A B [TOL]: |A - B| <= TOL (default 1e-9)
-near() { awk -v a="$1" -v b="$2" -v t="${3:-1e-9}" 'BEGIN { d = a - b; exit !(d <= t && d >= -t) }'; }
 
 # A layout with a near (n, distance 1) and a far (f, 2) task from the origin
 # and two at distance 1 (e1, e2).
@@ -185,5 +125,4 @@ expect 2 '' fit "$tmp/hand.csv" --format xml
 expect 2 '' fit "$tmp/hand.csv" "$tmp/hand.csv"
 expect 0 'sees-robot' fit --help
 
-echo "cli.fit: $((checks - failures)) passed, $failures failed"
-((failures == 0))
+finish

@@ -4,20 +4,8 @@
 # parameters that made them; participants who differ; common random numbers;
 # the paper's uncontested counts.
 # Usage: bash humans.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.humans)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$tmp"
-
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
 layouts="$src/data/layouts/paper"
 # column NAME FILE: the 1-based index of a CSV header's column
 column() { head -1 "$2" | tr ',' '\n' | grep -n -x "$1" | cut -d: -f1; }
@@ -113,5 +101,4 @@ awk -F, -v rs="$(column robot_single spread.csv)" -v hs="$(column human_single s
     END { exit bad > 0 }' spread.csv || fail "counts do not add up"
 ok "counts"
 
-echo "cli.humans: $failures failures"
-((failures == 0))
+finish

@@ -3,71 +3,9 @@
 # target at the exact arrival time, trajectory | infer converges to the target,
 # a hand-computed case end to end, and robustness against malformed input.
 # Usage: bash inference.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.inference)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$src"
-
-failures=0
-checks=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-
-# run ARGS...: runs hrc with a 20 s limit, stdin from $stdin (default
-# /dev/null); sets rc, out (stdout), err (stderr).
-stdin=/dev/null
-run() {
-    timeout 20 "$hrc" "$@" >"$tmp/out" 2>"$tmp/err" <"$stdin"
-    rc=$?
-    out=$(cat "$tmp/out")
-    err=$(cat "$tmp/err")
-}
-
-# expect CODE PATTERN ARGS...: exit code CODE; for 1, exactly one line on stderr
-# matching PATTERN (grep -E) and nothing on stdout; for 0, PATTERN matches stdout.
-expect() {
-    local code=$1 pattern=$2
-    shift 2
-    checks=$((checks + 1))
-    run "$@"
-    local what="hrc $*"
-    if ((rc >= 124)); then
-        fail "$what: crashed or hung (exit $rc); stderr: $err"
-        return
-    fi
-    if ((rc != code)); then
-        fail "$what: exit $rc, expected $code; stdout: ${out:0:300}; stderr: $err"
-        return
-    fi
-    case $code in
-    0) grep -Eq -- "$pattern" <<<"$out" || fail "$what: stdout does not match /$pattern/: ${out:0:300}" ;;
-    1)
-        [[ -z $out ]] || fail "$what: printed on stdout: ${out:0:300}"
-        [[ $(wc -l <"$tmp/err") -eq 1 ]] || fail "$what: stderr is not one line: $err"
-        grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
-        ;;
-    *)
-        [[ -n $err ]] || fail "$what: usage error without a message"
-        grep -Eq -- "$pattern" <<<"$err" || fail "$what: stderr does not match /$pattern/: $err"
-        ;;
-    esac
-}
-
-# check CONDITION_DESCRIPTION COMMAND...: one check that COMMAND succeeds.
-check() {
-    local what=$1
-    shift
-    checks=$((checks + 1))
-    "$@" || fail "$what"
-}
-
-# near A B [TOL]: |A - B| <= TOL (default 1e-12)
-near() { awk -v a="$1" -v b="$2" -v t="${3:-1e-12}" 'BEGIN { d = a - b; exit !(d <= t && d >= -t) }'; }
+near_tolerance=1e-12
 
 # rows_sum_to_one FILE: every data row's probability columns (5 .. NF-1) sum to 1.
 rows_sum_to_one() {
@@ -98,7 +36,7 @@ expect 2 '' trajectory $g --to s1 --b 0 --bezier-b 0
 # Curved (default: left, a = 0.25, b = 0.35): the last row is the exact arrival on
 # the target, the same whatever dt.
 expect 0 '' trajectory $g --to s2
-cp "$tmp/out" "$tmp/s2.csv"
+cp "$captured/out" "$tmp/s2.csv"
 last=$(tail -n 1 "$tmp/s2.csv")
 check "trajectory --to s2: ends exactly on s2 ($last)" test "${last#*,}" = "9,5"
 arrival=${last%%,*}
@@ -239,7 +177,7 @@ bad_csv stray_quote 't,x,y\n0,1"5,2\n' ':2: a quote inside the unquoted field'
 bad_csv binary_header '\x01\x02\xfft,x\n' ':1: header "\\x01\\x02\\xfft,x" has no column'
 head -c 300 /dev/urandom >"$tmp/garbage.csv"
 expect 1 "$tmp/garbage.csv" infer $g --trajectory "$tmp/garbage.csv"
-check "infer garbage.csv: no binary bytes in the message" bash -c "! LC_ALL=C grep -q '[^[:print:]]' '$tmp/err'"
+check "infer garbage.csv: no binary bytes in the message" bash -c "! LC_ALL=C grep -q '[^[:print:]]' '$captured/err'"
 expect 1 "$tmp/missing.csv: cannot open the trajectory file \(No such file or directory\)" infer $g --trajectory "$tmp/missing.csv"
 mkdir "$tmp/dir.csv"
 expect 1 "$tmp/dir.csv" infer $g --trajectory "$tmp/dir.csv"
@@ -282,5 +220,4 @@ expect 2 '' trajectory $g --to s1 --dt abc
 expect 0 'trajectory' infer --help
 expect 0 '--side' trajectory --help
 
-echo "cli.inference: $((checks - failures)) passed, $failures failed"
-((failures == 0))
+finish

@@ -4,37 +4,8 @@
 # --count, a small selection byte-identical at any --jobs, the shipped paper
 # stimuli consistent with their selection.json (and not stale), clear errors.
 # Usage: bash layouts.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.layouts)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-[[ -x $hrc ]] || { echo "cli.layouts: $hrc is not an executable"; exit 1; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$tmp"
-
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
-
-# expect_error CODE PATTERN ARGS...: exit CODE, nothing on stdout, and for 1
-# exactly one line on stderr matching PATTERN.
-expect_error() {
-    local code=$1 pattern=$2
-    shift 2
-    timeout 60 "$hrc" "$@" >out.txt 2>err.txt </dev/null
-    local rc=$?
-    if ((rc != code)); then
-        fail "hrc $*: exit $rc, expected $code: $(cat err.txt)"
-    elif ((code == 1)); then
-        [[ -s out.txt ]] && fail "hrc $*: printed on stdout: $(cat out.txt)"
-        [[ $(wc -l <err.txt) -eq 1 ]] || fail "hrc $*: stderr is not one line: $(cat err.txt)"
-        grep -Eq -- "$pattern" err.txt || fail "hrc $*: stderr does not match /$pattern/: $(cat err.txt)"
-    fi
-}
 
 # --- generate: the committed fixture, byte for byte --------------------------
 fixture="$src/tests/fixtures/layouts-generated"
@@ -161,5 +132,4 @@ else
     fail "data/layouts/paper does not exist"
 fi
 
-echo "cli.layouts: $failures failures"
-((failures == 0))
+finish

@@ -5,28 +5,9 @@
 # trace (never a page that shows nothing). The page itself is tested in a
 # browser by tests/browser/replay.test.js.
 # Usage: bash replay.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.replay)
-set -uo pipefail
-
-hrc=$(realpath "$1")
-src=$(realpath "$2")
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "$0")/lib.bash" "$@"
 cd "$tmp"
 layout="$src/data/layouts/paper/candidate-012.json"
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $*"; }
-expect_error() {
-    local code=$1 pattern=$2
-    shift 2
-    timeout 20 "$hrc" "$@" >out.txt 2>err.txt
-    local rc=$?
-    [[ $rc == "$code" ]] || fail "hrc $*: exit $rc, expected $code; stderr: $(cat err.txt)"
-    grep -Eq -- "$pattern" err.txt || fail "hrc $*: stderr does not match '$pattern': $(cat err.txt)"
-}
 no_allocator_ms() { sed 's/,"allocator_ms":[^}]*//'; }
 
 # --- the records -------------------------------------------------------------
@@ -113,5 +94,4 @@ expect_error 2 "--out|--svg" replay t.jsonl
 expect_error 2 "one trace" replay t.jsonl r.jsonl --svg x.svg
 ok "broken traces and bad arguments"
 
-echo "cli.replay: $failures failures"
-((failures == 0))
+finish
