@@ -21,5 +21,8 @@ target_link_libraries(hrc_cli PRIVATE hrc::hrc CLI11::CLI11 nlohmann_json::nlohm
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_cli PRIVATE hrc::glpk)
 endif()
-target_compile_definitions(hrc_cli PRIVATE HRC_VERSION="${PROJECT_VERSION}" HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# The shipped stimuli (stimuli.cpp): a binary in this build tree reads the
+# source tree's data/; any other, <prefix>/share/hrc/layouts/paper.
+target_compile_definitions(hrc_cli PRIVATE HRC_VERSION="${PROJECT_VERSION}" HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                           HRC_BUILD_DIR="${PROJECT_BINARY_DIR}")
 install(TARGETS hrc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -54,11 +54,11 @@ struct AllocateArgs {
     std::string human_first, robot_first;
     std::string human_pos, robot_pos;
     std::vector<std::string> done;
-    double time_limit = 10.0;  // [s]
+    AllocatorOptions options;  // --allocator-time-limit
 };
 
 void run_allocate(const AllocateArgs& args) {
-    auto allocator = make_named_allocator(args.allocator, allocator_options(args.time_limit, "--allocator-time-limit"),
+    auto allocator = make_named_allocator(args.allocator, allocator_options(args.options.time_limit, "--allocator-time-limit"),
                                           "--allocator");
     const Layout layout = load_layout(args.layout);
     // A task id given on the command line that the layout lacks is a usage error.
@@ -176,11 +176,11 @@ void register_allocate(CLI::App& app) {
         ->type_name("ID");
     CLI::Option* time_limit =
         allocate
-            ->add_option("--allocator-time-limit", args->time_limit,
+            ->add_option("--allocator-time-limit", args->options.time_limit,
                          "Per solve [s], in (0, 86400]; when it runs out, the best plan found (status time_limit)")
             ->type_name("SECONDS")
             ->capture_default_str();
-    deprecated_alias(*allocate, "--time-limit", time_limit, args->time_limit)->type_name("SECONDS");
+    deprecated_alias(*allocate, "--time-limit", time_limit, args->options.time_limit)->type_name("SECONDS");
     allocate->footer(
         "Status: optimal (proven lexicographically optimal, and the canonical plan among equally good ones);\n"
         "time_limit (the time limit ran out: the best valid plan found); infeasible (no plan satisfies the\n"

@@ -89,6 +89,13 @@ inline void refuse_overwrite(const std::filesystem::path& path, bool force, std:
     throw InputError(path.string() + ": exists; add --force to replace it" + std::string(hint));
 }
 
+/// The folder of the shipped paper stimuli, for `command` (hrc experiment, hrc
+/// fit) run without --layouts. A binary in its build tree finds the source
+/// tree's data/layouts/paper; any other (installed, or copied elsewhere) finds
+/// <dir of the binary>/../share/hrc/layouts/paper. Throws InputError naming
+/// where it looked when neither is there.
+std::filesystem::path default_stimuli(std::string_view command);
+
 /// Was the option given on the command line?
 inline bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 

@@ -1,6 +1,7 @@
 // `hrc fit`: the human's choice model fitted to a choices CSV (docs/fitting.md).
 // Thin: parse, call the library, print.
 
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include "hrc/choices.hpp"
@@ -31,13 +32,6 @@ struct FitArgs {
     std::string by;
     std::string format = "json";
 };
-
-/// The shipped paper stimuli, as `hrc experiment` finds them by default.
-std::filesystem::path default_layouts() {
-    const std::filesystem::path paper = std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper";
-    if (std::filesystem::is_directory(paper)) return paper;
-    return std::filesystem::path(HRC_DATA_DIR) / "layouts" / "examples";
-}
 
 /// JSON has no infinity: +inf is the string "inf", NaN (no value) is null.
 nlohmann::ordered_json number(double v) {
@@ -135,7 +129,8 @@ void fit(const FitArgs& a) {
     std::vector<Layout> layouts;
     // The choices CSV names a layout by its file stem (docs/model.md §7.8), as
     // the experiment CSV does; the "name" inside the file is only a label.
-    for (auto& named : load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts))) {
+    const std::filesystem::path dir = a.layouts.empty() ? default_stimuli("fit") : std::filesystem::path(a.layouts);
+    for (auto& named : load_layout_dir(dir)) {
         named.layout.name = named.name;
         layouts.push_back(std::move(named.layout));
     }

@@ -9,6 +9,7 @@
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
+#include "hrc/simulation.hpp"
 #include "hrc/trajectory_csv.hpp"
 
 #include <charconv>
@@ -34,7 +35,7 @@ struct TrajectoryOptions {
     std::string to;
     std::string from;  // "X,Y"; empty: the layout's human start
     std::string side = "left";
-    double dt = 0.05;
+    double dt = TrialOptions{}.dt;  // [s] the trials' observation step
     MotionParams motion;
 };
 

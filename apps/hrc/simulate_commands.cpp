@@ -31,71 +31,76 @@
 namespace hrc::cli {
 namespace {
 
-/// Human model and inference options shared by simulate and experiment.
+/// What simulate and experiment run: the library's structs, which the options
+/// bind to (their defaults are the library's).
+struct ModelSettings {
+    HumanModel& human;
+    InferenceParams& inference;
+    TrialOptions& trial;
+    double& allocator_time_limit;  // per solve [s]
+};
+
+/// The human model and inference options shared by simulate and experiment
+/// that are not a field of a library struct.
 struct ModelArgs {
-    std::string human = "sees-robot";
+    std::string human = std::string(to_string(HumanModel{}.kind));
     std::string order;
-    double alpha = 0.9;
-    double beta_choice = 1.05;
-    double avoid_penalty = std::numeric_limits<double>::infinity();
-    double bezier_a = 0.25, bezier_b = 0.35;
     bool straight = false;
-    double dt = 0.05;
-    double time_limit = 1000;
-    std::string allocator = "search";
-    double allocator_time_limit = 10.0;  // per solve [s]
-    InferenceParams inference;
+    std::string allocator = std::string(to_string(TrialSettings{}.allocator));
     // The options, to tell which were given (options that do nothing are refused).
     CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr, *avoid_penalty_opt = nullptr;
     std::vector<CLI::Option*> inference_opts;
 };
 
-void add_model_options(CLI::App& cmd, ModelArgs& m) {
+void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
     cmd.add_option("--human", m.human,
                    "human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is visibly "
                    "moving to; boltzmann is the same chooser blind to the robot")
         ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
         ->capture_default_str();
-    m.avoid_penalty_opt = cmd.add_option("--avoid-penalty", m.avoid_penalty,
+    m.avoid_penalty_opt = cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
                    "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
                    "chosen while another task remains")
         ->capture_default_str();
     m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
     m.alpha_opt =
-        cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
+        cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
     m.beta_choice_opt =
-        cmd.add_option("--beta-choice", m.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
-    cmd.add_option("--bezier-a", m.bezier_a, "human motion: control point along the track")->capture_default_str();
+        cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
+    cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")->capture_default_str();
     CLI::Option* b =
-        cmd.add_option("--bezier-b", m.bezier_b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
+        cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
     cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
-    cmd.add_option("--dt", m.dt, "observation time step [s]")->capture_default_str();
-    CLI::Option* limit = cmd.add_option("--trial-time-limit", m.time_limit, "simulated seconds before a trial fails")
+    cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
+    CLI::Option* limit = cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
                              ->type_name("SECONDS")
                              ->capture_default_str();
-    deprecated_alias(cmd, "--time-limit", limit, m.time_limit);
+    deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
-    cmd.add_option("--allocator-time-limit", m.allocator_time_limit,
+    cmd.add_option("--allocator-time-limit", s.allocator_time_limit,
                    "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found")
         ->type_name("SECONDS")
         ->capture_default_str();
     m.inference_opts = {
-        cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str(),
-        cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str(),
-        cmd.add_option("--utility", m.inference.utility, "inference: goal reward U")->capture_default_str(),
-        cmd.add_option("--cost", m.inference.cost, "inference: running cost c")->capture_default_str(),
-        cmd.add_option("--headings", m.inference.headings, "inference: headings K")
+        cmd.add_option("--beta", s.inference.beta, "inference: rationality beta")->capture_default_str(),
+        cmd.add_option("--gamma", s.inference.gamma, "inference: discount gamma")->capture_default_str(),
+        cmd.add_option("--utility", s.inference.utility, "inference: goal reward U")->capture_default_str(),
+        cmd.add_option("--cost", s.inference.cost, "inference: running cost c")->capture_default_str(),
+        cmd.add_option("--headings", s.inference.headings, "inference: headings K")
             ->check(integer_value)
             ->capture_default_str(),
     };
 }
 
-/// The human model; refuses options that the chosen model would ignore.
-/// `layout`: the single layout of hrc simulate (nullptr: hrc experiment).
-HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::string& layout_file = "") {
-    HumanModel h;
+/// Completes the human model the options were bound to (its kind, --straight,
+/// a scripted order) and validates it with `s`; refuses options that the
+/// chosen model would ignore. `layout`: the single layout of hrc simulate
+/// (nullptr: hrc experiment).
+void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* layout,
+                    const std::string& layout_file = "") {
+    HumanModel& h = s.human;
     as_usage([&] { h.kind = parse_human_kind(m.human); });
     const std::string_view kind = to_string(h.kind);
     if (given(m.order_opt) && h.kind != HumanKind::scripted)
@@ -110,10 +115,7 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
     if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot)
         throw UsageError("--avoid-penalty: only the sees-robot human avoids the robot's target (--human is " +
                          std::string(kind) + "; add --human sees-robot)");
-    h.alpha = m.alpha;
-    h.beta_choice = m.beta_choice;
-    h.avoid_penalty = m.avoid_penalty;
-    h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
+    if (m.straight) h.motion.b = 0;
     if (h.kind == HumanKind::scripted) {
         if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
         if (!layout)
@@ -150,18 +152,17 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
                              "): a scripted human does every task, in the order given");
     }
     as_usage([&] {
-        validate(m.inference);
+        validate(s.inference);
         validate(h.motion);
         if (!(std::isfinite(h.beta_choice) && h.beta_choice >= 0))
             throw ParameterError("--beta-choice " + format_number(h.beta_choice) + " must be finite and >= 0");
         if (!(h.alpha >= 0 && h.alpha <= 1))
             throw ParameterError("--alpha " + format_number(h.alpha) + " must be in [0, 1]");
-        if (!(std::isfinite(m.dt) && m.dt > 0))
-            throw ParameterError("--dt " + format_number(m.dt) + " must be a finite number of seconds > 0");
-        if (!(m.time_limit > 0))
-            throw ParameterError("--trial-time-limit " + format_number(m.time_limit) + " must be > 0 seconds");
+        if (!(std::isfinite(s.trial.dt) && s.trial.dt > 0))
+            throw ParameterError("--dt " + format_number(s.trial.dt) + " must be a finite number of seconds > 0");
+        if (!(s.trial.time_limit > 0))
+            throw ParameterError("--trial-time-limit " + format_number(s.trial.time_limit) + " must be > 0 seconds");
     });
-    return h;
 }
 
 // ---------------------------------------------------------------------------
@@ -170,26 +171,25 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
 struct SimulateArgs {
     std::string layout;
     std::string robot;
-    std::uint64_t seed = 1;
     std::string trace;
     bool force = false;
     std::string choices;
+    TrialSettings settings;  // --seed and the model options
     ModelArgs model;
+    ModelSettings model_settings() {
+        return {settings.human, settings.inference, settings.trial, settings.allocator_options.time_limit};
+    }
 };
 
-void simulate(const SimulateArgs& a) {
+void simulate(SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
-    TrialSettings settings;
+    TrialSettings& settings = a.settings;
     as_usage([&] {
         settings.robot = parse_robot_kind(a.robot);
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
-    settings.seed = a.seed;
-    settings.human = human_model(a.model, &layout, a.layout);
-    settings.inference = a.model.inference;
-    settings.trial.dt = a.model.dt;
-    settings.trial.time_limit = a.model.time_limit;
-    settings.allocator_options = allocator_options(a.model.allocator_time_limit, "--allocator-time-limit");
+    complete_model(a.model, a.model_settings(), &layout, a.layout);
+    settings.allocator_options = allocator_options(settings.allocator_options.time_limit, "--allocator-time-limit");
     if (settings.robot != RobotKind::bayesian)
         for (const CLI::Option* o : a.model.inference_opts)
             if (given(o))
@@ -236,7 +236,7 @@ void simulate(const SimulateArgs& a) {
     if (choices.is_open()) {
         TrialSpec spec;
         spec.robot = settings.robot;
-        spec.seed = a.seed;
+        spec.seed = settings.seed;
         write_choices_header(choices);
         for (const ChoiceRecord& c : choice_records(layout, spec, layout_id, r.decisions)) write_choice_row(choices, c);
         if (!choices.flush()) throw InputError(a.choices + ": write error (" + os_reason() + ")");
@@ -252,9 +252,8 @@ extern "C" void on_signal(int) { interrupted.store(true); }
 
 struct ExperimentArgs {
     std::string layouts;
-    std::string design = "paper";
-    int participants = 196;
-    std::uint64_t seed = 1;
+    std::string design = std::string(to_string(ExperimentSettings{}.design));
+    ExperimentSettings settings;  // --participants, --seed, the spreads and the model options
     int jobs = 0;
     std::string shard = "1/1";
     std::string out;
@@ -263,17 +262,12 @@ struct ExperimentArgs {
     bool force = false;
     bool timings = false;
     bool progress = false;
-    ParticipantSpread spread;
-    bool common_random_numbers = false;
     ModelArgs model;
+    ModelSettings model_settings() {
+        return {settings.human, settings.inference, settings.trial, settings.allocator_time_limit};
+    }
     CLI::Option *beta_choice_spread_opt = nullptr, *bezier_b_spread_opt = nullptr;
 };
-
-std::filesystem::path default_layouts() {
-    const std::filesystem::path paper = std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper";
-    if (std::filesystem::is_directory(paper)) return paper;
-    return std::filesystem::path(HRC_DATA_DIR) / "layouts" / "examples";
-}
 
 class Progress {
 public:
@@ -302,28 +296,21 @@ private:
     std::chrono::steady_clock::time_point start_, last_{};
 };
 
-int experiment(const ExperimentArgs& a) {
-    ExperimentSettings settings;
+int experiment(ExperimentArgs& a) {
+    ExperimentSettings& settings = a.settings;
     as_usage([&] {
         settings.design = parse_design(a.design);
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
-    settings.participants = a.participants;
-    settings.seed = a.seed;
     settings.allocator_time_limit =
-        allocator_options(a.model.allocator_time_limit, "--allocator-time-limit").time_limit;
-    settings.human = human_model(a.model, nullptr);
-    settings.spread = a.spread;
+        allocator_options(settings.allocator_time_limit, "--allocator-time-limit").time_limit;
+    complete_model(a.model, a.model_settings(), nullptr);
     if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
         settings.human.kind != HumanKind::boltzmann)
         throw UsageError("--beta-choice-spread: only the sees-robot and boltzmann humans have beta_choice (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
     if (given(a.bezier_b_spread_opt) && a.model.straight)
         throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
-    settings.common_random_numbers = a.common_random_numbers;
-    settings.inference = a.model.inference;
-    settings.trial.dt = a.model.dt;
-    settings.trial.time_limit = a.model.time_limit;
     Shard shard;
     as_usage([&] { shard = parse_shard(a.shard); });
     if (a.resume && a.out.empty()) throw UsageError("--resume needs --out FILE.csv (a run on stdout cannot be resumed)");
@@ -334,7 +321,8 @@ int experiment(const ExperimentArgs& a) {
         throw UsageError("--choices cannot be resumed (the finished trials' decisions are not in --out): "
                          "run the experiment again without --resume");
 
-    const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
+    const auto layouts =
+        load_layout_dir(a.layouts.empty() ? default_stimuli("experiment") : std::filesystem::path(a.layouts));
     RunPlan plan;
     as_usage([&] {
         plan = plan_run(settings, layouts, shard, a.timings);
@@ -444,7 +432,7 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--robot", sim_args->robot, "robot policy")
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
-    sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
+    sim->add_option("--seed", sim_args->settings.seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
         ->check(seed_value)
         ->capture_default_str();
     sim->add_option("--trace", sim_args->trace,
@@ -453,7 +441,7 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--choices", sim_args->choices,
                     "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
     sim->add_flag("--force", sim_args->force, "replace an existing --trace or --choices file");
-    add_model_options(*sim, sim_args->model);
+    add_model_options(*sim, sim_args->model, sim_args->model_settings());
     sim->callback([sim_args] { simulate(*sim_args); });
 
     auto ex_args = std::make_shared<ExperimentArgs>();
@@ -462,11 +450,11 @@ void register_simulation(CLI::App& app) {
     ex->add_option("--design", ex_args->design, "paper or all")
         ->check(CLI::IsMember({"paper", "all"}))
         ->capture_default_str();
-    ex->add_option("--participants", ex_args->participants, "simulated participants")
+    ex->add_option("--participants", ex_args->settings.participants, "simulated participants")
         ->check(integer_value)
         ->check(CLI::Range(1, 10000000))
         ->capture_default_str();
-    ex->add_option("--seed", ex_args->seed, "experiment seed, 0 .. 2^53-1")->check(seed_value)->capture_default_str();
+    ex->add_option("--seed", ex_args->settings.seed, "experiment seed, 0 .. 2^53-1")->check(seed_value)->capture_default_str();
     ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
         ->check(integer_value)
         ->check(CLI::Range(1, 4096));
@@ -479,18 +467,18 @@ void register_simulation(CLI::App& app) {
                    "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
-    ex_args->beta_choice_spread_opt = ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,
+    ex_args->beta_choice_spread_opt = ex->add_option("--beta-choice-spread", ex_args->settings.spread.beta_choice,
                    "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
                    "(docs/model.md §8.4; 0: all alike)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
-    ex_args->bezier_b_spread_opt = ex->add_option("--bezier-b-spread", ex_args->spread.bezier_b,
+    ex_args->bezier_b_spread_opt = ex->add_option("--bezier-b-spread", ex_args->settings.spread.bezier_b,
                    "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
         ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
-    ex->add_flag("--common-random-numbers", ex_args->common_random_numbers,
+    ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
-    add_model_options(*ex, ex_args->model);
+    add_model_options(*ex, ex_args->model, ex_args->model_settings());
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);
         if (rc != 0) throw Exit{rc};
