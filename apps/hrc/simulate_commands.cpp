@@ -255,7 +255,7 @@ struct ExperimentArgs {
     std::string design = std::string(to_string(ExperimentSettings{}.design));
     ExperimentSettings settings;  // --participants, --seed, the spreads and the model options
     int jobs = 0;
-    std::string shard = "1/1";
+    std::string shard = std::to_string(Shard{}.index) + "/" + std::to_string(Shard{}.count);  // all trials
     std::string out;
     std::string choices;
     bool resume = false;
