@@ -471,8 +471,7 @@ void verify_by_rerun(const std::filesystem::path& path, const ExperimentSettings
 
 }  // namespace
 
-void write_trial_csv(const std::filesystem::path& path, std::string_view header,
-                     const std::vector<std::string>& rows) {
+void write_trial_csv(const std::filesystem::path& path, std::string_view header, const std::vector<std::string>& rows) {
     std::vector<const std::string*> ptrs;
     ptrs.reserve(rows.size());
     for (const auto& row : rows) ptrs.push_back(&row);
@@ -504,7 +503,8 @@ void check_run_file(const std::filesystem::path& csv, RunFileMode mode) {
     if (mode != RunFileMode::create) return;
     if (exists) throw InputError(csv.string() + ": exists; add --resume to finish that run, or --force to replace it");
     if (std::filesystem::exists(meta_path(csv), ec))
-        throw InputError(meta_path(csv).string() + ": exists (the settings of an earlier run); add --force to replace it");
+        throw InputError(meta_path(csv).string() +
+                         ": exists (the settings of an earlier run); add --force to replace it");
 }
 
 RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const ExperimentSettings& settings,
@@ -542,8 +542,8 @@ RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const Exper
     // (or, when it differs, a re-run that finds the row), the few written
     // after the last checkpoint (a crash) by a re-run.
     if (old.rows > file.rows.size())
-        throw InputError(name + ": has " + std::to_string(file.rows.size()) + " rows, but " +
-                         std::to_string(old.rows) + " were written (see " + meta_path(csv).string() +
+        throw InputError(name + ": has " + std::to_string(file.rows.size()) + " rows, but " + std::to_string(old.rows) +
+                         " were written (see " + meta_path(csv).string() +
                          "); restore the file, or start again with --force");
     RowsHash check;
     for (std::size_t r = 0; r < old.rows; ++r) check.add(file.rows[r]);
@@ -567,7 +567,11 @@ RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const Exper
 }
 
 RunFileWriter::RunFileWriter(std::filesystem::path csv, const RunPlan& plan)
-    : csv_(std::move(csv)), meta_(plan.meta), header_(plan.header), keys_(plan.keys), kept_(plan.kept.size()),
+    : csv_(std::move(csv)),
+      meta_(plan.meta),
+      header_(plan.header),
+      keys_(plan.keys),
+      kept_(plan.kept.size()),
       rows_(plan.kept) {
     for (const auto& row : rows_) hash_.add(row);
     meta_.rows = rows_.size();

@@ -112,7 +112,8 @@ TEST_CASE("plan_run: a shard's trials in trial order, all to do", "[run_files]")
     REQUIRE(p.todo.size() == p.trials.size());
     for (std::size_t i = 0; i < p.trials.size(); ++i) {
         CHECK(p.trials[i].seed == all[begin + i].seed);
-        CHECK(p.keys[i] == trial_key(all[begin + i], run.layouts[static_cast<std::size_t>(all[begin + i].layout)].name));
+        CHECK(p.keys[i] ==
+              trial_key(all[begin + i], run.layouts[static_cast<std::size_t>(all[begin + i].layout)].name));
     }
     CHECK(p.meta.begin == begin);
     CHECK(p.meta.end == end);
@@ -264,8 +265,10 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
         CHECK_THAT(error_of([&] { run.resume(csv, {1, 2}); }), Contains("--shard: 1/1 in the file, 1/2 now"));
     }
     SECTION("timings") {
-        CHECK_THAT(error_of([&] { plan_resume(csv, plan_run(run.settings, run.layouts, {}, true), run.settings,
-                                              run.layouts, 1, run.make_allocator); }),
+        CHECK_THAT(error_of([&] {
+                       plan_resume(csv, plan_run(run.settings, run.layouts, {}, true), run.settings, run.layouts, 1,
+                                   run.make_allocator);
+                   }),
                    Contains("its header differs"));  // the header has one more column, before the setting
     }
     SECTION("no settings file") {
@@ -297,8 +300,9 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
             changed += (i ? "," : "") + csv_quote(i == c ? "99.5" : fields[i]);
         rows[2] = changed;
         put(csv, joined(header, rows));
-        CHECK_THAT(resume_error(), Contains(name + ":4: trial") &&
-                                       Contains("was changed after hrc wrote it (completion_time \"99.5\" in the file"));
+        CHECK_THAT(resume_error(),
+                   Contains(name + ":4: trial") &&
+                       Contains("was changed after hrc wrote it (completion_time \"99.5\" in the file"));
     }
     SECTION("a row changed where only the checksum can tell") {
         // The allocator_ms column of a --timings run is a wall time, not re-run:
@@ -328,8 +332,9 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
         REQUIRE(bad.ends_with(",ok"));  // status is the last column
         bad.replace(bad.size() - 3, 3, ",failed");
         put(u, joined(header, {rows[0], bad, rows[2]}));
-        CHECK_THAT(error_of([&] { run.resume(u); }),
-                   Contains(u.string() + ":3: trial") && Contains("(status \"failed\" in the file, \"ok\" from a re-run)"));
+        CHECK_THAT(
+            error_of([&] { run.resume(u); }),
+            Contains(u.string() + ":3: trial") && Contains("(status \"failed\" in the file, \"ok\" from a re-run)"));
     }
     SECTION("malformed settings file") {
         put(meta_path(csv), meta.substr(0, meta.size() / 2));

@@ -58,8 +58,8 @@ struct AllocateArgs {
 };
 
 void run_allocate(const AllocateArgs& args) {
-    auto allocator = make_named_allocator(args.allocator, allocator_options(args.options.time_limit, "--allocator-time-limit"),
-                                          "--allocator");
+    auto allocator = make_named_allocator(
+        args.allocator, allocator_options(args.options.time_limit, "--allocator-time-limit"), "--allocator");
     const Layout layout = load_layout(args.layout);
     // A task id given on the command line that the layout lacks is a usage error.
     const auto option_task = [&](const std::string& id, const char* option) {

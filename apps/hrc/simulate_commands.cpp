@@ -17,14 +17,13 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -58,23 +57,26 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
                    "moving to; boltzmann is the same chooser blind to the robot")
         ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
         ->capture_default_str();
-    m.avoid_penalty_opt = cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
-                   "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
-                   "chosen while another task remains")
-        ->capture_default_str();
+    m.avoid_penalty_opt =
+        cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
+                       "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
+                       "chosen while another task remains")
+            ->capture_default_str();
     m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
-    m.alpha_opt =
-        cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
-    m.beta_choice_opt =
-        cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
-    cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")->capture_default_str();
-    CLI::Option* b =
-        cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
+    m.alpha_opt = cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")
+                      ->capture_default_str();
+    m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]")
+                            ->capture_default_str();
+    cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
+        ->capture_default_str();
+    CLI::Option* b = cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")
+                         ->capture_default_str();
     cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
     cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
-    CLI::Option* limit = cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
-                             ->type_name("SECONDS")
-                             ->capture_default_str();
+    CLI::Option* limit =
+        cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
+            ->type_name("SECONDS")
+            ->capture_default_str();
     deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
@@ -432,7 +434,8 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--robot", sim_args->robot, "robot policy")
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
-    sim->add_option("--seed", sim_args->settings.seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
+    sim->add_option("--seed", sim_args->settings.seed,
+                    "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
         ->check(seed_value)
         ->capture_default_str();
     sim->add_option("--trace", sim_args->trace,
@@ -454,7 +457,9 @@ void register_simulation(CLI::App& app) {
         ->check(integer_value)
         ->check(CLI::Range(1, 10000000))
         ->capture_default_str();
-    ex->add_option("--seed", ex_args->settings.seed, "experiment seed, 0 .. 2^53-1")->check(seed_value)->capture_default_str();
+    ex->add_option("--seed", ex_args->settings.seed, "experiment seed, 0 .. 2^53-1")
+        ->check(seed_value)
+        ->capture_default_str();
     ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
         ->check(integer_value)
         ->check(CLI::Range(1, 4096));
@@ -467,15 +472,17 @@ void register_simulation(CLI::App& app) {
                    "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
-    ex_args->beta_choice_spread_opt = ex->add_option("--beta-choice-spread", ex_args->settings.spread.beta_choice,
-                   "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
-                   "(docs/model.md §8.4; 0: all alike)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    ex_args->bezier_b_spread_opt = ex->add_option("--bezier-b-spread", ex_args->settings.spread.bezier_b,
-                   "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
+    ex_args->beta_choice_spread_opt =
+        ex->add_option("--beta-choice-spread", ex_args->settings.spread.beta_choice,
+                       "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
+                       "(docs/model.md §8.4; 0: all alike)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    ex_args->bezier_b_spread_opt =
+        ex->add_option("--bezier-b-spread", ex_args->settings.spread.bezier_b,
+                       "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
     ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
     add_model_options(*ex, ex_args->model, ex_args->model_settings());

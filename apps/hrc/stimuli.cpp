@@ -41,7 +41,8 @@ fs::path default_stimuli(std::string_view command) {
     }
     // An installed hrc: <prefix>/bin/hrc, the stimuli in <prefix>/share/hrc/layouts/paper.
     if (!exe.empty()) {
-        const fs::path installed = (exe.parent_path() / ".." / "share" / "hrc" / "layouts" / "paper").lexically_normal();
+        const fs::path installed =
+            (exe.parent_path() / ".." / "share" / "hrc" / "layouts" / "paper").lexically_normal();
         if (fs::is_directory(installed, ec)) return installed;
         looked.push_back(installed);
     }

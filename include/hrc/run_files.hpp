@@ -81,8 +81,7 @@ std::string trial_key(const TrialSpec& spec, std::string_view layout_name);
 /// Writes a trial CSV (`header`, then `rows`) through a temporary file
 /// renamed over `path`, so that an interruption leaves either the old file or
 /// the new one. Throws InputError with the OS's reason.
-void write_trial_csv(const std::filesystem::path& path, std::string_view header,
-                     const std::vector<std::string>& rows);
+void write_trial_csv(const std::filesystem::path& path, std::string_view header, const std::vector<std::string>& rows);
 
 // ---------------------------------------------------------------------------
 // Running into a file: what a run (fresh or resumed) has to do, and the file
