@@ -20,86 +20,92 @@
 
 #include <atomic>
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <limits>
-#include <map>
-#include <set>
+#include <optional>
 #include <sstream>
 
 namespace hrc::cli {
 namespace {
 
-/// Human model and inference options shared by simulate and experiment.
+/// What simulate and experiment run: the library's structs, which the options
+/// bind to (their defaults are the library's).
+struct ModelSettings {
+    HumanModel& human;
+    InferenceParams& inference;
+    TrialOptions& trial;
+    double& allocator_time_limit;  // per solve [s]
+};
+
+/// The human model and inference options shared by simulate and experiment
+/// that are not a field of a library struct.
 struct ModelArgs {
-    std::string human = "sees-robot";
+    std::string human = std::string(to_string(HumanModel{}.kind));
     std::string order;
-    double alpha = 0.9;
-    double beta_choice = 1.05;
-    double avoid_penalty = std::numeric_limits<double>::infinity();
-    double bezier_a = 0.25, bezier_b = 0.35;
     bool straight = false;
-    double dt = 0.05;
-    double time_limit = 1000;
-    std::string allocator = "search";
-    double allocator_time_limit = 10.0;  // per solve [s]
-    InferenceParams inference;
+    std::string allocator = std::string(to_string(TrialSettings{}.allocator));
     // The options, to tell which were given (options that do nothing are refused).
     CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr, *avoid_penalty_opt = nullptr;
     std::vector<CLI::Option*> inference_opts;
 };
 
-void add_model_options(CLI::App& cmd, ModelArgs& m) {
+void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
     cmd.add_option("--human", m.human,
                    "human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is visibly "
                    "moving to; boltzmann is the same chooser blind to the robot")
         ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
         ->capture_default_str();
-    m.avoid_penalty_opt = cmd.add_option("--avoid-penalty", m.avoid_penalty,
-                   "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
-                   "chosen while another task remains")
-        ->capture_default_str();
+    m.avoid_penalty_opt =
+        cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
+                       "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
+                       "chosen while another task remains")
+            ->capture_default_str();
     m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
-    m.alpha_opt =
-        cmd.add_option("--alpha", m.alpha, "epsilon human: probability of the optimal choice")->capture_default_str();
-    m.beta_choice_opt =
-        cmd.add_option("--beta-choice", m.beta_choice, "Boltzmann human: beta_choice [1/units]")->capture_default_str();
-    cmd.add_option("--bezier-a", m.bezier_a, "human motion: control point along the track")->capture_default_str();
-    CLI::Option* b =
-        cmd.add_option("--bezier-b", m.bezier_b, "human motion: sideways deviation (0 = straight)")->capture_default_str();
+    m.alpha_opt = cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")
+                      ->capture_default_str();
+    m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]")
+                            ->capture_default_str();
+    cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
+        ->capture_default_str();
+    CLI::Option* b = cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")
+                         ->capture_default_str();
     cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
-    cmd.add_option("--dt", m.dt, "observation time step [s]")->capture_default_str();
-    CLI::Option* limit = cmd.add_option("--trial-time-limit", m.time_limit, "simulated seconds before a trial fails")
-                             ->type_name("SECONDS")
-                             ->capture_default_str();
-    deprecated_alias(cmd, "--time-limit", limit, m.time_limit);
+    cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
+    CLI::Option* limit =
+        cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
+            ->type_name("SECONDS")
+            ->capture_default_str();
+    deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
-    cmd.add_option("--allocator-time-limit", m.allocator_time_limit,
+    cmd.add_option("--allocator-time-limit", s.allocator_time_limit,
                    "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found")
         ->type_name("SECONDS")
         ->capture_default_str();
     m.inference_opts = {
-        cmd.add_option("--beta", m.inference.beta, "inference: rationality beta")->capture_default_str(),
-        cmd.add_option("--gamma", m.inference.gamma, "inference: discount gamma")->capture_default_str(),
-        cmd.add_option("--utility", m.inference.utility, "inference: goal reward U")->capture_default_str(),
-        cmd.add_option("--cost", m.inference.cost, "inference: running cost c")->capture_default_str(),
-        cmd.add_option("--headings", m.inference.headings, "inference: headings K")
+        cmd.add_option("--beta", s.inference.beta, "inference: rationality beta")->capture_default_str(),
+        cmd.add_option("--gamma", s.inference.gamma, "inference: discount gamma")->capture_default_str(),
+        cmd.add_option("--utility", s.inference.utility, "inference: goal reward U")->capture_default_str(),
+        cmd.add_option("--cost", s.inference.cost, "inference: running cost c")->capture_default_str(),
+        cmd.add_option("--headings", s.inference.headings, "inference: headings K")
             ->check(integer_value)
             ->capture_default_str(),
     };
 }
 
-/// The human model; refuses options that the chosen model would ignore.
-/// `layout`: the single layout of hrc simulate (nullptr: hrc experiment).
-HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::string& layout_file = "") {
-    HumanModel h;
+/// Completes the human model the options were bound to (its kind, --straight,
+/// a scripted order) and validates it with `s`; refuses options that the
+/// chosen model would ignore. `layout`: the single layout of hrc simulate
+/// (nullptr: hrc experiment).
+void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* layout,
+                    const std::string& layout_file = "") {
+    HumanModel& h = s.human;
     as_usage([&] { h.kind = parse_human_kind(m.human); });
     const std::string_view kind = to_string(h.kind);
     if (given(m.order_opt) && h.kind != HumanKind::scripted)
@@ -114,10 +120,7 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
     if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot)
         throw UsageError("--avoid-penalty: only the sees-robot human avoids the robot's target (--human is " +
                          std::string(kind) + "; add --human sees-robot)");
-    h.alpha = m.alpha;
-    h.beta_choice = m.beta_choice;
-    h.avoid_penalty = m.avoid_penalty;
-    h.motion = {m.bezier_a, m.straight ? 0.0 : m.bezier_b};
+    if (m.straight) h.motion.b = 0;
     if (h.kind == HumanKind::scripted) {
         if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
         if (!layout)
@@ -154,18 +157,17 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
                              "): a scripted human does every task, in the order given");
     }
     as_usage([&] {
-        validate(m.inference);
+        validate(s.inference);
         validate(h.motion);
         if (!(std::isfinite(h.beta_choice) && h.beta_choice >= 0))
             throw ParameterError("--beta-choice " + format_number(h.beta_choice) + " must be finite and >= 0");
         if (!(h.alpha >= 0 && h.alpha <= 1))
             throw ParameterError("--alpha " + format_number(h.alpha) + " must be in [0, 1]");
-        if (!(std::isfinite(m.dt) && m.dt > 0))
-            throw ParameterError("--dt " + format_number(m.dt) + " must be a finite number of seconds > 0");
-        if (!(m.time_limit > 0))
-            throw ParameterError("--trial-time-limit " + format_number(m.time_limit) + " must be > 0 seconds");
+        if (!(std::isfinite(s.trial.dt) && s.trial.dt > 0))
+            throw ParameterError("--dt " + format_number(s.trial.dt) + " must be a finite number of seconds > 0");
+        if (!(s.trial.time_limit > 0))
+            throw ParameterError("--trial-time-limit " + format_number(s.trial.time_limit) + " must be > 0 seconds");
     });
-    return h;
 }
 
 // ---------------------------------------------------------------------------
@@ -174,26 +176,25 @@ HumanModel human_model(const ModelArgs& m, const Layout* layout, const std::stri
 struct SimulateArgs {
     std::string layout;
     std::string robot;
-    std::uint64_t seed = 1;
     std::string trace;
     bool force = false;
     std::string choices;
+    TrialSettings settings;  // --seed and the model options
     ModelArgs model;
+    ModelSettings model_settings() {
+        return {settings.human, settings.inference, settings.trial, settings.allocator_options.time_limit};
+    }
 };
 
-void simulate(const SimulateArgs& a) {
+void simulate(SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
-    TrialSettings settings;
+    TrialSettings& settings = a.settings;
     as_usage([&] {
         settings.robot = parse_robot_kind(a.robot);
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
-    settings.seed = a.seed;
-    settings.human = human_model(a.model, &layout, a.layout);
-    settings.inference = a.model.inference;
-    settings.trial.dt = a.model.dt;
-    settings.trial.time_limit = a.model.time_limit;
-    settings.allocator_options = allocator_options(a.model.allocator_time_limit, "--allocator-time-limit");
+    complete_model(a.model, a.model_settings(), &layout, a.layout);
+    settings.allocator_options = allocator_options(settings.allocator_options.time_limit, "--allocator-time-limit");
     if (settings.robot != RobotKind::bayesian)
         for (const CLI::Option* o : a.model.inference_opts)
             if (given(o))
@@ -241,7 +242,7 @@ void simulate(const SimulateArgs& a) {
     if (choices.is_open()) {
         TrialSpec spec;
         spec.robot = settings.robot;
-        spec.seed = a.seed;
+        spec.seed = settings.seed;
         write_choices_header(choices);
         for (const ChoiceRecord& c : choice_records(layout, spec, layout_id, r.decisions)) write_choice_row(choices, c);
         if (!choices.flush()) throw InputError(a.choices + ": write error (" + os_reason() + ")");
@@ -257,28 +258,22 @@ extern "C" void on_signal(int) { interrupted.store(true); }
 
 struct ExperimentArgs {
     std::string layouts;
-    std::string design = "paper";
-    int participants = 196;
-    std::uint64_t seed = 1;
+    std::string design = std::string(to_string(ExperimentSettings{}.design));
+    ExperimentSettings settings;  // --participants, --seed, the spreads and the model options
     int jobs = 0;
-    std::string shard = "1/1";
+    std::string shard = std::to_string(Shard{}.index) + "/" + std::to_string(Shard{}.count);  // all trials
     std::string out;
     std::string choices;
     bool resume = false;
     bool force = false;
     bool timings = false;
     bool progress = false;
-    ParticipantSpread spread;
-    bool common_random_numbers = false;
     ModelArgs model;
+    ModelSettings model_settings() {
+        return {settings.human, settings.inference, settings.trial, settings.allocator_time_limit};
+    }
     CLI::Option *beta_choice_spread_opt = nullptr, *bezier_b_spread_opt = nullptr;
 };
-
-std::filesystem::path default_layouts() {
-    const std::filesystem::path paper = std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper";
-    if (std::filesystem::is_directory(paper)) return paper;
-    return std::filesystem::path(HRC_DATA_DIR) / "layouts" / "examples";
-}
 
 class Progress {
 public:
@@ -307,85 +302,21 @@ private:
     std::chrono::steady_clock::time_point start_, last_{};
 };
 
-/// Writes `header` and `rows` to `path` through a temporary file renamed over
-/// it, so that an interruption leaves either the old file or the new one.
-void write_rows_atomically(const std::filesystem::path& path, const std::string& header,
-                           const std::vector<const std::string*>& rows) {
-    const std::filesystem::path tmp = path.string() + ".tmp";
-    {
-        errno = 0;
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
-        out << header << '\n';
-        for (const std::string* row : rows) out << *row << '\n';
-        if (!out.flush()) throw InputError(tmp.string() + ": cannot write (" + os_reason() + ")");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(path.string() + ": cannot replace it (" + ec.message() + ")");
-}
-
-/// The first csv_header(false) fields of a row: what a re-run must reproduce
-/// (allocator_ms, with --timings, is a wall time).
-std::vector<std::string> deterministic_fields(std::string_view row) {
-    auto f = split_csv_record(row, "trial row");
-    const std::size_t n = split_csv_record(csv_header(false)).size();
-    if (f.size() > n) f.resize(n);
-    return f;
-}
-
-/// Re-runs the trials of `rows` (CSV rows of this run, with the lines they are
-/// on) and throws InputError naming the first one that a re-run does not give.
-/// Returns false when `rows` is empty.
-void verify_by_rerun(const std::filesystem::path& path, const ExperimentSettings& settings,
-                     const std::vector<NamedLayout>& layouts, const std::vector<TrialSpec>& all,
-                     const std::map<std::string, std::size_t>& index_of,
-                     const std::vector<std::pair<std::size_t, const std::string*>>& rows, int jobs,
-                     const AllocatorFactory& make_allocator) {
-    if (rows.empty()) return;
-    std::vector<TrialSpec> specs;
-    for (const auto& [line, row] : rows) specs.push_back(all[index_of.at(trial_key(*row))]);
-    std::vector<std::string> again(specs.size());
-    RunCallbacks callbacks;
-    callbacks.on_row = [&](std::size_t i, const TrialRow& r) { again[i] = csv_row(r, false); };
-    run_trials(settings, layouts, specs, jobs, make_allocator, callbacks);
-    const auto names = split_csv_record(csv_header(false));
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-        const auto have = deterministic_fields(*rows[i].second), want = deterministic_fields(again[i]);
-        if (have == want) continue;
-        std::string what;
-        for (std::size_t c = 0; c < want.size() && what.empty(); ++c)
-            if (c >= have.size() || have[c] != want[c])
-                what = names[c] + " " + (c < have.size() ? quoted_excerpt(have[c]) : std::string("missing")) +
-                       " in the file, \"" + want[c] + "\" from a re-run";
-        throw InputError(path.string() + ":" + std::to_string(rows[i].first) + ": trial " + trial_key(*rows[i].second) +
-                         " was changed after hrc wrote it (" + what +
-                         "); restore the file, or start again with --force");
-    }
-}
-
-int experiment(const ExperimentArgs& a) {
-    ExperimentSettings settings;
+int experiment(ExperimentArgs& a) {
+    ExperimentSettings& settings = a.settings;
     as_usage([&] {
         settings.design = parse_design(a.design);
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
-    settings.participants = a.participants;
-    settings.seed = a.seed;
     settings.allocator_time_limit =
-        allocator_options(a.model.allocator_time_limit, "--allocator-time-limit").time_limit;
-    settings.human = human_model(a.model, nullptr);
-    settings.spread = a.spread;
+        allocator_options(settings.allocator_time_limit, "--allocator-time-limit").time_limit;
+    complete_model(a.model, a.model_settings(), nullptr);
     if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
         settings.human.kind != HumanKind::boltzmann)
         throw UsageError("--beta-choice-spread: only the sees-robot and boltzmann humans have beta_choice (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
     if (given(a.bezier_b_spread_opt) && a.model.straight)
         throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
-    settings.common_random_numbers = a.common_random_numbers;
-    settings.inference = a.model.inference;
-    settings.trial.dt = a.model.dt;
-    settings.trial.time_limit = a.model.time_limit;
     Shard shard;
     as_usage([&] { shard = parse_shard(a.shard); });
     if (a.resume && a.out.empty()) throw UsageError("--resume needs --out FILE.csv (a run on stdout cannot be resumed)");
@@ -396,122 +327,30 @@ int experiment(const ExperimentArgs& a) {
         throw UsageError("--choices cannot be resumed (the finished trials' decisions are not in --out): "
                          "run the experiment again without --resume");
 
-    const auto layouts = load_layout_dir(a.layouts.empty() ? default_layouts() : std::filesystem::path(a.layouts));
-    std::vector<TrialSpec> all;
+    const auto layouts =
+        load_layout_dir(a.layouts.empty() ? default_stimuli("experiment") : std::filesystem::path(a.layouts));
+    RunPlan plan;
     as_usage([&] {
-        all = make_trials(settings, layouts);
+        plan = plan_run(settings, layouts, shard, a.timings);
         for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
     });
-    const auto [begin, end] = shard_range(all.size(), shard);
-    RunMeta meta{settings_json(settings, layouts), shard, begin, end, all.size(), a.timings};
-    const std::string header = csv_header(a.timings);
     const std::string allocator_name = a.model.allocator;
     const AllocatorFactory make_allocator = [&] {
         return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator");
     };
 
-    // The rows this run already has (resume) and the trials still to run.
-    std::vector<std::string> kept;
-    std::vector<TrialSpec> todo;
-    std::vector<std::string> keys;  // per shard trial, its key
-    std::map<std::string, std::size_t> index_of;  // key -> index into `all`
-    for (std::size_t i = begin; i < end; ++i) {
-        keys.push_back(trial_key(all[i], layouts[static_cast<std::size_t>(all[i].layout)].name));
-        index_of[keys.back()] = i;
-    }
     if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);  // before --out is created
-    std::ofstream file;
-    std::ostream* out = &std::cout;
-    const std::filesystem::path path = a.out;
-    RowsHash hash;
+    std::optional<RunFileWriter> file;
     if (!a.out.empty()) {
-        // The file is rewritten and renamed on resume and gets a .meta.json
-        // sibling: a device or a directory (say /dev/null) must not be.
-        std::error_code ec;
-        const bool exists = std::filesystem::exists(path, ec);
-        if (exists && !std::filesystem::is_regular_file(path, ec))
-            throw InputError(path.string() + ": --out must be a regular file (or a new one), not a device or directory");
-        if (!a.resume && !a.force) {
-            if (exists)
-                throw InputError(path.string() +
-                                 ": exists; add --resume to finish that run, or --force to replace it");
-            if (std::filesystem::exists(meta_path(path), ec))
-                throw InputError(meta_path(path).string() +
-                                 ": exists (the settings of an earlier run); add --force to replace it");
-        }
-        std::set<std::string> have;
-        if (a.resume && exists) {
-            TrialCsv csv = read_trial_csv(path);
-            check_trial_header(csv.header, header, path.string());
-            const RunMeta old = read_meta(path);
-            const auto settings_of = [](const RunMeta& m) {
-                return std::to_string(m.shard.index) + "/" + std::to_string(m.shard.count);
-            };
-            std::string diff = settings_difference(old.settings, meta.settings);
-            if (diff.empty() && (old.shard.index != shard.index || old.shard.count != shard.count))
-                diff = "--shard: " + settings_of(old) + " in the file, " + settings_of(meta) + " now";
-            if (diff.empty() && old.timings != a.timings)
-                diff = std::string("--timings: ") + (old.timings ? "on" : "off") + " in the file, " +
-                       (a.timings ? "on" : "off") + " now";
-            if (!diff.empty())
-                throw InputError(path.string() + ": was written with other settings (" + diff + ", see " +
-                                 meta_path(path).string() + "); resume with the same options, or choose another --out");
-            for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-                const std::string key = trial_key(csv.rows[r]);
-                const std::string where = path.string() + ":" + std::to_string(csv.lines[r]);
-                if (!index_of.count(key)) throw InputError(where + ": trial " + key + " is not in this run");
-                if (!have.insert(key).second) throw InputError(where + ": trial " + key + " appears twice");
-            }
-            // Rows hrc wrote are unchanged: the checkpointed ones by their
-            // checksum (or, when it differs, a re-run that finds the row), the
-            // few written after the last checkpoint (a crash) by a re-run.
-            if (old.rows > csv.rows.size())
-                throw InputError(path.string() + ": has " + std::to_string(csv.rows.size()) + " rows, but " +
-                                 std::to_string(old.rows) + " were written (see " + meta_path(path).string() +
-                                 "); restore the file, or start again with --force");
-            RowsHash check;
-            for (std::size_t r = 0; r < old.rows; ++r) check.add(csv.rows[r]);
-            std::vector<std::pair<std::size_t, const std::string*>> rerun;
-            const std::size_t from = check.hex() == old.rows_fnv1a ? old.rows : 0;
-            for (std::size_t r = from; r < csv.rows.size(); ++r) rerun.emplace_back(csv.lines[r], &csv.rows[r]);
-            verify_by_rerun(path, settings, layouts, all, index_of, rerun, jobs, make_allocator);
-            if (from == 0 && old.rows > 0 && check.hex() != old.rows_fnv1a)
-                throw InputError(path.string() + ": its rows were changed after hrc wrote them (their checksum differs "
-                                 "from " + meta_path(path).string() + "); restore the file, or start again with --force");
-            kept = std::move(csv.rows);
-            // Rewrite without a torn last row, then append.
-            std::vector<const std::string*> ptrs;
-            for (const auto& row : kept) {
-                ptrs.push_back(&row);
-                hash.add(row);
-            }
-            meta.rows = kept.size();
-            meta.rows_fnv1a = hash.hex();
-            write_meta(path, meta);
-            write_rows_atomically(path, header, ptrs);
+        const std::filesystem::path path = a.out;
+        check_run_file(path, a.resume ? RunFileMode::resume : a.force ? RunFileMode::replace : RunFileMode::create);
+        if (a.resume) plan = plan_resume(path, std::move(plan), settings, layouts, jobs, make_allocator);
+        file.emplace(path, plan);
+        if (plan.resumed)
             std::fprintf(stderr, "hrc experiment: resuming %s: %zu of %zu trials already done, running %zu\n",
-                         path.string().c_str(), kept.size(), keys.size(), keys.size() - kept.size());
-            errno = 0;
-            file.open(path, std::ios::binary | std::ios::app);
-        } else {
-            // The settings first: when they cannot be written, no header-only CSV is left behind.
-            write_meta(path, meta);
-            errno = 0;
-            file.open(path, std::ios::binary | std::ios::trunc);
-            if (file) file << header << '\n' << std::flush;
-            if (!file) {
-                const std::string reason = os_reason();
-                std::filesystem::remove(meta_path(path), ec);
-                throw InputError(path.string() + ": cannot open for writing (" + reason + ")");
-            }
-        }
-        if (!file) throw InputError(path.string() + ": cannot open for writing (" + os_reason() + ")");
-        out = &file;
-        for (std::size_t i = begin; i < end; ++i)
-            if (!have.count(keys[i - begin])) todo.push_back(all[i]);
+                         path.string().c_str(), plan.kept.size(), plan.keys.size(), plan.todo.size());
     } else {
-        std::cout << header << '\n';
-        todo.assign(all.begin() + static_cast<std::ptrdiff_t>(begin), all.begin() + static_cast<std::ptrdiff_t>(end));
+        std::cout << plan.header << '\n';
     }
 
     std::ofstream choices;
@@ -525,70 +364,50 @@ int experiment(const ExperimentArgs& a) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     Progress progress(a.progress || isatty(STDERR_FILENO));
-    std::vector<std::string> fresh;
+    std::size_t done = 0;
+    std::vector<std::string> printed;  // the rows written to stdout (no --out)
     RunCallbacks callbacks;
     callbacks.stop = &interrupted;
-    auto last_checkpoint = std::chrono::steady_clock::now();
-    const auto checkpoint = [&] {
-        meta.rows = kept.size() + fresh.size();
-        meta.rows_fnv1a = hash.hex();
-        write_meta(path, meta);
-        last_checkpoint = std::chrono::steady_clock::now();
-    };
     callbacks.on_row = [&](std::size_t, const TrialRow& row) {
-        fresh.push_back(csv_row(row, a.timings));
+        ++done;
+        std::string line = csv_row(row, a.timings);
         if (choices.is_open()) {  // before the trial's row: a row in --out always has its decisions
             const Layout& layout = layouts[static_cast<std::size_t>(row.spec.layout)].layout;
             for (const ChoiceRecord& c : choice_records(layout, row.spec, row.layout_name, row.result.decisions))
                 write_choice_row(choices, c);
             choices.flush();
         }
-        *out << fresh.back() << '\n';
-        out->flush();  // a finished trial is never lost
-        if (a.out.empty()) return;
-        hash.add(fresh.back());
-        // The checksum follows the rows about once a second: a resume after
-        // a crash re-runs only the rows written since.
-        if (std::chrono::steady_clock::now() - last_checkpoint > std::chrono::seconds(1)) checkpoint();
+        if (file) {
+            file->append(std::move(line));
+            return;
+        }
+        std::cout << line << '\n';
+        std::cout.flush();  // a finished trial is never lost
+        printed.push_back(std::move(line));
     };
-    callbacks.on_progress = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
-    run_trials(settings, layouts, todo, jobs, make_allocator, callbacks);
-    progress.update(fresh.size(), todo.size(), true);
-    if (!*out) throw InputError((a.out.empty() ? std::string("stdout") : a.out) + ": write error (" + os_reason() + ")");
+    callbacks.on_progress = [&](std::size_t n, std::size_t total) { progress.update(n, total); };
+    run_trials(settings, layouts, plan.todo, jobs, make_allocator, callbacks);
+    progress.update(done, plan.todo.size(), true);
+    if (file)
+        file->check();
+    else if (!std::cout)
+        throw InputError("stdout: write error (" + os_reason() + ")");
     if (choices.is_open() && !choices) throw InputError(a.choices + ": write error (" + os_reason() + ")");
     if (interrupted.load()) {
-        if (!a.out.empty()) {
-            checkpoint();
+        if (file) {
+            file->checkpoint();
             std::fprintf(stderr, "hrc experiment: interrupted; %zu trials of %zu are in %s (finish with --resume)\n",
-                         kept.size() + fresh.size(), keys.size(), a.out.c_str());
+                         file->rows().size(), plan.keys.size(), a.out.c_str());
         } else {
             std::fprintf(stderr,
                          "hrc experiment: interrupted; %zu trials of %zu were written to stdout (a run written with "
                          "--out FILE can be finished with --resume)\n",
-                         fresh.size(), keys.size());
+                         printed.size(), plan.keys.size());
         }
         return 130;
     }
-    std::vector<std::string> rows = kept;
-    rows.insert(rows.end(), fresh.begin(), fresh.end());
-    if (!kept.empty()) {
-        // A resumed run: put the rows in trial order, as an uninterrupted run has them.
-        std::map<std::string, const std::string*> by_key;
-        for (const auto& row : rows) by_key[trial_key(row)] = &row;
-        std::vector<const std::string*> sorted;
-        RowsHash sorted_hash;
-        for (const auto& key : keys) {
-            sorted.push_back(by_key.at(key));
-            sorted_hash.add(*sorted.back());
-        }
-        file.close();
-        hash = sorted_hash;
-        checkpoint();  // the checksum of the sorted rows, before they replace the file
-        write_rows_atomically(path, header, sorted);
-    } else if (!a.out.empty()) {
-        checkpoint();
-    }
-    std::cerr << summary_table(header, rows);
+    if (file) file->finish();
+    std::cerr << summary_table(plan.header, file ? file->rows() : printed);
     return 0;
 }
 
@@ -607,30 +426,7 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
     for (const auto& s : shards)
         if (std::filesystem::equivalent(s, path, ec))
             throw UsageError("--out " + out_path + " is one of the shards");
-    // Into a temporary file first: the shards are read before anything is replaced.
-    const std::filesystem::path tmp = out_path + ".tmp";
-    RunMeta merged;
-    {
-        errno = 0;
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(tmp.string() + ": cannot open for writing (" + os_reason() + ")");
-        try {
-            merged = merge_shards(shards, out);
-        } catch (...) {
-            out.close();
-            std::filesystem::remove(tmp, ec);
-            throw;
-        }
-        if (!out.flush()) throw InputError(tmp.string() + ": write error (" + os_reason() + ")");
-    }
-    try {
-        write_meta(path, merged);
-    } catch (...) {
-        std::filesystem::remove(tmp, ec);
-        throw;
-    }
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(out_path + ": cannot write (" + ec.message() + ")");
+    merge_shard_files(shards, path);
 }
 
 }  // namespace
@@ -642,7 +438,8 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--robot", sim_args->robot, "robot policy")
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
-    sim->add_option("--seed", sim_args->seed, "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
+    sim->add_option("--seed", sim_args->settings.seed,
+                    "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
         ->check(seed_value)
         ->capture_default_str();
     sim->add_option("--trace", sim_args->trace,
@@ -651,7 +448,7 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--choices", sim_args->choices,
                     "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
     sim->add_flag("--force", sim_args->force, "replace an existing --trace or --choices file");
-    add_model_options(*sim, sim_args->model);
+    add_model_options(*sim, sim_args->model, sim_args->model_settings());
     sim->callback([sim_args] { simulate(*sim_args); });
 
     auto ex_args = std::make_shared<ExperimentArgs>();
@@ -660,11 +457,13 @@ void register_simulation(CLI::App& app) {
     ex->add_option("--design", ex_args->design, "paper or all")
         ->check(CLI::IsMember({"paper", "all"}))
         ->capture_default_str();
-    ex->add_option("--participants", ex_args->participants, "simulated participants")
+    ex->add_option("--participants", ex_args->settings.participants, "simulated participants")
         ->check(integer_value)
         ->check(CLI::Range(1, 10000000))
         ->capture_default_str();
-    ex->add_option("--seed", ex_args->seed, "experiment seed, 0 .. 2^53-1")->check(seed_value)->capture_default_str();
+    ex->add_option("--seed", ex_args->settings.seed, "experiment seed, 0 .. 2^53-1")
+        ->check(seed_value)
+        ->capture_default_str();
     ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
         ->check(integer_value)
         ->check(CLI::Range(1, 4096));
@@ -677,18 +476,20 @@ void register_simulation(CLI::App& app) {
                    "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
-    ex_args->beta_choice_spread_opt = ex->add_option("--beta-choice-spread", ex_args->spread.beta_choice,
-                   "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
-                   "(docs/model.md §8.4; 0: all alike)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    ex_args->bezier_b_spread_opt = ex->add_option("--bezier-b-spread", ex_args->spread.bezier_b,
-                   "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    ex->add_flag("--common-random-numbers", ex_args->common_random_numbers,
+    ex_args->beta_choice_spread_opt =
+        ex->add_option("--beta-choice-spread", ex_args->settings.spread.beta_choice,
+                       "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
+                       "(docs/model.md §8.4; 0: all alike)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    ex_args->bezier_b_spread_opt =
+        ex->add_option("--bezier-b-spread", ex_args->settings.spread.bezier_b,
+                       "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+    ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
-    add_model_options(*ex, ex_args->model);
+    add_model_options(*ex, ex_args->model, ex_args->model_settings());
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);
         if (rc != 0) throw Exit{rc};
