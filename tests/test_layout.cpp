@@ -81,3 +81,18 @@ TEST_CASE("validate_layout names the culprit", "[layout]") {
     CHECK(find_task(two_tasks(), "b") == 1);
     CHECK(find_task(two_tasks(), "c") == -1);
 }
+
+TEST_CASE("task_index finds ids and throws on an unknown one", "[layout]") {
+    Layout l;
+    l.name = "two";
+    l.tasks = {{"a", TaskKind::single, {0, 0}}, {"b", TaskKind::joint, {1, 1}}};
+    CHECK(task_index(l, "a") == 0);
+    CHECK(task_index(l, "b") == 1);
+    CHECK(find_task(l, "c") == -1);
+    try {
+        task_index(l, "c");
+        FAIL("no exception");
+    } catch (const InputError& e) {
+        CHECK(std::string(e.what()) == "layout \"two\" has no task \"c\" (its tasks: \"a\", \"b\")");
+    }
+}

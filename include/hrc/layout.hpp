@@ -55,6 +55,9 @@ void validate_layout(const Layout& layout, std::string_view source = "layout");
 
 /// Index of the task with this id, or -1.
 TaskIndex find_task(const Layout& layout, std::string_view id);
+/// Index of the task with this id; throws InputError naming the id and the
+/// layout's ids when there is none, so a typo is an error, not another task.
+TaskIndex task_index(const Layout& layout, std::string_view id);
 
 inline bool is_joint(const Task& task) { return task.kind == TaskKind::joint; }
 

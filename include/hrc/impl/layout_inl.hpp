@@ -56,4 +56,13 @@ HRC_INLINE TaskIndex find_task(const Layout& layout, std::string_view id) {
     return -1;
 }
 
+HRC_INLINE TaskIndex task_index(const Layout& layout, std::string_view id) {
+    const TaskIndex t = find_task(layout, id);
+    if (t >= 0) return t;
+    std::string ids;
+    for (const Task& task : layout.tasks) ids += (ids.empty() ? "" : ", ") + detail::json_quote(task.id, true);
+    throw InputError("layout " + detail::json_quote(layout.name, true) + " has no task " +
+                     detail::json_quote(id, true) + " (its tasks: " + ids + ")");
+}
+
 }  // namespace hrc
