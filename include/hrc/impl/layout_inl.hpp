@@ -59,10 +59,18 @@ HRC_INLINE TaskIndex find_task(const Layout& layout, std::string_view id) {
 HRC_INLINE TaskIndex task_index(const Layout& layout, std::string_view id) {
     const TaskIndex t = find_task(layout, id);
     if (t >= 0) return t;
-    std::string ids;
-    for (const Task& task : layout.tasks) ids += (ids.empty() ? "" : ", ") + detail::json_quote(task.id, true);
-    throw InputError("layout " + detail::json_quote(layout.name, true) + " has no task " +
-                     detail::json_quote(id, true) + " (its tasks: " + ids + ")");
+    // Appended piece by piece: GCC 12 warns falsely on "..." + std::string (-Wrestrict).
+    std::string message = "layout ";
+    message += detail::json_quote(layout.name, true);
+    message += " has no task ";
+    message += detail::json_quote(id, true);
+    message += " (its tasks: ";
+    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
+        if (i > 0) message += ", ";
+        message += detail::json_quote(layout.tasks[i].id, true);
+    }
+    message += ")";
+    throw InputError(message);
 }
 
 }  // namespace hrc
