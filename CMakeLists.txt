@@ -42,10 +42,13 @@ if(HRC_FUZZ)
 endif()
 
 # hrc::hrc, the core: headers plus the few definitions that must be compiled.
-file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
 add_library(hrc ${hrc_core_sources})
 add_library(hrc::hrc ALIAS hrc)
 target_compile_features(hrc PUBLIC cxx_std_20)
+# Users of the compiled library only declare what src/core/ defines (hrc/config.hpp).
+target_compile_definitions(hrc PUBLIC HRC_COMPILED)
 target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json

@@ -38,7 +38,6 @@ public:
         for (const Task& t : layout.tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
         human_pos_ = layout.human;
         robot_pos_ = layout.robot;
-        local_.assign(layout.tasks.size(), -1);
     }
 
     Engine(const Engine& o) : Engine(o, o.robot_->clone()) {}
@@ -187,7 +186,7 @@ private:
           human_target_(o.human_target_), human_waiting_(o.human_waiting_), human_path_(o.human_path_),
           human_t0_(o.human_t0_), robot_pos_(o.robot_pos_), robot_target_(o.robot_target_),
           robot_waiting_(o.robot_waiting_), robot_from_(o.robot_from_), robot_t0_(o.robot_t0_),
-          robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_), local_(o.local_),
+          robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), problem_(o.problem_),
           weights_(o.weights_), cause_(o.cause_), result_(o.result_) {}
 
     const Layout& layout_;
@@ -222,7 +221,6 @@ private:
     std::vector<TaskIndex> robot_plan_;  // remaining tasks of the robot's sequence
     std::vector<TaskIndex> human_plan_;  // remaining tasks the plan gives the human
     AllocationProblem problem_;          // reused: re-plans happen thousands of times
-    std::vector<int> local_;             // layout task -> problem task
     std::vector<double> weights_;
     const char* cause_ = "initial";  // why the next plan() is made: the trace's replan reason
 
@@ -234,23 +232,21 @@ AllocationProblem Trial::Engine::problem_from_state(TaskIndex human_first, TaskI
     p.tasks.clear();
     p.speed = layout_.speed;
     for (std::size_t i = 0; i < layout_.tasks.size(); ++i) {
-        local_[i] = -1;
         if (done_[i]) continue;
-        local_[i] = static_cast<int>(p.tasks.size());
         p.tasks.push_back({layout_.tasks[i].pos, is_joint(layout_.tasks[i]), static_cast<TaskIndex>(i)});
     }
     AgentStart& h = p.agent(Agent::human);
-    h = AgentStart{human_at(now_), -1, false};
+    h = AgentStart{human_at(now_), std::nullopt, false};
     if (human_waiting_)
-        h.first = local_[static_cast<std::size_t>(human_target_)], h.waiting = true;
+        h.first = human_target_, h.waiting = true;
     else if (human_first >= 0 && !done(human_first))
-        h.first = local_[static_cast<std::size_t>(human_first)];
+        h.first = human_first;
     AgentStart& r = p.agent(Agent::robot);
-    r = AgentStart{robot_at(now_), -1, false};
+    r = AgentStart{robot_at(now_), std::nullopt, false};
     if (robot_first >= 0)
-        r.first = local_[static_cast<std::size_t>(robot_first)];
+        r.first = robot_first;
     else if (robot_waiting_)
-        r.first = local_[static_cast<std::size_t>(robot_target_)], r.waiting = true;
+        r.first = robot_target_, r.waiting = true;
     return p;
 }
 
@@ -264,8 +260,8 @@ bool Trial::Engine::plan(TaskIndex human_first, TaskIndex robot_first, bool coun
     if (feasible) {
         robot_plan_.clear();
         human_plan_.clear();
-        for (int t : result.of(Agent::robot)) robot_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
-        for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+        robot_plan_ = result.of(Agent::robot);
+        human_plan_ = result.of(Agent::human);
     }
     if (options_.trace) {
         nlohmann::ordered_json line{{"type", "replan"}, {"t", now_}, {"counted", counted}, {"reason", cause_},
@@ -289,7 +285,7 @@ TaskIndex Trial::Engine::pick_target() {
         const AllocationProblem& p = problem_from_state(-1, -1);
         const Plan plan = allocator_->solve(p);
         if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
-        return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
+        return plan.of(Agent::human).front();
     };
     const Vec2 h = human_at(now_);
     weights_.assign(layout_.tasks.size(), 0.0);

@@ -25,16 +25,16 @@ TEST_CASE("schedule_plan times a plan by hand", "[allocation]") {
     // Human: s0 (t=2), j1 (arrives 5); robot: s2 (t=2), j1 (arrives 5): j1 at 5.
     auto s = schedule_plan(p, {0, 1}, {2, 1});
     REQUIRE(s);
-    CHECK(s->completion[0] == Approx(2));
-    CHECK(s->completion[1] == Approx(5));
-    CHECK(s->completion[2] == Approx(2));
+    CHECK(s->completion[0].time == Approx(2));
+    CHECK(s->completion[1].time == Approx(5));
+    CHECK(s->completion[2].time == Approx(2));
     CHECK(s->makespan == Approx(5));
     CHECK(s->total == Approx(9));
     // Human does both singles: 2, then 8 (t=8), then back to 5 (t=11); robot waits at 5.
     s = schedule_plan(p, {0, 2, 1}, {1});
     REQUIRE(s);
-    CHECK(s->completion[2] == Approx(8));
-    CHECK(s->completion[1] == Approx(11));
+    CHECK(s->completion[2].time == Approx(8));
+    CHECK(s->completion[1].time == Approx(11));
     CHECK(s->total == Approx(21));
     // Invalid plans.
     CHECK_FALSE(schedule_plan(p, {0, 1}, {1}));        // single 2 missing
@@ -55,13 +55,13 @@ TEST_CASE("schedule_plan honours forced first tasks and waiting", "[allocation]"
     CHECK_FALSE(schedule_plan(p, {0, 1}, {1}));
     CHECK(schedule_plan(p, {1, 0}, {1}));
     // The robot waits on the joint task: it is there at time 0 whatever its position says.
-    p.agent(Agent::human).first = -1;
+    p.agent(Agent::human).first.reset();
     p.agent(Agent::robot).first = 1;
     p.agent(Agent::robot).waiting = true;
     const auto s = schedule_plan(p, {1, 0}, {1});
     REQUIRE(s);
-    CHECK(s->completion[1] == Approx(5));
-    CHECK(s->completion[0] == Approx(8));
+    CHECK(s->completion[1].time == Approx(5));
+    CHECK(s->completion[0].time == Approx(8));
 }
 
 TEST_CASE("search: one task", "[allocation][search]") {
@@ -115,7 +115,7 @@ TEST_CASE("every allocator: the second objective makes the idle agent not dawdle
         const Plan plan = solver->solve(p);
         CHECK(plan.status == SolveStatus::optimal);
         CHECK(plan.makespan == Approx(5));
-        CHECK(plan.completion[0] == Approx(1));
+        CHECK(plan.completion[0].time == Approx(1));
         CHECK(plan.total == Approx(6));
         check_plan_valid(p, plan);
     }

@@ -125,7 +125,7 @@ TEST_CASE("milp: a waiting agent is on its joint task whatever its position says
     CHECK(plan.status == SolveStatus::optimal);
     CHECK(plan.of(Agent::robot).front() == 1);
     CHECK(plan.makespan == Approx(5));
-    CHECK(plan.completion[0] == Approx(2));
+    CHECK(plan.completion[0].time == Approx(2));
     check_plan_valid(p, plan);
 }
 

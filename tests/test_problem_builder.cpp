@@ -34,9 +34,9 @@ TEST_CASE("make_problem from a layout state leaves done tasks out", "[problem_bu
         CHECK(p.tasks[1].joint);
         CHECK(p.tasks[2].layout_index == 2);
         CHECK(p.agent(Agent::robot).pos == Vec2(10, 0));
-        CHECK(p.agent(Agent::human).first == -1);
+        CHECK_FALSE(p.agent(Agent::human).first.has_value());
     }
-    SECTION("done tasks go, layout indices map back, forced tasks are re-indexed") {
+    SECTION("done tasks go; forced tasks and plans stay in layout indices") {
         LayoutState s;
         s.done = {0, 0};  // duplicates are harmless
         s.first[index(Agent::robot)] = 2;
@@ -45,12 +45,13 @@ TEST_CASE("make_problem from a layout state leaves done tasks out", "[problem_bu
         REQUIRE(p.tasks.size() == 2);
         CHECK(p.tasks[0].layout_index == 1);
         CHECK(p.tasks[1].layout_index == 2);
-        CHECK(p.agent(Agent::robot).first == 1);
+        CHECK(p.agent(Agent::robot).first == std::optional<TaskIndex>(2));
         CHECK(p.agent(Agent::human).pos == Vec2(3, 4));
         CHECK(p.agent(Agent::robot).pos == Vec2(10, 0));
         const Plan plan = make_search_allocator()->solve(p);
         CHECK(plan.status == SolveStatus::optimal);
-        CHECK(plan.of(Agent::robot).front() == 1);
+        CHECK(plan.of(Agent::robot).front() == 2);
+        for (const TaskCompletion& c : plan.completion) CHECK(c.task != 0);  // done: not in the plan
     }
 }
 

@@ -56,8 +56,10 @@ inline void check_plan_valid(const AllocationProblem& problem, const Plan& plan)
     CHECK(s->makespan == Approx(plan.makespan).margin(1e-9));
     CHECK(s->total == Approx(plan.total).margin(1e-9));
     REQUIRE(s->completion.size() == plan.completion.size());
-    for (std::size_t i = 0; i < s->completion.size(); ++i)
-        CHECK(s->completion[i] == Approx(plan.completion[i]).margin(1e-9));
+    for (std::size_t i = 0; i < s->completion.size(); ++i) {
+        CHECK(s->completion[i].task == plan.completion[i].task);
+        CHECK(s->completion[i].time == Approx(plan.completion[i].time).margin(1e-9));
+    }
 }
 
 /// Every allocator this build has, by name: hand cases run for each.
@@ -140,7 +142,7 @@ inline AllocationProblem grid_problem(std::mt19937_64& rng, int n, double p_join
 }
 
 /// Every optimal plan of a problem, and the canonical one (docs/model.md §5):
-/// makespan within makespan_tie of the least, total within 1e-9 of the least
+/// makespan within makespan_tie of the least, total within total_tie of the least
 /// among those, then the smallest (human sequence, robot sequence).
 struct BruteForceOptima {
     bool feasible = false;
@@ -167,7 +169,7 @@ inline BruteForceOptima brute_force_optima(const AllocationProblem& problem) {
         if (c.makespan <= makespan + makespan_tie) total = std::min(total, c.total);
     bool first = true;
     for (const auto& c : all) {
-        if (c.makespan > makespan + makespan_tie || c.total > total + 1e-9) continue;
+        if (c.makespan > makespan + makespan_tie || c.total > total + total_tie) continue;
         ++out.count;
         if (first || c.seq < out.canonical) out.canonical = c.seq;
         first = false;

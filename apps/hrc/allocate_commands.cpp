@@ -7,6 +7,7 @@
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/problem_builder.hpp"
+#include "hrc/text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,15 +24,10 @@
 namespace hrc::cli {
 namespace {
 
-/// A value as it goes into a message: JSON-quoted, so that it stays one line.
-std::string json_quote(const std::string& s) {
-    return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
-
 /// "X,Y" -> a finite point; throws UsageError naming the option and the value.
 Vec2 parse_point(const std::string& text, const std::string& option) {
     auto bad = [&](const std::string& why) {
-        return UsageError(option + ": " + json_quote(text) + " is not a point X,Y (" + why + ")");
+        return UsageError(option + ": " + json_quoted(text) + " is not a point X,Y (" + why + ")");
     };
     const auto comma = text.find(',');
     if (comma == std::string::npos) throw bad("no comma");
@@ -41,9 +37,9 @@ Vec2 parse_point(const std::string& text, const std::string& option) {
         const std::string& part = parts[i];
         const char* end = part.data() + part.size();
         const auto [ptr, ec] = std::from_chars(part.data(), end, xy[i]);
-        if (ec == std::errc::result_out_of_range) throw bad(json_quote(part) + " is out of range");
-        if (part.empty() || ec != std::errc() || ptr != end) throw bad(json_quote(part) + " is not a number");
-        if (!std::isfinite(xy[i])) throw bad(json_quote(part) + " is not finite");
+        if (ec == std::errc::result_out_of_range) throw bad(json_quoted(part) + " is out of range");
+        if (part.empty() || ec != std::errc() || ptr != end) throw bad(json_quoted(part) + " is not a number");
+        if (!std::isfinite(xy[i])) throw bad(json_quoted(part) + " is not finite");
     }
     return {xy[0], xy[1]};
 }
@@ -81,7 +77,7 @@ void run_allocate(const AllocateArgs& args) {
             const TaskIndex t = option_task(*first_arg[a], first_option[a]);
             for (TaskIndex d : state.done)
                 if (d == t)
-                    throw UsageError(std::string(first_option[a]) + ": task " + json_quote(*first_arg[a]) +
+                    throw UsageError(std::string(first_option[a]) + ": task " + json_quoted(*first_arg[a]) +
                                      " is also in --done");
             state.first[static_cast<std::size_t>(a)] = t;
         }
@@ -101,24 +97,19 @@ void run_allocate(const AllocateArgs& args) {
     // The plan in layout ids; an infeasible problem has no plan: null objectives.
     using ojson = nlohmann::ordered_json;
     const bool has_plan = plan.status != SolveStatus::infeasible;
-    auto id_of = [&](int problem_task) {
-        return layout
-            .tasks[static_cast<std::size_t>(problem.tasks[static_cast<std::size_t>(problem_task)].layout_index)]
-            .id;
-    };
+    auto id_of = [&](TaskIndex t) { return layout.tasks[static_cast<std::size_t>(t)].id; };
     ojson out;
     out["makespan"] = has_plan ? ojson(plan.makespan) : ojson(nullptr);
     out["total"] = has_plan ? ojson(plan.total) : ojson(nullptr);
     for (Agent a : agents) {
         ojson seq = ojson::array();
         if (has_plan)
-            for (int t : plan.of(a)) seq.push_back(id_of(t));
+            for (TaskIndex t : plan.of(a)) seq.push_back(id_of(t));
         out[std::string(to_string(a))] = std::move(seq);
     }
     ojson completion = ojson::object();
     if (has_plan)
-        for (std::size_t t = 0; t < problem.tasks.size(); ++t)
-            completion[id_of(static_cast<int>(t))] = plan.completion[t];
+        for (const TaskCompletion& c : plan.completion) completion[id_of(c.task)] = c.time;
     out["completion"] = std::move(completion);
     out["solver"] = std::string(allocator->name());
     out["status"] = std::string(to_string(plan.status));

@@ -1,10 +1,19 @@
 #pragma once
 // Team task allocation (docs/model.md §5): the state to plan from, the plan, the
 // re-simulation that checks a plan, and the interface every allocator has.
+//
+// The public API speaks layout task indices (TaskIndex): a problem's tasks
+// name the layout task they stand for, forced first tasks and plans are
+// layout tasks. Positions in AllocationProblem::tasks are a distinct type,
+// ProblemIndex, which only allocators and their internals use, so that the
+// two cannot be mixed up unnoticed.
 
+#include "hrc/config.hpp"
 #include "hrc/layout.hpp"
 
 #include <array>
+#include <compare>
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -19,23 +28,42 @@ inline constexpr Agent other(Agent a) { return a == Agent::human ? Agent::robot 
 inline constexpr std::string_view to_string(Agent a) { return a == Agent::human ? "human" : "robot"; }
 
 /// Two plans whose makespans differ by at most this are tied on makespan and
-/// compared on the total completion time (docs/model.md §5.4) [s].
+/// compared on the total completion time (docs/model.md §5.4) [s]. Far below
+/// any real difference of travel times (tasks are at least 1e-6 units apart),
+/// far above the rounding of summing a few hundred of them.
 inline constexpr double makespan_tie = 1e-9;
+/// Two totals within this are tied, and the canonical key decides
+/// (docs/model.md §5); the same reasoning as makespan_tie [s].
+inline constexpr double total_tie = 1e-9;
+
+/// Position of a task in AllocationProblem::tasks (problem order). Not a
+/// TaskIndex: it must be made explicitly, ProblemIndex{i}, and gives its
+/// number only through `value`, so that passing one where the other is meant
+/// does not compile.
+struct ProblemIndex {
+    int value = 0;
+    constexpr ProblemIndex() = default;
+    constexpr explicit ProblemIndex(int v) : value(v) {}
+    constexpr std::size_t slot() const { return static_cast<std::size_t>(value); }
+    friend constexpr auto operator<=>(ProblemIndex, ProblemIndex) = default;
+};
 
 /// A task still to do, as the allocator sees it.
 struct AllocationTask {
     Vec2 pos = Vec2::Zero();  // [units]
     bool joint = false;
-    TaskIndex layout_index = -1;  // where it came from; not used by the solvers
+    /// The layout task it stands for. A problem's tasks are in layout order:
+    /// their layout indices are >= 0 and strictly increasing.
+    TaskIndex layout_index = -1;
 };
 
 /// One agent's state at planning time.
 struct AgentStart {
     Vec2 pos = Vec2::Zero();  // [units]
-    /// Index into AllocationProblem::tasks of the task forced to be this
-    /// agent's first, or -1: the human's inferred or announced goal, the task
-    /// an agent waits on, the human's task for a robot resolving a deadlock.
-    int first = -1;
+    /// The layout task forced to be this agent's first (one of the problem's
+    /// tasks), or none: the human's inferred or announced goal, the task an
+    /// agent waits on, the human's task for a robot resolving a deadlock.
+    std::optional<TaskIndex> first;
     /// The agent already waits on its `first` task (a joint task): it arrives
     /// there at time 0 whatever `pos` says.
     bool waiting = false;
@@ -44,20 +72,26 @@ struct AgentStart {
 /// The state to plan from: agent positions, the remaining tasks and the
 /// optional forced first tasks. Times in a plan are measured from this state.
 struct AllocationProblem {
-    std::vector<AllocationTask> tasks;
+    std::vector<AllocationTask> tasks;   // in layout order
     std::array<AgentStart, 2> agents{};  // indexed by index(Agent)
     double speed = 1.0;                  // [units/s]
 
     AgentStart& agent(Agent a) { return agents[static_cast<std::size_t>(index(a))]; }
     const AgentStart& agent(Agent a) const { return agents[static_cast<std::size_t>(index(a))]; }
+    const AllocationTask& task(ProblemIndex i) const { return tasks[i.slot()]; }
+    int size() const { return static_cast<int>(tasks.size()); }
 };
 
 /// The problem of planning a whole layout from its start.
 AllocationProblem make_problem(const Layout& layout);
 
 /// Throws ProblemError when the problem is malformed: bad speed, non-finite
-/// positions, a forced task index out of range, `waiting` on a single task.
+/// positions, layout indices not increasing, a forced first task that is not
+/// one of the problem's tasks, `waiting` on a single task.
 void validate_problem(const AllocationProblem& problem);
+
+/// The position of layout task `t` among the problem's tasks, or none.
+std::optional<ProblemIndex> find_problem_task(const AllocationProblem& problem, TaskIndex t);
 
 enum class SolveStatus {
     optimal,     ///< proven optimal (lexicographic makespan, total)
@@ -69,37 +103,44 @@ enum class SolveStatus {
 };
 std::string_view to_string(SolveStatus status);
 
+/// When one task of a plan completes.
+struct TaskCompletion {
+    TaskIndex task = -1;  // layout task
+    double time = 0;      // [s]
+};
+
 /// Every task's completion time for a pair of sequences, and the objectives.
 struct Schedule {
-    std::vector<double> completion;  // per problem task [s]
-    double makespan = 0;             // [s]
-    double total = 0;                // sum of all completion times [s]
+    std::vector<TaskCompletion> completion;  // one per problem task, in problem (layout) order
+    double makespan = 0;                     // [s]
+    double total = 0;                        // sum of all completion times [s]
 };
 
 struct Plan {
-    std::array<std::vector<int>, 2> sequence{};  // per agent, indices into problem.tasks
-    std::vector<double> completion;              // per problem task [s]
-    double makespan = 0;                         // [s]
-    double total = 0;                            // [s]
+    std::array<std::vector<TaskIndex>, 2> sequence{};  // per agent (index(Agent)), layout tasks
+    std::vector<TaskCompletion> completion;            // one per problem task, in problem (layout) order
+    double makespan = 0;                               // [s]
+    double total = 0;                                  // [s]
     SolveStatus status = SolveStatus::infeasible;
     double solve_seconds = 0;  // wall time of the solve [s]
 
-    const std::vector<int>& of(Agent a) const { return sequence[static_cast<std::size_t>(index(a))]; }
+    const std::vector<TaskIndex>& of(Agent a) const { return sequence[static_cast<std::size_t>(index(a))]; }
 };
 
-/// Re-simulates two sequences (docs/model.md §5.3 timing, §5.2 validity): an agent completes a single
-/// task on arrival; a joint task completes at the later of the two arrivals and
-/// both leave then. Returns nothing when the sequences are not a valid plan:
-/// a single task not in exactly one sequence, a joint task not in both, joint
-/// tasks in different orders, or a forced first task not first.
-std::optional<Schedule> schedule_plan(const AllocationProblem& problem, const std::vector<int>& human,
-                                      const std::vector<int>& robot);
+/// Re-simulates two sequences of layout tasks (docs/model.md §5.3 timing, §5.2
+/// validity): an agent completes a single task on arrival; a joint task
+/// completes at the later of the two arrivals and both leave then. Returns
+/// nothing when the sequences are not a valid plan: a task that is not the
+/// problem's, a single task not in exactly one sequence, a joint task not in
+/// both, joint tasks in different orders, or a forced first task not first.
+std::optional<Schedule> schedule_plan(const AllocationProblem& problem, const std::vector<TaskIndex>& human,
+                                      const std::vector<TaskIndex>& robot);
 
 /// True when (makespan, total) of a is lexicographically better than b's.
 inline bool lex_better(double makespan_a, double total_a, double makespan_b, double total_b) {
     if (makespan_a < makespan_b - makespan_tie) return true;
     if (makespan_a > makespan_b + makespan_tie) return false;
-    return total_a < total_b - 1e-9;
+    return total_a < total_b - total_tie;
 }
 
 struct AllocatorOptions {
@@ -116,7 +157,12 @@ public:
     virtual std::string_view name() const = 0;
 };
 
-/// The exact combinatorial allocator (src/search_allocator.cpp, docs/allocation.md).
+/// The exact combinatorial allocator (docs/allocation.md).
 std::unique_ptr<Allocator> make_search_allocator(AllocatorOptions options = {});
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/allocation_inl.hpp"
+#include "hrc/impl/search_allocator_inl.hpp"
+#endif

@@ -42,6 +42,13 @@ public:
     using Error::Error;
 };
 
+/// A branch that cannot happen happened: a bug in hrc, not bad input (an
+/// allocator built an invalid plan, an exhaustive switch fell through).
+class LogicError : public Error {
+public:
+    using Error::Error;
+};
+
 /// The OS's reason for the last failed file operation (errno), for messages
 /// such as "out.csv: cannot open for writing (Permission denied)".
 inline std::string os_reason(int err = errno) { return err != 0 ? std::strerror(err) : "unknown reason"; }

@@ -5,6 +5,7 @@
 // described state (rather than from a simulation) use it.
 
 #include "hrc/allocation.hpp"
+#include "hrc/config.hpp"
 #include "hrc/layout.hpp"
 
 #include <array>
@@ -16,14 +17,14 @@ namespace hrc {
 
 /// A layout's state to plan from, in layout terms.
 struct LayoutState {
-    std::vector<TaskIndex> done;                    // completed tasks; duplicates are harmless
-    std::array<TaskIndex, 2> first = {-1, -1};      // forced first task per agent (index(Agent)), -1 = none
-    std::array<std::optional<Vec2>, 2> position{};  // per agent [units]; none = the layout's start
+    std::vector<TaskIndex> done;                         // completed tasks; duplicates are harmless
+    std::array<std::optional<TaskIndex>, 2> first{};     // forced first task per agent (index(Agent))
+    std::array<std::optional<Vec2>, 2> position{};       // per agent [units]; none = the layout's start
 };
 
 /// The problem of planning the tasks of `layout` that `state` has not done.
-/// Problem tasks keep layout order, and AllocationTask::layout_index maps
-/// them back. Throws ProblemError when an index is out of range, a forced
+/// Problem tasks keep layout order and name their layout task
+/// (AllocationTask::layout_index). Throws ProblemError when an index is out of range, a forced
 /// first task is done, a position is not finite, or every task is done.
 AllocationProblem make_problem(const Layout& layout, const LayoutState& state);
 
@@ -32,3 +33,7 @@ AllocationProblem make_problem(const Layout& layout, const LayoutState& state);
 TaskIndex require_task(const Layout& layout, std::string_view id, std::string_view what);
 
 }  // namespace hrc
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/problem_builder_inl.hpp"
+#endif

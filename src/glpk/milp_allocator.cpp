@@ -25,6 +25,7 @@
 #include "hrc/milp_allocator.hpp"
 
 #include "glpk_mip.hpp"
+#include "hrc/detail/plans.hpp"
 #include "hrc/error.hpp"
 
 #include <algorithm>
@@ -38,6 +39,8 @@ namespace hrc {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using detail::Firsts;
+using detail::Sequences;
 using glpk::inf;
 
 // Slack on the makespan bound of the first solve, so that the incumbent stays
@@ -45,14 +48,18 @@ using glpk::inf;
 constexpr double bound_slack = 1e-6;
 // The second solve's T <= T* + lex_slack: the lexicographic tie of docs/model.md §5.4.
 constexpr double lex_slack = makespan_tie;
+// A binary column above this is 1: GLPK's integral values lie within its
+// integrality tolerance (1e-5) of 0 or 1.
+constexpr double arc_taken = 0.5;
 
-// The problem's geometry as the model needs it. Travel times [s].
+// The problem's geometry as the model needs it. Travel times [s]. The model
+// numbers tasks as the problem does: task j here is ProblemIndex{j}.
 struct Instance {
     int n = 0;
     std::vector<char> joint;
     std::vector<double> d;                  // task i to task j, [i * n + j]
     std::array<std::vector<double>, 2> ds;  // agent start to task j (0 to the task it waits on)
-    std::array<int, 2> first = {-1, -1};
+    std::array<int, 2> first = {-1, -1};  // forced first task, -1 = none
     std::array<std::vector<char>, 2> may_visit;  // a single forced on the other agent is not
     std::array<std::vector<double>, 2> arrive;   // lower bound of the agent's arrival at task j
     std::vector<double> earliest;                // lower bound of C_j
@@ -62,7 +69,7 @@ struct Instance {
     double done(int v, int i) const { return joint[i] ? earliest[i] : arrive[v][i]; }
 };
 
-Instance make_instance(const AllocationProblem& problem) {
+Instance make_instance(const AllocationProblem& problem, const Firsts& first) {
     Instance in;
     in.n = static_cast<int>(problem.tasks.size());
     const int n = in.n;
@@ -76,10 +83,10 @@ Instance make_instance(const AllocationProblem& problem) {
                 (problem.tasks[i].pos - problem.tasks[j].pos).norm() / problem.speed;
     for (int v = 0; v < 2; ++v) {
         const AgentStart& s = problem.agents[v];
-        in.first[v] = s.first;
+        in.first[v] = first[v] ? first[v]->value : -1;
         in.ds[v].resize(un);
         for (int j = 0; j < n; ++j) in.ds[v][j] = (problem.tasks[j].pos - s.pos).norm() / problem.speed;
-        if (s.waiting) in.ds[v][s.first] = 0.0;
+        if (s.waiting) in.ds[v][first[v]->slot()] = 0.0;
     }
     for (double x : in.d)
         if (!std::isfinite(x)) throw ProblemError("milp allocator: a travel time between tasks is not finite");
@@ -281,16 +288,16 @@ Model build_model(const Instance& in, double bound, Objective objective, double 
 }
 
 // The agents' sequences in a GLPK solution: follow each agent's arcs from its start.
-std::array<std::vector<int>, 2> read_sequences(const Model& m, const std::vector<double>& x) {
-    std::array<std::vector<int>, 2> seq;
+Sequences read_sequences(const Model& m, const std::vector<double>& x) {
+    Sequences seq;
     for (int v = 0; v < 2; ++v) {
         int at = -1;
         for (int step = 0; step < m.n; ++step) {
             int next = -1;
             for (int j = 0; j < m.n && next < 0; ++j)
-                if (const int c = m.arc_col(v, at, j); c >= 0 && x[static_cast<std::size_t>(c)] > 0.5) next = j;
+                if (const int c = m.arc_col(v, at, j); c >= 0 && x[static_cast<std::size_t>(c)] > arc_taken) next = j;
             if (next < 0) break;
-            seq[v].push_back(next);
+            seq[v].push_back(ProblemIndex{next});
             at = next;
         }
     }
@@ -299,89 +306,75 @@ std::array<std::vector<int>, 2> read_sequences(const Model& m, const std::vector
 
 // A valid plan as a point of the model (arcs, completion times, T), for the
 // warm start; empty when one of its arcs was left out of the model.
-std::vector<double> model_point(const Model& m, const Plan& plan) {
+std::vector<double> model_point(const Model& m, const AllocationProblem& problem, const Plan& plan) {
+    const std::optional<Sequences> seq = detail::problem_sequences(problem, plan.sequence[0], plan.sequence[1]);
+    if (!seq) throw LogicError("milp allocator: internal error, a plan with tasks that are not the problem's");
     std::vector<double> x(static_cast<std::size_t>(m.lp.n_cols()), 0.0);
     for (int v = 0; v < 2; ++v) {
         int at = -1;
-        for (int t : plan.sequence[v]) {
-            const int c = m.arc_col(v, at, t);
+        for (ProblemIndex t : (*seq)[static_cast<std::size_t>(v)]) {
+            const int c = m.arc_col(v, at, t.value);
             if (c < 0) return {};
             x[static_cast<std::size_t>(c)] = 1.0;
-            at = t;
+            at = t.value;
         }
     }
-    for (int j = 0; j < m.n; ++j) x[static_cast<std::size_t>(m.c0 + j)] = plan.completion[static_cast<std::size_t>(j)];
+    for (int j = 0; j < m.n; ++j)
+        x[static_cast<std::size_t>(m.c0 + j)] = plan.completion[static_cast<std::size_t>(j)].time;
     x[static_cast<std::size_t>(m.t)] = plan.makespan;
     return x;
-}
-
-// A plan for two sequences, timed by re-simulation; nothing if they are not valid.
-std::optional<Plan> simulate(const AllocationProblem& problem, std::array<std::vector<int>, 2> seq) {
-    const auto schedule = schedule_plan(problem, seq[0], seq[1]);
-    if (!schedule) return std::nullopt;
-    Plan plan;
-    plan.sequence = std::move(seq);
-    plan.completion = schedule->completion;
-    plan.makespan = schedule->makespan;
-    plan.total = schedule->total;
-    return plan;
 }
 
 // Earliest-completion greedy (docs/model.md §5.3 timing): forced tasks first, then
 // repeatedly the (task, agent) that completes soonest. Always valid: joint
 // tasks are appended to both sequences at once.
-std::array<std::vector<int>, 2> greedy_sequences(const AllocationProblem& problem) {
-    const int n = static_cast<int>(problem.tasks.size());
-    std::array<std::vector<int>, 2> seq;
-    std::array<Vec2, 2> pos;
-    std::array<double, 2> time = {0, 0};
+Sequences greedy_sequences(const AllocationProblem& problem, const Firsts& first) {
+    const int n = problem.size();
+    Sequences seq;
+    detail::Timeline line(problem, first);
     std::vector<char> done(static_cast<std::size_t>(n), 0);
-    for (int v = 0; v < 2; ++v) pos[v] = problem.agents[v].pos;
-    auto travel = [&](int v, int t) {
-        const bool waits_here = problem.agents[v].waiting && problem.agents[v].first == t && seq[v].empty();
-        return waits_here ? 0.0 : (problem.tasks[t].pos - pos[v]).norm() / problem.speed;
+    auto append = [&](int v, ProblemIndex t) {
+        line.arrive(v, t);
+        seq[static_cast<std::size_t>(v)].push_back(t);
+        done[t.slot()] = 1;
     };
-    auto append = [&](int v, int t) {
-        time[v] += travel(v, t);
-        pos[v] = problem.tasks[t].pos;
-        seq[v].push_back(t);
-    };
-    auto append_joint = [&](int t) {
+    auto append_joint = [&](ProblemIndex t) {
         append(0, t);
         append(1, t);
-        time[0] = time[1] = std::max(time[0], time[1]);
+        line.meet();
     };
-    int forced_joint = -1;
+    std::optional<ProblemIndex> forced_joint;
     for (int v = 0; v < 2; ++v) {
-        const int f = problem.agents[v].first;
-        if (f < 0) continue;
-        if (problem.tasks[f].joint)
+        const std::optional<ProblemIndex>& f = first[static_cast<std::size_t>(v)];
+        if (!f) continue;
+        if (problem.task(*f).joint)
             forced_joint = f;
-        else if (!done[f])
-            append(v, f), done[f] = 1;
+        else if (!done[f->slot()])
+            append(v, *f);
     }
-    if (forced_joint >= 0) append_joint(forced_joint), done[forced_joint] = 1;
+    if (forced_joint) append_joint(*forced_joint);
     for (;;) {
-        int best_task = -1, best_agent = -1;
+        std::optional<ProblemIndex> best_task;
+        int best_agent = -1;
         double best_time = inf;
-        for (int t = 0; t < n; ++t) {
-            if (done[t]) continue;
-            if (problem.tasks[t].joint) {
-                const double c = std::max(time[0] + travel(0, t), time[1] + travel(1, t));
+        for (int i = 0; i < n; ++i) {
+            const ProblemIndex t{i};
+            if (done[t.slot()]) continue;
+            if (problem.task(t).joint) {
+                const double c = std::max(line.time(0) + line.travel(0, t), line.time(1) + line.travel(1, t));
                 if (c < best_time) best_time = c, best_task = t, best_agent = -1;
             } else {
                 for (int v = 0; v < 2; ++v) {
-                    const double c = time[v] + travel(v, t);
+                    const double c = line.time(v) + line.travel(v, t);
                     if (c < best_time) best_time = c, best_task = t, best_agent = v;
                 }
             }
         }
-        if (best_task < 0) break;
+        if (!best_task) break;
         if (best_agent < 0)
-            append_joint(best_task);
+            append_joint(*best_task);
         else
-            append(best_agent, best_task);
-        done[best_task] = 1;
+            append(best_agent, *best_task);
     }
     return seq;
 }
@@ -415,59 +408,52 @@ Plan MilpAllocator::solve(const AllocationProblem& problem) {
         plan.solve_seconds = std::chrono::duration<double>(Clock::now() - started).count();
         return plan;
     };
-    const int n = static_cast<int>(problem.tasks.size());
+    const Firsts first = detail::forced_firsts(problem);
 
-    // Forced first tasks that no plan satisfies: two different joint tasks (the
-    // joint orders would differ), or one single task for both agents. The model
-    // would be infeasible too; this saves building it.
-    const int fh = problem.agents[0].first, fr = problem.agents[1].first;
-    if (fh >= 0 && fr >= 0) {
-        const bool both_joint = problem.tasks[fh].joint && problem.tasks[fr].joint;
-        if ((both_joint && fh != fr) || (fh == fr && !problem.tasks[fh].joint))
-            return finish(Plan{}, SolveStatus::infeasible);
-    }
-    if (n == 0) return finish(Plan{}, SolveStatus::optimal);
+    // Forced first tasks that no plan satisfies: the model would be infeasible
+    // too; this saves building it.
+    if (detail::firsts_conflict(problem, first)) return finish(Plan{}, SolveStatus::infeasible);
+    if (problem.tasks.empty()) return finish(Plan{}, SolveStatus::optimal);
 
     // The incumbent: bounds the model and is the answer of last resort.
     std::optional<Plan> incumbent;
     bool incumbent_canonical = false;  // the search's proven optimum: the canonical plan of its cost
     if (search_) {
         Plan p = search_->solve(problem);
-        if (p.status != SolveStatus::infeasible) incumbent = simulate(problem, p.sequence);
-        incumbent_canonical = incumbent && p.status == SolveStatus::optimal;
+        incumbent_canonical = p.status == SolveStatus::optimal;
+        if (p.status != SolveStatus::infeasible) incumbent = std::move(p);
     }
-    if (!incumbent) incumbent = simulate(problem, greedy_sequences(problem));
-    if (!incumbent) throw SolverError("milp allocator: internal error, the greedy incumbent is not a valid plan");
+    if (!incumbent) incumbent = detail::valid_plan(problem, first, greedy_sequences(problem, first), "milp allocator");
     Plan best = *incumbent;
     auto consider = [&](const glpk::MipResult& r, const Model& m) -> bool {
         if (r.outcome != glpk::MipOutcome::optimal && r.outcome != glpk::MipOutcome::feasible) return false;
-        auto plan = simulate(problem, read_sequences(m, r.x));
+        auto plan = detail::make_plan(problem, first, read_sequences(m, r.x));
         if (!plan) return false;  // a GLPK answer that is not a plan: keep the incumbent
         if (lex_better(plan->makespan, plan->total, best.makespan, best.total)) best = std::move(*plan);
         return true;
     };
 
-    const Instance in = make_instance(problem);
+    const Instance in = make_instance(problem, first);
     glpk::MipSettings settings;
     settings.branch_last_fractional = true;
 
     // First solve: the makespan.
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
-    const Model first = build_model(in, best.makespan + bound_slack, Objective::makespan, inf);
+    const Model makespan_model = build_model(in, best.makespan + bound_slack, Objective::makespan, inf);
     settings.time_limit = remaining();
-    settings.start = model_point(first, best);
-    const glpk::MipResult r1 = glpk::solve_mip(first.lp, settings);
-    const bool valid1 = consider(r1, first);
+    settings.start = model_point(makespan_model, problem, best);
+    const glpk::MipResult r1 = glpk::solve_mip(makespan_model.lp, settings);
+    const bool valid1 = consider(r1, makespan_model);
     if (r1.outcome != glpk::MipOutcome::optimal || !valid1) return finish(best, SolveStatus::time_limit);
 
     // Second solve: the sum of completion times among plans of that makespan
     // (docs/model.md §5.4 tie); the best plan so far is its warm start and bounds it.
     if (remaining() <= 0) return finish(best, SolveStatus::time_limit);
-    const Model second = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
+    const Model total_model = build_model(in, best.makespan + lex_slack, Objective::total, best.total + lex_slack);
     settings.time_limit = remaining();
-    settings.start = model_point(second, best);
-    const glpk::MipResult r2 = glpk::solve_mip(second.lp, settings);
-    const bool valid2 = consider(r2, second);
+    settings.start = model_point(total_model, problem, best);
+    const glpk::MipResult r2 = glpk::solve_mip(total_model.lp, settings);
+    const bool valid2 = consider(r2, total_model);
     if (r2.outcome != glpk::MipOutcome::optimal || !valid2) return finish(best, SolveStatus::time_limit);
     return canonical(problem, std::move(best), incumbent_canonical ? &*incumbent : nullptr, remaining(), finish);
 }
@@ -488,9 +474,7 @@ Plan MilpAllocator::canonical(const AllocationProblem& problem, Plan best, const
     if (seconds <= 0) return finish(best, SolveStatus::time_limit);
     const Plan p = make_search_allocator({.time_limit = seconds})->solve(problem);
     if (p.status != SolveStatus::optimal) return finish(best, SolveStatus::time_limit);
-    if (tied(p)) {
-        if (auto plan = simulate(problem, p.sequence)) best = std::move(*plan);
-    }
+    if (tied(p)) best = p;
     return finish(best, SolveStatus::optimal);
 }
 

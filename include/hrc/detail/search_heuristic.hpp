@@ -1,8 +1,9 @@
 #pragma once
 // The search allocator's heuristic (docs/allocation.md "Large problems"):
-// internal to src/, used when the exact search is too big or runs out of time.
+// internal to the search allocator, used when the exact search is too big or runs out of time.
 
 #include "hrc/allocation.hpp"
+#include "hrc/detail/plans.hpp"
 
 #include <array>
 #include <chrono>
@@ -13,7 +14,10 @@ namespace hrc::detail {
 /// A valid plan for a feasible problem (forced first tasks satisfiable): greedy
 /// insertion of every task at its best place, then first-improvement local
 /// search until nothing helps or `deadline` passes. Not proven optimal.
-std::array<std::vector<int>, 2> heuristic_sequences(const AllocationProblem& problem,
-                                                    std::chrono::steady_clock::time_point deadline);
+Sequences heuristic_sequences(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
 
 }  // namespace hrc::detail
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/search_heuristic_inl.hpp"
+#endif

@@ -1,73 +1,64 @@
-// Allocation problems from a layout and a state (docs/model.md §5.1).
+#pragma once
+// Allocation problems from a layout and a state (docs/model.md §5.1). Ids in
+// messages are JSON-quoted: they are arbitrary strings (a command-line id need
+// not even be UTF-8), and a message stays one readable line.
 
 #include "hrc/problem_builder.hpp"
 
 #include "hrc/error.hpp"
-
-#include <nlohmann/json.hpp>
+#include "hrc/text.hpp"
 
 #include <string>
 
 namespace hrc {
-namespace {
 
-// Ids are arbitrary strings (a command-line id need not even be UTF-8): quote
-// and escape them so that a message stays one readable line.
-std::string json_quote(std::string_view s) {
-    return nlohmann::json(std::string(s)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-}
-
-}  // namespace
-
-AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
+HRC_INLINE AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     auto in_range = [n](TaskIndex t) { return t >= 0 && t < n; };
     std::vector<bool> done(static_cast<std::size_t>(n), false);
     for (TaskIndex t : state.done) {
         if (!in_range(t))
             throw ProblemError("done task index " + std::to_string(t) + " is not a task of layout " +
-                               json_quote(layout.name) + " (0.." + std::to_string(n - 1) + ")");
+                               json_quoted(layout.name) + " (0.." + std::to_string(n - 1) + ")");
         done[static_cast<std::size_t>(t)] = true;
     }
     AllocationProblem problem;
     problem.speed = layout.speed;
-    std::vector<int> problem_index(static_cast<std::size_t>(n), -1);
     for (TaskIndex t = 0; t < n; ++t) {
         if (done[static_cast<std::size_t>(t)]) continue;
         const Task& task = layout.tasks[static_cast<std::size_t>(t)];
-        problem_index[static_cast<std::size_t>(t)] = static_cast<int>(problem.tasks.size());
         problem.tasks.push_back({task.pos, is_joint(task), t});
     }
     if (problem.tasks.empty())
-        throw ProblemError("every task of layout " + json_quote(layout.name) + " is done: nothing to allocate");
+        throw ProblemError("every task of layout " + json_quoted(layout.name) + " is done: nothing to allocate");
     for (Agent a : agents) {
         const auto i = static_cast<std::size_t>(index(a));
         const std::string who(to_string(a));
         AgentStart& start = problem.agent(a);
         start.pos = state.position[i].value_or(a == Agent::human ? layout.human : layout.robot);
         if (!start.pos.allFinite()) throw ProblemError(who + " position is not finite");
-        const TaskIndex f = state.first[i];
-        if (f == -1) continue;
+        if (!state.first[i]) continue;
+        const TaskIndex f = *state.first[i];
         if (!in_range(f))
             throw ProblemError(who + " first task index " + std::to_string(f) + " is not a task of layout " +
-                               json_quote(layout.name));
-        if (problem_index[static_cast<std::size_t>(f)] < 0)
-            throw ProblemError(who + " first task " + json_quote(layout.tasks[static_cast<std::size_t>(f)].id) +
+                               json_quoted(layout.name));
+        if (done[static_cast<std::size_t>(f)])
+            throw ProblemError(who + " first task " + json_quoted(layout.tasks[static_cast<std::size_t>(f)].id) +
                                " is done");
-        start.first = problem_index[static_cast<std::size_t>(f)];
+        start.first = f;
     }
     return problem;
 }
 
-TaskIndex require_task(const Layout& layout, std::string_view id, std::string_view what) {
+HRC_INLINE TaskIndex require_task(const Layout& layout, std::string_view id, std::string_view what) {
     const TaskIndex t = find_task(layout, id);
     if (t >= 0) return t;
     constexpr std::size_t shown = 12;  // keep the message short for big layouts
     std::string known;
     for (std::size_t i = 0; i < layout.tasks.size() && i < shown; ++i)
-        known += (i == 0 ? "" : ", ") + json_quote(layout.tasks[i].id);
+        known += (i == 0 ? "" : ", ") + json_quoted(layout.tasks[i].id);
     if (layout.tasks.size() > shown) known += ", ...";
-    throw InputError(std::string(what) + ": unknown task id " + json_quote(id) + " (layout " + json_quote(layout.name) +
+    throw InputError(std::string(what) + ": unknown task id " + json_quoted(id) + " (layout " + json_quoted(layout.name) +
                      " has " + known + ")");
 }
 

@@ -1,3 +1,4 @@
+#pragma once
 // The search allocator's exact search (docs/model.md §5; docs/allocation.md).
 //
 // Both agents leave a joint task together, so a plan splits into segments
@@ -24,8 +25,7 @@
 // use. Ties are broken by the canonical key (docs/model.md §5): the human's
 // whole sequence, then the robot's, compared lexicographically.
 
-#include "search_exact.hpp"
-
+#include "hrc/detail/search_exact.hpp"
 #include "hrc/error.hpp"
 
 #include <algorithm>
@@ -34,32 +34,31 @@
 #include <limits>
 
 namespace hrc::detail {
-namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr double inf = std::numeric_limits<double>::infinity();
-// Two makespans or totals within this are tied (docs/model.md §5) [s].
-constexpr double tie = makespan_tie;
+// Two makespans or totals within this are tied (docs/model.md §5) [s]: one
+// tolerance for both, as makespan_tie == total_tie.
+static_assert(makespan_tie == total_tie);
+inline constexpr double exact_tie = makespan_tie;
 
-int lowest(std::uint32_t bits) { return std::countr_zero(bits); }
-std::uint32_t bit(int i) { return std::uint32_t{1} << i; }
+constexpr int lowest(std::uint32_t bits) { return std::countr_zero(bits); }
+constexpr std::uint32_t bit(int i) { return std::uint32_t{1} << i; }
 
 // Free singles and joints of a problem (forced single tasks are path starts).
-std::array<int, 2> count_tasks(const AllocationProblem& problem) {
+HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem) {
+    const Firsts first = forced_firsts(problem);
     std::array<int, 2> n{0, 0};
-    for (int t = 0; t < static_cast<int>(problem.tasks.size()); ++t) {
-        if (problem.tasks[t].joint)
+    for (int i = 0; i < problem.size(); ++i) {
+        const ProblemIndex t{i};
+        if (problem.task(t).joint)
             ++n[1];
-        else if (t != problem.agents[0].first && t != problem.agents[1].first)
+        else if (t != first[0] && t != first[1])
             ++n[0];
     }
     return n;
 }
 
-}  // namespace
-
-ExactSearchSize exact_search_size(const AllocationProblem& problem) {
-    const auto [s, j] = count_tasks(problem);
+HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
+    const auto [s, j] = count_free_tasks(problem);
     ExactSearchSize size;
     size.singles = s;
     size.joints = j;
@@ -76,16 +75,17 @@ ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     return size;
 }
 
-ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::time_point deadline) {
+HRC_INLINE ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem,
+                                                 std::chrono::steady_clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
     work_ = 0;
-    const int n = static_cast<int>(problem.tasks.size());
-    const std::array<int, 2> first = {problem.agents[0].first, problem.agents[1].first};
+    const Firsts first = forced_firsts(problem);
     single_.clear();
     joint_.clear();
-    for (int t = 0; t < n; ++t) {
-        if (problem.tasks[t].joint)
+    for (int i = 0; i < problem.size(); ++i) {
+        const ProblemIndex t{i};
+        if (problem.task(t).joint)
             joint_.push_back(t);
         else if (t != first[0] && t != first[1])
             single_.push_back(t);
@@ -97,8 +97,8 @@ ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::
     n_points_ = s_ + j_ + 2;
     std::vector<Vec2>& point = point_;
     point.resize(static_cast<std::size_t>(n_points_));
-    for (int s = 0; s < s_; ++s) point[s] = problem.tasks[single_[s]].pos;
-    for (int j = 0; j < j_; ++j) point[joint_point(j)] = problem.tasks[joint_[j]].pos;
+    for (int s = 0; s < s_; ++s) point[s] = problem.task(single_[s]).pos;
+    for (int j = 0; j < j_; ++j) point[joint_point(j)] = problem.task(joint_[j]).pos;
     forced_joint_ = -1;
     for (int a = 0; a < 2; ++a) {
         const AgentStart& agent = problem.agents[a];
@@ -106,15 +106,15 @@ ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::
         base_[ua] = Label{};
         empty_first_[ua] = false;
         Vec2 p = agent.pos;
-        if (agent.first >= 0 && !problem.tasks[agent.first].joint) {
+        if (first[ua] && !problem.task(*first[ua]).joint) {
             // A forced single task starts this agent's path: it is done on arrival.
-            const double d = (problem.tasks[agent.first].pos - agent.pos).norm() / problem.speed;
+            const double d = (problem.task(*first[ua]).pos - agent.pos).norm() / problem.speed;
             base_[ua] = {d, d, -1, -1};
-            p = problem.tasks[agent.first].pos;
-        } else if (agent.first >= 0) {
-            forced_joint_ = static_cast<int>(std::find(joint_.begin(), joint_.end(), agent.first) - joint_.begin());
+            p = problem.task(*first[ua]).pos;
+        } else if (first[ua]) {
+            forced_joint_ = static_cast<int>(std::find(joint_.begin(), joint_.end(), *first[ua]) - joint_.begin());
             empty_first_[ua] = true;
-            if (agent.waiting) p = problem.tasks[agent.first].pos;
+            if (agent.waiting) p = problem.task(*first[ua]).pos;
         }
         point[start_point(j_ + a)] = p;
     }
@@ -142,10 +142,10 @@ ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::
             }
         }
     }
-    if (!std::isfinite(optimum)) throw SolverError("search allocator: internal error, no plan found");
+    if (!std::isfinite(optimum)) throw LogicError("search allocator: internal error, no plan found");
 
     // Phase 2.
-    len_cap_ = optimum + tie;
+    len_cap_ = optimum + exact_tie;
     labels_.clear();
     label_range_.resize(static_cast<std::size_t>(j_ + 2));
     for (auto& table : label_range_) table.clear();  // filled on first use; keeps the capacity
@@ -158,8 +158,9 @@ ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::
     const Node& r = nodes_[static_cast<std::size_t>(root)];
     for (int a = 0; a < 2; ++a) {
         full_word(r, a, word_a_);
-        auto& seq = result.sequence[static_cast<std::size_t>(a)];
-        if (first[a] >= 0 && !problem.tasks[first[a]].joint) seq.push_back(first[a]);
+        const auto ua = static_cast<std::size_t>(a);
+        auto& seq = result.sequence[ua];
+        if (first[ua] && !problem.task(*first[ua]).joint) seq.push_back(*first[ua]);
         seq.insert(seq.end(), word_a_.begin(), word_a_.end());
     }
     result.makespan = r.makespan;
@@ -167,7 +168,7 @@ ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem, Clock::
     return result;
 }
 
-void ExactSearch::build_paths() {
+HRC_INLINE void ExactSearch::build_paths() {
     const std::uint32_t full = bit(s_);
     const auto us = static_cast<std::size_t>(s_);
     path_.resize(full * us);
@@ -211,7 +212,7 @@ void ExactSearch::build_paths() {
     }
 }
 
-void ExactSearch::build_segments() {
+HRC_INLINE void ExactSearch::build_segments() {
     const std::uint32_t full = bit(s_);
     seg_.assign((static_cast<std::size_t>((j_ + 1) * (j_ + 1))) << s_, inf);
     // From a joint task both agents start at the same point: a split and its
@@ -259,7 +260,7 @@ void ExactSearch::build_segments() {
     }
 }
 
-void ExactSearch::build_rest() {
+HRC_INLINE void ExactSearch::build_rest() {
     if (j_ == 0) return;
     const std::uint32_t full = bit(s_);
     rest_.assign((static_cast<std::size_t>(j_) << j_) << s_, inf);
@@ -289,7 +290,7 @@ void ExactSearch::build_rest() {
         }
 }
 
-ExactSearch::Range ExactSearch::labels(int st, std::uint32_t mask, int last) {
+HRC_INLINE ExactSearch::Range ExactSearch::labels(int st, std::uint32_t mask, int last) {
     auto& table = label_range_[static_cast<std::size_t>(st)];
     const auto us = static_cast<std::size_t>(s_);
     if (table.empty()) table.assign(static_cast<std::size_t>(bit(s_)) * us, Range{});
@@ -324,7 +325,7 @@ ExactSearch::Range ExactSearch::labels(int st, std::uint32_t mask, int last) {
 // A that is no longer and has no larger sum, unless their sums tie and B's path
 // comes first in the key order: B may then still be a path's end (where only
 // the sum and the segment's bound count), though no longer a prefix of one.
-void ExactSearch::prune(int last, std::size_t begin) {
+HRC_INLINE void ExactSearch::prune(int last, std::size_t begin) {
     const std::size_t n = labels_.size() - begin;
     if (n <= 1) return;
     keep_.assign(n, 1);
@@ -333,8 +334,8 @@ void ExactSearch::prune(int last, std::size_t begin) {
         for (std::size_t k = 0; k < n && keep_[i]; ++k) {
             if (k == i) continue;
             const Label a = labels_[begin + k];
-            if (a.len > b.len + tie || a.sum > b.sum + tie) continue;
-            if (a.sum < b.sum - tie || path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
+            if (a.len > b.len + exact_tie || a.sum > b.sum + exact_tie) continue;
+            if (a.sum < b.sum - exact_tie || path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
                 keep_[i] = 0;
         }
     }
@@ -344,7 +345,7 @@ void ExactSearch::prune(int last, std::size_t begin) {
     labels_.resize(out);
 }
 
-void ExactSearch::path_word(int last, int label, std::vector<int>& out) const {
+HRC_INLINE void ExactSearch::path_word(int last, int label, std::vector<ProblemIndex>& out) const {
     out.clear();
     while (last >= 0) {
         out.push_back(single_[static_cast<std::size_t>(last)]);
@@ -355,7 +356,7 @@ void ExactSearch::path_word(int last, int label, std::vector<int>& out) const {
     std::reverse(out.begin(), out.end());
 }
 
-bool ExactSearch::path_less(int last_a, int label_a, int last_b, int label_b) {
+HRC_INLINE bool ExactSearch::path_less(int last_a, int label_a, int last_b, int label_b) {
     path_word(last_a, label_a, word_a_);
     path_word(last_b, label_b, word_b_);
     return word_a_ < word_b_;
@@ -363,14 +364,14 @@ bool ExactSearch::path_less(int last_a, int label_a, int last_b, int label_b) {
 
 // The path of least sum over `mask` from start `st` to end `e` whose arrival
 // there is within `bound`; of tied sums the first in the key order.
-ExactSearch::PathChoice ExactSearch::best_path(int st, int e, std::uint32_t mask, double bound) {
+HRC_INLINE ExactSearch::PathChoice ExactSearch::best_path(int st, int e, std::uint32_t mask, double bound) {
     PathChoice best;
     best.sum = inf;
     const int to = e < j_ ? joint_point(e) : -1;
     if (mask == 0) {
         const Label b = base(st);
         const double len = b.len + (to >= 0 ? tt(start_point(st), to) : 0.0);
-        if (len <= bound + tie) best = {len, b.sum, -1, -1, true};
+        if (len <= bound + exact_tie) best = {len, b.sum, -1, -1, true};
         return best;
     }
     for (std::uint32_t lasts = mask; lasts; lasts &= lasts - 1) {
@@ -380,9 +381,9 @@ ExactSearch::PathChoice ExactSearch::best_path(int st, int e, std::uint32_t mask
         for (std::uint32_t i = r.begin; i < r.end; ++i) {
             const Label& l = labels_[i];
             const double len = l.len + step;
-            if (len > bound + tie) continue;
-            if (!best.found || l.sum < best.sum - tie ||
-                (l.sum <= best.sum + tie && path_less(last, static_cast<int>(i), best.last, best.label)))
+            if (len > bound + exact_tie) continue;
+            if (!best.found || l.sum < best.sum - exact_tie ||
+                (l.sum <= best.sum + exact_tie && path_less(last, static_cast<int>(i), best.last, best.label)))
                 best = {len, l.sum, last, static_cast<int>(i), true};
         }
     }
@@ -394,7 +395,7 @@ ExactSearch::PathChoice ExactSearch::best_path(int st, int e, std::uint32_t mask
 // a node without a child: makespan = the segment's duration, total = its sum
 // (infinite makespan: no split fits); its words are appended to words_ (joint
 // task `e` closing both).
-ExactSearch::Node ExactSearch::best_split(int from, int e, std::uint32_t mask, double bound) {
+HRC_INLINE ExactSearch::Node ExactSearch::best_split(int from, int e, std::uint32_t mask, double bound) {
     const bool first = from == j_;
     const int hs = first ? j_ : from, rs = first ? j_ + 1 : from;
     const double* human_end = end_row(hs, e);
@@ -405,16 +406,16 @@ ExactSearch::Node ExactSearch::best_split(int from, int e, std::uint32_t mask, d
         const std::uint32_t b = mask ^ a;
         const bool allowed = !(first && ((empty_first_[0] && a != 0) || (empty_first_[1] && b != 0)));
         // The shortest paths bound the lengths from below: most splits stop here.
-        if (allowed && human_end[a] <= bound + tie && robot_end[b] <= bound + tie) {
+        if (allowed && human_end[a] <= bound + exact_tie && robot_end[b] <= bound + exact_tie) {
             const PathChoice h = best_path(hs, e, a, bound);
             const PathChoice r = h.found ? best_path(rs, e, b, bound) : PathChoice{};
             if (h.found && r.found) {
                 const double sum = h.sum + r.sum;
-                bool take = !best_h.found || sum < best_sum - tie;
-                if (!take && sum <= best_sum + tie) {
+                bool take = !best_h.found || sum < best_sum - exact_tie;
+                if (!take && sum <= best_sum + exact_tie) {
                     // The parts as they go into the sequences, closed by the joint
                     // task: [e] comes after [x, e] when x < e.
-                    auto part = [&](const PathChoice& p, std::vector<int>& out) {
+                    auto part = [&](const PathChoice& p, std::vector<ProblemIndex>& out) {
                         path_word(p.last, p.label, out);
                         if (e < j_) out.push_back(joint_[static_cast<std::size_t>(e)]);
                     };
@@ -451,7 +452,7 @@ ExactSearch::Node ExactSearch::best_split(int from, int e, std::uint32_t mask, d
     return node;
 }
 
-void ExactSearch::full_word(const Node& node, int agent, std::vector<int>& out) const {
+HRC_INLINE void ExactSearch::full_word(const Node& node, int agent, std::vector<ProblemIndex>& out) const {
     out.clear();
     const Node* n = &node;
     for (;;) {
@@ -463,7 +464,7 @@ void ExactSearch::full_word(const Node& node, int agent, std::vector<int>& out) 
 
 // The canonical rest of the plan from a state (at = J: the start), among the
 // choices whose makespan is `target`, the state's optimum from phase 1.
-int ExactSearch::visit(int at, std::uint32_t joints, std::uint32_t singles, double target) {
+HRC_INLINE int ExactSearch::visit(int at, std::uint32_t joints, std::uint32_t singles, double target) {
     const bool first = at == j_;
     const std::size_t state = first ? 0 : (((static_cast<std::size_t>(at) << j_) | joints) << s_) | singles;
     if (!first && node_of_[state] >= 0) return node_of_[state];
@@ -475,7 +476,7 @@ int ExactSearch::visit(int at, std::uint32_t joints, std::uint32_t singles, doub
         best = best_split(at, j_, singles, seg_row(at, j_)[singles]);
         have = std::isfinite(best.makespan);
     } else {
-        std::vector<int> best_word, word;
+        std::vector<ProblemIndex> best_word, word;
         for (std::uint32_t qs = joints; qs; qs &= qs - 1) {
             const int q = lowest(qs);
             if (first && forced_joint_ >= 0 && q != forced_joint_) continue;
@@ -483,7 +484,7 @@ int ExactSearch::visit(int at, std::uint32_t joints, std::uint32_t singles, doub
             const double* seg = seg_row(at, q);
             const double* after = rest_row(q, left);
             for (std::uint32_t c = singles;; c = (c - 1) & singles) {
-                if (seg[c] + after[singles ^ c] <= target + tie) {  // makespan-tight
+                if (seg[c] + after[singles ^ c] <= target + exact_tie) {  // makespan-tight
                     const int child = visit(q, left, singles ^ c, after[singles ^ c]);
                     const std::size_t words_before = words_.size();
                     Node cand = best_split(at, q, c, seg[c]);
@@ -516,7 +517,7 @@ int ExactSearch::visit(int at, std::uint32_t joints, std::uint32_t singles, doub
             }
         }
     }
-    if (!have) throw SolverError("search allocator: internal error, a state has no tight choice");
+    if (!have) throw LogicError("search allocator: internal error, a state has no tight choice");
     nodes_.push_back(best);
     const int id = static_cast<int>(nodes_.size()) - 1;
     if (!first) node_of_[state] = id;

@@ -1,11 +1,12 @@
 #pragma once
 // The search allocator's exact search (docs/allocation.md "The search
-// allocator"): internal to src/. It finds the canonical plan of docs/model.md
+// allocator"): internal to the search allocator. It finds the canonical plan of docs/model.md
 // §5: lexicographically optimal (makespan, total), and among plans tied on
 // both, the one with the lexicographically smallest human sequence, then robot
 // sequence (task indices in problem order, which is layout order).
 
 #include "hrc/allocation.hpp"
+#include "hrc/detail/plans.hpp"
 
 #include <array>
 #include <chrono>
@@ -24,6 +25,7 @@ struct ExactSearchSize {
     double bytes = 0;  // its tables and, at most, its labels [bytes]
     double steps = 0;  // inner-loop steps of its first phase (about 1.3 ns each)
 };
+/// For a valid problem.
 ExactSearchSize exact_search_size(const AllocationProblem& problem);
 
 /// The exact dynamic program. Keeps its tables between solves (one instance
@@ -33,12 +35,12 @@ public:
     /// The canonical optimal plan's sequences and the cost the search found
     /// for them (which their re-simulation must confirm).
     struct Result {
-        std::array<std::vector<int>, 2> sequence;
+        Sequences sequence;
         double makespan = 0;  // [s]
         double total = 0;     // [s]
     };
     /// `problem` must be valid, have a task, and forced first tasks some plan
-    /// satisfies. Throws SearchTimeUp when `deadline` passes, SolverError on an
+    /// satisfies. Throws SearchTimeUp when `deadline` passes, LogicError on an
     /// internal inconsistency.
     Result solve(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
 
@@ -77,8 +79,8 @@ private:
     // Problem data.
     const AllocationProblem* problem_ = nullptr;
     int s_ = 0, j_ = 0;  // free singles, joints
-    std::vector<int> single_, joint_;
-    int forced_joint_ = -1;
+    std::vector<ProblemIndex> single_, joint_;  // search index -> problem task
+    int forced_joint_ = -1;                     // search index of the forced joint task, -1 = none
     std::array<bool, 2> empty_first_{};  // the agent's first segment is empty (forced to a joint task)
     std::array<Label, 2> base_{};        // each agent's forced single task, if any, as a path start
     int n_points_ = 0;
@@ -110,17 +112,17 @@ private:
     double len_cap_ = 0;                           // no segment is longer than the optimal makespan [s]
     std::vector<int> node_of_;                     // per state, -1 = not visited
     std::vector<Node> nodes_;
-    std::vector<int> words_;  // segments' task sequences, problem task indices
+    std::vector<ProblemIndex> words_;  // segments' task sequences
     std::vector<char> keep_;
-    std::vector<int> word_a_, word_b_;
+    std::vector<ProblemIndex> word_a_, word_b_;
     Range labels(int st, std::uint32_t mask, int last);
     void prune(int last, std::size_t begin);
     bool path_less(int last_a, int label_a, int last_b, int label_b);
-    void path_word(int last, int label, std::vector<int>& out) const;
+    void path_word(int last, int label, std::vector<ProblemIndex>& out) const;
     PathChoice best_path(int st, int e, std::uint32_t mask, double bound);
     Node best_split(int from, int e, std::uint32_t mask, double bound);
     int visit(int at, std::uint32_t joints, std::uint32_t singles, double target);
-    void full_word(const Node& node, int agent, std::vector<int>& out) const;
+    void full_word(const Node& node, int agent, std::vector<ProblemIndex>& out) const;
 
     std::chrono::steady_clock::time_point deadline_;
     std::uint64_t work_ = 0;
@@ -130,3 +132,7 @@ private:
 };
 
 }  // namespace hrc::detail
+
+#ifndef HRC_COMPILED
+#include "hrc/impl/search_exact_inl.hpp"
+#endif
