@@ -3,6 +3,7 @@
 #include "hrc/choices.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 #include "hrc/trajectory_csv.hpp"
 
 #include <algorithm>
@@ -20,15 +21,6 @@ namespace hrc {
 namespace {
 
 constexpr std::size_t n_columns = std::size(choices_columns);
-
-std::string quote(std::string_view s) {
-    std::string q;  // not "\"" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
-    q.reserve(s.size() + 2);
-    q += '"';
-    q += s;
-    q += '"';
-    return q;
-}
 
 /// A field as RFC 4180 needs it: quoted (with "" for ") when it holds a
 /// comma, a quote, CR or LF, or starts or ends with a space (so that readers
@@ -113,7 +105,7 @@ private:
             }
             if (end_of_line()) return false;
             fail(line_, column,
-                 "unexpected " + quote(std::string(1, c)) +
+                 "unexpected " + double_quoted(std::string(1, c)) +
                      " after a closing quote (a quote inside a quoted field is written \"\")");
         }
         for (;;) {
@@ -174,7 +166,7 @@ public:
         long long v = 0;
         const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
         if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size() || v < lo || v > hi)
-            fail(column, quote(s) + " is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+            fail(column, double_quoted(s) + " is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
         return v;
     }
 
@@ -183,7 +175,7 @@ public:
         std::uint64_t v = 0;
         const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
         if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size())
-            fail(column, quote(s) + " is not an unsigned 64-bit integer");
+            fail(column, double_quoted(s) + " is not an unsigned 64-bit integer");
         return v;
     }
 
@@ -196,8 +188,8 @@ public:
         if (res.ec == std::errc::result_out_of_range && res.ptr == f.data() + f.size())
             v = std::strtod(std::string(f).c_str(), nullptr);  // overflow: inf (rejected below); underflow: tiny
         else if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
-            fail(column, quote(s) + " is not a number");
-        if (!std::isfinite(v)) fail(column, quote(s) + " is not finite");
+            fail(column, double_quoted(s) + " is not a number");
+        if (!std::isfinite(v)) fail(column, double_quoted(s) + " is not finite");
         return v;
     }
 
@@ -238,7 +230,7 @@ ChoiceRecord parse_row(const CsvReader& reader, const Record& record) {
     r.seed = p.unsigned_integer(c_seed);
     r.decision = static_cast<int>(p.integer(c_decision, 0, std::numeric_limits<int>::max()));
     r.t = p.number(c_t);
-    if (r.t < 0) p.fail(c_t, quote(p.text(c_t)) + " is negative");
+    if (r.t < 0) p.fail(c_t, double_quoted(p.text(c_t)) + " is negative");
     r.human = Eigen::Vector2d(p.number(c_human_x), p.number(c_human_y));
 
     const std::string& remaining = p.non_empty(c_remaining);
@@ -246,23 +238,24 @@ ChoiceRecord parse_row(const CsvReader& reader, const Record& record) {
     for (std::size_t start = 0;;) {
         const auto semi = remaining.find(';', start);
         const std::string id = remaining.substr(start, semi == std::string::npos ? std::string::npos : semi - start);
-        if (id.empty()) p.fail(c_remaining, quote(remaining) + " has an empty task id (ids are joined by ';')");
+        if (id.empty()) p.fail(c_remaining, double_quoted(remaining) + " has an empty task id (ids are joined by ';')");
         r.remaining.push_back(id);
         if (semi == std::string::npos) break;
         start = semi + 1;
     }
     for (const auto& id : r.remaining)
-        if (!seen.insert(id).second) p.fail(c_remaining, quote(remaining) + " lists task " + quote(id) + " twice");
+        if (!seen.insert(id).second) p.fail(c_remaining, double_quoted(remaining) + " lists task " + double_quoted(id) + " twice");
 
     r.robot_target = p.text(c_robot_target);
     const std::string& visible = p.text(c_visible);
-    if (visible != "0" && visible != "1") p.fail(c_visible, quote(visible) + " is not 0 or 1");
+    if (visible != "0" && visible != "1") p.fail(c_visible, double_quoted(visible) + " is not 0 or 1");
     r.robot_target_visible = visible == "1";
     if (r.robot_target_visible && r.robot_target.empty())
         p.fail(c_visible, "is 1 but robot_target is empty (a robot without a target has nothing to see)");
 
     r.chosen = p.non_empty(c_chosen);
-    if (!seen.count(r.chosen)) p.fail(c_chosen, quote(r.chosen) + " is not one of the remaining tasks " + quote(remaining));
+    if (!seen.count(r.chosen))
+        p.fail(c_chosen, double_quoted(r.chosen) + " is not one of the remaining tasks " + double_quoted(remaining));
     return r;
 }
 
@@ -275,8 +268,8 @@ void write_choices_header(std::ostream& out) {
 
 void write_choice_row(std::ostream& out, const ChoiceRecord& r) {
     const auto bad = [&](const std::string& what) {
-        return InputError("choices row (participant " + std::to_string(r.participant) + ", layout " +
-                          quote(r.layout) + ", decision " + std::to_string(r.decision) + "): " + what);
+        return InputError("choices row (participant " + std::to_string(r.participant) + ", layout " + double_quoted(r.layout) +
+                          ", decision " + std::to_string(r.decision) + "): " + what);
     };
     if (!std::isfinite(r.t) || !std::isfinite(r.human.x()) || !std::isfinite(r.human.y()))
         throw bad("t and the human's position must be finite");
@@ -284,7 +277,7 @@ void write_choice_row(std::ostream& out, const ChoiceRecord& r) {
     std::string remaining;
     for (const auto& id : r.remaining) {
         if (id.empty() || id.find(';') != std::string::npos)
-            throw bad("task id " + quote(id) + " is empty or contains ';', which joins the remaining ids");
+            throw bad("task id " + double_quoted(id) + " is empty or contains ';', which joins the remaining ids");
         if (!remaining.empty()) remaining += ';';
         remaining += id;
     }
@@ -315,9 +308,9 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
                 const std::string got = c < record.fields.size() ? record.fields[c].text : std::string();
                 if (c >= n_columns || got != choices_columns[c])
                     reader.fail(record.line, c + 1,
-                                "the header has " + (c < record.fields.size() ? quote(got) : std::string("nothing")) +
+                                "the header has " + (c < record.fields.size() ? double_quoted(got) : std::string("nothing")) +
                                     " where " +
-                                    (c < n_columns ? quote(choices_columns[c]) : std::string("the line ends")) +
+                                    (c < n_columns ? double_quoted(choices_columns[c]) : std::string("the line ends")) +
                                     " belongs; expected exactly " + expected);
             }
             have_header = true;

@@ -1,9 +1,10 @@
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
+#include "hrc/experiment.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
-#include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
+#include "hrc/text.hpp"
 
 #include <sched.h>
 
@@ -59,8 +60,7 @@ std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view l
                          std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
     // layouts are added to the folder.
-    std::uint64_t name_hash = 0xcbf29ce484222325ull;
-    for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
+    const std::uint64_t name_hash = fnv1a(layout);
     constexpr std::uint64_t any_robot = 0x616e79726f626f74ull;  // "anyrobot": common random numbers
     // The top 53 bits: every seed in the CSV is an integer a double holds
     // exactly, so R, pandas and jq read it unchanged and it replays the trial.
@@ -135,14 +135,6 @@ std::pair<std::size_t, std::size_t> shard_range(std::size_t total, Shard shard) 
     const auto k = static_cast<std::size_t>(shard.index), n = static_cast<std::size_t>(shard.count);
     return {total * (k - 1) / n, total * k / n};
 }
-
-namespace {
-std::string number(double x) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
-    return std::string(buf, r.ptr);
-}
-}  // namespace
 
 std::vector<ChoiceRecord> choice_records(const Layout& layout, const TrialSpec& spec, std::string_view layout_name,
                                          const std::vector<HumanDecision>& decisions) {

@@ -15,6 +15,7 @@
 #include "hrc/fit.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,8 +26,6 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-std::string quote(std::string_view s) { return "\"" + std::string(s) + "\""; }
 
 /// The log-likelihood and its derivatives in (beta, mu).
 struct Eval {
@@ -277,7 +276,7 @@ std::string_view to_string(ChoiceModel model) { return model == ChoiceModel::bli
 ChoiceModel parse_choice_model(std::string_view text) {
     if (text == "blind") return ChoiceModel::blind;
     if (text == "sees-robot") return ChoiceModel::sees_robot;
-    throw ParameterError("unknown choice model " + quote(text) + " (expected blind or sees-robot)");
+    throw ParameterError("unknown choice model " + double_quoted(text) + " (expected blind or sees-robot)");
 }
 
 std::string_view to_string(Bound bound) {
@@ -297,7 +296,7 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
     std::string names;
     for (const Layout& layout : layouts) {
         if (!by_name.emplace(layout.name, &layout).second)
-            throw InputError(source_name + ": two layouts are named " + quote(layout.name));
+            throw InputError(source_name + ": two layouts are named " + double_quoted(layout.name));
         names += (names.empty() ? "" : ", ") + layout.name;
     }
     ChoiceData data;
@@ -308,13 +307,13 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
         };
         const auto it = by_name.find(r.layout);
         if (it == by_name.end())
-            throw fail(3, quote(r.layout) + " is not one of the layouts (" +
+            throw fail(3, double_quoted(r.layout) + " is not one of the layouts (" +
                               (names.size() > 300 ? names.substr(0, 300) + ", ..." : names) + ")");
         const Layout& layout = *it->second;
         if (r.remaining.empty()) throw fail(9, "is empty");
         const auto task_of = [&](const std::string& id, int column) {
             const TaskIndex k = find_task(layout, id);
-            if (k < 0) throw fail(column, "task " + quote(id) + " is not in layout " + quote(layout.name));
+            if (k < 0) throw fail(column, "task " + double_quoted(id) + " is not in layout " + double_quoted(layout.name));
             return k;
         };
         Decision d;
@@ -328,7 +327,7 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
             // docs/model.md §3: only a one-agent target the human can see is avoided.
             if (r.robot_target_visible && k == target && !is_joint(task)) d.visible = static_cast<int>(i);
         }
-        if (d.chosen < 0) throw fail(12, quote(r.chosen) + " is not one of the remaining tasks");
+        if (d.chosen < 0) throw fail(12, double_quoted(r.chosen) + " is not one of the remaining tasks");
         if (d.distance.size() < 2) {
             ++data.skipped;
             continue;

@@ -4,6 +4,7 @@
 #include "hrc/inference.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <Eigen/Core>
 
@@ -14,12 +15,6 @@
 
 namespace hrc {
 namespace {
-
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
 
 std::string point(const Vec2& p) { return "(" + number(p.x()) + ", " + number(p.y()) + ")"; }
 

@@ -1,7 +1,8 @@
 // Layout JSON IO and validation (docs/model.md §1.2).
 
-#include "hrc/error.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -16,10 +17,6 @@ namespace hrc {
 namespace {
 
 using nlohmann::json;
-
-std::string json_quoted(std::string_view s) {
-    return json(std::string(s)).dump(-1, ' ', true, json::error_handler_t::replace);
-}
 
 /// A JSON value as it goes into a one-line message: ASCII, at most 80 characters.
 std::string shown(const json& value) {
@@ -46,10 +43,12 @@ std::string text_position(std::string_view text, std::size_t offset) {
 }
 
 std::string fmt_point(const Vec2& p) {
-    std::ostringstream out;
-    out.precision(17);
-    out << "[" << p.x() << ", " << p.y() << "]";
-    return out.str();
+    std::string s = "[";  // not "[" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+    s += number(p.x());
+    s += ", ";
+    s += number(p.y());
+    s += "]";
+    return s;
 }
 
 bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
@@ -67,7 +66,7 @@ void reject_unknown_keys(const json& object, std::initializer_list<std::string_v
     for (const auto& item : object.items()) {
         bool ok = false;
         for (auto k : known) ok = ok || item.key() == k;
-        if (!ok) fail(source, where + "unknown key " + json_quoted(item.key()));
+        if (!ok) fail(source, where + "unknown key " + json_quoted(item.key(), JsonText::ascii));
     }
 }
 
@@ -84,13 +83,15 @@ void validate_layout(const Layout& layout, std::string_view source) {
         const Task& t = layout.tasks[i];
         const std::string where = "tasks[" + std::to_string(i) + "]";
         if (t.id.empty()) fail(source, where + ".id is empty");
-        if (!seen.insert(t.id).second) fail(source, where + ".id " + json_quoted(t.id) + " is a duplicate");
+        if (!seen.insert(t.id).second)
+            fail(source, where + ".id " + json_quoted(t.id, JsonText::ascii) + " is a duplicate");
         if (!finite(t.pos)) fail(source, where + ".pos " + fmt_point(t.pos) + " is not finite");
         for (std::size_t j = 0; j < i; ++j) {
             if ((layout.tasks[j].pos - t.pos).norm() < min_task_separation)
-                fail(source, where + " " + json_quoted(t.id) + " at " + fmt_point(t.pos) +
+                fail(source, where + " " + json_quoted(t.id, JsonText::ascii) + " at " + fmt_point(t.pos) +
                                  " coincides with tasks[" + std::to_string(j) + "] " +
-                                 json_quoted(layout.tasks[j].id) + " (tasks must be at least 1e-6 apart)");
+                                 json_quoted(layout.tasks[j].id, JsonText::ascii) +
+                                 " (tasks must be at least 1e-6 apart)");
         }
     }
 }

@@ -4,6 +4,7 @@
 #include "hrc/motion.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -12,12 +13,6 @@
 
 namespace hrc {
 namespace {
-
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
 
 bool finite(const Vec2& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 

@@ -1,8 +1,9 @@
 // Run files: settings beside the CSV, reading rows back, merging shards, summaries.
 
+#include "hrc/run_files.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
-#include "hrc/run_files.hpp"
+#include "hrc/text.hpp"
 #include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
@@ -27,12 +28,6 @@ std::string hex64(std::uint64_t x) {
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(x));
     return buf;
-}
-
-std::uint64_t fnv1a(std::string_view s) {
-    std::uint64_t h = 0xcbf29ce484222325ull;
-    for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
-    return h;
 }
 
 /// A JSON value as it goes into a one-line message: short, printable.
@@ -71,10 +66,7 @@ std::string difference(const ojson& file, const ojson& now, const std::string& w
 
 }  // namespace
 
-void RowsHash::add(std::string_view row) {
-    for (unsigned char c : row) value = (value ^ c) * 0x100000001b3ull;
-    value = (value ^ static_cast<unsigned char>('\n')) * 0x100000001b3ull;
-}
+void RowsHash::add(std::string_view row) { value = fnv1a("\n", fnv1a(row, value)); }
 
 std::string RowsHash::hex() const { return hex64(value); }
 

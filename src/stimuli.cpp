@@ -4,6 +4,7 @@
 #include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
+#include "hrc/text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,13 +23,6 @@ namespace hrc {
 namespace {
 
 using ojson = nlohmann::ordered_json;
-
-std::string number(double x) {
-    std::ostringstream out;
-    out.precision(17);
-    out << x;
-    return out.str();
-}
 
 /// A uniform index in [0, n) from one draw.
 template <class Rng>

@@ -4,6 +4,7 @@
 
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <array>
 #include <charconv>
@@ -27,15 +28,6 @@ std::string_view trim(std::string_view s) {
     if (first == std::string_view::npos) return {};
     const auto last = s.find_last_not_of(" \t\r");
     return s.substr(first, last - first + 1);
-}
-
-std::string quoted(std::string_view s) {
-    std::string out;
-    out.reserve(s.size() + 2);
-    out.push_back('"');
-    out.append(s);
-    out.push_back('"');
-    return out;
 }
 
 }  // namespace
@@ -64,12 +56,12 @@ Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) 
                 for (std::size_t f = 0; f < fields.size(); ++f) {
                     if (fields[f] != names[c]) continue;
                     if (found != fields.size())
-                        fail(source, line, "header has column " + quoted(names[c]) + " twice");
+                        fail(source, line, "header has column " + double_quoted(names[c]) + " twice");
                     found = f;
                 }
                 if (found == fields.size())
                     fail(source, line,
-                         "header " + quoted_excerpt(trim(record.raw)) + " has no column " + quoted(names[c]) +
+                         "header " + quoted_excerpt(trim(record.raw)) + " has no column " + double_quoted(names[c]) +
                              " (expected t,x,y)");
                 column[c] = found;
             }

@@ -3,7 +3,8 @@ include(Catch)
 
 file(GLOB hrc_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(hrc_tests ${hrc_test_sources})
-target_link_libraries(hrc_tests PRIVATE hrc::hrc Catch2::Catch2 hrc_warnings)
+# nlohmann_json: the reference that hrc/text.hpp's JSON quoting is checked against.
+target_link_libraries(hrc_tests PRIVATE hrc::hrc Catch2::Catch2 nlohmann_json::nlohmann_json hrc_warnings)
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_tests PRIVATE hrc::glpk)
 endif()

@@ -7,8 +7,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 using namespace hrc;
 
@@ -62,6 +64,70 @@ TEST_CASE("schedule_plan honours forced first tasks and waiting", "[allocation]"
     REQUIRE(s);
     CHECK(s->completion[1].time == Approx(5));
     CHECK(s->completion[0].time == Approx(8));
+}
+
+// Mixing the two kinds of index does not compile.
+static_assert(!std::is_convertible_v<int, ProblemIndex>);
+static_assert(!std::is_convertible_v<ProblemIndex, TaskIndex>);
+static_assert(std::is_same_v<decltype(Plan{}.of(Agent::human)), const std::vector<TaskIndex>&>);
+
+namespace {
+
+// Layout tasks 3, 7 and 9 of a larger layout remain: single at 2, joint at 5,
+// single at 8 on the x axis; human at 0, robot at 10.
+AllocationProblem gapped_problem() {
+    auto p = line_problem({{2, false}, {5, true}, {8, false}}, 0, 10);
+    p.tasks[0].layout_index = 3;
+    p.tasks[1].layout_index = 7;
+    p.tasks[2].layout_index = 9;
+    return p;
+}
+
+}  // namespace
+
+TEST_CASE("every allocator: a problem's plan is in layout indices", "[allocation][search][milp]") {
+    auto p = gapped_problem();
+    p.agent(Agent::robot).first = 3;  // layout task 3, the single at 2
+    // By hand: the robot reaches 2 at 8 and the joint task at 11; the human
+    // does the single at 8 (t = 8) and meets it there: makespan 11, total 27.
+    for (auto& [name, solver] : test::every_allocator()) {
+        INFO(name);
+        const Plan plan = solver->solve(p);
+        REQUIRE(plan.status == SolveStatus::optimal);
+        CHECK(plan.of(Agent::human) == std::vector<TaskIndex>{9, 7});
+        CHECK(plan.of(Agent::robot) == std::vector<TaskIndex>{3, 7});
+        CHECK(plan.makespan == Approx(11));
+        CHECK(plan.total == Approx(27));
+        REQUIRE(plan.completion.size() == 3);
+        CHECK(plan.completion[0].task == 3);
+        CHECK(plan.completion[0].time == Approx(8));
+        CHECK(plan.completion[1].task == 7);
+        CHECK(plan.completion[1].time == Approx(11));
+        CHECK(plan.completion[2].task == 9);
+        CHECK(plan.completion[2].time == Approx(8));
+        check_plan_valid(p, plan);
+    }
+    CHECK(schedule_plan(p, {9, 7}, {3, 7}));
+    CHECK_FALSE(schedule_plan(p, {2, 7}, {3, 7}));  // 2 is a problem position, not a layout task here
+    CHECK(find_problem_task(p, 7) == ProblemIndex{1});
+    CHECK_FALSE(find_problem_task(p, 1));
+}
+
+TEST_CASE("validate_problem: layout indices and forced tasks", "[allocation]") {
+    auto p = gapped_problem();
+    CHECK_NOTHROW(validate_problem(p));
+    p.tasks[1].layout_index = 3;  // not above the previous one
+    CHECK_THROWS_WITH(validate_problem(p), Catch::Contains("tasks[1]") && Catch::Contains("layout order"));
+    p = gapped_problem();
+    p.tasks[0].layout_index = -1;
+    CHECK_THROWS_AS(validate_problem(p), ProblemError);
+    p = gapped_problem();
+    p.agent(Agent::human).first = 0;  // a problem position, not one of the layout tasks 3, 7, 9
+    CHECK_THROWS_WITH(validate_problem(p), Catch::Contains("human first task 0 is not one of the problem's tasks"));
+    CHECK_THROWS_AS(make_search_allocator()->solve(p), ProblemError);
+    p.agent(Agent::human).first = 3;
+    p.agent(Agent::human).waiting = true;  // on a single task
+    CHECK_THROWS_WITH(validate_problem(p), Catch::Contains("waits"));
 }
 
 TEST_CASE("search: one task", "[allocation][search]") {

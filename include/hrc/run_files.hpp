@@ -5,6 +5,7 @@
 // whatever the thread count, the sharding and the interruptions were.
 
 #include "hrc/experiment.hpp"
+#include "hrc/text.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -18,7 +19,7 @@ namespace hrc {
 
 /// FNV-1a over the data rows of a trial CSV, each followed by '\n'.
 struct RowsHash {
-    std::uint64_t value = 0xcbf29ce484222325ull;
+    std::uint64_t value = fnv1a_offset;
     void add(std::string_view row);
     std::string hex() const;  // 16 lowercase hex digits
 };

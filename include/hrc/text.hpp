@@ -19,8 +19,9 @@ inline std::string number(double x) {
 }
 
 /// `s` between double quotes, as is (a CSV header cell, a name in a message
-/// that cannot hold line breaks).
-inline std::string quoted(std::string_view s) {
+/// that cannot hold line breaks). Not `quoted`: argument-dependent lookup would
+/// pick std::quoted for a std::string.
+inline std::string double_quoted(std::string_view s) {
     std::string q;  // not "\"" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
     q.reserve(s.size() + 2);
     q += '"';

@@ -28,29 +28,30 @@ HRC_INLINE void validate_problem(const AllocationProblem& problem) {
     if (!(std::isfinite(problem.speed) && problem.speed > 0))
         throw ProblemError("allocation problem: speed " + number(problem.speed) + " must be finite and > 0");
     const int n = problem.size();
+    // Messages are built only on failure: every solve validates its problem.
     for (int i = 0; i < n; ++i) {
         const AllocationTask& t = problem.tasks[static_cast<std::size_t>(i)];
-        const std::string where = "allocation problem: tasks[" + std::to_string(i) + "]";
-        if (!t.pos.allFinite()) throw ProblemError(where + " has a non-finite position");
+        auto where = [i] { return "allocation problem: tasks[" + std::to_string(i) + "]"; };
+        if (!t.pos.allFinite()) throw ProblemError(where() + " has a non-finite position");
         if (t.layout_index < 0)
-            throw ProblemError(where + " has layout index " + std::to_string(t.layout_index) + " (must be >= 0)");
+            throw ProblemError(where() + " has layout index " + std::to_string(t.layout_index) + " (must be >= 0)");
         if (i > 0 && t.layout_index <= problem.tasks[static_cast<std::size_t>(i - 1)].layout_index)
-            throw ProblemError(where + " has layout index " + std::to_string(t.layout_index) +
+            throw ProblemError(where() + " has layout index " + std::to_string(t.layout_index) +
                                ", not above the previous task's (tasks must be in layout order)");
     }
     for (Agent a : agents) {
         const AgentStart& s = problem.agent(a);
-        const std::string who = "allocation problem: " + std::string(to_string(a));
-        if (!s.pos.allFinite()) throw ProblemError(who + " position is not finite");
+        auto who = [a] { return "allocation problem: " + std::string(to_string(a)); };
+        if (!s.pos.allFinite()) throw ProblemError(who() + " position is not finite");
         std::optional<ProblemIndex> first;
         if (s.first) {
             first = find_problem_task(problem, *s.first);
             if (!first)
-                throw ProblemError(who + " first task " + std::to_string(*s.first) +
+                throw ProblemError(who() + " first task " + std::to_string(*s.first) +
                                    " is not one of the problem's tasks (layout indices)");
         }
         if (s.waiting && (!first || !problem.task(*first).joint))
-            throw ProblemError(who + " waits, but its first task is not a joint task");
+            throw ProblemError(who() + " waits, but its first task is not a joint task");
     }
 }
 
