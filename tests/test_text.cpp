@@ -48,7 +48,10 @@ TEST_CASE("quoted and json_quoted", "[text]") {
     CHECK(json_quoted("caf\xC3\xA9") == "\"caf\xC3\xA9\"");
     CHECK(json_quoted("caf\xC3\xA9", JsonText::ascii) == "\"caf\\u00e9\"");
     CHECK(json_quoted("\xF0\x9F\x98\x80", JsonText::ascii) == "\"\\ud83d\\ude00\"");
-    CHECK(json_quoted("a\xFF" "b") == "\"a\xEF\xBF\xBD" "b\"");  // invalid byte: U+FFFD
+    CHECK(json_quoted("a\xFF"
+                      "b") ==
+          "\"a\xEF\xBF\xBD"
+          "b\"");  // invalid byte: U+FFFD
 }
 
 TEST_CASE("json_quoted writes what nlohmann::json writes, for any bytes", "[text]") {

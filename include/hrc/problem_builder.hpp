@@ -17,9 +17,9 @@ namespace hrc {
 
 /// A layout's state to plan from, in layout terms.
 struct LayoutState {
-    std::vector<TaskIndex> done;                         // completed tasks; duplicates are harmless
-    std::array<std::optional<TaskIndex>, 2> first{};     // forced first task per agent (index(Agent))
-    std::array<std::optional<Vec2>, 2> position{};       // per agent [units]; none = the layout's start
+    std::vector<TaskIndex> done;                      // completed tasks; duplicates are harmless
+    std::array<std::optional<TaskIndex>, 2> first{};  // forced first task per agent (index(Agent))
+    std::array<std::optional<Vec2>, 2> position{};    // per agent [units]; none = the layout's start
 };
 
 /// The problem of planning the tasks of `layout` that `state` has not done.

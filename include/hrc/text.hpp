@@ -79,14 +79,22 @@ inline std::string json_quoted(std::string_view s, JsonText text = JsonText::utf
         // (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF).
         std::size_t len = 0;
         unsigned char lo = 0x80, hi = 0xbf;
-        if (b0 < 0x80) len = 1;
-        else if (b0 >= 0xc2 && b0 <= 0xdf) len = 2;
-        else if (b0 == 0xe0) len = 3, lo = 0xa0;
-        else if (b0 == 0xed) len = 3, hi = 0x9f;
-        else if (b0 >= 0xe1 && b0 <= 0xef) len = 3;
-        else if (b0 == 0xf0) len = 4, lo = 0x90;
-        else if (b0 == 0xf4) len = 4, hi = 0x8f;
-        else if (b0 >= 0xf1 && b0 <= 0xf3) len = 4;
+        if (b0 < 0x80)
+            len = 1;
+        else if (b0 >= 0xc2 && b0 <= 0xdf)
+            len = 2;
+        else if (b0 == 0xe0)
+            len = 3, lo = 0xa0;
+        else if (b0 == 0xed)
+            len = 3, hi = 0x9f;
+        else if (b0 >= 0xe1 && b0 <= 0xef)
+            len = 3;
+        else if (b0 == 0xf0)
+            len = 4, lo = 0x90;
+        else if (b0 == 0xf4)
+            len = 4, hi = 0x8f;
+        else if (b0 >= 0xf1 && b0 <= 0xf3)
+            len = 4;
         if (len == 0) {  // a byte no sequence starts with
             put(replacement, replacement_utf8);
             ++i;

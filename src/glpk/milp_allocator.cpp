@@ -59,7 +59,7 @@ struct Instance {
     std::vector<char> joint;
     std::vector<double> d;                  // task i to task j, [i * n + j]
     std::array<std::vector<double>, 2> ds;  // agent start to task j (0 to the task it waits on)
-    std::array<int, 2> first = {-1, -1};  // forced first task, -1 = none
+    std::array<int, 2> first = {-1, -1};    // forced first task, -1 = none
     std::array<std::vector<char>, 2> may_visit;  // a single forced on the other agent is not
     std::array<std::vector<double>, 2> arrive;   // lower bound of the agent's arrival at task j
     std::vector<double> earliest;                // lower bound of C_j

@@ -5,6 +5,9 @@
 // from two sequences. Internal to the allocators (search, MILP); the public
 // API is in layout terms (hrc/allocation.hpp).
 
+// Internal: include hrc/allocation.hpp before it. Used header-only, the
+// public header's implementation includes this one, so it cannot be the
+// first hrc header a translation unit includes.
 #include "hrc/allocation.hpp"
 
 #include <algorithm>

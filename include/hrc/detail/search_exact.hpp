@@ -5,6 +5,9 @@
 // both, the one with the lexicographically smallest human sequence, then robot
 // sequence (task indices in problem order, which is layout order).
 
+// Internal: include hrc/allocation.hpp before it. Used header-only, the
+// public header's implementation includes this one, so it cannot be the
+// first hrc header a translation unit includes.
 #include "hrc/allocation.hpp"
 #include "hrc/detail/plans.hpp"
 
@@ -78,11 +81,11 @@ private:
 
     // Problem data.
     const AllocationProblem* problem_ = nullptr;
-    int s_ = 0, j_ = 0;  // free singles, joints
+    int s_ = 0, j_ = 0;                         // free singles, joints
     std::vector<ProblemIndex> single_, joint_;  // search index -> problem task
     int forced_joint_ = -1;                     // search index of the forced joint task, -1 = none
-    std::array<bool, 2> empty_first_{};  // the agent's first segment is empty (forced to a joint task)
-    std::array<Label, 2> base_{};        // each agent's forced single task, if any, as a path start
+    std::array<bool, 2> empty_first_{};         // the agent's first segment is empty (forced to a joint task)
+    std::array<Label, 2> base_{};               // each agent's forced single task, if any, as a path start
     int n_points_ = 0;
     std::vector<Vec2> point_;
     std::vector<double> time_;  // travel times between points [s]

@@ -2,6 +2,9 @@
 // The search allocator's heuristic (docs/allocation.md "Large problems"):
 // internal to the search allocator, used when the exact search is too big or runs out of time.
 
+// Internal: include hrc/allocation.hpp before it. Used header-only, the
+// public header's implementation includes this one, so it cannot be the
+// first hrc header a translation unit includes.
 #include "hrc/allocation.hpp"
 #include "hrc/detail/plans.hpp"
 

@@ -16,8 +16,9 @@ HRC_INLINE Firsts forced_firsts(const AllocationProblem& problem) {
         const std::optional<TaskIndex> f = problem.agents[ua].first;
         if (!f) continue;
         first[ua] = find_problem_task(problem, *f);
-        if (!first[ua]) throw LogicError("allocation: forced first task " + std::to_string(*f) +
-                                         " is not the problem's (validate_problem was not called)");
+        if (!first[ua])
+            throw LogicError("allocation: forced first task " + std::to_string(*f) +
+                             " is not the problem's (validate_problem was not called)");
     }
     return first;
 }

@@ -58,8 +58,8 @@ HRC_INLINE TaskIndex require_task(const Layout& layout, std::string_view id, std
     for (std::size_t i = 0; i < layout.tasks.size() && i < shown; ++i)
         known += (i == 0 ? "" : ", ") + json_quoted(layout.tasks[i].id);
     if (layout.tasks.size() > shown) known += ", ...";
-    throw InputError(std::string(what) + ": unknown task id " + json_quoted(id) + " (layout " + json_quoted(layout.name) +
-                     " has " + known + ")");
+    throw InputError(std::string(what) + ": unknown task id " + json_quoted(id) + " (layout " +
+                     json_quoted(layout.name) + " has " + known + ")");
 }
 
 }  // namespace hrc

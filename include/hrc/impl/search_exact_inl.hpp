@@ -76,7 +76,7 @@ HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
 }
 
 HRC_INLINE ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem,
-                                                 std::chrono::steady_clock::time_point deadline) {
+                                                  std::chrono::steady_clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
     work_ = 0;
@@ -335,7 +335,8 @@ HRC_INLINE void ExactSearch::prune(int last, std::size_t begin) {
             if (k == i) continue;
             const Label a = labels_[begin + k];
             if (a.len > b.len + exact_tie || a.sum > b.sum + exact_tie) continue;
-            if (a.sum < b.sum - exact_tie || path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
+            if (a.sum < b.sum - exact_tie ||
+                path_less(last, static_cast<int>(begin + k), last, static_cast<int>(begin + i)))
                 keep_[i] = 0;
         }
     }
