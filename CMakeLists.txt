@@ -47,23 +47,13 @@ endif()
 # (PUBLIC) turns the headers' definitions into declarations for every user
 # (include/hrc/config.hpp). Hot paths stay inline in the headers either way.
 file(GLOB hrc_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
-# Transitional: the engine, the robots and the allocators, still plain sources
-# until they move to include/hrc/impl/ too (then their src/core/X.cpp replaces
-# them here).
-set(hrc_unconverted_sources src/allocation.cpp src/problem_builder.cpp src/search_allocator.cpp
-                            src/search_exact.cpp src/search_heuristic.cpp)
-add_library(hrc ${hrc_core_sources} ${hrc_unconverted_sources})
+add_library(hrc ${hrc_core_sources})
 add_library(hrc::hrc ALIAS hrc)
 target_compile_features(hrc PUBLIC cxx_std_20)
 target_compile_definitions(hrc PUBLIC HRC_COMPILED)
 target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:hrc_warnings>)
-# Transitional, goes with the engine's trace observer and the problem
-# builder's rewrite: src/simulation.cpp writes its trace with nlohmann_json
-# and src/problem_builder.cpp quotes ids with it. Header-only, so nothing is
-# linked; BUILD_INTERFACE keeps it out of the installed hrc::hrc.
-target_link_libraries(hrc PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(hrc PROPERTIES EXPORT_NAME hrc POSITION_INDEPENDENT_CODE ON)
 set(hrc_install_targets hrc)
 

@@ -239,7 +239,6 @@ private:
     double planned_at_ = 0, makespan_ = 0, total_ = 0;
     SolveStatus plan_status_ = SolveStatus::infeasible;
     AllocationProblem problem_;  // reused: re-plans happen thousands of times
-    std::vector<int> local_;     // layout task -> problem task
     std::vector<TaskIndex> completed_;
 
     // Of the update in progress.

@@ -7,6 +7,7 @@
 #include "hrc/experiment.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/trial_csv.hpp"
+#include "hrc/text.hpp"
 
 #include <chrono>
 #include <cstddef>
@@ -22,7 +23,7 @@ namespace hrc {
 
 /// FNV-1a over the data rows of a trial CSV, each followed by '\n'.
 struct RowsHash {
-    std::uint64_t value = 0xcbf29ce484222325ull;
+    std::uint64_t value = fnv1a_offset;
     void add(std::string_view row);
     std::string hex() const;  // 16 lowercase hex digits
 };

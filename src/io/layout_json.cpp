@@ -19,10 +19,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string json_quoted(std::string_view s) {
-    return json(std::string(s)).dump(-1, ' ', true, json::error_handler_t::replace);
-}
-
 /// A JSON value as it goes into a one-line message: ASCII, at most 80 characters.
 std::string shown(const json& value) {
     const std::string text = value.dump(-1, ' ', true, json::error_handler_t::replace);
@@ -62,7 +58,7 @@ void reject_unknown_keys(const json& object, std::initializer_list<std::string_v
     for (const auto& item : object.items()) {
         bool ok = false;
         for (auto k : known) ok = ok || item.key() == k;
-        if (!ok) fail(source, where + "unknown key " + json_quoted(item.key()));
+        if (!ok) fail(source, where + "unknown key " + json_quoted(item.key(), JsonText::ascii));
     }
 }
 

@@ -3,19 +3,9 @@
 #include "hrc/trial_csv.hpp"
 
 #include "hrc/csv.hpp"
-
-#include <charconv>
+#include "hrc/text.hpp"  // number(): the shortest round-trip form
 
 namespace hrc {
-namespace {
-
-std::string number(double x) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
-    return std::string(buf, r.ptr);
-}
-
-}  // namespace
 
 std::string csv_header(bool timings) {
     std::string h =

@@ -2,8 +2,8 @@
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
 #include "hrc/error.hpp"
-#include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
+#include "hrc/text.hpp"
 
 #include <sched.h>
 
@@ -38,8 +38,7 @@ HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::st
                          std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
     // layouts are added to the folder.
-    std::uint64_t name_hash = 0xcbf29ce484222325ull;
-    for (unsigned char c : layout) name_hash = (name_hash ^ c) * 0x100000001b3ull;
+    const std::uint64_t name_hash = fnv1a(layout);
     constexpr std::uint64_t any_robot = 0x616e79726f626f74ull;  // "anyrobot": common random numbers
     // The top 53 bits: every seed in the CSV is an integer a double holds
     // exactly, so R, pandas and jq read it unchanged and it replays the trial.

@@ -16,6 +16,7 @@
 #include "hrc/fit.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <cmath>

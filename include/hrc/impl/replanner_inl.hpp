@@ -154,7 +154,6 @@ HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, const Repl
                              " must be a finite distance >= 0");
     const std::size_t n = layout_->tasks.size();
     done_.assign(n, 0);
-    local_.assign(n, -1);
     left_ = static_cast<int>(n);
 }
 
@@ -165,7 +164,7 @@ HRC_INLINE Replanner::Replanner(const Replanner& o)
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
       robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_),
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
-      problem_(o.problem_), local_(o.local_) {}
+      problem_(o.problem_) {}
 
 HRC_INLINE Replanner& Replanner::operator=(const Replanner& other) {
     if (this != &other) {
@@ -206,24 +205,22 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
     p.tasks.clear();
     p.speed = layout.speed;
     for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
-        local_[i] = -1;
         if (done_[i]) continue;
-        local_[i] = static_cast<int>(p.tasks.size());
         p.tasks.push_back({layout.tasks[i].pos, is_joint(layout.tasks[i]), static_cast<TaskIndex>(i)});
     }
     AgentStart& h = p.agent(Agent::human);
-    h = AgentStart{human_, -1, false};
+    h = AgentStart{human_, std::nullopt, false};
     const TaskIndex waits_on = activity_ == HumanActivity::waiting ? waited_task() : -1;
     if (waits_on >= 0)
-        h.first = local_[static_cast<std::size_t>(waits_on)], h.waiting = true;
+        h.first = waits_on, h.waiting = true;
     else if (human_first >= 0 && !done(human_first))
-        h.first = local_[static_cast<std::size_t>(human_first)];
+        h.first = human_first;
     AgentStart& r = p.agent(Agent::robot);
-    r = AgentStart{robot_, -1, false};
+    r = AgentStart{robot_, std::nullopt, false};
     if (robot_first >= 0)
-        r.first = local_[static_cast<std::size_t>(robot_first)];
+        r.first = robot_first;
     else if (robot_waiting_ && robot_target_ >= 0 && !done(robot_target_))
-        r.first = local_[static_cast<std::size_t>(robot_target_)], r.waiting = true;
+        r.first = robot_target_, r.waiting = true;
 
     const auto started = std::chrono::steady_clock::now();
     const Plan result = allocator_->solve(p);
@@ -232,10 +229,8 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
     last_reason_ = reason;
     const bool feasible = result.status != SolveStatus::infeasible;
     if (feasible) {
-        robot_plan_.clear();
-        human_plan_.clear();
-        for (int t : result.of(Agent::robot)) robot_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
-        for (int t : result.of(Agent::human)) human_plan_.push_back(p.tasks[static_cast<std::size_t>(t)].layout_index);
+        robot_plan_ = result.of(Agent::robot);
+        human_plan_ = result.of(Agent::human);
         planned_at_ = input_time_, makespan_ = result.makespan, total_ = result.total;
         plan_status_ = result.status;
         any_plan_ = true;

@@ -251,19 +251,17 @@ HRC_INLINE TaskIndex Trial::Engine::team_optimal_first() {
     AllocationProblem& p = problem_;
     p.tasks.clear();
     p.speed = layout.speed;
-    std::vector<int> local(layout.tasks.size(), -1);
     for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
         if (done_[i]) continue;
-        local[i] = static_cast<int>(p.tasks.size());
         p.tasks.push_back({layout.tasks[i].pos, is_joint(layout.tasks[i]), static_cast<TaskIndex>(i)});
     }
-    p.agent(Agent::human) = AgentStart{human_at(now_), -1, false};
-    if (human_waiting_) p.agent(Agent::human) = AgentStart{human_at(now_), local[static_cast<std::size_t>(human_target_)], true};
-    p.agent(Agent::robot) = AgentStart{robot_at(now_), -1, false};
-    if (robot_waiting_) p.agent(Agent::robot) = AgentStart{robot_at(now_), local[static_cast<std::size_t>(robot_target_)], true};
+    p.agent(Agent::human) = AgentStart{human_at(now_), std::nullopt, false};
+    if (human_waiting_) p.agent(Agent::human) = AgentStart{human_at(now_), human_target_, true};
+    p.agent(Agent::robot) = AgentStart{robot_at(now_), std::nullopt, false};
+    if (robot_waiting_) p.agent(Agent::robot) = AgentStart{robot_at(now_), robot_target_, true};
     const Plan plan = allocator_->solve(p);
     if (plan.status == SolveStatus::infeasible || plan.of(Agent::human).empty()) return -1;
-    return p.tasks[static_cast<std::size_t>(plan.of(Agent::human).front())].layout_index;
+    return plan.of(Agent::human).front();
 }
 
 // docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the

@@ -5,6 +5,7 @@
 #include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <atomic>
