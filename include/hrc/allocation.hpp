@@ -8,6 +8,7 @@
 // ProblemIndex, which only allocators and their internals use, so that the
 // two cannot be mixed up unnoticed.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 #include "hrc/layout.hpp"
 

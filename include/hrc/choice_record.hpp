@@ -3,6 +3,7 @@
 // choices CSV (hrc/choices.hpp, hrc::io) holds per row, what the experiment
 // runner records and what the choice-model fit reads.
 
+#include "hrc/error.hpp"
 #include <Eigen/Core>
 
 #include <cstdint>

@@ -5,6 +5,7 @@
 // where the human stood, which tasks were left, where the robot was visibly
 // going, and which task the human chose.
 
+#include "hrc/error.hpp"
 #include "hrc/choice_record.hpp"
 
 #include <iosfwd>

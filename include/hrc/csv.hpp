@@ -7,6 +7,7 @@
 // as they are. A small row-callback API: the caller sees one record at a
 // time and decides what its fields mean.
 
+#include "hrc/error.hpp"
 #include <cstddef>
 #include <filesystem>
 #include <functional>

@@ -3,6 +3,7 @@
 // runner whose output is byte-identical at any thread count and sharding, and
 // the CSV format with resume and merge.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include "hrc/choice_record.hpp"

@@ -5,6 +5,7 @@
 // errors from the observed information, and the likelihood-ratio test
 // between the two.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include "hrc/choice_record.hpp"

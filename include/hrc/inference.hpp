@@ -3,6 +3,7 @@
 // observation model over K headings and a posterior over candidate goals kept
 // in log space. The per-step update is inline and allocation-free.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include "hrc/layout.hpp"

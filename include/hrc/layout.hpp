@@ -2,6 +2,7 @@
 // Layouts: the planar domain model of docs/model.md §1. Its JSON file format
 // (reading, writing) is hrc::io's: hrc/layout_json.hpp.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include <Eigen/Core>

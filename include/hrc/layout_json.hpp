@@ -2,6 +2,7 @@
 // Layout files (docs/model.md §1.2): the JSON format of a layout and folders
 // of layouts. Part of hrc::io (compiled; nlohmann_json is private to it).
 
+#include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 
 #include <filesystem>

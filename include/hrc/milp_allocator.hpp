@@ -2,6 +2,7 @@
 // The MILP allocator on GLPK: the paper's formulation of docs/model.md §5
 // (docs/allocation.md). Needs the hrc::glpk target (HRC_HAS_GLPK).
 
+#include "hrc/error.hpp"
 #include "hrc/allocation.hpp"
 
 #include <memory>

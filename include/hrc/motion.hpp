@@ -6,6 +6,7 @@
 // once per agent per time step (position_at), so construction precomputes what
 // it can and the query is a couple of closed-form evaluations (docs/inference.md).
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include "hrc/layout.hpp"

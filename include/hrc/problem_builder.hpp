@@ -4,6 +4,7 @@
 // first tasks. The CLI's `hrc allocate` and any caller that plans from a
 // described state (rather than from a simulation) use it.
 
+#include "hrc/error.hpp"
 #include "hrc/allocation.hpp"
 #include "hrc/config.hpp"
 #include "hrc/layout.hpp"

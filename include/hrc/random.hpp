@@ -5,6 +5,7 @@
 // between standard libraries), so results are the same on every platform, at
 // any thread count and under any sharding.
 
+#include "hrc/error.hpp"
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>

@@ -4,6 +4,7 @@
 // Everything here keeps the promise that a finished run's CSV is byte-identical
 // whatever the thread count, the sharding and the interruptions were.
 
+#include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/trial_csv.hpp"

@@ -5,6 +5,7 @@
 // layouts on which the bayesian and the reactive robot differ most.
 // docs/layouts.md shows how the shipped set was made.
 
+#include "hrc/error.hpp"
 #include "hrc/config.hpp"
 
 #include "hrc/experiment.hpp"

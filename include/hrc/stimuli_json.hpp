@@ -3,6 +3,7 @@
 // folders of candidate layouts. Part of hrc::io; generating, evaluating and
 // selecting the layouts is hrc/stimuli.hpp (the core).
 
+#include "hrc/error.hpp"
 #include "hrc/stimuli.hpp"
 
 #include <filesystem>

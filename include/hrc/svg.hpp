@@ -2,6 +2,7 @@
 // Pictures of layouts (docs/model.md §1) and of whole trials (docs/trace.md)
 // as standalone SVG text, for docs, papers and for looking at stimuli.
 
+#include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/trace.hpp"
 

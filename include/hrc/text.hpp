@@ -3,6 +3,7 @@
 // error messages, quoting of ids, and the FNV-1a hash of names and rows. One
 // home for each, so that every message prints a value the same way.
 
+#include "hrc/error.hpp"
 #include <charconv>
 #include <cstdint>
 #include <string>

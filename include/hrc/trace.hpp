@@ -4,6 +4,7 @@
 // first record holds the layout and every setting, the last the result, so a
 // trace alone is enough to replay and to re-run the trial.
 
+#include "hrc/error.hpp"
 #include "hrc/allocation.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/inference.hpp"

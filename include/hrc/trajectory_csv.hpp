@@ -2,6 +2,7 @@
 // CSV files of trajectories and belief traces (docs/inference.md): what
 // `hrc trajectory` writes and `hrc infer` reads and writes.
 
+#include "hrc/error.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"

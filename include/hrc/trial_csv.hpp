@@ -3,6 +3,7 @@
 // `hrc experiment` writes. Part of hrc::io; resuming and merging such files
 // is hrc/run_files.hpp.
 
+#include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 
 #include <string>

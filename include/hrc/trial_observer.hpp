@@ -3,6 +3,7 @@
 // boundaries and plans. The engine knows no file format; hrc::io's
 // TraceWriter (hrc/trace.hpp) turns these into the JSON Lines trace.
 
+#include "hrc/error.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/replanner.hpp"
 

@@ -4,6 +4,7 @@
 #include "hrc/layout_json.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -21,7 +21,7 @@
 namespace hrc {
 namespace detail {
 
-inline constexpr double inf = std::numeric_limits<double>::infinity();
+inline constexpr double engine_inf = std::numeric_limits<double>::infinity();
 inline constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
 inline constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
 
@@ -120,10 +120,10 @@ private:
         return len > 0 ? Vec2(robot_from_ + (to - robot_from_) * (d / len)) : to;
     }
     double human_arrival() const {
-        return human_moving() ? human_t0_ + length(human_path_) / layout_->speed : detail::inf;
+        return human_moving() ? human_t0_ + length(human_path_) / layout_->speed : detail::engine_inf;
     }
     double robot_arrival() const {
-        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : detail::inf;
+        return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : detail::engine_inf;
     }
     void set_human_target(TaskIndex t, int side) {
         human_pos_ = human_at(now_);
@@ -443,7 +443,7 @@ HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy
              const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
              const TrialOptions& options, bool external_decisions) {
     if (!layout) throw ParameterError("trial: no layout");
-    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, detail::inf, 0.9, {}, motion}, options);
+    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, detail::engine_inf, 0.9, {}, motion}, options);
     engine_ = std::make_unique<Engine>(std::move(layout), robot, human.clone(), motion, seed, std::move(allocator),
                                        options, external_decisions);
 }
