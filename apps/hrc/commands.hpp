@@ -14,6 +14,7 @@ void register_simulation(CLI::App& app); // simulate, experiment, merge
 void register_layouts(CLI::App& app);    // layouts generate, select, svg
 void register_fit(CLI::App& app);        // fit
 void register_replay(CLI::App& app);     // replay
+void register_serve(CLI::App& app);      // serve, study export (serve/serve_commands.cpp)
 
 /// Thrown by a subcommand that ends with a specific exit code (130: interrupted).
 struct Exit {

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     hrc::cli::register_layout_check(app);
     hrc::cli::register_fit(app);
     hrc::cli::register_replay(app);
+    hrc::cli::register_serve(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,48 @@
+// `hrc serve` and `hrc study export`: parse, call the study code, print (docs/study.md).
+
+#include "../cli_support.hpp"
+#include "../commands.hpp"
+#include "study_server.hpp"
+
+#include <memory>
+
+namespace hrc::cli {
+
+void register_serve(CLI::App& app) {
+    auto o = std::make_shared<study::ServeOptions>();
+    auto condition = std::make_shared<std::string>("balanced");
+    auto stimuli = std::make_shared<std::string>();
+    CLI::App* serve = app.add_subcommand("serve", "run the paper's experiment for participants in a browser");
+    serve->add_option("--db", o->db, "SQLite database of the study (created if new; resumed otherwise)")->required();
+    serve->add_option("--port", o->port, "TCP port (0: any free port; the URL is printed)")
+        ->check(CLI::Range(0, 65535))
+        ->capture_default_str();
+    serve->add_option("--host", o->host, "address to listen on (default: loopback only)")->capture_default_str();
+    serve->add_option("--stimuli", *stimuli, "folder of stimulus layouts (default: the shipped paper stimuli)");
+    serve->add_option("--condition", *condition, "every new participant's condition, or balanced (alternating)")
+        ->check(CLI::IsMember({"oracle", "bayesian", "balanced"}))
+        ->capture_default_str();
+    serve->add_option("--threads", o->threads, "HTTP worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+    serve->callback([o, condition, stimuli] {
+        o->stimuli = stimuli->empty() ? std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper"
+                                      : std::filesystem::path(*stimuli);
+        if (*condition != "balanced") o->condition = study::parse_condition(*condition);
+        const int rc = study::run_server(*o);
+        if (rc != 0) throw Exit{rc};
+    });
+
+    CLI::App* st = app.add_subcommand("study", "the data of a study run with hrc serve");
+    st->require_subcommand(1);
+    auto db = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto force = std::make_shared<bool>(false);
+    CLI::App* ex = st->add_subcommand(
+        "export", "write trials.csv (hrc experiment's format), choices.csv (hrc fit's), preferences.csv, survey.csv "
+                  "and participants.csv");
+    ex->add_option("--db", *db, "the study's SQLite database")->required();
+    ex->add_option("--out", *out, "folder to write the CSV files into (created)")->required();
+    ex->add_flag("--force", *force, "replace existing CSV files in --out");
+    ex->callback([db, out, force] { study::export_study(*db, *out, *force); });
+}
+
+}  // namespace hrc::cli

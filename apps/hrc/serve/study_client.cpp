@@ -1,0 +1,239 @@
+// hrc_study_client: drives `hrc serve` over HTTP as many participants at once
+// (the load test) or with malformed requests (the fuzz test); docs/study.md,
+// docs/performance.md. Usage:
+//   hrc_study_client load URL [--participants N]   every participant from consent to completion code;
+//                                                  prints the p50/p99 latency of the decide requests
+//   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
+//                                                  2xx or 4xx with a JSON body, never 5xx, and the server must live
+// Exit 0 when every check holds, 1 otherwise.
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+
+struct Url {
+    std::string host;
+    int port = 0;
+};
+
+Url parse_url(const std::string& url) {
+    // http://HOST:PORT/
+    const auto start = url.find("://");
+    std::string rest = url.substr(start == std::string::npos ? 0 : start + 3);
+    rest = rest.substr(0, rest.find('/'));
+    const auto colon = rest.rfind(':');
+    return {rest.substr(0, colon), std::stoi(rest.substr(colon + 1))};
+}
+
+std::atomic<int> failures{0};
+std::mutex print_mutex;
+void fail(const std::string& what) {
+    ++failures;
+    std::lock_guard lock(print_mutex);
+    std::cout << "FAIL: " << what << std::endl;
+}
+
+json call(httplib::Client& c, const std::string& method, const std::string& path, const json& body, int* status,
+          double* ms = nullptr) {
+    const auto t0 = std::chrono::steady_clock::now();
+    httplib::Result r = method == "GET" ? c.Get(path.c_str()) : c.Post(path.c_str(), body.dump(), "application/json");
+    if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!r) {
+        *status = 0;
+        return {};
+    }
+    *status = r->status;
+    return json::parse(r->body, nullptr, false);
+}
+
+/// One participant from consent to completion code, answering at random from `seed`.
+bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_ms) {
+    httplib::Client c(url.host, url.port);
+    c.set_keep_alive(true);
+    c.set_tcp_nodelay(true);
+    std::mt19937 rng(seed);
+    int status = 0;
+    const auto post = [&](const std::string& path, const json& body, double* ms = nullptr) {
+        json j = call(c, "POST", path, body, &status, ms);
+        if (status != 200) fail(path + " -> " + std::to_string(status) + " " + j.dump());
+        return j;
+    };
+    const json made = post("/api/participants", json::object());
+    if (status != 200) return false;
+    const std::string base = "/api/participants/" + made["participant"].get<std::string>();
+    json state = post(base + "/consent", {{"consent", true}});
+    state = post(base + "/attention", {{"single", "orange"}, {"joint", "cyan"}});
+    for (int guard = 0; guard < 1000 && status == 200; ++guard) {
+        const std::string phase = state.value("phase", "");
+        if (phase == "practice" || phase == "trial") {
+            const int seq = state["seq"];
+            json t = post(base + "/trial", {{"seq", seq}});
+            if (status != 200) return false;
+            json seg = t["segment"];
+            while (seg["pending"].get<bool>()) {
+                const auto& rem = seg["remaining"];
+                const std::string task = rem[rng() % rem.size()];
+                double ms = 0;
+                seg = post(base + "/decide", {{"seq", seq}, {"step", seg["step"]}, {"task", task}}, &ms);
+                if (status != 200) return false;
+                decide_ms.push_back(ms);
+            }
+            state = call(c, "GET", base, {}, &status);
+        } else if (phase == "preference") {
+            state = post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
+        } else if (phase == "survey") {
+            json likert;
+            for (const auto& colour : state["colours"]) {
+                json a = json::array();
+                for (int i = 0; i < 11; ++i) a.push_back(1 + static_cast<int>(rng() % 7));
+                likert[colour.get<std::string>()] = a;
+            }
+            state = post(base + "/survey", {{"likert", likert}, {"most", "red"}, {"least", "blue"}});
+        } else if (phase == "final") {
+            state = post(base + "/final", {{"answer", "yes"}});
+        } else if (phase == "done") {
+            if (state.value("completion_code", "").empty()) fail("done without a completion code");
+            return true;
+        } else {
+            fail("unexpected phase " + phase);
+            return false;
+        }
+    }
+    return false;
+}
+
+int load(const Url& url, int participants) {
+    std::vector<std::vector<double>> ms(static_cast<std::size_t>(participants));
+    std::atomic<int> finished{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int p = 0; p < participants; ++p)
+        threads.emplace_back([&, p] {
+            if (run_participant(url, static_cast<unsigned>(p) + 1, ms[static_cast<std::size_t>(p)])) ++finished;
+        });
+    for (auto& t : threads) t.join();
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> all;
+    for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
+    std::sort(all.begin(), all.end());
+    const auto q = [&](double p) { return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))]; };
+    std::printf("load: %d of %d participants finished in %.1f s; %zu decide requests: p50 %.2f ms, p99 %.2f ms, "
+                "max %.2f ms\n",
+                finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+    if (finished.load() != participants) fail("not every participant finished");
+    return failures.load() == 0 ? 0 : 1;
+}
+
+int fuzz(const Url& url, int requests, unsigned seed) {
+    httplib::Client c(url.host, url.port);
+    c.set_tcp_nodelay(true);
+    std::mt19937 rng(seed);
+    int status = 0;
+    json made = call(c, "POST", "/api/participants", json::object(), &status);
+    if (status != 200) {
+        fail("cannot create a participant");
+        return 1;
+    }
+    const std::string id = made["participant"];
+    const std::vector<std::string> actions = {"consent", "attention", "trial", "decide", "preference",
+                                              "survey",  "final",     "nope",  "x"};
+    const std::vector<json> values = {nullptr, true, false, 0, -1, 1, 7, 8, 2147483648LL, 1e308, -0.5, "", "red",
+                                      "orange", "cyan", "t1", "yes", std::string(300, 'a'), json::array(),
+                                      json::object(), json::array({1, 2, 3}), "\xff\xfe"};
+    const std::vector<std::string> keys = {"consent", "single", "joint", "seq", "step", "task", "block", "colour",
+                                           "likert", "most", "least", "answer", "zzz"};
+    const std::vector<std::string> raw = {"", "{", "}", "[]", "null", "{\"a\":", "{\"seq\":1e999}", "\"str\"",
+                                          "{\"seq\": 0, \"seq\": 1}", std::string(20000, '{'), "{\"task\":\"\\u0000\"}"};
+    int counts[6] = {0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < requests; ++i) {
+        std::string path, body;
+        const int kind = static_cast<int>(rng() % 10);
+        const std::string who = rng() % 8 == 0 ? std::string(32, 'f') : id;
+        path = "/api/participants/" + who + "/" + actions[rng() % actions.size()];
+        if (kind < 6) {
+            json b = json::object();
+            const int n = static_cast<int>(rng() % 4);
+            for (int k = 0; k < n; ++k) b[keys[rng() % keys.size()]] = values[rng() % values.size()];
+            if (rng() % 4 == 0) {
+                json likert;
+                for (const char* colour : {"red", "blue", "yellow"}) {
+                    json a = json::array();
+                    const int len = rng() % 3 == 0 ? 10 + static_cast<int>(rng() % 3) : 11;
+                    for (int j = 0; j < len; ++j) a.push_back(values[rng() % values.size()]);
+                    likert[colour] = a;
+                }
+                b["likert"] = likert;
+            }
+            body = b.dump(-1, ' ', false, json::error_handler_t::replace);
+        } else if (kind < 8) {
+            body = raw[rng() % raw.size()];
+        } else if (kind == 8) {
+            const std::vector<std::string> paths = {"/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd", "/study.js/..",
+                                                    "/api/participants/../x", "/api/participants/" + id + "/../../",
+                                                    "/index.html", "/api/participants/ZZZ", "//etc/passwd"};
+            path = paths[rng() % paths.size()];
+        } else {
+            body = std::string(20000 + rng() % 50000, 'x');  // above the 16 KiB limit
+        }
+        httplib::Result r = (kind == 8 && rng() % 2) ? c.Get(path.c_str()) : c.Post(path.c_str(), body, "application/json");
+        if (!r) {
+            fail("no answer to " + path + " (the server died?)");
+            return 1;
+        }
+        const int s = r->status;
+        counts[std::min(5, s / 100)]++;
+        if (s >= 500) fail(path + " -> " + std::to_string(s) + " for body " + body.substr(0, 80));
+        if (s >= 400 && !r->body.empty()) {
+            const json e = json::parse(r->body, nullptr, false);
+            if (e.is_discarded() || !e.contains("error")) fail(path + " -> " + std::to_string(s) + " without a JSON error");
+        }
+        if (s == 200 && r->get_header_value("Content-Type").find("passwd") != std::string::npos) fail("traversal");
+        if (s == 200 && r->body.find("root:") != std::string::npos) fail(path + " served a system file");
+    }
+    // The participant can still go on after all that.
+    json st = call(c, "GET", "/api/participants/" + id, {}, &status);
+    if (status != 200) fail("the fuzzed participant's state -> " + std::to_string(status));
+    std::printf("fuzz: %d requests: %d 2xx, %d 4xx, %d 5xx; server alive\n", requests, counts[2], counts[4], counts[5]);
+    return failures.load() == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: hrc_study_client load|fuzz URL [--participants N] [--requests N] [--seed S]\n");
+        return 2;
+    }
+    const std::string mode = argv[1];
+    const Url url = parse_url(argv[2]);
+    int participants = 50, requests = 2000;
+    unsigned seed = 1;
+    for (int i = 3; i + 1 < argc; i += 2) {
+        const std::string opt = argv[i];
+        if (opt == "--participants") participants = std::stoi(argv[i + 1]);
+        else if (opt == "--requests") requests = std::stoi(argv[i + 1]);
+        else if (opt == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
+        else {
+            std::fprintf(stderr, "unknown option %s\n", opt.c_str());
+            return 2;
+        }
+    }
+    if (mode == "load") return load(url, participants);
+    if (mode == "fuzz") return fuzz(url, requests, seed);
+    std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
+    return 2;
+}

@@ -1,0 +1,570 @@
+// The study's logic (docs/study.md): participants, their phases, trials run
+// by hrc's own engine and robots, every answer and decision committed as it happens.
+
+#include "study_server.hpp"
+
+#include "hrc/choices.hpp"
+#include "hrc/csv.hpp"
+#include "hrc/random.hpp"
+#include "hrc/stimuli.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+namespace hrc::cli::study {
+
+using nlohmann::json;
+
+const char* const study_schema = R"sql(
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participants (
+  id TEXT PRIMARY KEY,              -- random, the participant's key in the URL
+  number INTEGER UNIQUE NOT NULL,   -- enrollment order: the exports' participant column
+  seed INTEGER NOT NULL,            -- random; the schedule and every trial seed derive from it
+  condition TEXT NOT NULL,          -- oracle | bayesian
+  colour_fixed TEXT NOT NULL, colour_reactive TEXT NOT NULL, colour_predictive TEXT NOT NULL,
+  created REAL NOT NULL,            -- server clock [unix s]
+  consented REAL,
+  attention_single TEXT, attention_joint TEXT, attention_ok INTEGER,
+  final_attention TEXT,
+  completion_code TEXT,
+  finished REAL);
+CREATE TABLE IF NOT EXISTS attempts (
+  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
+  status TEXT NOT NULL,             -- running | finished | interrupted
+  started REAL NOT NULL,
+  PRIMARY KEY (participant, seq, attempt));
+CREATE TABLE IF NOT EXISTS decisions (
+  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
+  task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
+  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/choices.hpp)
+  at REAL NOT NULL,
+  PRIMARY KEY (participant, seq, attempt, step),
+  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
+CREATE TABLE IF NOT EXISTS trials (
+  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
+  practice INTEGER NOT NULL, block INTEGER, robot TEXT NOT NULL, colour TEXT NOT NULL,
+  layout TEXT NOT NULL, seed INTEGER NOT NULL, attempt INTEGER NOT NULL,
+  completion_time REAL NOT NULL, bonus_cents INTEGER NOT NULL,
+  task_order TEXT NOT NULL,         -- the chosen task ids, then the rest: hrc simulate --order
+  csv_row TEXT NOT NULL,            -- the trials-CSV row (csv_row, include/hrc/experiment.hpp)
+  finished REAL NOT NULL,
+  PRIMARY KEY (participant, seq));
+CREATE TABLE IF NOT EXISTS preferences (
+  participant TEXT NOT NULL REFERENCES participants(id), block INTEGER NOT NULL, trials INTEGER NOT NULL,
+  role TEXT NOT NULL, at REAL NOT NULL,
+  PRIMARY KEY (participant, block));
+CREATE TABLE IF NOT EXISTS survey (
+  participant TEXT NOT NULL REFERENCES participants(id), role TEXT NOT NULL, scale TEXT NOT NULL,
+  item TEXT NOT NULL, reversed INTEGER NOT NULL, response INTEGER NOT NULL,
+  PRIMARY KEY (participant, role, scale, item));
+)sql";
+
+namespace {
+
+constexpr const char* role_names[] = {"fixed", "reactive", "predictive"};
+
+double unix_now() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+[[noreturn]] void refuse(int status, std::string message) { throw RequestError{status, std::move(message)}; }
+
+const json& field(const json& body, const char* name) {
+    const auto it = body.find(name);
+    if (it == body.end()) refuse(400, std::string("missing field \"") + name + "\"");
+    return *it;
+}
+std::int64_t int_field(const json& body, const char* name) {
+    const json& v = field(body, name);
+    if (!v.is_number_integer()) refuse(400, std::string("field \"") + name + "\" must be a whole number");
+    return v.get<std::int64_t>();
+}
+std::string string_field(const json& body, const char* name) {
+    const json& v = field(body, name);
+    if (!v.is_string()) refuse(400, std::string("field \"") + name + "\" must be a string");
+    return v.get<std::string>();
+}
+int colour_index(const std::string& colour) {
+    for (std::size_t i = 0; i < colour_names.size(); ++i)
+        if (colour == colour_names[i]) return static_cast<int>(i);
+    return -1;
+}
+
+json point(const Vec2& p) { return json::array({p.x(), p.y()}); }
+double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only: a tenth of a thousandth of a unit
+
+/// What the database says about a participant.
+struct Record {
+    std::string id;
+    int number = 0;
+    std::uint64_t seed = 0;
+    Condition condition = Condition::oracle;
+    std::array<std::string, 3> colours;  // by role
+    bool consented = false;
+    bool attention = false;
+    bool final_attention = false;
+    std::string completion_code;
+    int trials_done = 0;  // rows in trials (practice included): the next trial's seq
+    int preferences = 0;
+    bool survey = false;
+    int bonus_cents = 0;
+};
+
+std::optional<Record> load_record(Store& store, const std::string& id) {
+    std::optional<Record> r;
+    store.query(
+        "SELECT number, seed, condition, colour_fixed, colour_reactive, colour_predictive, consented IS NOT NULL, "
+        "attention_ok IS NOT NULL, final_attention IS NOT NULL, coalesce(completion_code, ''), "
+        "(SELECT count(*) FROM trials WHERE participant = p.id), "
+        "(SELECT count(*) FROM preferences WHERE participant = p.id), "
+        "(SELECT count(*) FROM survey WHERE participant = p.id), "
+        "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id) "
+        "FROM participants p WHERE id = ?",
+        {id}, [&](Statement& s) {
+            Record x;
+            x.id = id;
+            x.number = static_cast<int>(s.integer(0));
+            x.seed = static_cast<std::uint64_t>(s.integer(1));
+            x.condition = parse_condition(s.text(2));
+            x.colours = {s.text(3), s.text(4), s.text(5)};
+            x.consented = s.integer(6) != 0;
+            x.attention = s.integer(7) != 0;
+            x.final_attention = s.integer(8) != 0;
+            x.completion_code = s.text(9);
+            x.trials_done = static_cast<int>(s.integer(10));
+            x.preferences = static_cast<int>(s.integer(11));
+            x.survey = s.integer(12) > 0;
+            x.bonus_cents = static_cast<int>(s.integer(13));
+            r = x;
+        });
+    return r;
+}
+
+}  // namespace
+
+HumanModel avatar_model() {
+    HumanModel h;
+    h.motion = {0.25, 0.35};  // hrc experiment's --bezier-a / --bezier-b defaults
+    h.beta_choice = 1.05;
+    return h;
+}
+
+Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
+    Stimuli s;
+    s.main = load_layout_dir(dir);
+    const int n = static_cast<int>(s.main.size());
+    if (n < 9 || n % 3 != 0)
+        throw InputError(dir.string() + ": the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's "
+                                        "15); the folder has " + std::to_string(n));
+    // The practice trials' layouts: generated (docs/model.md §9.1) from their
+    // own seed, so none of them is a stimulus.
+    GenerationSettings practice;
+    practice.seed = 4;
+    practice.count = practice_trials;
+    practice.prefix = "practice";
+    for (int k = 1; k <= practice_trials; ++k) {
+        Layout l = generate_layout(practice, k);
+        s.practice.push_back({generated_layout_name(practice.prefix, k), l});
+    }
+    // The bonus compares a time with all the times achievable with that robot
+    // on that layout (the paper's footnote): the decision tree's leaves.
+    std::vector<std::pair<int, RobotKind>> keys;
+    for (int l = 0; l < n; ++l)
+        for (RobotKind r : all_robot_kinds) keys.emplace_back(l, r);
+    std::vector<std::vector<double>> times(keys.size());
+    std::mutex mutex;
+    std::size_t next = 0;
+    std::exception_ptr error;
+    auto worker = [&] {
+        auto allocator = make_search_allocator();
+        for (;;) {
+            std::size_t i;
+            {
+                std::lock_guard lock(mutex);
+                if (next >= keys.size() || error) return;
+                i = next++;
+            }
+            try {
+                DecisionTreeOptions options;
+                options.motion = avatar_model().motion;
+                const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
+                                                         keys[i].second, *allocator, options);
+                for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
+            } catch (...) {
+                std::lock_guard lock(mutex);
+                if (!error) error = std::current_exception();
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+    for (std::size_t i = 0; i < keys.size(); ++i) s.achievable[keys[i]] = std::move(times[i]);
+    return s;
+}
+
+// A participant's running trial: hrc's engine with external decisions.
+struct ActiveTrial {
+    int seq = 0;
+    int attempt = 0;
+    int step = 0;  // decisions made
+    bool practice = false;
+    int block = -1;
+    RobotKind robot = RobotKind::reactive;
+    std::string colour;
+    const NamedLayout* layout = nullptr;
+    int layout_index = -1;  // into Stimuli::main (-1: practice)
+    std::uint64_t seed = 0;
+    SplitMix64 sides{0};
+    HumanModel human = avatar_model();
+    std::unique_ptr<Allocator> allocator;
+    std::unique_ptr<RobotPolicy> policy;
+    std::ostringstream trace;
+    std::vector<std::string> chosen;
+    std::optional<Trial> trial;
+};
+
+struct StudyService::Slot {
+    std::mutex mutex;
+    std::unique_ptr<ActiveTrial> active;
+};
+
+StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition)
+    : store_(store), stimuli_(stimuli), condition_(condition) {
+    // The stimuli are part of the data: a database started with one set
+    // refuses another (the schedules and the trial seeds depend on it).
+    std::string names;
+    for (const auto& l : stimuli.main) names += (names.empty() ? "" : ",") + l.name;
+    std::optional<std::string> have;
+    store.query("SELECT value FROM meta WHERE key = 'stimuli'", {}, [&](Statement& s) { have = s.text(0); });
+    if (!have)
+        store.run("INSERT INTO meta (key, value) VALUES ('stimuli', ?)", {names});
+    else if (*have != names)
+        throw InputError(store.path().string() + ": was started with the stimuli " + *have + "; --stimuli has " +
+                         names + " (use the same folder, or a new --db)");
+}
+
+StudyService::~StudyService() = default;
+
+StudyService::Slot& StudyService::slot(const std::string& id) {
+    std::lock_guard lock(slots_mutex_);
+    auto& s = slots_[id];
+    if (!s) s = std::make_unique<Slot>();
+    return *s;
+}
+
+json StudyService::create_participant() {
+    Store::Transaction tx(store_);
+    const int number = static_cast<int>(tx.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+    const Condition condition = condition_ ? *condition_ : condition_for(number);
+    const auto colours = colours_for(number);
+    const std::string id = random_hex(16);
+    tx.run("INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
+           "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+           {id, std::int64_t{number}, static_cast<std::int64_t>(random_seed()), std::string(to_string(condition)),
+            std::string(colour_names[static_cast<std::size_t>(colours[0])]),
+            std::string(colour_names[static_cast<std::size_t>(colours[1])]),
+            std::string(colour_names[static_cast<std::size_t>(colours[2])]), unix_now()});
+    tx.commit();
+    return {{"participant", id}};
+}
+
+namespace {
+
+const char* phase_of(const Record& r, int main_trials) {
+    if (!r.consented) return "consent";
+    if (!r.attention) return "attention";
+    if (r.trials_done < practice_trials) return "practice";
+    const int main_done = r.trials_done - practice_trials;
+    if (main_done > 0 && main_done % trials_per_block == 0 && r.preferences < main_done / trials_per_block)
+        return "preference";
+    if (main_done < main_trials) return "trial";
+    if (!r.survey) return "survey";
+    if (!r.final_attention) return "final";
+    return "done";
+}
+
+}  // namespace
+
+json StudyService::state(const std::string& id) {
+    const auto r = load_record(store_, id);
+    if (!r) refuse(404, "no participant " + id);
+    const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
+    const std::string phase = phase_of(*r, main_trials);
+    json out{{"participant", id},
+             {"phase", phase},
+             {"colours", json::array({colour_names[0], colour_names[1], colour_names[2]})},
+             {"trials", main_trials},
+             {"blocks", main_trials / trials_per_block},
+             {"practice_trials", practice_trials}};
+    if (phase == "practice" || phase == "trial") out["seq"] = r->trials_done;
+    if (phase == "trial" || phase == "preference" || phase == "survey")
+        out["trials_done"] = std::max(0, r->trials_done - practice_trials);
+    if (phase == "preference") out["block"] = r->preferences + 1;
+    if (phase == "done") {
+        out["completion_code"] = r->completion_code;
+        out["bonus_cents"] = r->bonus_cents;
+    }
+    return out;
+}
+
+namespace {
+
+/// The motion since the last decision, from the trial's trace (docs/trace.md):
+/// every step and event record's positions, and the completions.
+json take_segment(ActiveTrial& a, bool more) {
+    json frames = json::array(), completed = json::array();
+    std::istringstream lines(a.trace.str());
+    a.trace.str("");
+    a.trace.clear();
+    for (std::string line; std::getline(lines, line);) {
+        const json rec = json::parse(line);
+        const std::string type = rec.value("type", "");
+        if ((type == "step" || type == "event") && rec["human"].is_array() && rec["robot"].is_array()) {
+            const auto& h = rec["human"];
+            const auto& r = rec["robot"];
+            frames.push_back({rounded(rec["t"].get<double>()), rounded(h[0].get<double>()),
+                              rounded(h[1].get<double>()), rounded(r[0].get<double>()), rounded(r[1].get<double>())});
+        }
+        if (type == "event" && rec.value("event", "") == "complete")
+            completed.push_back({rec["t"].get<double>(), rec["task"], rec.value("by", "")});
+    }
+    json remaining = json::array();
+    for (TaskIndex t : a.trial->remaining()) remaining.push_back(a.layout->layout.tasks[static_cast<std::size_t>(t)].id);
+    return {{"seq", a.seq},
+            {"step", a.step},
+            {"pending", more},
+            {"time", more ? a.trial->time() : a.trial->result().completion_time},
+            {"frames", frames},
+            {"completed", completed},
+            {"remaining", remaining}};
+}
+
+json layout_json(const Layout& l) {
+    json tasks = json::array();
+    for (const Task& t : l.tasks) tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", point(t.pos)}});
+    return {{"human", point(l.human)}, {"robot", point(l.robot)}, {"speed", l.speed}, {"tasks", tasks}};
+}
+
+}  // namespace
+
+json StudyService::act(const std::string& id, const std::string& action, const json& body) {
+    if (!body.is_object()) refuse(400, "the request body must be a JSON object");
+    Slot& s = slot(id);
+    std::lock_guard lock(s.mutex);  // one request of a participant at a time
+    const auto r = load_record(store_, id);
+    if (!r) refuse(404, "no participant " + id);
+    const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
+    const std::string phase = phase_of(*r, main_trials);
+    const auto expect = [&](std::initializer_list<const char*> phases) {
+        for (const char* p : phases)
+            if (phase == p) return;
+        refuse(409, action + ": not now (the participant is at \"" + phase + "\")");
+    };
+
+    if (action == "consent") {
+        expect({"consent"});
+        if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
+        store_.run("UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id});
+        return state(id);
+    }
+    if (action == "attention") {
+        expect({"attention"});
+        const std::string single = string_field(body, "single"), joint = string_field(body, "joint");
+        if (single.size() > 20 || joint.size() > 20) refuse(400, "attention: an answer is a colour name");
+        const bool ok = single == "orange" && joint == "cyan";
+        store_.run("UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
+                   {single, joint, std::int64_t{ok}, id});
+        return state(id);
+    }
+    if (action == "trial") {
+        expect({"practice", "trial"});
+        const std::int64_t seq = int_field(body, "seq");
+        if (seq != r->trials_done)
+            refuse(409, "trial: trial " + std::to_string(seq) + " is not the next one (" + std::to_string(r->trials_done) +
+                            ")");
+        auto a = std::make_unique<ActiveTrial>();
+        a->seq = r->trials_done;
+        a->practice = a->seq < practice_trials;
+        if (a->practice) {
+            a->layout = &stimuli_.practice[static_cast<std::size_t>(a->seq)];
+            a->robot = RobotKind::reactive;  // the gray robot (docs/study.md)
+            a->colour = "gray";
+        } else {
+            const auto schedule = make_schedule(static_cast<int>(stimuli_.main.size()), r->number, r->seed);
+            const ScheduledTrial& st = schedule[static_cast<std::size_t>(a->seq - practice_trials)];
+            a->block = st.block;
+            a->layout_index = st.layout;
+            a->layout = &stimuli_.main[static_cast<std::size_t>(st.layout)];
+            a->robot = robot_of(st.role, r->condition);
+            a->colour = r->colours[static_cast<std::size_t>(st.role)];
+        }
+        // docs/model.md §3.7: the trial's stream from the participant's seed and the trial.
+        a->seed = trial_seed(r->seed, a->seq, a->layout->name, a->robot);
+        a->sides = SplitMix64(a->seed);
+        a->allocator = make_search_allocator();
+        a->policy = make_robot(a->robot, a->layout->layout);
+        TrialOptions options;
+        options.trace = &a->trace;
+        options.record_decisions = true;
+        {
+            // A trial started again (a reload, a lost connection, a restarted
+            // server) starts from its beginning; the earlier attempt stays, marked.
+            Store::Transaction tx(store_);
+            tx.run("UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
+                   {id, std::int64_t{a->seq}});
+            a->attempt = static_cast<int>(
+                tx.integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
+                           {id, std::int64_t{a->seq}})
+                    .value_or(1));
+            tx.run("INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
+                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()});
+            tx.commit();
+        }
+        a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, *a->allocator, options, true);
+        const bool more = a->trial->advance();
+        json out{{"seq", a->seq},
+                 {"attempt", a->attempt},
+                 {"practice", a->practice},
+                 {"number", a->practice ? a->seq + 1 : a->seq - practice_trials + 1},
+                 {"of", a->practice ? practice_trials : main_trials},
+                 {"colour", a->colour},
+                 {"layout", layout_json(a->layout->layout)},
+                 {"segment", take_segment(*a, more)}};
+        s.active = std::move(a);
+        return out;
+    }
+    if (action == "decide") {
+        expect({"practice", "trial"});
+        const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
+        const std::string task = string_field(body, "task");
+        ActiveTrial* a = s.active.get();
+        if (!a || a->seq != seq || seq != r->trials_done)
+            refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
+        if (step != a->step)
+            refuse(409, "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
+        const TaskIndex t = find_task(a->layout->layout, task);
+        if (t < 0) refuse(400, "decide: the layout has no task \"" + task.substr(0, 40) + "\"");
+        const auto remaining = a->trial->remaining();
+        if (std::find(remaining.begin(), remaining.end(), t) == remaining.end())
+            refuse(409, "decide: task \"" + task + "\" is done");
+        if (!a->trial->pending()) refuse(409, "decide: no decision is pending");
+        // docs/model.md §2.4, §3.6: the side of the movement, drawn after the target, one
+        // uniform per pick, as the engine draws it for a simulated human.
+        const int side = uniform01(a->sides) < 0.5 ? +1 : -1;
+        a->trial->decide(t, side);
+        TrialSpec spec;
+        spec.participant = r->number;
+        spec.condition = a->practice ? "practice" : to_string(r->condition);
+        spec.robot = a->robot;
+        spec.layout = a->layout_index;
+        spec.seed = a->seed;
+        spec.human = {a->human.beta_choice, a->human.motion.b};
+        const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
+        std::ostringstream row;
+        write_choice_row(row, records.back());
+        std::string row_text = row.str();
+        if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
+        store_.run("INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{side},
+                    a->trial->time(), row_text, unix_now()});
+        a->chosen.push_back(task);
+        ++a->step;
+        const bool more = a->trial->advance();
+        json out = take_segment(*a, more);
+        if (more) return out;
+        // The trial is over: its row, its bonus, committed together.
+        const TrialResult& result = a->trial->result();
+        int bonus = 0;
+        if (!a->practice && result.status == TrialStatus::ok)
+            bonus = bonus_cents(stimuli_.achievable.at({a->layout_index, a->robot}), result.completion_time);
+        std::string order;
+        for (const auto& c : a->chosen) order += (order.empty() ? "" : ",") + c;
+        for (const Task& task_ : a->layout->layout.tasks)
+            if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
+        const std::string csv = csv_row({spec, a->layout->name, result}, false);
+        {
+            Store::Transaction tx(store_);
+            tx.run("INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
+                   "completion_time, bonus_cents, task_order, csv_row, finished) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   {id, std::int64_t{a->seq}, std::int64_t{a->practice},
+                    a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
+                    a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
+                    result.completion_time, std::int64_t{bonus}, order, csv, unix_now()});
+            tx.run("UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
+                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}});
+            tx.commit();
+        }
+        out["finished"] = {{"completion_time", result.completion_time},
+                           {"status", std::string(to_string(result.status))},
+                           {"bonus_cents", bonus}};
+        s.active.reset();
+        return out;
+    }
+    if (action == "preference") {
+        expect({"preference"});
+        const std::int64_t block = int_field(body, "block");
+        if (block != r->preferences + 1)
+            refuse(409, "preference: block " + std::to_string(block) + " is not the one asked (" +
+                            std::to_string(r->preferences + 1) + ")");
+        const int c = colour_index(string_field(body, "colour"));
+        if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
+        int role = 0;
+        while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
+        store_.run("INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
+                   {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]), unix_now()});
+        return state(id);
+    }
+    if (action == "survey") {
+        expect({"survey"});
+        const json& likert = field(body, "likert");
+        if (!likert.is_object()) refuse(400, "survey: \"likert\" must be an object of colour: [11 answers]");
+        Store::Transaction tx(store_);
+        for (int role = 0; role < roles; ++role) {
+            const std::string& colour = r->colours[static_cast<std::size_t>(role)];
+            const auto it = likert.find(colour);
+            if (it == likert.end() || !it->is_array() || it->size() != likert_items.size())
+                refuse(400, "survey: \"likert\"." + colour + " must be an array of " +
+                                std::to_string(likert_items.size()) + " answers");
+            for (std::size_t i = 0; i < likert_items.size(); ++i) {
+                const json& v = (*it)[i];
+                if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
+                    refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
+                tx.run("INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, ?, ?)",
+                       {id, std::string(role_names[role]), std::string(likert_items[i].scale),
+                        std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
+                        v.get<std::int64_t>()});
+            }
+        }
+        const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
+        if (most < 0 || least < 0) refuse(400, "survey: \"most\" and \"least\" must be red, blue or yellow");
+        if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
+        for (int role = 0; role < roles; ++role)
+            for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
+                tx.run("INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, ?)",
+                       {id, std::string(role_names[role]), std::string("forced_choice"), std::string(item),
+                        std::int64_t{r->colours[static_cast<std::size_t>(role)] == colour_names[static_cast<std::size_t>(c)]}});
+        tx.commit();
+        return state(id);
+    }
+    if (action == "final") {
+        expect({"final"});
+        const std::string answer = string_field(body, "answer");
+        if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
+        std::string code = random_hex(5);
+        std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+        store_.run("UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
+                   {answer, "HRC-" + code, unix_now(), id});
+        return state(id);
+    }
+    refuse(404, "no action " + action.substr(0, 40));
+}
+
+}  // namespace hrc::cli::study

@@ -1,0 +1,140 @@
+// SQLite's C API, kept to this file (docs/study.md "Data").
+
+#include "study_store.hpp"
+
+#include <sqlite3.h>
+
+namespace hrc::cli::study {
+namespace {
+
+std::string reason(sqlite3* db) { return db ? sqlite3_errmsg(db) : "out of memory"; }
+
+}  // namespace
+
+Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK)
+        throw StoreError("database: cannot prepare \"" + std::string(sql.substr(0, 60)) + "\": " + reason(db));
+}
+
+Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) { other.stmt_ = nullptr; }
+
+Statement::~Statement() { sqlite3_finalize(stmt_); }
+
+Statement& Statement::bind(int index, const Value& value) {
+    int rc = SQLITE_OK;
+    if (std::holds_alternative<std::monostate>(value))
+        rc = sqlite3_bind_null(stmt_, index);
+    else if (const auto* i = std::get_if<std::int64_t>(&value))
+        rc = sqlite3_bind_int64(stmt_, index, *i);
+    else if (const auto* d = std::get_if<double>(&value))
+        rc = sqlite3_bind_double(stmt_, index, *d);
+    else {
+        const std::string& s = std::get<std::string>(value);
+        rc = sqlite3_bind_text(stmt_, index, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    }
+    if (rc != SQLITE_OK) throw StoreError("database: cannot bind parameter " + std::to_string(index) + ": " + reason(db_));
+    return *this;
+}
+
+bool Statement::step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError(std::string("database: ") + reason(db_));
+}
+
+bool Statement::is_null(int column) const { return sqlite3_column_type(stmt_, column) == SQLITE_NULL; }
+std::int64_t Statement::integer(int column) const { return sqlite3_column_int64(stmt_, column); }
+double Statement::real(int column) const { return sqlite3_column_double(stmt_, column); }
+std::string Statement::text(int column) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
+}
+
+Store::Store(const std::filesystem::path& path, std::string_view schema) : path_(path) {
+    const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                                   nullptr);
+    if (rc != SQLITE_OK) {
+        const std::string why = reason(db_);
+        sqlite3_close(db_);
+        throw StoreError(path.string() + ": cannot open the database (" + why + ")");
+    }
+    try {
+        sqlite3_busy_timeout(db_, 5000);  // another process (hrc study export) may hold a lock briefly
+        // WAL: readers (an export while the study runs) never block the writer.
+        // FULL: each commit is fsynced before the answer goes back, so an
+        // acknowledged answer survives a power cut, not only a killed process.
+        exec_locked("PRAGMA journal_mode=WAL");
+        exec_locked("PRAGMA synchronous=FULL");
+        exec_locked("PRAGMA foreign_keys=ON");
+        exec_locked(schema);
+    } catch (const StoreError& e) {
+        sqlite3_close(db_);
+        throw StoreError(path.string() + ": " + e.what());
+    }
+}
+
+Store::~Store() { sqlite3_close(db_); }
+
+void Store::exec_locked(std::string_view sql) {
+    char* message = nullptr;
+    if (sqlite3_exec(db_, std::string(sql).c_str(), nullptr, nullptr, &message) != SQLITE_OK) {
+        const std::string why = message ? message : reason(db_);
+        sqlite3_free(message);
+        throw StoreError("database: " + why);
+    }
+}
+
+Statement Store::prepare_locked(std::string_view sql, const std::vector<Value>& params) {
+    Statement s(db_, sql);
+    for (std::size_t i = 0; i < params.size(); ++i) s.bind(static_cast<int>(i + 1), params[i]);
+    return s;
+}
+
+int Store::run_locked(std::string_view sql, const std::vector<Value>& params) {
+    Statement s = prepare_locked(sql, params);
+    while (s.step()) {
+    }
+    return sqlite3_changes(db_);
+}
+
+int Store::run(std::string_view sql, const std::vector<Value>& params) {
+    std::lock_guard lock(mutex_);
+    return run_locked(sql, params);
+}
+
+std::optional<std::int64_t> Store::integer(std::string_view sql, const std::vector<Value>& params) {
+    std::lock_guard lock(mutex_);
+    Statement s = prepare_locked(sql, params);
+    if (!s.step() || s.is_null(0)) return std::nullopt;
+    return s.integer(0);
+}
+
+Store::Transaction::Transaction(Store& store, bool write) : store_(store), lock_(store.mutex_) {
+    store_.exec_locked(write ? "BEGIN IMMEDIATE" : "BEGIN");
+}
+
+Store::Transaction::~Transaction() {
+    if (done_) return;
+    try {
+        store_.exec_locked("ROLLBACK");
+    } catch (...) {  // a destructor must not throw; the connection rolls back on close anyway
+    }
+}
+
+int Store::Transaction::run(std::string_view sql, const std::vector<Value>& params) {
+    return store_.run_locked(sql, params);
+}
+
+std::optional<std::int64_t> Store::Transaction::integer(std::string_view sql, const std::vector<Value>& params) {
+    Statement s = store_.prepare_locked(sql, params);
+    if (!s.step() || s.is_null(0)) return std::nullopt;
+    return s.integer(0);
+}
+
+void Store::Transaction::commit() {
+    store_.exec_locked("COMMIT");
+    done_ = true;
+}
+
+}  // namespace hrc::cli::study

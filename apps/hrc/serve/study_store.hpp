@@ -1,0 +1,106 @@
+#pragma once
+// SQLite behind a small RAII class (the C API stays in study_store.cpp): one
+// connection, WAL journal, synchronous=FULL, so that a committed answer or
+// decision survives a killed server and a power cut (docs/study.md "Data").
+
+#include "hrc/error.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace hrc::cli::study {
+
+/// A database that cannot be opened, a statement that fails: names the file and the reason.
+class StoreError : public Error {
+public:
+    using Error::Error;
+};
+
+/// A value bound to a statement's parameter or read from a column.
+using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
+
+/// One prepared statement; finalized by the destructor.
+class Statement {
+public:
+    Statement(sqlite3* db, std::string_view sql);
+    Statement(Statement&& other) noexcept;
+    Statement& operator=(Statement&&) = delete;
+    Statement(const Statement&) = delete;
+    ~Statement();
+
+    Statement& bind(int index, const Value& value);  // 1-based, as SQLite counts
+    /// Runs to the next row: true while there is one.
+    bool step();
+    bool is_null(int column) const;  // 0-based
+    std::int64_t integer(int column) const;
+    double real(int column) const;
+    std::string text(int column) const;
+
+private:
+    sqlite3* db_;
+    sqlite3_stmt* stmt_ = nullptr;
+};
+
+/// The connection. Every member takes the connection's mutex only for the
+/// statement it runs; Transaction holds it for the whole transaction.
+class Store {
+public:
+    /// Opens (creates) the file; WAL and synchronous=FULL; `schema` is run once.
+    Store(const std::filesystem::path& path, std::string_view schema);
+    Store(const Store&) = delete;
+    Store& operator=(const Store&) = delete;
+    ~Store();
+
+    /// Runs a statement with parameters and no result rows; returns the rows it changed.
+    int run(std::string_view sql, const std::vector<Value>& params = {});
+    /// Runs a query; calls `row` for each result row.
+    template <class F>
+    void query(std::string_view sql, const std::vector<Value>& params, F&& row) {
+        std::lock_guard lock(mutex_);
+        Statement s = prepare_locked(sql, params);
+        while (s.step()) row(s);
+    }
+    /// The first column of the first row (nullopt: no row or NULL).
+    std::optional<std::int64_t> integer(std::string_view sql, const std::vector<Value>& params = {});
+
+    /// BEGIN IMMEDIATE .. COMMIT under the connection's mutex; rolled back
+    /// unless commit() is called (an exception leaves nothing half-written).
+    class Transaction {
+    public:
+        /// `write`: BEGIN IMMEDIATE (takes the write lock now); else BEGIN, a read snapshot.
+        explicit Transaction(Store& store, bool write = true);
+        Transaction(const Transaction&) = delete;
+        Transaction& operator=(const Transaction&) = delete;
+        ~Transaction();
+        int run(std::string_view sql, const std::vector<Value>& params = {});
+        std::optional<std::int64_t> integer(std::string_view sql, const std::vector<Value>& params = {});
+        void commit();
+
+    private:
+        Store& store_;
+        std::unique_lock<std::recursive_mutex> lock_;
+        bool done_ = false;
+    };
+
+    const std::filesystem::path& path() const { return path_; }
+
+private:
+    Statement prepare_locked(std::string_view sql, const std::vector<Value>& params);
+    int run_locked(std::string_view sql, const std::vector<Value>& params);
+    void exec_locked(std::string_view sql);
+
+    std::filesystem::path path_;
+    sqlite3* db_ = nullptr;
+    std::recursive_mutex mutex_;
+};
+
+}  // namespace hrc::cli::study

@@ -1,0 +1,312 @@
+// The study page of `hrc serve` (docs/study.md). The server runs every trial
+// with hrc's engine and robots; this page shows the screens, sends the
+// participant's answers and clicks, and animates the motion the server returns.
+'use strict';
+
+(function () {
+  const params = new URLSearchParams(location.search);
+  // Animation speed: 1 is real time (the paper's). Larger values are for piloting and tests.
+  const speed = Math.max(0.1, Math.min(1000, Number(params.get('speed')) || 1));
+  const colourFill = { red: '#dc2626', blue: '#2563eb', yellow: '#eab308', gray: '#9ca3af' };
+  const svgNS = 'http://www.w3.org/2000/svg';
+  let participant = params.get('p') || readStored();
+  let current = null;  // the last state from the server
+  let trial = null;    // the running trial
+
+  function readStored() { try { return localStorage.getItem('hrc-participant'); } catch (e) { return null; } }
+  function store(id) { try { localStorage.setItem('hrc-participant', id); } catch (e) { /* private mode: the URL keeps it */ } }
+  const $ = (id) => document.getElementById(id);
+
+  function show(name) {
+    for (const s of document.querySelectorAll('.screen')) s.classList.toggle('active', s.id === 'screen-' + name);
+    document.body.dataset.phase = name;
+    window.scrollTo(0, 0);
+  }
+  function status(text) { const s = $('status'); s.textContent = text || ''; s.classList.toggle('hidden', !text); }
+
+  class HttpError extends Error { constructor(code, message) { super(message); this.code = code; } }
+  async function api(method, path, body) {
+    let res;
+    try {
+      res = await fetch('/api/participants' + path, {
+        method, headers: body ? { 'Content-Type': 'application/json' } : {},
+        body: body ? JSON.stringify(body) : undefined, cache: 'no-store',
+      });
+    } catch (e) { throw new HttpError(0, 'connection lost'); }
+    let json = null;
+    try { json = await res.json(); } catch (e) { /* handled below */ }
+    if (!res.ok) throw new HttpError(res.status, (json && json.error) || res.statusText);
+    return json;
+  }
+  const act = (action, body) => api('POST', '/' + participant + '/' + action, body);
+
+  // Every failure ends here: a lost connection is retried; anything else
+  // re-reads the state, which resumes where the participant is (an
+  // interrupted trial restarts from its beginning).
+  async function recover(err) {
+    if (err && err.code === 0) status('The connection to the study was lost; retrying…');
+    for (let wait = 1000; ; wait = Math.min(wait * 2, 10000)) {
+      try { await load(); status(''); return; } catch (e) {
+        if (e.code === 404) { status('This study session is unknown; please contact the researcher.'); return; }
+        status('The connection to the study was lost; retrying…');
+        await new Promise((r) => setTimeout(r, wait));
+      }
+    }
+  }
+  function guard(f) { return (...args) => f(...args).catch(recover); }
+
+  async function load() {
+    if (!participant) {
+      const made = await api('POST', '', {});
+      participant = made.participant;
+    }
+    store(participant);
+    if (params.get('p') !== participant) {
+      params.set('p', participant);
+      history.replaceState(null, '', location.pathname + '?' + params.toString());
+    }
+    render(await api('GET', '/' + participant));
+  }
+
+  function render(state) {
+    current = state;
+    switch (state.phase) {
+      case 'consent': show('consent'); break;
+      case 'attention': show('instructions'); break;
+      case 'practice': case 'trial': startTrial(state.seq).catch(recover); break;
+      case 'preference': showPreference(state); break;
+      case 'survey': showSurvey(state); break;
+      case 'final': show('final'); break;
+      case 'done':
+        $('code').textContent = state.completion_code;
+        $('bonus').textContent = 'Your bonus: $' + (state.bonus_cents / 100).toFixed(2) + '.';
+        show('done');
+        break;
+      default: status('Unknown phase ' + state.phase);
+    }
+  }
+
+  // --- consent, instructions, attention -----------------------------------
+  $('agree').addEventListener('click', guard(async () => render(await act('consent', { consent: true }))));
+  $('decline').addEventListener('click', () => show('declined'));
+  $('to-attention').addEventListener('click', () => show('attention'));
+  for (const id of ['att-single', 'att-joint']) {
+    const sel = $(id);
+    for (const c of ['choose…', 'red', 'orange', 'green', 'cyan', 'purple', 'gray']) {
+      const o = document.createElement('option');
+      o.value = c === 'choose…' ? '' : c; o.textContent = c; sel.appendChild(o);
+    }
+  }
+  $('att-submit').addEventListener('click', guard(async () => {
+    const single = $('att-single').value, joint = $('att-joint').value;
+    if (!single || !joint) { status('Please answer both questions.'); return; }
+    status('');
+    render(await act('attention', { single, joint }));
+  }));
+
+  // --- trials ---------------------------------------------------------------
+  function el(name, attrs, parent) {
+    const e = document.createElementNS(svgNS, name);
+    for (const k in attrs) e.setAttribute(k, attrs[k]);
+    if (parent) parent.appendChild(e);
+    return e;
+  }
+
+  function drawBoard(layout, colour) {
+    const board = $('board');
+    board.replaceChildren();
+    const pts = [layout.human, layout.robot, ...layout.tasks.map((t) => t.pos)];
+    const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
+    const lo = Math.min(0, ...xs, ...ys) - 1, hi = Math.max(10, ...xs, ...ys) + 1;
+    board.setAttribute('viewBox', `${lo} ${lo} ${hi - lo} ${hi - lo}`);
+    const tasks = {};
+    for (const t of layout.tasks) {
+      const g = el('g', { class: 'task', 'data-task': t.id, transform: `translate(${t.pos[0]} ${t.pos[1]})` }, board);
+      el('circle', { r: 0.45, class: 'body ' + (t.joint ? 'task-joint' : 'task-single') }, g);
+      if (t.joint) { el('circle', { cx: -0.14, r: 0.08, class: 'dot' }, g); el('circle', { cx: 0.14, r: 0.08, class: 'dot' }, g); }
+      else el('circle', { r: 0.08, class: 'dot' }, g);
+      const title = el('title', {}, g); title.textContent = (t.joint ? 'joint task ' : 'one-agent task ') + t.id;
+      g.addEventListener('click', () => choose(t.id));
+      tasks[t.id] = g;
+    }
+    // The robot: a body, a head, two eyes, in its colour.
+    const robot = el('g', { class: 'robot', 'data-colour': colour }, board);
+    el('rect', { x: -0.32, y: -0.2, width: 0.64, height: 0.52, rx: 0.1, fill: colourFill[colour], stroke: '#222', 'stroke-width': 0.04 }, robot);
+    el('rect', { x: -0.22, y: -0.5, width: 0.44, height: 0.3, rx: 0.08, fill: colourFill[colour], stroke: '#222', 'stroke-width': 0.04 }, robot);
+    el('circle', { cx: -0.09, cy: -0.36, r: 0.05, fill: '#fff' }, robot);
+    el('circle', { cx: 0.09, cy: -0.36, r: 0.05, fill: '#fff' }, robot);
+    el('line', { x1: 0, y1: -0.5, x2: 0, y2: -0.62, stroke: '#222', 'stroke-width': 0.04 }, robot);
+    // The human: a person on a scooter.
+    const human = el('g', { class: 'human' }, board);
+    el('line', { x1: -0.3, y1: 0.32, x2: 0.3, y2: 0.32, stroke: '#444', 'stroke-width': 0.07 }, human);
+    el('line', { x1: 0.25, y1: 0.32, x2: 0.2, y2: -0.3, stroke: '#444', 'stroke-width': 0.05 }, human);
+    el('circle', { cx: -0.25, cy: 0.4, r: 0.08, fill: '#222' }, human);
+    el('circle', { cx: 0.25, cy: 0.4, r: 0.08, fill: '#222' }, human);
+    el('rect', { x: -0.14, y: -0.22, width: 0.24, height: 0.42, rx: 0.08, fill: '#16a34a' }, human);
+    el('circle', { cx: -0.02, cy: -0.38, r: 0.15, fill: '#f5c89a', stroke: '#222', 'stroke-width': 0.03 }, human);
+    return { tasks, robot, human };
+  }
+
+  function place(view, frame) {
+    view.human.setAttribute('transform', `translate(${frame[1]} ${frame[2]})`);
+    view.robot.setAttribute('transform', `translate(${frame[3]} ${frame[4]})`);
+  }
+  function setTimer(t) { $('timer').textContent = t.toFixed(1); }
+
+  async function startTrial(seq) {
+    const data = await act('trial', { seq });
+    trial = { seq, data, step: 0, busy: false, view: drawBoard(data.layout, data.colour), t: 0 };
+    $('trial-title').textContent = data.practice
+      ? `Practice trial ${data.number} of ${data.of} (gray robot)`
+      : `Trial ${data.number} of ${data.of}`;
+    $('trial-done').classList.add('hidden');
+    const l = data.layout;
+    place(trial.view, [0, l.human[0], l.human[1], l.robot[0], l.robot[1]]);
+    setTimer(0);
+    show('trial');
+    await play(data.segment);
+  }
+
+  function setChoosing(on, remaining) {
+    document.body.dataset.choosing = on ? 'yes' : 'no';
+    for (const [id, g] of Object.entries(trial.view.tasks)) g.classList.toggle('choosable', on && remaining.includes(id));
+    $('prompt').textContent = on ? 'Click the task you want to do next. (The timer is paused.)' : '';
+  }
+
+  // Plays the motion segment in (simulated) time, then waits for a click or shows the result.
+  function play(segment) {
+    const frames = segment.frames;
+    const completed = segment.completed.slice();
+    setChoosing(false, []);
+    return new Promise((resolve) => {
+      if (!frames.length) { finishSegment(segment); resolve(); return; }
+      const t0 = frames[0][0], wall0 = performance.now();
+      let i = 0;
+      function tick(now) {
+        const t = Math.min(t0 + ((now - wall0) / 1000) * speed, frames[frames.length - 1][0]);
+        while (i + 1 < frames.length && frames[i + 1][0] <= t) i++;
+        const a = frames[i], b = frames[Math.min(i + 1, frames.length - 1)];
+        const u = b[0] > a[0] ? (t - a[0]) / (b[0] - a[0]) : 1;
+        place(trial.view, a.map((v, k) => v + (b[k] - v) * Math.max(0, Math.min(1, u))));
+        while (completed.length && completed[0][0] <= t + 1e-9) {
+          const g = trial.view.tasks[completed.shift()[1]];
+          if (g) g.classList.add('done');
+        }
+        setTimer(t);
+        if (t < frames[frames.length - 1][0]) { requestAnimationFrame(tick); return; }
+        finishSegment(segment);
+        resolve();
+      }
+      requestAnimationFrame(tick);
+    });
+  }
+
+  function finishSegment(segment) {
+    for (const c of segment.completed) { const g = trial.view.tasks[c[1]]; if (g) g.classList.add('done'); }
+    setTimer(segment.time);
+    trial.step = segment.step;
+    if (segment.pending) { setChoosing(true, segment.remaining); return; }
+    setChoosing(false, []);
+    const f = segment.finished;
+    $('trial-result').textContent = `All tasks done in ${f.completion_time.toFixed(1)} s.` +
+      (trial.data.practice ? '' : f.bonus_cents > 0 ? ` Bonus for this trial: ${f.bonus_cents} cent${f.bonus_cents > 1 ? 's' : ''}.` : '');
+    $('trial-done').classList.remove('hidden');
+    document.body.dataset.trialDone = String(trial.seq);
+  }
+
+  const choose = guard(async (task) => {
+    if (!trial || trial.busy || document.body.dataset.choosing !== 'yes') return;
+    if (!trial.view.tasks[task].classList.contains('choosable')) return;
+    trial.busy = true;
+    setChoosing(false, []);
+    try {
+      const segment = await act('decide', { seq: trial.seq, step: trial.step, task });
+      trial.busy = false;
+      await play(segment);
+    } catch (e) {
+      trial.busy = false;
+      if (e.code === 409) status('The trial could not go on and starts again from its beginning.');
+      throw e;
+    }
+  });
+  $('next-trial').addEventListener('click', guard(async () => {
+    $('trial-done').classList.add('hidden');
+    delete document.body.dataset.trialDone;
+    await load();
+  }));
+
+  // --- questions --------------------------------------------------------------
+  function colourChoices(container, name, onChange) {
+    container.replaceChildren();
+    for (const c of current.colours) {
+      const label = document.createElement('label');
+      label.className = 'choice';
+      label.innerHTML = `<input type="radio" name="${name}" value="${c}"><span class="swatch ${c}"></span> the ${c} robot`;
+      label.querySelector('input').addEventListener('change', onChange);
+      container.appendChild(label);
+    }
+  }
+  const checked = (name) => { const e = document.querySelector(`input[name="${name}"]:checked`); return e ? e.value : null; };
+
+  function showPreference(state) {
+    colourChoices($('pref-options'), 'pref', () => { $('pref-submit').disabled = false; });
+    $('pref-submit').disabled = true;
+    $('screen-preference').dataset.block = state.block;
+    show('preference');
+  }
+  $('pref-submit').addEventListener('click', guard(async () => {
+    const colour = checked('pref');
+    if (!colour) return;
+    render(await act('preference', { block: current.block, colour }));
+  }));
+
+  const likertItems = [
+    'The human-robot team with the [color] robot worked fluently together.',
+    'The [color] robot contributed to the fluency of the team interaction.',
+    'I had to carry the weight to make the human-robot team with the [color] robot better.',
+    'The [color] robot contributed equally to the team performance.',
+    'The performance of the [color] robot was an important contribution to the success of the team.',
+    'I trusted the [color] robot to do the right thing at the right time.',
+    'The [color] robot is trustworthy.',
+    'I am confident in the ability of the [color] robot to help me.',
+    'The [color] robot is intelligent.',
+    'The [color] robot perceived accurately what my goals were.',
+    'The [color] robot did not understand what I was trying to accomplish.',
+  ];
+  function showSurvey(state) {
+    const box = $('survey-items');
+    box.replaceChildren();
+    for (const c of state.colours) {
+      const table = document.createElement('table');
+      table.className = 'likert';
+      table.innerHTML = `<caption><span class="swatch ${c}"></span> The ${c} robot</caption>` +
+        '<tr><th></th>' + [1, 2, 3, 4, 5, 6, 7].map((v) => `<th>${v}</th>`).join('') + '</tr>';
+      likertItems.forEach((text, i) => {
+        const tr = document.createElement('tr');
+        tr.innerHTML = `<td class="item">${text.replace('[color]', c)}</td>` + [1, 2, 3, 4, 5, 6, 7]
+          .map((v) => `<td><input type="radio" name="l-${c}-${i}" value="${v}" aria-label="${v}"></td>`).join('');
+        table.appendChild(tr);
+      });
+      box.appendChild(table);
+    }
+    colourChoices($('most-options'), 'most', () => {});
+    colourChoices($('least-options'), 'least', () => {});
+    $('survey-missing').classList.add('hidden');
+    show('survey');
+  }
+  $('survey-submit').addEventListener('click', guard(async () => {
+    const likert = {};
+    let missing = false;
+    for (const c of current.colours) {
+      likert[c] = likertItems.map((_, i) => { const v = checked(`l-${c}-${i}`); if (!v) missing = true; return Number(v); });
+    }
+    const most = checked('most'), least = checked('least');
+    if (missing || !most || !least) { $('survey-missing').textContent = 'Please answer every question.'; $('survey-missing').classList.remove('hidden'); return; }
+    if (most === least) { $('survey-missing').textContent = 'The most and the least preferred robot must differ.'; $('survey-missing').classList.remove('hidden'); return; }
+    render(await act('survey', { likert, most, least }));
+  }));
+  $('final-yes').addEventListener('click', guard(async () => render(await act('final', { answer: 'yes' }))));
+  $('final-no').addEventListener('click', guard(async () => render(await act('final', { answer: 'no' }))));
+
+  load().catch(recover);
+})();
