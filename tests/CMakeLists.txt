@@ -9,6 +9,11 @@ if(HRC_WITH_GLPK)
 endif()
 target_compile_definitions(hrc_tests PRIVATE HRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              HRC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+# The study's design and store (apps/hrc/serve/) are CLI code: tested when the CLI is built.
+if(TARGET hrc_study)
+  target_sources(hrc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/test_study.cpp)
+  target_link_libraries(hrc_tests PRIVATE hrc_study)
+endif()
 catch_discover_tests(hrc_tests)
 
 # CLI tests drive the real binary: a shell script per area, under tests/cli/.

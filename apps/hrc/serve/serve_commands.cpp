@@ -23,7 +23,14 @@ void register_serve(CLI::App& app) {
         ->check(CLI::IsMember({"oracle", "bayesian", "balanced"}))
         ->capture_default_str();
     serve->add_option("--threads", o->threads, "HTTP worker threads")->check(CLI::Range(1, 256))->capture_default_str();
-    serve->callback([o, condition, stimuli] {
+    auto sync = std::make_shared<std::string>("full");
+    serve->add_option("--sync", *sync,
+                      "full: every answer is on disk before it is acknowledged (survives a power cut); normal: in "
+                      "the OS's cache (survives a killed server)")
+        ->check(CLI::IsMember({"full", "normal"}))
+        ->capture_default_str();
+    serve->callback([o, condition, stimuli, sync] {
+        o->sync_full = *sync == "full";
         o->stimuli = stimuli->empty() ? std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper"
                                       : std::filesystem::path(*stimuli);
         if (*condition != "balanced") o->condition = study::parse_condition(*condition);

@@ -65,6 +65,7 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
     httplib::Client c(url.host, url.port);
     c.set_keep_alive(true);
     c.set_tcp_nodelay(true);
+    c.set_read_timeout(60, 0);  // a loaded machine: slow is measured, not a failure
     std::mt19937 rng(seed);
     int status = 0;
     const auto post = [&](const std::string& path, const json& body, double* ms = nullptr) {
@@ -123,6 +124,8 @@ int load(const Url& url, int participants) {
     std::vector<std::thread> threads;
     for (int p = 0; p < participants; ++p)
         threads.emplace_back([&, p] {
+            // Arrivals 10 ms apart: the listen backlog is small, and people do not arrive in one instant.
+            std::this_thread::sleep_for(std::chrono::milliseconds(10 * p));
             if (run_participant(url, static_cast<unsigned>(p) + 1, ms[static_cast<std::size_t>(p)])) ++finished;
         });
     for (auto& t : threads) t.join();

@@ -70,7 +70,7 @@ int run_server(const ServeOptions& o) {
 
     const auto start = std::chrono::steady_clock::now();
     const Stimuli stimuli = load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    Store store(o.db, study_schema);
+    Store store(o.db, study_schema, o.sync_full);
     StudyService service(store, stimuli, o.condition);
 
     httplib::Server server;

@@ -76,7 +76,8 @@ struct ServeOptions {
     int port = 8080;  // 0: any free port
     std::filesystem::path stimuli;
     std::optional<Condition> condition;
-    int threads = 8;
+    int threads = 64;  // a keep-alive connection holds a thread while it lasts: at least one per participant at once
+    bool sync_full = true;  // SQLite synchronous=FULL (else NORMAL)
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.

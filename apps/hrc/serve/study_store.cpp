@@ -51,7 +51,7 @@ std::string Statement::text(int column) const {
     return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
 }
 
-Store::Store(const std::filesystem::path& path, std::string_view schema) : path_(path) {
+Store::Store(const std::filesystem::path& path, std::string_view schema, bool full) : path_(path) {
     const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                                    nullptr);
     if (rc != SQLITE_OK) {
@@ -64,8 +64,11 @@ Store::Store(const std::filesystem::path& path, std::string_view schema) : path_
         // WAL: readers (an export while the study runs) never block the writer.
         // FULL: each commit is fsynced before the answer goes back, so an
         // acknowledged answer survives a power cut, not only a killed process.
+        // NORMAL: a commit is in the OS's cache when the answer goes back, so it
+        // survives the process being killed; only a crash of the machine may
+        // lose the last commits (never corrupt the file).
         exec_locked("PRAGMA journal_mode=WAL");
-        exec_locked("PRAGMA synchronous=FULL");
+        exec_locked(full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
         exec_locked("PRAGMA foreign_keys=ON");
         exec_locked(schema);
     } catch (const StoreError& e) {

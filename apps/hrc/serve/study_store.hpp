@@ -1,7 +1,8 @@
 #pragma once
 // SQLite behind a small RAII class (the C API stays in study_store.cpp): one
-// connection, WAL journal, synchronous=FULL, so that a committed answer or
-// decision survives a killed server and a power cut (docs/study.md "Data").
+// connection, WAL journal; synchronous=FULL (the default) so that a committed
+// answer or decision survives a killed server and a power cut, or NORMAL,
+// which survives a killed server (docs/study.md "Data").
 
 #include "hrc/error.hpp"
 
@@ -54,8 +55,8 @@ private:
 /// statement it runs; Transaction holds it for the whole transaction.
 class Store {
 public:
-    /// Opens (creates) the file; WAL and synchronous=FULL; `schema` is run once.
-    Store(const std::filesystem::path& path, std::string_view schema);
+    /// Opens (creates) the file; WAL and synchronous=FULL (`full`) or NORMAL; runs `schema`.
+    Store(const std::filesystem::path& path, std::string_view schema, bool full = true);
     Store(const Store&) = delete;
     Store& operator=(const Store&) = delete;
     ~Store();

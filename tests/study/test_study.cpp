@@ -1,0 +1,158 @@
+// The study's design functions and its SQLite store (apps/hrc/serve/, docs/study.md).
+
+#include "study_design.hpp"
+#include "study_store.hpp"
+
+#include "hrc/random.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <set>
+
+using namespace hrc::cli::study;
+
+TEST_CASE("study: conditions alternate and colours are counterbalanced within each condition", "[study]") {
+    int oracle = 0;
+    std::map<std::pair<int, std::array<int, 3>>, int> seen;  // (condition, colours) -> participants
+    for (int n = 0; n < 24; ++n) {
+        oracle += condition_for(n) == Condition::oracle ? 1 : 0;
+        const auto c = colours_for(n);
+        std::array<int, 3> sorted = c;
+        std::sort(sorted.begin(), sorted.end());
+        CHECK(sorted == std::array<int, 3>{0, 1, 2});  // a permutation
+        ++seen[{static_cast<int>(condition_for(n)), c}];
+    }
+    CHECK(oracle == 12);
+    // 24 participants: each of the 6 permutations twice in each condition.
+    CHECK(seen.size() == 12);
+    for (const auto& [key, count] : seen) CHECK(count == 2);
+    CHECK(robot_of(Role::predictive, Condition::oracle) == hrc::RobotKind::oracle);
+    CHECK(robot_of(Role::predictive, Condition::bayesian) == hrc::RobotKind::bayesian);
+    CHECK(robot_of(Role::fixed, Condition::bayesian) == hrc::RobotKind::fixed);
+    CHECK(parse_condition("bayesian") == Condition::bayesian);
+    CHECK_THROWS_AS(parse_condition("both"), hrc::ParameterError);
+}
+
+TEST_CASE("study: the schedule is a Latin square with no layout twice in a block", "[study]") {
+    for (int layouts : {9, 15, 21}) {
+        for (int number = 0; number < 12; ++number) {
+            const auto s = make_schedule(layouts, number, 1000 + static_cast<std::uint64_t>(number));
+            const int blocks = layouts / 3;
+            REQUIRE(s.size() == static_cast<std::size_t>(3 * layouts));
+            std::set<std::pair<int, int>> pairs;  // (role, layout): every layout once with every robot
+            std::vector<std::vector<int>> first_role(static_cast<std::size_t>(blocks));
+            for (int b = 0; b < blocks; ++b) {
+                std::set<int> in_block;
+                for (int k = 0; k < trials_per_block; ++k) {
+                    const ScheduledTrial& t = s[static_cast<std::size_t>(b * trials_per_block + k)];
+                    CHECK(t.block == b);
+                    in_block.insert(t.layout);
+                    pairs.insert({static_cast<int>(t.role), t.layout});
+                    // three trials in a row with one robot
+                    CHECK(t.role == s[static_cast<std::size_t>(b * trials_per_block + k / 3 * 3)].role);
+                    if (k % 3 == 0) first_role[static_cast<std::size_t>(b)].push_back(static_cast<int>(t.role));
+                }
+                CHECK(in_block.size() == 9);  // no layout repeated within a block
+                std::set<int> roles_(first_role[static_cast<std::size_t>(b)].begin(),
+                                     first_role[static_cast<std::size_t>(b)].end());
+                CHECK(roles_.size() == 3);
+            }
+            CHECK(pairs.size() == static_cast<std::size_t>(3 * layouts));
+            // Latin square: in any three consecutive blocks each robot takes each position once.
+            for (int pos = 0; pos < 3; ++pos) {
+                std::set<int> at;
+                for (int b = 0; b < 3; ++b) at.insert(first_role[static_cast<std::size_t>(b)][static_cast<std::size_t>(pos)]);
+                CHECK(at.size() == 3);
+            }
+        }
+    }
+    CHECK(make_schedule(15, 3, 7)[0].layout == make_schedule(15, 3, 7)[0].layout);  // a pure function
+    // Across participants the first block starts with each robot equally often (rows cycle with the number).
+    std::map<int, int> starts;
+    for (int n = 0; n < 300; ++n) ++starts[static_cast<int>(make_schedule(15, n, static_cast<std::uint64_t>(n) * 77).front().role)];
+    for (const auto& [role, count] : starts) CHECK(count > 60);
+    CHECK_THROWS_AS(make_schedule(12 + 1, 0, 1), hrc::ParameterError);
+    CHECK_THROWS_AS(make_schedule(6, 0, 1), hrc::ParameterError);
+}
+
+TEST_CASE("study: the bonus follows the paper's rule", "[study]") {
+    // 40 achievable times 1..40 s: fastest 5% = the 2 smallest, 10% = the 4 smallest.
+    std::vector<double> times(40);
+    std::iota(times.begin(), times.end(), 1.0);
+    CHECK(bonus_cents(times, 1.0) == 3);
+    CHECK(bonus_cents(times, 0.5) == 3);  // faster than any leaf (the participant's sides differ)
+    CHECK(bonus_cents(times, 1.5) == 2);
+    CHECK(bonus_cents(times, 2.0) == 2);
+    CHECK(bonus_cents(times, 2.5) == 1);
+    CHECK(bonus_cents(times, 4.0) == 1);
+    CHECK(bonus_cents(times, 4.01) == 0);
+    CHECK(bonus_cents({}, 1.0) == 0);
+    CHECK(bonus_cents({5.0, 3.0}, 3.0) == 3);  // unsorted input
+    CHECK(bonus_cents({5.0, 3.0}, 4.0) == 0);  // 5% of 2 leaves: the fastest one only
+    CHECK(bonus_cents(times, std::numeric_limits<double>::quiet_NaN()) == 0);
+}
+
+TEST_CASE("study: random ids and seeds", "[study]") {
+    const std::string a = random_hex(16), b = random_hex(16);
+    CHECK(a.size() == 32);
+    CHECK(a != b);
+    CHECK(a.find_first_not_of("0123456789abcdef") == std::string::npos);
+    for (int i = 0; i < 100; ++i) CHECK(random_seed() <= hrc::max_seed);
+}
+
+TEST_CASE("study: the store commits, rolls back and survives reopening", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    const auto path = dir / "s.sqlite";
+    const char* schema = "CREATE TABLE IF NOT EXISTS t (k INTEGER PRIMARY KEY, v TEXT, x REAL)";
+    {
+        Store store(path, schema);
+        CHECK(store.run("INSERT INTO t (k, v, x) VALUES (?, ?, ?)", {std::int64_t{1}, std::string("a"), 0.5}) == 1);
+        {
+            Store::Transaction tx(store);
+            tx.run("INSERT INTO t (k, v) VALUES (2, 'b')");
+            // no commit: rolled back
+        }
+        CHECK(store.integer("SELECT count(*) FROM t") == 1);
+        try {
+            Store::Transaction tx(store);
+            tx.run("INSERT INTO t (k, v) VALUES (3, 'c')");
+            throw std::runtime_error("boom");
+        } catch (const std::runtime_error&) {
+        }
+        CHECK(store.integer("SELECT count(*) FROM t") == 1);
+        {
+            Store::Transaction tx(store);
+            tx.run("INSERT INTO t (k, v) VALUES (4, 'd')");
+            CHECK(tx.integer("SELECT max(k) FROM t") == 4);
+            tx.commit();
+        }
+        CHECK_THROWS_AS(store.run("INSERT INTO t (k) VALUES (1)"), StoreError);  // primary key
+        CHECK_THROWS_AS(store.run("SELECT nonsense FROM"), StoreError);
+        CHECK_FALSE(store.integer("SELECT v FROM t WHERE k = 99").has_value());
+        std::string mode;
+        store.query("PRAGMA journal_mode", {}, [&](Statement& s) { mode = s.text(0); });
+        CHECK(mode == "wal");
+        std::int64_t sync = -1;
+        store.query("PRAGMA synchronous", {}, [&](Statement& s) { sync = s.integer(0); });
+        CHECK(sync == 2);  // FULL
+    }
+    {
+        Store store(path, schema, false);
+        std::vector<std::string> values;
+        store.query("SELECT v, x FROM t ORDER BY k", {}, [&](Statement& s) {
+            values.push_back(s.text(0));
+            if (s.text(0) == "a") CHECK(s.real(1) == 0.5);
+            if (s.text(0) == "d") CHECK(s.is_null(1));
+        });
+        CHECK(values == std::vector<std::string>{"a", "d"});
+        std::int64_t sync = -1;
+        store.query("PRAGMA synchronous", {}, [&](Statement& s) { sync = s.integer(0); });
+        CHECK(sync == 1);  // NORMAL
+    }
+    CHECK_THROWS_AS(Store(dir / "missing" / "x.sqlite", schema), StoreError);
+    std::filesystem::remove_all(dir);
+}
