@@ -3,6 +3,10 @@
 // docs/performance.md. Usage:
 //   hrc_study_client load URL [--participants N]   every participant from consent to completion code;
 //                                                  prints the p50/p99 latency of the decide requests
+//   hrc_study_client load URL --participants N --log   also prints "participant ID" when one is created and
+//                                                  "finished ID SEQ" when the server acknowledged a finished trial
+//   hrc_study_client finish URL ID...              goes on with existing participants (after a restart) to the
+//                                                  end; prints "resume ID SEQ", SEQ the trial they resume at
 //   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
 //                                                  2xx or 4xx with a JSON body, never 5xx, and the server must live
 // Exit 0 when every check holds, 1 otherwise.
@@ -60,8 +64,16 @@ json call(httplib::Client& c, const std::string& method, const std::string& path
     return json::parse(r->body, nullptr, false);
 }
 
-/// One participant from consent to completion code, answering at random from `seed`.
-bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_ms) {
+bool log_events = false;
+void log_line(const std::string& line) {
+    if (!log_events) return;
+    std::lock_guard lock(print_mutex);
+    std::cout << line << std::endl;
+}
+
+/// One participant from consent to completion code, answering at random from
+/// `seed`; or, with `existing`, that participant from where it is.
+bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_ms, const std::string& existing = "") {
     httplib::Client c(url.host, url.port);
     c.set_keep_alive(true);
     c.set_tcp_nodelay(true);
@@ -73,11 +85,24 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
         if (status != 200) fail(path + " -> " + std::to_string(status) + " " + j.dump());
         return j;
     };
-    const json made = post("/api/participants", json::object());
-    if (status != 200) return false;
-    const std::string base = "/api/participants/" + made["participant"].get<std::string>();
-    json state = post(base + "/consent", {{"consent", true}});
-    state = post(base + "/attention", {{"single", "orange"}, {"joint", "cyan"}});
+    std::string id = existing;
+    json state;
+    if (id.empty()) {
+        const json made = post("/api/participants", json::object());
+        if (status != 200) return false;
+        id = made["participant"].get<std::string>();
+        log_line("participant " + id);
+    }
+    const std::string base = "/api/participants/" + id;
+    if (existing.empty()) {
+        state = post(base + "/consent", {{"consent", true}});
+        state = post(base + "/attention", {{"single", "orange"}, {"joint", "cyan"}});
+    } else {
+        state = call(c, "GET", base, {}, &status);
+        if (status != 200) fail("resume " + id + " -> " + std::to_string(status));
+        std::lock_guard lock(print_mutex);
+        std::cout << "resume " << id << " " << state.value("seq", -1) << " " << state.value("phase", "") << std::endl;
+    }
     for (int guard = 0; guard < 1000 && status == 200; ++guard) {
         const std::string phase = state.value("phase", "");
         if (phase == "practice" || phase == "trial") {
@@ -93,6 +118,7 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
                 if (status != 200) return false;
                 decide_ms.push_back(ms);
             }
+            log_line("finished " + id + " " + std::to_string(seq));
             state = call(c, "GET", base, {}, &status);
         } else if (phase == "preference") {
             state = post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
@@ -138,6 +164,20 @@ int load(const Url& url, int participants) {
                 "max %.2f ms\n",
                 finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
     if (finished.load() != participants) fail("not every participant finished");
+    return failures.load() == 0 ? 0 : 1;
+}
+
+int finish(const Url& url, const std::vector<std::string>& ids) {
+    std::vector<std::thread> threads;
+    std::atomic<int> finished{0};
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        threads.emplace_back([&, i] {
+            std::vector<double> ms;
+            if (run_participant(url, static_cast<unsigned>(i) + 1000, ms, ids[i])) ++finished;
+        });
+    for (auto& t : threads) t.join();
+    std::printf("finish: %d of %zu participants finished\n", finished.load(), ids.size());
+    if (finished.load() != static_cast<int>(ids.size())) fail("not every participant finished");
     return failures.load() == 0 ? 0 : 1;
 }
 
@@ -225,8 +265,18 @@ int main(int argc, char** argv) {
     const Url url = parse_url(argv[2]);
     int participants = 50, requests = 2000;
     unsigned seed = 1;
-    for (int i = 3; i + 1 < argc; i += 2) {
+    if (mode == "finish") return finish(url, std::vector<std::string>(argv + 3, argv + argc));
+    for (int i = 3; i < argc; i += 2) {
         const std::string opt = argv[i];
+        if (opt == "--log") {
+            log_events = true;
+            --i;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            std::fprintf(stderr, "%s needs a value\n", opt.c_str());
+            return 2;
+        }
         if (opt == "--participants") participants = std::stoi(argv[i + 1]);
         else if (opt == "--requests") requests = std::stoi(argv[i + 1]);
         else if (opt == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));

@@ -1,0 +1,36 @@
+# Shared by tests/cli/serve*.sh: start and stop `hrc serve` on a free loopback port.
+# (Not a test itself: ctest runs tests/cli/*.sh only.)
+
+# start_server DB [options...]: sets server_pid and url; fails the test when no URL appears.
+start_server() {
+    local db=$1
+    shift
+    "$hrc" serve --db "$db" --port 0 "$@" >server.out 2>>server.err &
+    server_pid=$!
+    url=""
+    for _ in $(seq 1 300); do
+        url=$(grep -o 'http://[^ ]*' server.out 2>/dev/null | head -1)
+        [[ -n $url ]] && break
+        kill -0 "$server_pid" 2>/dev/null || break
+        sleep 0.1
+    done
+    [[ -n $url ]] || { echo "FAIL: hrc serve printed no URL: $(cat server.err)"; exit 1; }
+    url=${url%/}
+}
+
+# stop_server: SIGTERM, and the server must exit 0 within 10 s.
+stop_server() {
+    kill -TERM "$server_pid"
+    local rc=0
+    for _ in $(seq 1 100); do
+        kill -0 "$server_pid" 2>/dev/null || break
+        sleep 0.1
+    done
+    if kill -0 "$server_pid" 2>/dev/null; then
+        fail "hrc serve did not stop within 10 s of SIGTERM"
+        kill -KILL "$server_pid"
+    fi
+    wait "$server_pid"
+    rc=$?
+    [[ $rc == 0 ]] || fail "hrc serve exited $rc after SIGTERM: $(tail -3 server.err)"
+}
