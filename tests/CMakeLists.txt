@@ -33,6 +33,15 @@ if(HRC_BUILD_APPS)
     add_test(NAME browser.replay COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
   endif()
   set_tests_properties(browser.replay PROPERTIES TIMEOUT 300)
+  # A whole participant session of hrc serve, by clicking (docs/study.md).
+  if(HRC_NODE)
+    add_test(NAME browser.study COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/study.test.js
+                                        $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
+  else()
+    add_test(NAME browser.study COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
+  endif()
+  set_tests_properties(browser.study PROPERTIES TIMEOUT 300)
+  set_tests_properties(cli.serve cli.serve_restart cli.serve_load PROPERTIES TIMEOUT 600)
 endif()
 
 # Every citation of docs/model.md names a section it has, every relative

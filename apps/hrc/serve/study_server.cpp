@@ -103,6 +103,8 @@ int run_server(const ServeOptions& o) {
     asset("/", serve_assets::html, "text/html; charset=utf-8");
     asset("/study.js", serve_assets::js, "text/javascript; charset=utf-8");
     asset("/study.css", serve_assets::css, "text/css; charset=utf-8");
+    // Browsers ask for an icon on their own: no content rather than a 404 in the console.
+    server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
 
     server.Post("/api/participants", [&](const httplib::Request&, httplib::Response& res) {
         guarded(res, [&] { return service.create_participant(); });

@@ -205,6 +205,7 @@
     for (const c of segment.completed) { const g = trial.view.tasks[c[1]]; if (g) g.classList.add('done'); }
     setTimer(segment.time);
     trial.step = segment.step;
+    document.body.dataset.step = segment.seq + ':' + segment.step;  // for tests: which decision is due
     if (segment.pending) { setChoosing(true, segment.remaining); return; }
     setChoosing(false, []);
     const f = segment.finished;

@@ -1,0 +1,245 @@
+#!/usr/bin/env node
+// A whole participant session of `hrc serve` in headless Chromium (Debian's
+// /usr/bin/chromium, driven by playwright-core; both from scripts/setup),
+// done by clicking in the page: consent, instructions, the attention check,
+// the four practice trials, 45 trials (one interrupted by a reload, which
+// restarts it), the five preference questions, the survey, the final
+// question, the completion code. Then the exported data must hold exactly
+// what was clicked: every chosen task in order, the preferences, every
+// survey answer, the attention answers and the code. Also: no console
+// errors, no request to any other origin.
+// Usage: node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.study)
+'use strict';
+
+const { spawn, execFileSync } = require('child_process');
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+
+const [hrcArg, srcArg, ...rest] = process.argv.slice(2);
+if (!hrcArg || !srcArg) {
+  console.error('usage: node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]');
+  process.exit(2);
+}
+const hrc = path.resolve(hrcArg);
+const shotIndex = rest.indexOf('--screenshots');
+const shots = shotIndex >= 0 ? path.resolve(rest[shotIndex + 1]) : null;
+
+let playwright;
+try {
+  playwright = require(path.join(__dirname, 'node_modules', 'playwright-core'));
+} catch (e) {
+  console.error('FAIL: tests/browser/node_modules/playwright-core is missing: run scripts/setup (npm ci in tests/browser)');
+  process.exit(1);
+}
+const chromiumPath = '/usr/bin/chromium';
+if (!fs.existsSync(chromiumPath)) {
+  console.error('FAIL: ' + chromiumPath + ' is missing: run scripts/setup (Debian package chromium)');
+  process.exit(1);
+}
+
+let failures = 0;
+function fail(msg) { failures++; console.log('FAIL: ' + msg); }
+function ok(msg) { console.log('ok: ' + msg); }
+function check(cond, msg) { if (!cond) fail(msg); return cond; }
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-study-browser-'));
+const db = path.join(tmp, 'study.sqlite');
+
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '', err = '';
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/[^ ]+\//);
+      if (m) resolve({ proc, url: m[0].replace(/\/$/, '') });
+    });
+    proc.stderr.on('data', (d) => { err += d; });
+    proc.on('exit', (code) => reject(new Error('hrc serve exited ' + code + ': ' + err)));
+  });
+}
+
+function readCsv(file) {
+  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+  const header = lines[0].split(',');
+  // These files have no quoted fields with commas (ids, colours, numbers; "remaining" uses ';').
+  return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
+}
+
+async function main() {
+  const { proc, url } = await startServer();
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-chromium-profile-'));
+  const context = await playwright.chromium.launchPersistentContext(profile, {
+    executablePath: chromiumPath, headless: true, viewport: { width: 1100, height: 900 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  const clicked = { trials: {}, prefs: [], survey: {}, most: null, least: null, code: null };
+  try {
+    const page = await context.newPage();
+    const problems = [];
+    page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push('console ' + m.type() + ': ' + m.text()); });
+    page.on('pageerror', (e) => problems.push('page error: ' + e.message));
+    page.on('request', (r) => { if (!r.url().startsWith(url + '/')) problems.push('request to ' + r.url()); });
+    const shot = async (name) => { if (shots) await page.screenshot({ path: path.join(shots, name + '.png'), fullPage: true }); };
+    const phase = async (name) => page.waitForFunction((p) => document.body.dataset.phase === p, name, { timeout: 30000 });
+
+    await page.goto(url + '/?speed=' + (shots ? 40 : 400));
+    await phase('consent');
+    await shot('1-consent');
+    await page.click('#agree');
+    await phase('instructions');
+    await shot('2-instructions');
+    await page.click('#to-attention');
+    await phase('attention');
+    await page.selectOption('#att-single', 'orange');
+    await page.selectOption('#att-joint', 'cyan');
+    await shot('3-attention');
+    await page.click('#att-submit');
+
+    // Trials: click a choosable task whenever the page asks, "Next" when a trial is done.
+    let trialsDone = 0, reloaded = false, decisions = 0, shotTrial = false, shotPractice = false;
+    const rng = (() => { let s = 12345; return () => (s = (s * 1103515245 + 12345) % 2147483648) / 2147483648; })();
+    for (let guard = 0; guard < 5000; guard++) {
+      await page.waitForFunction(() => (document.body.dataset.phase === 'trial' &&
+        (document.body.dataset.choosing === 'yes' || document.body.dataset.trialDone !== undefined)) ||
+        ['preference', 'survey'].includes(document.body.dataset.phase), null, { timeout: 30000 });
+      const ph = await page.evaluate(() => document.body.dataset.phase);
+      if (ph === 'survey') break;
+      if (ph === 'preference') {
+        const block = Number(await page.getAttribute('#screen-preference', 'data-block'));
+        const colour = ['red', 'blue', 'yellow'][Math.floor(rng() * 3)];
+        if (block === 1) await shot('7-preference');
+        await page.check(`input[name="pref"][value="${colour}"]`);
+        await page.click('#pref-submit');
+        clicked.prefs.push({ block, colour });
+        await page.waitForFunction((b) => document.body.dataset.phase !== 'preference' ||
+          document.querySelector('#screen-preference').dataset.block !== String(b), block, { timeout: 30000 });
+        continue;
+      }
+      const title = await page.textContent('#trial-title');
+      const practice = title.startsWith('Practice');
+      const number = Number(title.match(/trial (\d+) of/i)[1]);
+      const key = (practice ? 'p' : 't') + number;
+      if (await page.evaluate(() => document.body.dataset.trialDone !== undefined)) {
+        if (!practice && number === 1) await shot('6-trial-done');
+        trialsDone++;
+        await page.click('#next-trial');
+        await page.waitForFunction(() => document.body.dataset.trialDone === undefined, null, { timeout: 30000 });
+        continue;
+      }
+      const choosable = await page.$$eval('#board g.task.choosable', (gs) => gs.map((g) => g.dataset.task));
+      check(choosable.length > 0, key + ': asked to choose, but no task is choosable');
+      if (!clicked.trials[key]) clicked.trials[key] = [];
+      if (practice && number === 1 && clicked.trials[key].length === 1 && !shotPractice) { await shot('4-practice-trial'); shotPractice = true; }
+      if (!practice && number === 1 && clicked.trials[key].length === 2 && !shotTrial) { await shot('5-trial'); shotTrial = true; }
+      // A reload in the middle of trial 2: it must restart from its beginning.
+      if (!practice && number === 2 && clicked.trials[key].length === 1 && !reloaded) {
+        reloaded = true;
+        await page.reload();
+        clicked.trials[key] = [];
+        continue;
+      }
+      const task = choosable[Math.floor(rng() * choosable.length)];
+      const before = await page.evaluate(() => document.body.dataset.step);
+      await page.click(`#board g.task[data-task="${task}"]`);
+      clicked.trials[key].push(task);
+      decisions++;
+      // The next decision is due, or the trial is done (a fast animation may have passed "choosing" already).
+      await page.waitForFunction((b) => document.body.dataset.step !== b || document.body.dataset.trialDone !== undefined,
+        before, { timeout: 30000 });
+    }
+    check(trialsDone === 49, `${trialsDone} trials finished in the page, expected 4 + 45`);
+    check(reloaded, 'the reload happened');
+
+    await phase('survey');
+    const colours = ['red', 'blue', 'yellow'];
+    for (const c of colours) {
+      clicked.survey[c] = [];
+      for (let i = 0; i < 11; i++) {
+        const v = 1 + Math.floor(rng() * 7);
+        await page.check(`input[name="l-${c}-${i}"][value="${v}"]`);
+        clicked.survey[c].push(v);
+      }
+    }
+    clicked.most = 'blue'; clicked.least = 'yellow';
+    await page.check('input[name="most"][value="blue"]');
+    await page.check('input[name="least"][value="yellow"]');
+    await shot('8-survey');
+    await page.click('#survey-submit');
+    await phase('final');
+    await shot('9-final');
+    await page.click('#final-yes');
+    await phase('done');
+    clicked.code = (await page.textContent('#code')).trim();
+    await shot('10-done');
+    check(/^HRC-[0-9A-F]{10}$/.test(clicked.code), 'completion code ' + clicked.code);
+    check(problems.length === 0, 'page problems: ' + problems.join('; '));
+    ok(`a whole session by clicking: ${decisions} task clicks, ${clicked.prefs.length} preferences, 33 Likert answers, code ${clicked.code}`);
+  } finally {
+    await context.close();
+    fs.rmSync(profile, { recursive: true, force: true });
+    proc.kill('SIGTERM');
+    await new Promise((r) => proc.on('exit', r));
+  }
+
+  // What the database holds is what was clicked.
+  const out = path.join(tmp, 'export');
+  execFileSync(hrc, ['study', 'export', '--db', db, '--out', out]);
+  const people = readCsv(path.join(out, 'participants.csv'));
+  check(people.length === 1, 'one participant');
+  const me = people[0];
+  check(me.completed === '1' && me.completion_code === clicked.code, 'participants.csv: ' + JSON.stringify(me));
+  check(me.attention_colours_ok === '1' && me.attention_final === 'yes', 'attention answers: ' + JSON.stringify(me));
+  const colourOf = {};
+  for (const kv of me.colours.split(';')) { const [robot, colour] = kv.split('='); colourOf[robot] = colour; }
+  const trials = readCsv(path.join(out, 'trials.csv'));
+  check(trials.length === 45, trials.length + ' trials exported');
+  const choices = readCsv(path.join(out, 'choices.csv'));
+  // Trials in order: trial k's decisions are the clicks of "t" + k.
+  let k = 0, mismatches = 0;
+  for (const t of trials) {
+    k++;
+    const chosen = choices.filter((c) => c.seed === t.seed && c.layout === t.layout).map((c) => c.chosen);
+    const want = clicked.trials['t' + k] || [];
+    if (JSON.stringify(chosen) !== JSON.stringify(want)) {
+      mismatches++;
+      fail(`trial ${k}: database has ${chosen}, the page clicked ${want}`);
+    }
+  }
+  check(mismatches === 0, 'every trial\'s decisions are the clicks');
+  const prefs = readCsv(path.join(out, 'preferences.csv'));
+  for (const p of clicked.prefs) {
+    const rows = prefs.filter((r) => Number(r.block) === p.block);
+    const chosen = rows.filter((r) => r.chosen === '1');
+    check(rows.length === 3 && chosen.length === 1 && chosen[0].colour === p.colour,
+      `preference ${p.block}: clicked ${p.colour}, database ${JSON.stringify(chosen)}`);
+  }
+  check(prefs.length === 15, prefs.length + ' preference rows');
+  const survey = readCsv(path.join(out, 'survey.csv'));
+  const order = [['fluency', 1], ['fluency', 2], ['contribution', 1], ['contribution', 2], ['contribution', 3], ['trust', 1],
+    ['trust', 2], ['capability', 1], ['capability', 2], ['perceptiveness', 1], ['perceptiveness', 2]];
+  for (const c of ['red', 'blue', 'yellow']) {
+    order.forEach(([scale, item], i) => {
+      const row = survey.find((r) => r.colour === c && r.scale === scale && r.item === String(item));
+      check(row && Number(row.response) === clicked.survey[c][i], `survey ${c} ${scale} ${item}: ${row && row.response} vs ${clicked.survey[c][i]}`);
+    });
+    const most = survey.find((r) => r.colour === c && r.item === 'most');
+    const least = survey.find((r) => r.colour === c && r.item === 'least');
+    check(most && most.response === (c === clicked.most ? '1' : '0'), 'most ' + c);
+    check(least && least.response === (c === clicked.least ? '1' : '0'), 'least ' + c);
+  }
+  // The robots' colours in the exports are the participant's.
+  for (const r of prefs) check(colourOf[r.robot] === r.colour, 'preference colour ' + JSON.stringify(r));
+  ok('the database holds what was clicked (decisions, preferences, survey, attention, code)');
+}
+
+main().then(() => {
+  fs.rmSync(tmp, { recursive: true, force: true });
+  if (failures) { console.log(failures + ' failure(s)'); process.exit(1); }
+  console.log('all study browser tests passed');
+}, (e) => {
+  console.log('FAIL: ' + (e && e.stack || e));
+  process.exit(1);
+});
