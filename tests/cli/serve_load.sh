@@ -25,6 +25,9 @@ source "$src/tests/cli/serve_lib.bash"
 
 start_server s.sqlite ${HRC_SERVE_SYNC:+--sync $HRC_SERVE_SYNC}
 "$client" load "$url" --participants "$n" || fail "the load run failed"
+# The server's CPU time over the run [s] (utime + stime, /proc/PID/stat fields 14 and 15).
+read -r utime stime < <(awk '{print $14, $15}' /proc/$server_pid/stat)
+echo "server CPU: $(( (utime + stime) / $(getconf CLK_TCK) )) s; machine: $(nproc) CPUs, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 stop_server
 "$hrc" study export --db s.sqlite --out exp || fail "export"
 [[ $(awk -F, 'NR > 1 && $6 == 1' exp/participants.csv | wc -l) == "$n" ]] || fail "not all $n participants finished"

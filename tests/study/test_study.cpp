@@ -7,10 +7,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <numeric>
 #include <set>
+#include <thread>
 
 using namespace hrc::cli::study;
 
@@ -154,5 +156,33 @@ TEST_CASE("study: the store commits, rolls back and survives reopening", "[study
         CHECK(sync == 1);  // NORMAL
     }
     CHECK_THROWS_AS(Store(dir / "missing" / "x.sqlite", schema), StoreError);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("study: group commit keeps every unit from many threads, and undoes a failing one alone", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    {
+        Store store(dir / "g.sqlite", "CREATE TABLE t (k INTEGER PRIMARY KEY, v INTEGER NOT NULL)");
+        std::vector<std::thread> threads;
+        std::atomic<int> errors{0};
+        for (int th = 0; th < 8; ++th)
+            threads.emplace_back([&, th] {
+                for (int i = 0; i < 50; ++i) {
+                    const std::int64_t k = th * 1000 + i;
+                    try {
+                        // Two statements as one unit; every 10th unit's second one breaks the key.
+                        store.commit_unit({{"INSERT INTO t (k, v) VALUES (?, 1)", {k}},
+                                           {"INSERT INTO t (k, v) VALUES (?, 2)", {i % 10 == 0 ? k : k + 500}}});
+                    } catch (const StoreError&) {
+                        ++errors;
+                    }
+                }
+            });
+        for (auto& t : threads) t.join();
+        CHECK(errors == 8 * 5);
+        CHECK(store.integer("SELECT count(*) FROM t") == 8 * 45 * 2);  // the failing units left nothing
+        CHECK(store.integer("SELECT count(*) FROM t WHERE k % 1000 % 10 = 0 AND k % 1000 < 50") == 0);
+    }
     std::filesystem::remove_all(dir);
 }

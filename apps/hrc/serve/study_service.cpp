@@ -370,7 +370,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     if (action == "consent") {
         expect({"consent"});
         if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
-        store_.run("UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id});
+        store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id}}});
         return state(id);
     }
     if (action == "attention") {
@@ -378,8 +378,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         const std::string single = string_field(body, "single"), joint = string_field(body, "joint");
         if (single.size() > 20 || joint.size() > 20) refuse(400, "attention: an answer is a colour name");
         const bool ok = single == "orange" && joint == "cyan";
-        store_.run("UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
-                   {single, joint, std::int64_t{ok}, id});
+        store_.commit_unit(
+            {{"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
+              {single, joint, std::int64_t{ok}, id}}});
         return state(id);
     }
     if (action == "trial") {
@@ -470,10 +471,10 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         write_choice_row(row, records.back());
         std::string row_text = row.str();
         if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
-        store_.run("INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{side},
-                    a->trial->time(), row_text, unix_now()});
+        store_.commit_unit({{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                             {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
+                              std::int64_t{side}, a->trial->time(), row_text, unix_now()}}});
         a->chosen.push_back(task);
         ++a->step;
         const bool more = a->trial->advance();
@@ -489,19 +490,16 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         for (const Task& task_ : a->layout->layout.tasks)
             if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
         const std::string csv = csv_row({spec, a->layout->name, result}, false);
-        {
-            Store::Transaction tx(store_);
-            tx.run("INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
-                   "completion_time, bonus_cents, task_order, csv_row, finished) "
-                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                   {id, std::int64_t{a->seq}, std::int64_t{a->practice},
-                    a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
-                    a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
-                    result.completion_time, std::int64_t{bonus}, order, csv, unix_now()});
-            tx.run("UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
-                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}});
-            tx.commit();
-        }
+        store_.commit_unit(
+            {{"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
+              "completion_time, bonus_cents, task_order, csv_row, finished) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              {id, std::int64_t{a->seq}, std::int64_t{a->practice},
+               a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)), a->colour,
+               a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt}, result.completion_time,
+               std::int64_t{bonus}, order, csv, unix_now()}},
+             {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
+              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
         out["finished"] = {{"completion_time", result.completion_time},
                            {"status", std::string(to_string(result.status))},
                            {"bonus_cents", bonus}};
@@ -518,15 +516,16 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
         int role = 0;
         while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
-        store_.run("INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
-                   {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]), unix_now()});
+        store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
+                             {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]),
+                              unix_now()}}});
         return state(id);
     }
     if (action == "survey") {
         expect({"survey"});
         const json& likert = field(body, "likert");
         if (!likert.is_object()) refuse(400, "survey: \"likert\" must be an object of colour: [11 answers]");
-        Store::Transaction tx(store_);
+        Store::Unit unit;  // validated first, then committed at once
         for (int role = 0; role < roles; ++role) {
             const std::string& colour = r->colours[static_cast<std::size_t>(role)];
             const auto it = likert.find(colour);
@@ -537,10 +536,11 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                 const json& v = (*it)[i];
                 if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
                     refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
-                tx.run("INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, ?, ?)",
-                       {id, std::string(role_names[role]), std::string(likert_items[i].scale),
-                        std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
-                        v.get<std::int64_t>()});
+                unit.push_back({"INSERT INTO survey (participant, role, scale, item, reversed, response) "
+                                "VALUES (?, ?, ?, ?, ?, ?)",
+                                {id, std::string(role_names[role]), std::string(likert_items[i].scale),
+                                 std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
+                                 v.get<std::int64_t>()}});
             }
         }
         const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
@@ -548,10 +548,12 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
         for (int role = 0; role < roles; ++role)
             for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
-                tx.run("INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, ?)",
-                       {id, std::string(role_names[role]), std::string("forced_choice"), std::string(item),
-                        std::int64_t{r->colours[static_cast<std::size_t>(role)] == colour_names[static_cast<std::size_t>(c)]}});
-        tx.commit();
+                unit.push_back(
+                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, ?)",
+                     {id, std::string(role_names[role]), std::string("forced_choice"), std::string(item),
+                      std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
+                                   colour_names[static_cast<std::size_t>(c)]}}});
+        store_.commit_unit(std::move(unit));
         return state(id);
     }
     if (action == "final") {
@@ -560,8 +562,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
         std::string code = random_hex(5);
         std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
-        store_.run("UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
-                   {answer, "HRC-" + code, unix_now(), id});
+        store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
+                             {answer, "HRC-" + code, unix_now(), id}}});
         return state(id);
     }
     refuse(404, "no action " + action.substr(0, 40));

@@ -113,6 +113,60 @@ std::optional<std::int64_t> Store::integer(std::string_view sql, const std::vect
     return s.integer(0);
 }
 
+void Store::commit_unit(Unit unit) {
+    Pending me{std::move(unit), false, nullptr};
+    std::unique_lock queue_lock(queue_mutex_);
+    queue_.push_back(&me);
+    while (!me.done) {
+        if (committing_) {
+            queue_changed_.wait(queue_lock);
+            continue;
+        }
+        // Leader: commit everything queued so far (this unit included) as one batch.
+        committing_ = true;
+        std::vector<Pending*> batch;
+        batch.swap(queue_);
+        queue_lock.unlock();
+        commit_batch(batch);
+        queue_lock.lock();
+        for (Pending* p : batch) p->done = true;
+        committing_ = false;
+        queue_changed_.notify_all();
+    }
+    if (me.error) std::rethrow_exception(me.error);
+}
+
+void Store::commit_batch(const std::vector<Pending*>& batch) {
+    std::lock_guard lock(mutex_);
+    try {
+        exec_locked("BEGIN IMMEDIATE");
+    } catch (...) {
+        for (Pending* p : batch) p->error = std::current_exception();
+        return;
+    }
+    for (Pending* p : batch) {
+        // A failing unit is undone alone; the others of the batch are kept.
+        exec_locked("SAVEPOINT unit");
+        try {
+            for (const auto& [sql, params] : p->unit) run_locked(sql, params);
+        } catch (...) {
+            p->error = std::current_exception();
+            exec_locked("ROLLBACK TO unit");
+        }
+        exec_locked("RELEASE unit");
+    }
+    try {
+        exec_locked("COMMIT");
+    } catch (...) {
+        for (Pending* p : batch)
+            if (!p->error) p->error = std::current_exception();
+        try {
+            exec_locked("ROLLBACK");
+        } catch (...) {  // nothing more to undo
+        }
+    }
+}
+
 Store::Transaction::Transaction(Store& store, bool write) : store_(store), lock_(store.mutex_) {
     store_.exec_locked(write ? "BEGIN IMMEDIATE" : "BEGIN");
 }

@@ -6,7 +6,9 @@
 
 #include "hrc/error.hpp"
 
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <optional>
@@ -70,6 +72,14 @@ public:
         Statement s = prepare_locked(sql, params);
         while (s.step()) row(s);
     }
+    /// Statements that commit together or not at all.
+    using Unit = std::vector<std::pair<std::string, std::vector<Value>>>;
+    /// Commits `unit` durably and returns once it is; throws StoreError when
+    /// one of its statements fails (then none of them is kept). Units that
+    /// other threads submit meanwhile share one transaction, and so one fsync,
+    /// each in its own savepoint (group commit): many participants at once
+    /// cost about one commit per batch instead of one each.
+    void commit_unit(Unit unit);
     /// The first column of the first row (nullopt: no row or NULL).
     std::optional<std::int64_t> integer(std::string_view sql, const std::vector<Value>& params = {});
 
@@ -99,9 +109,21 @@ private:
     int run_locked(std::string_view sql, const std::vector<Value>& params);
     void exec_locked(std::string_view sql);
 
+    struct Pending {
+        Unit unit;
+        bool done = false;
+        std::exception_ptr error;
+    };
+    void commit_batch(const std::vector<Pending*>& batch);
+
     std::filesystem::path path_;
     sqlite3* db_ = nullptr;
     std::recursive_mutex mutex_;
+    // Group commit: the queue of units and whether a thread is committing a batch.
+    std::mutex queue_mutex_;
+    std::condition_variable queue_changed_;
+    std::vector<Pending*> queue_;
+    bool committing_ = false;
 };
 
 }  // namespace hrc::cli::study
