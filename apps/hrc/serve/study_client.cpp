@@ -192,10 +192,17 @@ int fuzz(const Url& url, int requests, unsigned seed) {
         return 1;
     }
     const std::string id = made["participant"];
+    // Past consent and attention and into the first trial, so that the trial's
+    // endpoints meet their real state (steps, tasks) and not only "not now".
+    const std::string base = "/api/participants/" + id;
+    call(c, "POST", base + "/consent", {{"consent", true}}, &status);
+    call(c, "POST", base + "/attention", {{"single", "orange"}, {"joint", "cyan"}}, &status);
+    call(c, "POST", base + "/trial", {{"seq", 0}}, &status);
+    if (status != 200) fail("cannot start the fuzzed participant's first trial");
     const std::vector<std::string> actions = {"consent", "attention", "trial", "decide", "preference",
                                               "survey",  "final",     "nope",  "x"};
-    const std::vector<json> values = {nullptr, true, false, 0, -1, 1, 7, 8, 2147483648LL, 1e308, -0.5, "", "red",
-                                      "orange", "cyan", "t1", "yes", std::string(300, 'a'), json::array(),
+    const std::vector<json> values = {nullptr, true, false, 0, -1, 1, 2, 3, 7, 8, 2147483648LL, 1e308, -0.5, "", "red",
+                                      "orange", "cyan", "s1", "s2", "s3", "j1", "j2", "yes", std::string(300, 'a'), json::array(),
                                       json::object(), json::array({1, 2, 3}), "\xff\xfe"};
     const std::vector<std::string> keys = {"consent", "single", "joint", "seq", "step", "task", "block", "colour",
                                            "likert", "most", "least", "answer", "zzz"};

@@ -355,9 +355,11 @@ json layout_json(const Layout& l) {
 
 json StudyService::act(const std::string& id, const std::string& action, const json& body) {
     if (!body.is_object()) refuse(400, "the request body must be a JSON object");
+    // An unknown id gets no slot: made-up ids cannot grow the server's memory.
+    if (!load_record(store_, id)) refuse(404, "no participant " + id);
     Slot& s = slot(id);
     std::lock_guard lock(s.mutex);  // one request of a participant at a time
-    const auto r = load_record(store_, id);
+    const auto r = load_record(store_, id);  // again, under the participant's lock
     if (!r) refuse(404, "no participant " + id);
     const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
     const std::string phase = phase_of(*r, main_trials);
