@@ -66,7 +66,8 @@ TEST_CASE("study: the schedule is a Latin square with no layout twice in a block
             // Latin square: in any three consecutive blocks each robot takes each position once.
             for (int pos = 0; pos < 3; ++pos) {
                 std::set<int> at;
-                for (int b = 0; b < 3; ++b) at.insert(first_role[static_cast<std::size_t>(b)][static_cast<std::size_t>(pos)]);
+                for (int b = 0; b < 3; ++b)
+                    at.insert(first_role[static_cast<std::size_t>(b)][static_cast<std::size_t>(pos)]);
                 CHECK(at.size() == 3);
             }
         }
@@ -74,7 +75,8 @@ TEST_CASE("study: the schedule is a Latin square with no layout twice in a block
     CHECK(make_schedule(15, 3, 7)[0].layout == make_schedule(15, 3, 7)[0].layout);  // a pure function
     // Across participants the first block starts with each robot equally often (rows cycle with the number).
     std::map<int, int> starts;
-    for (int n = 0; n < 300; ++n) ++starts[static_cast<int>(make_schedule(15, n, static_cast<std::uint64_t>(n) * 77).front().role)];
+    for (int n = 0; n < 300; ++n)
+        ++starts[static_cast<int>(make_schedule(15, n, static_cast<std::uint64_t>(n) * 77).front().role)];
     for (const auto& [role, count] : starts) CHECK(count > 60);
     CHECK_THROWS_AS(make_schedule(12 + 1, 0, 1), hrc::ParameterError);
     CHECK_THROWS_AS(make_schedule(6, 0, 1), hrc::ParameterError);

@@ -24,9 +24,10 @@ void register_serve(CLI::App& app) {
         ->capture_default_str();
     serve->add_option("--threads", o->threads, "HTTP worker threads")->check(CLI::Range(1, 256))->capture_default_str();
     auto sync = std::make_shared<std::string>("full");
-    serve->add_option("--sync", *sync,
-                      "full: every answer is on disk before it is acknowledged (survives a power cut); normal: in "
-                      "the OS's cache (survives a killed server)")
+    serve
+        ->add_option("--sync", *sync,
+                     "full: every answer is on disk before it is acknowledged (survives a power cut); normal: in "
+                     "the OS's cache (survives a killed server)")
         ->check(CLI::IsMember({"full", "normal"}))
         ->capture_default_str();
     serve->callback([o, condition, stimuli, sync] {
@@ -44,8 +45,9 @@ void register_serve(CLI::App& app) {
     auto out = std::make_shared<std::string>();
     auto force = std::make_shared<bool>(false);
     CLI::App* ex = st->add_subcommand(
-        "export", "write trials.csv (hrc experiment's format), choices.csv (hrc fit's), preferences.csv, survey.csv "
-                  "and participants.csv");
+        "export",
+        "write trials.csv (hrc experiment's format), choices.csv (hrc fit's), preferences.csv, survey.csv "
+        "and participants.csv");
     ex->add_option("--db", *db, "the study's SQLite database")->required();
     ex->add_option("--out", *out, "folder to write the CSV files into (created)")->required();
     ex->add_flag("--force", *force, "replace existing CSV files in --out");

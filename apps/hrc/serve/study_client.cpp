@@ -159,10 +159,13 @@ int load(const Url& url, int participants) {
     std::vector<double> all;
     for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
     std::sort(all.begin(), all.end());
-    const auto q = [&](double p) { return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))]; };
-    std::printf("load: %d of %d participants finished in %.1f s; %zu decide requests: p50 %.2f ms, p99 %.2f ms, "
-                "max %.2f ms\n",
-                finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+    const auto q = [&](double p) {
+        return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
+    };
+    std::printf(
+        "load: %d of %d participants finished in %.1f s; %zu decide requests: p50 %.2f ms, p99 %.2f ms, "
+        "max %.2f ms\n",
+        finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
     if (finished.load() != participants) fail("not every participant finished");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -201,13 +204,47 @@ int fuzz(const Url& url, int requests, unsigned seed) {
     if (status != 200) fail("cannot start the fuzzed participant's first trial");
     const std::vector<std::string> actions = {"consent", "attention", "trial", "decide", "preference",
                                               "survey",  "final",     "nope",  "x"};
-    const std::vector<json> values = {nullptr, true, false, 0, -1, 1, 2, 3, 7, 8, 2147483648LL, 1e308, -0.5, "", "red",
-                                      "orange", "cyan", "s1", "s2", "s3", "j1", "j2", "yes", std::string(300, 'a'), json::array(),
-                                      json::object(), json::array({1, 2, 3}), "\xff\xfe"};
-    const std::vector<std::string> keys = {"consent", "single", "joint", "seq", "step", "task", "block", "colour",
-                                           "likert", "most", "least", "answer", "zzz"};
-    const std::vector<std::string> raw = {"", "{", "}", "[]", "null", "{\"a\":", "{\"seq\":1e999}", "\"str\"",
-                                          "{\"seq\": 0, \"seq\": 1}", std::string(20000, '{'), "{\"task\":\"\\u0000\"}"};
+    const std::vector<json> values = {nullptr,
+                                      true,
+                                      false,
+                                      0,
+                                      -1,
+                                      1,
+                                      2,
+                                      3,
+                                      7,
+                                      8,
+                                      2147483648LL,
+                                      1e308,
+                                      -0.5,
+                                      "",
+                                      "red",
+                                      "orange",
+                                      "cyan",
+                                      "s1",
+                                      "s2",
+                                      "s3",
+                                      "j1",
+                                      "j2",
+                                      "yes",
+                                      std::string(300, 'a'),
+                                      json::array(),
+                                      json::object(),
+                                      json::array({1, 2, 3}),
+                                      "\xff\xfe"};
+    const std::vector<std::string> keys = {"consent", "single", "joint", "seq",   "step",   "task", "block",
+                                           "colour",  "likert", "most",  "least", "answer", "zzz"};
+    const std::vector<std::string> raw = {"",
+                                          "{",
+                                          "}",
+                                          "[]",
+                                          "null",
+                                          "{\"a\":",
+                                          "{\"seq\":1e999}",
+                                          "\"str\"",
+                                          "{\"seq\": 0, \"seq\": 1}",
+                                          std::string(20000, '{'),
+                                          "{\"task\":\"\\u0000\"}"};
     int counts[6] = {0, 0, 0, 0, 0, 0};
     for (int i = 0; i < requests; ++i) {
         std::string path, body;
@@ -232,14 +269,20 @@ int fuzz(const Url& url, int requests, unsigned seed) {
         } else if (kind < 8) {
             body = raw[rng() % raw.size()];
         } else if (kind == 8) {
-            const std::vector<std::string> paths = {"/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd", "/study.js/..",
-                                                    "/api/participants/../x", "/api/participants/" + id + "/../../",
-                                                    "/index.html", "/api/participants/ZZZ", "//etc/passwd"};
+            const std::vector<std::string> paths = {"/../../etc/passwd",
+                                                    "/%2e%2e/%2e%2e/etc/passwd",
+                                                    "/study.js/..",
+                                                    "/api/participants/../x",
+                                                    "/api/participants/" + id + "/../../",
+                                                    "/index.html",
+                                                    "/api/participants/ZZZ",
+                                                    "//etc/passwd"};
             path = paths[rng() % paths.size()];
         } else {
             body = std::string(20000 + rng() % 50000, 'x');  // above the 16 KiB limit
         }
-        httplib::Result r = (kind == 8 && rng() % 2) ? c.Get(path.c_str()) : c.Post(path.c_str(), body, "application/json");
+        httplib::Result r =
+            (kind == 8 && rng() % 2) ? c.Get(path.c_str()) : c.Post(path.c_str(), body, "application/json");
         if (!r) {
             fail("no answer to " + path + " (the server died?)");
             return 1;
@@ -249,7 +292,8 @@ int fuzz(const Url& url, int requests, unsigned seed) {
         if (s >= 500) fail(path + " -> " + std::to_string(s) + " for body " + body.substr(0, 80));
         if (s >= 400 && !r->body.empty()) {
             const json e = json::parse(r->body, nullptr, false);
-            if (e.is_discarded() || !e.contains("error")) fail(path + " -> " + std::to_string(s) + " without a JSON error");
+            if (e.is_discarded() || !e.contains("error"))
+                fail(path + " -> " + std::to_string(s) + " without a JSON error");
         }
         if (s == 200 && r->get_header_value("Content-Type").find("passwd") != std::string::npos) fail("traversal");
         if (s == 200 && r->body.find("root:") != std::string::npos) fail(path + " served a system file");
@@ -284,9 +328,12 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "%s needs a value\n", opt.c_str());
             return 2;
         }
-        if (opt == "--participants") participants = std::stoi(argv[i + 1]);
-        else if (opt == "--requests") requests = std::stoi(argv[i + 1]);
-        else if (opt == "--seed") seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
+        if (opt == "--participants")
+            participants = std::stoi(argv[i + 1]);
+        else if (opt == "--requests")
+            requests = std::stoi(argv[i + 1]);
+        else if (opt == "--seed")
+            seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
         else {
             std::fprintf(stderr, "unknown option %s\n", opt.c_str());
             return 2;

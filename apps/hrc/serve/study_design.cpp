@@ -56,11 +56,11 @@ std::vector<ScheduledTrial> make_schedule(int layouts, int number, std::uint64_t
     if (layouts < 9 || layouts % 3 != 0)
         throw ParameterError("the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's 15); got " +
                              std::to_string(layouts));
-    const int groups = layouts / 3;  // = blocks
+    const int groups = layouts / 3;                              // = blocks
     SplitMix64 rng(derive_seed({seed, 0x7363686564756c65ull}));  // "schedule"
     std::vector<int> order(static_cast<std::size_t>(layouts));
     std::iota(order.begin(), order.end(), 0);
-    shuffle(order, rng);  // order[3g .. 3g+2] is group g
+    shuffle(order, rng);                  // order[3g .. 3g+2] is group g
     std::vector<int> symbol = {0, 1, 2};  // the robot role each Latin-square symbol stands for
     shuffle(symbol, rng);
     std::vector<ScheduledTrial> out;

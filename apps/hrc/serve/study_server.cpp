@@ -69,7 +69,8 @@ int run_server(const ServeOptions& o) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
     const auto start = std::chrono::steady_clock::now();
-    const Stimuli stimuli = load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    const Stimuli stimuli =
+        load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     Store store(o.db, study_schema, o.sync_full);
     StudyService service(store, stimuli, o.condition);
 
@@ -82,9 +83,10 @@ int run_server(const ServeOptions& o) {
     server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
         if (!res.body.empty()) return;  // a handler's own JSON error
         security_headers(res);
-        send_error(res, res.status, res.status == 413   ? "request body too large (at most 16 KiB)"
-                                    : res.status == 404 ? "not found"
-                                                        : "bad request");
+        send_error(res, res.status,
+                   res.status == 413   ? "request body too large (at most 16 KiB)"
+                   : res.status == 404 ? "not found"
+                                       : "bad request");
     });
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
@@ -96,9 +98,8 @@ int run_server(const ServeOptions& o) {
 
     // The page: three embedded files, nothing read from disk, so no path can reach one.
     const auto asset = [&](const char* path, const char* content, const char* type) {
-        server.Get(path, [content, type](const httplib::Request&, httplib::Response& res) {
-            res.set_content(content, type);
-        });
+        server.Get(
+            path, [content, type](const httplib::Request&, httplib::Response& res) { res.set_content(content, type); });
     };
     asset("/", serve_assets::html, "text/html; charset=utf-8");
     asset("/study.js", serve_assets::js, "text/javascript; charset=utf-8");
@@ -184,19 +185,21 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     const auto trials_path = out / "trials.csv";
     std::ofstream trials = open_out(trials_path, force);
     trials << csv_header(false) << '\n';
-    store.query("SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
-                "WHERE t.practice = 0 ORDER BY p.number, t.seq",
-                {}, [&](Statement& s) { trials << s.text(0) << '\n'; });
+    store.query(
+        "SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
+        "WHERE t.practice = 0 ORDER BY p.number, t.seq",
+        {}, [&](Statement& s) { trials << s.text(0) << '\n'; });
     close_out(trials, trials_path);
 
     // The decisions of each finished trial's own attempt (an interrupted one is not the trial).
     const auto choices_path = out / "choices.csv";
     std::ofstream choices = open_out(choices_path, force);
     write_choices_header(choices);
-    store.query("SELECT d.choice_row FROM decisions d JOIN trials t ON t.participant = d.participant AND "
-                "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "
-                "WHERE t.practice = 0 ORDER BY p.number, d.seq, d.step",
-                {}, [&](Statement& s) { choices << s.text(0) << '\n'; });
+    store.query(
+        "SELECT d.choice_row FROM decisions d JOIN trials t ON t.participant = d.participant AND "
+        "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "
+        "WHERE t.practice = 0 ORDER BY p.number, d.seq, d.step",
+        {}, [&](Statement& s) { choices << s.text(0) << '\n'; });
     close_out(choices, choices_path);
 
     const auto robot_column = [](const std::string& role, const std::string& condition) {
@@ -205,16 +208,17 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     const auto prefs_path = out / "preferences.csv";
     std::ofstream prefs = open_out(prefs_path, force);
     prefs << "participant,condition,block,trial,robot,colour,chosen\n";
-    store.query("SELECT p.number, p.condition, q.block, q.trials, q.role, p.colour_fixed, p.colour_reactive, "
-                "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
-                "ORDER BY p.number, q.block",
-                {}, [&](Statement& s) {
-                    const char* roles_[] = {"fixed", "reactive", "predictive"};
-                    for (int k = 0; k < 3; ++k)
-                        prefs << s.integer(0) << ',' << s.text(1) << ',' << s.integer(2) << ',' << s.integer(3) << ','
-                              << robot_column(roles_[k], s.text(1)) << ',' << s.text(5 + k) << ','
-                              << (s.text(4) == roles_[k] ? 1 : 0) << '\n';
-                });
+    store.query(
+        "SELECT p.number, p.condition, q.block, q.trials, q.role, p.colour_fixed, p.colour_reactive, "
+        "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
+        "ORDER BY p.number, q.block",
+        {}, [&](Statement& s) {
+            const char* roles_[] = {"fixed", "reactive", "predictive"};
+            for (int k = 0; k < 3; ++k)
+                prefs << s.integer(0) << ',' << s.text(1) << ',' << s.integer(2) << ',' << s.integer(3) << ','
+                      << robot_column(roles_[k], s.text(1)) << ',' << s.text(5 + k) << ','
+                      << (s.text(4) == roles_[k] ? 1 : 0) << '\n';
+        });
     close_out(prefs, prefs_path);
 
     const auto survey_path = out / "survey.csv";
@@ -229,9 +233,8 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
         "CASE v.scale WHEN 'fluency' THEN 0 WHEN 'contribution' THEN 1 WHEN 'trust' THEN 2 WHEN 'capability' THEN 3 "
         "WHEN 'perceptiveness' THEN 4 ELSE 5 END, v.item = 'least', v.item",
         {}, [&](Statement& s) {
-            survey << s.integer(0) << ',' << s.text(1) << ',' << robot_column(s.text(2), s.text(1)) << ','
-                   << s.text(3) << ',' << s.text(4) << ',' << s.text(5) << ',' << s.integer(6) << ',' << s.integer(7)
-                   << '\n';
+            survey << s.integer(0) << ',' << s.text(1) << ',' << robot_column(s.text(2), s.text(1)) << ',' << s.text(3)
+                   << ',' << s.text(4) << ',' << s.text(5) << ',' << s.integer(6) << ',' << s.integer(7) << '\n';
         });
     close_out(survey, survey_path);
 
@@ -239,17 +242,17 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     std::ofstream people = open_out(people_path, force);
     people << "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,"
               "completion_code\n";
-    store.query("SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
-                "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
-                "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
-                "coalesce(p.completion_code, '') FROM participants p ORDER BY p.number",
-                {}, [&](Statement& s) {
-                    const std::string cond = s.text(1);
-                    people << s.integer(0) << ',' << cond << ",fixed=" << s.text(2) << ";reactive=" << s.text(3)
-                           << ';' << cond << '=' << s.text(4) << ',' << (s.is_null(5) ? "" : std::to_string(s.integer(5)))
-                           << ',' << s.text(6) << ',' << s.integer(7) << ',' << s.integer(8) << ',' << s.text(9)
-                           << '\n';
-                });
+    store.query(
+        "SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
+        "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
+        "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
+        "coalesce(p.completion_code, '') FROM participants p ORDER BY p.number",
+        {}, [&](Statement& s) {
+            const std::string cond = s.text(1);
+            people << s.integer(0) << ',' << cond << ",fixed=" << s.text(2) << ";reactive=" << s.text(3) << ';' << cond
+                   << '=' << s.text(4) << ',' << (s.is_null(5) ? "" : std::to_string(s.integer(5))) << ',' << s.text(6)
+                   << ',' << s.integer(7) << ',' << s.integer(8) << ',' << s.text(9) << '\n';
+        });
     close_out(people, people_path);
     snapshot.commit();
 }

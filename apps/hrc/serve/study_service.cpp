@@ -67,9 +67,7 @@ namespace {
 
 constexpr const char* role_names[] = {"fixed", "reactive", "predictive"};
 
-double unix_now() {
-    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double unix_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 [[noreturn]] void refuse(int status, std::string message) { throw RequestError{status, std::move(message)}; }
 
@@ -158,8 +156,10 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
     s.main = load_layout_dir(dir);
     const int n = static_cast<int>(s.main.size());
     if (n < 9 || n % 3 != 0)
-        throw InputError(dir.string() + ": the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's "
-                                        "15); the folder has " + std::to_string(n));
+        throw InputError(dir.string() +
+                         ": the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's "
+                         "15); the folder has " +
+                         std::to_string(n));
     // The practice trials' layouts: generated (docs/model.md §9.1) from their
     // own seed, so none of them is a stimulus.
     GenerationSettings practice;
@@ -260,16 +260,18 @@ StudyService::Slot& StudyService::slot(const std::string& id) {
 
 json StudyService::create_participant() {
     Store::Transaction tx(store_);
-    const int number = static_cast<int>(tx.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+    const int number =
+        static_cast<int>(tx.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
     const Condition condition = condition_ ? *condition_ : condition_for(number);
     const auto colours = colours_for(number);
     const std::string id = random_hex(16);
-    tx.run("INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
-           "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-           {id, std::int64_t{number}, static_cast<std::int64_t>(random_seed()), std::string(to_string(condition)),
-            std::string(colour_names[static_cast<std::size_t>(colours[0])]),
-            std::string(colour_names[static_cast<std::size_t>(colours[1])]),
-            std::string(colour_names[static_cast<std::size_t>(colours[2])]), unix_now()});
+    tx.run(
+        "INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
+        "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+        {id, std::int64_t{number}, static_cast<std::int64_t>(random_seed()), std::string(to_string(condition)),
+         std::string(colour_names[static_cast<std::size_t>(colours[0])]),
+         std::string(colour_names[static_cast<std::size_t>(colours[1])]),
+         std::string(colour_names[static_cast<std::size_t>(colours[2])]), unix_now()});
     tx.commit();
     return {{"participant", id}};
 }
@@ -328,20 +330,18 @@ json take_segment(ActiveTrial& a, bool more) {
         if ((type == "step" || type == "event") && rec["human"].is_array() && rec["robot"].is_array()) {
             const auto& h = rec["human"];
             const auto& r = rec["robot"];
-            frames.push_back({rounded(rec["t"].get<double>()), rounded(h[0].get<double>()),
-                              rounded(h[1].get<double>()), rounded(r[0].get<double>()), rounded(r[1].get<double>())});
+            frames.push_back({rounded(rec["t"].get<double>()), rounded(h[0].get<double>()), rounded(h[1].get<double>()),
+                              rounded(r[0].get<double>()), rounded(r[1].get<double>())});
         }
         if (type == "event" && rec.value("event", "") == "complete")
             completed.push_back({rec["t"].get<double>(), rec["task"], rec.value("by", "")});
     }
     json remaining = json::array();
-    for (TaskIndex t : a.trial->remaining()) remaining.push_back(a.layout->layout.tasks[static_cast<std::size_t>(t)].id);
-    return {{"seq", a.seq},
-            {"step", a.step},
-            {"pending", more},
-            {"time", more ? a.trial->time() : a.trial->result().completion_time},
-            {"frames", frames},
-            {"completed", completed},
+    for (TaskIndex t : a.trial->remaining())
+        remaining.push_back(a.layout->layout.tasks[static_cast<std::size_t>(t)].id);
+    return {{"seq", a.seq},          {"step", a.step},
+            {"pending", more},       {"time", more ? a.trial->time() : a.trial->result().completion_time},
+            {"frames", frames},      {"completed", completed},
             {"remaining", remaining}};
 }
 
@@ -358,7 +358,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     // An unknown id gets no slot: made-up ids cannot grow the server's memory.
     if (!load_record(store_, id)) refuse(404, "no participant " + id);
     Slot& s = slot(id);
-    std::lock_guard lock(s.mutex);  // one request of a participant at a time
+    std::lock_guard lock(s.mutex);           // one request of a participant at a time
     const auto r = load_record(store_, id);  // again, under the participant's lock
     if (!r) refuse(404, "no participant " + id);
     const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
@@ -389,8 +389,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         expect({"practice", "trial"});
         const std::int64_t seq = int_field(body, "seq");
         if (seq != r->trials_done)
-            refuse(409, "trial: trial " + std::to_string(seq) + " is not the next one (" + std::to_string(r->trials_done) +
-                            ")");
+            refuse(409, "trial: trial " + std::to_string(seq) + " is not the next one (" +
+                            std::to_string(r->trials_done) + ")");
         auto a = std::make_unique<ActiveTrial>();
         a->seq = r->trials_done;
         a->practice = a->seq < practice_trials;
@@ -419,8 +419,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
             // A trial started again (a reload, a lost connection, a restarted
             // server) starts from its beginning; the earlier attempt stays, marked.
             Store::Transaction tx(store_);
-            tx.run("UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
-                   {id, std::int64_t{a->seq}});
+            tx.run(
+                "UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
+                {id, std::int64_t{a->seq}});
             a->attempt = static_cast<int>(
                 tx.integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
                            {id, std::int64_t{a->seq}})
@@ -450,7 +451,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (!a || a->seq != seq || seq != r->trials_done)
             refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
         if (step != a->step)
-            refuse(409, "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
+            refuse(409,
+                   "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
         const TaskIndex t = find_task(a->layout->layout, task);
         if (t < 0) refuse(400, "decide: the layout has no task \"" + task.substr(0, 40) + "\"");
         const auto remaining = a->trial->remaining();
@@ -473,10 +475,11 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         write_choice_row(row, records.back());
         std::string row_text = row.str();
         if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
-        store_.commit_unit({{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-                             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                             {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
-                              std::int64_t{side}, a->trial->time(), row_text, unix_now()}}});
+        store_.commit_unit(
+            {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{side},
+               a->trial->time(), row_text, unix_now()}}});
         a->chosen.push_back(task);
         ++a->step;
         const bool more = a->trial->advance();
@@ -518,9 +521,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
         int role = 0;
         while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
-        store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
-                             {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]),
-                              unix_now()}}});
+        store_.commit_unit(
+            {{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
+              {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]), unix_now()}}});
         return state(id);
     }
     if (action == "survey") {
@@ -538,11 +541,12 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                 const json& v = (*it)[i];
                 if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
                     refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
-                unit.push_back({"INSERT INTO survey (participant, role, scale, item, reversed, response) "
-                                "VALUES (?, ?, ?, ?, ?, ?)",
-                                {id, std::string(role_names[role]), std::string(likert_items[i].scale),
-                                 std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
-                                 v.get<std::int64_t>()}});
+                unit.push_back(
+                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) "
+                     "VALUES (?, ?, ?, ?, ?, ?)",
+                     {id, std::string(role_names[role]), std::string(likert_items[i].scale),
+                      std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
+                      v.get<std::int64_t>()}});
             }
         }
         const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
@@ -551,7 +555,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         for (int role = 0; role < roles; ++role)
             for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
                 unit.push_back(
-                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, ?)",
+                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, "
+                     "?)",
                      {id, std::string(role_names[role]), std::string("forced_choice"), std::string(item),
                       std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
                                    colour_names[static_cast<std::size_t>(c)]}}});
@@ -563,9 +568,11 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         const std::string answer = string_field(body, "answer");
         if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
         std::string code = random_hex(5);
-        std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
-        store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
-                             {answer, "HRC-" + code, unix_now(), id}}});
+        std::transform(code.begin(), code.end(), code.begin(),
+                       [](char c) { return static_cast<char>(std::toupper(c)); });
+        store_.commit_unit(
+            {{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
+              {answer, "HRC-" + code, unix_now(), id}}});
         return state(id);
     }
     refuse(404, "no action " + action.substr(0, 40));

@@ -32,7 +32,8 @@ Statement& Statement::bind(int index, const Value& value) {
         const std::string& s = std::get<std::string>(value);
         rc = sqlite3_bind_text(stmt_, index, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
     }
-    if (rc != SQLITE_OK) throw StoreError("database: cannot bind parameter " + std::to_string(index) + ": " + reason(db_));
+    if (rc != SQLITE_OK)
+        throw StoreError("database: cannot bind parameter " + std::to_string(index) + ": " + reason(db_));
     return *this;
 }
 
@@ -52,8 +53,8 @@ std::string Statement::text(int column) const {
 }
 
 Store::Store(const std::filesystem::path& path, std::string_view schema, bool full) : path_(path) {
-    const int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                                   nullptr);
+    const int rc = sqlite3_open_v2(path.c_str(), &db_,
+                                   SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr);
     if (rc != SQLITE_OK) {
         const std::string why = reason(db_);
         sqlite3_close(db_);
