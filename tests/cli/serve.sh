@@ -21,7 +21,7 @@ fail() {
     echo "FAIL: $*"
     failures=$((failures + 1))
 }
-ok() { echo "ok: $*"; }
+ok() { echo "ok: $* (${SECONDS} s)"; }
 source "$src/tests/cli/serve_lib.bash"
 
 # --- usage -------------------------------------------------------------------
@@ -193,10 +193,9 @@ while IFS=, read -r part cond robot layout seed _ _ ctime single rsingle hsingle
     got=$(jq -r '[.completion_time, .robot_single, .human_single, .both_single, .robot_uncontested, .human_uncontested, .contested, .replans, (.error_rate // ""), .status] | map(tostring) | join(",")' sim.json)
     # jq prints doubles with 17 significant digits; compare as numbers where they are doubles.
     want="$ctime,$rsingle,$hsingle,$both,$runc,$hunc,$contested,$replans,$erate,$status"
-    same=$(python3 -c "
-import sys
-g, w = sys.argv[1].split(','), sys.argv[2].split(',')
-print(all((a == b) or (a and b and float(a) == float(b)) for a, b in zip(g, w)) and len(g) == len(w))" "$got" "$want")
+    # awk compares fields that look numeric as numbers (strtod: the same double), the rest as strings.
+    same=$(awk -v g="$got" -v w="$want" 'BEGIN {n = split(g, a, ","); m = split(w, b, ",");
+        ok = n == m; for (i = 1; i <= n; i++) if (!(a[i] == b[i])) ok = 0; print ok ? "True" : "False"}')
     [[ $same == True ]] || fail "trial $layout $robot seed $seed: simulate gives $got, the study recorded $want"
     # The decisions too: the same situations and choices (all columns but participant and condition).
     diff <(tail -n +2 sim_choices.csv | cut -d, -f3-) <(awk -F, -v s="$seed" '$5 == s' choices.csv | cut -d, -f3-) >/dev/null ||

@@ -20,7 +20,7 @@ fail() {
     echo "FAIL: $*"
     failures=$((failures + 1))
 }
-ok() { echo "ok: $*"; }
+ok() { echo "ok: $* (${SECONDS} s)"; }
 source "$src/tests/cli/serve_lib.bash"
 
 start_server s.sqlite
