@@ -177,6 +177,10 @@ awk -F, 'FNR == 1 {f++; next} f == 1 {split($3, a, ";"); for (i in a) {split(a[i
     f == 3 && col[$1 "," $3] != $4 {print "FAIL: survey colour " $0; bad = 1}
     END {exit bad}' participants.csv preferences.csv survey.csv || failures=$((failures + 1))
 "$hrc" fit choices.csv >fit.txt 2>&1 || fail "hrc fit cannot read the exported choices: $(tail -3 fit.txt)"
+# The simulations' analysis reads the people's trials (R, from scripts/setup).
+"$src/scripts/reproduce" --trials trials.csv --out repro --hrc "$hrc" >repro.txt 2>&1 ||
+    fail "scripts/reproduce --trials cannot analyse the exported trials: $(tail -5 repro.txt)"
+[[ -s repro/summary.json ]] || fail "scripts/reproduce --trials wrote no summary.json"
 ok "exports: formats and counts"
 
 # --- every trial of one participant replayed by hrc simulate, exactly ---------
