@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 using namespace hrc;
 
@@ -52,7 +53,7 @@ Vec2 reference_position(const Vec2& p0, const Vec2& c, const Vec2& g, double s) 
 
 struct RandomPath {
     Vec2 from, to;
-    int side;
+    Side side;
     MotionParams params;
 };
 
@@ -253,4 +254,13 @@ TEST_CASE("motion parameters and inputs are validated", "[motion]") {
     CHECK_THROWS_WITH(sample_path(straight_path(a, b), 0.0, 0.05), Contains("speed"));
     CHECK_THROWS_WITH(sample_path(straight_path(a, b), 1.0, -0.05), Contains("dt"));
     CHECK_THROWS_WITH(sample_path(straight_path(a, b), 1.0, 1e-12), Contains("10^7"));
+}
+
+TEST_CASE("motion: the path side is its own type", "[motion]") {
+    static_assert(!std::is_convertible_v<int, Side>, "an int is not a side");
+    static_assert(!std::is_convertible_v<Side, int>, "a side is not an int");
+    CHECK(to_string(Side::left) == "left");
+    CHECK(to_string(Side::right) == "right");
+    CHECK(to_string(Side::none) == "none");
+    CHECK_THROWS_AS(make_path(Vec2(0, 0), Vec2(1, 0), static_cast<Side>(2)), ParameterError);
 }

@@ -222,7 +222,7 @@ TEST_CASE("stimuli: the side rule is a fixed function of the end points", "[stim
         Layout l = random_layout(rng, 4, 1);
         for (TaskIndex from = -1; from < 4; ++from)
             for (TaskIndex to = 0; to < 4; ++to) {
-                const int side = movement_side(l, from, to);
+                const Side side = movement_side(l, from, to);
                 REQUIRE((side == side_left || side == side_right));
                 (side == side_left ? left : right) += 1;
                 Layout renamed = l;

@@ -83,7 +83,7 @@ void run_trajectory(const TrajectoryOptions& o) {
     const TaskIndex target = find_task(layout, o.to);
     if (target < 0) throw UsageError("--to: " + o.layout + " has no task with id " + quoted_excerpt(o.to));
     const Vec2 from = start.value_or(layout.human);
-    static const std::map<std::string, int> sides = {{"left", side_left}, {"right", side_right}, {"none", side_none}};
+    static const std::map<std::string, Side> sides = {{"left", side_left}, {"right", side_right}, {"none", side_none}};
     const Path path = make_path(from, layout.tasks[static_cast<std::size_t>(target)].pos, sides.at(o.side), o.motion);
     write_trajectory_csv(std::cout, sample_path(path, layout.speed, o.dt));
 }

@@ -32,9 +32,12 @@ void validate(const MotionParams& params);
 /// Which way a curved movement first veers, seen along the direction of travel.
 /// `left` is the side of the left normal n = (-d.y, d.x) / |d|, d = g - p0: a
 /// left path has cross(d, p(s) - p0) > 0 early on.
-inline constexpr int side_left = +1;
-inline constexpr int side_right = -1;
-inline constexpr int side_none = 0;  ///< straight
+/// The value is the sign of the control point's offset along n.
+enum class Side : int { right = -1, none = 0, left = +1 };
+inline constexpr Side side_left = Side::left;
+inline constexpr Side side_right = Side::right;
+inline constexpr Side side_none = Side::none;  ///< straight
+std::string_view to_string(Side side);  // "left", "right", "none"
 
 /// A movement from a start to a target: a straight segment or a quadratic
 /// Bezier curve, parameterised by arc length. A value type; immutable once made.
@@ -64,7 +67,7 @@ public:
     double length_to_parameter(double u) const;
 
 private:
-    friend Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params);
+    friend Path make_path(Vec2 from, Vec2 to, Side side, const MotionParams& params);
     friend Path straight_path(Vec2 from, Vec2 to);
 
     enum class Mode : unsigned char {
@@ -108,7 +111,7 @@ private:
 /// (side_left, side_right; side_none = straight). Straight too when b = 0 or
 /// from == to. Throws ParameterError for a bad side, bad params or a
 /// non-finite point.
-Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params = {});
+Path make_path(Vec2 from, Vec2 to, Side side, const MotionParams& params = {});
 
 /// docs/model.md §2.2: the robot's straight path.
 Path straight_path(Vec2 from, Vec2 to);

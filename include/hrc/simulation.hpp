@@ -104,7 +104,7 @@ public:
     bool pending() const;
     /// The pending pick: the human heads for `target` (a remaining task), its
     /// path first veering to `side` (docs/model.md §2.4).
-    void decide(TaskIndex target, int side);
+    void decide(TaskIndex target, Side side);
     Vec2 human_position() const;
     std::vector<TaskIndex> remaining() const;  // tasks not done, in layout order
     double time() const;                       // [s]

@@ -69,7 +69,7 @@ std::vector<Layout> generate_layouts(const GenerationSettings& settings);
 /// the same human. The bit 0 of SplitMix64 over the IEEE bits of the from
 /// point (the start or task `from`) and of task `to`: 1 is side_left, 0
 /// side_right. The layout's name plays no part.
-int movement_side(const Layout& layout, TaskIndex from, TaskIndex to);
+Side movement_side(const Layout& layout, TaskIndex from, TaskIndex to);
 
 struct DecisionTreeOptions {
     double beta_choice = 1.05;           ///< the Boltzmann human's choices [1/units] (docs/model.md §3.2)

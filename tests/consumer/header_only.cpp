@@ -98,7 +98,7 @@ int main() {
     check(generated.name == "candidate-001" && generated.tasks.size() >= 5,
           "generate_layout: candidate-001, valid");
     std::cout << "candidate-001 task 0 at " << generated.tasks[0].pos.x() << ", " << generated.tasks[0].pos.y()
-              << "; side " << hrc::movement_side(generated, -1, 0) << "\n";
+              << "; side " << static_cast<int>(hrc::movement_side(generated, -1, 0)) << "\n";
 
     // The choice model (docs/fitting.md): two equidistant tasks are equally likely.
     hrc::Decision decision;

@@ -44,10 +44,20 @@ HRC_INLINE Path straight_path(Vec2 from, Vec2 to) {
     return p;
 }
 
-HRC_INLINE Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& params) {
+HRC_INLINE std::string_view to_string(Side side) {
+    switch (side) {
+        case Side::left: return "left";
+        case Side::right: return "right";
+        case Side::none: return "none";
+    }
+    return "unknown";
+}
+
+HRC_INLINE Path make_path(Vec2 from, Vec2 to, Side side, const MotionParams& params) {
     validate(params);
-    if (side != side_left && side != side_right && side != side_none)
-        throw ParameterError("motion: side " + std::to_string(side) + " must be +1 (left), -1 (right) or 0 (none)");
+    if (side != Side::left && side != Side::right && side != Side::none)  // a value cast from a bad int
+        throw ParameterError("motion: side " + std::to_string(static_cast<int>(side)) +
+                             " must be +1 (left), -1 (right) or 0 (none)");
     Path straight = straight_path(from, to);
     const Vec2 d = to - from;
     const double dist = d.norm();
@@ -56,7 +66,7 @@ HRC_INLINE Path make_path(Vec2 from, Vec2 to, int side, const MotionParams& para
     // docs/model.md §2.3: c = p0 + a (g - p0) + s b |g - p0| n, n = (-d.y, d.x) / |d|.
     const Vec2 n(-d.y() / dist, d.x() / dist);
     Path p = straight;
-    p.c_ = from + params.a * d + (side * params.b * dist) * n;
+    p.c_ = from + params.a * d + (static_cast<int>(side) * params.b * dist) * n;
     p.u_ = 2.0 * (p.c_ - from);
     p.h_ = from - 2.0 * p.c_ + to;
     const Vec2 w = 2.0 * p.h_;

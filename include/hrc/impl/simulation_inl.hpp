@@ -65,7 +65,7 @@ public:
 
     bool advance();
     bool pending() const { return pending_; }
-    void decide(TaskIndex target, int side);
+    void decide(TaskIndex target, Side side);
     const TrialResult& result() const { return result_; }
     const Layout& layout() const override { return *layout_; }
     std::vector<TaskIndex> remaining() const {
@@ -125,7 +125,7 @@ private:
     double robot_arrival() const {
         return robot_moving() ? robot_t0_ + (task_pos(robot_target_) - robot_from_).norm() / layout_->speed : detail::engine_inf;
     }
-    void set_human_target(TaskIndex t, int side) {
+    void set_human_target(TaskIndex t, Side side) {
         human_pos_ = human_at(now_);
         human_waiting_ = false;
         human_target_ = t;
@@ -175,10 +175,10 @@ private:
             throw Error("human model \"" + std::string(human_->name()) + "\" picked task " + std::to_string(t) +
                         ", which is not a remaining task");
         // docs/model.md §2.4, §3.6: the side of each movement is drawn from the trial's stream, after the target.
-        const int side = t >= 0 ? (uniform01(rng_) < 0.5 ? side_left : side_right) : side_none;
+        const Side side = t >= 0 ? (uniform01(rng_) < 0.5 ? Side::left : Side::right) : Side::none;
         apply_pick(t, side);
     }
-    void apply_pick(TaskIndex t, int side) {
+    void apply_pick(TaskIndex t, Side side) {
         if (t >= 0 && options_.record_decisions) {
             result_.decisions.push_back(
                 {now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, t});
@@ -390,7 +390,7 @@ HRC_INLINE bool Trial::Engine::advance() {
     return false;
 }
 
-HRC_INLINE void Trial::Engine::decide(TaskIndex target, int side) {
+HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
     if (!pending_) throw Error("trial: decide() called with no human decision pending");
     if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
         throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
@@ -458,7 +458,7 @@ HRC_INLINE Trial::~Trial() = default;
 
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
-HRC_INLINE void Trial::decide(TaskIndex target, int side) { engine_->decide(target, side); }
+HRC_INLINE void Trial::decide(TaskIndex target, Side side) { engine_->decide(target, side); }
 Vec2 Trial::human_position() const { return engine_->human_position(); }
 HRC_INLINE std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
 double Trial::time() const { return engine_->time(); }

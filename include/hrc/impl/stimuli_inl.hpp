@@ -145,7 +145,7 @@ HRC_INLINE std::vector<Layout> generate_layouts(const GenerationSettings& settin
 // ---------------------------------------------------------------------------
 // The decision tree.
 
-HRC_INLINE int movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
+HRC_INLINE Side movement_side(const Layout& layout, TaskIndex from, TaskIndex to) {
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     if (to < 0 || to >= n || from < -1 || from >= n)
         throw ParameterError("movement_side: task " + std::to_string(from) + " -> " + std::to_string(to) +
