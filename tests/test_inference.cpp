@@ -192,8 +192,8 @@ TEST_CASE("walking to a goal makes it the MAP well before arrival", "[inference]
     const auto goals = ring_goals();
     const Vec2 start(5, 5);
     for (int target = 0; target < 6; ++target) {
-        for (int side : {side_none, side_left, side_right}) {
-            INFO("target " << target << " side " << side);
+        for (Side side : {side_none, side_left, side_right}) {
+            INFO("target " << target << " side " << to_string(side));
             GoalInference b(goals);
             const Path path = make_path(start, goals[target], side);
             const Trajectory tr = sample_path(path, 1.0, 0.05);

@@ -115,12 +115,12 @@ TEST_CASE("Bezier paths veer to their side first and end exactly on the target",
         if (r.params.b < 1e-3 || (r.to - r.from).norm() < 1e-3) continue;
         const Path p = make_path(r.from, r.to, r.side, r.params);
         const Vec2 d = r.to - r.from;
-        INFO("case " << i << " side " << r.side << " a " << r.params.a << " b " << r.params.b);
+        INFO("case " << i << " side " << to_string(r.side) << " a " << r.params.a << " b " << r.params.b);
         CHECK(position_at(p, 0) == r.from);
         CHECK(position_at(p, length(p)) == r.to);
         CHECK(position_at(p, length(p) + 1) == r.to);
         // Early on the path is on its side of the line: sign of cross(d, p - p0).
-        for (double frac : {1e-3, 0.05, 0.2}) CHECK(r.side * cross(d, position_at(p, frac * length(p)) - r.from) > 0);
+        for (double frac : {1e-3, 0.05, 0.2}) CHECK(static_cast<int>(r.side) * cross(d, position_at(p, frac * length(p)) - r.from) > 0);
         // And the curve is at least as long as the chord.
         CHECK(length(p) >= d.norm() * (1 - 1e-14));
     }
@@ -248,7 +248,7 @@ TEST_CASE("motion parameters and inputs are validated", "[motion]") {
     CHECK_THROWS_WITH(make_path(a, b, side_left, {NAN, 0.35}), Contains("parameter a"));
     CHECK_THROWS_WITH(make_path(a, b, side_left, {0.25, -1}), Contains("parameter b"));
     CHECK_THROWS_WITH(make_path(a, b, side_left, {0.25, INFINITY}), Contains("parameter b"));
-    CHECK_THROWS_AS(make_path(a, b, 2), ParameterError);
+    CHECK_THROWS_AS(make_path(a, b, static_cast<Side>(2)), ParameterError);
     CHECK_THROWS_WITH(make_path(Vec2(NAN, 0), b, side_left), Contains("start"));
     CHECK_THROWS_WITH(straight_path(a, Vec2(0, INFINITY)), Contains("target"));
     CHECK_THROWS_WITH(sample_path(straight_path(a, b), 0.0, 0.05), Contains("speed"));

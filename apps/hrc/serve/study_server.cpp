@@ -7,6 +7,7 @@
 #include "hrc/choices.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/trial_csv.hpp"
 
 #include <httplib.h>
 #include <pthread.h>

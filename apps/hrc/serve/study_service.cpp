@@ -487,7 +487,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         store_.commit_unit(
             {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
               "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{side},
+              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{static_cast<int>(side)},
                a->trial->time(), row_text, unix_now()}}});
         a->chosen.push_back(task);
         ++a->step;
