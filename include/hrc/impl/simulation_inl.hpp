@@ -459,11 +459,11 @@ HRC_INLINE Trial::~Trial() = default;
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
 HRC_INLINE void Trial::decide(TaskIndex target, Side side) { engine_->decide(target, side); }
-Vec2 Trial::human_position() const { return engine_->human_position(); }
+HRC_INLINE Vec2 Trial::human_position() const { return engine_->human_position(); }
 HRC_INLINE std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
-double Trial::time() const { return engine_->time(); }
-const TrialResult& Trial::result() const { return engine_->result(); }
-const Layout& Trial::layout() const { return engine_->layout(); }
+HRC_INLINE double Trial::time() const { return engine_->time(); }
+HRC_INLINE const TrialResult& Trial::result() const { return engine_->result(); }
+HRC_INLINE const Layout& Trial::layout() const { return engine_->layout(); }
 
 HRC_INLINE TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options) {
