@@ -14,6 +14,7 @@
 #include "hrc/layout.hpp"
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -66,6 +67,9 @@ struct ReplanOutput {
     ReplanReason reason = ReplanReason::none;  // of the last plan made in this update
     int replans = 0;                           // re-plans in this update (the initial plan is not counted)
     TaskIndex robot_target = -1;               // the robot's next target: where to go (-1: stay)
+    /// Changes whenever the sequences below do (a plan, a completion): they are
+    /// copied into this output only then.
+    std::uint64_t plan_version = 0;
     std::vector<TaskIndex> robot_sequence;     // the plan's tasks still to do, in order
     std::vector<TaskIndex> human_sequence;     // ... the human's part of it
     double planned_at = 0;                     // when the current plan was made [s]
@@ -236,6 +240,7 @@ private:
 
     TaskIndex robot_target_ = -1;
     std::vector<TaskIndex> robot_plan_, human_plan_;  // remaining tasks of the plan
+    std::uint64_t plan_version_ = 1;                  // of robot_plan_ and human_plan_
     double planned_at_ = 0, makespan_ = 0, total_ = 0;
     SolveStatus plan_status_ = SolveStatus::infeasible;
     AllocationProblem problem_;  // reused: re-plans happen thousands of times

@@ -162,7 +162,7 @@ HRC_INLINE Replanner::Replanner(const Replanner& o)
       observer_(o.observer_), started_(o.started_), done_(o.done_), left_(o.left_), input_time_(o.input_time_),
       human_(o.human_), robot_(o.robot_), activity_(o.activity_), robot_waiting_(o.robot_waiting_),
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
-      robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_),
+      robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), plan_version_(o.plan_version_),
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
       problem_(o.problem_) {}
 
@@ -231,6 +231,7 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
     if (feasible) {
         robot_plan_ = result.of(Agent::robot);
         human_plan_ = result.of(Agent::human);
+        ++plan_version_;
         planned_at_ = input_time_, makespan_ = result.makespan, total_ = result.total;
         plan_status_ = result.status;
         any_plan_ = true;
@@ -290,6 +291,7 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
         std::erase(robot_plan_, t);
         std::erase(human_plan_, t);
     }
+    if (!completed_.empty()) ++plan_version_;
 
     if (!started_) {
         started_ = true;
@@ -351,8 +353,11 @@ HRC_INLINE void Replanner::fill(ReplanOutput& out) const {
     out.reason = any_plan_ || any_kept_ ? last_reason_ : ReplanReason::none;
     out.replans = replans_;
     out.robot_target = robot_target_;
-    out.robot_sequence = robot_plan_;
-    out.human_sequence = human_plan_;
+    if (out.plan_version != plan_version_) {
+        out.robot_sequence = robot_plan_;
+        out.human_sequence = human_plan_;
+        out.plan_version = plan_version_;
+    }
     out.planned_at = planned_at_;
     out.makespan = makespan_;
     out.total = total_;
