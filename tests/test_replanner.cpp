@@ -227,6 +227,16 @@ TEST_CASE("replanner: a user's own policy runs in the engine", "[replanner]") {
     CHECK(r.completion_time == Approx(3.0));
     CHECK(r.replans == 5);
     CHECK_FALSE(r.error_rate.has_value());
+
+    // A human model of one's own is checked like a built-in one: the options and its motion.
+    const BoltzmannHuman own(1.05, true, std::numeric_limits<double>::infinity());
+    TrialOptions bad = options;
+    bad.dt = 0;
+    CHECK_THROWS_AS(run_trial(l, EveryStep{}, own, MotionParams{}, 1, *allocator, bad), ParameterError);
+    MotionParams crooked;
+    crooked.b = -1;
+    CHECK_THROWS_AS(run_trial(l, EveryStep{}, own, crooked, 1, *allocator, options), ParameterError);
+    CHECK(run_trial(l, EveryStep{}, own, MotionParams{}, 1, *allocator, options).status == TrialStatus::ok);
 }
 
 TEST_CASE("replanner: fed the engine's inputs, a Replanner of one's own makes the trial's every plan",

@@ -126,6 +126,8 @@ TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const Hum
                       const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
                       const TrialOptions& options = {});
 
+/// Throws ParameterError when dt or the time limit is out of range.
+void validate(const TrialOptions& options);
 /// Throws ParameterError when the options or the human model are invalid for this layout.
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options);
 

@@ -423,11 +423,15 @@ HRC_INLINE std::string_view to_string(Actor actor) {
     return "";
 }
 
-HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
+HRC_INLINE void validate(const TrialOptions& options) {
     if (!(std::isfinite(options.dt) && options.dt > 0))
         throw ParameterError("dt " + std::to_string(options.dt) + " must be a finite number of seconds > 0");
     if (!(options.time_limit > 0))
         throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
+}
+
+HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
+    validate(options);
     validate(human, layout);
 }
 
@@ -443,7 +447,8 @@ HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy
              const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
              const TrialOptions& options, bool external_decisions) {
     if (!layout) throw ParameterError("trial: no layout");
-    validate_trial(*layout, HumanModel{HumanKind::boltzmann, 1.0, detail::engine_inf, 0.9, {}, motion}, options);
+    validate(options);
+    validate(motion);
     engine_ = std::make_unique<Engine>(std::move(layout), robot, human.clone(), motion, seed, std::move(allocator),
                                        options, external_decisions);
 }
