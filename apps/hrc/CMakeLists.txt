@@ -7,10 +7,11 @@ set(hrc_replay_dir ${CMAKE_CURRENT_SOURCE_DIR}/replay)
 set(hrc_replay_header ${CMAKE_CURRENT_BINARY_DIR}/generated/replay_assets.hpp)
 add_custom_command(
   OUTPUT ${hrc_replay_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_replay_header} -DHTML=${hrc_replay_dir}/replay.html
-          -DCSS=${hrc_replay_dir}/replay.css -DJS=${hrc_replay_dir}/replay.js -P ${hrc_replay_dir}/embed.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_replay_header} -DNAMESPACE=hrc::cli::replay_assets
+          -DHTML=${hrc_replay_dir}/replay.html -DCSS=${hrc_replay_dir}/replay.css -DJS=${hrc_replay_dir}/replay.js
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   DEPENDS ${hrc_replay_dir}/replay.html ${hrc_replay_dir}/replay.css ${hrc_replay_dir}/replay.js
-          ${hrc_replay_dir}/embed.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   COMMENT "Embedding the hrc replay page template"
   VERBATIM)
 
@@ -30,10 +31,11 @@ set(hrc_serve_web ${hrc_serve_dir}/web)
 set(hrc_serve_header ${CMAKE_CURRENT_BINARY_DIR}/generated/serve_assets.hpp)
 add_custom_command(
   OUTPUT ${hrc_serve_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_serve_header} -DHTML=${hrc_serve_web}/index.html
-          -DCSS=${hrc_serve_web}/study.css -DJS=${hrc_serve_web}/study.js -P ${hrc_serve_web}/embed.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_serve_header} -DNAMESPACE=hrc::cli::study::serve_assets
+          -DHTML=${hrc_serve_web}/index.html -DCSS=${hrc_serve_web}/study.css -DJS=${hrc_serve_web}/study.js
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   DEPENDS ${hrc_serve_web}/index.html ${hrc_serve_web}/study.css ${hrc_serve_web}/study.js
-          ${hrc_serve_web}/embed.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   COMMENT "Embedding the hrc serve page"
   VERBATIM)
 
