@@ -161,6 +161,38 @@ TEST_CASE("study: the store commits, rolls back and survives reopening", "[study
     std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("study: a cached statement runs again with new parameters, after a failure, and nested", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    {
+        Store store(dir / "s.sqlite", "CREATE TABLE t (k INTEGER PRIMARY KEY, v TEXT)");
+        const char* insert = "INSERT INTO t (k, v) VALUES (?, ?)";
+        for (std::int64_t k = 1; k <= 100; ++k) store.run(insert, {k, "v" + std::to_string(k)});
+        CHECK(store.integer("SELECT count(*) FROM t") == 100);
+        CHECK(store.integer("SELECT sum(k) FROM t") == 5050);
+        // A failed step leaves the statement usable.
+        CHECK_THROWS_AS(store.run(insert, {std::int64_t{7}, std::string("again")}), StoreError);
+        CHECK(store.run(insert, {std::int64_t{101}, std::string("v101")}) == 1);
+        // The last use's parameters do not stay bound: unbound is NULL.
+        const char* count_v = "SELECT count(*) FROM t WHERE v IS ?";
+        CHECK(store.integer(count_v, {std::string("v3")}) == 1);
+        CHECK(store.integer(count_v) == 0);
+        // The same SQL while a use of it is still stepping: a second statement.
+        const char* below = "SELECT k FROM t WHERE k <= ? ORDER BY k";
+        std::vector<std::int64_t> outer, inner;
+        store.query(below, {std::int64_t{3}}, [&](Statement& s) {
+            outer.push_back(s.integer(0));
+            store.query(below, {std::int64_t{2}}, [&](Statement& t) { inner.push_back(t.integer(0)); });
+        });
+        CHECK(outer == std::vector<std::int64_t>{1, 2, 3});
+        CHECK(inner == std::vector<std::int64_t>{1, 2, 1, 2, 1, 2});
+        // And both go back to the cache: the next uses still answer.
+        CHECK(store.integer("SELECT count(*) FROM t WHERE k <= ?", {std::int64_t{50}}) == 50);
+        store.query(below, {std::int64_t{1}}, [&](Statement& s) { CHECK(s.integer(0) == 1); });
+    }
+    std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("study: group commit keeps every unit from many threads, and undoes a failing one alone", "[study]") {
     const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
     std::filesystem::create_directories(dir);

@@ -47,6 +47,8 @@ extern const char* const study_schema;
 /// default (docs/model.md §2.3); beta_choice only fills the CSV's column.
 HumanModel avatar_model();
 
+struct Record;  // a participant, as the database has them (study_service.cpp)
+
 class StudyService {
 public:
     /// `condition`: every new participant's condition (nullopt: balanced).
@@ -58,10 +60,12 @@ public:
     /// POST /api/participants/ID/ACTION with a JSON object; throws RequestError.
     nlohmann::json act(const std::string& id, const std::string& action, const nlohmann::json& body);
 
-    struct Slot;  // one participant's running trial and its mutex
+    struct Slot;  // one participant's record, running trial and mutex
 
 private:
-    Slot& slot(const std::string& id);
+    /// The participant's slot, made (from the database) on first use; nullptr: no such participant.
+    Slot* slot(const std::string& id);
+    nlohmann::json state_of(const Record& record) const;
 
     Store& store_;
     const Stimuli& stimuli_;

@@ -100,6 +100,8 @@ int colour_index(const std::string& colour) {
 json point(const Vec2& p) { return json::array({p.x(), p.y()}); }
 double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only: a tenth of a thousandth of a unit
 
+}  // namespace
+
 /// What the database says about a participant.
 struct Record {
     std::string id;
@@ -116,6 +118,8 @@ struct Record {
     bool survey = false;
     int bonus_cents = 0;
 };
+
+namespace {
 
 std::optional<Record> load_record(Store& store, const std::string& id) {
     std::optional<Record> r;
@@ -250,8 +254,13 @@ struct ActiveTrial {
     std::optional<Trial> trial;
 };
 
+// A participant the server has met since it started: the database's record,
+// read once and then kept in step with every commit (this server is the
+// database's only writer), and the running trial. Requests of one participant
+// take `mutex`, one at a time.
 struct StudyService::Slot {
     std::mutex mutex;
+    Record record;
     std::unique_ptr<ActiveTrial> active;
 };
 
@@ -272,11 +281,15 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<C
 
 StudyService::~StudyService() = default;
 
-StudyService::Slot& StudyService::slot(const std::string& id) {
+StudyService::Slot* StudyService::slot(const std::string& id) {
     std::lock_guard lock(slots_mutex_);
-    auto& s = slots_[id];
-    if (!s) s = std::make_unique<Slot>();
-    return *s;
+    if (const auto it = slots_.find(id); it != slots_.end()) return it->second.get();
+    // An unknown id gets no slot: made-up ids cannot grow the server's memory.
+    auto record = load_record(store_, id);
+    if (!record) return nullptr;
+    auto made = std::make_unique<Slot>();
+    made->record = std::move(*record);
+    return slots_.emplace(id, std::move(made)).first->second.get();
 }
 
 json StudyService::create_participant() {
@@ -315,8 +328,15 @@ const char* phase_of(const Record& r, int main_trials) {
 }  // namespace
 
 json StudyService::state(const std::string& id) {
-    const auto r = load_record(store_, id);
-    if (!r) refuse(404, "no participant " + id);
+    Slot* s = slot(id);
+    if (!s) refuse(404, "no participant " + id);
+    std::lock_guard lock(s->mutex);
+    return state_of(s->record);
+}
+
+json StudyService::state_of(const Record& record) const {
+    const Record* r = &record;
+    const std::string& id = r->id;
     const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
     const std::string phase = phase_of(*r, main_trials);
     json out{{"participant", id},
@@ -362,12 +382,12 @@ json layout_json(const Layout& l) {
 
 json StudyService::act(const std::string& id, const std::string& action, const json& body) {
     if (!body.is_object()) refuse(400, "the request body must be a JSON object");
-    // An unknown id gets no slot: made-up ids cannot grow the server's memory.
-    if (!load_record(store_, id)) refuse(404, "no participant " + id);
-    Slot& s = slot(id);
-    std::lock_guard lock(s.mutex);           // one request of a participant at a time
-    const auto r = load_record(store_, id);  // again, under the participant's lock
-    if (!r) refuse(404, "no participant " + id);
+    Slot* found = slot(id);
+    if (!found) refuse(404, "no participant " + id);
+    Slot& s = *found;
+    std::lock_guard lock(s.mutex);  // one request of a participant at a time
+    // The record changes below only after its change is committed.
+    Record* const r = &s.record;
     const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
     const std::string phase = phase_of(*r, main_trials);
     const auto expect = [&](std::initializer_list<const char*> phases) {
@@ -380,7 +400,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         expect({"consent"});
         if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
         store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id}}});
-        return state(id);
+        r->consented = true;
+        return state_of(*r);
     }
     if (action == "attention") {
         expect({"attention"});
@@ -390,7 +411,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         store_.commit_unit(
             {{"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
               {single, joint, std::int64_t{ok}, id}}});
-        return state(id);
+        r->attention = true;
+        return state_of(*r);
     }
     if (action == "trial") {
         expect({"practice", "trial"});
@@ -423,21 +445,18 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         a->segment.layout = &a->layout->layout;
         options.observer = &a->segment;
         options.record_decisions = true;
-        {
-            // A trial started again (a reload, a lost connection, a restarted
-            // server) starts from its beginning; the earlier attempt stays, marked.
-            Store::Transaction tx(store_);
-            tx.run(
-                "UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
-                {id, std::int64_t{a->seq}});
-            a->attempt = static_cast<int>(
-                tx.integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
+        // A trial started again (a reload, a lost connection, a restarted
+        // server) starts from its beginning; the earlier attempt stays, marked.
+        // (Read outside the commit: only this request writes this participant's attempts.)
+        a->attempt = static_cast<int>(
+            store_.integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
                            {id, std::int64_t{a->seq}})
-                    .value_or(1));
-            tx.run("INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
-                   {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()});
-            tx.commit();
-        }
+                .value_or(1));
+        store_.commit_unit(
+            {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
+              {id, std::int64_t{a->seq}}},
+             {"INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
+              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()}}});
         a->trial.emplace(std::make_shared<const Layout>(a->layout->layout), *a->policy, a->human, a->seed, a->allocator,
                          options, true);
         const bool more = a->trial->advance();
@@ -503,7 +522,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         for (const auto& c : a->chosen) order += (order.empty() ? "" : ",") + c;
         for (const Task& task_ : a->layout->layout.tasks)
             if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
-        const std::string csv = csv_row({spec, a->layout->name, result}, false);
+        const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
         store_.commit_unit(
             {{"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
               "completion_time, bonus_cents, task_order, csv_row, finished) "
@@ -514,6 +533,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                std::int64_t{bonus}, order, csv, unix_now()}},
              {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
               {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
+        ++r->trials_done;
+        r->bonus_cents += bonus;
         out["finished"] = {{"completion_time", result.completion_time},
                            {"status", std::string(to_string(result.status))},
                            {"bonus_cents", bonus}};
@@ -533,7 +554,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         store_.commit_unit(
             {{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
               {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]), unix_now()}}});
-        return state(id);
+        ++r->preferences;
+        return state_of(*r);
     }
     if (action == "survey") {
         expect({"survey"});
@@ -570,7 +592,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                       std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
                                    colour_names[static_cast<std::size_t>(c)]}}});
         store_.commit_unit(std::move(unit));
-        return state(id);
+        r->survey = true;
+        return state_of(*r);
     }
     if (action == "final") {
         expect({"final"});
@@ -582,7 +605,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         store_.commit_unit(
             {{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
               {answer, "HRC-" + code, unix_now(), id}}});
-        return state(id);
+        r->final_attention = true;
+        r->completion_code = "HRC-" + code;
+        return state_of(*r);
     }
     refuse(404, "no action " + action.substr(0, 40));
 }

@@ -4,6 +4,8 @@
 
 #include <sqlite3.h>
 
+#include <utility>
+
 namespace hrc::cli::study {
 namespace {
 
@@ -16,9 +18,19 @@ Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
         throw StoreError("database: cannot prepare \"" + std::string(sql.substr(0, 60)) + "\": " + reason(db));
 }
 
-Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) { other.stmt_ = nullptr; }
+Statement::Statement(sqlite3* db, sqlite3_stmt* stmt, Store* owner, std::string sql)
+    : db_(db), stmt_(stmt), owner_(owner), sql_(std::move(sql)) {}
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::Statement(Statement&& other) noexcept
+    : db_(other.db_), stmt_(std::exchange(other.stmt_, nullptr)), owner_(other.owner_), sql_(std::move(other.sql_)) {}
+
+Statement::~Statement() {
+    if (!stmt_) return;
+    if (owner_)
+        owner_->give_back(std::move(sql_), stmt_);
+    else
+        sqlite3_finalize(stmt_);
+}
 
 Statement& Statement::bind(int index, const Value& value) {
     int rc = SQLITE_OK;
@@ -78,7 +90,21 @@ Store::Store(const std::filesystem::path& path, std::string_view schema, bool fu
     }
 }
 
-Store::~Store() { sqlite3_close(db_); }
+Store::~Store() {
+    for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
+    sqlite3_close(db_);
+}
+
+void Store::give_back(std::string sql, sqlite3_stmt* stmt) noexcept {
+    std::lock_guard lock(mutex_);
+    sqlite3_reset(stmt);  // its error, if any, was thrown by step()
+    sqlite3_clear_bindings(stmt);
+    try {
+        cache_.emplace(std::move(sql), stmt);
+    } catch (...) {  // out of memory: the statement is simply not kept
+        sqlite3_finalize(stmt);
+    }
+}
 
 void Store::exec_locked(std::string_view sql) {
     char* message = nullptr;
@@ -90,7 +116,16 @@ void Store::exec_locked(std::string_view sql) {
 }
 
 Statement Store::prepare_locked(std::string_view sql, const std::vector<Value>& params) {
-    Statement s(db_, sql);
+    std::string key(sql);
+    sqlite3_stmt* stmt = nullptr;
+    if (const auto it = cache_.find(key); it != cache_.end()) {
+        stmt = it->second;
+        cache_.erase(it);
+    } else if (sqlite3_prepare_v3(db_, key.data(), static_cast<int>(key.size()), SQLITE_PREPARE_PERSISTENT, &stmt,
+                                  nullptr) != SQLITE_OK) {
+        throw StoreError("database: cannot prepare \"" + key.substr(0, 60) + "\": " + reason(db_));
+    }
+    Statement s(db_, stmt, this, std::move(key));
     for (std::size_t i = 0; i < params.size(); ++i) s.bind(static_cast<int>(i + 1), params[i]);
     return s;
 }
@@ -140,42 +175,42 @@ void Store::commit_unit(Unit unit) {
 void Store::commit_batch(const std::vector<Pending*>& batch) {
     std::lock_guard lock(mutex_);
     try {
-        exec_locked("BEGIN IMMEDIATE");
+        run_locked("BEGIN IMMEDIATE", {});
     } catch (...) {
         for (Pending* p : batch) p->error = std::current_exception();
         return;
     }
     for (Pending* p : batch) {
         // A failing unit is undone alone; the others of the batch are kept.
-        exec_locked("SAVEPOINT unit");
+        run_locked("SAVEPOINT unit", {});
         try {
             for (const auto& [sql, params] : p->unit) run_locked(sql, params);
         } catch (...) {
             p->error = std::current_exception();
-            exec_locked("ROLLBACK TO unit");
+            run_locked("ROLLBACK TO unit", {});
         }
-        exec_locked("RELEASE unit");
+        run_locked("RELEASE unit", {});
     }
     try {
-        exec_locked("COMMIT");
+        run_locked("COMMIT", {});
     } catch (...) {
         for (Pending* p : batch)
             if (!p->error) p->error = std::current_exception();
         try {
-            exec_locked("ROLLBACK");
+            run_locked("ROLLBACK", {});
         } catch (...) {  // nothing more to undo
         }
     }
 }
 
 Store::Transaction::Transaction(Store& store, bool write) : store_(store), lock_(store.mutex_) {
-    store_.exec_locked(write ? "BEGIN IMMEDIATE" : "BEGIN");
+    store_.run_locked(write ? "BEGIN IMMEDIATE" : "BEGIN", {});
 }
 
 Store::Transaction::~Transaction() {
     if (done_) return;
     try {
-        store_.exec_locked("ROLLBACK");
+        store_.run_locked("ROLLBACK", {});
     } catch (...) {  // a destructor must not throw; the connection rolls back on close anyway
     }
 }
@@ -191,7 +226,7 @@ std::optional<std::int64_t> Store::Transaction::integer(std::string_view sql, co
 }
 
 void Store::Transaction::commit() {
-    store_.exec_locked("COMMIT");
+    store_.run_locked("COMMIT", {});
     done_ = true;
 }
 

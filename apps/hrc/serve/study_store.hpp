@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <variant>
 #include <vector>
 
@@ -31,7 +32,10 @@ public:
 /// A value bound to a statement's parameter or read from a column.
 using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
 
-/// One prepared statement; finalized by the destructor.
+class Store;
+
+/// One prepared statement. A statement the Store lent from its cache goes
+/// back to it (reset) on destruction; any other is finalized.
 class Statement {
 public:
     Statement(sqlite3* db, std::string_view sql);
@@ -49,8 +53,13 @@ public:
     std::string text(int column) const;
 
 private:
+    friend class Store;
+    Statement(sqlite3* db, sqlite3_stmt* stmt, Store* owner, std::string sql);
+
     sqlite3* db_;
     sqlite3_stmt* stmt_ = nullptr;
+    Store* owner_ = nullptr;  // the cache it returns to, if lent
+    std::string sql_;         // its key there
 };
 
 /// The connection. Every member takes the connection's mutex only for the
@@ -105,9 +114,13 @@ public:
     const std::filesystem::path& path() const { return path_; }
 
 private:
+    friend class Statement;
+    /// A statement for `sql` with `params` bound: from the cache when one is
+    /// free (parsing a statement costs more than running it), else newly prepared.
     Statement prepare_locked(std::string_view sql, const std::vector<Value>& params);
     int run_locked(std::string_view sql, const std::vector<Value>& params);
-    void exec_locked(std::string_view sql);
+    void exec_locked(std::string_view sql);  // any SQL, several statements too; not cached
+    void give_back(std::string sql, sqlite3_stmt* stmt) noexcept;
 
     struct Pending {
         Unit unit;
@@ -119,6 +132,8 @@ private:
     std::filesystem::path path_;
     sqlite3* db_ = nullptr;
     std::recursive_mutex mutex_;
+    // Prepared statements not in use, by their SQL (the store's statements are a fixed few).
+    std::unordered_multimap<std::string, sqlite3_stmt*> cache_;
     // Group commit: the queue of units and whether a thread is committing a batch.
     std::mutex queue_mutex_;
     std::condition_variable queue_changed_;
