@@ -49,6 +49,13 @@ for path in / /study.js /study.css; do
 done
 ok "the page: three embedded files, a CSP, no external URL"
 
+# One server per database: a second one on the same file is refused, and the first goes on.
+"$hrc" serve --db s.sqlite --port 0 >/dev/null 2>err.txt; rc=$?
+[[ $rc == 1 ]] && grep -q "s.sqlite: another hrc serve is using this database" err.txt ||
+    fail "a second server on the same database: exit $rc, $(cat err.txt)"
+curl -sS -o /dev/null -w '%{http_code}' "$url/" | grep -q 200 || fail "the first server stopped answering"
+ok "a second server on the same database is refused"
+
 # --- bad requests ------------------------------------------------------------
 # expect STATUS METHOD PATH [BODY]: the status, and a JSON error body for a 4xx.
 expect() {

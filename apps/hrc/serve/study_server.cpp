@@ -73,6 +73,7 @@ int run_server(const ServeOptions& o) {
     const Stimuli stimuli =
         load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     Store store(o.db, study_schema, o.sync_full);
+    store.claim_single_writer();  // the service keeps participants' records in memory
     StudyService service(store, stimuli, o.condition);
 
     httplib::Server server;

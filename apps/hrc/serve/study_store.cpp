@@ -4,6 +4,13 @@
 
 #include <sqlite3.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <utility>
 
 namespace hrc::cli::study {
@@ -93,6 +100,23 @@ Store::Store(const std::filesystem::path& path, std::string_view schema, bool fu
 Store::~Store() {
     for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
     sqlite3_close(db_);
+    if (writer_lock_ >= 0) ::close(writer_lock_);
+}
+
+void Store::claim_single_writer() {
+    if (writer_lock_ >= 0) return;
+    // flock, not fcntl: SQLite's own locks are fcntl locks on the same file,
+    // and the two kinds do not interact on Linux.
+    const int fd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw StoreError(path_.string() + ": cannot open the database to lock it (" + std::strerror(errno) + ")");
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int error = errno;
+        ::close(fd);
+        throw StoreError(path_.string() + (error == EWOULDBLOCK
+                                               ? ": another hrc serve is using this database (one server per database)"
+                                               : ": cannot lock the database (" + std::string(std::strerror(error)) + ")"));
+    }
+    writer_lock_ = fd;
 }
 
 void Store::give_back(std::string sql, sqlite3_stmt* stmt) noexcept {

@@ -113,6 +113,13 @@ public:
 
     const std::filesystem::path& path() const { return path_; }
 
+    /// Makes this process the database's only writer for as long as the Store
+    /// lives (an advisory lock on the file, released when the process dies,
+    /// even by SIGKILL): a second `hrc serve` on the same file is refused
+    /// instead of writing behind the first one's back. Readers (`hrc study
+    /// export`) are not affected. Throws StoreError when another process holds it.
+    void claim_single_writer();
+
 private:
     friend class Statement;
     /// A statement for `sql` with `params` bound: from the cache when one is
@@ -131,6 +138,7 @@ private:
 
     std::filesystem::path path_;
     sqlite3* db_ = nullptr;
+    int writer_lock_ = -1;  // the file descriptor claim_single_writer() locked
     std::recursive_mutex mutex_;
     // Prepared statements not in use, by their SQL (the store's statements are a fixed few).
     std::unordered_multimap<std::string, sqlite3_stmt*> cache_;
