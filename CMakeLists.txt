@@ -55,6 +55,10 @@ target_include_directories(hrc PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_D
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hrc PUBLIC Eigen3::Eigen Threads::Threads PRIVATE $<BUILD_INTERFACE:hrc_warnings>)
 set_target_properties(hrc PROPERTIES EXPORT_NAME hrc POSITION_INDEPENDENT_CODE ON)
+# No fused multiply-add where the source has a multiply and an add: the
+# inference kernel's AVX-512 clone (docs/inference.md) must give the bits of the
+# baseline and AVX2 clones, which have no FMA to fuse with.
+target_compile_options(hrc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 set(hrc_install_targets hrc)
 
 # hrc::io, files: layout JSON, traces, CSV (trials, choices, trajectories),

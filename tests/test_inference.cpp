@@ -150,21 +150,31 @@ TEST_CASE("the posterior is a distribution over the active goals", "[inference]"
     std::mt19937_64 rng(hrc::test::property_seed + 11);
     std::uniform_real_distribution<double> coord(0.0, 10.0), unit(0.0, 1.0);
     const int cases = std::max(1, hrc::test::property_cases / 10);
+    // The MAP goal by brute force: the highest log posterior of an active goal, ties to the lowest index.
+    const auto brute_map = [](const GoalInference& b) {
+        int best = -1;
+        for (int g = 0; g < b.size(); ++g)
+            if (b.active(g) && (best < 0 || b.log_posterior()[g] > b.log_posterior()[best])) best = g;
+        return best;
+    };
     for (int c = 0; c < cases; ++c) {
         const int n = 1 + c % 12;
         GoalInference b(random_goals(rng, n), InferenceParams{.beta = 5 * unit(rng)});
         check_distribution(b);
+        CHECK(b.map_goal() == brute_map(b));
         Vec2 h(coord(rng), coord(rng));
         for (int k = 0; k < 100; ++k) {
             // Mostly small steps, some large, some removals and restarts.
             const double u = unit(rng);
             if (u < 0.03 && b.active_count() > 0) b.remove(static_cast<int>(unit(rng) * n) % n);
             else if (u < 0.05) b.restart();
+            REQUIRE(b.map_goal() == brute_map(b));
             const Vec2 next = unit(rng) < 0.1 ? Vec2(coord(rng), coord(rng)) : h + 0.1 * Vec2(unit(rng) - 0.5, unit(rng) - 0.5);
             b.observe(h, next);
             h = next;
             check_distribution(b);
             const int map = b.map_goal();
+            REQUIRE(map == brute_map(b));
             if (b.active_count() == 0) {
                 CHECK(map == -1);
             } else {

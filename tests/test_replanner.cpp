@@ -9,6 +9,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <random>
 
 using namespace hrc;
@@ -200,6 +202,31 @@ TEST_CASE("replanner: input that contradicts earlier input is refused", "[replan
     CHECK_THROWS_AS(r.update(nan, out), ParameterError);
     // After refusals the replanner still works.
     CHECK(r.update(at(2, {1, 0}, {9, 0}, {0, 1}), out) == ReplanStatus::finished);
+}
+
+TEST_CASE("replanner: `done` in any order, with repeats, or shortened, is read as a set", "[replanner]") {
+    // The engine's `done` only grows at its end; any other list is checked in full.
+    Replanner r(line({{1, false}, {5, false}, {9, false}}, 0, 10), RobotKind::fixed);
+    ReplanOutput out;
+    // The tasks the plan still holds: the tasks not done.
+    const auto left = [&] {
+        std::vector<TaskIndex> t = out.human_sequence;
+        t.insert(t.end(), out.robot_sequence.begin(), out.robot_sequence.end());
+        std::sort(t.begin(), t.end());
+        t.erase(std::unique(t.begin(), t.end()), t.end());
+        return t;
+    };
+    r.update(at(0, {0, 0}, {10, 0}), out);
+    r.update(at(1, {1, 0}, {10, 0}, {0}), out);
+    CHECK(left() == std::vector<TaskIndex>{1, 2});
+    r.update(at(2, {1, 0}, {9, 0}, {2, 0, 2}), out);  // reordered, repeated, task 2 new
+    CHECK(left() == std::vector<TaskIndex>{1});
+    CHECK_THROWS_AS(r.update(at(3, {1, 0}, {9, 0}, {2, 1}), out), ParameterError);  // task 0 dropped
+    CHECK_THROWS_AS(r.update(at(3, {1, 0}, {9, 0}, {2, 0, 2, -1}), out), ParameterError);  // appended, not a task
+    // Nothing of the refused inputs stayed: the same set is no change, and task 1 is still to do.
+    CHECK(r.update(at(3, {1, 0}, {9, 0}, {0, 2}), out) == ReplanStatus::unchanged);
+    CHECK(left() == std::vector<TaskIndex>{1});
+    CHECK(r.update(at(4, {5, 0}, {9, 0}, {0, 2, 0, 1}), out) == ReplanStatus::finished);
 }
 
 namespace {

@@ -146,7 +146,8 @@ private:
     std::size_t checked(int goal) const;
     [[noreturn]] void throw_bad_goal(int goal) const;
     [[noreturn]] static void throw_bad_point(const Vec2& from, const Vec2& to);
-    void normalise();
+    void normalise();  // and finds map_
+    int find_map() const;
 
     std::vector<Vec2> goals_;
     InferenceParams params_;
@@ -161,6 +162,7 @@ private:
     std::vector<double> log_post_, post_;
     std::vector<unsigned char> active_;
     int active_count_ = 0;
+    int map_ = -1;  // map_goal(), found when the posterior changes (a robot asks at every step)
 };
 
 /// The belief after each prefix of an observed trajectory, as infer_trajectory
@@ -224,7 +226,10 @@ inline void GoalInference::normalise() {
     double m = -std::numeric_limits<double>::infinity();
     for (std::size_t g = 0; g < goals_.size(); ++g)
         if (active_[g] && log_post_[g] > m) m = log_post_[g];
-    if (active_count_ == 0) return;
+    if (active_count_ == 0) {
+        map_ = -1;
+        return;
+    }
     double sum = 0;
     for (std::size_t g = 0; g < goals_.size(); ++g) {
         post_[g] = active_[g] ? std::exp(log_post_[g] - m) : 0.0;
@@ -237,9 +242,12 @@ inline void GoalInference::normalise() {
         log_post_[g] -= log_norm;
         post_[g] *= inv;
     }
+    map_ = find_map();
 }
 
-inline int GoalInference::map_goal() const {
+inline int GoalInference::map_goal() const { return map_; }
+
+inline int GoalInference::find_map() const {
     int best = -1;
     for (std::size_t g = 0; g < goals_.size(); ++g)
         if (active_[g] && (best < 0 || log_post_[g] > log_post_[static_cast<std::size_t>(best)]))

@@ -219,6 +219,7 @@ private:
     void set_target(TaskIndex target);
     TaskIndex waited_task() const;  // the joint task the human stands at (-1: none)
     void fill(ReplanOutput& out) const;
+    void mark_done(const std::vector<TaskIndex>& done);
 
     std::shared_ptr<const Layout> layout_;
     std::unique_ptr<ReplanPolicy> policy_;
@@ -245,6 +246,7 @@ private:
     SolveStatus plan_status_ = SolveStatus::infeasible;
     AllocationProblem problem_;  // reused: re-plans happen thousands of times
     std::vector<TaskIndex> completed_;
+    std::vector<TaskIndex> last_done_;  // the previous input's `done`, as given
 
     // Of the update in progress.
     int replans_ = 0;

@@ -32,16 +32,18 @@ inline constexpr int max_inference_headings = 65536;
 
 }  // namespace detail
 
-// The update's kernel. On x86-64 it is also compiled for AVX2 and picked at
-// load time (an ifunc): the two clones do the same IEEE operations in the same
-// order (no FMA, no reassociation), so they give the same bits. Not with
+// The update's kernel. On x86-64 it is also compiled for AVX2 and AVX-512 and
+// picked at load time (an ifunc): the clones do the same IEEE operations in
+// the same order (no reassociation, and no FMA: AVX-512 has fused
+// multiply-adds, so hrc::hrc is compiled with -ffp-contract=off), so they give
+// the same bits. Not with
 // clang (the fuzz build, scripts/fuzz): clang 14 refuses clones of a function
 // declared before. Only in the compiled hrc::hrc: header-only, the kernel is an
 // inline function of the user's program, compiled for the user's target.
 #if defined(HRC_COMPILED) && defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute) && \
     !defined(__clang__)
 #if __has_attribute(target_clones)
-#define HRC_KERNEL_CLONES __attribute__((target_clones("avx2", "default")))
+#define HRC_KERNEL_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 #endif
 #ifndef HRC_KERNEL_CLONES
@@ -165,6 +167,7 @@ HRC_INLINE void GoalInference::restart() {
         post_[g] = active_[g] ? p : 0.0;
         log_post_[g] = active_[g] ? lp : -std::numeric_limits<double>::infinity();
     }
+    map_ = find_map();
 }
 
 HRC_INLINE void GoalInference::remove(int goal) {

@@ -164,7 +164,7 @@ HRC_INLINE Replanner::Replanner(const Replanner& o)
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
       robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), plan_version_(o.plan_version_),
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
-      problem_(o.problem_) {}
+      problem_(o.problem_), last_done_(o.last_done_) {}
 
 HRC_INLINE Replanner& Replanner::operator=(const Replanner& other) {
     if (this != &other) {
@@ -247,6 +247,26 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
     return feasible;
 }
 
+// Any other `done`, checked in full: every task known done must be in it again.
+HRC_INLINE void Replanner::mark_done(const std::vector<TaskIndex>& done) {
+    int known = 0;
+    for (TaskIndex t : done) {
+        if (done_[static_cast<std::size_t>(t)] == 1) {
+            ++known, done_[static_cast<std::size_t>(t)] = 2;  // seen in this input
+        } else if (done_[static_cast<std::size_t>(t)] == 0) {
+            completed_.push_back(t), done_[static_cast<std::size_t>(t)] = 3;  // new in this input
+        }
+        // 2 or 3: listed twice, harmless.
+    }
+    const int known_before = static_cast<int>(layout_->tasks.size()) - left_;
+    for (char& d : done_) d = d != 0 ? 1 : 0;
+    if (known < known_before) {
+        for (TaskIndex t : completed_) done_[static_cast<std::size_t>(t)] = 0;
+        completed_.clear();
+        throw ParameterError("Replanner: a task reported done earlier is missing from `done` (tasks stay done)");
+    }
+}
+
 HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& out) {
     const Layout& layout = *layout_;
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
@@ -258,23 +278,24 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
 
     // The tasks done since the last update, in the order given.
     completed_.clear();
-    for (TaskIndex t : in.done)
-        if (t < 0 || t >= n) throw ParameterError("Replanner: done task index " + std::to_string(t) + " is not in the layout");
-    int known = 0;
-    for (TaskIndex t : in.done) {
-        if (done_[static_cast<std::size_t>(t)] == 1) {
-            ++known, done_[static_cast<std::size_t>(t)] = 2;  // seen in this input
-        } else if (done_[static_cast<std::size_t>(t)] == 0) {
-            completed_.push_back(t), done_[static_cast<std::size_t>(t)] = 3;  // new in this input
+    // The usual input (the trial engine's) repeats the last `done` and appends
+    // to it: then only the appended entries can be new.
+    const std::size_t known_length = last_done_.size();
+    const bool appended =
+        in.done.size() >= known_length && std::equal(last_done_.begin(), last_done_.end(), in.done.begin());
+    for (std::size_t i = appended ? known_length : 0; i < in.done.size(); ++i)
+        if (in.done[i] < 0 || in.done[i] >= n)
+            throw ParameterError("Replanner: done task index " + std::to_string(in.done[i]) + " is not in the layout");
+    if (appended) {
+        for (std::size_t i = known_length; i < in.done.size(); ++i) {
+            const TaskIndex t = in.done[i];
+            if (!done_[static_cast<std::size_t>(t)]) completed_.push_back(t), done_[static_cast<std::size_t>(t)] = 1;
         }
-        // 2 or 3: listed twice, harmless.
+    } else {
+        mark_done(in.done);
     }
-    const int known_before = static_cast<int>(layout.tasks.size()) - left_;
-    for (char& d : done_) d = d != 0 ? 1 : 0;
-    if (known < known_before) {
-        for (TaskIndex t : completed_) done_[static_cast<std::size_t>(t)] = 0;
-        throw ParameterError("Replanner: a task reported done earlier is missing from `done` (tasks stay done)");
-    }
+    if (in.done.size() != known_length || !appended) last_done_ = in.done;
+
 
     const HumanActivity activity_before = activity_;
     const TaskIndex waits_on_before = human_waits_on_;

@@ -62,7 +62,14 @@ HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     ExactSearchSize size;
     size.singles = s;
     size.joints = j;
-    const double subsets = std::ldexp(1.0, s), splits = std::pow(3.0, s), joint_sets = std::ldexp(1.0, j);
+    // 3^s by products, exact up to 3^33 (below 2^53) and so equal to std::pow,
+    // without its cost at every solve of a small problem.
+    double splits = 1;
+    if (s <= 33)
+        for (int i = 0; i < s; ++i) splits *= 3;
+    else
+        splits = std::pow(3.0, s);
+    const double subsets = std::ldexp(1.0, s), joint_sets = std::ldexp(1.0, j);
     const double doubles = subsets * (s + (j + 2.0) * (j + 1.0) + (j + 1.0) * (j + 1.0) + j * joint_sets);
     // Labels: a range per (start, set, last) and about two 24-byte labels each, at most.
     size.bytes = 8 * doubles + 4 * j * joint_sets * subsets + 60 * (j + 2.0) * s * subsets;
