@@ -15,7 +15,14 @@ if(TARGET hrc_study)
   target_sources(hrc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/test_study.cpp)
   target_link_libraries(hrc_tests PRIVATE hrc_study)
 endif()
-catch_discover_tests(hrc_tests)
+if(HRC_SANITIZE)
+  # Under AddressSanitizer and UBSan (scripts/test's second build) the tests
+  # look for memory errors and undefined behaviour, which 100 random cases per
+  # property test reach as well as the Release build's 500, at a fifth of the time.
+  catch_discover_tests(hrc_tests EXTRA_ARGS --property-cases 100)
+else()
+  catch_discover_tests(hrc_tests)
+endif()
 
 # CLI tests drive the real binary: a shell script per area, under tests/cli/.
 if(HRC_BUILD_APPS)
@@ -82,3 +89,19 @@ foreach(harness IN LISTS hrc_fuzz_harnesses)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+
+# The longest tests first: without timings of its own (a fresh clone, CI),
+# ctest -j starts tests in descending COST (about their seconds on the 2-core
+# CI machine), so that no long one runs alone at the end while a core idles.
+set_tests_properties(package.consumer_shared PROPERTIES COST 300)
+set_tests_properties(package.consumer PROPERTIES COST 150)
+set_tests_properties(package.examples PROPERTIES COST 85)
+set_tests_properties(package.header_only PROPERTIES COST 40)
+if(HRC_BUILD_APPS)
+  set_tests_properties(cli.analysis PROPERTIES COST 80)
+  set_tests_properties(cli.study_analysis PROPERTIES COST 55)
+  set_tests_properties(browser.study PROPERTIES COST 40)
+  set_tests_properties(cli.experiment PROPERTIES COST 30)
+  set_tests_properties(cli.serve PROPERTIES COST 25)
+  set_tests_properties(browser.replay PROPERTIES COST 20)
+endif()

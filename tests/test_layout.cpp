@@ -64,7 +64,7 @@ TEST_CASE("json_quote writes what nlohmann_json writes", "[layout]") {
 TEST_CASE("validate_layout names the culprit", "[layout]") {
     CHECK_NOTHROW(validate_layout(two_tasks()));
     Layout l = two_tasks();
-    l.tasks[1].id = "a";
+    l.tasks[1].id = l.tasks[0].id;  // "a" (not assigned from a literal: GCC 12's false -Wrestrict, bug 105329)
     CHECK_THROWS_WITH(validate_layout(l, "f.json"), "f.json: tasks[1].id \"a\" is a duplicate");
     l = two_tasks();
     l.tasks[1].id = "caf\xc3\xa9";

@@ -277,7 +277,7 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
     }
     SECTION("a trial of another run") {
         std::string row = all[1];
-        row.replace(0, 1, "9");  // participant 9 of 2
+        row[0] = '9';  // participant 9 of 2
         put(csv, joined(header, {all[0], row}));
         CHECK_THAT(resume_error(), Contains(name + ":3: trial 9,") && Contains("is not in this run"));
     }
@@ -296,8 +296,10 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
         std::size_t c = 0;
         while (names[c] != "completion_time") ++c;
         std::string changed;
-        for (std::size_t i = 0; i < fields.size(); ++i)
-            changed += (i ? "," : "") + csv_quote(i == c ? "99.5" : fields[i]);
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+            if (i > 0) changed += ',';
+            changed += csv_quote(i == c ? "99.5" : fields[i]);
+        }
         rows[2] = changed;
         put(csv, joined(header, rows));
         CHECK_THAT(resume_error(),

@@ -7,7 +7,8 @@
 #      shipped layouts are installed under share/hrc/layouts;
 #  (b) add_subdirectory(hrc source), where hrc's tests, apps and benchmarks stay out.
 # With --shared, (a) on a fresh build of hrc with BUILD_SHARED_LIBS=ON (and
-# its CLI, which must run from the prefix) instead of the given build tree.
+# its CLI, which must run from the prefix) instead of the given build tree,
+# without the header-only build (the installed headers are the same).
 # Usage: bash run.sh SOURCE_DIR BINARY_DIR [--shared]
 set -euo pipefail
 
@@ -29,7 +30,8 @@ if [[ $shared == --shared ]]; then
     cmake -S "$src" -B "$tmp/shared" -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE= -DHRC_BUILD_TESTS=OFF \
         -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=ON -DHRC_WITH_GLPK="${with_glpk:-ON}" >"$tmp/shared.log" ||
         { cat "$tmp/shared.log"; exit 1; }
-    cmake --build "$tmp/shared" -j"$jobs"
+    # The libraries and the CLI (hrc_cli depends on all three libraries); not the study's test client.
+    cmake --build "$tmp/shared" -j"$jobs" --target hrc_cli
     bin=$tmp/shared
     build_type=
 fi
@@ -55,6 +57,10 @@ if [[ ${with_glpk^^} == ON ]]; then
     grep -q '^milp: ' "$tmp/a.out" || { echo "hrc was built with GLPK, but the installed hrc::glpk is missing"; exit 1; }
 fi
 "$tmp/a/consumer_core" >"$tmp/core.out" || { cat "$tmp/core.out"; exit 1; }
+if [[ $shared == --shared ]]; then
+    echo "package.consumer_shared: 1 passed, 0 failed"
+    exit 0
+fi
 # The same program header-only, from the installed headers: the same output, bit for bit.
 # shellcheck disable=SC2046 # pkg-config gives several flags
 "${cxx:-c++}" -std=c++20 -O2 -I "$tmp/prefix/include" $(pkg-config --cflags eigen3) \
@@ -63,17 +69,16 @@ fi
 cmp "$tmp/core.out" "$tmp/header_only.out" || { diff "$tmp/core.out" "$tmp/header_only.out"; exit 1; }
 echo "consumer_core: the precompiled and the header-only core agree"
 
-if [[ $shared == --shared ]]; then
-    echo "package.consumer_shared: 1 passed, 0 failed"
-    exit 0
-fi
-
 echo "== (b) add_subdirectory(hrc)"
 # No build type: no optimisation, the quickest compile of the whole library.
 cmake -S "$here" -B "$tmp/b" -DHRC_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE= -DHRC_WITH_GLPK="${with_glpk:-ON}" \
     >"$tmp/b.log" || { cat "$tmp/b.log"; exit 1; }
-cmake --build "$tmp/b" -j"$jobs" --target consumer
-"$tmp/b/consumer" "$layout" 18
+# The core's program only: compiling hrc::io and hrc::glpk once more at -O0
+# would test nothing that (a) does not (tests/consumer/CMakeLists.txt checks
+# that the subproject defines them).
+cmake --build "$tmp/b" -j"$jobs" --target consumer_core
+"$tmp/b/consumer_core" >"$tmp/b.out" || { cat "$tmp/b.out"; exit 1; }
+grep -q '^all passed$' "$tmp/b.out" || { cat "$tmp/b.out"; exit 1; }
 if find "$tmp/b" -name 'hrc_tests' -o -name 'hrc_bench' -o -name 'CTestTestfile.cmake' | grep -q .; then
     echo "hrc as a subproject built or registered its own tests"
     exit 1
