@@ -93,7 +93,7 @@ endforeach()
 # The longest tests first: without timings of its own (a fresh clone, CI),
 # ctest -j starts tests in descending COST (about their seconds on the 2-core
 # CI machine), so that no long one runs alone at the end while a core idles.
-set_tests_properties(package.consumer_shared PROPERTIES COST 300)
+set_tests_properties(package.consumer_shared PROPERTIES COST 160)
 set_tests_properties(package.consumer PROPERTIES COST 150)
 set_tests_properties(package.examples PROPERTIES COST 85)
 set_tests_properties(package.header_only PROPERTIES COST 40)

@@ -6,9 +6,12 @@
 #      (hrc::hrc alone) whose output must equal the header-only build's; the
 #      shipped layouts are installed under share/hrc/layouts;
 #  (b) add_subdirectory(hrc source), where hrc's tests, apps and benchmarks stay out.
-# With --shared, (a) on a fresh build of hrc with BUILD_SHARED_LIBS=ON (and
-# its CLI, which must run from the prefix) instead of the given build tree,
-# without the header-only build (the installed headers are the same).
+# With --shared, (a) on a fresh build of hrc's libraries with
+# BUILD_SHARED_LIBS=ON instead of the given build tree, without the
+# header-only build (the installed headers are the same). With
+# HRC_TEST_SHARED_CLI=1 (scripts/test --shared-cli) also the CLI, which must
+# then run from the prefix (its RPATH) and read the installed stimuli: the
+# CLI's build is most of this test's time, so CI leaves it out.
 # Usage: bash run.sh SOURCE_DIR BINARY_DIR [--shared]
 set -euo pipefail
 
@@ -27,11 +30,17 @@ cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$bin/CMakeCache.txt")
 if [[ $shared == --shared ]]; then
     echo "== hrc with BUILD_SHARED_LIBS=ON"
     # No build type: no optimisation, the quickest compile of the whole library.
+    apps=OFF
+    [[ ${HRC_TEST_SHARED_CLI:-0} == 1 ]] && apps=ON
     cmake -S "$src" -B "$tmp/shared" -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE= -DHRC_BUILD_TESTS=OFF \
-        -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=ON -DHRC_WITH_GLPK="${with_glpk:-ON}" >"$tmp/shared.log" ||
+        -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=$apps -DHRC_WITH_GLPK="${with_glpk:-ON}" >"$tmp/shared.log" ||
         { cat "$tmp/shared.log"; exit 1; }
-    # The libraries and the CLI (hrc_cli depends on all three libraries); not the study's test client.
-    cmake --build "$tmp/shared" -j"$jobs" --target hrc_cli
+    # The libraries, and with the apps the CLI (which depends on all three); not the study's test client.
+    if [[ $apps == ON ]]; then
+        cmake --build "$tmp/shared" -j"$jobs" --target hrc_cli
+    else
+        cmake --build "$tmp/shared" -j"$jobs"
+    fi
     bin=$tmp/shared
     build_type=
 fi
@@ -45,9 +54,12 @@ diff -r "$src/data/layouts" "$tmp/prefix/share/hrc/layouts"
 test -f "$tmp/prefix/share/hrc/layouts/paper/candidate-011.json"
 if [[ $shared == --shared ]]; then
     ls "$tmp"/prefix/lib*/libhrc.so "$tmp"/prefix/lib*/libhrc_io.so >/dev/null
-    # The installed CLI runs from its prefix (RPATH) and reads the installed stimuli.
-    "$tmp/prefix/bin/hrc" --version
-    "$tmp/prefix/bin/hrc" layouts check "$tmp"/prefix/share/hrc/layouts/paper/candidate-*.json >/dev/null
+    if [[ ${HRC_TEST_SHARED_CLI:-0} == 1 ]]; then
+        # The installed CLI runs from its prefix (RPATH) and reads the installed stimuli.
+        "$tmp/prefix/bin/hrc" --version
+        "$tmp/prefix/bin/hrc" layouts check "$tmp"/prefix/share/hrc/layouts/paper/candidate-*.json >/dev/null
+        echo "the installed CLI runs on the installed shared libraries"
+    fi
 fi
 cmake -S "$here" -B "$tmp/a" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE="${build_type:-Release}" >"$tmp/a.log" ||
     { cat "$tmp/a.log"; exit 1; }
