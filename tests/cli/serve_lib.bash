@@ -1,5 +1,20 @@
-# Shared by tests/cli/serve*.sh: start and stop `hrc serve` on a free loopback port.
-# (Not a test itself: ctest runs tests/cli/*.sh only.)
+# Shared by tests/cli/serve*.sh, sourced once they have set hrc and src: the
+# preamble (client, a fresh $tmp to work in, removed at exit with any server
+# or client still running, fail and ok), and starting and stopping `hrc serve`
+# on a free loopback port. (Not a test itself: ctest runs tests/cli/*.sh only.)
+
+client="$(dirname "$hrc")/hrc_study_client"
+tmp=$(mktemp -d)
+server_pid=""
+client_pid=""  # a client run in the background, killed at exit with the server
+trap '[[ -n $server_pid ]] && kill -KILL $server_pid 2>/dev/null; [[ -n $client_pid ]] && kill -KILL $client_pid 2>/dev/null; rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1
+failures=0
+fail() {
+    echo "FAIL: $*"
+    failures=$((failures + 1))
+}
+ok() { echo "ok: $* (${SECONDS} s)"; }
 
 # start_server DB [options...]: sets server_pid and url; fails the test when no URL appears.
 start_server() {

@@ -11,16 +11,6 @@ set -uo pipefail
 hrc=$(realpath "$1")
 src=$(realpath "$2")
 n=${3:-50}
-client="$(dirname "$hrc")/hrc_study_client"
-tmp=$(mktemp -d)
-server_pid=""
-trap '[[ -n $server_pid ]] && kill -KILL $server_pid 2>/dev/null; rm -rf "$tmp"' EXIT
-cd "$tmp"
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
 source "$src/tests/cli/serve_lib.bash"
 
 start_server s.sqlite ${HRC_SERVE_SYNC:+--sync $HRC_SERVE_SYNC}

@@ -9,18 +9,6 @@ set -uo pipefail
 
 hrc=$(realpath "$1")
 src=$(realpath "$2")
-client="$(dirname "$hrc")/hrc_study_client"
-tmp=$(mktemp -d)
-server_pid=""
-client_pid=""
-trap '[[ -n $server_pid ]] && kill -KILL $server_pid 2>/dev/null; [[ -n $client_pid ]] && kill -KILL $client_pid 2>/dev/null; rm -rf "$tmp"' EXIT
-cd "$tmp"
-failures=0
-fail() {
-    echo "FAIL: $*"
-    failures=$((failures + 1))
-}
-ok() { echo "ok: $* (${SECONDS} s)"; }
 source "$src/tests/cli/serve_lib.bash"
 
 start_server s.sqlite
