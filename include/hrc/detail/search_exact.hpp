@@ -44,8 +44,10 @@ public:
     };
     /// `problem` must be valid, have a task, and forced first tasks some plan
     /// satisfies. Throws SearchTimeUp when `deadline` passes, LogicError on an
-    /// internal inconsistency.
-    Result solve(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
+    /// internal inconsistency. The result is this object's and valid until the
+    /// next solve: its sequences keep their capacity, as the tables do, so
+    /// that a small solve allocates nothing of its own.
+    const Result& solve(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
 
 private:
     // An agent's path through single tasks, relative to its segment's start:
@@ -118,6 +120,7 @@ private:
     std::vector<ProblemIndex> words_;  // segments' task sequences
     std::vector<char> keep_;
     std::vector<ProblemIndex> word_a_, word_b_;
+    Result result_;
     Range labels(int st, std::uint32_t mask, int last);
     void prune(int last, std::size_t begin);
     bool path_less(int last_a, int label_a, int last_b, int label_b);

@@ -37,11 +37,13 @@ HRC_INLINE std::optional<Schedule> schedule(const AllocationProblem& problem, co
     // Membership: singles exactly once overall, joints exactly once per agent.
     // (Counted on the stack for the usual sizes: a small problem is solved in
     // about a microsecond, and an allocation is a noticeable part of that.)
-    std::array<std::array<int, 2>, 32> small_count{};
+    std::array<std::array<int, 2>, 32> small_count;  // the first n zeroed below
     std::vector<std::array<int, 2>> large_count;
-    if (n > static_cast<int>(small_count.size())) large_count.assign(static_cast<std::size_t>(n), {0, 0});
+    if (n > static_cast<int>(small_count.size())) large_count.resize(static_cast<std::size_t>(n));
     const std::span<std::array<int, 2>> count =
-        large_count.empty() ? std::span<std::array<int, 2>>(small_count) : std::span<std::array<int, 2>>(large_count);
+        large_count.empty() ? std::span<std::array<int, 2>>(small_count).first(static_cast<std::size_t>(n))
+                            : std::span<std::array<int, 2>>(large_count);
+    std::fill(count.begin(), count.end(), std::array<int, 2>{0, 0});
     for (int a = 0; a < 2; ++a)
         for (ProblemIndex t : seq[static_cast<std::size_t>(a)]) {
             if (t.value < 0 || t.value >= n) return std::nullopt;

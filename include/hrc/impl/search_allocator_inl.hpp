@@ -73,14 +73,14 @@ HRC_INLINE Plan SearchAllocator::solve(const AllocationProblem& problem) {
     }
     if (too_big) return finish(SolveStatus::heuristic);
     try {
-        const Plan heuristic = plan;
-        const ExactSearch::Result exact = exact_.solve(problem, deadline);
+        const double heuristic_makespan = plan.makespan, heuristic_total = plan.total;
+        const ExactSearch::Result& exact = exact_.solve(problem, deadline);
         plan = valid_plan(problem, first, exact.sequence, who);
         // The re-simulated plan must have the cost the search found.
         if (std::abs(plan.makespan - exact.makespan) > exact_cost_rounding ||
             std::abs(plan.total - exact.total) > exact_cost_rounding)
             throw LogicError("search allocator: internal error, the plan does not have the cost the search found");
-        if (have_heuristic && lex_better(heuristic.makespan, heuristic.total, plan.makespan, plan.total))
+        if (have_heuristic && lex_better(heuristic_makespan, heuristic_total, plan.makespan, plan.total))
             throw LogicError("search allocator: internal error, the heuristic beat the exact search");
     } catch (const SearchTimeUp&) {
         if (!have_heuristic) plan = valid_plan(problem, first, heuristic_sequences(problem, Clock::now()), who);

@@ -82,7 +82,7 @@ HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     return size;
 }
 
-HRC_INLINE ExactSearch::Result ExactSearch::solve(const AllocationProblem& problem,
+HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem& problem,
                                                   std::chrono::steady_clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
@@ -161,18 +161,16 @@ HRC_INLINE ExactSearch::Result ExactSearch::solve(const AllocationProblem& probl
     words_.clear();
     const int root = visit(j_, all_joints, all_singles, optimum);
 
-    Result result;
     const Node& r = nodes_[static_cast<std::size_t>(root)];
     for (int a = 0; a < 2; ++a) {
-        full_word(r, a, word_a_);
         const auto ua = static_cast<std::size_t>(a);
-        auto& seq = result.sequence[ua];
-        if (first[ua] && !problem.task(*first[ua]).joint) seq.push_back(*first[ua]);
-        seq.insert(seq.end(), word_a_.begin(), word_a_.end());
+        auto& seq = result_.sequence[ua];
+        full_word(r, a, seq);
+        if (first[ua] && !problem.task(*first[ua]).joint) seq.insert(seq.begin(), *first[ua]);
     }
-    result.makespan = r.makespan;
-    result.total = r.total;
-    return result;
+    result_.makespan = r.makespan;
+    result_.total = r.total;
+    return result_;
 }
 
 HRC_INLINE void ExactSearch::build_paths() {
