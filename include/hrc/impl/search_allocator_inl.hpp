@@ -53,10 +53,11 @@ HRC_INLINE Plan SearchAllocator::solve(const AllocationProblem& problem) {
     const Firsts first = forced_firsts(problem);
 
     Plan plan;
+    // Every return goes through it, so it gives the plan away rather than copy it.
     auto finish = [&](SolveStatus status) {
         plan.status = status;
         plan.solve_seconds = std::chrono::duration<double>(Clock::now() - started).count();
-        return plan;
+        return std::move(plan);
     };
 
     if (firsts_conflict(problem, first)) return finish(SolveStatus::infeasible);
