@@ -43,6 +43,27 @@ inline constexpr double exact_tie = makespan_tie;
 constexpr int lowest(std::uint32_t bits) { return std::countr_zero(bits); }
 constexpr std::uint32_t bit(int i) { return std::uint32_t{1} << i; }
 
+// The minimum over the splits (c, set ^ c) of a set of combine(a[c], b[set ^ c]):
+// the tables' inner loops, 3^S steps in all. The subsets come in pairs, with
+// and without the set's lowest task, which go to two running minima: half the
+// loop's steps, and two independent chains instead of one. A minimum is one of
+// its values whatever the order, so the result is the same number as a single
+// pass (the values are never NaN).
+template <class Combine>
+inline double min_over_splits(const double* a, const double* b, std::uint32_t set, Combine combine) {
+    if (set == 0) return combine(a[0], b[0]);
+    const std::uint32_t low = set & (~set + 1), rest = set ^ low;
+    double with_low = inf, without_low = inf;
+    for (std::uint32_t sub = rest;; sub = (sub - 1) & rest) {
+        with_low = std::min(with_low, combine(a[sub | low], b[rest ^ sub]));
+        without_low = std::min(without_low, combine(a[sub], b[(rest ^ sub) | low]));
+        if (sub == 0) break;
+    }
+    return std::min(with_low, without_low);
+}
+inline constexpr auto plus = [](double x, double y) { return x + y; };
+inline constexpr auto longer = [](double x, double y) { return std::max(x, y); };
+
 // Free singles and joints of a problem (forced single tasks are path starts).
 HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem) {
     const Firsts first = forced_firsts(problem);
@@ -143,10 +164,7 @@ HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem
             if (forced_joint_ >= 0 && q != forced_joint_) continue;
             const double* seg = seg_row(j_, q);
             const double* rest = rest_row(q, all_joints ^ bit(q));
-            for (std::uint32_t c = all_singles;; c = (c - 1) & all_singles) {
-                optimum = std::min(optimum, seg[c] + rest[all_singles ^ c]);
-                if (c == 0) break;
-            }
+            optimum = std::min(optimum, min_over_splits(seg, rest, all_singles, plus));
         }
     }
     if (!std::isfinite(optimum)) throw LogicError("search allocator: internal error, no plan found");
@@ -231,13 +249,9 @@ HRC_INLINE void ExactSearch::build_segments() {
             out[0] = ends[0];
             for (std::uint32_t c = 1; c < full; ++c) {
                 tick();
+                // The human's part holds `low`: ends[low | sub] is (ends + low)[sub].
                 const std::uint32_t low = c & (~c + 1), rest = c ^ low;
-                double best = inf;
-                for (std::uint32_t sub = rest;; sub = (sub - 1) & rest) {
-                    best = std::min(best, std::max(ends[low | sub], ends[rest ^ sub]));
-                    if (sub == 0) break;
-                }
-                out[c] = best;
+                out[c] = min_over_splits(ends + low, ends, rest, longer);
             }
         }
     // The first segment, from the agents' own starts, ends at a joint task (the
@@ -249,18 +263,12 @@ HRC_INLINE void ExactSearch::build_segments() {
         double* out = seg_row(j_, e);
         for (std::uint32_t c = 0; c < full; ++c) {
             tick();
-            double best = inf;
-            if (empty_first_[0] || empty_first_[1]) {
-                best = empty_first_[0] ? (empty_first_[1] ? (c == 0 ? std::max(human[0], robot[0]) : inf)
-                                                          : std::max(human[0], robot[c]))
-                                       : std::max(human[c], robot[0]);
-            } else {
-                for (std::uint32_t a = c;; a = (a - 1) & c) {
-                    best = std::min(best, std::max(human[a], robot[c ^ a]));
-                    if (a == 0) break;
-                }
-            }
-            out[c] = best;
+            if (empty_first_[0] || empty_first_[1])
+                out[c] = empty_first_[0] ? (empty_first_[1] ? (c == 0 ? std::max(human[0], robot[0]) : inf)
+                                                            : std::max(human[0], robot[c]))
+                                         : std::max(human[c], robot[0]);
+            else
+                out[c] = min_over_splits(human, robot, c, longer);
         }
     }
 }
@@ -284,12 +292,7 @@ HRC_INLINE void ExactSearch::build_rest() {
                 const double* after = rest_row(q, joints ^ bit(q));
                 for (std::uint32_t singles = 0; singles < full; ++singles) {
                     tick();
-                    double best = out[singles];
-                    for (std::uint32_t c = singles;; c = (c - 1) & singles) {
-                        best = std::min(best, seg[c] + after[singles ^ c]);
-                        if (c == 0) break;
-                    }
-                    out[singles] = best;
+                    out[singles] = std::min(out[singles], min_over_splits(seg, after, singles, plus));
                 }
             }
         }
