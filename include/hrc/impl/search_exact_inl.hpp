@@ -146,10 +146,18 @@ HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem
         }
         point[start_point(j_ + a)] = p;
     }
+    // Travel times are symmetric to the bit (a difference and its negation
+    // have the same norm), so each pair's square root is taken once: at small
+    // sizes these are a noticeable part of the solve.
     time_.resize(static_cast<std::size_t>(n_points_ * n_points_));
-    for (int a = 0; a < n_points_; ++a)
-        for (int b = 0; b < n_points_; ++b)
-            time_[static_cast<std::size_t>(a * n_points_ + b)] = (point[a] - point[b]).norm() / problem.speed;
+    for (int a = 0; a < n_points_; ++a) {
+        time_[static_cast<std::size_t>(a * n_points_ + a)] = 0;
+        for (int b = a + 1; b < n_points_; ++b) {
+            const double t = (point[a] - point[b]).norm() / problem.speed;
+            time_[static_cast<std::size_t>(a * n_points_ + b)] = t;
+            time_[static_cast<std::size_t>(b * n_points_ + a)] = t;
+        }
+    }
 
     // Phase 1.
     build_paths();
