@@ -167,7 +167,8 @@ TEST_CASE("study: a cached statement runs again with new parameters, after a fai
     {
         Store store(dir / "s.sqlite", "CREATE TABLE t (k INTEGER PRIMARY KEY, v TEXT)");
         const char* insert = "INSERT INTO t (k, v) VALUES (?, ?)";
-        for (std::int64_t k = 1; k <= 100; ++k) store.run(insert, {k, "v" + std::to_string(k)});
+        // append, not "v" + ...: GCC 12 warns falsely (-Wrestrict) about the latter.
+        for (std::int64_t k = 1; k <= 100; ++k) store.run(insert, {k, std::string("v").append(std::to_string(k))});
         CHECK(store.integer("SELECT count(*) FROM t") == 100);
         CHECK(store.integer("SELECT sum(k) FROM t") == 5050);
         // A failed step leaves the statement usable.

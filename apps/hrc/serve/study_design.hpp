@@ -20,6 +20,8 @@ namespace hrc::cli::study {
 /// participant's predictive robot (oracle or bayesian by condition).
 enum class Role { fixed = 0, reactive = 1, predictive = 2 };
 inline constexpr int roles = 3;
+/// Each role's name in the database and the export (index: the Role).
+inline constexpr std::array<const char*, roles> role_names = {"fixed", "reactive", "predictive"};
 
 enum class Condition { oracle, bayesian };
 std::string_view to_string(Condition condition);

@@ -215,11 +215,10 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
         "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
         "ORDER BY p.number, q.block",
         {}, [&](Statement& s) {
-            const char* roles_[] = {"fixed", "reactive", "predictive"};
-            for (int k = 0; k < 3; ++k)
+            for (int k = 0; k < roles; ++k)
                 prefs << s.integer(0) << ',' << s.text(1) << ',' << s.integer(2) << ',' << s.integer(3) << ','
-                      << robot_column(roles_[k], s.text(1)) << ',' << s.text(5 + k) << ','
-                      << (s.text(4) == roles_[k] ? 1 : 0) << '\n';
+                      << robot_column(role_names[static_cast<std::size_t>(k)], s.text(1)) << ',' << s.text(5 + k) << ','
+                      << (s.text(4) == role_names[static_cast<std::size_t>(k)] ? 1 : 0) << '\n';
         });
     close_out(prefs, prefs_path);
 

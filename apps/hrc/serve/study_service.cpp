@@ -5,8 +5,8 @@
 
 #include "hrc/choices.hpp"
 #include "hrc/csv.hpp"
-#include "hrc/random.hpp"
 #include "hrc/layout_json.hpp"
+#include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/stimuli.hpp"
 #include "hrc/trace.hpp"
@@ -69,8 +69,6 @@ CREATE TABLE IF NOT EXISTS survey (
 )sql";
 
 namespace {
-
-constexpr const char* role_names[] = {"fixed", "reactive", "predictive"};
 
 double unix_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
@@ -229,7 +227,8 @@ struct SegmentRecorder final : TrialObserver {
     void on_event(const TrialEvent& e) override {
         frame(e.t, e.human, e.robot);
         if (e.kind == TrialEventKind::complete)
-            completed.push_back({e.t, layout->tasks[static_cast<std::size_t>(e.task)].id, std::string(to_string(e.by))});
+            completed.push_back(
+                {e.t, layout->tasks[static_cast<std::size_t>(e.task)].id, std::string(to_string(e.by))});
     }
 };
 
@@ -449,8 +448,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         // server) starts from its beginning; the earlier attempt stays, marked.
         // (Read outside the commit: only this request writes this participant's attempts.)
         a->attempt = static_cast<int>(
-            store_.integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
-                           {id, std::int64_t{a->seq}})
+            store_
+                .integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
+                         {id, std::int64_t{a->seq}})
                 .value_or(1));
         store_.commit_unit(
             {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
@@ -506,8 +506,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         store_.commit_unit(
             {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
               "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task, std::int64_t{static_cast<int>(side)},
-               a->trial->time(), row_text, unix_now()}}});
+              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
+               std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now()}}});
         a->chosen.push_back(task);
         ++a->step;
         const bool more = a->trial->advance();
@@ -551,9 +551,9 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
         int role = 0;
         while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
-        store_.commit_unit(
-            {{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
-              {id, block, std::int64_t{r->trials_done - practice_trials}, std::string(role_names[role]), unix_now()}}});
+        store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
+                             {id, block, std::int64_t{r->trials_done - practice_trials},
+                              std::string(role_names[static_cast<std::size_t>(role)]), unix_now()}}});
         ++r->preferences;
         return state_of(*r);
     }
@@ -575,7 +575,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                 unit.push_back(
                     {"INSERT INTO survey (participant, role, scale, item, reversed, response) "
                      "VALUES (?, ?, ?, ?, ?, ?)",
-                     {id, std::string(role_names[role]), std::string(likert_items[i].scale),
+                     {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string(likert_items[i].scale),
                       std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
                       v.get<std::int64_t>()}});
             }
@@ -588,7 +588,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
                 unit.push_back(
                     {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, "
                      "?)",
-                     {id, std::string(role_names[role]), std::string("forced_choice"), std::string(item),
+                     {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string("forced_choice"),
+                      std::string(item),
                       std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
                                    colour_names[static_cast<std::size_t>(c)]}}});
         store_.commit_unit(std::move(unit));
