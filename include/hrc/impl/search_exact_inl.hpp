@@ -104,7 +104,7 @@ HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
 }
 
 HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem& problem,
-                                                  std::chrono::steady_clock::time_point deadline) {
+                                                         std::chrono::steady_clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
     work_ = 0;
