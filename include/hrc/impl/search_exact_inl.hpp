@@ -61,8 +61,14 @@ inline double min_over_splits(const double* a, const double* b, std::uint32_t se
     }
     return std::min(with_low, without_low);
 }
-inline constexpr auto plus = [](double x, double y) { return x + y; };
-inline constexpr auto longer = [](double x, double y) { return std::max(x, y); };
+// The two ways of combining a split: a segment then the rest (their
+// durations add), and the two agents' paths in one segment (the longer counts).
+struct Add {
+    double operator()(double x, double y) const { return x + y; }
+};
+struct Longer {
+    double operator()(double x, double y) const { return std::max(x, y); }
+};
 
 // Free singles and joints of a problem (forced single tasks are path starts).
 HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem) {
@@ -172,7 +178,7 @@ HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem
             if (forced_joint_ >= 0 && q != forced_joint_) continue;
             const double* seg = seg_row(j_, q);
             const double* rest = rest_row(q, all_joints ^ bit(q));
-            optimum = std::min(optimum, min_over_splits(seg, rest, all_singles, plus));
+            optimum = std::min(optimum, min_over_splits(seg, rest, all_singles, Add{}));
         }
     }
     if (!std::isfinite(optimum)) throw LogicError("search allocator: internal error, no plan found");
@@ -259,7 +265,7 @@ HRC_INLINE void ExactSearch::build_segments() {
                 tick();
                 // The human's part holds `low`: ends[low | sub] is (ends + low)[sub].
                 const std::uint32_t low = c & (~c + 1), rest = c ^ low;
-                out[c] = min_over_splits(ends + low, ends, rest, longer);
+                out[c] = min_over_splits(ends + low, ends, rest, Longer{});
             }
         }
     // The first segment, from the agents' own starts, ends at a joint task (the
@@ -276,7 +282,7 @@ HRC_INLINE void ExactSearch::build_segments() {
                                                             : std::max(human[0], robot[c]))
                                          : std::max(human[c], robot[0]);
             else
-                out[c] = min_over_splits(human, robot, c, longer);
+                out[c] = min_over_splits(human, robot, c, Longer{});
         }
     }
 }
@@ -300,7 +306,7 @@ HRC_INLINE void ExactSearch::build_rest() {
                 const double* after = rest_row(q, joints ^ bit(q));
                 for (std::uint32_t singles = 0; singles < full; ++singles) {
                     tick();
-                    out[singles] = std::min(out[singles], min_over_splits(seg, after, singles, plus));
+                    out[singles] = std::min(out[singles], min_over_splits(seg, after, singles, Add{}));
                 }
             }
         }
