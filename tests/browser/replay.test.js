@@ -35,23 +35,10 @@ const shotIndex = rest.indexOf('--screenshot');
 const screenshotOut = shotIndex >= 0 ? path.resolve(rest[shotIndex + 1]) : null;
 const perfOnly = rest.includes('--perf-only');  // only the frame-time measurement (docs/performance.md)
 
-let playwright;
-try {
-  playwright = require(path.join(__dirname, 'node_modules', 'playwright-core'));
-} catch (e) {
-  console.error('FAIL: tests/browser/node_modules/playwright-core is missing: run scripts/setup (npm ci in tests/browser)');
-  process.exit(1);
-}
-const chromiumPath = '/usr/bin/chromium';
-if (!fs.existsSync(chromiumPath)) {
-  console.error('FAIL: ' + chromiumPath + ' is missing: run scripts/setup (Debian package chromium)');
-  process.exit(1);
-}
-
-let failures = 0, passes = 0;
-function fail(msg) { failures++; console.log('FAIL: ' + msg); }
-function ok(msg) { passes++; console.log('ok: ' + msg); }
-function check(cond, msg) { if (!cond) fail(msg); return cond; }
+const harness = require('./harness');
+const playwright = harness.requireBrowser();
+const results = harness.tally();
+const { fail, ok, check } = results;
 
 // ---------------------------------------------------------------------------
 // The traces, read here independently of hrc's reader and the page's script.
@@ -147,15 +134,9 @@ const A = readTrace(traceA), B = readTrace(traceB), LONG = readTrace(traceLong);
 // In the browser.
 
 async function main() {
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-chromium-profile-'));
-  profileDir = profile;
-  const context = await playwright.chromium.launchPersistentContext(profile, {
-    executablePath: chromiumPath,
-    headless: true,
-    viewport: { width: 1600, height: 1000 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await harness.launch(playwright, { width: 1600, height: 1000 });
+  const context = browser.context;
+  profileDir = browser.profile;
   try {
     if (!perfOnly) {
       await checkPage(context, pair, [A, B], true);
@@ -163,8 +144,7 @@ async function main() {
     }
     await perfPage(context, long, LONG);
   } finally {
-    await context.close();
-    fs.rmSync(profile, { recursive: true, force: true });
+    await browser.close();
   }
 }
 
@@ -486,10 +466,10 @@ async function perfPage(context, file, tr) {
 
 main().then(() => {
   fs.rmSync(work, { recursive: true, force: true });
-  console.log(passes + ' passed, ' + failures + ' failed');
-  process.exit(failures ? 1 : 0);
+  console.log(results.passes + ' passed, ' + results.failures + ' failed');
+  process.exit(results.failures ? 1 : 0);
 }, (e) => {
   console.log('FAIL: ' + (e && e.stack ? e.stack : e));
-  console.log(passes + ' passed, ' + (failures + 1) + ' failed');
+  console.log(results.passes + ' passed, ' + (results.failures + 1) + ' failed');
   process.exit(1);
 });

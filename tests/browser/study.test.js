@@ -25,23 +25,10 @@ const hrc = path.resolve(hrcArg);
 const shotIndex = rest.indexOf('--screenshots');
 const shots = shotIndex >= 0 ? path.resolve(rest[shotIndex + 1]) : null;
 
-let playwright;
-try {
-  playwright = require(path.join(__dirname, 'node_modules', 'playwright-core'));
-} catch (e) {
-  console.error('FAIL: tests/browser/node_modules/playwright-core is missing: run scripts/setup (npm ci in tests/browser)');
-  process.exit(1);
-}
-const chromiumPath = '/usr/bin/chromium';
-if (!fs.existsSync(chromiumPath)) {
-  console.error('FAIL: ' + chromiumPath + ' is missing: run scripts/setup (Debian package chromium)');
-  process.exit(1);
-}
-
-let failures = 0;
-function fail(msg) { failures++; console.log('FAIL: ' + msg); }
-function ok(msg) { console.log('ok: ' + msg); }
-function check(cond, msg) { if (!cond) fail(msg); return cond; }
+const harness = require('./harness');
+const playwright = harness.requireBrowser();
+const results = harness.tally();
+const { fail, ok, check } = results;
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-study-browser-'));
 const db = path.join(tmp, 'study.sqlite');
@@ -69,12 +56,8 @@ function readCsv(file) {
 
 async function main() {
   const { proc, url } = await startServer();
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-chromium-profile-'));
-  const context = await playwright.chromium.launchPersistentContext(profile, {
-    executablePath: chromiumPath, headless: true, viewport: { width: 1100, height: 900 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await harness.launch(playwright, { width: 1100, height: 900 });
+  const context = browser.context;
   const clicked = { trials: {}, prefs: [], survey: {}, most: null, least: null, code: null };
   try {
     const page = await context.newPage();
@@ -178,8 +161,7 @@ async function main() {
     check(problems.length === 0, 'page problems: ' + problems.join('; '));
     ok(`a whole session by clicking: ${decisions} task clicks, ${clicked.prefs.length} preferences, 33 Likert answers, code ${clicked.code}`);
   } finally {
-    await context.close();
-    fs.rmSync(profile, { recursive: true, force: true });
+    await browser.close();
     proc.kill('SIGTERM');
     await new Promise((r) => proc.on('exit', r));
   }
@@ -237,7 +219,7 @@ async function main() {
 
 main().then(() => {
   fs.rmSync(tmp, { recursive: true, force: true });
-  if (failures) { console.log(failures + ' failure(s)'); process.exit(1); }
+  if (results.failures) { console.log(results.failures + ' failure(s)'); process.exit(1); }
   console.log('all study browser tests passed');
 }, (e) => {
   console.log('FAIL: ' + (e && e.stack || e));

@@ -1,0 +1,60 @@
+// What the browser tests share: Debian's Chromium (/usr/bin/chromium) driven
+// by playwright-core from tests/browser/node_modules, both installed by
+// scripts/setup; a headless context on a fresh profile; and the tally of
+// checks, printed as "ok: ..." and "FAIL: ..." lines.
+'use strict';
+
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+
+const chromiumPath = '/usr/bin/chromium';
+
+// Exits 1 with what to install when either is missing, before a test does any work.
+function requireBrowser() {
+  let playwright;
+  try {
+    playwright = require(path.join(__dirname, 'node_modules', 'playwright-core'));
+  } catch (e) {
+    console.error('FAIL: tests/browser/node_modules/playwright-core is missing: run scripts/setup (npm ci in tests/browser)');
+    process.exit(1);
+  }
+  if (!fs.existsSync(chromiumPath)) {
+    console.error('FAIL: ' + chromiumPath + ' is missing: run scripts/setup (Debian package chromium)');
+    process.exit(1);
+  }
+  return playwright;
+}
+
+// A headless Chromium context on a new profile folder; close() closes it and
+// removes the folder. No background traffic, so that a test can require that
+// a page makes no request it did not ask for.
+async function launch(playwright, viewport) {
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-chromium-profile-'));
+  const context = await playwright.chromium.launchPersistentContext(profile, {
+    executablePath: chromiumPath,
+    headless: true,
+    viewport,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  return {
+    context,
+    profile,
+    async close() {
+      await context.close();
+      fs.rmSync(profile, { recursive: true, force: true });
+    },
+  };
+}
+
+// The checks' tally.
+function tally() {
+  const t = { failures: 0, passes: 0 };
+  t.fail = (msg) => { t.failures++; console.log('FAIL: ' + msg); };
+  t.ok = (msg) => { t.passes++; console.log('ok: ' + msg); };
+  t.check = (cond, msg) => { if (!cond) t.fail(msg); return cond; };
+  return t;
+}
+
+module.exports = { requireBrowser, launch, tally };
