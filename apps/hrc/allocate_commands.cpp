@@ -25,26 +25,6 @@
 namespace hrc::cli {
 namespace {
 
-/// "X,Y" -> a finite point; throws UsageError naming the option and the value.
-Vec2 parse_point(const std::string& text, const std::string& option) {
-    auto bad = [&](const std::string& why) {
-        return UsageError(option + ": " + json_quoted(text) + " is not a point X,Y (" + why + ")");
-    };
-    const auto comma = text.find(',');
-    if (comma == std::string::npos) throw bad("no comma");
-    double xy[2] = {0, 0};
-    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
-    for (int i = 0; i < 2; ++i) {
-        const std::string& part = parts[i];
-        const char* end = part.data() + part.size();
-        const auto [ptr, ec] = std::from_chars(part.data(), end, xy[i]);
-        if (ec == std::errc::result_out_of_range) throw bad(json_quoted(part) + " is out of range");
-        if (part.empty() || ec != std::errc() || ptr != end) throw bad(json_quoted(part) + " is not a number");
-        if (!std::isfinite(xy[i])) throw bad(json_quoted(part) + " is not finite");
-    }
-    return {xy[0], xy[1]};
-}
-
 struct AllocateArgs {
     std::string layout;
     std::string allocator = "search";
@@ -149,7 +129,8 @@ void register_allocate(CLI::App& app) {
         "allocate", "Optimal team task allocation for a layout (docs/model.md §5): prints the plan as one JSON object");
     allocate->add_option("LAYOUT", args->layout, "Layout file (JSON, docs/model.md §1)")->required();
     CLI::Option* allocator =
-        allocate->add_option("--allocator", args->allocator, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
+        allocate
+            ->add_option("--allocator", args->allocator, "Allocator: search (exact, fast) or milp (GLPK, the paper's)")
             ->check(CLI::IsMember({"search", "milp"}))
             ->capture_default_str();
     deprecated_alias(*allocate, "--solver", allocator, args->allocator)->check(CLI::IsMember({"search", "milp"}));
@@ -179,7 +160,6 @@ void register_allocate(CLI::App& app) {
         "forced first tasks); heuristic (search only: too many tasks for the exact search, which was not\n"
         "tried: the plan of its greedy insertion and local search, valid but not proven optimal).");
     allocate->callback([args] { run_allocate(*args); });
-
 }
 
 void register_layout_check(CLI::App& app) {
@@ -187,8 +167,7 @@ void register_layout_check(CLI::App& app) {
     // check` is its deprecated spelling (hidden from --help).
     auto files = std::make_shared<std::vector<std::string>>();
     CLI::App* layouts = app.get_subcommand("layouts");
-    CLI::App* check =
-        layouts->add_subcommand("check", "Validate layout files (docs/model.md §1): one line per file");
+    CLI::App* check = layouts->add_subcommand("check", "Validate layout files (docs/model.md §1): one line per file");
     check->add_option("LAYOUT", *files, "Layout files")->required();
     check->callback([files] { run_layout_check(*files); });
 

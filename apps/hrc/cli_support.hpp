@@ -45,7 +45,8 @@ inline const CLI::Validator seed_value(
     [](std::string& text) -> std::string {
         std::uint64_t v = 0;
         const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || ptr != text.data() + text.size())
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
+            ptr != text.data() + text.size())
             return text + " is not a seed (a whole number from 0 to 2^53 - 1 = " + std::to_string(max_seed) + ")";
         if (ec == std::errc::result_out_of_range || v > max_seed)
             return text + " is above the largest seed, 2^53 - 1 = " + std::to_string(max_seed);
@@ -59,7 +60,8 @@ inline const CLI::Validator integer_value(
         long long v = 0;
         const char* first = text.data() + (text.starts_with('+') ? 1 : 0);
         const auto [ptr, ec] = std::from_chars(first, text.data() + text.size(), v);
-        if (text.empty() || ptr != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
+        if (text.empty() || ptr != text.data() + text.size() ||
+            (ec != std::errc() && ec != std::errc::result_out_of_range))
             return text + " is not a whole number";
         return "";
     },
@@ -95,6 +97,29 @@ inline void refuse_overwrite(const std::filesystem::path& path, bool force, std:
 /// <dir of the binary>/../share/hrc/layouts/paper. Throws InputError naming
 /// where it looked when neither is there.
 std::filesystem::path default_stimuli(std::string_view command);
+
+/// "X,Y" -> a finite point (each coordinate as std::from_chars reads it, with
+/// an optional leading "+"); throws UsageError naming the option and the value.
+inline Vec2 parse_point(const std::string& text, const std::string& option) {
+    const auto bad = [&](const std::string& why) {
+        return UsageError(option + ": " + quoted_excerpt(text) + " is not a point X,Y (" + why + ")");
+    };
+    const auto comma = text.find(',');
+    if (comma == std::string::npos) throw bad("no comma");
+    double xy[2] = {0, 0};
+    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int i = 0; i < 2; ++i) {
+        const std::string& part = parts[i];
+        const char* first = part.data();
+        const char* end = part.data() + part.size();
+        if (part.size() > 1 && part[0] == '+' && part[1] != '-' && part[1] != '+') ++first;
+        const auto [ptr, ec] = std::from_chars(first, end, xy[i]);
+        if (ec == std::errc::result_out_of_range && ptr == end) throw bad(quoted_excerpt(part) + " is out of range");
+        if (part.empty() || ec != std::errc() || ptr != end) throw bad(quoted_excerpt(part) + " is not a number");
+        if (!std::isfinite(xy[i])) throw bad(quoted_excerpt(part) + " is not finite");
+    }
+    return {xy[0], xy[1]};
+}
 
 /// Was the option given on the command line?
 inline bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }

@@ -40,27 +40,6 @@ struct TrajectoryOptions {
     MotionParams motion;
 };
 
-/// "X,Y" -> a finite point; throws UsageError naming the option and the value.
-Vec2 parse_point(const std::string& text, const std::string& option) {
-    const auto bad = [&](const std::string& why) {
-        return UsageError(option + ": " + quoted_excerpt(text) + " is not a point X,Y (" + why + ")");
-    };
-    const auto comma = text.find(',');
-    if (comma == std::string::npos) throw bad("no comma");
-    double v[2] = {0, 0};
-    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
-    for (int i = 0; i < 2; ++i) {
-        const std::string& part = parts[i];
-        const char* first = part.data();
-        if (!part.empty() && part[0] == '+') ++first;
-        const auto res = std::from_chars(first, part.data() + part.size(), v[i]);
-        if (part.empty() || res.ec != std::errc() || res.ptr != part.data() + part.size())
-            throw bad(quoted_excerpt(part) + " is not a number");
-        if (!std::isfinite(v[i])) throw bad(quoted_excerpt(part) + " is not finite");
-    }
-    return Vec2(v[0], v[1]);
-}
-
 void run_infer(const InferOptions& o) {
     as_usage([&] { validate(o.params); });  // bad options before any file is read
     const Layout layout = load_layout(o.layout);
@@ -92,9 +71,11 @@ void run_trajectory(const TrajectoryOptions& o) {
 
 void register_inference(CLI::App& app) {
     auto infer_opts = std::make_shared<InferOptions>();
-    auto* infer = app.add_subcommand("infer", "Bayesian goal inference along an observed trajectory (docs/model.md §4)");
+    auto* infer =
+        app.add_subcommand("infer", "Bayesian goal inference along an observed trajectory (docs/model.md §4)");
     infer->add_option("LAYOUT", infer_opts->layout, "layout JSON file; every task is a candidate goal")->required();
-    infer->add_option("--trajectory", infer_opts->trajectory, "CSV with columns t,x,y, one observation a row; - = stdin")
+    infer
+        ->add_option("--trajectory", infer_opts->trajectory, "CSV with columns t,x,y, one observation a row; - = stdin")
         ->required();
     infer->add_option("--beta", infer_opts->params.beta, "rationality beta >= 0")->capture_default_str();
     infer->add_option("--gamma", infer_opts->params.gamma, "discount per unit of distance, in (0,1)")
@@ -115,11 +96,11 @@ void register_inference(CLI::App& app) {
         ->check(CLI::IsMember({"left", "right", "none"}))
         ->capture_default_str();
     traj->add_option("--dt", traj_opts->dt, "sampling interval [s], > 0")->capture_default_str();
-    CLI::Option* a =
-        traj->add_option("--bezier-a", traj_opts->motion.a, "control point along the way, in [0,1]")->capture_default_str();
-    CLI::Option* b = traj->add_option("--bezier-b", traj_opts->motion.b,
-                                      "control point offset to the side, >= 0 (0: straight)")
+    CLI::Option* a = traj->add_option("--bezier-a", traj_opts->motion.a, "control point along the way, in [0,1]")
                          ->capture_default_str();
+    CLI::Option* b =
+        traj->add_option("--bezier-b", traj_opts->motion.b, "control point offset to the side, >= 0 (0: straight)")
+            ->capture_default_str();
     deprecated_alias(*traj, "--a", a, traj_opts->motion.a);
     deprecated_alias(*traj, "--b", b, traj_opts->motion.b);
     traj->callback([traj_opts] { run_trajectory(*traj_opts); });

@@ -73,6 +73,8 @@ printf '{"human":[0,0],"robot":[10,0],"speed":2,"tasks":[{"id":"a","type":"joint
 expect_plan 3.5 3.5 allocate "$tmp/fast.json"
 # Positions override the layout's starts: human at 9, robot at 0.
 expect_plan 1 1 allocate "$tmp/four.json" --human-pos 9,0 --robot-pos 0,0 --done a,b,d
+# A coordinate may carry a leading "+", as in `hrc trajectory --from` (one parser).
+expect_plan 1 1 allocate "$tmp/four.json" --human-pos +9,0 --robot-pos 0,+0 --done a,b,d
 # Done tasks leave the problem: grid.json without s1, s2, human on s3 (0 s);
 # j2 at 4 (the robot's 4 s from (9,2)), j1 at 10, j3 at 14.
 expect_plan 14 28 allocate $examples/grid.json --done s1,s2 --human-pos 5,5
@@ -197,6 +199,9 @@ expect 2 '--human-pos: "1,2,3" is not a point' allocate $g --human-pos 1,2,3
 expect 2 '--robot-pos: "nan,1" is not a point' allocate $g --robot-pos nan,1
 expect 2 '--robot-pos: "1e999,1" is not a point' allocate $g --robot-pos 1e999,1
 expect 2 '--robot-pos: ",1" is not a point' allocate $g --robot-pos ,1
+expect 2 '--robot-pos: "\+-1,1" is not a point X,Y \("\+-1" is not a number\)' allocate $g --robot-pos +-1,1
+expect 2 '--robot-pos: "\+,1" is not a point' allocate $g --robot-pos +,1
+expect 2 '--human-pos: "1e999,1" is not a point X,Y \("1e999" is out of range\)' allocate $g --human-pos 1e999,1
 for t in -1 0 nan inf 1e300; do
     expect 2 "--allocator-time-limit: .* must be" allocate $g --allocator-time-limit "$t"
 done

@@ -204,6 +204,8 @@ expect 2 '--from: "1" is not a point' trajectory $g --to s1 --from 1
 expect 2 '--from: "1,x" is not a point' trajectory $g --to s1 --from 1,x
 expect 2 '--from: "1,2,3" is not a point' trajectory $g --to s1 --from 1,2,3
 expect 2 '--from: "nan,1" is not a point' trajectory $g --to s1 --from nan,1
+expect 2 '--from: "1e999,1" is not a point X,Y \("1e999" is out of range\)' trajectory $g --to s1 --from 1e999,1
+expect 2 '--from: "\+-1,1" is not a point' trajectory $g --to s1 --from +-1,1
 expect 1 "$tmp/nolayout.json" trajectory "$tmp/nolayout.json" --to s1
 
 # Usage errors: exit 2.
