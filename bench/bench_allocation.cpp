@@ -92,7 +92,7 @@ void register_solver(const std::string& name, const std::vector<int>& sizes, int
     }
 }
 
-[[maybe_unused]] const bool registered = [] {
+[[maybe_unused]] const bool allocation_registered = [] {
     register_solver("search", {4, 5, 6, 8, 10, 12, 15}, 0, 0, [] { return hrc::make_search_allocator(); });
 #if HRC_HAS_GLPK
     // GLPK takes up to seconds per solve at 10 tasks: 16 solves per repetition

@@ -38,8 +38,8 @@ const Log& log_of_decisions() {
             const int n = 2 + static_cast<int>(u() * 7);
             if (i < 100) {
                 for (int k = 0; k < 8; ++k)
-                    layout.tasks.push_back({std::to_string(k), k % 3 == 2 ? hrc::TaskKind::joint
-                                                                                 : hrc::TaskKind::single,
+                    layout.tasks.push_back({std::to_string(k),
+                                            k % 3 == 2 ? hrc::TaskKind::joint : hrc::TaskKind::single,
                                             hrc::Vec2(10 * u(), 10 * u())});
                 l.layouts.push_back(layout);
             }
@@ -98,7 +98,7 @@ void bm_read(benchmark::State& state) {
     state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(text.size()));
 }
 
-const auto registered = [] {
+const auto fit_registered = [] {
     benchmark::RegisterBenchmark("fit/blind/10000", bm_fit, hrc::ChoiceModel::blind);
     benchmark::RegisterBenchmark("fit/sees-robot/10000", bm_fit, hrc::ChoiceModel::sees_robot);
     benchmark::RegisterBenchmark("choices/read/10000", bm_read);

@@ -40,7 +40,7 @@ void bm_update(benchmark::State& state, int n) {
     state.counters["headings"] = 32;
 }
 
-const auto registered = [] {
+const auto inference_registered = [] {
     for (int n : {3, 6, 12}) benchmark::RegisterBenchmark(("infer/update/" + std::to_string(n)).c_str(), bm_update, n);
     return 0;
 }();

@@ -22,7 +22,8 @@
 namespace {
 
 const hrc::Layout& bench_layout() {
-    static const hrc::Layout layout = hrc::load_layout(std::string(HRC_SOURCE_DIR) + "/data/layouts/examples/scatter6.json");
+    static const hrc::Layout layout =
+        hrc::load_layout(std::string(HRC_SOURCE_DIR) + "/data/layouts/examples/scatter6.json");
     return layout;
 }
 
@@ -60,7 +61,8 @@ void experiment(benchmark::State& state, hrc::HumanKind human) {
         double sum = 0;
         hrc::RunCallbacks callbacks;
         callbacks.on_row = [&](std::size_t, const hrc::TrialRow& row) { sum += row.result.completion_time; };
-        hrc::run_trials(settings, layouts, trials, 1, [] { return hrc::make_search_allocator(); }, callbacks);
+        hrc::run_trials(
+            settings, layouts, trials, 1, [] { return hrc::make_search_allocator(); }, callbacks);
         benchmark::DoNotOptimize(sum);
     }
     state.counters["trials"] = static_cast<double>(trials.size());
@@ -74,8 +76,9 @@ void register_all() {
             ->UseRealTime();  // the trials run on a worker thread
     for (hrc::RobotKind kind : hrc::all_robot_kinds) {
         const std::string name = "trial/" + std::string(hrc::to_string(kind));
-        benchmark::RegisterBenchmark((name + "/search").c_str(), [kind](benchmark::State& s) { trial(s, kind, false); })
-            ->Unit(benchmark::kMicrosecond);
+        benchmark::RegisterBenchmark((name + "/search").c_str(), [kind](benchmark::State& s) {
+            trial(s, kind, false);
+        })->Unit(benchmark::kMicrosecond);
         benchmark::RegisterBenchmark((name + "/search/blind").c_str(), [kind](benchmark::State& s) {
             trial(s, kind, false, hrc::HumanKind::boltzmann);
         })->Unit(benchmark::kMicrosecond);
@@ -87,6 +90,6 @@ void register_all() {
     }
 }
 
-const int registered = (register_all(), 0);
+const int simulation_registered = (register_all(), 0);
 
 }  // namespace

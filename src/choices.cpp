@@ -40,14 +40,14 @@ std::string csv_field(std::string_view s) {
 // RFC 4180 records. Kept local on purpose: the reader is small, and its error
 // messages must name the line and the column of the culprit.
 
-struct Field {
+struct RawField {
     std::string text;
     long line = 0;  // where the field starts
 };
 
-struct Record {
+struct RawRecord {
     long line = 0;
-    std::vector<Field> fields;
+    std::vector<RawField> fields;
 };
 
 class CsvReader {
@@ -57,12 +57,12 @@ public:
     }
 
     /// The next record; false at the end of the text.
-    bool next(Record& record) {
+    bool next(RawRecord& record) {
         record.fields.clear();
         if (pos_ >= text_.size()) return false;
         record.line = line_;
         for (;;) {
-            Field field;
+            RawField field;
             field.line = line_;
             const bool more = read_field(field, record.fields.size() + 1);
             record.fields.push_back(std::move(field));
@@ -78,7 +78,7 @@ public:
 
 private:
     /// Reads one field into `field`; true when another field of the same record follows.
-    bool read_field(Field& field, std::size_t column) {
+    bool read_field(RawField& field, std::size_t column) {
         if (pos_ < text_.size() && text_[pos_] == '"') {
             const long opened = line_;
             ++pos_;
@@ -154,7 +154,7 @@ private:
 
 class RowParser {
 public:
-    RowParser(const CsvReader& reader, const Record& record) : reader_(reader), record_(record) {}
+    RowParser(const CsvReader& reader, const RawRecord& record) : reader_(reader), record_(record) {}
 
     [[noreturn]] void fail(std::size_t column, const std::string& what) const {
         reader_.fail(record_.fields[column].line, column + 1, what, choices_columns[column]);
@@ -166,7 +166,8 @@ public:
         long long v = 0;
         const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
         if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size() || v < lo || v > hi)
-            fail(column, double_quoted(s) + " is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+            fail(column,
+                 double_quoted(s) + " is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
         return v;
     }
 
@@ -200,7 +201,7 @@ public:
 
 private:
     const CsvReader& reader_;
-    const Record& record_;
+    const RawRecord& record_;
 };
 
 enum Column : std::size_t {
@@ -219,11 +220,12 @@ enum Column : std::size_t {
     c_chosen
 };
 
-ChoiceRecord parse_row(const CsvReader& reader, const Record& record) {
+ChoiceRecord parse_row(const CsvReader& reader, const RawRecord& record) {
     const RowParser p(reader, record);
     ChoiceRecord r;
     r.line = record.line;
-    r.participant = static_cast<int>(p.integer(c_participant, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+    r.participant =
+        static_cast<int>(p.integer(c_participant, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
     r.condition = p.text(c_condition);
     r.robot = p.non_empty(c_robot);
     r.layout = p.non_empty(c_layout);
@@ -244,7 +246,8 @@ ChoiceRecord parse_row(const CsvReader& reader, const Record& record) {
         start = semi + 1;
     }
     for (const auto& id : r.remaining)
-        if (!seen.insert(id).second) p.fail(c_remaining, double_quoted(remaining) + " lists task " + double_quoted(id) + " twice");
+        if (!seen.insert(id).second)
+            p.fail(c_remaining, double_quoted(remaining) + " lists task " + double_quoted(id) + " twice");
 
     r.robot_target = p.text(c_robot_target);
     const std::string& visible = p.text(c_visible);
@@ -268,8 +271,8 @@ void write_choices_header(std::ostream& out) {
 
 void write_choice_row(std::ostream& out, const ChoiceRecord& r) {
     const auto bad = [&](const std::string& what) {
-        return InputError("choices row (participant " + std::to_string(r.participant) + ", layout " + double_quoted(r.layout) +
-                          ", decision " + std::to_string(r.decision) + "): " + what);
+        return InputError("choices row (participant " + std::to_string(r.participant) + ", layout " +
+                          double_quoted(r.layout) + ", decision " + std::to_string(r.decision) + "): " + what);
     };
     if (!std::isfinite(r.t) || !std::isfinite(r.human.x()) || !std::isfinite(r.human.y()))
         throw bad("t and the human's position must be finite");
@@ -291,14 +294,14 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
     std::string text(std::istreambuf_iterator<char>(in), {});
     if (in.bad()) throw InputError(source_name + ": read error");
     CsvReader reader(std::move(text), source_name);
-    Record record;
+    RawRecord record;
     std::string expected;
     for (std::size_t c = 0; c < n_columns; ++c) {
         if (c) expected += ',';
         expected += choices_columns[c];
     }
 
-    const auto blank = [](const Record& r) { return r.fields.size() == 1 && r.fields[0].text.empty(); };
+    const auto blank = [](const RawRecord& r) { return r.fields.size() == 1 && r.fields[0].text.empty(); };
     bool have_header = false;
     std::vector<ChoiceRecord> out;
     while (reader.next(record)) {
@@ -308,7 +311,8 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
                 const std::string got = c < record.fields.size() ? record.fields[c].text : std::string();
                 if (c >= n_columns || got != choices_columns[c])
                     reader.fail(record.line, c + 1,
-                                "the header has " + (c < record.fields.size() ? double_quoted(got) : std::string("nothing")) +
+                                "the header has " +
+                                    (c < record.fields.size() ? double_quoted(got) : std::string("nothing")) +
                                     " where " +
                                     (c < n_columns ? double_quoted(choices_columns[c]) : std::string("the line ends")) +
                                     " belongs; expected exactly " + expected);

@@ -19,9 +19,9 @@ namespace {
 using ojson = nlohmann::ordered_json;
 
 // Reads one record's fields; every failure names the trace and the line.
-class Record {
+class TraceRecord {
 public:
-    Record(const ojson& j, std::string_view source, int line, const Layout* layout)
+    TraceRecord(const ojson& j, std::string_view source, int line, const Layout* layout)
         : j_(j), source_(source), line_(line), layout_(layout) {}
 
     [[noreturn]] void fail(const std::string& what) const {
@@ -89,7 +89,7 @@ private:
     const Layout* layout_;
 };
 
-TraceEventKind parse_event_kind(const Record& r, const std::string& text) {
+TraceEventKind parse_event_kind(const TraceRecord& r, const std::string& text) {
     for (TraceEventKind k : {TraceEventKind::human_target, TraceEventKind::robot_target, TraceEventKind::complete,
                              TraceEventKind::wait, TraceEventKind::vanished, TraceEventKind::deadlock})
         if (to_string(k) == text) return k;
@@ -97,7 +97,7 @@ TraceEventKind parse_event_kind(const Record& r, const std::string& text) {
 }
 
 void read_header(const ojson& j, std::string_view source, Trace& trace) {
-    const Record r(j, source, 1, nullptr);
+    const TraceRecord r(j, source, 1, nullptr);
     const auto type = j.find("type");
     if (type == j.end() || !type->is_string() || type->get<std::string>() != "header")
         r.fail("the first record is " + r.type() +
@@ -116,7 +116,7 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
     trace.layout = parse_layout(layout.dump(), std::string(source) + ":1: the header's layout");
     const ojson& settings = r.at("settings");
     if (!settings.is_object()) r.fail("\"settings\" is not an object");
-    const Record s(settings, source, 1, nullptr);
+    const TraceRecord s(settings, source, 1, nullptr);
     try {
         trace.robot = parse_robot_kind(s.string("robot"));
     } catch (const ParameterError& e) {
@@ -131,7 +131,6 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
 }
 
 }  // namespace
-
 
 std::string trial_settings_json(const TrialSettings& s) {
     ojson j;
@@ -217,13 +216,13 @@ Trace read_trace(std::istream& in, std::string_view source) {
             read_header(j, source, trace);
             continue;
         }
-        const Record r(j, source, line, &trace.layout);
+        const TraceRecord r(j, source, line, &trace.layout);
         const std::string type = r.string("type");
         if (type == "header") r.fail("a second header record");
         if (type == "result") {
             const ojson& result = r.at("result");
             if (!result.is_object()) r.fail("\"result\" is not an object");
-            const Record res(result, source, line, nullptr);
+            const TraceRecord res(result, source, line, nullptr);
             trace.completion_time = res.number("completion_time");
             // The object as it was written (simulate's stdout), not re-serialised.
             const std::string prefix = R"({"type":"result","result":)";

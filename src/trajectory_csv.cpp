@@ -19,7 +19,7 @@
 namespace hrc {
 namespace {
 
-[[noreturn]] void fail(std::string_view source, long line, const std::string& what) {
+[[noreturn]] void reject(std::string_view source, long line, const std::string& what) {
     throw InputError(std::string(source) + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
 }
 
@@ -56,13 +56,13 @@ Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) 
                 for (std::size_t f = 0; f < fields.size(); ++f) {
                     if (fields[f] != names[c]) continue;
                     if (found != fields.size())
-                        fail(source, line, "header has column " + double_quoted(names[c]) + " twice");
+                        reject(source, line, "header has column " + double_quoted(names[c]) + " twice");
                     found = f;
                 }
                 if (found == fields.size())
-                    fail(source, line,
-                         "header " + quoted_excerpt(trim(record.raw)) + " has no column " + double_quoted(names[c]) +
-                             " (expected t,x,y)");
+                    reject(source, line,
+                           "header " + quoted_excerpt(trim(record.raw)) + " has no column " + double_quoted(names[c]) +
+                               " (expected t,x,y)");
                 column[c] = found;
             }
             n_fields = fields.size();
@@ -70,9 +70,9 @@ Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) 
             return;
         }
         if (fields.size() != n_fields)
-            fail(source, line,
-                 "expected " + std::to_string(n_fields) + " fields as in the header, got " +
-                     std::to_string(fields.size()));
+            reject(source, line,
+                   "expected " + std::to_string(n_fields) + " fields as in the header, got " +
+                       std::to_string(fields.size()));
         std::array<double, 3> v{};
         for (std::size_t c = 0; c < names.size(); ++c) {
             std::string_view f = fields[column[c]];
@@ -82,24 +82,27 @@ Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) 
             if (res.ec == std::errc::result_out_of_range && res.ptr == f.data() + f.size())
                 v[c] = std::strtod(std::string(f).c_str(), nullptr);  // overflow: inf; underflow: 0 or subnormal
             else if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
-                fail(source, line, "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not a number");
+                reject(source, line,
+                       "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not a number");
             if (!std::isfinite(v[c]))
-                fail(source, line, "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not finite");
+                reject(source, line,
+                       "column " + std::string(names[c]) + ": " + quoted_excerpt(shown) + " is not finite");
         }
         if (!out.empty() && v[0] < out.back().t)
-            fail(source, line,
-                 "t = " + format_number(v[0]) + " is less than the previous row's t = " + format_number(out.back().t));
+            reject(
+                source, line,
+                "t = " + format_number(v[0]) + " is less than the previous row's t = " + format_number(out.back().t));
         out.push_back({v[0], Vec2(v[1], v[2])});
     });
-    if (!have_header) fail(source, 0, "empty: expected a header t,x,y and at least one row");
-    if (out.empty()) fail(source, 0, "no data rows after the header (expected at least one t,x,y row)");
+    if (!have_header) reject(source, 0, "empty: expected a header t,x,y and at least one row");
+    if (out.empty()) reject(source, 0, "no data rows after the header (expected at least one t,x,y row)");
     return out;
 }
 
 Trajectory parse_trajectory_csv(std::istream& in, std::string_view source) {
     std::ostringstream text;
     text << in.rdbuf();
-    if (in.bad()) fail(source, 0, "read error");
+    if (in.bad()) reject(source, 0, "read error");
     return parse_trajectory_csv(text.str(), source);
 }
 
@@ -113,8 +116,7 @@ void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory) {
         out << format_number(p.t) << ',' << format_number(p.pos.x()) << ',' << format_number(p.pos.y()) << '\n';
 }
 
-void write_belief_csv(std::ostream& out, const Layout& layout, const Trajectory& trajectory,
-                      const BeliefTrace& trace) {
+void write_belief_csv(std::ostream& out, const Layout& layout, const Trajectory& trajectory, const BeliefTrace& trace) {
     if (trace.goals != static_cast<int>(layout.tasks.size()) || trace.steps() != trajectory.size())
         throw ParameterError("write_belief_csv: the trace has " + std::to_string(trace.goals) + " goals and " +
                              std::to_string(trace.steps()) + " steps, the layout " +

@@ -21,14 +21,14 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
+using test::inf;
 
 /// Human at (0,0); a (1,0) and b (0,2) one-agent, j (3,4) joint.
 Layout tiny_layout() {
     Layout l;
     l.name = "tiny";
-    l.tasks = {{"a", TaskKind::single, Vec2(1, 0)}, {"b", TaskKind::single, Vec2(0, 2)},
-               {"j", TaskKind::joint, Vec2(3, 4)}};
+    l.tasks = {
+        {"a", TaskKind::single, Vec2(1, 0)}, {"b", TaskKind::single, Vec2(0, 2)}, {"j", TaskKind::joint, Vec2(3, 4)}};
     return l;
 }
 
@@ -85,11 +85,9 @@ TEST_CASE("fit: the tiny log's likelihoods by hand", "[fit]") {
     //       D0 = -1.05 - log(e^-1.05 + e^-4.2 + e^-5.25)                = -0.056236375709396214
     //       D3 = -3.15 - log(e^-3.15 + e^-2.1)                          = -1.3500584796176434
     //       sum                                                         = -3.845443183037915
-    CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {1.05, 2}) ==
-          Approx(-3.845443183037915).epsilon(1e-13));
+    CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {1.05, 2}) == Approx(-3.845443183037915).epsilon(1e-13));
     // lambda = 0 is the blind model; the blind model ignores lambda.
-    CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {1.05, 0}) ==
-          Approx(-3.050312389301132).epsilon(1e-13));
+    CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {1.05, 0}) == Approx(-3.050312389301132).epsilon(1e-13));
     CHECK(choice_log_likelihood(data, ChoiceModel::blind, {1.05, 7}) == Approx(-3.050312389301132).epsilon(1e-13));
     // lambda = inf: D3 chose the visible target with b left: probability 0.
     CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {1.05, inf}) == -inf);
@@ -212,8 +210,8 @@ TEST_CASE("fit: boundaries are decided exactly", "[fit]") {
         REQUIRE(r.beta.se);
         // The limit: group B's decisions have probability 1 there.
         CHECK(r.log_likelihood == Approx(3 * std::log(0.75) + std::log(0.25)).epsilon(1e-12));
-        CHECK(r.log_likelihood > choice_log_likelihood(two_groups(4, 1, 4, 0), ChoiceModel::sees_robot,
-                                                       {r.beta.value, 30}));
+        CHECK(r.log_likelihood >
+              choice_log_likelihood(two_groups(4, 1, 4, 0), ChoiceModel::sees_robot, {r.beta.value, 30}));
     }
     SECTION("lambda = 0: the visible target is chosen at least as often as without a penalty") {
         const ChoiceData data = two_groups(4, 1, 4, 3);
@@ -410,7 +408,8 @@ TEST_CASE("fit: standard errors match the spread of estimates over replications"
     const int reps = 100;
     std::vector<double> betas, lambdas, beta_se, lambda_se;
     for (int i = 0; i < reps; ++i) {
-        const ChoiceData data = simulated_data(test::property_seed * 1000 + static_cast<std::uint64_t>(i), 40, {1.05, 2});
+        const ChoiceData data =
+            simulated_data(test::property_seed * 1000 + static_cast<std::uint64_t>(i), 40, {1.05, 2});
         const FitResult r = fit_choice_model(data, ChoiceModel::sees_robot);
         REQUIRE(r.lambda.bound == Bound::interior);
         betas.push_back(r.beta.value);

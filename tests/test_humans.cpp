@@ -16,7 +16,7 @@ using namespace hrc;
 
 namespace {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
+using test::inf;
 
 /// Every decision of `trials` random trials, with the layout each was made on.
 struct Logged {
@@ -145,8 +145,8 @@ TEST_CASE("humans: choices follow the Boltzmann probabilities with and without a
         human.beta_choice = 0.8;
         const Logged log = log_decisions(human, RobotKind::reactive, 400, 23);
         const Calibration c = calibrate(log, human.beta_choice, penalty);
-        INFO("penalty " << penalty << ": visible " << c.observed_visible << " vs " << c.expected_visible
-                        << ", nearest " << c.observed_nearest << " vs " << c.expected_nearest);
+        INFO("penalty " << penalty << ": visible " << c.observed_visible << " vs " << c.expected_visible << ", nearest "
+                        << c.observed_nearest << " vs " << c.expected_nearest);
         REQUIRE(c.informative > 100);
         CHECK(std::abs(c.observed_visible - c.expected_visible) < 4 * std::sqrt(c.var_visible));
         CHECK(std::abs(c.observed_nearest - c.expected_nearest) < 4 * std::sqrt(c.var_nearest));
@@ -182,7 +182,8 @@ TEST_CASE("humans: a target the robot takes at this instant cannot be seen yet",
     l.name = "hand";
     l.human = Vec2(0, 0);
     l.robot = Vec2(6, 0);
-    l.tasks = {{"t0", TaskKind::single, Vec2(1, 0)}, {"t1", TaskKind::single, Vec2(4, 0)},
+    l.tasks = {{"t0", TaskKind::single, Vec2(1, 0)},
+               {"t1", TaskKind::single, Vec2(4, 0)},
                {"t2", TaskKind::single, Vec2(1, 4)}};
     auto allocator = make_search_allocator();
     TrialOptions options;
@@ -295,7 +296,8 @@ TEST_CASE("humans: common random numbers give every robot the same person", "[hu
     std::vector<TrialRow> rows(trials.size());
     RunCallbacks cb;
     cb.on_row = [&](std::size_t i, const TrialRow& row) { rows[i] = row; };
-    run_trials(s, layouts, trials, 1, [] { return make_search_allocator(); }, cb);
+    run_trials(
+        s, layouts, trials, 1, [] { return make_search_allocator(); }, cb);
     // Trials come participant, layout, then the four robots: the same seed and
     // the same first choice (made at t = 0, before anything differs).
     for (std::size_t i = 0; i < rows.size(); i += 4)

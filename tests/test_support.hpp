@@ -25,6 +25,8 @@ namespace hrc::test {
 extern int property_cases;
 extern std::uint64_t property_seed;
 
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+
 inline std::string source_path(const std::string& rel) { return std::string(HRC_SOURCE_DIR) + "/" + rel; }
 
 /// A random problem: n tasks uniform in [0,10]^2, each joint with probability
