@@ -250,16 +250,7 @@ TEST_CASE("search agrees with brute force on random instances", "[allocation][se
             }
         }
         INFO("case " << c << " n=" << n << " kind=" << k);
-        const auto expected = test::brute_force(p);
-        const Plan plan = solver->solve(p);
-        if (!expected.feasible) {
-            CHECK(plan.status == SolveStatus::infeasible);
-            continue;
-        }
-        REQUIRE(plan.status == SolveStatus::optimal);
-        CHECK(plan.makespan == Approx(expected.makespan).margin(1e-6));
-        CHECK(plan.total == Approx(expected.total).margin(1e-6));
-        check_plan_valid(p, plan);
+        test::check_against_brute_force(p, solver->solve(p));
     }
 }
 

@@ -196,16 +196,7 @@ TEST_CASE("milp with a greedy incumbent agrees with brute force", "[milp][proper
         const AllocationProblem p = random_case(rng, n, k);
         if (c % 4 != 0 && n >= 5) continue;
         INFO("case " << c << " n=" << n << " kind=" << k);
-        const auto expected = test::brute_force(p);
-        const Plan plan = milp->solve(p);
-        if (!expected.feasible) {
-            CHECK(plan.status == SolveStatus::infeasible);
-            continue;
-        }
-        REQUIRE(plan.status == SolveStatus::optimal);
-        CHECK(plan.makespan == Approx(expected.makespan).margin(1e-6));
-        CHECK(plan.total == Approx(expected.total).margin(1e-6));
-        check_plan_valid(p, plan);
+        test::check_against_brute_force(p, milp->solve(p));
     }
 }
 

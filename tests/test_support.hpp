@@ -112,6 +112,20 @@ inline BruteForceResult brute_force(const AllocationProblem& problem) {
     return best;
 }
 
+/// A solver's plan against the brute force: infeasible exactly when no plan
+/// exists, else optimal, valid, and with the brute force's makespan and total.
+inline void check_against_brute_force(const AllocationProblem& problem, const Plan& plan) {
+    const BruteForceResult expected = brute_force(problem);
+    if (!expected.feasible) {
+        CHECK(plan.status == SolveStatus::infeasible);
+        return;
+    }
+    REQUIRE(plan.status == SolveStatus::optimal);
+    CHECK(plan.makespan == Approx(expected.makespan).margin(1e-6));
+    CHECK(plan.total == Approx(expected.total).margin(1e-6));
+    check_plan_valid(problem, plan);
+}
+
 /// random_problem as a layout, named "random", tasks "t0", "t1", ...
 inline Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
     const AllocationProblem p = random_problem(rng, n, p_joint);
