@@ -28,8 +28,8 @@ struct ExactSearchSize {
     double bytes = 0;  // its tables and, at most, its labels [bytes]
     double steps = 0;  // inner-loop steps of its first phase (about 1.3 ns each)
 };
-/// For a valid problem.
-ExactSearchSize exact_search_size(const AllocationProblem& problem);
+/// For a valid problem and its forced first tasks (forced_firsts).
+ExactSearchSize exact_search_size(const AllocationProblem& problem, const Firsts& first);
 
 /// The exact dynamic program. Keeps its tables between solves (one instance
 /// per thread).
@@ -42,12 +42,13 @@ public:
         double makespan = 0;  // [s]
         double total = 0;     // [s]
     };
-    /// `problem` must be valid, have a task, and forced first tasks some plan
-    /// satisfies. Throws SearchTimeUp when `deadline` passes, LogicError on an
+    /// `problem` must be valid, have a task, and forced first tasks (`first`,
+    /// from forced_firsts) that some plan satisfies. Throws SearchTimeUp when `deadline` passes, LogicError on an
     /// internal inconsistency. The result is this object's and valid until the
     /// next solve: its sequences keep their capacity, as the tables do, so
     /// that a small solve allocates nothing of its own.
-    const Result& solve(const AllocationProblem& problem, std::chrono::steady_clock::time_point deadline);
+    const Result& solve(const AllocationProblem& problem, const Firsts& first,
+                        std::chrono::steady_clock::time_point deadline);
 
 private:
     // An agent's path through single tasks, relative to its segment's start:

@@ -296,7 +296,6 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
     }
     if (in.done.size() != known_length || !appended) last_done_ = in.done;
 
-
     const HumanActivity activity_before = activity_;
     const TaskIndex waits_on_before = human_waits_on_;
     input_time_ = in.time;

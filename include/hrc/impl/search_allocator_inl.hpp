@@ -63,7 +63,7 @@ HRC_INLINE Plan SearchAllocator::solve(const AllocationProblem& problem) {
     if (firsts_conflict(problem, first)) return finish(SolveStatus::infeasible);
     if (problem.tasks.empty()) return finish(SolveStatus::optimal);
 
-    const ExactSearchSize size = exact_search_size(problem);
+    const ExactSearchSize size = exact_search_size(problem, first);
     const bool too_big = size.singles > max_exact_singles || size.joints > max_exact_joints ||
                          size.bytes > max_exact_bytes || size.steps > max_exact_steps;
     bool have_heuristic = false;
@@ -75,7 +75,7 @@ HRC_INLINE Plan SearchAllocator::solve(const AllocationProblem& problem) {
     if (too_big) return finish(SolveStatus::heuristic);
     try {
         const double heuristic_makespan = plan.makespan, heuristic_total = plan.total;
-        const ExactSearch::Result& exact = exact_.solve(problem, deadline);
+        const ExactSearch::Result& exact = exact_.solve(problem, first, deadline);
         plan = valid_plan(problem, first, exact.sequence, who);
         // The re-simulated plan must have the cost the search found.
         if (std::abs(plan.makespan - exact.makespan) > exact_cost_rounding ||

@@ -71,8 +71,7 @@ struct Longer {
 };
 
 // Free singles and joints of a problem (forced single tasks are path starts).
-HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem) {
-    const Firsts first = forced_firsts(problem);
+HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem, const Firsts& first) {
     std::array<int, 2> n{0, 0};
     for (int i = 0; i < problem.size(); ++i) {
         const ProblemIndex t{i};
@@ -84,8 +83,8 @@ HRC_INLINE std::array<int, 2> count_free_tasks(const AllocationProblem& problem)
     return n;
 }
 
-HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
-    const auto [s, j] = count_free_tasks(problem);
+HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem, const Firsts& first) {
+    const auto [s, j] = count_free_tasks(problem, first);
     ExactSearchSize size;
     size.singles = s;
     size.joints = j;
@@ -109,12 +108,11 @@ HRC_INLINE ExactSearchSize exact_search_size(const AllocationProblem& problem) {
     return size;
 }
 
-HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem& problem,
+HRC_INLINE const ExactSearch::Result& ExactSearch::solve(const AllocationProblem& problem, const Firsts& first,
                                                          std::chrono::steady_clock::time_point deadline) {
     problem_ = &problem;
     deadline_ = deadline;
     work_ = 0;
-    const Firsts first = forced_firsts(problem);
     single_.clear();
     joint_.clear();
     for (int i = 0; i < problem.size(); ++i) {
