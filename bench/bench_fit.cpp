@@ -6,7 +6,7 @@
 // remaining tasks uniform in [0,10]^2, the robot's target visible in 70% of
 // them, from a fixed seed. docs/performance.md has the figures.
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/fit.hpp"
 #include "hrc/random.hpp"
 

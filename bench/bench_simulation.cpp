@@ -8,7 +8,7 @@
 
 #include "hrc/experiment.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/simulation.hpp"
 #if HRC_HAS_GLPK
 #include "hrc/milp_allocator.hpp"

@@ -6,7 +6,7 @@
 // sits beside the paper's robots'. Usage: own_policy LAYOUT_DIR
 
 #include <hrc/hrc.hpp>
-#include <hrc/layout_json.hpp>  // hrc::io: reading layout files
+#include <hrc/io/layout_json.hpp>  // hrc::io: reading layout files
 
 #include <cstdio>
 #include <iostream>

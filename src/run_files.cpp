@@ -4,7 +4,7 @@
 #include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
-#include "settings_json.hpp"
+#include "io/settings_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -86,7 +86,7 @@ std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLa
     j["participants"] = s.participants;
     j["seed"] = s.seed;
     j["allocator"] = to_string(s.allocator);
-    j["allocator_time_limit"] = s.allocator_time_limit;
+    j["allocator_time_limit"] = s.allocator_options.time_limit;
     j["dt"] = s.trial.dt;
     j["time_limit"] = s.trial.time_limit;
     j["human"] = detail::human_model_json(s.human);

@@ -1,7 +1,7 @@
 // The choices CSV (docs/fitting.md): round trips, RFC 4180 quoting, line ends
 // and BOM, and errors that name the line and the column of the culprit.
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 
 #include <catch2/catch.hpp>

@@ -4,13 +4,13 @@
 // quoted line breaks), a brute-force round-trip over random fields, and the
 // seed bound that keeps seeds exact in R, pandas and jq.
 
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
 #include "hrc/run_files.hpp"
-#include "hrc/trajectory_csv.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
+#include "hrc/io/trial_csv.hpp"
 
 #include <catch2/catch.hpp>
 

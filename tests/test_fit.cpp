@@ -2,7 +2,7 @@
 // likelihoods and estimates, recovery of known parameters from simulated
 // choices, and the maximum's properties.
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 #include "hrc/fit.hpp"
 #include "hrc/random.hpp"

@@ -327,3 +327,24 @@ TEST_CASE("humans: the avoidance penalty is checked", "[humans]") {
     CHECK(parse_human_kind("sees-robot") == HumanKind::sees_robot);
     CHECK(to_string(HumanKind::sees_robot) == "sees-robot");
 }
+
+TEST_CASE("humans: parse_task_order reads a scripted order and names what is wrong", "[humans]") {
+    Layout l;
+    l.name = "four";
+    for (const char* id : {"a", "b", "c", "d"}) l.tasks.push_back({id, TaskKind::single, Vec2(1, 1)});
+    CHECK(parse_task_order(l, "c,a,d,b", "four.json") == std::vector<TaskIndex>{2, 0, 3, 1});
+    const auto message = [&](std::string_view text) {
+        try {
+            parse_task_order(l, text, "four.json");
+        } catch (const ParameterError& e) {
+            CHECK(e.parameter() == "order");
+            return std::string(e.what());
+        }
+        return std::string("(parsed)");
+    };
+    CHECK(message("a,b,a,c,d") == "order: task \"a\" is listed twice");
+    CHECK(message("a,b,c") ==
+          "order: 1 task(s) of four.json are not in it (d): a scripted human does every task, in the order given");
+    CHECK(message("a,b,,c,d").starts_with("order: unknown task id \"\" (layout \"four\" has \"a\", \"b\""));
+    CHECK(message("a,b,c,d,") == "(parsed)");  // a trailing comma ends the list, as std::getline splits
+}

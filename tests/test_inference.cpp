@@ -4,7 +4,7 @@
 #include "hrc/error.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/motion.hpp"
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>

@@ -3,7 +3,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "test_support.hpp"
 

@@ -4,7 +4,7 @@
 // or a merge of shards, gives the uninterrupted run's file byte for byte.
 
 #include "hrc/allocation.hpp"
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/run_files.hpp"

@@ -243,7 +243,7 @@ TEST_CASE("simulation: external decisions and copies at decision points", "[simu
 
             HumanModel external;
             external.motion.b = 0;
-            Trial trial(std::make_shared<const Layout>(l), *robot, external, 5, nullptr, {}, true);
+            Trial trial(l, *robot, external, 5, nullptr, {}, true);
             std::vector<Trial> copies;
             while (trial.advance()) {
                 copies.push_back(trial);  // a copy at every decision point
@@ -261,4 +261,89 @@ TEST_CASE("simulation: external decisions and copies at decision points", "[simu
             }
         }
     }
+}
+
+TEST_CASE("simulation: run_trial from TrialSettings is the trial the settings describe", "[simulation]") {
+    std::mt19937_64 rng(11);
+    auto allocator = make_search_allocator();
+    for (RobotKind kind : all_robot_kinds) {
+        const Layout l = test::random_layout(rng, 6, 0.3);
+        TrialSettings s;
+        s.robot = kind;
+        s.seed = 17;
+        s.inference.beta = 2;
+        s.trial.dt = 0.1;
+        const auto policy = make_robot(kind, l, s.inference);
+        const TrialResult expected = run_trial(l, *policy, s.human, s.seed, *allocator, s.trial);
+        const TrialResult got = run_trial(l, s, *allocator);
+        CHECK(got.completion_time == expected.completion_time);
+        CHECK(got.replans == expected.replans);
+        CHECK(got.robot_single == expected.robot_single);
+        CHECK(got.inference_errors == expected.inference_errors);
+    }
+}
+
+TEST_CASE("simulation: validate(TrialSettings) names the setting out of range", "[simulation]") {
+    const Layout l = line_layout({{1, false}, {9, false}}, 0, 10);
+    const auto parameter_of = [&](const TrialSettings& s) {
+        try {
+            validate(s, l);
+        } catch (const ParameterError& e) {
+            CHECK(std::string(e.what()).starts_with(e.parameter()));
+            return e.parameter();
+        }
+        return std::string("(valid)");
+    };
+    TrialSettings s;
+    CHECK(parameter_of(s) == "(valid)");
+    s.human.beta_choice = -1;
+    CHECK(parameter_of(s) == "beta_choice");
+    s = {};
+    s.human.alpha = 1.5;
+    CHECK(parameter_of(s) == "alpha");
+    s = {};
+    s.trial.dt = 0;
+    CHECK(parameter_of(s) == "dt");
+    s = {};
+    s.trial.time_limit = -3;
+    CHECK(parameter_of(s) == "time limit");
+    s = {};
+    s.allocator_options.time_limit = max_allocator_time_limit * 2;
+    CHECK(parameter_of(s) == "allocator time limit");
+    s.allocator_options.time_limit = max_allocator_time_limit;
+    CHECK(parameter_of(s) == "(valid)");
+    s = {};
+    s.inference.gamma = 1;
+    CHECK_THROWS_AS(validate(s, l), ParameterError);
+    // Numbers in full, not std::to_string's six decimals.
+    s = {};
+    s.human.beta_choice = -1.25e-7;
+    CHECK_THROWS_WITH(validate(s, l), "beta_choice -1.25e-07 must be finite and >= 0");
+}
+
+TEST_CASE("simulation: a trial borrows the caller's layout and allocator, its copies share them", "[simulation]") {
+    const Layout l = line_layout({{1, false}, {5, false}, {9, false}}, 0, 10);
+    const auto robot = make_robot(RobotKind::reactive, l);
+    HumanModel external;
+    external.motion.b = 0;
+    // An allocator that counts its solves: the trial and its copy both use this one.
+    struct Counting final : Allocator {
+        std::unique_ptr<Allocator> inner = make_search_allocator();
+        int solves = 0;
+        Plan solve(const AllocationProblem& p) override {
+            ++solves;
+            return inner->solve(p);
+        }
+        std::string_view name() const override { return "counting"; }
+    } counting;
+    Trial trial(l, *robot, external, 3, &counting, {}, true);
+    REQUIRE(trial.advance());
+    CHECK(&trial.layout() == &l);
+    const int before = counting.solves;
+    CHECK(before > 0);
+    Trial copy = trial;
+    copy.decide(0, side_none);
+    while (copy.advance()) copy.decide(copy.remaining().front(), side_none);
+    CHECK(counting.solves > before);
+    CHECK(&copy.layout() == &l);
 }

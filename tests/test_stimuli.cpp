@@ -3,11 +3,11 @@
 // selection, and the SVG pictures.
 
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "hrc/stimuli.hpp"
-#include "hrc/stimuli_json.hpp"
-#include "hrc/svg.hpp"
+#include "hrc/io/stimuli_json.hpp"
+#include "hrc/io/svg.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>
@@ -64,16 +64,15 @@ struct BruteLeaf {
 /// a task first) are one leaf.
 std::map<std::vector<TaskIndex>, BruteLeaf> brute_force(const Layout& l, RobotKind kind,
                                                         const DecisionTreeOptions& options) {
-    std::shared_ptr<Allocator> allocator = make_search_allocator();
+    const auto allocator = make_search_allocator();
     const auto robot = make_robot(kind, l, options.inference);
-    const auto layout = std::make_shared<const Layout>(l);
     HumanModel human;
     human.motion = options.motion;
     std::vector<TaskIndex> order(l.tasks.size());
     std::iota(order.begin(), order.end(), 0);
     std::map<std::vector<TaskIndex>, BruteLeaf> leaves;
     do {
-        Trial trial(layout, *robot, human, 99, allocator, options.trial, true);
+        Trial trial(l, *robot, human, 99, allocator.get(), options.trial, true);
         std::vector<TaskIndex> picks;
         double p = 1;
         TaskIndex from = -1;

@@ -3,10 +3,10 @@
 // broken trace is an error naming its line. Pictures of layouts and trials.
 
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/simulation.hpp"
-#include "hrc/svg.hpp"
-#include "hrc/trace.hpp"
+#include "hrc/io/svg.hpp"
+#include "hrc/io/trace.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>

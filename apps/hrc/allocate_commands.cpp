@@ -6,7 +6,7 @@
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/text.hpp"
 
@@ -34,9 +34,17 @@ struct AllocateArgs {
     AllocatorOptions options;  // --allocator-time-limit
 };
 
+/// The options that set the problem builder's and the allocator's parameters.
+constexpr OptionName allocate_option_names[] = {
+    {"done", "--done"},
+    {"human first", "--human-first"},
+    {"robot first", "--robot-first"},
+    {"allocator time limit", "--allocator-time-limit"},
+};
+
 void run_allocate(const AllocateArgs& args) {
-    auto allocator = make_named_allocator(
-        args.allocator, allocator_options(args.options.time_limit, "--allocator-time-limit"), "--allocator");
+    as_usage([&] { validate(args.options); }, allocate_option_names);
+    auto allocator = make_named_allocator(args.allocator, args.options, "--allocator");
     const Layout layout = load_layout(args.layout);
     // A task id given on the command line that the layout lacks is a usage error.
     const auto option_task = [&](const std::string& id, const char* option) {
@@ -54,25 +62,16 @@ void run_allocate(const AllocateArgs& args) {
     const std::string* pos_arg[2] = {&args.human_pos, &args.robot_pos};
     const char* pos_option[2] = {"--human-pos", "--robot-pos"};
     for (int a = 0; a < 2; ++a) {
-        if (!first_arg[a]->empty()) {
-            const TaskIndex t = option_task(*first_arg[a], first_option[a]);
-            for (TaskIndex d : state.done)
-                if (d == t)
-                    throw UsageError(std::string(first_option[a]) + ": task " + json_quoted(*first_arg[a]) +
-                                     " is also in --done");
-            state.first[static_cast<std::size_t>(a)] = t;
-        }
+        if (!first_arg[a]->empty())
+            state.first[static_cast<std::size_t>(a)] = option_task(*first_arg[a], first_option[a]);
         if (!pos_arg[a]->empty()) state.position[static_cast<std::size_t>(a)] = parse_point(*pos_arg[a], pos_option[a]);
     }
-    if (!args.done.empty()) {
-        std::vector<bool> is_done(layout.tasks.size(), false);
-        for (TaskIndex d : state.done) is_done[static_cast<std::size_t>(d)] = true;
-        if (std::find(is_done.begin(), is_done.end(), false) == is_done.end())
-            throw UsageError("--done: all " + std::to_string(layout.tasks.size()) + " tasks of " + args.layout +
-                             " are done, nothing to allocate");
+    AllocationProblem problem;
+    try {
+        problem = make_problem(layout, state);
+    } catch (const ProblemError& e) {  // the state the options describe cannot be planned from
+        throw UsageError(in_option_terms(e, allocate_option_names));
     }
-
-    const AllocationProblem problem = make_problem(layout, state);
     const Plan plan = allocator->solve(problem);
 
     // The plan in layout ids; an infeasible problem has no plan: null objectives.

@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -29,13 +29,36 @@ public:
     using Error::Error;
 };
 
-/// Runs `f` (option validation) and turns its ParameterError into a UsageError.
+/// A library parameter (Error::parameter) and the option that sets it.
+struct OptionName {
+    std::string_view parameter, option;
+};
+
+/// The options of hrc simulate and hrc experiment that set a library parameter.
+inline constexpr OptionName model_option_names[] = {
+    {"beta_choice", "--beta-choice"},        {"alpha", "--alpha"},
+    {"dt", "--dt"},                          {"time limit", "--trial-time-limit"},
+    {"allocator time limit", "--allocator-time-limit"}, {"order", "--order"},
+};
+
+/// The message of `e`, with the option of `names` that sets its parameter in
+/// the parameter's place ("beta_choice -1 must be ..." -> "--beta-choice -1 must be ...").
+inline std::string in_option_terms(const Error& e, std::span<const OptionName> names) {
+    std::string message = e.what();
+    for (const OptionName& n : names)
+        if (e.parameter() == n.parameter && message.starts_with(n.parameter))
+            return std::string(n.option) + message.substr(n.parameter.size());
+    return message;
+}
+
+/// Runs `f` (the library's validation of what the options set) and turns its
+/// ParameterError into a UsageError, in the options' terms (`names`).
 template <class F>
-void as_usage(F&& f) {
+void as_usage(F&& f, std::span<const OptionName> names = {}) {
     try {
         f();
     } catch (const ParameterError& e) {
-        throw UsageError(e.what());
+        throw UsageError(in_option_terms(e, names));
     }
 }
 
@@ -136,21 +159,6 @@ inline std::unique_ptr<Allocator> make_named_allocator(std::string_view name, Al
         throw InputError(std::string(option) +
                          " milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use search");
     throw UsageError(std::string(option) + ": unknown allocator \"" + std::string(name) + "\"");
-}
-
-/// The longest allocator time limit accepted [s]: larger values would overflow
-/// the allocators' clocks, and no solve takes a day.
-inline constexpr double max_allocator_time_limit = 86400.0;
-
-/// The allocator options of `--allocator-time-limit SECONDS` (per solve);
-/// throws ParameterError naming `option` unless SECONDS is in (0, 86400].
-inline AllocatorOptions allocator_options(double seconds, std::string_view option) {
-    if (!(std::isfinite(seconds) && seconds > 0 && seconds <= max_allocator_time_limit)) {
-        std::ostringstream text;
-        text << seconds;
-        throw UsageError(std::string(option) + ": " + text.str() + " must be a number of seconds in (0, 86400]");
-    }
-    return {.time_limit = seconds};
 }
 
 }  // namespace hrc::cli

@@ -4,12 +4,12 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
-#include "hrc/layout_json.hpp"
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/layout_json.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -8,10 +8,10 @@
 #include "hrc/error.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/motion.hpp"
 #include "hrc/simulation.hpp"
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 
 #include <charconv>
 #include <cmath>

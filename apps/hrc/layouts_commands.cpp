@@ -5,13 +5,13 @@
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/stimuli.hpp"
-#include "hrc/stimuli_json.hpp"
-#include "hrc/svg.hpp"
+#include "hrc/io/stimuli_json.hpp"
+#include "hrc/io/svg.hpp"
 
 #include <unistd.h>
 

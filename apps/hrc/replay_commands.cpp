@@ -5,9 +5,9 @@
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
-#include "hrc/svg.hpp"
-#include "hrc/trace.hpp"
+#include "hrc/io/layout_json.hpp"
+#include "hrc/io/svg.hpp"
+#include "hrc/io/trace.hpp"
 
 #include "replay_assets.hpp"  // generated from apps/hrc/replay/ (CMakeLists.txt)
 

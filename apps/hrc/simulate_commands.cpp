@@ -3,17 +3,17 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
-#include "hrc/choices.hpp"
-#include "hrc/csv.hpp"
+#include "hrc/io/choices.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/run_files.hpp"
 #include "hrc/simulation.hpp"
-#include "hrc/trajectory_csv.hpp"
-#include "hrc/trace.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
+#include "hrc/io/trace.hpp"
+#include "hrc/io/trial_csv.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -39,7 +39,7 @@ struct ModelSettings {
     HumanModel& human;
     InferenceParams& inference;
     TrialOptions& trial;
-    double& allocator_time_limit;  // per solve [s]
+    AllocatorOptions& allocator;  // per solve time limit
 };
 
 /// The human model and inference options shared by simulate and experiment
@@ -84,7 +84,7 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();
-    cmd.add_option("--allocator-time-limit", s.allocator_time_limit,
+    cmd.add_option("--allocator-time-limit", s.allocator.time_limit,
                    "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found")
         ->type_name("SECONDS")
         ->capture_default_str();
@@ -100,9 +100,9 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
 }
 
 /// Completes the human model the options were bound to (its kind, --straight,
-/// a scripted order) and validates it with `s`; refuses options that the
-/// chosen model would ignore. `layout`: the single layout of hrc simulate
-/// (nullptr: hrc experiment).
+/// a scripted order) and refuses options that the chosen model would ignore;
+/// the values themselves are the library's to validate. `layout`: the single
+/// layout of hrc simulate (nullptr: hrc experiment).
 void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* layout,
                     const std::string& layout_file = "") {
     HumanModel& h = s.human;
@@ -125,49 +125,8 @@ void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* la
         if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
         if (!layout)
             throw UsageError("--order: hrc experiment runs many layouts; a scripted human is for hrc simulate LAYOUT");
-        std::vector<bool> listed(layout->tasks.size(), false);
-        std::stringstream ids(m.order);
-        for (std::string id; std::getline(ids, id, ',');) {
-            const TaskIndex t = find_task(*layout, id);
-            if (t < 0) {
-                try {
-                    require_task(*layout, id, "--order");  // its message lists the known ids
-                } catch (const InputError& e) {
-                    throw UsageError(e.what());
-                }
-            }
-            if (listed[static_cast<std::size_t>(t)])
-                throw UsageError("--order: task " + quoted_excerpt(id) + " is listed twice");
-            listed[static_cast<std::size_t>(t)] = true;
-            h.script.push_back(t);
-        }
-        // A human whose order runs out stands still: the trial would run to
-        // --trial-time-limit and fail. So the order names every task.
-        std::string missing;
-        std::size_t n_missing = 0;
-        for (std::size_t t = 0; t < listed.size(); ++t)
-            if (!listed[t]) {
-                if (++n_missing > 8) continue;
-                if (!missing.empty()) missing += ", ";
-                missing += layout->tasks[t].id;
-            }
-        if (n_missing > 0)
-            throw UsageError("--order: " + std::to_string(n_missing) + " task(s) of " + layout_file + " are not in it (" +
-                             missing + (n_missing > 8 ? ", ..." : "") +
-                             "): a scripted human does every task, in the order given");
+        as_usage([&] { h.script = parse_task_order(*layout, m.order, layout_file); }, model_option_names);
     }
-    as_usage([&] {
-        validate(s.inference);
-        validate(h.motion);
-        if (!(std::isfinite(h.beta_choice) && h.beta_choice >= 0))
-            throw ParameterError("--beta-choice " + format_number(h.beta_choice) + " must be finite and >= 0");
-        if (!(h.alpha >= 0 && h.alpha <= 1))
-            throw ParameterError("--alpha " + format_number(h.alpha) + " must be in [0, 1]");
-        if (!(std::isfinite(s.trial.dt) && s.trial.dt > 0))
-            throw ParameterError("--dt " + format_number(s.trial.dt) + " must be a finite number of seconds > 0");
-        if (!(s.trial.time_limit > 0))
-            throw ParameterError("--trial-time-limit " + format_number(s.trial.time_limit) + " must be > 0 seconds");
-    });
 }
 
 // ---------------------------------------------------------------------------
@@ -182,7 +141,7 @@ struct SimulateArgs {
     TrialSettings settings;  // --seed and the model options
     ModelArgs model;
     ModelSettings model_settings() {
-        return {settings.human, settings.inference, settings.trial, settings.allocator_options.time_limit};
+        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
     }
 };
 
@@ -194,7 +153,7 @@ void simulate(SimulateArgs& a) {
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
     complete_model(a.model, a.model_settings(), &layout, a.layout);
-    settings.allocator_options = allocator_options(settings.allocator_options.time_limit, "--allocator-time-limit");
+    as_usage([&] { validate(settings, layout); }, model_option_names);  // before a file is created
     if (settings.robot != RobotKind::bayesian)
         for (const CLI::Option* o : a.model.inference_opts)
             if (given(o))
@@ -203,7 +162,6 @@ void simulate(SimulateArgs& a) {
     auto robot = make_robot(settings.robot, layout, settings.inference);
     auto allocator = make_named_allocator(a.model.allocator, settings.allocator_options, "--allocator");
     TrialOptions options = settings.trial;
-    as_usage([&] { validate_trial(layout, settings.human, options); });  // before a file is created
     // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
     const bool trace_stdout = a.trace == "-";
     if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
@@ -270,7 +228,7 @@ struct ExperimentArgs {
     bool progress = false;
     ModelArgs model;
     ModelSettings model_settings() {
-        return {settings.human, settings.inference, settings.trial, settings.allocator_time_limit};
+        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
     }
     CLI::Option *beta_choice_spread_opt = nullptr, *bezier_b_spread_opt = nullptr;
 };
@@ -308,9 +266,8 @@ int experiment(ExperimentArgs& a) {
         settings.design = parse_design(a.design);
         settings.allocator = parse_allocator_kind(a.model.allocator);
     });
-    settings.allocator_time_limit =
-        allocator_options(settings.allocator_time_limit, "--allocator-time-limit").time_limit;
     complete_model(a.model, a.model_settings(), nullptr);
+    as_usage([&] { validate(settings); }, model_option_names);
     if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
         settings.human.kind != HumanKind::boltzmann)
         throw UsageError("--beta-choice-spread: only the sees-robot and boltzmann humans have beta_choice (--human is " +
@@ -336,7 +293,7 @@ int experiment(ExperimentArgs& a) {
     });
     const std::string allocator_name = a.model.allocator;
     const AllocatorFactory make_allocator = [&] {
-        return make_named_allocator(allocator_name, {settings.allocator_time_limit}, "--allocator");
+        return make_named_allocator(allocator_name, settings.allocator_options, "--allocator");
     };
 
     if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);  // before --out is created

@@ -148,6 +148,14 @@ struct AllocatorOptions {
     double time_limit = 10.0;  // per solve [s]; the best valid plan is kept when it runs out
 };
 
+/// The longest allocator time limit accepted [s]: larger values would overflow
+/// the allocators' clocks, and no solve takes a day.
+inline constexpr double max_allocator_time_limit = 86400.0;
+
+/// Throws ParameterError (parameter "allocator time limit") unless the time
+/// limit is in (0, max_allocator_time_limit].
+void validate(const AllocatorOptions& options);
+
 /// What every allocator is: a problem in, a plan out. Instances keep work
 /// buffers, so one instance must not be used by two threads at once; create
 /// one per thread.
@@ -160,6 +168,12 @@ public:
 
 /// The exact combinatorial allocator (docs/allocation.md).
 std::unique_ptr<Allocator> make_search_allocator(AllocatorOptions options = {});
+
+/// Which allocator a trial or an experiment uses: the exact search (the core)
+/// or the MILP (hrc::glpk, make_milp_allocator; the core cannot make it).
+enum class AllocatorKind { search, milp };
+std::string_view to_string(AllocatorKind kind);
+AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterError
 
 }  // namespace hrc
 

@@ -9,13 +9,25 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace hrc {
 
-/// Base of every exception hrc throws.
+/// Base of every exception hrc throws. When the message starts with the name
+/// of the parameter or input that is wrong (`parameter()`, e.g. "beta_choice"),
+/// a front end can say it in its own terms: the CLI puts its option there
+/// ("--beta-choice"), so that the check itself lives in the library only.
 class Error : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
+    /// `message` starts with `parameter`.
+    Error(std::string parameter, const std::string& message)
+        : std::runtime_error(message), parameter_(std::move(parameter)) {}
+    /// The name the message starts with; empty when the message names none.
+    const std::string& parameter() const noexcept { return parameter_; }
+
+private:
+    std::string parameter_;
 };
 
 /// Malformed or invalid input data: a layout file, a CSV trajectory, a config.

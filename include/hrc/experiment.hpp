@@ -29,10 +29,6 @@ enum class Design {
 std::string_view to_string(Design design);
 Design parse_design(std::string_view text);  // throws ParameterError
 
-enum class AllocatorKind { search, milp };
-std::string_view to_string(AllocatorKind kind);
-AllocatorKind parse_allocator_kind(std::string_view text);  // throws ParameterError
-
 /// Makes one allocator per worker thread. The core library cannot make the
 /// milp allocator (that is hrc::glpk), so the caller supplies the factory.
 using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
@@ -50,7 +46,7 @@ struct ExperimentSettings {
     int participants = 196;
     std::uint64_t seed = 1;  // at most max_seed (make_trials throws ParameterError)
     AllocatorKind allocator = AllocatorKind::search;
-    double allocator_time_limit = 10.0;  // per solve [s]
+    AllocatorOptions allocator_options;  // per solve time limit
     HumanModel human;                    // beta_choice and motion.b are the participants' medians
     ParticipantSpread spread;
     /// A participant's stream for a layout does not depend on the robot, so the
@@ -59,6 +55,11 @@ struct ExperimentSettings {
     InferenceParams inference;
     TrialOptions trial;  // dt, time limit (trace ignored)
 };
+
+/// Throws ParameterError naming the first setting out of range: participants,
+/// seed, spreads, then the human model (layout-free: a scripted order names one
+/// layout's tasks), the inference, the trial and the allocator options.
+void validate(const ExperimentSettings& settings);
 
 /// One simulated participant's own human parameters.
 struct ParticipantParams {

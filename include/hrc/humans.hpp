@@ -39,9 +39,18 @@ struct HumanModel {
     MotionParams motion;            // Bezier deviation; motion.b = 0 gives straight lines
 };
 
-/// Throws ParameterError when the settings are out of range or the script
-/// names a task the layout does not have (or one twice).
+/// Throws ParameterError when a setting is out of range (beta_choice,
+/// avoid_penalty, alpha, the motion); the message starts with the setting's
+/// name (ParameterError::parameter).
+void validate(const HumanModel& human);
+/// The same, and the script must name tasks of `layout`, none twice.
 void validate(const HumanModel& human, const Layout& layout);
+
+/// The scripted human's order from its text: task ids separated by commas,
+/// every task of `layout` exactly once (a human whose order runs out would
+/// stand still until the trial's time limit). `source` names the layout in
+/// the message. Throws ParameterError with parameter "order".
+std::vector<TaskIndex> parse_task_order(const Layout& layout, std::string_view ids, std::string_view source);
 
 /// What a human model may see when it picks, from the engine.
 class HumanContext {

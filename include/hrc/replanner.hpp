@@ -174,14 +174,16 @@ struct ReplannerOptions {
 };
 
 /// The online re-planner. Copies are deep (the policy's state included) and
-/// share the allocator; one allocator must not be used by two threads at once.
+/// share the layout and the allocator; one allocator must not be used by two
+/// threads at once.
 class Replanner final : private ReplanContext {
 public:
-    /// The layout is copied; the Replanner makes its own search allocator.
+    /// Owns a copy of the layout and a search allocator of its own (its copies share both).
     Replanner(Layout layout, RobotKind robot, const ReplannerOptions& options = {});
     Replanner(Layout layout, const ReplanPolicy& policy, const ReplannerOptions& options = {});
-    /// Shares the layout and the allocator with the caller (the trial engine).
-    Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& policy, std::shared_ptr<Allocator> allocator,
+    /// Borrows the caller's layout and allocator (the trial engine's), which
+    /// must outlive the Replanner and its copies.
+    Replanner(const Layout& layout, const ReplanPolicy& policy, Allocator& allocator,
               const ReplannerOptions& options = {});
     Replanner(const Replanner& other);
     Replanner& operator=(const Replanner& other);
@@ -202,7 +204,7 @@ public:
     TaskIndex robot_target() const { return robot_target_; }
 
 private:
-    Replanner(std::shared_ptr<const Layout> layout, RobotKind robot, const ReplannerOptions& options);
+    void init();  // checks the options, sizes the state to the layout
 
     // ReplanContext
     double time() const override { return input_time_; }
@@ -221,9 +223,12 @@ private:
     void fill(ReplanOutput& out) const;
     void mark_done(const std::vector<TaskIndex>& done);
 
-    std::shared_ptr<const Layout> layout_;
+    // What the Replanner owns (null when it borrows), shared by its copies; and what it uses.
+    std::shared_ptr<const Layout> owned_layout_;
+    std::shared_ptr<Allocator> owned_allocator_;
+    const Layout* layout_ = nullptr;
+    Allocator* allocator_ = nullptr;
     std::unique_ptr<ReplanPolicy> policy_;
-    std::shared_ptr<Allocator> allocator_;
     ReplannerOptions options_;
     ReplanObserver* observer_ = nullptr;
 

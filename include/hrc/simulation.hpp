@@ -79,19 +79,19 @@ inline int human_uncontested(const TrialResult& r) { return r.human_single - r.h
 /// copy (the robot policy's and the human model's state included) that shares
 /// the layout and the allocator, so a caller can explore every choice the
 /// human could make from a decision point, sharing the prefix (the stimulus
-/// selection's decision tree, docs/model.md §9.2). A trial owns what it uses:
-/// nothing the caller passes must outlive it (the observer aside).
+/// selection's decision tree, docs/model.md §9.2). The robot policy and the
+/// human model are copied; the layout, the allocator and the observer are the
+/// caller's, and must outlive the trial and its copies.
 class Trial {
 public:
-    /// `allocator` null: the trial makes a search allocator. Throws
-    /// ParameterError on invalid settings.
-    Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
-          std::uint64_t seed, std::shared_ptr<Allocator> allocator = nullptr, const TrialOptions& options = {},
-          bool external_decisions = false);
+    /// `allocator` null: the trial makes a search allocator of its own, which
+    /// its copies share. Throws ParameterError on invalid settings.
+    Trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
+          Allocator* allocator = nullptr, const TrialOptions& options = {}, bool external_decisions = false);
     /// A human model of the caller's own, moving with `motion`.
-    Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
-          const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator = nullptr,
-          const TrialOptions& options = {}, bool external_decisions = false);
+    Trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human, const MotionParams& motion,
+          std::uint64_t seed, Allocator* allocator = nullptr, const TrialOptions& options = {},
+          bool external_decisions = false);
     Trial(const Trial& other);
     Trial& operator=(const Trial& other);
     Trial(Trial&&) noexcept;
@@ -126,8 +126,30 @@ TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const Hum
                       const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
                       const TrialOptions& options = {});
 
-/// Throws ParameterError when dt or the time limit is out of range.
+/// Everything that decides one trial with a built-in robot and human model
+/// (with the layout): what `hrc simulate` runs and a trace's header records.
+struct TrialSettings {
+    RobotKind robot = RobotKind::fixed;
+    std::uint64_t seed = 1;
+    AllocatorKind allocator = AllocatorKind::search;
+    AllocatorOptions allocator_options;
+    HumanModel human;
+    InferenceParams inference;
+    TrialOptions trial;  // dt, time limit, observer, decisions
+};
+
+/// Runs the trial the settings describe: make_robot(settings.robot, layout,
+/// settings.inference) against settings.human, every plan from `allocator`
+/// (the caller's: settings.allocator names which kind it should be, and the
+/// core cannot make the MILP one).
+TrialResult run_trial(const Layout& layout, const TrialSettings& settings, Allocator& allocator);
+
+/// Throws ParameterError when dt or the time limit is out of range (parameter
+/// "dt" or "time limit").
 void validate(const TrialOptions& options);
+/// Throws ParameterError naming the first setting out of range: the human
+/// model (for this layout), the inference, the trial and the allocator options.
+void validate(const TrialSettings& settings, const Layout& layout);
 /// Throws ParameterError when the options or the human model are invalid for this layout.
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options);
 

@@ -1,17 +1,4 @@
 #pragma once
-// The trial CSV (docs/model.md §7.3): the header and one row per trial that
-// `hrc experiment` writes. Part of hrc::io; resuming and merging such files
-// is hrc/run_files.hpp.
-
-#include "hrc/error.hpp"
-#include "hrc/experiment.hpp"
-
-#include <string>
-
-namespace hrc {
-
-/// CSV header and one row (docs/model.md §7.3); `timings` adds allocator_ms.
-std::string csv_header(bool timings);
-std::string csv_row(const TrialRow& row, bool timings);
-
-}  // namespace hrc
+// Kept for one release (hrc 0.1 -> 0.2): this header moved to hrc/io/trial_csv.hpp
+// with the rest of hrc::io. Include that instead.
+#include "hrc/io/trial_csv.hpp"

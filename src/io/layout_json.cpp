@@ -1,7 +1,7 @@
 // Layout files: JSON reading and writing (docs/model.md §1.2) and folders of
 // layouts. Validation is the core's (hrc/impl/layout_inl.hpp).
 
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"

@@ -3,10 +3,10 @@
 // a folder of candidates. The generation and the selection themselves are the
 // core's (hrc/stimuli.hpp).
 
-#include "hrc/stimuli_json.hpp"
+#include "hrc/io/stimuli_json.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,7 @@
 // The trace's JSON Lines records of a running trial (docs/trace.md): the engine
 // reports through TrialObserver; this is the only place that formats them.
 
-#include "hrc/trace.hpp"
+#include "hrc/io/trace.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,8 +1,8 @@
 // The trial CSV's header and rows (docs/model.md §7.3).
 
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trial_csv.hpp"
 
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/text.hpp"  // number(): the shortest round-trip form
 
 namespace hrc {

@@ -192,7 +192,7 @@ expect 2 '--robot-first: unknown task id "s9"' allocate $g --robot-first s9
 expect 2 '--done: unknown task id "zz"' allocate $g --done s1,zz
 expect 2 '--done: unknown task id ""' allocate $g --done ''
 expect 2 '--done: all 6 tasks .* are done' allocate $g --done s1,s2,s3,j1,j2,j3
-expect 2 '--human-first: task "s1" is also in --done' allocate $g --human-first s1 --done s1
+expect 2 '--human-first: task "s1" is done' allocate $g --human-first s1 --done s1
 expect 2 '--human-pos: "1" is not a point' allocate $g --human-pos 1
 expect 2 '--human-pos: "1,x" is not a point' allocate $g --human-pos 1,x
 expect 2 '--human-pos: "1,2,3" is not a point' allocate $g --human-pos 1,2,3

@@ -5,7 +5,7 @@
 #include <hrc/allocation.hpp>
 #include <hrc/error.hpp>
 #include <hrc/layout.hpp>
-#include <hrc/layout_json.hpp>
+#include <hrc/io/layout_json.hpp>
 #include <hrc/problem_builder.hpp>
 #if HRC_HAS_GLPK
 #include <hrc/milp_allocator.hpp>

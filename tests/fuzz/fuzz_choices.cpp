@@ -5,11 +5,11 @@
 
 #include "harness.hpp"
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 #include "hrc/fit.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 
 #include <sstream>
 #include <string>

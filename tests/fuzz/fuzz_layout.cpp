@@ -5,7 +5,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
 
 #include <string>
 

@@ -6,8 +6,8 @@
 #include "harness.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/svg.hpp"
-#include "hrc/trace.hpp"
+#include "hrc/io/svg.hpp"
+#include "hrc/io/trace.hpp"
 
 #include <sstream>
 #include <string>

@@ -5,7 +5,7 @@
 #include "harness.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -6,11 +6,11 @@
 
 #include "harness.hpp"
 
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/run_files.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trial_csv.hpp"
 
 #include <string>
 #include <vector>

@@ -4,10 +4,10 @@
 
 #include "serve_assets.hpp"
 
-#include "hrc/choices.hpp"
-#include "hrc/csv.hpp"
+#include "hrc/io/choices.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trial_csv.hpp"
 
 #include <httplib.h>
 #include <pthread.h>

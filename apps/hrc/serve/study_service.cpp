@@ -3,14 +3,14 @@
 
 #include "study_server.hpp"
 
-#include "hrc/choices.hpp"
-#include "hrc/csv.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/choices.hpp"
+#include "hrc/io/csv.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/stimuli.hpp"
-#include "hrc/trace.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/trace.hpp"
+#include "hrc/io/trial_csv.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -246,7 +246,7 @@ struct ActiveTrial {
     std::uint64_t seed = 0;
     SplitMix64 sides{0};
     HumanModel human = avatar_model();
-    std::shared_ptr<Allocator> allocator;
+    std::unique_ptr<Allocator> allocator;
     std::unique_ptr<ReplanPolicy> policy;
     SegmentRecorder segment;  // what the browser animates between two decisions
     std::vector<std::string> chosen;
@@ -457,8 +457,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
               {id, std::int64_t{a->seq}}},
              {"INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
               {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()}}});
-        a->trial.emplace(std::make_shared<const Layout>(a->layout->layout), *a->policy, a->human, a->seed, a->allocator,
-                         options, true);
+        // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
+        a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options, true);
         const bool more = a->trial->advance();
         json out{{"seq", a->seq},
                  {"attempt", a->attempt},

@@ -13,6 +13,21 @@
 
 namespace hrc {
 
+HRC_INLINE std::string_view to_string(AllocatorKind kind) { return kind == AllocatorKind::search ? "search" : "milp"; }
+
+HRC_INLINE AllocatorKind parse_allocator_kind(std::string_view text) {
+    if (text == "search") return AllocatorKind::search;
+    if (text == "milp") return AllocatorKind::milp;
+    throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
+}
+
+HRC_INLINE void validate(const AllocatorOptions& options) {
+    const double t = options.time_limit;
+    if (!(std::isfinite(t) && t > 0 && t <= max_allocator_time_limit))
+        throw ParameterError("allocator time limit", "allocator time limit: " + number(t) +
+                                                         " must be a number of seconds in (0, 86400]");
+}
+
 HRC_INLINE AllocationProblem make_problem(const Layout& layout) {
     AllocationProblem problem;
     problem.speed = layout.speed;

@@ -26,14 +26,6 @@ HRC_INLINE Design parse_design(std::string_view text) {
     throw ParameterError("design \"" + std::string(text) + "\" is not one of paper, all");
 }
 
-HRC_INLINE std::string_view to_string(AllocatorKind kind) { return kind == AllocatorKind::search ? "search" : "milp"; }
-
-HRC_INLINE AllocatorKind parse_allocator_kind(std::string_view text) {
-    if (text == "search") return AllocatorKind::search;
-    if (text == "milp") return AllocatorKind::milp;
-    throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
-}
-
 HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,
                          std::optional<RobotKind> robot) {
     // FNV-1a of the layout name: a trial's stream does not change when other
@@ -66,8 +58,7 @@ HRC_INLINE HumanModel participant_human(const HumanModel& model, const Participa
     return h;
 }
 
-HRC_INLINE std::vector<TrialSpec> make_trials(const ExperimentSettings& settings,
-                                              const std::vector<NamedLayout>& layouts) {
+HRC_INLINE void validate(const ExperimentSettings& settings) {
     if (settings.participants < 1)
         throw ParameterError("participants " + std::to_string(settings.participants) + " must be >= 1");
     if (settings.seed > max_seed)
@@ -75,7 +66,16 @@ HRC_INLINE std::vector<TrialSpec> make_trials(const ExperimentSettings& settings
                              std::to_string(max_seed));
     for (double spread : {settings.spread.beta_choice, settings.spread.bezier_b})
         if (!(std::isfinite(spread) && spread >= 0))
-            throw ParameterError("participant spread " + std::to_string(spread) + " must be a finite SD >= 0");
+            throw ParameterError("participant spread " + number(spread) + " must be a finite SD >= 0");
+    validate(settings.human);
+    validate(settings.inference);
+    validate(settings.trial);
+    validate(settings.allocator_options);
+}
+
+HRC_INLINE std::vector<TrialSpec> make_trials(const ExperimentSettings& settings,
+                                              const std::vector<NamedLayout>& layouts) {
+    validate(settings);
     std::vector<TrialSpec> trials;
     for (int p = 0; p < settings.participants; ++p) {
         const ParticipantParams human = participant_params(settings, p);

@@ -274,9 +274,9 @@ HRC_INLINE std::optional<double> se_of(double information) {
 
 HRC_INLINE void check_choice_params(const ChoiceParams& params) {
     if (!(params.beta >= 0) || std::isinf(params.beta))
-        throw ParameterError("beta_choice " + std::to_string(params.beta) + " must be finite and >= 0");
+        throw ParameterError("beta_choice " + number(params.beta) + " must be finite and >= 0");
     if (!(params.lambda >= 0))
-        throw ParameterError("lambda " + std::to_string(params.lambda) + " must be >= 0 (+inf allowed)");
+        throw ParameterError("lambda " + number(params.lambda) + " must be >= 0 (+inf allowed)");
 }
 
 }  // namespace detail

@@ -2,6 +2,8 @@
 // The built-in human models (docs/model.md §3).
 
 #include "hrc/humans.hpp"
+#include "hrc/problem_builder.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -72,15 +74,19 @@ HRC_INLINE HumanKind parse_human_kind(std::string_view text) {
                          "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
 }
 
-HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
+HRC_INLINE void validate(const HumanModel& human) {
     if (!(std::isfinite(human.beta_choice) && human.beta_choice >= 0))
-        throw ParameterError("beta_choice " + std::to_string(human.beta_choice) + " must be finite and >= 0");
+        throw ParameterError("beta_choice", "beta_choice " + number(human.beta_choice) + " must be finite and >= 0");
     if (!(human.avoid_penalty >= 0))  // +infinity allowed: never chosen
-        throw ParameterError("avoidance penalty " + std::to_string(human.avoid_penalty) +
-                             " must be >= 0 distance units (inf: never chosen)");
+        throw ParameterError("avoidance penalty", "avoidance penalty " + number(human.avoid_penalty) +
+                                                      " must be >= 0 distance units (inf: never chosen)");
     if (!(human.alpha >= 0 && human.alpha <= 1))
-        throw ParameterError("alpha " + std::to_string(human.alpha) + " must be in [0, 1]");
+        throw ParameterError("alpha", "alpha " + number(human.alpha) + " must be in [0, 1]");
     validate(human.motion);
+}
+
+HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
+    validate(human);
     std::vector<char> seen(layout.tasks.size(), 0);
     for (TaskIndex t : human.script) {
         if (t < 0 || t >= static_cast<TaskIndex>(layout.tasks.size()))
@@ -91,6 +97,46 @@ HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
     }
     if (human.kind == HumanKind::scripted && human.script.empty())
         throw ParameterError("scripted human: the task order is empty");
+}
+
+HRC_INLINE std::vector<TaskIndex> parse_task_order(const Layout& layout, std::string_view ids,
+                                                   std::string_view source) {
+    const std::string parameter = "order";
+    std::vector<TaskIndex> order;
+    std::vector<bool> listed(layout.tasks.size(), false);
+    std::size_t begin = 0;
+    for (;;) {  // the pieces between commas, as std::getline splits them (a trailing comma ends the list)
+        if (begin >= ids.size()) break;
+        const std::size_t comma = std::min(ids.find(',', begin), ids.size());
+        const std::string_view id = ids.substr(begin, comma - begin);
+        begin = comma + 1;
+        const TaskIndex t = find_task(layout, id);
+        if (t < 0) {
+            try {
+                require_task(layout, id, parameter);  // its message lists the known ids
+            } catch (const InputError& e) {
+                throw ParameterError(parameter, e.what());
+            }
+        }
+        if (listed[static_cast<std::size_t>(t)])
+            throw ParameterError(parameter, parameter + ": task " + quoted_excerpt(id) + " is listed twice");
+        listed[static_cast<std::size_t>(t)] = true;
+        order.push_back(t);
+    }
+    std::string missing;
+    std::size_t n_missing = 0;
+    for (std::size_t t = 0; t < listed.size(); ++t)
+        if (!listed[t]) {
+            if (++n_missing > 8) continue;
+            if (!missing.empty()) missing += ", ";
+            missing += layout.tasks[t].id;
+        }
+    if (n_missing > 0)
+        throw ParameterError(parameter, parameter + ": " + std::to_string(n_missing) + " task(s) of " +
+                                            std::string(source) + " are not in it (" + missing +
+                                            (n_missing > 8 ? ", ..." : "") +
+                                            "): a scripted human does every task, in the order given");
+    return order;
 }
 
 }  // namespace hrc

@@ -5,6 +5,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/impl/util.hpp"
+#include "hrc/text.hpp"
 
 #include <cmath>
 #include <set>
@@ -30,7 +31,7 @@ HRC_INLINE void validate_layout(const Layout& layout, std::string_view source) {
     using detail::layout_fail, detail::layout_point, detail::finite;
     const auto quoted = [](std::string_view s) { return detail::json_quote(s, true); };
     if (!(std::isfinite(layout.speed) && layout.speed > 0))
-        layout_fail(source, "speed " + std::to_string(layout.speed) + " must be a finite number > 0");
+        layout_fail(source, "speed " + number(layout.speed) + " must be a finite number > 0");
     if (!finite(layout.human)) layout_fail(source, "human " + layout_point(layout.human) + " is not finite");
     if (!finite(layout.robot)) layout_fail(source, "robot " + layout_point(layout.robot) + " is not finite");
     if (layout.tasks.empty()) layout_fail(source, "tasks is empty: a layout needs at least one task");

@@ -30,7 +30,8 @@ HRC_INLINE AllocationProblem make_problem(const Layout& layout, const LayoutStat
         problem.tasks.push_back({task.pos, is_joint(task), t});
     }
     if (problem.tasks.empty())
-        throw ProblemError("every task of layout " + json_quoted(layout.name) + " is done: nothing to allocate");
+        throw ProblemError("done", "done: all " + std::to_string(n) + " tasks of layout " + json_quoted(layout.name) +
+                                       " are done, nothing to allocate");
     for (Agent a : agents) {
         const auto i = static_cast<std::size_t>(index(a));
         const std::string who(to_string(a));
@@ -43,8 +44,8 @@ HRC_INLINE AllocationProblem make_problem(const Layout& layout, const LayoutStat
             throw ProblemError(who + " first task index " + std::to_string(f) + " is not a task of layout " +
                                json_quoted(layout.name));
         if (done[static_cast<std::size_t>(f)])
-            throw ProblemError(who + " first task " + json_quoted(layout.tasks[static_cast<std::size_t>(f)].id) +
-                               " is done");
+            throw ProblemError(who + " first", who + " first: task " +
+                                                   json_quoted(layout.tasks[static_cast<std::size_t>(f)].id) + " is done");
         start.first = f;
     }
     return problem;

@@ -134,21 +134,26 @@ HRC_INLINE std::string_view to_string(ReplanStatus status) {
 // ---------------------------------------------------------------------------
 
 HRC_INLINE Replanner::Replanner(Layout layout, RobotKind robot, const ReplannerOptions& options)
-    : Replanner(std::make_shared<const Layout>(std::move(layout)), robot, options) {}
-
-HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, RobotKind robot, const ReplannerOptions& options)
-    : Replanner(layout, *make_robot(robot, *layout, options.inference), make_search_allocator(options.allocator),
-                options) {}
+    : owned_layout_(std::make_shared<const Layout>(std::move(layout))),
+      owned_allocator_(make_search_allocator(options.allocator)), layout_(owned_layout_.get()),
+      allocator_(owned_allocator_.get()), policy_(make_robot(robot, *layout_, options.inference)), options_(options) {
+    init();
+}
 
 HRC_INLINE Replanner::Replanner(Layout layout, const ReplanPolicy& policy, const ReplannerOptions& options)
-    : Replanner(std::make_shared<const Layout>(std::move(layout)), policy, make_search_allocator(options.allocator),
-                options) {}
+    : owned_layout_(std::make_shared<const Layout>(std::move(layout))),
+      owned_allocator_(make_search_allocator(options.allocator)), layout_(owned_layout_.get()),
+      allocator_(owned_allocator_.get()), policy_(policy.clone()), options_(options) {
+    init();
+}
 
-HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, const ReplanPolicy& policy,
-                     std::shared_ptr<Allocator> allocator, const ReplannerOptions& options)
-    : layout_(std::move(layout)), policy_(policy.clone()), allocator_(std::move(allocator)), options_(options) {
-    if (!layout_) throw ParameterError("Replanner: no layout");
-    if (!allocator_) allocator_ = make_search_allocator(options_.allocator);
+HRC_INLINE Replanner::Replanner(const Layout& layout, const ReplanPolicy& policy, Allocator& allocator,
+                                const ReplannerOptions& options)
+    : layout_(&layout), allocator_(&allocator), policy_(policy.clone()), options_(options) {
+    init();
+}
+
+HRC_INLINE void Replanner::init() {
     if (!(options_.arrival_radius >= 0 && std::isfinite(options_.arrival_radius)))
         throw ParameterError("Replanner: arrival_radius " + detail::number_g17(options_.arrival_radius) +
                              " must be a finite distance >= 0");
@@ -158,7 +163,8 @@ HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, const Repl
 }
 
 HRC_INLINE Replanner::Replanner(const Replanner& o)
-    : layout_(o.layout_), policy_(o.policy_->clone()), allocator_(o.allocator_), options_(o.options_),
+    : owned_layout_(o.owned_layout_), owned_allocator_(o.owned_allocator_), layout_(o.layout_),
+      allocator_(o.allocator_), policy_(o.policy_->clone()), options_(o.options_),
       observer_(o.observer_), started_(o.started_), done_(o.done_), left_(o.left_), input_time_(o.input_time_),
       human_(o.human_), robot_(o.robot_), activity_(o.activity_), robot_waiting_(o.robot_waiting_),
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),

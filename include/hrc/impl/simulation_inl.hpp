@@ -11,6 +11,7 @@
 // it says.
 
 #include "hrc/error.hpp"
+#include "hrc/text.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 
@@ -25,24 +26,19 @@ inline constexpr double engine_inf = std::numeric_limits<double>::infinity();
 inline constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
 inline constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
 
-// A non-owning handle for run_trial, whose references outlive the call.
-template <class T>
-std::shared_ptr<T> borrowed(T& object) {
-    return std::shared_ptr<T>(std::shared_ptr<T>(), &object);
-}
-
 }  // namespace detail
 
 // The engine behind hrc::Trial. A value type: copying it at a decision point
 // copies the whole trial, the robot's and the human's state included.
 class Trial::Engine final : private HumanContext, private ReplanObserver {
 public:
-    Engine(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, std::unique_ptr<HumanPolicy> human,
-           const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
-           const TrialOptions& options, bool external)
-        : layout_(std::move(layout)), human_(std::move(human)), motion_(motion), rng_(seed),
-          allocator_(allocator ? std::move(allocator) : std::shared_ptr<Allocator>(make_search_allocator())),
-          replanner_(layout_, robot, allocator_), options_(options), external_(external),
+    Engine(const Layout& layout, const ReplanPolicy& robot, std::unique_ptr<HumanPolicy> human,
+           const MotionParams& motion, std::uint64_t seed, Allocator* allocator, const TrialOptions& options,
+           bool external)
+        : layout_(&layout), human_(std::move(human)), motion_(motion), rng_(seed),
+          owned_allocator_(allocator ? nullptr : std::shared_ptr<Allocator>(make_search_allocator())),
+          allocator_(allocator ? allocator : owned_allocator_.get()),
+          replanner_(layout, robot, *allocator_), options_(options), external_(external),
           done_(layout_->tasks.size(), 0), left_(static_cast<int>(layout_->tasks.size())) {
         for (const Task& t : layout_->tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
         human_pos_ = layout_->human;
@@ -52,7 +48,8 @@ public:
     }
 
     Engine(const Engine& o)
-        : layout_(o.layout_), human_(o.human_->clone()), motion_(o.motion_), rng_(o.rng_), allocator_(o.allocator_),
+        : layout_(o.layout_), human_(o.human_->clone()), motion_(o.motion_), rng_(o.rng_),
+          owned_allocator_(o.owned_allocator_), allocator_(o.allocator_),
           replanner_(o.replanner_), options_(o.options_), external_(o.external_), pending_(o.pending_),
           started_(o.started_), step_(o.step_), done_(o.done_), left_(o.left_), now_(o.now_),
           last_completion_(o.last_completion_), human_pos_(o.human_pos_), human_target_(o.human_target_),
@@ -209,11 +206,12 @@ private:
                                     human_waiting_, robot_waiting_, replanner_.belief(), done_});
     }
 
-    std::shared_ptr<const Layout> layout_;
+    const Layout* layout_;
     std::unique_ptr<HumanPolicy> human_;
     MotionParams motion_;
     SplitMix64 rng_;
-    std::shared_ptr<Allocator> allocator_;
+    std::shared_ptr<Allocator> owned_allocator_;  // the one the trial made (null: the caller's), shared by copies
+    Allocator* allocator_;
     Replanner replanner_;
     TrialOptions options_;
     bool external_ = false;  // the caller makes the human's picks (decide)
@@ -425,9 +423,16 @@ HRC_INLINE std::string_view to_string(Actor actor) {
 
 HRC_INLINE void validate(const TrialOptions& options) {
     if (!(std::isfinite(options.dt) && options.dt > 0))
-        throw ParameterError("dt " + std::to_string(options.dt) + " must be a finite number of seconds > 0");
+        throw ParameterError("dt", "dt " + number(options.dt) + " must be a finite number of seconds > 0");
     if (!(options.time_limit > 0))
-        throw ParameterError("time limit " + std::to_string(options.time_limit) + " must be > 0 seconds");
+        throw ParameterError("time limit", "time limit " + number(options.time_limit) + " must be > 0 seconds");
+}
+
+HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {
+    validate(settings.human, layout);
+    validate(settings.inference);
+    validate(settings.trial);
+    validate(settings.allocator_options);
 }
 
 HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
@@ -435,22 +440,19 @@ HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, co
     validate(human, layout);
 }
 
-HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanModel& human,
-             std::uint64_t seed, std::shared_ptr<Allocator> allocator, const TrialOptions& options,
-             bool external_decisions) {
-    if (!layout) throw ParameterError("trial: no layout");
-    validate_trial(*layout, human, options);
-    engine_ = std::make_unique<Engine>(std::move(layout), robot, make_human(human), human.motion, seed,
-                                       std::move(allocator), options, external_decisions);
+HRC_INLINE Trial::Trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
+                        Allocator* allocator, const TrialOptions& options, bool external_decisions) {
+    validate_trial(layout, human, options);
+    engine_ = std::make_unique<Engine>(layout, robot, make_human(human), human.motion, seed, allocator, options,
+                                       external_decisions);
 }
-HRC_INLINE Trial::Trial(std::shared_ptr<const Layout> layout, const ReplanPolicy& robot, const HumanPolicy& human,
-             const MotionParams& motion, std::uint64_t seed, std::shared_ptr<Allocator> allocator,
-             const TrialOptions& options, bool external_decisions) {
-    if (!layout) throw ParameterError("trial: no layout");
+HRC_INLINE Trial::Trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
+                        const MotionParams& motion, std::uint64_t seed, Allocator* allocator,
+                        const TrialOptions& options, bool external_decisions) {
     validate(options);
     validate(motion);
-    engine_ = std::make_unique<Engine>(std::move(layout), robot, human.clone(), motion, seed, std::move(allocator),
-                                       options, external_decisions);
+    engine_ = std::make_unique<Engine>(layout, robot, human.clone(), motion, seed, allocator, options,
+                                       external_decisions);
 }
 HRC_INLINE Trial::Trial(const Trial& other) : engine_(std::make_unique<Engine>(*other.engine_)) {}
 HRC_INLINE Trial& Trial::operator=(const Trial& other) {
@@ -472,16 +474,21 @@ HRC_INLINE const Layout& Trial::layout() const { return engine_->layout(); }
 
 HRC_INLINE TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                       Allocator& allocator, const TrialOptions& options) {
-    Trial trial(detail::borrowed(layout), robot, human, seed, detail::borrowed(allocator), options);
+    Trial trial(layout, robot, human, seed, &allocator, options);
     while (trial.advance()) {
     }
     return trial.result();
 }
 
+HRC_INLINE TrialResult run_trial(const Layout& layout, const TrialSettings& settings, Allocator& allocator) {
+    const auto robot = make_robot(settings.robot, layout, settings.inference);
+    return run_trial(layout, *robot, settings.human, settings.seed, allocator, settings.trial);
+}
+
 HRC_INLINE TrialResult run_trial(const Layout& layout, const ReplanPolicy& robot, const HumanPolicy& human,
                       const MotionParams& motion, std::uint64_t seed, Allocator& allocator,
                       const TrialOptions& options) {
-    Trial trial(detail::borrowed(layout), robot, human, motion, seed, detail::borrowed(allocator), options);
+    Trial trial(layout, robot, human, motion, seed, &allocator, options);
     while (trial.advance()) {
     }
     return trial.result();

@@ -250,10 +250,9 @@ HRC_INLINE DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotK
 
     DecisionTreeStats out;
     out.robot = robot;
-    // The walk is synchronous: every trial copy shares the caller's allocator
-    // and one copy of the layout, and none outlives this call.
-    Trial root(std::make_shared<const Layout>(layout), *policy, human, 0,
-               std::shared_ptr<Allocator>(std::shared_ptr<Allocator>(), &allocator), trial_options, true);
+    // The walk is synchronous: every trial copy shares the caller's layout and
+    // allocator, and none outlives this call.
+    Trial root(layout, *policy, human, 0, &allocator, trial_options, true);
     detail::TreeWalker(layout, options, out).walk(root, -1, 1.0);
 
     out.min_time = std::numeric_limits<double>::infinity();

@@ -1,9 +1,10 @@
 // Trial traces (docs/trace.md): the header and result records, and reading a
 // trace back with errors that name the line.
 
-#include "hrc/trace.hpp"
+#include "hrc/io/trace.hpp"
 #include "hrc/error.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/io/layout_json.hpp"
+#include "hrc/text.hpp"
 #include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
@@ -260,7 +261,7 @@ Trace read_trace(std::istream& in, std::string_view source) {
                     sum += p.get<double>();
                 }
                 if (!b.empty() && std::abs(sum - 1) > 1e-6)
-                    r.fail("the belief sums to " + std::to_string(sum) + ", not 1");
+                    r.fail("the belief sums to " + number(sum) + ", not 1");
             }
             trace.steps.push_back(std::move(s));
         } else if (type == "event") {

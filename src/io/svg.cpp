@@ -1,6 +1,6 @@
 // Layouts and trials as SVG (docs/layouts.md, docs/trace.md pictures).
 
-#include "hrc/svg.hpp"
+#include "hrc/io/svg.hpp"
 #include "hrc/error.hpp"
 
 #include <algorithm>

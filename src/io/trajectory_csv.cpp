@@ -1,8 +1,8 @@
 // Trajectory and belief CSV files (docs/inference.md).
 
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
 

@@ -1,6 +1,6 @@
 // The RFC 4180 CSV reader (hrc/csv.hpp).
 
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 
 #include "hrc/error.hpp"
 

@@ -1,10 +1,10 @@
 // The choices CSV (docs/fitting.md): writer and validating reader.
 
-#include "hrc/choices.hpp"
+#include "hrc/io/choices.hpp"
 
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
-#include "hrc/trajectory_csv.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 
 #include <algorithm>
 #include <charconv>

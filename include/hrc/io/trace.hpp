@@ -1,0 +1,128 @@
+#pragma once
+// Trial traces (docs/trace.md): the JSON Lines record of one trial that
+// `hrc simulate --trace` writes and `hrc replay` draws. Self-describing: the
+// first record holds the layout and every setting, the last the result, so a
+// trace alone is enough to replay and to re-run the trial.
+
+#include "hrc/error.hpp"
+#include "hrc/allocation.hpp"
+#include "hrc/experiment.hpp"
+#include "hrc/inference.hpp"
+#include "hrc/layout.hpp"
+#include "hrc/simulation.hpp"
+#include "hrc/trial_observer.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hrc {
+
+/// The trace format this hrc writes and the newest it reads. Raise it when a
+/// record or field changes meaning or a required field is added.
+inline constexpr int trace_format_version = 1;
+
+/// The settings as one JSON object (text): robot, seed, allocator,
+/// allocator_time_limit, dt, time_limit, human {...}, inference {...}. The
+/// human and inference objects are the ones an experiment's .meta.json holds.
+std::string trial_settings_json(const TrialSettings& settings);
+
+/// The trace's first record, one line without its newline:
+/// {"type":"header","format":"hrc-trace","version":N,"hrc":VERSION,"layout":{...},"settings":{...}}.
+std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version);
+
+/// The result of a trial as `hrc simulate` prints it: one JSON object, one line.
+/// Its "layout" is `layout_id`, the layout file's stem as hrc experiment's CSV
+/// names it (docs/model.md §7.2); empty: the layout's "name".
+std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& result,
+                              std::string_view layout_id = {});
+
+/// The trace's last record: {"type":"result","result":RESULT}, RESULT the
+/// text of trial_result_json verbatim.
+std::string trace_result_record(std::string_view result_json);
+
+/// Writes a running trial's events, steps and plans as the trace's JSON Lines
+/// records (docs/trace.md): pass it as TrialOptions::observer. The header and
+/// result records around them are the caller's (trace_header_record,
+/// trace_result_record). `layout` must outlive the writer.
+class TraceWriter final : public TrialObserver {
+public:
+    TraceWriter(std::ostream& out, const Layout& layout) : out_(out), layout_(layout) {}
+    void on_event(const TrialEvent& event) override;
+    void on_step(const TrialStep& step) override;
+    void on_replan(const ReplanRecord& record) override;
+
+private:
+    std::ostream& out_;
+    const Layout& layout_;
+};
+
+// ---------------------------------------------------------------------------
+// Reading a trace back.
+
+/// The agents' state at a step boundary t_k = k dt (docs/model.md §2).
+struct TraceStep {
+    int line = 0;                                     // 1-based line in the trace file
+    double t = 0;                                     // [s]
+    Vec2 human = Vec2::Zero(), robot = Vec2::Zero();  // [units]
+    TaskIndex human_target = -1, robot_target = -1;   // -1: none
+    bool human_waiting = false, robot_waiting = false;
+    /// The bayesian robot's belief over the layout's tasks (0 for done
+    /// tasks); empty for robots without one.
+    std::vector<double> belief;
+};
+
+/// A trace's event kinds are the engine's (hrc/trial_observer.hpp).
+using TraceEventKind = TrialEventKind;
+
+struct TraceEvent {
+    int line = 0;
+    double t = 0;  // [s], exact (not on the step grid)
+    TraceEventKind kind = TraceEventKind::complete;
+    TaskIndex task = -1;
+    std::string by;                                   // "human", "robot", "both" or empty
+    Vec2 human = Vec2::Zero(), robot = Vec2::Zero();  // positions at t [units]
+};
+
+/// An allocator call: the initial plan or a re-plan.
+struct TraceReplan {
+    int line = 0;
+    double t = 0;         // [s]
+    bool counted = true;  // false for the initial plan only
+    /// Why: initial, start, human_arrived, human_picked, tasks_completed, step, deadlock (docs/trace.md).
+    std::string reason;
+    TaskIndex human_first = -1;           // the task forced as the human's first (-1: none)
+    std::string status;                   // optimal, time_limit, infeasible
+    std::vector<TaskIndex> human, robot;  // the new plan's sequences (empty when infeasible)
+    std::optional<double> makespan;       // [s]; absent when infeasible
+};
+
+struct Trace {
+    int version = 0;          // the format version of the file
+    std::string hrc_version;  // the hrc that wrote it
+    Layout layout;
+    std::string settings;  // the header's settings object (JSON text)
+    RobotKind robot = RobotKind::fixed;
+    std::uint64_t seed = 0;
+    double dt = 0;  // [s]
+    std::vector<TraceStep> steps;
+    std::vector<TraceEvent> events;
+    std::vector<TraceReplan> replans;
+    std::string result;          // the result record's object (JSON text, as hrc simulate printed it)
+    double completion_time = 0;  // [s], from the result
+    int lines = 0;               // records in the file
+};
+
+/// Parses and checks a whole trace: the header first (a supported version),
+/// the result last, every record of a known type with its fields, times
+/// finite and non-decreasing, task ids of the layout, beliefs summing to 1.
+/// Throws InputError "SOURCE:LINE: what is wrong" (a trace cut short names
+/// its last line and says it has no result record).
+Trace read_trace(std::istream& in, std::string_view source = "trace");
+Trace load_trace(const std::filesystem::path& path);
+
+}  // namespace hrc
