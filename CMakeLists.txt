@@ -86,12 +86,25 @@ if(HRC_WITH_GLPK)
   list(APPEND hrc_install_targets hrc_glpk)
 endif()
 
+# hrc::study, the paper's experiment for real participants (docs/study.md):
+# its design, the SQLite store, the HTTP-free StudyService and the export.
+# Built for hrc's own CLI (hrc serve, hrc study export) and tests; not
+# installed (its API speaks nlohmann_json, and it needs SQLite).
+if(HRC_BUILD_APPS OR HRC_BUILD_TESTS)
+  find_package(SQLite3 REQUIRED)
+  file(GLOB hrc_study_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/study/*.cpp)
+  add_library(hrc_study STATIC ${hrc_study_sources})
+  add_library(hrc::study ALIAS hrc_study)
+  target_link_libraries(hrc_study PUBLIC hrc hrc_io nlohmann_json::nlohmann_json
+                                  PRIVATE SQLite::SQLite3 hrc_warnings)
+endif()
+
 # Installation: find_package(hrc CONFIG) gives hrc::hrc, hrc::io and (when
 # built) hrc::glpk; the headers include hrc/impl/ for header-only use.
 install(TARGETS ${hrc_install_targets} EXPORT hrcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/hrc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/hrc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN study EXCLUDE)
 set(hrc_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/hrc)
 install(EXPORT hrcTargets NAMESPACE hrc:: DESTINATION ${hrc_cmake_dir})
 configure_package_config_file(cmake/hrcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hrcConfig.cmake

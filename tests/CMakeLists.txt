@@ -10,11 +10,9 @@ if(HRC_WITH_GLPK)
 endif()
 target_compile_definitions(hrc_tests PRIVATE HRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              HRC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-# The study's design and store (apps/hrc/serve/) are CLI code: tested when the CLI is built.
-if(TARGET hrc_study)
-  target_sources(hrc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/test_study.cpp)
-  target_link_libraries(hrc_tests PRIVATE hrc_study)
-endif()
+# The study library (src/study/, built with the tests).
+target_sources(hrc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/test_study.cpp)
+target_link_libraries(hrc_tests PRIVATE hrc::study)
 if(HRC_SANITIZE)
   # Under AddressSanitizer and UBSan (scripts/test's second build) the tests
   # look for memory errors and undefined behaviour, which 100 random cases per

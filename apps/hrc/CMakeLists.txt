@@ -15,23 +15,18 @@ add_custom_command(
   COMMENT "Embedding the hrc replay page template"
   VERBATIM)
 
-# hrc serve (apps/hrc/serve/, docs/study.md): the study's logic as a library
-# the unit tests link too, cpp-httplib (Debian's libcpp-httplib-dev, through
-# pkg-config: its flags must match how Debian built it) and SQLite.
+# hrc serve (apps/hrc/serve/, docs/study.md): the study library hrc::study
+# (src/study/) behind cpp-httplib (Debian's libcpp-httplib-dev, through
+# pkg-config: its flags must match how Debian built it).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HRC_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_package(SQLite3 REQUIRED)
 set(hrc_serve_dir ${CMAKE_CURRENT_SOURCE_DIR}/serve)
-add_library(hrc_study STATIC ${hrc_serve_dir}/study_design.cpp ${hrc_serve_dir}/study_store.cpp
-                             ${hrc_serve_dir}/study_service.cpp)
-target_include_directories(hrc_study PUBLIC ${hrc_serve_dir})
-target_link_libraries(hrc_study PUBLIC hrc::hrc hrc::io nlohmann_json::nlohmann_json PRIVATE SQLite::SQLite3 hrc_warnings)
 
 set(hrc_serve_web ${hrc_serve_dir}/web)
 set(hrc_serve_header ${CMAKE_CURRENT_BINARY_DIR}/generated/serve_assets.hpp)
 add_custom_command(
   OUTPUT ${hrc_serve_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_serve_header} -DNAMESPACE=hrc::cli::study::serve_assets
+  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_serve_header} -DNAMESPACE=hrc::cli::serve_assets
           -DHTML=${hrc_serve_web}/index.html -DCSS=${hrc_serve_web}/study.css -DJS=${hrc_serve_web}/study.js
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   DEPENDS ${hrc_serve_web}/index.html ${hrc_serve_web}/study.css ${hrc_serve_web}/study.js
@@ -47,7 +42,7 @@ add_executable(hrc_cli ${hrc_cli_sources} ${hrc_replay_header} ${hrc_serve_dir}/
                        ${hrc_serve_dir}/serve_commands.cpp ${hrc_serve_header})
 set_target_properties(hrc_cli PROPERTIES OUTPUT_NAME hrc)
 target_include_directories(hrc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(hrc_cli PRIVATE hrc::hrc hrc::io hrc_study PkgConfig::HRC_HTTPLIB CLI11::CLI11
+target_link_libraries(hrc_cli PRIVATE hrc::hrc hrc::io hrc::study PkgConfig::HRC_HTTPLIB CLI11::CLI11
                               nlohmann_json::nlohmann_json hrc_warnings)
 if(HRC_WITH_GLPK)
   target_link_libraries(hrc_cli PRIVATE hrc::glpk)

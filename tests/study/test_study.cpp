@@ -1,7 +1,7 @@
-// The study's design functions and its SQLite store (apps/hrc/serve/, docs/study.md).
+// The study's design functions and its SQLite store (include/hrc/study/, docs/study.md).
 
-#include "study_design.hpp"
-#include "study_store.hpp"
+#include "hrc/study/design.hpp"
+#include "hrc/study/store.hpp"
 
 #include "hrc/random.hpp"
 
@@ -14,7 +14,7 @@
 #include <set>
 #include <thread>
 
-using namespace hrc::cli::study;
+using namespace hrc::study;
 
 TEST_CASE("study: conditions alternate and colours are counterbalanced within each condition", "[study]") {
     int oracle = 0;

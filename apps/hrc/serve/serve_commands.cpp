@@ -1,15 +1,18 @@
-// `hrc serve` and `hrc study export`: parse, call the study code, print (docs/study.md).
+// `hrc serve` and `hrc study export`: parse, call hrc::study and the server, print (docs/study.md).
 
 #include "../cli_support.hpp"
 #include "../commands.hpp"
 #include "study_server.hpp"
+
+#include "hrc/study/design.hpp"
+#include "hrc/study/export.hpp"
 
 #include <memory>
 
 namespace hrc::cli {
 
 void register_serve(CLI::App& app) {
-    auto o = std::make_shared<study::ServeOptions>();
+    auto o = std::make_shared<ServeOptions>();
     auto condition = std::make_shared<std::string>("balanced");
     auto stimuli = std::make_shared<std::string>();
     CLI::App* serve = app.add_subcommand("serve", "run the paper's experiment for participants in a browser");
@@ -35,7 +38,7 @@ void register_serve(CLI::App& app) {
         o->stimuli = stimuli->empty() ? std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper"
                                       : std::filesystem::path(*stimuli);
         if (*condition != "balanced") o->condition = study::parse_condition(*condition);
-        const int rc = study::run_server(*o);
+        const int rc = run_server(*o);
         if (rc != 0) throw Exit{rc};
     });
 

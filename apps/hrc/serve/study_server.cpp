@@ -1,23 +1,26 @@
-// `hrc serve`'s HTTP side (cpp-httplib) and `hrc study export` (docs/study.md).
+// `hrc serve`'s HTTP side (cpp-httplib, docs/study.md): the study's service behind it.
 
 #include "study_server.hpp"
 
 #include "serve_assets.hpp"
 
-#include "hrc/choices.hpp"
-#include "hrc/csv.hpp"
-#include "hrc/experiment.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/study/service.hpp"
+#include "hrc/study/stimuli.hpp"
+#include "hrc/study/store.hpp"
 
 #include <httplib.h>
+#include <nlohmann/json.hpp>
 #include <pthread.h>
 
+#include <chrono>
 #include <csignal>
-#include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <thread>
 
-namespace hrc::cli::study {
+namespace hrc::cli {
+
+using study::RequestError;
 
 using nlohmann::json;
 
@@ -70,11 +73,11 @@ int run_server(const ServeOptions& o) {
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
     const auto start = std::chrono::steady_clock::now();
-    const Stimuli stimuli =
-        load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    Store store(o.db, study_schema, o.sync_full);
+    const study::Stimuli stimuli =
+        study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    study::Store store(o.db, study::study_schema, o.sync_full);
     store.claim_single_writer();  // the service keeps participants' records in memory
-    StudyService service(store, stimuli, o.condition);
+    study::StudyService service(store, stimuli, o.condition);
 
     httplib::Server server;
     server.new_task_queue = [n = o.threads] { return new httplib::ThreadPool(static_cast<std::size_t>(n)); };
@@ -154,108 +157,4 @@ int run_server(const ServeOptions& o) {
     return 0;
 }
 
-// ---------------------------------------------------------------------------
-// hrc study export
-
-namespace {
-
-std::ofstream open_out(const std::filesystem::path& path, bool force) {
-    std::error_code ec;
-    if (!force && std::filesystem::exists(path, ec))
-        throw InputError(path.string() + ": exists; add --force to replace it");
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot open for writing");
-    return out;
-}
-
-void close_out(std::ofstream& out, const std::filesystem::path& path) {
-    out.flush();
-    if (!out) throw InputError(path.string() + ": write error");
-}
-
-}  // namespace
-
-void export_study(const std::filesystem::path& db, const std::filesystem::path& out, bool force) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(db, ec)) throw InputError(db.string() + ": no such database");
-    Store store(db, study_schema);
-    std::filesystem::create_directories(out, ec);
-    if (ec) throw InputError(out.string() + ": cannot create the folder (" + ec.message() + ")");
-    // One read transaction: the five files are one snapshot even while the study runs.
-    Store::Transaction snapshot(store, false);
-
-    const auto trials_path = out / "trials.csv";
-    std::ofstream trials = open_out(trials_path, force);
-    trials << csv_header(false) << '\n';
-    store.query(
-        "SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
-        "WHERE t.practice = 0 ORDER BY p.number, t.seq",
-        {}, [&](Statement& s) { trials << s.text(0) << '\n'; });
-    close_out(trials, trials_path);
-
-    // The decisions of each finished trial's own attempt (an interrupted one is not the trial).
-    const auto choices_path = out / "choices.csv";
-    std::ofstream choices = open_out(choices_path, force);
-    write_choices_header(choices);
-    store.query(
-        "SELECT d.choice_row FROM decisions d JOIN trials t ON t.participant = d.participant AND "
-        "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "
-        "WHERE t.practice = 0 ORDER BY p.number, d.seq, d.step",
-        {}, [&](Statement& s) { choices << s.text(0) << '\n'; });
-    close_out(choices, choices_path);
-
-    const auto robot_column = [](const std::string& role, const std::string& condition) {
-        return role == "predictive" ? condition : role;
-    };
-    const auto prefs_path = out / "preferences.csv";
-    std::ofstream prefs = open_out(prefs_path, force);
-    prefs << "participant,condition,block,trial,robot,colour,chosen\n";
-    store.query(
-        "SELECT p.number, p.condition, q.block, q.trials, q.role, p.colour_fixed, p.colour_reactive, "
-        "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
-        "ORDER BY p.number, q.block",
-        {}, [&](Statement& s) {
-            for (int k = 0; k < roles; ++k)
-                prefs << s.integer(0) << ',' << s.text(1) << ',' << s.integer(2) << ',' << s.integer(3) << ','
-                      << robot_column(role_names[static_cast<std::size_t>(k)], s.text(1)) << ',' << s.text(5 + k) << ','
-                      << (s.text(4) == role_names[static_cast<std::size_t>(k)] ? 1 : 0) << '\n';
-        });
-    close_out(prefs, prefs_path);
-
-    const auto survey_path = out / "survey.csv";
-    std::ofstream survey = open_out(survey_path, force);
-    survey << "participant,condition,robot,colour,scale,item,reversed,response\n";
-    // Robots in role order, then the items in the table's order, the forced choices last.
-    store.query(
-        "SELECT p.number, p.condition, v.role, CASE v.role WHEN 'fixed' THEN p.colour_fixed WHEN 'reactive' THEN "
-        "p.colour_reactive ELSE p.colour_predictive END, v.scale, v.item, v.reversed, v.response "
-        "FROM survey v JOIN participants p ON p.id = v.participant ORDER BY p.number, "
-        "v.scale = 'forced_choice', CASE v.role WHEN 'fixed' THEN 0 WHEN 'reactive' THEN 1 ELSE 2 END, "
-        "CASE v.scale WHEN 'fluency' THEN 0 WHEN 'contribution' THEN 1 WHEN 'trust' THEN 2 WHEN 'capability' THEN 3 "
-        "WHEN 'perceptiveness' THEN 4 ELSE 5 END, v.item = 'least', v.item",
-        {}, [&](Statement& s) {
-            survey << s.integer(0) << ',' << s.text(1) << ',' << robot_column(s.text(2), s.text(1)) << ',' << s.text(3)
-                   << ',' << s.text(4) << ',' << s.text(5) << ',' << s.integer(6) << ',' << s.integer(7) << '\n';
-        });
-    close_out(survey, survey_path);
-
-    const auto people_path = out / "participants.csv";
-    std::ofstream people = open_out(people_path, force);
-    people << "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,"
-              "completion_code\n";
-    store.query(
-        "SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
-        "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
-        "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
-        "coalesce(p.completion_code, '') FROM participants p ORDER BY p.number",
-        {}, [&](Statement& s) {
-            const std::string cond = s.text(1);
-            people << s.integer(0) << ',' << cond << ",fixed=" << s.text(2) << ";reactive=" << s.text(3) << ';' << cond
-                   << '=' << s.text(4) << ',' << (s.is_null(5) ? "" : std::to_string(s.integer(5))) << ',' << s.text(6)
-                   << ',' << s.integer(7) << ',' << s.integer(8) << ',' << s.text(9) << '\n';
-        });
-    close_out(people, people_path);
-    snapshot.commit();
-}
-
-}  // namespace hrc::cli::study
+}  // namespace hrc::cli

@@ -1,14 +1,13 @@
 // The study's logic (docs/study.md): participants, their phases, trials run
 // by hrc's own engine and robots, every answer and decision committed as it happens.
 
-#include "study_server.hpp"
+#include "hrc/study/service.hpp"
 
 #include "hrc/choices.hpp"
 #include "hrc/csv.hpp"
-#include "hrc/layout_json.hpp"
+#include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
-#include "hrc/stimuli.hpp"
 #include "hrc/trace.hpp"
 #include "hrc/trial_csv.hpp"
 
@@ -16,57 +15,11 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <thread>
 #include <utility>
 
-namespace hrc::cli::study {
+namespace hrc::study {
 
 using nlohmann::json;
-
-const char* const study_schema = R"sql(
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS participants (
-  id TEXT PRIMARY KEY,              -- random, the participant's key in the URL
-  number INTEGER UNIQUE NOT NULL,   -- enrollment order: the exports' participant column
-  seed INTEGER NOT NULL,            -- random; the schedule and every trial seed derive from it
-  condition TEXT NOT NULL,          -- oracle | bayesian
-  colour_fixed TEXT NOT NULL, colour_reactive TEXT NOT NULL, colour_predictive TEXT NOT NULL,
-  created REAL NOT NULL,            -- server clock [unix s]
-  consented REAL,
-  attention_single TEXT, attention_joint TEXT, attention_ok INTEGER,
-  final_attention TEXT,
-  completion_code TEXT,
-  finished REAL);
-CREATE TABLE IF NOT EXISTS attempts (
-  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
-  status TEXT NOT NULL,             -- running | finished | interrupted
-  started REAL NOT NULL,
-  PRIMARY KEY (participant, seq, attempt));
-CREATE TABLE IF NOT EXISTS decisions (
-  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
-  task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
-  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/choices.hpp)
-  at REAL NOT NULL,
-  PRIMARY KEY (participant, seq, attempt, step),
-  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
-CREATE TABLE IF NOT EXISTS trials (
-  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
-  practice INTEGER NOT NULL, block INTEGER, robot TEXT NOT NULL, colour TEXT NOT NULL,
-  layout TEXT NOT NULL, seed INTEGER NOT NULL, attempt INTEGER NOT NULL,
-  completion_time REAL NOT NULL, bonus_cents INTEGER NOT NULL,
-  task_order TEXT NOT NULL,         -- the chosen task ids, then the rest: hrc simulate --order
-  csv_row TEXT NOT NULL,            -- the trials-CSV row (csv_row, include/hrc/experiment.hpp)
-  finished REAL NOT NULL,
-  PRIMARY KEY (participant, seq));
-CREATE TABLE IF NOT EXISTS preferences (
-  participant TEXT NOT NULL REFERENCES participants(id), block INTEGER NOT NULL, trials INTEGER NOT NULL,
-  role TEXT NOT NULL, at REAL NOT NULL,
-  PRIMARY KEY (participant, block));
-CREATE TABLE IF NOT EXISTS survey (
-  participant TEXT NOT NULL REFERENCES participants(id), role TEXT NOT NULL, scale TEXT NOT NULL,
-  item TEXT NOT NULL, reversed INTEGER NOT NULL, response INTEGER NOT NULL,
-  PRIMARY KEY (participant, role, scale, item));
-)sql";
 
 namespace {
 
@@ -150,70 +103,6 @@ std::optional<Record> load_record(Store& store, const std::string& id) {
 }
 
 }  // namespace
-
-HumanModel avatar_model() {
-    HumanModel h;
-    h.motion = {0.25, 0.35};  // hrc experiment's --bezier-a / --bezier-b defaults
-    h.beta_choice = 1.05;
-    return h;
-}
-
-Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
-    Stimuli s;
-    s.main = load_layout_dir(dir);
-    const int n = static_cast<int>(s.main.size());
-    if (n < 9 || n % 3 != 0)
-        throw InputError(dir.string() +
-                         ": the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's "
-                         "15); the folder has " +
-                         std::to_string(n));
-    // The practice trials' layouts: generated (docs/model.md §9.1) from their
-    // own seed, so none of them is a stimulus.
-    GenerationSettings practice;
-    practice.seed = 4;
-    practice.count = practice_trials;
-    practice.prefix = "practice";
-    for (int k = 1; k <= practice_trials; ++k) {
-        Layout l = generate_layout(practice, k);
-        s.practice.push_back({generated_layout_name(practice.prefix, k), l});
-    }
-    // The bonus compares a time with all the times achievable with that robot
-    // on that layout (the paper's footnote): the decision tree's leaves.
-    std::vector<std::pair<int, RobotKind>> keys;
-    for (int l = 0; l < n; ++l)
-        for (RobotKind r : all_robot_kinds) keys.emplace_back(l, r);
-    std::vector<std::vector<double>> times(keys.size());
-    std::mutex mutex;
-    std::size_t next = 0;
-    std::exception_ptr error;
-    auto worker = [&] {
-        auto allocator = make_search_allocator();
-        for (;;) {
-            std::size_t i;
-            {
-                std::lock_guard lock(mutex);
-                if (next >= keys.size() || error) return;
-                i = next++;
-            }
-            try {
-                DecisionTreeOptions options;
-                options.motion = avatar_model().motion;
-                const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
-                                                         keys[i].second, *allocator, options);
-                for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
-            } catch (...) {
-                std::lock_guard lock(mutex);
-                if (!error) error = std::current_exception();
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
-    for (std::size_t i = 0; i < keys.size(); ++i) s.achievable[keys[i]] = std::move(times[i]);
-    return s;
-}
 
 // The motion between two decisions, as the engine reports it: both avatars'
 // positions at every step boundary and event, and the completions.
@@ -613,4 +502,4 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     refuse(404, "no action " + action.substr(0, 40));
 }
 
-}  // namespace hrc::cli::study
+}  // namespace hrc::study

@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hrc::cli::study {
+namespace hrc::study {
 
 /// The robot a participant's trial is with: fixed, reactive or the
 /// participant's predictive robot (oracle or bayesian by condition).
@@ -89,9 +89,13 @@ inline constexpr std::array<LikertItem, 11> likert_items = {{
 /// those (plus `tie` [s], for rounding).
 int bonus_cents(std::vector<double> achievable, double time, double tie = 1e-6);
 
+/// The human's avatar: the Bezier motion `hrc experiment` gives its humans by
+/// default (docs/model.md §2.3); beta_choice only fills the CSV's column.
+HumanModel avatar_model();
+
 /// A random identifier: `bytes` bytes from the OS's random source, as hex.
 std::string random_hex(int bytes);
 /// A random seed in [0, 2^53 - 1].
 std::uint64_t random_seed();
 
-}  // namespace hrc::cli::study
+}  // namespace hrc::study

@@ -1,6 +1,6 @@
 // The study's design (docs/study.md "Design"): pure functions, unit-tested in tests/study/.
 
-#include "study_design.hpp"
+#include "hrc/study/design.hpp"
 
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
@@ -11,7 +11,7 @@
 #include <numeric>
 #include <random>
 
-namespace hrc::cli::study {
+namespace hrc::study {
 namespace {
 
 /// Fisher-Yates with hrc's own stream (not std::shuffle, whose draws differ
@@ -91,6 +91,13 @@ int bonus_cents(std::vector<double> achievable, double time, double tie) {
     return 0;
 }
 
+HumanModel avatar_model() {
+    HumanModel h;
+    h.motion = {0.25, 0.35};  // hrc experiment's --bezier-a / --bezier-b defaults
+    h.beta_choice = 1.05;
+    return h;
+}
+
 std::string random_hex(int bytes) {
     std::random_device device;  // /dev/urandom on Linux
     std::string out;
@@ -108,4 +115,4 @@ std::uint64_t random_seed() {
     return ((hi << 32) | lo) & max_seed;
 }
 
-}  // namespace hrc::cli::study
+}  // namespace hrc::study

@@ -1,6 +1,6 @@
 // SQLite's C API, kept to this file (docs/study.md "Data").
 
-#include "study_store.hpp"
+#include "hrc/study/store.hpp"
 
 #include <sqlite3.h>
 
@@ -13,12 +13,57 @@
 
 #include <utility>
 
-namespace hrc::cli::study {
+namespace hrc::study {
 namespace {
 
 std::string reason(sqlite3* db) { return db ? sqlite3_errmsg(db) : "out of memory"; }
 
 }  // namespace
+
+const char* const study_schema = R"sql(
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participants (
+  id TEXT PRIMARY KEY,              -- random, the participant's key in the URL
+  number INTEGER UNIQUE NOT NULL,   -- enrollment order: the exports' participant column
+  seed INTEGER NOT NULL,            -- random; the schedule and every trial seed derive from it
+  condition TEXT NOT NULL,          -- oracle | bayesian
+  colour_fixed TEXT NOT NULL, colour_reactive TEXT NOT NULL, colour_predictive TEXT NOT NULL,
+  created REAL NOT NULL,            -- server clock [unix s]
+  consented REAL,
+  attention_single TEXT, attention_joint TEXT, attention_ok INTEGER,
+  final_attention TEXT,
+  completion_code TEXT,
+  finished REAL);
+CREATE TABLE IF NOT EXISTS attempts (
+  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
+  status TEXT NOT NULL,             -- running | finished | interrupted
+  started REAL NOT NULL,
+  PRIMARY KEY (participant, seq, attempt));
+CREATE TABLE IF NOT EXISTS decisions (
+  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
+  task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
+  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/choices.hpp)
+  at REAL NOT NULL,
+  PRIMARY KEY (participant, seq, attempt, step),
+  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
+CREATE TABLE IF NOT EXISTS trials (
+  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
+  practice INTEGER NOT NULL, block INTEGER, robot TEXT NOT NULL, colour TEXT NOT NULL,
+  layout TEXT NOT NULL, seed INTEGER NOT NULL, attempt INTEGER NOT NULL,
+  completion_time REAL NOT NULL, bonus_cents INTEGER NOT NULL,
+  task_order TEXT NOT NULL,         -- the chosen task ids, then the rest: hrc simulate --order
+  csv_row TEXT NOT NULL,            -- the trials-CSV row (csv_row, include/hrc/experiment.hpp)
+  finished REAL NOT NULL,
+  PRIMARY KEY (participant, seq));
+CREATE TABLE IF NOT EXISTS preferences (
+  participant TEXT NOT NULL REFERENCES participants(id), block INTEGER NOT NULL, trials INTEGER NOT NULL,
+  role TEXT NOT NULL, at REAL NOT NULL,
+  PRIMARY KEY (participant, block));
+CREATE TABLE IF NOT EXISTS survey (
+  participant TEXT NOT NULL REFERENCES participants(id), role TEXT NOT NULL, scale TEXT NOT NULL,
+  item TEXT NOT NULL, reversed INTEGER NOT NULL, response INTEGER NOT NULL,
+  PRIMARY KEY (participant, role, scale, item));
+)sql";
 
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
     if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK)
@@ -254,4 +299,4 @@ void Store::Transaction::commit() {
     done_ = true;
 }
 
-}  // namespace hrc::cli::study
+}  // namespace hrc::study

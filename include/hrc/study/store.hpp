@@ -1,5 +1,5 @@
 #pragma once
-// SQLite behind a small RAII class (the C API stays in study_store.cpp): one
+// SQLite behind a small RAII class (the C API stays in src/study/store.cpp): one
 // connection, WAL journal; synchronous=FULL (the default) so that a committed
 // answer or decision survives a killed server and a power cut, or NORMAL,
 // which survives a killed server (docs/study.md "Data").
@@ -21,7 +21,7 @@
 struct sqlite3;
 struct sqlite3_stmt;
 
-namespace hrc::cli::study {
+namespace hrc::study {
 
 /// A database that cannot be opened, a statement that fails: names the file and the reason.
 class StoreError : public Error {
@@ -149,4 +149,8 @@ private:
     bool committing_ = false;
 };
 
-}  // namespace hrc::cli::study
+/// The study's tables (docs/study.md "Data"): `hrc serve` opens its Store with
+/// them, `hrc study export` reads them.
+extern const char* const study_schema;
+
+}  // namespace hrc::study

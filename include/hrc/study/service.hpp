@@ -1,0 +1,53 @@
+#pragma once
+// The study's logic (docs/study.md): request JSON in and reply JSON out, with
+// no HTTP in it (unit-testable); `hrc serve` (apps/hrc/serve/) puts it behind
+// cpp-httplib.
+
+#include "hrc/study/design.hpp"
+#include "hrc/study/stimuli.hpp"
+#include "hrc/study/store.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+namespace hrc::study {
+
+/// A request the study refuses: the HTTP status (4xx) and a message for the JSON error body.
+struct RequestError {
+    int status = 400;
+    std::string message;
+};
+
+struct Record;  // a participant, as the database has them (service.cpp)
+
+class StudyService {
+public:
+    /// `condition`: every new participant's condition (nullopt: balanced).
+    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition);
+    ~StudyService();
+
+    nlohmann::json create_participant();
+    nlohmann::json state(const std::string& id);
+    /// POST /api/participants/ID/ACTION with a JSON object; throws RequestError.
+    nlohmann::json act(const std::string& id, const std::string& action, const nlohmann::json& body);
+
+    struct Slot;  // one participant's record, running trial and mutex
+
+private:
+    /// The participant's slot, made (from the database) on first use; nullptr: no such participant.
+    Slot* slot(const std::string& id);
+    nlohmann::json state_of(const Record& record) const;
+
+    Store& store_;
+    const Stimuli& stimuli_;
+    std::optional<Condition> condition_;
+    std::mutex slots_mutex_;
+    std::map<std::string, std::unique_ptr<Slot>> slots_;
+};
+
+}  // namespace hrc::study

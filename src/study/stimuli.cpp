@@ -1,0 +1,77 @@
+// The study's layouts (docs/study.md): the stimuli, the practice layouts and
+// the completion times the bonus compares with.
+
+#include "hrc/study/stimuli.hpp"
+
+#include "hrc/allocation.hpp"
+#include "hrc/error.hpp"
+#include "hrc/layout_json.hpp"
+#include "hrc/stimuli.hpp"
+#include "hrc/study/design.hpp"
+
+#include <algorithm>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace hrc::study {
+
+Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
+    Stimuli s;
+    s.main = load_layout_dir(dir);
+    const int n = static_cast<int>(s.main.size());
+    if (n < 9 || n % 3 != 0)
+        throw InputError(dir.string() +
+                         ": the study needs a multiple of 3 stimulus layouts, at least 9 (the paper's "
+                         "15); the folder has " +
+                         std::to_string(n));
+    // The practice trials' layouts: generated (docs/model.md §9.1) from their
+    // own seed, so none of them is a stimulus.
+    GenerationSettings practice;
+    practice.seed = 4;
+    practice.count = practice_trials;
+    practice.prefix = "practice";
+    for (int k = 1; k <= practice_trials; ++k) {
+        Layout l = generate_layout(practice, k);
+        s.practice.push_back({generated_layout_name(practice.prefix, k), l});
+    }
+    // The bonus compares a time with all the times achievable with that robot
+    // on that layout (the paper's footnote): the decision tree's leaves.
+    std::vector<std::pair<int, RobotKind>> keys;
+    for (int l = 0; l < n; ++l)
+        for (RobotKind r : all_robot_kinds) keys.emplace_back(l, r);
+    std::vector<std::vector<double>> times(keys.size());
+    std::mutex mutex;
+    std::size_t next = 0;
+    std::exception_ptr error;
+    auto worker = [&] {
+        auto allocator = make_search_allocator();
+        for (;;) {
+            std::size_t i;
+            {
+                std::lock_guard lock(mutex);
+                if (next >= keys.size() || error) return;
+                i = next++;
+            }
+            try {
+                DecisionTreeOptions options;
+                options.motion = avatar_model().motion;
+                const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
+                                                         keys[i].second, *allocator, options);
+                for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
+            } catch (...) {
+                std::lock_guard lock(mutex);
+                if (!error) error = std::current_exception();
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+    for (std::size_t i = 0; i < keys.size(); ++i) s.achievable[keys[i]] = std::move(times[i]);
+    return s;
+}
+
+}  // namespace hrc::study
