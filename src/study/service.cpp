@@ -25,7 +25,7 @@ namespace {
 
 double unix_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
-[[noreturn]] void refuse(int status, std::string message) { throw RequestError{status, std::move(message)}; }
+[[noreturn]] void refuse(int status, const std::string& message) { throw RequestError(status, message); }
 
 const json& field(const json& body, const char* name) {
     const auto it = body.find(name);

@@ -44,7 +44,7 @@ void guarded(httplib::Response& res, F&& f) {
     try {
         send_json(res, 200, f());
     } catch (const RequestError& e) {
-        send_error(res, e.status, e.message);
+        send_error(res, e.status, e.what());
     } catch (const std::exception& e) {
         std::cerr << "hrc serve: error: " << e.what() << "\n";
         send_error(res, 500, "internal error");
@@ -122,7 +122,7 @@ int run_server(const ServeOptions& o) {
                 [&](const httplib::Request& req, httplib::Response& res) {
                     guarded(res, [&] {
                         const json body = json::parse(req.body, nullptr, false);
-                        if (body.is_discarded()) throw RequestError{400, "the request body is not valid JSON"};
+                        if (body.is_discarded()) throw RequestError(400, "the request body is not valid JSON");
                         return service.act(req.matches[1], req.matches[2], body);
                     });
                 });

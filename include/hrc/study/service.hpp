@@ -7,6 +7,8 @@
 #include "hrc/study/stimuli.hpp"
 #include "hrc/study/store.hpp"
 
+#include "hrc/error.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <map>
@@ -17,10 +19,12 @@
 
 namespace hrc::study {
 
-/// A request the study refuses: the HTTP status (4xx) and a message for the JSON error body.
-struct RequestError {
-    int status = 400;
-    std::string message;
+/// A request the study refuses: the HTTP status (4xx) it answers with, and
+/// the message (what()) for the JSON error body.
+class RequestError : public Error {
+public:
+    RequestError(int status_code, const std::string& message) : Error(message), status(status_code) {}
+    int status;  // 4xx
 };
 
 struct Record;  // a participant, as the database has them (service.cpp)
