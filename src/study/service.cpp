@@ -12,9 +12,11 @@
 #include "hrc/trial_csv.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
 namespace hrc::study {
@@ -225,7 +227,7 @@ json StudyService::state(const std::string& id) {
 json StudyService::state_of(const Record& record) const {
     const Record* r = &record;
     const std::string& id = r->id;
-    const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
+    const int main_trials = this->main_trials();
     const std::string phase = phase_of(*r, main_trials);
     json out{{"participant", id},
              {"phase", phase},
@@ -268,238 +270,266 @@ json layout_json(const Layout& l) {
 
 }  // namespace
 
-json StudyService::act(const std::string& id, const std::string& action, const json& body) {
-    if (!body.is_object()) refuse(400, "the request body must be a JSON object");
-    Slot* found = slot(id);
-    if (!found) refuse(404, "no participant " + id);
-    Slot& s = *found;
-    std::lock_guard lock(s.mutex);  // one request of a participant at a time
-    // The record changes below only after its change is committed.
-    Record* const r = &s.record;
-    const int main_trials = static_cast<int>(stimuli_.main.size()) * roles;
-    const std::string phase = phase_of(*r, main_trials);
-    const auto expect = [&](std::initializer_list<const char*> phases) {
-        for (const char* p : phases)
-            if (phase == p) return;
-        refuse(409, action + ": not now (the participant is at \"" + phase + "\")");
-    };
+int StudyService::main_trials() const { return static_cast<int>(stimuli_.main.size()) * roles; }
 
-    if (action == "consent") {
-        expect({"consent"});
-        if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
-        store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id}}});
-        r->consented = true;
-        return state_of(*r);
+json StudyService::act(const std::string& id, const std::string& action, const json& body) {
+    // Each action: the phases it is allowed in and its handler.
+    struct Action {
+        std::string_view name;
+        std::array<std::string_view, 2> phases;
+        json (StudyService::*handler)(Slot&, const json&);
+    };
+    static constexpr std::array<Action, 7> actions = {{
+        {"consent", {"consent"}, &StudyService::consent},
+        {"attention", {"attention"}, &StudyService::attention},
+        {"trial", {"practice", "trial"}, &StudyService::start_trial},
+        {"decide", {"practice", "trial"}, &StudyService::decide},
+        {"preference", {"preference"}, &StudyService::preference},
+        {"survey", {"survey"}, &StudyService::survey},
+        {"final", {"final"}, &StudyService::final_answer},
+    }};
+    if (!body.is_object()) refuse(400, "the request body must be a JSON object");
+    Slot* s = slot(id);
+    if (!s) refuse(404, "no participant " + id);
+    std::lock_guard lock(s->mutex);  // one request of a participant at a time
+    const auto it = std::find_if(actions.begin(), actions.end(), [&](const Action& a) { return a.name == action; });
+    if (it == actions.end()) refuse(404, "no action " + action.substr(0, 40));
+    const std::string phase = phase_of(s->record, main_trials());
+    if (std::find(it->phases.begin(), it->phases.end(), phase) == it->phases.end())
+        refuse(409, action + ": not now (the participant is at \"" + phase + "\")");
+    return (this->*it->handler)(*s, body);
+}
+
+// The participant agrees to take part.
+json StudyService::consent(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
+    store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id}}});
+    r->consented = true;
+    return state_of(*r);
+}
+
+// The attention check's two answers (the colours named in the instructions).
+json StudyService::attention(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::string single = string_field(body, "single"), joint = string_field(body, "joint");
+    if (single.size() > 20 || joint.size() > 20) refuse(400, "attention: an answer is a colour name");
+    const bool ok = single == "orange" && joint == "cyan";
+    store_.commit_unit(
+        {{"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
+          {single, joint, std::int64_t{ok}, id}}});
+    r->attention = true;
+    return state_of(*r);
+}
+
+// Starts the next trial (again, after a reload: a new attempt) and runs it to the first decision.
+json StudyService::start_trial(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::int64_t seq = int_field(body, "seq");
+    if (seq != r->trials_done)
+        refuse(409,
+               "trial: trial " + std::to_string(seq) + " is not the next one (" + std::to_string(r->trials_done) + ")");
+    auto a = std::make_unique<ActiveTrial>();
+    a->seq = r->trials_done;
+    a->practice = a->seq < practice_trials;
+    if (a->practice) {
+        a->layout = &stimuli_.practice[static_cast<std::size_t>(a->seq)];
+        a->robot = RobotKind::reactive;  // the gray robot (docs/study.md)
+        a->colour = "gray";
+    } else {
+        const auto schedule = make_schedule(static_cast<int>(stimuli_.main.size()), r->number, r->seed);
+        const ScheduledTrial& st = schedule[static_cast<std::size_t>(a->seq - practice_trials)];
+        a->block = st.block;
+        a->layout_index = st.layout;
+        a->layout = &stimuli_.main[static_cast<std::size_t>(st.layout)];
+        a->robot = robot_of(st.role, r->condition);
+        a->colour = r->colours[static_cast<std::size_t>(st.role)];
     }
-    if (action == "attention") {
-        expect({"attention"});
-        const std::string single = string_field(body, "single"), joint = string_field(body, "joint");
-        if (single.size() > 20 || joint.size() > 20) refuse(400, "attention: an answer is a colour name");
-        const bool ok = single == "orange" && joint == "cyan";
-        store_.commit_unit(
-            {{"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
-              {single, joint, std::int64_t{ok}, id}}});
-        r->attention = true;
-        return state_of(*r);
-    }
-    if (action == "trial") {
-        expect({"practice", "trial"});
-        const std::int64_t seq = int_field(body, "seq");
-        if (seq != r->trials_done)
-            refuse(409, "trial: trial " + std::to_string(seq) + " is not the next one (" +
-                            std::to_string(r->trials_done) + ")");
-        auto a = std::make_unique<ActiveTrial>();
-        a->seq = r->trials_done;
-        a->practice = a->seq < practice_trials;
-        if (a->practice) {
-            a->layout = &stimuli_.practice[static_cast<std::size_t>(a->seq)];
-            a->robot = RobotKind::reactive;  // the gray robot (docs/study.md)
-            a->colour = "gray";
-        } else {
-            const auto schedule = make_schedule(static_cast<int>(stimuli_.main.size()), r->number, r->seed);
-            const ScheduledTrial& st = schedule[static_cast<std::size_t>(a->seq - practice_trials)];
-            a->block = st.block;
-            a->layout_index = st.layout;
-            a->layout = &stimuli_.main[static_cast<std::size_t>(st.layout)];
-            a->robot = robot_of(st.role, r->condition);
-            a->colour = r->colours[static_cast<std::size_t>(st.role)];
+    // docs/model.md §3.7: the trial's stream from the participant's seed and the trial.
+    a->seed = trial_seed(r->seed, a->seq, a->layout->name, a->robot);
+    a->sides = SplitMix64(a->seed);
+    a->allocator = make_search_allocator();
+    a->policy = make_robot(a->robot, a->layout->layout);
+    TrialOptions options;
+    a->segment.layout = &a->layout->layout;
+    options.observer = &a->segment;
+    options.record_decisions = true;
+    // A trial started again (a reload, a lost connection, a restarted
+    // server) starts from its beginning; the earlier attempt stays, marked.
+    // (Read outside the commit: only this request writes this participant's attempts.)
+    a->attempt = static_cast<int>(
+        store_
+            .integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
+                     {id, std::int64_t{a->seq}})
+            .value_or(1));
+    store_.commit_unit(
+        {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
+          {id, std::int64_t{a->seq}}},
+         {"INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
+          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()}}});
+    a->trial.emplace(std::make_shared<const Layout>(a->layout->layout), *a->policy, a->human, a->seed, a->allocator,
+                     options, true);
+    const bool more = a->trial->advance();
+    json out{{"seq", a->seq},
+             {"attempt", a->attempt},
+             {"practice", a->practice},
+             {"number", a->practice ? a->seq + 1 : a->seq - practice_trials + 1},
+             {"of", a->practice ? practice_trials : main_trials()},
+             {"colour", a->colour},
+             {"layout", layout_json(a->layout->layout)},
+             {"segment", take_segment(*a, more)}};
+    s.active = std::move(a);
+    return out;
+}
+
+// The participant's next task: the trial runs to the next decision, or to its end (then its row and bonus).
+json StudyService::decide(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
+    const std::string task = string_field(body, "task");
+    ActiveTrial* a = s.active.get();
+    if (!a || a->seq != seq || seq != r->trials_done)
+        refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
+    if (step != a->step)
+        refuse(409, "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
+    const TaskIndex t = find_task(a->layout->layout, task);
+    if (t < 0) refuse(400, "decide: the layout has no task \"" + task.substr(0, 40) + "\"");
+    const auto remaining = a->trial->remaining();
+    if (std::find(remaining.begin(), remaining.end(), t) == remaining.end())
+        refuse(409, "decide: task \"" + task + "\" is done");
+    if (!a->trial->pending()) refuse(409, "decide: no decision is pending");
+    // docs/model.md §2.4, §3.6: the side of the movement, drawn after the target, one
+    // uniform per pick, as the engine draws it for a simulated human.
+    const Side side = uniform01(a->sides) < 0.5 ? Side::left : Side::right;
+    a->trial->decide(t, side);
+    TrialSpec spec;
+    spec.participant = r->number;
+    spec.condition = a->practice ? "practice" : to_string(r->condition);
+    spec.robot = a->robot;
+    spec.layout = a->layout_index;
+    spec.seed = a->seed;
+    spec.human = {a->human.beta_choice, a->human.motion.b};
+    const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
+    std::ostringstream row;
+    write_choice_row(row, records.back());
+    std::string row_text = row.str();
+    if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
+    store_.commit_unit(
+        {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
+           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now()}}});
+    a->chosen.push_back(task);
+    ++a->step;
+    const bool more = a->trial->advance();
+    json out = take_segment(*a, more);
+    if (more) return out;
+    // The trial is over: its row, its bonus, committed together.
+    const TrialResult& result = a->trial->result();
+    int bonus = 0;
+    if (!a->practice && result.status == TrialStatus::ok)
+        bonus = bonus_cents(stimuli_.achievable.at({a->layout_index, a->robot}), result.completion_time);
+    std::string order;
+    for (const auto& c : a->chosen) order += (order.empty() ? "" : ",") + c;
+    for (const Task& task_ : a->layout->layout.tasks)
+        if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
+    const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
+    store_.commit_unit({{"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
+                         "completion_time, bonus_cents, task_order, csv_row, finished) "
+                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         {id, std::int64_t{a->seq}, std::int64_t{a->practice},
+                          a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
+                          a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
+                          result.completion_time, std::int64_t{bonus}, order, csv, unix_now()}},
+                        {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
+                         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
+    ++r->trials_done;
+    r->bonus_cents += bonus;
+    out["finished"] = {{"completion_time", result.completion_time},
+                       {"status", std::string(to_string(result.status))},
+                       {"bonus_cents", bonus}};
+    s.active.reset();
+    return out;
+}
+
+// After a block: the robot the participant would rather work with.
+json StudyService::preference(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::int64_t block = int_field(body, "block");
+    if (block != r->preferences + 1)
+        refuse(409, "preference: block " + std::to_string(block) + " is not the one asked (" +
+                        std::to_string(r->preferences + 1) + ")");
+    const int c = colour_index(string_field(body, "colour"));
+    if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
+    int role = 0;
+    while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
+    store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
+                         {id, block, std::int64_t{r->trials_done - practice_trials},
+                          std::string(role_names[static_cast<std::size_t>(role)]), unix_now()}}});
+    ++r->preferences;
+    return state_of(*r);
+}
+
+// The Likert items for each robot and the forced choices (most and least preferred).
+json StudyService::survey(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const json& likert = field(body, "likert");
+    if (!likert.is_object()) refuse(400, "survey: \"likert\" must be an object of colour: [11 answers]");
+    Store::Unit unit;  // validated first, then committed at once
+    for (int role = 0; role < roles; ++role) {
+        const std::string& colour = r->colours[static_cast<std::size_t>(role)];
+        const auto it = likert.find(colour);
+        if (it == likert.end() || !it->is_array() || it->size() != likert_items.size())
+            refuse(400, "survey: \"likert\"." + colour + " must be an array of " + std::to_string(likert_items.size()) +
+                            " answers");
+        for (std::size_t i = 0; i < likert_items.size(); ++i) {
+            const json& v = (*it)[i];
+            if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
+                refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
+            unit.push_back(
+                {"INSERT INTO survey (participant, role, scale, item, reversed, response) "
+                 "VALUES (?, ?, ?, ?, ?, ?)",
+                 {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string(likert_items[i].scale),
+                  std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
+                  v.get<std::int64_t>()}});
         }
-        // docs/model.md §3.7: the trial's stream from the participant's seed and the trial.
-        a->seed = trial_seed(r->seed, a->seq, a->layout->name, a->robot);
-        a->sides = SplitMix64(a->seed);
-        a->allocator = make_search_allocator();
-        a->policy = make_robot(a->robot, a->layout->layout);
-        TrialOptions options;
-        a->segment.layout = &a->layout->layout;
-        options.observer = &a->segment;
-        options.record_decisions = true;
-        // A trial started again (a reload, a lost connection, a restarted
-        // server) starts from its beginning; the earlier attempt stays, marked.
-        // (Read outside the commit: only this request writes this participant's attempts.)
-        a->attempt = static_cast<int>(
-            store_
-                .integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
-                         {id, std::int64_t{a->seq}})
-                .value_or(1));
-        store_.commit_unit(
-            {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
-              {id, std::int64_t{a->seq}}},
-             {"INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
-              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()}}});
-        a->trial.emplace(std::make_shared<const Layout>(a->layout->layout), *a->policy, a->human, a->seed, a->allocator,
-                         options, true);
-        const bool more = a->trial->advance();
-        json out{{"seq", a->seq},
-                 {"attempt", a->attempt},
-                 {"practice", a->practice},
-                 {"number", a->practice ? a->seq + 1 : a->seq - practice_trials + 1},
-                 {"of", a->practice ? practice_trials : main_trials},
-                 {"colour", a->colour},
-                 {"layout", layout_json(a->layout->layout)},
-                 {"segment", take_segment(*a, more)}};
-        s.active = std::move(a);
-        return out;
     }
-    if (action == "decide") {
-        expect({"practice", "trial"});
-        const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
-        const std::string task = string_field(body, "task");
-        ActiveTrial* a = s.active.get();
-        if (!a || a->seq != seq || seq != r->trials_done)
-            refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
-        if (step != a->step)
-            refuse(409,
-                   "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
-        const TaskIndex t = find_task(a->layout->layout, task);
-        if (t < 0) refuse(400, "decide: the layout has no task \"" + task.substr(0, 40) + "\"");
-        const auto remaining = a->trial->remaining();
-        if (std::find(remaining.begin(), remaining.end(), t) == remaining.end())
-            refuse(409, "decide: task \"" + task + "\" is done");
-        if (!a->trial->pending()) refuse(409, "decide: no decision is pending");
-        // docs/model.md §2.4, §3.6: the side of the movement, drawn after the target, one
-        // uniform per pick, as the engine draws it for a simulated human.
-        const Side side = uniform01(a->sides) < 0.5 ? Side::left : Side::right;
-        a->trial->decide(t, side);
-        TrialSpec spec;
-        spec.participant = r->number;
-        spec.condition = a->practice ? "practice" : to_string(r->condition);
-        spec.robot = a->robot;
-        spec.layout = a->layout_index;
-        spec.seed = a->seed;
-        spec.human = {a->human.beta_choice, a->human.motion.b};
-        const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
-        std::ostringstream row;
-        write_choice_row(row, records.back());
-        std::string row_text = row.str();
-        if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
-        store_.commit_unit(
-            {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
-               std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now()}}});
-        a->chosen.push_back(task);
-        ++a->step;
-        const bool more = a->trial->advance();
-        json out = take_segment(*a, more);
-        if (more) return out;
-        // The trial is over: its row, its bonus, committed together.
-        const TrialResult& result = a->trial->result();
-        int bonus = 0;
-        if (!a->practice && result.status == TrialStatus::ok)
-            bonus = bonus_cents(stimuli_.achievable.at({a->layout_index, a->robot}), result.completion_time);
-        std::string order;
-        for (const auto& c : a->chosen) order += (order.empty() ? "" : ",") + c;
-        for (const Task& task_ : a->layout->layout.tasks)
-            if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
-        const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
-        store_.commit_unit(
-            {{"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
-              "completion_time, bonus_cents, task_order, csv_row, finished) "
-              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-              {id, std::int64_t{a->seq}, std::int64_t{a->practice},
-               a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)), a->colour,
-               a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt}, result.completion_time,
-               std::int64_t{bonus}, order, csv, unix_now()}},
-             {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
-              {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
-        ++r->trials_done;
-        r->bonus_cents += bonus;
-        out["finished"] = {{"completion_time", result.completion_time},
-                           {"status", std::string(to_string(result.status))},
-                           {"bonus_cents", bonus}};
-        s.active.reset();
-        return out;
-    }
-    if (action == "preference") {
-        expect({"preference"});
-        const std::int64_t block = int_field(body, "block");
-        if (block != r->preferences + 1)
-            refuse(409, "preference: block " + std::to_string(block) + " is not the one asked (" +
-                            std::to_string(r->preferences + 1) + ")");
-        const int c = colour_index(string_field(body, "colour"));
-        if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
-        int role = 0;
-        while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
-        store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
-                             {id, block, std::int64_t{r->trials_done - practice_trials},
-                              std::string(role_names[static_cast<std::size_t>(role)]), unix_now()}}});
-        ++r->preferences;
-        return state_of(*r);
-    }
-    if (action == "survey") {
-        expect({"survey"});
-        const json& likert = field(body, "likert");
-        if (!likert.is_object()) refuse(400, "survey: \"likert\" must be an object of colour: [11 answers]");
-        Store::Unit unit;  // validated first, then committed at once
-        for (int role = 0; role < roles; ++role) {
-            const std::string& colour = r->colours[static_cast<std::size_t>(role)];
-            const auto it = likert.find(colour);
-            if (it == likert.end() || !it->is_array() || it->size() != likert_items.size())
-                refuse(400, "survey: \"likert\"." + colour + " must be an array of " +
-                                std::to_string(likert_items.size()) + " answers");
-            for (std::size_t i = 0; i < likert_items.size(); ++i) {
-                const json& v = (*it)[i];
-                if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
-                    refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
-                unit.push_back(
-                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) "
-                     "VALUES (?, ?, ?, ?, ?, ?)",
-                     {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string(likert_items[i].scale),
-                      std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
-                      v.get<std::int64_t>()}});
-            }
-        }
-        const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
-        if (most < 0 || least < 0) refuse(400, "survey: \"most\" and \"least\" must be red, blue or yellow");
-        if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
-        for (int role = 0; role < roles; ++role)
-            for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
-                unit.push_back(
-                    {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, "
-                     "?)",
-                     {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string("forced_choice"),
-                      std::string(item),
-                      std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
-                                   colour_names[static_cast<std::size_t>(c)]}}});
-        store_.commit_unit(std::move(unit));
-        r->survey = true;
-        return state_of(*r);
-    }
-    if (action == "final") {
-        expect({"final"});
-        const std::string answer = string_field(body, "answer");
-        if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
-        std::string code = random_hex(5);
-        std::transform(code.begin(), code.end(), code.begin(),
-                       [](char c) { return static_cast<char>(std::toupper(c)); });
-        store_.commit_unit(
-            {{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
-              {answer, "HRC-" + code, unix_now(), id}}});
-        r->final_attention = true;
-        r->completion_code = "HRC-" + code;
-        return state_of(*r);
-    }
-    refuse(404, "no action " + action.substr(0, 40));
+    const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
+    if (most < 0 || least < 0) refuse(400, "survey: \"most\" and \"least\" must be red, blue or yellow");
+    if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
+    for (int role = 0; role < roles; ++role)
+        for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
+            unit.push_back(
+                {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, "
+                 "?)",
+                 {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string("forced_choice"),
+                  std::string(item),
+                  std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
+                               colour_names[static_cast<std::size_t>(c)]}}});
+    store_.commit_unit(std::move(unit));
+    r->survey = true;
+    return state_of(*r);
+}
+
+// The final attention question; gives the completion code.
+json StudyService::final_answer(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::string answer = string_field(body, "answer");
+    if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
+    std::string code = random_hex(5);
+    std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+    store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
+                         {answer, "HRC-" + code, unix_now(), id}}});
+    r->final_attention = true;
+    r->completion_code = "HRC-" + code;
+    return state_of(*r);
 }
 
 }  // namespace hrc::study

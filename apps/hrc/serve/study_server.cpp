@@ -9,8 +9,8 @@
 #include "hrc/study/store.hpp"
 
 #include <httplib.h>
-#include <nlohmann/json.hpp>
 #include <pthread.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <csignal>

@@ -46,6 +46,18 @@ private:
     /// The participant's slot, made (from the database) on first use; nullptr: no such participant.
     Slot* slot(const std::string& id);
     nlohmann::json state_of(const Record& record) const;
+    int main_trials() const;
+
+    // The actions of act(), one each, dispatched by name: called with the
+    // participant's slot locked and the phase checked. A handler changes the
+    // record only after the change is committed.
+    nlohmann::json consent(Slot& s, const nlohmann::json& body);
+    nlohmann::json attention(Slot& s, const nlohmann::json& body);
+    nlohmann::json start_trial(Slot& s, const nlohmann::json& body);
+    nlohmann::json decide(Slot& s, const nlohmann::json& body);
+    nlohmann::json preference(Slot& s, const nlohmann::json& body);
+    nlohmann::json survey(Slot& s, const nlohmann::json& body);
+    nlohmann::json final_answer(Slot& s, const nlohmann::json& body);
 
     Store& store_;
     const Stimuli& stimuli_;
