@@ -6,12 +6,16 @@
 #include "hrc/study/store.hpp"
 
 #include "hrc/choices.hpp"
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/trial_csv.hpp"
 
 #include <fstream>
+#include <initializer_list>
+#include <ostream>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 namespace hrc::study {
@@ -24,6 +28,18 @@ std::ofstream open_out(const std::filesystem::path& path, bool force) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path.string() + ": cannot open for writing");
     return out;
+}
+
+/// One record of the export's own files: every cell through the io library's
+/// RFC 4180 quoting (csv_quote), the cells joined by commas.
+void write_record(std::ostream& out, std::initializer_list<std::string_view> cells) {
+    bool first = true;
+    for (const std::string_view cell : cells) {
+        if (!first) out << ',';
+        out << csv_quote(cell);
+        first = false;
+    }
+    out << '\n';
 }
 
 void close_out(std::ofstream& out, const std::filesystem::path& path) {
@@ -67,22 +83,24 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     };
     const auto prefs_path = out / "preferences.csv";
     std::ofstream prefs = open_out(prefs_path, force);
-    prefs << "participant,condition,block,trial,robot,colour,chosen\n";
+    write_record(prefs, {"participant", "condition", "block", "trial", "robot", "colour", "chosen"});
     store.query(
         "SELECT p.number, p.condition, q.block, q.trials, q.role, p.colour_fixed, p.colour_reactive, "
         "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
         "ORDER BY p.number, q.block",
         {}, [&](Statement& s) {
-            for (int k = 0; k < roles; ++k)
-                prefs << s.integer(0) << ',' << s.text(1) << ',' << s.integer(2) << ',' << s.integer(3) << ','
-                      << robot_column(role_names[static_cast<std::size_t>(k)], s.text(1)) << ',' << s.text(5 + k) << ','
-                      << (s.text(4) == role_names[static_cast<std::size_t>(k)] ? 1 : 0) << '\n';
+            for (int k = 0; k < roles; ++k) {
+                const std::string role = role_names[static_cast<std::size_t>(k)];
+                write_record(prefs, {std::to_string(s.integer(0)), s.text(1), std::to_string(s.integer(2)),
+                                     std::to_string(s.integer(3)), robot_column(role, s.text(1)), s.text(5 + k),
+                                     s.text(4) == role ? "1" : "0"});
+            }
         });
     close_out(prefs, prefs_path);
 
     const auto survey_path = out / "survey.csv";
     std::ofstream survey = open_out(survey_path, force);
-    survey << "participant,condition,robot,colour,scale,item,reversed,response\n";
+    write_record(survey, {"participant", "condition", "robot", "colour", "scale", "item", "reversed", "response"});
     // Robots in role order, then the items in the table's order, the forced choices last.
     store.query(
         "SELECT p.number, p.condition, v.role, CASE v.role WHEN 'fixed' THEN p.colour_fixed WHEN 'reactive' THEN "
@@ -92,15 +110,16 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
         "CASE v.scale WHEN 'fluency' THEN 0 WHEN 'contribution' THEN 1 WHEN 'trust' THEN 2 WHEN 'capability' THEN 3 "
         "WHEN 'perceptiveness' THEN 4 ELSE 5 END, v.item = 'least', v.item",
         {}, [&](Statement& s) {
-            survey << s.integer(0) << ',' << s.text(1) << ',' << robot_column(s.text(2), s.text(1)) << ',' << s.text(3)
-                   << ',' << s.text(4) << ',' << s.text(5) << ',' << s.integer(6) << ',' << s.integer(7) << '\n';
+            write_record(survey,
+                         {std::to_string(s.integer(0)), s.text(1), robot_column(s.text(2), s.text(1)), s.text(3),
+                          s.text(4), s.text(5), std::to_string(s.integer(6)), std::to_string(s.integer(7))});
         });
     close_out(survey, survey_path);
 
     const auto people_path = out / "participants.csv";
     std::ofstream people = open_out(people_path, force);
-    people << "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,"
-              "completion_code\n";
+    write_record(people, {"participant", "condition", "colours", "attention_colours_ok", "attention_final", "completed",
+                          "bonus_cents", "completion_code"});
     store.query(
         "SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
         "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
@@ -108,9 +127,10 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
         "coalesce(p.completion_code, '') FROM participants p ORDER BY p.number",
         {}, [&](Statement& s) {
             const std::string cond = s.text(1);
-            people << s.integer(0) << ',' << cond << ",fixed=" << s.text(2) << ";reactive=" << s.text(3) << ';' << cond
-                   << '=' << s.text(4) << ',' << (s.is_null(5) ? "" : std::to_string(s.integer(5))) << ',' << s.text(6)
-                   << ',' << s.integer(7) << ',' << s.integer(8) << ',' << s.text(9) << '\n';
+            const std::string colours = "fixed=" + s.text(2) + ";reactive=" + s.text(3) + ';' + cond + '=' + s.text(4);
+            write_record(people, {std::to_string(s.integer(0)), cond, colours,
+                                  s.is_null(5) ? std::string() : std::to_string(s.integer(5)), s.text(6),
+                                  std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9)});
         });
     close_out(people, people_path);
     snapshot.commit();
