@@ -91,12 +91,9 @@ int bonus_cents(std::vector<double> achievable, double time, double tie) {
     return 0;
 }
 
-HumanModel avatar_model() {
-    HumanModel h;
-    h.motion = {0.25, 0.35};  // hrc experiment's --bezier-a / --bezier-b defaults
-    h.beta_choice = 1.05;
-    return h;
-}
+// The library's default human (humans.hpp): MotionParams' Bezier motion and
+// the paper's beta_choice, which are hrc experiment's defaults too.
+HumanModel avatar_model() { return HumanModel{}; }
 
 std::string random_hex(int bytes) {
     std::random_device device;  // /dev/urandom on Linux
