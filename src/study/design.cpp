@@ -1,6 +1,6 @@
 // The study's design (docs/study.md "Design"): pure functions, unit-tested in tests/study/.
 
-#include "study_design.hpp"
+#include "hrc/study/design.hpp"
 
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
@@ -11,7 +11,7 @@
 #include <numeric>
 #include <random>
 
-namespace hrc::cli::study {
+namespace hrc::study {
 namespace {
 
 /// Fisher-Yates with hrc's own stream (not std::shuffle, whose draws differ
@@ -91,6 +91,10 @@ int bonus_cents(std::vector<double> achievable, double time, double tie) {
     return 0;
 }
 
+// The library's default human (humans.hpp): MotionParams' Bezier motion and
+// the paper's beta_choice, which are hrc experiment's defaults too.
+HumanModel avatar_model() { return HumanModel{}; }
+
 std::string random_hex(int bytes) {
     std::random_device device;  // /dev/urandom on Linux
     std::string out;
@@ -108,4 +112,4 @@ std::uint64_t random_seed() {
     return ((hi << 32) | lo) & max_seed;
 }
 
-}  // namespace hrc::cli::study
+}  // namespace hrc::study
