@@ -2,6 +2,7 @@
 
 #include "hrc/choices.hpp"
 
+#include "hrc/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
 #include "hrc/trajectory_csv.hpp"
@@ -22,144 +23,38 @@ namespace {
 
 constexpr std::size_t n_columns = std::size(choices_columns);
 
-/// A field as RFC 4180 needs it: quoted (with "" for ") when it holds a
-/// comma, a quote, CR or LF, or starts or ends with a space (so that readers
-/// which trim keep it).
-std::string csv_field(std::string_view s) {
-    const bool edge_space = !s.empty() && (s.front() == ' ' || s.back() == ' ');
-    if (!edge_space && s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += c;
+/// A choices cell: csv_quote with edge spaces quoted, so that readers which trim keep them.
+std::string csv_field(std::string_view s) { return csv_quote(s, CsvQuoting::edge_spaces); }
+
+/// The choices CSV's wording of the reader's syntax errors, which names the
+/// column (tests/test_choices.cpp and tests/cli/fit.sh check these texts).
+InputError syntax_error(const CsvSyntaxError& e, std::string_view source) {
+    using Kind = CsvSyntaxError::Kind;
+    const auto at = [&](const std::string& what) { return csv_field_error(source, e.line, e.column, {}, what); };
+    switch (e.kind) {
+        case Kind::quote_in_unquoted_field:
+            return at("a quote inside an unquoted field (RFC 4180: quote the whole field and double the quote)");
+        case Kind::text_after_closing_quote:
+            return at("unexpected " + double_quoted(e.text.substr(0, 1)) +
+                      " after a closing quote (a quote inside a quoted field is written \"\")");
+        case Kind::unclosed_quote:
+            return at("a quoted field opened on this line is not closed before the end of the file");
+        case Kind::lone_carriage_return: break;
     }
-    return out + "\"";
+    return InputError(e.what());  // worded as the reader words it
 }
-
-// ---------------------------------------------------------------------------
-// RFC 4180 records. Kept local on purpose: the reader is small, and its error
-// messages must name the line and the column of the culprit.
-
-struct RawField {
-    std::string text;
-    long line = 0;  // where the field starts
-};
-
-struct RawRecord {
-    long line = 0;
-    std::vector<RawField> fields;
-};
-
-class CsvReader {
-public:
-    CsvReader(std::string text, std::string source) : text_(std::move(text)), source_(std::move(source)) {
-        if (std::string_view(text_).starts_with("\xEF\xBB\xBF")) pos_ = 3;  // UTF-8 BOM
-    }
-
-    /// The next record; false at the end of the text.
-    bool next(RawRecord& record) {
-        record.fields.clear();
-        if (pos_ >= text_.size()) return false;
-        record.line = line_;
-        for (;;) {
-            RawField field;
-            field.line = line_;
-            const bool more = read_field(field, record.fields.size() + 1);
-            record.fields.push_back(std::move(field));
-            if (!more) return true;
-        }
-    }
-
-    /// "SOURCE:LINE: column N (NAME): WHAT"; column is 1-based.
-    [[noreturn]] void fail(long line, std::size_t column, const std::string& what, std::string_view name = {}) const {
-        throw InputError(source_ + ":" + std::to_string(line) + ": column " + std::to_string(column) +
-                         (name.empty() ? std::string() : " (" + std::string(name) + ")") + ": " + what);
-    }
-
-private:
-    /// Reads one field into `field`; true when another field of the same record follows.
-    bool read_field(RawField& field, std::size_t column) {
-        if (pos_ < text_.size() && text_[pos_] == '"') {
-            const long opened = line_;
-            ++pos_;
-            for (;;) {
-                if (pos_ >= text_.size())
-                    fail(opened, column, "a quoted field opened on this line is not closed before the end of the file");
-                const char c = text_[pos_++];
-                if (c == '"') {
-                    if (pos_ < text_.size() && text_[pos_] == '"') {
-                        field.text += '"';
-                        ++pos_;
-                        continue;
-                    }
-                    break;
-                }
-                if (c == '\n') ++line_;
-                field.text += c;
-            }
-            if (pos_ >= text_.size()) return false;
-            const char c = text_[pos_];
-            if (c == ',') {
-                ++pos_;
-                return true;
-            }
-            if (end_of_line()) return false;
-            fail(line_, column,
-                 "unexpected " + double_quoted(std::string(1, c)) +
-                     " after a closing quote (a quote inside a quoted field is written \"\")");
-        }
-        for (;;) {
-            if (pos_ >= text_.size()) return false;
-            const char c = text_[pos_];
-            if (c == ',') {
-                ++pos_;
-                return true;
-            }
-            if (end_of_line()) return false;
-            if (c == '"')
-                fail(line_, column,
-                     "a quote inside an unquoted field (RFC 4180: quote the whole field and double the quote)");
-            field.text += c;
-            ++pos_;
-        }
-    }
-
-    /// Consumes LF or CRLF at the current position; a lone CR is an error.
-    bool end_of_line() {
-        if (text_[pos_] == '\n') {
-            ++pos_;
-            ++line_;
-            return true;
-        }
-        if (text_[pos_] == '\r') {
-            if (pos_ + 1 < text_.size() && text_[pos_ + 1] == '\n') {
-                pos_ += 2;
-                ++line_;
-                return true;
-            }
-            throw InputError(source_ + ":" + std::to_string(line_) +
-                             ": a carriage return that is not followed by a line feed (line ends are LF or CRLF)");
-        }
-        return false;
-    }
-
-    std::string text_;
-    std::string source_;
-    std::size_t pos_ = 0;
-    long line_ = 1;
-};
 
 // ---------------------------------------------------------------------------
 // Field validation.
 
 class RowParser {
 public:
-    RowParser(const CsvReader& reader, const RawRecord& record) : reader_(reader), record_(record) {}
+    RowParser(std::string_view source, const CsvRecord& record) : source_(source), record_(record) {}
 
     [[noreturn]] void fail(std::size_t column, const std::string& what) const {
-        reader_.fail(record_.fields[column].line, column + 1, what, choices_columns[column]);
+        throw csv_field_error(source_, record_.field_lines[column], column + 1, choices_columns[column], what);
     }
-    const std::string& text(std::size_t column) const { return record_.fields[column].text; }
+    const std::string& text(std::size_t column) const { return record_.fields[column]; }
 
     long long integer(std::size_t column, long long lo, long long hi) const {
         const std::string& s = text(column);
@@ -200,8 +95,8 @@ public:
     }
 
 private:
-    const CsvReader& reader_;
-    const RawRecord& record_;
+    std::string_view source_;
+    const CsvRecord& record_;
 };
 
 enum Column : std::size_t {
@@ -220,10 +115,10 @@ enum Column : std::size_t {
     c_chosen
 };
 
-ChoiceRecord parse_row(const CsvReader& reader, const RawRecord& record) {
-    const RowParser p(reader, record);
+ChoiceRecord parse_row(std::string_view source, const CsvRecord& record) {
+    const RowParser p(source, record);
     ChoiceRecord r;
-    r.line = record.line;
+    r.line = static_cast<long>(record.line);
     r.participant =
         static_cast<int>(p.integer(c_participant, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
     r.condition = p.text(c_condition);
@@ -293,38 +188,46 @@ void write_choice_row(std::ostream& out, const ChoiceRecord& r) {
 std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& source_name) {
     std::string text(std::istreambuf_iterator<char>(in), {});
     if (in.bad()) throw InputError(source_name + ": read error");
-    CsvReader reader(std::move(text), source_name);
-    RawRecord record;
     std::string expected;
     for (std::size_t c = 0; c < n_columns; ++c) {
         if (c) expected += ',';
         expected += choices_columns[c];
     }
 
-    const auto blank = [](const RawRecord& r) { return r.fields.size() == 1 && r.fields[0].text.empty(); };
+    const auto fail = [&](std::size_t line, std::size_t column, const std::string& what) {
+        return csv_field_error(source_name, line, column, {}, what);
+    };
     bool have_header = false;
     std::vector<ChoiceRecord> out;
-    while (reader.next(record)) {
-        if (blank(record)) continue;
+    CsvOptions options;
+    options.skip_blank_lines = false;  // below: a record of one empty field is blank, quoted ("") or not
+    options.strict_line_ends = true;
+    const auto on_record = [&](const CsvRecord& record) {
+        const auto& fields = record.fields;
+        if (fields.size() == 1 && fields[0].empty()) return;
         if (!have_header) {
-            for (std::size_t c = 0; c < std::max(record.fields.size(), n_columns); ++c) {
-                const std::string got = c < record.fields.size() ? record.fields[c].text : std::string();
+            for (std::size_t c = 0; c < std::max(fields.size(), n_columns); ++c) {
+                const std::string got = c < fields.size() ? fields[c] : std::string();
                 if (c >= n_columns || got != choices_columns[c])
-                    reader.fail(record.line, c + 1,
-                                "the header has " +
-                                    (c < record.fields.size() ? double_quoted(got) : std::string("nothing")) +
-                                    " where " +
-                                    (c < n_columns ? double_quoted(choices_columns[c]) : std::string("the line ends")) +
-                                    " belongs; expected exactly " + expected);
+                    throw fail(record.line, c + 1,
+                               "the header has " + (c < fields.size() ? double_quoted(got) : std::string("nothing")) +
+                                   " where " +
+                                   (c < n_columns ? double_quoted(choices_columns[c]) : std::string("the line ends")) +
+                                   " belongs; expected exactly " + expected);
             }
             have_header = true;
-            continue;
+            return;
         }
-        if (record.fields.size() != n_columns)
-            reader.fail(record.line, std::min(record.fields.size(), n_columns) + 1,
-                        "expected " + std::to_string(n_columns) + " fields as in the header, got " +
-                            std::to_string(record.fields.size()));
-        out.push_back(parse_row(reader, record));
+        if (fields.size() != n_columns)
+            throw fail(record.line, std::min(fields.size(), n_columns) + 1,
+                       "expected " + std::to_string(n_columns) + " fields as in the header, got " +
+                           std::to_string(fields.size()));
+        out.push_back(parse_row(source_name, record));
+    };
+    try {
+        read_csv(text, source_name, on_record, options);
+    } catch (const CsvSyntaxError& e) {
+        throw syntax_error(e, source_name);
     }
     if (!have_header) throw InputError(source_name + ": empty: expected the header " + expected);
     return out;

@@ -13,26 +13,38 @@
 namespace hrc {
 namespace {
 
-[[noreturn]] void fail(std::string_view source, std::size_t line, const std::string& what) {
-    throw InputError(std::string(source) + ":" + std::to_string(line) + ": " + what);
+[[noreturn]] void fail(std::string_view source, std::size_t line, std::size_t column, CsvSyntaxError::Kind kind,
+                       const std::string& what, std::string text = {}) {
+    throw CsvSyntaxError(std::string(source) + ":" + std::to_string(line) + ": " + what, kind, line, column,
+                         std::move(text));
 }
 
 }  // namespace
 
 std::size_t read_csv(std::string_view text, std::string_view source,
                      const std::function<void(const CsvRecord&)>& on_record, const CsvOptions& options) {
+    using Kind = CsvSyntaxError::Kind;
     const std::size_t n = text.size();
     std::size_t pos = 0, line = 1, count = 0;
     if (text.starts_with("\xEF\xBB\xBF")) pos = 3;  // UTF-8 BOM (Excel, some R exports)
     std::vector<std::string> fields;
+    std::vector<std::size_t> field_lines;
     std::string field;
+    // A CR at `pos` that ends no line: an error with strict_line_ends.
+    const auto check_lone_cr = [&] {
+        if (options.strict_line_ends && pos < n && text[pos] == '\r' && !(pos + 1 < n && text[pos + 1] == '\n'))
+            fail(source, line, fields.size() + 1, Kind::lone_carriage_return,
+                 "a carriage return that is not followed by a line feed (line ends are LF or CRLF)");
+    };
     while (pos < n) {
         const std::size_t start = pos, start_line = line;
         fields.clear();
+        field_lines.clear();
         std::size_t end = n;  // end of the record's bytes (before its line break)
         bool terminated = false;
         for (;;) {  // one field per pass
             field.clear();
+            field_lines.push_back(line);
             if (text[pos] == '"') {
                 const std::size_t open_line = line;
                 ++pos;
@@ -55,29 +67,35 @@ std::size_t read_csv(std::string_view text, std::string_view source,
                 }
                 if (!closed) {
                     if (!options.allow_torn_end)
-                        fail(source, open_line, "a quoted field is not closed (a '\"' is missing) before the end");
+                        fail(source, open_line, fields.size() + 1, Kind::unclosed_quote,
+                             "a quoted field is not closed (a '\"' is missing) before the end");
                     fields.push_back(std::move(field));
                     end = n;
                     break;
                 }
                 // After the closing quote: a separator, a line break or the end.
+                check_lone_cr();
                 if (pos < n && text[pos] != ',' && text[pos] != '\n' &&
                     !(text[pos] == '\r' && pos + 1 < n && text[pos + 1] == '\n') &&
-                    !(text[pos] == '\r' && pos + 1 == n))
-                    fail(source, line,
-                         "text " +
-                             quoted_excerpt(
-                                 text.substr(pos, std::min<std::size_t>(20, text.find_first_of("\r\n", pos) - pos))) +
-                             " after a closing quote (a quoted field must end at a comma or the line's end)");
+                    !(text[pos] == '\r' && pos + 1 == n)) {
+                    const std::string_view after =
+                        text.substr(pos, std::min<std::size_t>(20, text.find_first_of("\r\n", pos) - pos));
+                    fail(source, line, fields.size() + 1, Kind::text_after_closing_quote,
+                         "text " + quoted_excerpt(after) +
+                             " after a closing quote (a quoted field must end at a comma or the line's end)",
+                         std::string(after));
+                }
             } else {
                 while (pos < n) {
                     const char c = text[pos];
                     if (c == ',' || c == '\n') break;
+                    check_lone_cr();
                     if (c == '\r' && (pos + 1 == n || text[pos + 1] == '\n')) break;
                     if (c == '"')
-                        fail(source, line,
+                        fail(source, line, fields.size() + 1, Kind::quote_in_unquoted_field,
                              "a quote inside the unquoted field " + quoted_excerpt(field + '"') +
-                                 " (quote the whole field and double the quote: RFC 4180)");
+                                 " (quote the whole field and double the quote: RFC 4180)",
+                             field);
                     field += c;
                     ++pos;
                 }
@@ -87,6 +105,7 @@ std::size_t read_csv(std::string_view text, std::string_view source,
                 ++pos;
                 if (pos == n) {  // "a,b," at the very end: a last empty field
                     fields.emplace_back();
+                    field_lines.push_back(line);
                     end = n;
                     break;
                 }
@@ -103,7 +122,7 @@ std::size_t read_csv(std::string_view text, std::string_view source,
         }
         const std::string_view raw = text.substr(start, end - start);
         if (options.skip_blank_lines && fields.size() == 1 && fields[0].empty() && raw.empty()) continue;
-        on_record(CsvRecord{fields, start_line, raw, terminated});
+        on_record(CsvRecord{fields, start_line, raw, terminated, field_lines});
         ++count;
     }
     return count;
@@ -151,9 +170,17 @@ std::vector<std::string> split_csv_record(std::string_view record, std::string_v
     return out;
 }
 
-std::string csv_quote(std::string_view field) {
-    if (field.find_first_of(",\"\r\n") == std::string_view::npos && !field.starts_with("\xEF\xBB\xBF"))
-        return std::string(field);
+InputError csv_field_error(std::string_view source, std::size_t line, std::size_t column, std::string_view name,
+                           const std::string& what) {
+    return InputError(std::string(source) + ":" + std::to_string(line) + ": column " + std::to_string(column) +
+                      (name.empty() ? std::string() : " (" + std::string(name) + ")") + ": " + what);
+}
+
+std::string csv_quote(std::string_view field, CsvQuoting quoting) {
+    const bool extra = quoting == CsvQuoting::bom
+                           ? field.starts_with("\xEF\xBB\xBF")
+                           : !field.empty() && (field.front() == ' ' || field.back() == ' ');
+    if (!extra && field.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(field);
     std::string out = "\"";
     for (char c : field) {
         if (c == '"') out += '"';

@@ -116,6 +116,54 @@ TEST_CASE("csv: csv_quote then the reader gives the fields back (random fields)"
     CHECK(csv_quote("q\"") == "\"q\"\"\"");
 }
 
+TEST_CASE("csv: the two quoting rules differ only at a BOM and at edge spaces", "[csv]") {
+    for (std::string_view f : {"plain", "a,b", "q\"", "two\nlines", "cr\r", ""})
+        CHECK(csv_quote(f, CsvQuoting::bom) == csv_quote(f, CsvQuoting::edge_spaces));
+    CHECK(csv_quote("\xEF\xBB\xBFx") == "\"\xEF\xBB\xBFx\"");
+    CHECK(csv_quote("\xEF\xBB\xBFx", CsvQuoting::edge_spaces) == "\xEF\xBB\xBFx");
+    CHECK(csv_quote(" x") == " x");
+    CHECK(csv_quote(" x", CsvQuoting::edge_spaces) == "\" x\"");
+    CHECK(csv_quote("x ", CsvQuoting::edge_spaces) == "\"x \"");
+}
+
+TEST_CASE("csv: syntax errors name the line and the field; each field's line", "[csv]") {
+    const auto error_of = [](std::string_view text, CsvOptions options = {}) -> std::optional<CsvSyntaxError> {
+        try {
+            read_csv(text, "t.csv", [](const CsvRecord&) {}, options);
+        } catch (const CsvSyntaxError& e) {
+            return e;
+        }
+        return std::nullopt;
+    };
+    using Kind = CsvSyntaxError::Kind;
+    auto e = error_of("a,b\nc,d\"x\n");
+    REQUIRE(e);
+    CHECK((e->kind == Kind::quote_in_unquoted_field && e->line == 2 && e->column == 2 && e->text == "d"));
+    e = error_of("a,\"b\nb\"x,c\n");
+    REQUIRE(e);
+    CHECK((e->kind == Kind::text_after_closing_quote && e->line == 2 && e->column == 2 && e->text == "x,c"));
+    e = error_of("a\n\"b\n");
+    REQUIRE(e);
+    CHECK((e->kind == Kind::unclosed_quote && e->line == 2 && e->column == 1));
+    // A lone CR is text of its field, or an error with strict_line_ends.
+    CHECK_FALSE(error_of("a\rb,c\n"));
+    CsvOptions strict;
+    strict.strict_line_ends = true;
+    CHECK_FALSE(error_of("a,b\r\nc,d\r\n", strict));
+    for (std::string_view text : {"a\rb,c\n", "a,\"b\"\rc\n", "a,b\r"}) {
+        e = error_of(text, strict);
+        REQUIRE(e);
+        CHECK((e->kind == Kind::lone_carriage_return && e->line == 1));
+        CHECK_THAT(e->what(), Catch::Matchers::Contains("t.csv:1: a carriage return"));
+    }
+
+    std::vector<std::vector<std::size_t>> lines;
+    read_csv("a,\"two\nlines\",b\nc\n", "t.csv", [&](const CsvRecord& r) { lines.push_back(r.field_lines); });
+    CHECK(lines == std::vector<std::vector<std::size_t>>{{1, 1, 2}, {3}});
+    CHECK(std::string(csv_field_error("t.csv", 3, 2, "x", "bad").what()) == "t.csv:3: column 2 (x): bad");
+    CHECK(std::string(csv_field_error("t.csv", 3, 2, "", "bad").what()) == "t.csv:3: column 2: bad");
+}
+
 TEST_CASE("csv: the trajectory reader reads R's write.csv output, CRLF and a BOM", "[csv]") {
     const Trajectory plain = parse_trajectory_csv(std::string_view("t,x,y\n0,1,2\n0.5,1.5,2\n"), "plain");
     for (const char* text :
