@@ -32,13 +32,6 @@ std::string_view trim(std::string_view s) {
 
 }  // namespace
 
-std::string format_number(double value) {
-    if (value == 0) value = 0;  // no "-0"
-    std::array<char, 32> buf{};
-    const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value);
-    return std::string(buf.data(), res.ptr);
-}
-
 Trajectory parse_trajectory_csv(std::string_view text, std::string_view source) {
     static constexpr std::array<std::string_view, 3> names = {"t", "x", "y"};
     std::array<std::size_t, 3> column{};

@@ -1,7 +1,8 @@
 #pragma once
 // Small text helpers shared by the library's messages and files: numbers in
-// error messages, quoting of ids, and the FNV-1a hash of names and rows. One
-// home for each, so that every message prints a value the same way.
+// error messages and CSV cells, quoting of ids, and the FNV-1a hash of names
+// and rows. One home for each, so that every message prints a value the same
+// way.
 
 #include "hrc/error.hpp"
 #include <charconv>
@@ -12,12 +13,17 @@
 namespace hrc {
 
 /// `x` in the shortest form that reads back to the same double ("0.1",
-/// "1e-06", "inf", "nan"): what error messages and CSV cells print.
+/// "1e-06", "inf", "nan", "-0"): what error messages and the trial CSV print.
 inline std::string number(double x) {
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, x);
     return std::string(buf, r.ptr);
 }
+
+/// `number(x)`, but -0 written as 0: the cells of the trajectory, belief and
+/// choices CSV (and their messages). Two forms because the files shipped so:
+/// the trial CSV has always kept the sign of a zero, these never did.
+inline std::string format_number(double x) { return number(x == 0 ? 0.0 : x); }
 
 /// `s` between double quotes, as is (a CSV header cell, a name in a message
 /// that cannot hold line breaks). Not `quoted`: argument-dependent lookup would

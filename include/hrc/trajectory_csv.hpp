@@ -6,6 +6,7 @@
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
+#include "hrc/text.hpp"  // format_number: the cells' numbers
 
 #include <filesystem>
 #include <iosfwd>
@@ -28,7 +29,7 @@ Trajectory parse_trajectory_csv(std::istream& in, std::string_view source = "tra
 /// Reads a trajectory CSV file (see parse_trajectory_csv).
 Trajectory read_trajectory_csv(const std::filesystem::path& path);
 
-/// `t,x,y` then one row per point, numbers as format_number writes them.
+/// `t,x,y` then one row per point, numbers as format_number (hrc/text.hpp) writes them.
 void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory);
 
 /// `step,t,x,y,<task id per task in layout order>,map`, one row per step of
@@ -37,9 +38,5 @@ void write_trajectory_csv(std::ostream& out, const Trajectory& trajectory);
 /// (ParameterError otherwise). Ids that need it are quoted as in RFC 4180.
 void write_belief_csv(std::ostream& out, const Layout& layout, const Trajectory& trajectory,
                       const BeliefTrace& trace);
-
-/// The shortest text that reads back as exactly `value` (std::to_chars); -0
-/// is written as 0.
-std::string format_number(double value);
 
 }  // namespace hrc

@@ -21,9 +21,9 @@ namespace detail {
 // positive (GCC bug 105329) once the function has external linkage.
 HRC_INLINE std::string inference_point(const Vec2& p) {
     std::string out = "(";
-    out += detail::number_g17(p.x());
+    out += number(p.x());
     out += ", ";
-    out += detail::number_g17(p.y());
+    out += number(p.y());
     out += ')';
     return out;
 }
@@ -88,20 +88,20 @@ HRC_INLINE void detail::log_partitions(const double* dx, const double* dy, std::
 
 HRC_INLINE void validate(const InferenceParams& params) {
     if (!(std::isfinite(params.beta) && params.beta >= 0))
-        throw ParameterError("inference parameter beta = " + detail::number_g17(params.beta) +
+        throw ParameterError("inference parameter beta = " + number(params.beta) +
                              " must be a finite number >= 0");
     if (!(params.gamma > 0 && params.gamma < 1))
-        throw ParameterError("inference parameter gamma = " + detail::number_g17(params.gamma) + " must be in (0, 1)");
+        throw ParameterError("inference parameter gamma = " + number(params.gamma) + " must be in (0, 1)");
     if (!std::isfinite(params.utility))
-        throw ParameterError("inference parameter utility = " + detail::number_g17(params.utility) + " must be finite");
+        throw ParameterError("inference parameter utility = " + number(params.utility) + " must be finite");
     if (!std::isfinite(params.cost))
-        throw ParameterError("inference parameter cost = " + detail::number_g17(params.cost) + " must be finite");
+        throw ParameterError("inference parameter cost = " + number(params.cost) + " must be finite");
     if (params.headings < 3 || params.headings > detail::max_inference_headings)
         throw ParameterError("inference parameter headings = " + std::to_string(params.headings) +
                              " must be in [3, " + std::to_string(detail::max_inference_headings) + "]");
     const double scale = params.beta * (params.utility + params.cost / (1.0 - params.gamma));
     if (!std::isfinite(scale) || std::abs(scale) > 1e300)
-        throw ParameterError("inference parameters beta = " + detail::number_g17(params.beta) +
+        throw ParameterError("inference parameters beta = " + number(params.beta) +
                              ", utility, cost, gamma: beta (U + c / (1 - gamma)) overflows");
 }
 

@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <set>
-#include <sstream>
 
 namespace hrc {
 namespace detail {
@@ -18,10 +17,12 @@ namespace detail {
 }
 
 HRC_INLINE std::string layout_point(const Vec2& p) {
-    std::ostringstream out;
-    out.precision(17);
-    out << "[" << p.x() << ", " << p.y() << "]";
-    return out.str();
+    std::string s = "[";  // not "[" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+    s += number(p.x());
+    s += ", ";
+    s += number(p.y());
+    s += ']';
+    return s;
 }
 
 }  // namespace detail

@@ -17,17 +17,17 @@ namespace detail {
 
 HRC_INLINE void require_finite(const Vec2& p, const char* what) {
     if (!detail::finite(p))
-        throw ParameterError(std::string("motion: ") + what + " (" + detail::number_g17(p.x()) + ", " +
-                             detail::number_g17(p.y()) + ") is not finite");
+        throw ParameterError(std::string("motion: ") + what + " (" + number(p.x()) + ", " +
+                             number(p.y()) + ") is not finite");
 }
 
 }  // namespace detail
 
 HRC_INLINE void validate(const MotionParams& params) {
     if (!(std::isfinite(params.a) && params.a >= 0 && params.a <= 1))
-        throw ParameterError("motion parameter a = " + detail::number_g17(params.a) + " must be in [0, 1]");
+        throw ParameterError("motion parameter a = " + number(params.a) + " must be in [0, 1]");
     if (!(std::isfinite(params.b) && params.b >= 0))
-        throw ParameterError("motion parameter b = " + detail::number_g17(params.b) + " must be a finite number >= 0");
+        throw ParameterError("motion parameter b = " + number(params.b) + " must be a finite number >= 0");
 }
 
 HRC_INLINE Path straight_path(Vec2 from, Vec2 to) {
@@ -115,15 +115,15 @@ HRC_INLINE void Path::build_table() {
 
 HRC_INLINE Trajectory sample_path(const Path& path, double speed, double dt) {
     if (!(std::isfinite(speed) && speed > 0))
-        throw ParameterError("sample_path: speed " + detail::number_g17(speed) + " must be a finite number > 0");
+        throw ParameterError("sample_path: speed " + number(speed) + " must be a finite number > 0");
     if (!(std::isfinite(dt) && dt > 0))
-        throw ParameterError("sample_path: dt " + detail::number_g17(dt) + " must be a finite number > 0");
+        throw ParameterError("sample_path: dt " + number(dt) + " must be a finite number > 0");
     const double arrival = arrival_time(path, speed);
     const double last = arrival - 1e-9 * dt;  // samples closer than this to the arrival are dropped
     constexpr double max_rows = 1e7;
     if (arrival / dt > max_rows)
-        throw ParameterError("sample_path: dt " + detail::number_g17(dt) +
-                             " gives more than 10^7 rows for an arrival time of " + detail::number_g17(arrival) + " s");
+        throw ParameterError("sample_path: dt " + number(dt) +
+                             " gives more than 10^7 rows for an arrival time of " + number(arrival) + " s");
     Trajectory out;
     out.reserve(static_cast<std::size_t>(arrival / dt) + 2);
     out.push_back({0.0, path.start()});

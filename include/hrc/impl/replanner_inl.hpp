@@ -150,7 +150,7 @@ HRC_INLINE Replanner::Replanner(std::shared_ptr<const Layout> layout, const Repl
     if (!layout_) throw ParameterError("Replanner: no layout");
     if (!allocator_) allocator_ = make_search_allocator(options_.allocator);
     if (!(options_.arrival_radius >= 0 && std::isfinite(options_.arrival_radius)))
-        throw ParameterError("Replanner: arrival_radius " + detail::number_g17(options_.arrival_radius) +
+        throw ParameterError("Replanner: arrival_radius " + number(options_.arrival_radius) +
                              " must be a finite distance >= 0");
     const std::size_t n = layout_->tasks.size();
     done_.assign(n, 0);
@@ -271,8 +271,8 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
     const Layout& layout = *layout_;
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     if (!std::isfinite(in.time) || (started_ && in.time < input_time_))
-        throw ParameterError("Replanner: time " + detail::number_g17(in.time) + " s is not finite or before the previous update's " +
-                             detail::number_g17(input_time_) + " s");
+        throw ParameterError("Replanner: time " + number(in.time) + " s is not finite or before the previous update's " +
+                             number(input_time_) + " s");
     if (!(in.human.allFinite() && in.robot.allFinite()))
         throw ParameterError("Replanner: a position is not finite");
 

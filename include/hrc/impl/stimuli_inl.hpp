@@ -15,18 +15,10 @@
 #include <limits>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <thread>
 
 namespace hrc {
 namespace detail {
-
-HRC_INLINE std::string stimuli_number(double x) {
-    std::ostringstream out;
-    out.precision(17);
-    out << x;
-    return out.str();
-}
 
 /// A uniform index in [0, n) from one draw.
 template <class Rng>
@@ -65,9 +57,9 @@ HRC_INLINE void validate(const GenerationSettings& s) {
             throw ParameterError("single: single-task count " + std::to_string(n) +
                                  " must be in [0, the smallest task count " + std::to_string(fewest) + "]");
     if (!(std::isfinite(s.size) && s.size > 0 && s.size <= 1e6))
-        throw ParameterError("size " + detail::stimuli_number(s.size) + " must be a number of units in (0, 1e6]");
+        throw ParameterError("size " + number(s.size) + " must be a number of units in (0, 1e6]");
     if (!(std::isfinite(s.min_separation) && s.min_separation >= 0))
-        throw ParameterError("min-separation " + detail::stimuli_number(s.min_separation) +
+        throw ParameterError("min-separation " + number(s.min_separation) +
                              " must be a number of units >= 0");
     if (s.prefix.empty()) throw ParameterError("prefix: the layout name prefix is empty");
     for (char c : s.prefix)
@@ -116,8 +108,8 @@ HRC_INLINE Layout generate_layout(const GenerationSettings& s, int index) {
     const std::string name = generated_layout_name(s.prefix, index);
     if (placed.size() < points)
         throw ParameterError("layouts generate: cannot place " + std::to_string(points) + " points (2 starts, " +
-                             std::to_string(n) + " tasks) at least " + detail::stimuli_number(s.min_separation) +
-                             " apart in [0, " + detail::stimuli_number(s.size) + "]^2 for layout " + name + " (" +
+                             std::to_string(n) + " tasks) at least " + number(s.min_separation) +
+                             " apart in [0, " + number(s.size) + "]^2 for layout " + name + " (" +
                              std::to_string(restarts) + " restarts of " + std::to_string(s.attempts) +
                              " attempts per point); lower --min-separation or raise --size");
 
@@ -218,7 +210,7 @@ private:
             }
             throw Error("decision tree of layout \"" + layout_.name + "\", robot " +
                         std::string(to_string(out_.robot)) + ": the trial failed (time limit " +
-                        stimuli_number(options_.trial.time_limit) + " s) after the human's picks " + picks);
+                        number(options_.trial.time_limit) + " s) after the human's picks " + picks);
         }
         if (out_.leaves.size() >= options_.max_leaves)
             throw ParameterError("decision tree of layout \"" + layout_.name + "\": more than " +
@@ -237,9 +229,9 @@ private:
 HRC_INLINE DecisionTreeStats evaluate_decision_tree(const Layout& layout, RobotKind robot, Allocator& allocator,
                                          const DecisionTreeOptions& options) {
     if (!(std::isfinite(options.beta_choice) && options.beta_choice >= 0))
-        throw ParameterError("beta_choice " + detail::stimuli_number(options.beta_choice) + " must be finite and >= 0");
+        throw ParameterError("beta_choice " + number(options.beta_choice) + " must be finite and >= 0");
     if (!(options.tie >= 0))
-        throw ParameterError("tie " + detail::stimuli_number(options.tie) + " must be >= 0 seconds");
+        throw ParameterError("tie " + number(options.tie) + " must be >= 0 seconds");
     validate_layout(layout, layout.name);
     HumanModel human;  // only its motion matters: every pick is external
     human.beta_choice = options.beta_choice;
@@ -330,12 +322,12 @@ HRC_INLINE std::vector<CandidateEvaluation> evaluate_candidates(const std::vecto
 
 HRC_INLINE void validate(const SelectionSettings& s) {
     if (!(std::isfinite(s.high) && s.high > 0))
-        throw ParameterError("high " + detail::stimuli_number(s.high) + " must be > 0");
+        throw ParameterError("high " + number(s.high) + " must be > 0");
     if (!(std::isfinite(s.low) && s.low > 0))
-        throw ParameterError("low " + detail::stimuli_number(s.low) + " must be > 0");
+        throw ParameterError("low " + number(s.low) + " must be > 0");
     if (s.low > s.high)
-        throw ParameterError("low " + detail::stimuli_number(s.low) + " must not be above high " +
-                             detail::stimuli_number(s.high));
+        throw ParameterError("low " + number(s.low) + " must not be above high " +
+                             number(s.high));
     if (s.keep_high < 0) throw ParameterError("keep-high " + std::to_string(s.keep_high) + " must be >= 0");
     if (s.keep_low < 0) throw ParameterError("keep-low " + std::to_string(s.keep_low) + " must be >= 0");
 }

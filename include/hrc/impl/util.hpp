@@ -9,24 +9,12 @@
 #include <Eigen/Core>
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <string_view>
 
 namespace hrc::detail {
-
-/// "%.17g": enough digits to read back the same double, as messages print numbers.
-inline std::string number_g17(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
-
-/// The shortest text that reads back as `x`: hrc/text.hpp's number, the one home.
-inline std::string number_shortest(double x) { return number(x); }
 
 inline bool finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
