@@ -3,6 +3,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
+#include "hrc/parallel.hpp"
 #include "hrc/text.hpp"
 
 #include <sched.h>
@@ -10,7 +11,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <condition_variable>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -157,84 +157,54 @@ HRC_INLINE std::size_t run_trials(const ExperimentSettings& settings, const std:
         validate(participant_human(settings.human, spec.human).motion);
     const std::size_t total = trials.size();
     std::vector<std::optional<TrialRow>> rows(total);
-    std::mutex mutex;
-    std::condition_variable changed;
-    std::size_t next = 0;      // next trial to start
+    std::mutex mutex;          // guards rows and finished
     std::size_t finished = 0;  // trials finished
-    std::size_t running = 0;
-    std::exception_ptr error;
+    std::size_t reported = 0;  // rows given to on_row: the finished prefix
 
-    auto worker = [&] {
+    struct Worker {
         std::unique_ptr<Allocator> allocator;
-        try {
-            allocator = make_allocator();
-        } catch (...) {
-            std::lock_guard lock(mutex);
-            if (!error) error = std::current_exception();
-            return;
+        TrialOptions options;
+    };
+    ParallelOptions parallel;
+    parallel.stop = callbacks.stop;
+    // On the calling thread: the rows in order as the prefix grows, and progress.
+    parallel.monitor = [&] {
+        std::unique_lock lock(mutex);
+        while (reported < total && rows[reported]) {
+            const TrialRow row = *rows[reported];
+            lock.unlock();
+            if (callbacks.on_row) callbacks.on_row(reported, row);
+            lock.lock();
+            rows[reported].reset();
+            ++reported;
         }
-        TrialOptions options = settings.trial;
-        options.observer = nullptr;
-        for (;;) {
-            std::size_t i;
-            {
-                std::lock_guard lock(mutex);
-                if (next >= total || error || (callbacks.stop && callbacks.stop->load())) return;
-                i = next++;
-                ++running;
-            }
-            try {
-                const TrialSpec& spec = trials[i];
-                const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
-                auto robot = make_policy ? make_policy(spec, layout) : make_robot(spec.robot, layout, settings.inference);
-                if (!robot) throw ParameterError("run_trials: the policy factory made no policy");
-                const HumanModel human = participant_human(settings.human, spec.human);
-                TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
-                             run_trial(layout, *robot, human, spec.seed, *allocator, options), std::string(robot->name())};
-                std::lock_guard lock(mutex);
-                rows[i] = std::move(row);
-                ++finished;
-                --running;
-            } catch (...) {
-                std::lock_guard lock(mutex);
-                if (!error) error = std::current_exception();
-                --running;
-            }
-            changed.notify_all();
+        if (callbacks.on_progress) {
+            const std::size_t done = finished;
+            lock.unlock();
+            callbacks.on_progress(done, total);
         }
     };
-
-    const int threads =
-        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(jobs), std::max<std::size_t>(total, 1)));
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-
-    // Report rows in order as the prefix grows.
-    std::size_t reported = 0;
-    {
-        std::unique_lock lock(mutex);
-        for (;;) {
-            while (reported < total && rows[reported]) {
-                const TrialRow row = *rows[reported];
-                lock.unlock();
-                if (callbacks.on_row) callbacks.on_row(reported, row);
-                lock.lock();
-                rows[reported].reset();
-                ++reported;
-            }
-            if (callbacks.on_progress) {
-                const std::size_t done = finished;
-                lock.unlock();
-                callbacks.on_progress(done, total);
-                lock.lock();
-            }
-            const bool stopping = error || (callbacks.stop && callbacks.stop->load());
-            if (reported == total || (stopping && running == 0)) break;
-            changed.wait_for(lock, std::chrono::milliseconds(200));
-        }
-    }
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    parallel_for(
+        total, jobs,
+        [&] {
+            Worker w{make_allocator(), settings.trial};
+            w.options.observer = nullptr;
+            return w;
+        },
+        [&](Worker& w, std::size_t i) {
+            const TrialSpec& spec = trials[i];
+            const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
+            auto robot = make_policy ? make_policy(spec, layout) : make_robot(spec.robot, layout, settings.inference);
+            if (!robot) throw ParameterError("run_trials: the policy factory made no policy");
+            const HumanModel human = participant_human(settings.human, spec.human);
+            TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
+                         run_trial(layout, *robot, human, spec.seed, *w.allocator, w.options),
+                         std::string(robot->name())};
+            std::lock_guard lock(mutex);
+            rows[i] = std::move(row);
+            ++finished;
+        },
+        parallel);
     // After a stop: the trials that finished out of order, so none is lost.
     std::size_t count = reported;
     for (std::size_t i = reported; i < total; ++i)

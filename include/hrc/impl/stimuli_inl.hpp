@@ -5,17 +5,15 @@
 #include "hrc/stimuli.hpp"
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
+#include "hrc/parallel.hpp"
 #include "hrc/text.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <mutex>
 #include <set>
-#include <thread>
 
 namespace hrc {
 namespace detail {
@@ -286,37 +284,16 @@ HRC_INLINE std::vector<CandidateEvaluation> evaluate_candidates(const std::vecto
     if (jobs < 1) throw ParameterError("jobs " + std::to_string(jobs) + " must be >= 1");
     const std::size_t total = candidates.size();
     std::vector<CandidateEvaluation> out(total);
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> failed{false};
     std::mutex mutex;
     std::size_t done = 0;
-    std::exception_ptr error;
-    auto worker = [&] {
-        try {
-            auto allocator = make_search_allocator();
-            for (;;) {
-                const std::size_t i = next.fetch_add(1);
-                if (i >= total || failed.load()) return;
-                out[i] = evaluate_candidate(candidates[i], *allocator, options);
-                std::lock_guard lock(mutex);
-                ++done;
-                if (on_progress) on_progress(done, total);
-            }
-        } catch (...) {
+    parallel_for(
+        total, jobs, [] { return make_search_allocator(); },
+        [&](std::unique_ptr<Allocator>& allocator, std::size_t i) {
+            out[i] = evaluate_candidate(candidates[i], *allocator, options);
             std::lock_guard lock(mutex);
-            if (!error) error = std::current_exception();
-            failed.store(true);
-        }
-    };
-    const auto threads = std::min<std::size_t>(static_cast<std::size_t>(jobs), std::max<std::size_t>(total, 1));
-    if (threads <= 1) {
-        worker();
-    } else {
-        std::vector<std::thread> pool;
-        for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
-        for (auto& t : pool) t.join();
-    }
-    if (error) std::rethrow_exception(error);
+            ++done;
+            if (on_progress) on_progress(done, total);
+        });
     return out;
 }
 
