@@ -7,6 +7,7 @@
 #include "hrc/error.hpp"
 #include "hrc/csv.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/io/text_file.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/stimuli.hpp"
@@ -15,11 +16,9 @@
 
 #include <unistd.h>
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -31,14 +30,6 @@ namespace hrc::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-void write_text(const fs::path& path, const std::string& text) {
-    errno = 0;
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot open for writing (" + os_reason() + ")");
-    out << text;
-    if (!out.flush()) throw InputError(path.string() + ": write error (" + os_reason() + ")");
-}
 
 std::optional<std::string> read_text_if_exists(const fs::path& path) {
     std::error_code ec;
@@ -84,8 +75,9 @@ void generate(const GenerateArgs& a) {
     const std::vector<Layout> layouts = generate_layouts(a.settings);  // all or nothing
     const fs::path dir = a.out;
     prepare_output_dir(dir, "--out", a.force);
-    for (const Layout& l : layouts) write_text(dir / (l.name + ".json"), layout_to_json(l));
-    write_text(dir / "generation.json", generation_record(a.settings));
+    // force: prepare_output_dir has refused the folder already if need be.
+    for (const Layout& l : layouts) write_text_file(dir / (l.name + ".json"), layout_to_json(l), true);
+    write_text_file(dir / "generation.json", generation_record(a.settings), true);
     std::cout << "wrote " << layouts.size() << (layouts.size() == 1 ? " layout to " : " layouts to ") << dir.string() << " (seed " << a.settings.seed
               << "; settings in " << (dir / "generation.json").string() << ")" << std::endl;
 }
@@ -132,7 +124,8 @@ void select(const SelectArgs& a) {
         fs::copy_file(in_dir / file, out_dir / file, fs::copy_options::overwrite_existing, ec);
         if (ec) throw InputError((out_dir / file).string() + ": cannot copy (" + ec.message() + ")");
     }
-    write_text(out_dir / "selection.json", selection_record(evaluations, selection, a.selection, options, generation));
+    write_text_file(out_dir / "selection.json",
+                    selection_record(evaluations, selection, a.selection, options, generation), true);
 
     for (const SelectedLayout& s : selection.selected) {
         const CandidateEvaluation& e = evaluations[s.candidate];
@@ -182,7 +175,7 @@ void svg(const SvgArgs& a) {
         refuse_overwrite(paths.back(), a.force);  // none written unless all may be
     }
     for (std::size_t i = 0; i < layouts.size(); ++i) {
-        write_text(paths[i], layout_svg(layouts[i], a.options));
+        write_text_file(paths[i], layout_svg(layouts[i], a.options), true);
         std::cout << paths[i].string() << "\n";
     }
 }

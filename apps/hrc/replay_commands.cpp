@@ -5,6 +5,7 @@
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/io/text_file.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/svg.hpp"
 #include "hrc/trace.hpp"
@@ -16,7 +17,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -154,15 +154,6 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
                                                {"/*@HRC_JS@*/", replay_assets::js}});
 }
 
-void write_file(const std::string& path, const std::string& text) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory");
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot open for writing");
-    out << text;
-    if (!out.flush()) throw InputError(path + ": write error");
-}
-
 struct ReplayArgs {
     std::vector<std::string> traces;
     std::string out;
@@ -197,12 +188,12 @@ void replay(const ReplayArgs& a) {
                       << " seed " << y.seed << ": the two humans make different choices\n";
     }
     if (!a.svg.empty()) {
-        write_file(a.svg, trial_svg(traces.front(), a.svg_options));
+        write_text_file(a.svg, trial_svg(traces.front(), a.svg_options), /*force=*/true);  // refused above if need be
     }
     if (!a.out.empty()) {
         std::vector<std::string> names;
         for (const std::string& f : a.traces) names.push_back(fs::path(f).filename().string());
-        write_file(a.out, replay_page(traces, names));
+        write_text_file(a.out, replay_page(traces, names), /*force=*/true);
     }
 }
 
