@@ -33,17 +33,6 @@ using ojson = nlohmann::ordered_json;
 // Positions to 1e-6 units: far below a pixel, and a smaller page than full precision.
 double round_to(double x, double unit) { return std::round(x / unit) * unit; }
 
-ojson layout_json(const Layout& layout) {
-    ojson tasks = ojson::array();
-    for (const Task& t : layout.tasks)
-        tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", {t.pos.x(), t.pos.y()}}});
-    return {{"name", layout.name},
-            {"human", {layout.human.x(), layout.human.y()}},
-            {"robot", {layout.robot.x(), layout.robot.y()}},
-            {"speed", layout.speed},
-            {"tasks", tasks}};
-}
-
 /// What the page's script reads for one trace: columns of numbers rather than
 /// records, in the trace's own order (docs/trace.md, "hrc replay").
 ojson trace_json(const Trace& trace, const std::string& file) {
@@ -137,7 +126,7 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
     ojson data;
     data["generator"] = std::string("hrc ") + HRC_VERSION;
     data["format"] = trace_format_version;
-    data["layout"] = layout_json(traces.front().layout);
+    data["layout"] = ojson::parse(layout_page_json(traces.front().layout));  // parsed back: the same numbers
     data["traces"] = ojson::array();
     for (std::size_t i = 0; i < traces.size(); ++i) data["traces"].push_back(trace_json(traces[i], files[i]));
     // Inside <script>: no "</script>" or "<!--" can appear once '<' is escaped.

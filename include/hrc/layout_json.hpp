@@ -23,6 +23,15 @@ Layout load_layout(const std::filesystem::path& path);
 /// The layout as JSON text in the file format of docs/model.md §1.2 (round-trips).
 std::string layout_to_json(const Layout& layout);
 
+/// The layout as the replay page's and the study page's scripts read it, one
+/// line: {"name", "human": [x, y], "robot": [x, y], "speed", "tasks": [{"id",
+/// "joint", "pos": [x, y]}]}, without "name" when `with_name` is false (the
+/// study page's layouts have none). Numbers in full; keys in this order,
+/// which is also their sorted order apart from "name", so that a
+/// nlohmann::json parsed from the text dumps the same. Text, not a JSON
+/// value: nlohmann_json stays private to hrc::io.
+std::string layout_page_json(const Layout& layout, bool with_name = true);
+
 /// Every *.json layout in a directory, sorted by file name, except the
 /// records `hrc layouts` writes beside them (selection.json, generation.json).
 /// Throws InputError on an unreadable or invalid file or an empty directory.

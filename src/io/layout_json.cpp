@@ -165,6 +165,20 @@ std::string layout_to_json(const Layout& layout) {
     return doc.dump(2) + "\n";
 }
 
+std::string layout_page_json(const Layout& layout, bool with_name) {
+    using ojson = nlohmann::ordered_json;
+    auto point = [](const Vec2& p) { return ojson::array({p.x(), p.y()}); };
+    ojson tasks = ojson::array();
+    for (const Task& t : layout.tasks) tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", point(t.pos)}});
+    ojson doc;
+    if (with_name) doc["name"] = layout.name;
+    doc["human"] = point(layout.human);
+    doc["robot"] = point(layout.robot);
+    doc["speed"] = layout.speed;
+    doc["tasks"] = std::move(tasks);
+    return doc.dump();
+}
+
 bool is_layout_metadata(const std::filesystem::path& file) {
     const auto name = file.filename();
     return name == "selection.json" || name == "generation.json";
