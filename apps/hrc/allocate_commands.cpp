@@ -6,11 +6,10 @@
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/io/plan_json.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/text.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -75,27 +74,7 @@ void run_allocate(const AllocateArgs& args) {
     const AllocationProblem problem = make_problem(layout, state);
     const Plan plan = allocator->solve(problem);
 
-    // The plan in layout ids; an infeasible problem has no plan: null objectives.
-    using ojson = nlohmann::ordered_json;
-    const bool has_plan = plan.status != SolveStatus::infeasible;
-    auto id_of = [&](TaskIndex t) { return layout.tasks[static_cast<std::size_t>(t)].id; };
-    ojson out;
-    out["makespan"] = has_plan ? ojson(plan.makespan) : ojson(nullptr);
-    out["total"] = has_plan ? ojson(plan.total) : ojson(nullptr);
-    for (Agent a : agents) {
-        ojson seq = ojson::array();
-        if (has_plan)
-            for (TaskIndex t : plan.of(a)) seq.push_back(id_of(t));
-        out[std::string(to_string(a))] = std::move(seq);
-    }
-    ojson completion = ojson::object();
-    if (has_plan)
-        for (const TaskCompletion& c : plan.completion) completion[id_of(c.task)] = c.time;
-    out["completion"] = std::move(completion);
-    out["solver"] = std::string(allocator->name());
-    out["status"] = std::string(to_string(plan.status));
-    out["solve_ms"] = std::round(plan.solve_seconds * 1e6) / 1e3;  // [ms], to the microsecond
-    std::cout << out.dump(-1, ' ', false, ojson::error_handler_t::replace) << std::endl;
+    std::cout << plan_json(layout, plan, allocator->name()) << std::endl;
 }
 
 /// One line per file; throws when any failed, so that the exit code is 1.

@@ -8,10 +8,9 @@
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
+#include "hrc/io/fit_json.hpp"
 #include "hrc/layout_json.hpp"
 #include "hrc/trajectory_csv.hpp"
-
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -34,14 +33,6 @@ struct FitArgs {
     std::string format = "json";
 };
 
-/// JSON has no infinity: +inf is the string "inf", NaN (no value) is null.
-nlohmann::ordered_json number(double v) {
-    if (std::isnan(v)) return nullptr;
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-    return v;
-}
-nlohmann::ordered_json number(const std::optional<double>& v) { return v ? number(*v) : nullptr; }
-
 /// CSV text of a number: empty for none, inf for +inf.
 std::string text(double v) {
     if (std::isnan(v)) return "";
@@ -50,15 +41,9 @@ std::string text(double v) {
 }
 std::string text(const std::optional<double>& v) { return v ? text(*v) : ""; }
 
-struct Fits {
-    int records = 0;
-    std::vector<FitResult> models;
-    std::optional<LikelihoodRatioTest> lr;
-};
-
-Fits fit_all(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts, const std::string& source,
-             const std::string& which) {
-    Fits f;
+FitReport fit_all(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
+                  const std::string& source, const std::string& which) {
+    FitReport f;
     f.records = static_cast<int>(records.size());
     const ChoiceData data = prepare_choices(records, layouts, source);
     if (which != "sees-robot") f.models.push_back(fit_choice_model(data, ChoiceModel::blind));
@@ -67,43 +52,11 @@ Fits fit_all(const std::vector<ChoiceRecord>& records, const std::vector<Layout>
     return f;
 }
 
-nlohmann::ordered_json to_json(const FitResult& r) {
-    nlohmann::ordered_json j;
-    j["model"] = to_string(r.model);
-    j["beta"] = number(r.beta.value);
-    j["beta_se"] = number(r.beta.se);
-    j["beta_bound"] = to_string(r.beta.bound);
-    j["lambda"] = number(r.lambda.value);
-    j["lambda_se"] = number(r.lambda.se);
-    j["lambda_bound"] = to_string(r.lambda.bound);
-    j["log_likelihood"] = number(r.log_likelihood);
-    j["aic"] = number(r.aic);
-    j["decisions"] = r.decisions;
-    j["skipped"] = r.skipped;
-    j["parameters"] = r.parameters;
-    j["converged"] = r.converged;
-    j["iterations"] = r.iterations;
-    return j;
-}
-
-nlohmann::ordered_json to_json(const Fits& f) {
-    nlohmann::ordered_json j;
-    j["records"] = f.records;
-    j["models"] = nlohmann::ordered_json::array();
-    for (const auto& m : f.models) j["models"].push_back(to_json(m));
-    if (f.lr) {
-        j["lr_test"]["statistic"] = number(f.lr->statistic);
-        j["lr_test"]["p_value"] = number(f.lr->p_value);
-        j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
-    }
-    return j;
-}
-
 constexpr const char* csv_header =
     "participant,model,decisions,skipped,beta,beta_se,beta_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,"
     "converged,lr_statistic,lr_p_value";
 
-void write_csv(std::ostream& out, const std::string& participant, const Fits& f) {
+void write_csv(std::ostream& out, const std::string& participant, const FitReport& f) {
     for (const auto& m : f.models) {
         const bool lr = f.lr && m.model == ChoiceModel::sees_robot;
         out << participant << ',' << to_string(m.model) << ',' << m.decisions << ',' << m.skipped << ','
@@ -137,15 +90,12 @@ void fit(const FitArgs& a) {
     }
 
     if (a.by.empty()) {
-        const Fits f = fit_all(records, layouts, source, a.model);
+        const FitReport f = fit_all(records, layouts, source, a.model);
         if (a.format == "csv") {
             std::cout << csv_header << '\n';
             write_csv(std::cout, "", f);
         } else {
-            nlohmann::ordered_json j;
-            j["choices"] = source;
-            j.update(to_json(f));
-            std::cout << j.dump() << '\n';
+            std::cout << fit_json(f, source) << '\n';
         }
         return;
     }
@@ -154,14 +104,11 @@ void fit(const FitArgs& a) {
     for (auto& r : records) by[r.participant].push_back(std::move(r));
     if (a.format == "csv") std::cout << csv_header << '\n';
     for (const auto& [participant, rs] : by) {
-        const Fits f = fit_all(rs, layouts, source, a.model);
+        const FitReport f = fit_all(rs, layouts, source, a.model);
         if (a.format == "csv") {
             write_csv(std::cout, std::to_string(participant), f);
         } else {
-            nlohmann::ordered_json j;
-            j["participant"] = participant;
-            j.update(to_json(f));
-            std::cout << j.dump() << '\n';
+            std::cout << participant_fit_json(f, participant) << '\n';
         }
     }
 }

@@ -1,0 +1,33 @@
+#pragma once
+// The choice-model fits as `hrc fit` prints them (docs/fitting.md): one JSON
+// object per set of choices. Part of hrc::io (compiled; nlohmann_json is
+// private to it).
+
+#include "hrc/fit.hpp"
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hrc {
+
+/// The fits of one set of choices: its number of records, the models fitted
+/// (blind, sees-robot or both, in that order) and, when both were, the
+/// likelihood-ratio test between them.
+struct FitReport {
+    int records = 0;
+    std::vector<FitResult> models;
+    std::optional<LikelihoodRatioTest> lr;
+};
+
+/// {"choices": SOURCE, "records": N, "models": [...], "lr_test": {...}} on one
+/// line (no "lr_test" without a test). JSON has no infinity: +inf is the
+/// string "inf", NaN (no value) is null.
+std::string fit_json(const FitReport& report, std::string_view choices);
+
+/// The same with {"participant": N, ...} first instead of "choices": one line
+/// of `hrc fit --by participant`.
+std::string participant_fit_json(const FitReport& report, int participant);
+
+}  // namespace hrc
