@@ -3,6 +3,8 @@
 
 #include "hrc/humans.hpp"
 
+#include "hrc/impl/util.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -53,23 +55,20 @@ HRC_INLINE std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
     throw LogicError("make_human: unknown human kind");
 }
 
-HRC_INLINE std::string_view to_string(HumanKind kind) {
-    switch (kind) {
-        case HumanKind::boltzmann: return "boltzmann";
-        case HumanKind::sees_robot: return "sees-robot";
-        case HumanKind::optimal: return "optimal";
-        case HumanKind::epsilon: return "epsilon";
-        case HumanKind::scripted: return "scripted";
-    }
-    return "unknown";
-}
+namespace detail {
+inline constexpr std::array<EnumName<HumanKind>, 5> human_kind_names = {{{HumanKind::boltzmann, "boltzmann"},
+                                                                         {HumanKind::sees_robot, "sees-robot"},
+                                                                         {HumanKind::optimal, "optimal"},
+                                                                         {HumanKind::epsilon, "epsilon"},
+                                                                         {HumanKind::scripted, "scripted"}}};
+}  // namespace detail
+
+HRC_INLINE std::string_view to_string(HumanKind kind) { return detail::enum_name(detail::human_kind_names, kind); }
 
 HRC_INLINE HumanKind parse_human_kind(std::string_view text) {
-    for (HumanKind k : {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal, HumanKind::epsilon,
-                        HumanKind::scripted})
-        if (to_string(k) == text) return k;
-    throw ParameterError("human model \"" + std::string(text) +
-                         "\" is not one of boltzmann, sees-robot, optimal, epsilon, scripted");
+    if (const auto kind = detail::enum_value(detail::human_kind_names, text)) return *kind;
+    throw ParameterError("human model \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::human_kind_names));
 }
 
 HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {

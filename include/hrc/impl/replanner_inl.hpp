@@ -91,20 +91,20 @@ HRC_INLINE std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout
     throw LogicError("make_robot: unknown robot kind");
 }
 
-HRC_INLINE std::string_view to_string(RobotKind kind) {
-    switch (kind) {
-        case RobotKind::fixed: return "fixed";
-        case RobotKind::reactive: return "reactive";
-        case RobotKind::oracle: return "oracle";
-        case RobotKind::bayesian: return "bayesian";
-    }
-    return "unknown";
-}
+namespace detail {
+inline constexpr std::array<EnumName<RobotKind>, 4> robot_kind_names = {{{RobotKind::fixed, "fixed"},
+                                                                         {RobotKind::reactive, "reactive"},
+                                                                         {RobotKind::oracle, "oracle"},
+                                                                         {RobotKind::bayesian, "bayesian"}}};
+static_assert(robot_kind_names.size() == all_robot_kinds.size());
+}  // namespace detail
+
+HRC_INLINE std::string_view to_string(RobotKind kind) { return detail::enum_name(detail::robot_kind_names, kind); }
 
 HRC_INLINE RobotKind parse_robot_kind(std::string_view text) {
-    for (RobotKind k : all_robot_kinds)
-        if (to_string(k) == text) return k;
-    throw ParameterError("robot \"" + std::string(text) + "\" is not one of fixed, reactive, oracle, bayesian");
+    if (const auto kind = detail::enum_value(detail::robot_kind_names, text)) return *kind;
+    throw ParameterError("robot \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::robot_kind_names));
 }
 
 HRC_INLINE std::string_view to_string(ReplanReason reason) {

@@ -10,13 +10,53 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
 namespace hrc::detail {
 
 inline bool finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+/// One name per value of an enum that is printed and parsed (RobotKind,
+/// HumanKind): a table behind both to_string and the parser, so that the two
+/// and the list in the parser's message cannot drift apart. Enums that are
+/// only printed keep a switch, where -Wswitch flags a new enumerator without
+/// a name.
+template <class E>
+struct EnumName {
+    E value;
+    std::string_view name;
+};
+
+/// `value`'s name; "unknown" for one not in `names` (cast from a bad int).
+template <class E, std::size_t N>
+constexpr std::string_view enum_name(const std::array<EnumName<E>, N>& names, E value) {
+    for (const auto& n : names)
+        if (n.value == value) return n.name;
+    return "unknown";
+}
+
+/// The value called `name`, if one is.
+template <class E, std::size_t N>
+constexpr std::optional<E> enum_value(const std::array<EnumName<E>, N>& names, std::string_view name) {
+    for (const auto& n : names)
+        if (n.name == name) return n.value;
+    return std::nullopt;
+}
+
+/// "a, b, c": the names in table order, for a message that lists the choices.
+template <class E, std::size_t N>
+std::string enum_names(const std::array<EnumName<E>, N>& names) {
+    std::string out;
+    for (const auto& n : names) {
+        if (!out.empty()) out += ", ";
+        out += n.name;
+    }
+    return out;
+}
 
 /// `s` as a JSON string literal, byte for byte what nlohmann::json's dump
 /// writes (tests/test_layout.cpp compares the two): hrc/text.hpp's
