@@ -1,7 +1,7 @@
 // Run files: settings beside the CSV, reading rows back, merging shards, summaries.
 
 #include "hrc/run_files.hpp"
-#include "hrc/csv.hpp"
+#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
 #include "io/settings_json.hpp"

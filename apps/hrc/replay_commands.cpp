@@ -5,6 +5,7 @@
 #include "commands.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/io/text_file.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/io/svg.hpp"
 #include "hrc/io/trace.hpp"
@@ -16,7 +17,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -32,17 +32,6 @@ using ojson = nlohmann::ordered_json;
 
 // Positions to 1e-6 units: far below a pixel, and a smaller page than full precision.
 double round_to(double x, double unit) { return std::round(x / unit) * unit; }
-
-ojson layout_json(const Layout& layout) {
-    ojson tasks = ojson::array();
-    for (const Task& t : layout.tasks)
-        tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", {t.pos.x(), t.pos.y()}}});
-    return {{"name", layout.name},
-            {"human", {layout.human.x(), layout.human.y()}},
-            {"robot", {layout.robot.x(), layout.robot.y()}},
-            {"speed", layout.speed},
-            {"tasks", tasks}};
-}
 
 /// What the page's script reads for one trace: columns of numbers rather than
 /// records, in the trace's own order (docs/trace.md, "hrc replay").
@@ -137,7 +126,7 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
     ojson data;
     data["generator"] = std::string("hrc ") + HRC_VERSION;
     data["format"] = trace_format_version;
-    data["layout"] = layout_json(traces.front().layout);
+    data["layout"] = ojson::parse(layout_page_json(traces.front().layout));  // parsed back: the same numbers
     data["traces"] = ojson::array();
     for (std::size_t i = 0; i < traces.size(); ++i) data["traces"].push_back(trace_json(traces[i], files[i]));
     // Inside <script>: no "</script>" or "<!--" can appear once '<' is escaped.
@@ -152,15 +141,6 @@ std::string replay_page(const std::vector<Trace>& traces, const std::vector<std:
                                                {"/*@HRC_CSS@*/", replay_assets::css},
                                                {"@HRC_DATA@", safe},
                                                {"/*@HRC_JS@*/", replay_assets::js}});
-}
-
-void write_file(const std::string& path, const std::string& text) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory");
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot open for writing");
-    out << text;
-    if (!out.flush()) throw InputError(path + ": write error");
 }
 
 struct ReplayArgs {
@@ -197,12 +177,12 @@ void replay(const ReplayArgs& a) {
                       << " seed " << y.seed << ": the two humans make different choices\n";
     }
     if (!a.svg.empty()) {
-        write_file(a.svg, trial_svg(traces.front(), a.svg_options));
+        write_text_file(a.svg, trial_svg(traces.front(), a.svg_options), /*force=*/true);  // refused above if need be
     }
     if (!a.out.empty()) {
         std::vector<std::string> names;
         for (const std::string& f : a.traces) names.push_back(fs::path(f).filename().string());
-        write_file(a.out, replay_page(traces, names));
+        write_text_file(a.out, replay_page(traces, names), /*force=*/true);
     }
 }
 

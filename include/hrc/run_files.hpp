@@ -6,8 +6,8 @@
 
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/layout_json.hpp"
-#include "hrc/trial_csv.hpp"
+#include "hrc/io/layout_json.hpp"
+#include "hrc/io/trial_csv.hpp"
 #include "hrc/text.hpp"
 
 #include <chrono>

@@ -7,13 +7,14 @@
 
 #include "hrc/io/choices.hpp"
 #include "hrc/io/csv.hpp"
+#include "hrc/io/text_file.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/io/trial_csv.hpp"
 
-#include <fstream>
 #include <initializer_list>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -21,14 +22,8 @@
 namespace hrc::study {
 namespace {
 
-std::ofstream open_out(const std::filesystem::path& path, bool force) {
-    std::error_code ec;
-    if (!force && std::filesystem::exists(path, ec))
-        throw InputError(path.string() + ": exists; add --force to replace it");
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot open for writing");
-    return out;
-}
+// Each file is built whole, then written by the io library's one file writer
+// (write_text_file: refuses to replace without --force, gives the OS's reason).
 
 /// One record of the export's own files: every cell through the io library's
 /// RFC 4180 quoting (csv_quote), the cells joined by commas.
@@ -40,11 +35,6 @@ void write_record(std::ostream& out, std::initializer_list<std::string_view> cel
         first = false;
     }
     out << '\n';
-}
-
-void close_out(std::ofstream& out, const std::filesystem::path& path) {
-    out.flush();
-    if (!out) throw InputError(path.string() + ": write error");
 }
 
 }  // namespace
@@ -59,30 +49,30 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     Store::Transaction snapshot(store, false);
 
     const auto trials_path = out / "trials.csv";
-    std::ofstream trials = open_out(trials_path, force);
+    std::ostringstream trials;
     trials << csv_header(false) << '\n';
     store.query(
         "SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
         "WHERE t.practice = 0 ORDER BY p.number, t.seq",
         {}, [&](Statement& s) { trials << s.text(0) << '\n'; });
-    close_out(trials, trials_path);
+    write_text_file(trials_path, trials.str(), force);
 
     // The decisions of each finished trial's own attempt (an interrupted one is not the trial).
     const auto choices_path = out / "choices.csv";
-    std::ofstream choices = open_out(choices_path, force);
+    std::ostringstream choices;
     write_choices_header(choices);
     store.query(
         "SELECT d.choice_row FROM decisions d JOIN trials t ON t.participant = d.participant AND "
         "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "
         "WHERE t.practice = 0 ORDER BY p.number, d.seq, d.step",
         {}, [&](Statement& s) { choices << s.text(0) << '\n'; });
-    close_out(choices, choices_path);
+    write_text_file(choices_path, choices.str(), force);
 
     const auto robot_column = [](const std::string& role, const std::string& condition) {
         return role == "predictive" ? condition : role;
     };
     const auto prefs_path = out / "preferences.csv";
-    std::ofstream prefs = open_out(prefs_path, force);
+    std::ostringstream prefs;
     write_record(prefs, {"participant", "condition", "block", "trial", "robot", "colour", "chosen"});
     store.query(
         "SELECT p.number, p.condition, q.block, q.trials, q.role, p.colour_fixed, p.colour_reactive, "
@@ -96,10 +86,10 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
                                      s.text(4) == role ? "1" : "0"});
             }
         });
-    close_out(prefs, prefs_path);
+    write_text_file(prefs_path, prefs.str(), force);
 
     const auto survey_path = out / "survey.csv";
-    std::ofstream survey = open_out(survey_path, force);
+    std::ostringstream survey;
     write_record(survey, {"participant", "condition", "robot", "colour", "scale", "item", "reversed", "response"});
     // Robots in role order, then the items in the table's order, the forced choices last.
     store.query(
@@ -114,10 +104,10 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
                          {std::to_string(s.integer(0)), s.text(1), robot_column(s.text(2), s.text(1)), s.text(3),
                           s.text(4), s.text(5), std::to_string(s.integer(6)), std::to_string(s.integer(7))});
         });
-    close_out(survey, survey_path);
+    write_text_file(survey_path, survey.str(), force);
 
     const auto people_path = out / "participants.csv";
-    std::ofstream people = open_out(people_path, force);
+    std::ostringstream people;
     write_record(people, {"participant", "condition", "colours", "attention_colours_ok", "attention_final", "completed",
                           "bonus_cents", "completion_code"});
     store.query(
@@ -132,7 +122,7 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
                                   s.is_null(5) ? std::string() : std::to_string(s.integer(5)), s.text(6),
                                   std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9)});
         });
-    close_out(people, people_path);
+    write_text_file(people_path, people.str(), force);
     snapshot.commit();
 }
 

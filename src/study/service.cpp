@@ -5,6 +5,7 @@
 
 #include "hrc/io/choices.hpp"
 #include "hrc/io/csv.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
@@ -50,7 +51,6 @@ int colour_index(const std::string& colour) {
     return -1;
 }
 
-json point(const Vec2& p) { return json::array({p.x(), p.y()}); }
 double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only: a tenth of a thousandth of a unit
 
 }  // namespace
@@ -262,11 +262,8 @@ json take_segment(ActiveTrial& a, bool more) {
             {"remaining", remaining}};
 }
 
-json layout_json(const Layout& l) {
-    json tasks = json::array();
-    for (const Task& t : l.tasks) tasks.push_back({{"id", t.id}, {"joint", is_joint(t)}, {"pos", point(t.pos)}});
-    return {{"human", point(l.human)}, {"robot", point(l.robot)}, {"speed", l.speed}, {"tasks", tasks}};
-}
+// The page's layout object, the replay page's without its name (hrc::io).
+json layout_json(const Layout& l) { return json::parse(layout_page_json(l, false)); }
 
 }  // namespace
 

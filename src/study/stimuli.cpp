@@ -6,14 +6,13 @@
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
 #include "hrc/io/layout_json.hpp"
+#include "hrc/parallel.hpp"
 #include "hrc/stimuli.hpp"
 #include "hrc/study/design.hpp"
 
 #include <algorithm>
-#include <exception>
-#include <mutex>
+#include <memory>
 #include <string>
-#include <thread>
 
 namespace hrc::study {
 
@@ -42,34 +41,15 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
     for (int l = 0; l < n; ++l)
         for (RobotKind r : all_robot_kinds) keys.emplace_back(l, r);
     std::vector<std::vector<double>> times(keys.size());
-    std::mutex mutex;
-    std::size_t next = 0;
-    std::exception_ptr error;
-    auto worker = [&] {
-        auto allocator = make_search_allocator();
-        for (;;) {
-            std::size_t i;
-            {
-                std::lock_guard lock(mutex);
-                if (next >= keys.size() || error) return;
-                i = next++;
-            }
-            try {
-                DecisionTreeOptions options;
-                options.motion = avatar_model().motion;
-                const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
-                                                         keys[i].second, *allocator, options);
-                for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
-            } catch (...) {
-                std::lock_guard lock(mutex);
-                if (!error) error = std::current_exception();
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    DecisionTreeOptions options;
+    options.motion = avatar_model().motion;
+    parallel_for(
+        keys.size(), std::max(1, jobs), [] { return make_search_allocator(); },
+        [&](std::unique_ptr<Allocator>& allocator, std::size_t i) {
+            const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
+                                                     keys[i].second, *allocator, options);
+            for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
+        });
     for (std::size_t i = 0; i < keys.size(); ++i) s.achievable[keys[i]] = std::move(times[i]);
     return s;
 }
