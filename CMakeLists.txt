@@ -65,7 +65,7 @@ set(hrc_install_targets hrc)
 # run files, SVG. Always compiled. nlohmann_json is private to it and
 # header-only: users of the installed package neither see nor need it.
 file(GLOB hrc_io_new_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
-add_library(hrc_io src/choices.cpp src/csv.cpp src/run_files.cpp src/svg.cpp src/trace.cpp src/trajectory_csv.cpp
+add_library(hrc_io src/choices.cpp src/csv.cpp src/svg.cpp src/trace.cpp src/trajectory_csv.cpp
                    ${hrc_io_new_sources})
 add_library(hrc::io ALIAS hrc_io)
 target_link_libraries(hrc_io PUBLIC hrc PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>

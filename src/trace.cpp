@@ -4,7 +4,7 @@
 #include "hrc/trace.hpp"
 #include "hrc/error.hpp"
 #include "hrc/layout_json.hpp"
-#include "settings_json.hpp"
+#include "io/settings_json.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,0 +1,97 @@
+// The summary of a run that hrc experiment prints at its end.
+
+#include "hrc/io/summary.hpp"
+
+#include "hrc/csv.hpp"
+#include "hrc/error.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+
+namespace hrc {
+
+std::string summary_table(const std::string& header, const std::vector<std::string>& rows) {
+    // Columns by name from the file's own header (checked against csv_header
+    // on resume), so a reordered or extended header still sums the right ones.
+    const auto names = split_csv_record(header, "trial header");
+    auto column = [&](std::string_view name) {
+        const auto it = std::find(names.begin(), names.end(), name);
+        if (it == names.end()) throw InputError("summary: the CSV header has no column " + std::string(name));
+        return static_cast<std::size_t>(it - names.begin());
+    };
+    const std::size_t c_robot = column("robot"), c_status = column("status"), c_time = column("completion_time"),
+                      c_single = column("robot_uncontested"), c_contested = column("contested"),
+                      c_singles = column("single_tasks"), c_error = column("error_rate");
+    struct Acc {
+        int trials = 0, failed = 0;
+        double sum = 0, sum2 = 0;
+        long robot_single = 0, contested = 0, single_tasks = 0;
+        double error_sum = 0;
+        int error_n = 0;
+    };
+    std::map<std::string, Acc> acc;
+    std::vector<std::string> order = {"fixed", "reactive", "oracle", "bayesian"};
+    // Rows come from this hrc (fresh or checked on resume); a field that is
+    // not a number counts as 0 rather than aborting the summary.
+    const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
+    const auto count = [](const std::string& s) {  // an integer column; not a number: 0
+        long v = 0;
+        std::from_chars(s.data(), s.data() + s.size(), v);
+        return std::clamp(v, -1000000000L, 1000000000L);  // sums of them cannot overflow
+    };
+    for (const auto& row : rows) {
+        const auto f = split_csv_record(row, "trial row");
+        if (f.size() != names.size()) continue;
+        Acc& a = acc[f[c_robot]];
+        ++a.trials;
+        if (f[c_status] != "ok") {
+            ++a.failed;
+            continue;
+        }
+        const double t = num(f[c_time]);
+        a.sum += t;
+        a.sum2 += t * t;
+        a.robot_single += count(f[c_single]);
+        a.contested += count(f[c_contested]);
+        a.single_tasks += count(f[c_singles]);
+        if (!f[c_error].empty()) {
+            a.error_sum += num(f[c_error]);
+            ++a.error_n;
+        }
+    }
+    std::ostringstream out;
+    char line[256];
+    std::snprintf(line, sizeof line, "%-9s %7s %7s %22s %13s %11s %10s\n", "robot", "trials", "failed",
+                  "completion [s] (95% CI)", "robot single*", "competition", "error rate");
+    out << line;
+    for (const auto& name : order) {
+        const auto it = acc.find(name);
+        if (it == acc.end()) continue;
+        const Acc& a = it->second;
+        const int n = a.trials - a.failed;
+        const double mean = n > 0 ? a.sum / n : NAN;
+        const double var = n > 1 ? (a.sum2 - n * mean * mean) / (n - 1) : 0.0;
+        const double half = n > 1 ? 1.96 * std::sqrt(std::max(var, 0.0) / n) : 0.0;
+        char ci[64], err[32];
+        std::snprintf(ci, sizeof ci, "%.3f +/- %.3f", mean, half);
+        if (a.error_n > 0)
+            std::snprintf(err, sizeof err, "%.1f%%", 100.0 * a.error_sum / a.error_n);
+        else
+            std::snprintf(err, sizeof err, "-");
+        std::snprintf(line, sizeof line, "%-9s %7d %7d %22s %13.3f %10.1f%% %10s\n", name.c_str(), a.trials, a.failed,
+                      ci, n > 0 ? static_cast<double>(a.robot_single) / n : 0.0,
+                      a.single_tasks > 0 ? 100.0 * static_cast<double>(a.contested) / static_cast<double>(a.single_tasks) : 0.0,
+                      err);
+        out << line;
+    }
+    out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
+           "(docs/model.md §7.1)\n";
+    return out.str();
+}
+
+}  // namespace hrc
