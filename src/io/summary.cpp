@@ -15,9 +15,22 @@
 
 namespace hrc {
 
-std::string summary_table(const std::string& header, const std::vector<std::string>& rows) {
+SummaryRow summary_row(const TrialRow& row) {
+    const TrialResult& r = row.result;
+    SummaryRow s;
+    s.robot = row.robot.empty() ? std::string(to_string(row.spec.robot)) : row.robot;  // as csv_row writes it
+    s.ok = r.status == TrialStatus::ok;
+    s.completion_time = r.completion_time;
+    s.robot_uncontested = robot_uncontested(r);
+    s.contested = r.contested;
+    s.single_tasks = r.single_tasks;
+    s.error_rate = r.error_rate;
+    return s;
+}
+
+std::vector<SummaryRow> summary_rows(const std::string& header, const std::vector<std::string>& rows) {
     // Columns by name from the file's own header (checked against csv_header
-    // on resume), so a reordered or extended header still sums the right ones.
+    // on resume), so a reordered or extended header still reads the right ones.
     const auto names = split_csv_record(header, "trial header");
     auto column = [&](std::string_view name) {
         const auto it = std::find(names.begin(), names.end(), name);
@@ -27,6 +40,33 @@ std::string summary_table(const std::string& header, const std::vector<std::stri
     const std::size_t c_robot = column("robot"), c_status = column("status"), c_time = column("completion_time"),
                       c_single = column("robot_uncontested"), c_contested = column("contested"),
                       c_singles = column("single_tasks"), c_error = column("error_rate");
+    // Rows come from this hrc (fresh or checked on resume); a field that is
+    // not a number counts as 0 rather than aborting the summary.
+    const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
+    const auto count = [](const std::string& s) {  // an integer column; not a number: 0
+        long v = 0;
+        std::from_chars(s.data(), s.data() + s.size(), v);
+        return std::clamp(v, -1000000000L, 1000000000L);  // sums of them cannot overflow
+    };
+    std::vector<SummaryRow> out;
+    out.reserve(rows.size());
+    for (const auto& row : rows) {
+        const auto f = split_csv_record(row, "trial row");
+        if (f.size() != names.size()) continue;
+        SummaryRow s;
+        s.robot = f[c_robot];
+        s.ok = f[c_status] == "ok";
+        s.completion_time = num(f[c_time]);
+        s.robot_uncontested = count(f[c_single]);
+        s.contested = count(f[c_contested]);
+        s.single_tasks = count(f[c_singles]);
+        if (!f[c_error].empty()) s.error_rate = num(f[c_error]);
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+std::string summary_table(const std::vector<SummaryRow>& rows) {
     struct Acc {
         int trials = 0, failed = 0;
         double sum = 0, sum2 = 0;
@@ -36,31 +76,21 @@ std::string summary_table(const std::string& header, const std::vector<std::stri
     };
     std::map<std::string, Acc> acc;
     std::vector<std::string> order = {"fixed", "reactive", "oracle", "bayesian"};
-    // Rows come from this hrc (fresh or checked on resume); a field that is
-    // not a number counts as 0 rather than aborting the summary.
-    const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
-    const auto count = [](const std::string& s) {  // an integer column; not a number: 0
-        long v = 0;
-        std::from_chars(s.data(), s.data() + s.size(), v);
-        return std::clamp(v, -1000000000L, 1000000000L);  // sums of them cannot overflow
-    };
-    for (const auto& row : rows) {
-        const auto f = split_csv_record(row, "trial row");
-        if (f.size() != names.size()) continue;
-        Acc& a = acc[f[c_robot]];
+    for (const SummaryRow& r : rows) {
+        Acc& a = acc[r.robot];
         ++a.trials;
-        if (f[c_status] != "ok") {
+        if (!r.ok) {
             ++a.failed;
             continue;
         }
-        const double t = num(f[c_time]);
+        const double t = r.completion_time;
         a.sum += t;
         a.sum2 += t * t;
-        a.robot_single += count(f[c_single]);
-        a.contested += count(f[c_contested]);
-        a.single_tasks += count(f[c_singles]);
-        if (!f[c_error].empty()) {
-            a.error_sum += num(f[c_error]);
+        a.robot_single += r.robot_uncontested;
+        a.contested += r.contested;
+        a.single_tasks += r.single_tasks;
+        if (r.error_rate) {
+            a.error_sum += *r.error_rate;
             ++a.error_n;
         }
     }
@@ -92,6 +122,10 @@ std::string summary_table(const std::string& header, const std::vector<std::stri
     out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
            "(docs/model.md §7.1)\n";
     return out.str();
+}
+
+std::string summary_table(const std::string& header, const std::vector<std::string>& rows) {
+    return summary_table(summary_rows(header, rows));
 }
 
 }  // namespace hrc
