@@ -58,14 +58,13 @@ RunMeta merge_shards(const std::vector<std::filesystem::path>& shards, std::ostr
         if (csv.torn || csv.rows.size() != m.end - m.begin)
             throw InputError(name + ": has " + std::to_string(csv.rows.size()) + " complete rows, expected " +
                              std::to_string(m.end - m.begin) + " (an interrupted shard: run it again with --resume)");
-        RowsHash hash;
-        for (std::size_t r = 0; r < m.rows; ++r) hash.add(csv.rows[r]);
-        if (hash.hex() != m.rows_fnv1a)
+        if (!checkpoint_holds(m, csv.rows))
             throw InputError(name + ": its rows were changed after hrc wrote them (their checksum differs from " +
                              meta_path(shards[i]).string() + ")");
-        for (const auto& row : csv.rows)
-            if (!seen.insert(trial_key(row)).second)
-                throw InputError(name + ": trial " + trial_key(row) + " appears twice");
+        for (const auto& row : csv.rows) {
+            const std::string key = trial_key(row);
+            if (!seen.insert(key).second) throw InputError(name + ": trial " + key + " appears twice");
+        }
     }
     if (expected_begin != first.total) throw InputError("merge: the shards do not cover every trial");
     out << header << '\n';

@@ -65,6 +65,13 @@ void RowsHash::add(std::string_view row) { value = fnv1a("\n", fnv1a(row, value)
 
 std::string RowsHash::hex() const { return hex64(value); }
 
+bool checkpoint_holds(const RunMeta& meta, const std::vector<std::string>& rows) {
+    if (meta.rows > rows.size()) return false;
+    RowsHash hash;
+    for (std::size_t r = 0; r < meta.rows; ++r) hash.add(rows[r]);
+    return hash.hex() == meta.rows_fnv1a;
+}
+
 std::string settings_difference(std::string_view file, std::string_view now) {
     if (file == now) return "";
     try {
@@ -154,8 +161,7 @@ RunMeta parse_meta(std::string_view text, std::string_view source) {
         return v;
     };
     RunMeta m;
-    if (!need("settings", &ojson::is_object, "an object").is_object()) throw bad("settings");
-    m.settings = j["settings"].dump();
+    m.settings = need("settings", &ojson::is_object, "an object").dump();
     try {
         m.shard = parse_shard(need("shard", &ojson::is_string, "a string").get<std::string>());
     } catch (const ParameterError&) {

@@ -104,30 +104,35 @@ std::vector<std::string> deterministic_fields(std::string_view row) {
     return f;
 }
 
-/// Re-runs the trials of `rows` (CSV rows of this run, with the lines they are
-/// on) and throws InputError naming the first one that a re-run does not give.
+/// A row of the file being resumed: the line it is on, its text, its trial.
+struct FileRow {
+    std::size_t line = 0;
+    const std::string* row = nullptr;
+    std::size_t trial = 0;  // index into the run's trials
+};
+
+/// Re-runs the trials of `rows` and throws InputError naming the first one
+/// that a re-run does not give.
 void verify_by_rerun(const std::filesystem::path& path, const ExperimentSettings& settings,
                      const std::vector<NamedLayout>& layouts, const std::vector<TrialSpec>& trials,
-                     const std::map<std::string, std::size_t>& index_of,
-                     const std::vector<std::pair<std::size_t, const std::string*>>& rows, int jobs,
-                     const AllocatorFactory& make_allocator) {
+                     const std::vector<FileRow>& rows, int jobs, const AllocatorFactory& make_allocator) {
     if (rows.empty()) return;
     std::vector<TrialSpec> specs;
-    for (const auto& [line, row] : rows) specs.push_back(trials[index_of.at(trial_key(*row))]);
+    for (const FileRow& r : rows) specs.push_back(trials[r.trial]);
     std::vector<std::string> again(specs.size());
     RunCallbacks callbacks;
     callbacks.on_row = [&](std::size_t i, const TrialRow& r) { again[i] = csv_row(r, false); };
     run_trials(settings, layouts, specs, jobs, make_allocator, callbacks);
     const auto names = split_csv_record(csv_header(false));
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        const auto have = deterministic_fields(*rows[i].second), want = deterministic_fields(again[i]);
+        const auto have = deterministic_fields(*rows[i].row), want = deterministic_fields(again[i]);
         if (have == want) continue;
         std::string what;
         for (std::size_t c = 0; c < want.size() && what.empty(); ++c)
             if (c >= have.size() || have[c] != want[c])
                 what = names[c] + " " + (c < have.size() ? quoted_excerpt(have[c]) : std::string("missing")) +
                        " in the file, \"" + want[c] + "\" from a re-run";
-        throw InputError(path.string() + ":" + std::to_string(rows[i].first) + ": trial " + trial_key(*rows[i].second) +
+        throw InputError(path.string() + ":" + std::to_string(rows[i].line) + ": trial " + trial_key(*rows[i].row) +
                          " was changed after hrc wrote it (" + what +
                          "); restore the file, or start again with --force");
     }
@@ -196,11 +201,14 @@ RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const Exper
     std::map<std::string, std::size_t> index_of;  // key -> index into plan.trials
     for (std::size_t i = 0; i < plan.keys.size(); ++i) index_of[plan.keys[i]] = i;
     std::set<std::string> have;
+    std::vector<FileRow> rows;  // each row with its trial, found once
     for (std::size_t r = 0; r < file.rows.size(); ++r) {
         const std::string key = trial_key(file.rows[r]);
         const std::string where = name + ":" + std::to_string(file.lines[r]);
-        if (!index_of.count(key)) throw InputError(where + ": trial " + key + " is not in this run");
+        const auto it = index_of.find(key);
+        if (it == index_of.end()) throw InputError(where + ": trial " + key + " is not in this run");
         if (!have.insert(key).second) throw InputError(where + ": trial " + key + " appears twice");
+        rows.push_back({file.lines[r], &file.rows[r], it->second});
     }
     // Rows hrc wrote are unchanged: the checkpointed ones by their checksum
     // (or, when it differs, a re-run that finds the row), the few written
@@ -209,13 +217,10 @@ RunPlan plan_resume(const std::filesystem::path& csv, RunPlan fresh, const Exper
         throw InputError(name + ": has " + std::to_string(file.rows.size()) + " rows, but " + std::to_string(old.rows) +
                          " were written (see " + meta_path(csv).string() +
                          "); restore the file, or start again with --force");
-    RowsHash check;
-    for (std::size_t r = 0; r < old.rows; ++r) check.add(file.rows[r]);
-    std::vector<std::pair<std::size_t, const std::string*>> rerun;
-    const std::size_t from = check.hex() == old.rows_fnv1a ? old.rows : 0;
-    for (std::size_t r = from; r < file.rows.size(); ++r) rerun.emplace_back(file.lines[r], &file.rows[r]);
-    verify_by_rerun(csv, settings, layouts, plan.trials, index_of, rerun, jobs, make_allocator);
-    if (from == 0 && old.rows > 0 && check.hex() != old.rows_fnv1a)
+    const bool intact = checkpoint_holds(old, file.rows);
+    rows.erase(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(intact ? old.rows : 0));
+    verify_by_rerun(csv, settings, layouts, plan.trials, rows, jobs, make_allocator);
+    if (!intact && old.rows > 0)
         throw InputError(name + ": its rows were changed after hrc wrote them (their checksum differs from " +
                          meta_path(csv).string() + "); restore the file, or start again with --force");
     plan.kept = std::move(file.rows);
@@ -246,6 +251,7 @@ RunFileWriter::RunFileWriter(std::filesystem::path csv, const RunPlan& plan)
         write_trial_csv(csv_, header_, rows_);
         errno = 0;
         file_.open(csv_, std::ios::binary | std::ios::app);
+        if (!file_) throw InputError(csv_.string() + ": cannot open for writing (" + os_reason() + ")");
     } else {
         // The settings first: when they cannot be written, no header-only CSV is left behind.
         write_meta(csv_, meta_);
@@ -259,7 +265,6 @@ RunFileWriter::RunFileWriter(std::filesystem::path csv, const RunPlan& plan)
             throw InputError(csv_.string() + ": cannot open for writing (" + reason + ")");
         }
     }
-    if (!file_) throw InputError(csv_.string() + ": cannot open for writing (" + os_reason() + ")");
     last_checkpoint_ = std::chrono::steady_clock::now();
 }
 

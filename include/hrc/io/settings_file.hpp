@@ -38,6 +38,11 @@ struct RunMeta {
     std::string rows_fnv1a = RowsHash{}.hex();
 };
 
+/// Whether the first `meta.rows` of `rows` hash to `meta.rows_fnv1a` (false
+/// when there are fewer rows than that): the check of a run's rows against
+/// its checkpoint, on resume and on merge.
+bool checkpoint_holds(const RunMeta& meta, const std::vector<std::string>& rows);
+
 /// The settings that decide a run's rows, as canonical JSON text: design,
 /// participants, seed, allocator, models, and every layout's name and content hash.
 std::string settings_json(const ExperimentSettings& settings, const std::vector<NamedLayout>& layouts);
