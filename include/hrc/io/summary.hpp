@@ -14,12 +14,12 @@ namespace hrc {
 /// What the summary needs of one trial: a TrialRow's fields (summary_row),
 /// or a trial CSV row's, read once (summary_rows).
 struct SummaryRow {
-    std::string robot;               // the CSV's robot column
-    bool ok = true;                  // status ok; the rest counts only then
-    double completion_time = 0;      // [s]
-    long robot_uncontested = 0;      // the robot's uncontested single tasks (docs/model.md §7.1)
-    long contested = 0;              // single tasks the other agent was heading for
-    long single_tasks = 0;           // single tasks in the layout
+    std::string robot;                 // the CSV's robot column
+    bool ok = true;                    // status ok; the rest counts only then
+    double completion_time = 0;        // [s]
+    long robot_uncontested = 0;        // the robot's uncontested single tasks (docs/model.md §7.1)
+    long contested = 0;                // single tasks the other agent was heading for
+    long single_tasks = 0;             // single tasks in the layout
     std::optional<double> error_rate;  // bayesian robot only
 };
 
