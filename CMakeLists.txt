@@ -65,7 +65,7 @@ set(hrc_install_targets hrc)
 # run files, SVG. Always compiled. nlohmann_json is private to it and
 # header-only: users of the installed package neither see nor need it.
 file(GLOB hrc_io_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
-add_library(hrc_io src/run_files.cpp ${hrc_io_sources})
+add_library(hrc_io ${hrc_io_sources})
 add_library(hrc::io ALIAS hrc_io)
 target_link_libraries(hrc_io PUBLIC hrc PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
                                                 $<BUILD_INTERFACE:hrc_warnings>)

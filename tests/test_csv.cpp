@@ -1,4 +1,4 @@
-// The RFC 4180 CSV reader (hrc/csv.hpp) and the readers built on it: the
+// The RFC 4180 CSV reader (hrc/io/csv.hpp) and the readers built on it: the
 // trajectory CSV, the experiment rows of merge/resume, the run settings.
 // Checked against hand-written RFC 4180 cases (R's write.csv, CRLF, a BOM,
 // quoted line breaks), a brute-force round-trip over random fields, and the
@@ -8,7 +8,10 @@
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
-#include "hrc/run_files.hpp"
+#include "hrc/io/merge.hpp"
+#include "hrc/io/settings_file.hpp"
+#include "hrc/io/summary.hpp"
+#include "hrc/io/trial_files.hpp"
 #include "hrc/io/trajectory_csv.hpp"
 #include "hrc/io/trial_csv.hpp"
 

@@ -1,4 +1,4 @@
-// Running an experiment into a file (hrc/run_files.hpp): plans, the overwrite
+// Running an experiment into a file (hrc/io/trial_files.hpp, hrc/io/merge.hpp): plans, the overwrite
 // refusal, resuming against hand-made and hand-damaged files (each error names
 // the file, the line or the setting), and that an interrupted and resumed run,
 // or a merge of shards, gives the uninterrupted run's file byte for byte.
@@ -7,7 +7,10 @@
 #include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/run_files.hpp"
+#include "hrc/io/merge.hpp"
+#include "hrc/io/settings_file.hpp"
+#include "hrc/io/summary.hpp"
+#include "hrc/io/trial_files.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>

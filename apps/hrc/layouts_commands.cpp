@@ -1,5 +1,5 @@
 // `hrc layouts generate`, `hrc layouts select` and `hrc layouts svg`: parse,
-// call the library (hrc/stimuli.hpp, hrc/svg.hpp), write files, print.
+// call the library (hrc/stimuli.hpp, hrc/io/svg.hpp), write files, print.
 
 #include "cli_support.hpp"
 #include "commands.hpp"

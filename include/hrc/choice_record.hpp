@@ -1,6 +1,6 @@
 #pragma once
 // One decision of the human (docs/fitting.md, docs/model.md §7.8): what the
-// choices CSV (hrc/choices.hpp, hrc::io) holds per row, what the experiment
+// choices CSV (hrc/io/choices.hpp, hrc::io) holds per row, what the experiment
 // runner records and what the choice-model fit reads.
 
 #include "hrc/error.hpp"

@@ -7,7 +7,7 @@
 //
 // Files (layout JSON, traces, CSV, run files, SVG) are hrc::io and the MILP
 // allocator is hrc::glpk: both compiled libraries, included one by one
-// (hrc/layout_json.hpp, hrc/trace.hpp, hrc/milp_allocator.hpp, ...).
+// (hrc/io/layout_json.hpp, hrc/io/trace.hpp, hrc/milp_allocator.hpp, ...).
 
 #include "hrc/config.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 // Layouts: the planar domain model of docs/model.md §1. Its JSON file format
-// (reading, writing) is hrc::io's: hrc/layout_json.hpp.
+// (reading, writing) is hrc::io's: hrc/io/layout_json.hpp.
 
 #include "hrc/error.hpp"
 #include "hrc/config.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 // What a running trial reports as it goes (docs/trace.md): events, step
 // boundaries and plans. The engine knows no file format; hrc::io's
-// TraceWriter (hrc/trace.hpp) turns these into the JSON Lines trace.
+// TraceWriter (hrc/io/trace.hpp) turns these into the JSON Lines trace.
 
 #include "hrc/error.hpp"
 #include "hrc/layout.hpp"

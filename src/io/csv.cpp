@@ -1,4 +1,4 @@
-// The RFC 4180 CSV reader (hrc/csv.hpp).
+// The RFC 4180 CSV reader (hrc/io/csv.hpp).
 
 #include "hrc/io/csv.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 // The settings structs as JSON objects, in one place: an experiment's
-// .meta.json (run_files.cpp) and a trace's header (trace.cpp) write them with
+// .meta.json (settings_file.cpp) and a trace's header (trace.cpp) write them with
 // these, so a new field is added here once. Private to src/ (nlohmann_json is
 // not part of hrc's public interface).
 
@@ -36,6 +36,18 @@ inline nlohmann::ordered_json inference_json(const InferenceParams& p) {
     j["cost"] = p.cost;
     j["headings"] = p.headings;
     return j;
+}
+
+/// The settings a trial and an experiment share, in the order both files have
+/// them: allocator, allocator_time_limit, dt, time_limit, human.
+inline void add_trial_model_json(nlohmann::ordered_json& j, AllocatorKind allocator,
+                                 const AllocatorOptions& allocator_options, const TrialOptions& trial,
+                                 const HumanModel& human) {
+    j["allocator"] = to_string(allocator);
+    j["allocator_time_limit"] = allocator_options.time_limit;
+    j["dt"] = trial.dt;
+    j["time_limit"] = trial.time_limit;
+    j["human"] = human_model_json(human);
 }
 
 }  // namespace hrc::detail

@@ -137,11 +137,7 @@ std::string trial_settings_json(const TrialSettings& s) {
     ojson j;
     j["robot"] = to_string(s.robot);
     j["seed"] = s.seed;
-    j["allocator"] = to_string(s.allocator);
-    j["allocator_time_limit"] = s.allocator_options.time_limit;
-    j["dt"] = s.trial.dt;
-    j["time_limit"] = s.trial.time_limit;
-    j["human"] = detail::human_model_json(s.human);
+    detail::add_trial_model_json(j, s.allocator, s.allocator_options, s.trial, s.human);
     j["inference"] = detail::inference_json(s.inference);
     return j.dump();
 }

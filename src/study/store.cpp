@@ -42,7 +42,7 @@ CREATE TABLE IF NOT EXISTS attempts (
 CREATE TABLE IF NOT EXISTS decisions (
   participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
   task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
-  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/choices.hpp)
+  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/io/choices.hpp)
   at REAL NOT NULL,
   PRIMARY KEY (participant, seq, attempt, step),
   FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));

@@ -5,7 +5,10 @@
 #include "harness.hpp"
 
 #include "hrc/error.hpp"
-#include "hrc/run_files.hpp"
+#include "hrc/io/merge.hpp"
+#include "hrc/io/settings_file.hpp"
+#include "hrc/io/summary.hpp"
+#include "hrc/io/trial_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     using hrc::fuzz::require;

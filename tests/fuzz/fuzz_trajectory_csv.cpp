@@ -1,5 +1,5 @@
 // Fuzz harness: the trajectory CSV reader (parse_trajectory_csv over the RFC
-// 4180 reader of hrc/csv.hpp). A trajectory it accepts has finite points and
+// 4180 reader of hrc/io/csv.hpp). A trajectory it accepts has finite points and
 // non-decreasing t, and survives write_trajectory_csv -> parse unchanged.
 
 #include "harness.hpp"

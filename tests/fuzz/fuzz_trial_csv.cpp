@@ -1,6 +1,6 @@
 // Fuzz harness: the experiment-row reader of hrc merge and --resume
 // (parse_trial_csv, trial_key, check_trial_header, summary_table) and the RFC
-// 4180 reader below it (hrc/csv.hpp): every record re-quoted with csv_quote
+// 4180 reader below it (hrc/io/csv.hpp): every record re-quoted with csv_quote
 // reads back as the same fields, and every accepted row splits into the
 // header's field count.
 
@@ -9,7 +9,10 @@
 #include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/run_files.hpp"
+#include "hrc/io/merge.hpp"
+#include "hrc/io/settings_file.hpp"
+#include "hrc/io/summary.hpp"
+#include "hrc/io/trial_files.hpp"
 #include "hrc/io/trial_csv.hpp"
 
 #include <string>

@@ -15,7 +15,7 @@
 
 namespace hrc {
 
-/// Parses a trajectory CSV (RFC 4180, read by hrc/csv.hpp: quoted fields,
+/// Parses a trajectory CSV (RFC 4180, read by hrc/io/csv.hpp: quoted fields,
 /// CRLF, a UTF-8 BOM): a header naming the columns, which must include t, x
 /// and y (in any order; other columns are ignored; spaces around names and
 /// numbers are ignored), then one row per observed position with as many

@@ -1,7 +1,7 @@
 #pragma once
 // The trial CSV (docs/model.md §7.3): the header and one row per trial that
 // `hrc experiment` writes. Part of hrc::io; resuming and merging such files
-// is hrc/run_files.hpp.
+// is hrc/io/trial_files.hpp and hrc/io/merge.hpp.
 
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
