@@ -5,9 +5,17 @@
 // The decisions are a sees-robot human's (beta 1.05, lambda 2) among 2-8
 // remaining tasks uniform in [0,10]^2, the robot's target visible in 70% of
 // them, from a fixed seed. docs/performance.md has the figures.
+//
+// fit/sees-robot/experiment-blind-beta2 fits the log where the sees-robot
+// fit used to stall (docs/fitting.md "Convergence"): the choices of `hrc
+// experiment --human boltzmann --beta-choice 2 --beta-choice-spread 0 --seed
+// 1` (196 participants of the paper design, 31,878 informative decisions),
+// simulated once before timing.
 
 #include "hrc/io/choices.hpp"
+#include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/random.hpp"
 
 #include <benchmark/benchmark.h>
@@ -82,6 +90,48 @@ void bm_fit(benchmark::State& state, hrc::ChoiceModel model) {
     if (model == hrc::ChoiceModel::sees_robot) state.counters["lambda"] = r.lambda.value;
 }
 
+/// The choices of `hrc experiment --human boltzmann --beta-choice BETA
+/// --beta-choice-spread SPREAD --seed SEED` on the shipped stimuli.
+hrc::ChoiceData experiment_log(double beta, double spread, std::uint64_t seed) {
+    auto layouts = hrc::load_layout_dir(std::string(HRC_SOURCE_DIR) + "/data/layouts/paper");
+    hrc::ExperimentSettings settings;
+    settings.seed = seed;
+    settings.human.kind = hrc::HumanKind::boltzmann;
+    settings.human.beta_choice = beta;
+    settings.spread.beta_choice = spread;
+    settings.trial.record_decisions = true;
+    const auto trials = hrc::make_trials(settings, layouts);
+    std::vector<std::vector<hrc::ChoiceRecord>> rows(trials.size());
+    hrc::RunCallbacks callbacks;
+    callbacks.on_row = [&](std::size_t i, const hrc::TrialRow& row) {
+        rows[i] = hrc::choice_records(layouts[static_cast<std::size_t>(row.spec.layout)].layout, row.spec,
+                                      row.layout_name, row.result.decisions);
+    };
+    hrc::run_trials(
+        settings, layouts, trials, hrc::available_cpus(), [] { return hrc::make_search_allocator(); }, callbacks);
+    std::vector<hrc::ChoiceRecord> records;
+    for (auto& r : rows) records.insert(records.end(), r.begin(), r.end());
+    std::vector<hrc::Layout> named;
+    for (auto& l : layouts) {
+        l.layout.name = l.name;
+        named.push_back(std::move(l.layout));
+    }
+    return hrc::prepare_choices(records, named, "experiment");
+}
+
+void bm_fit_stalled(benchmark::State& state) {
+    static const hrc::ChoiceData data = experiment_log(2.0, 0.0, 1);
+    hrc::FitResult r;
+    for (auto _ : state) {
+        r = hrc::fit_choice_model(data, hrc::ChoiceModel::sees_robot);
+        benchmark::DoNotOptimize(r.log_likelihood);
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(data.decisions.size()));
+    state.counters["decisions"] = static_cast<double>(data.decisions.size());
+    state.counters["iterations"] = r.iterations;
+    state.counters["converged"] = r.converged ? 1 : 0;
+}
+
 void bm_read(benchmark::State& state) {
     const Log& log = log_of_decisions();
     std::ostringstream csv;
@@ -101,6 +151,7 @@ void bm_read(benchmark::State& state) {
 const auto fit_registered = [] {
     benchmark::RegisterBenchmark("fit/blind/10000", bm_fit, hrc::ChoiceModel::blind);
     benchmark::RegisterBenchmark("fit/sees-robot/10000", bm_fit, hrc::ChoiceModel::sees_robot);
+    benchmark::RegisterBenchmark("fit/sees-robot/experiment-blind-beta2", bm_fit_stalled)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("choices/read/10000", bm_read);
     return 0;
 }();

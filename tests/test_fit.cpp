@@ -4,7 +4,9 @@
 
 #include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
+#include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/random.hpp"
 #include "test_support.hpp"
 
@@ -226,6 +228,12 @@ TEST_CASE("fit: boundaries are decided exactly", "[fit]") {
         const auto lr = likelihood_ratio_test(blind, r);
         CHECK(lr.statistic == Approx(0).margin(1e-9));
         CHECK(lr.p_value > 0.49);
+        // At lambda = 0 the sees-robot model is the blind one: the same fit to the last digit.
+        CHECK(r.beta.value == blind.beta.value);
+        CHECK(r.beta.se == blind.beta.se);
+        CHECK(r.log_likelihood == blind.log_likelihood);
+        CHECK(lr.statistic == 0);
+        CHECK(lr.p_value == 1);
     }
     SECTION("lambda not identified: no decision had a visible one-agent target") {
         const FitResult r = fit_choice_model(two_groups(4, 1, 0, 0), ChoiceModel::sees_robot);
@@ -459,5 +467,71 @@ TEST_CASE("fit: no point of a fine grid beats the estimate (brute force)", "[fit
                 CHECK(choice_log_likelihood(data, model, {r.beta.value, r.lambda.value}) ==
                       Approx(r.log_likelihood).epsilon(1e-12));
         }
+    }
+}
+
+namespace {
+
+/// The choices of `hrc experiment --human boltzmann --beta-choice BETA
+/// --beta-choice-spread SPREAD --participants N --seed SEED` (the paper
+/// design on the shipped stimuli), resolved against the layouts.
+ChoiceData experiment_choices(int participants, std::uint64_t seed, double beta, double spread) {
+    std::vector<NamedLayout> layouts = load_layout_dir(test::source_path("data/layouts/paper"));
+    ExperimentSettings s;
+    s.participants = participants;
+    s.seed = seed;
+    s.human.kind = HumanKind::boltzmann;
+    s.human.beta_choice = beta;
+    s.spread.beta_choice = spread;
+    s.trial.record_decisions = true;
+    const auto trials = make_trials(s, layouts);
+    std::vector<std::vector<ChoiceRecord>> rows(trials.size());
+    RunCallbacks cb;
+    cb.on_row = [&](std::size_t i, const TrialRow& row) {
+        rows[i] = choice_records(layouts[static_cast<std::size_t>(row.spec.layout)].layout, row.spec, row.layout_name,
+                                 row.result.decisions);
+    };
+    run_trials(
+        s, layouts, trials, available_cpus(), [] { return make_search_allocator(); }, cb);
+    std::vector<ChoiceRecord> records;
+    for (auto& r : rows) records.insert(records.end(), r.begin(), r.end());
+    std::vector<Layout> named;
+    for (auto& l : layouts) {
+        l.layout.name = l.name;
+        named.push_back(std::move(l.layout));
+    }
+    return prepare_choices(records, named, "experiment");
+}
+
+}  // namespace
+
+TEST_CASE("fit: the sees-robot fit converges where the line search can no longer tell better from worse", "[fit]") {
+    // 100 blind participants alike (beta 2), seed 9: about 16,000 decisions,
+    // log L about -5,000. A line search used to stall here near the maximum
+    // (expected gains of 1e-10, below the rounding of log L: 200 iterations,
+    // "converged": false); the Newton steps proven to ascend now skip it.
+    const ChoiceData data = experiment_choices(100, 9, 2.0, 0.0);
+    REQUIRE(data.decisions.size() > 15000);
+    const FitResult sees = fit_choice_model(data, ChoiceModel::sees_robot);
+    const FitResult blind = fit_choice_model(data, ChoiceModel::blind);
+    // The log of `hrc experiment --participants 100 --seed 9 ...`, which stalled.
+    CHECK(blind.log_likelihood == Approx(-5151.6772684156322).epsilon(1e-12));
+    INFO("beta " << sees.beta.value << " lambda " << sees.lambda.value << " iterations " << sees.iterations);
+    CHECK(sees.converged);
+    CHECK(sees.iterations <= 12);
+    check_maximum(data, sees);
+    // This log's maximum is at lambda = 0: the sees-robot fit is the blind fit, exactly.
+    CHECK(sees.lambda.bound == Bound::zero);
+    CHECK(sees.beta.value == blind.beta.value);
+    CHECK(likelihood_ratio_test(blind, sees).p_value == 1);
+    // So do the two halves of the log (every other decision).
+    for (int half = 0; half < 2; ++half) {
+        ChoiceData part;
+        for (std::size_t i = static_cast<std::size_t>(half); i < data.decisions.size(); i += 2)
+            part.decisions.push_back(data.decisions[i]);
+        const FitResult r = fit_choice_model(part, ChoiceModel::sees_robot);
+        CHECK(r.converged);
+        CHECK(r.iterations <= 12);
+        check_maximum(part, r);
     }
 }

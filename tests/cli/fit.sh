@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # CLI tests of `hrc fit`: a hand-computed fit end to end (the numbers of
 # tests/test_fit.cpp's "estimates and standard errors by hand"), the boundary
-# lambda = inf, stdin, --by participant as JSON Lines and CSV, the default
-# layouts, and exit codes for bad data and usage errors.
+# lambda = inf, logs where the fit used to stall, stdin, --by participant as
+# JSON Lines and CSV, the default layouts, and exit codes for bad data and
+# usage errors.
 # Usage: bash fit.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.fit)
 source "$(dirname "$0")/lib.bash" "$@"
 cd "$src"
@@ -99,6 +100,25 @@ sed 's/"name": "two"/"name": "a label, not the id"/' "$tmp/layouts/two.json" >"$
 expect 0 '"layout":"stem-id"' simulate "$tmp/renamed/stem-id.json" --robot fixed --seed 3 --choices "$tmp/stem.csv"
 check "choices CSV: layout column is the file stem" test "$(tail -n +2 "$tmp/stem.csv" | cut -d, -f4 | sort -u)" = stem-id
 expect 0 '"records":' fit "$tmp/stem.csv" --layouts "$tmp/renamed"
+
+# Logs where the sees-robot fit used to stall (200 iterations, "converged":false,
+# over a minute; docs/fitting.md "Convergence"): 196 blind participants alike,
+# about 32,000 decisions. Seed 1's maximum is interior; seed 16's at lambda = 0,
+# where the sees-robot fit is the blind fit to the last digit and the test's
+# statistic is exactly 0.
+for seed in 1 16; do
+    expect 0 '' experiment --human boltzmann --beta-choice 2 --beta-choice-spread 0 --seed $seed \
+        --choices "$tmp/stall$seed.csv" --out "$tmp/stall$seed-trials.csv"
+    expect 0 '"converged":true.*"converged":true' fit "$tmp/stall$seed.csv"
+    j=$out
+    check "seed $seed: both converged in a few iterations" \
+        jq_check '[.models[] | .converged and .iterations <= 12] | all'
+    [[ $seed == 1 ]] && check "seed 1: lambda interior" jq_check '.models[1].lambda_bound == "interior"'
+done
+check "seed 16: lambda = 0 is the blind fit, statistic 0, p 1" \
+    jq_check '.models[1].lambda_bound == "zero" and .models[1].beta == .models[0].beta and
+              .models[1].beta_se == .models[0].beta_se and .models[1].log_likelihood == .models[0].log_likelihood and
+              .lr_test.statistic == 0 and .lr_test.p_value == 1'
 
 # Bad data: exit 1 with one line naming file, line and column.
 expect 1 'cannot open' fit "$tmp/missing.csv"

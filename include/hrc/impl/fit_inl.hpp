@@ -44,52 +44,58 @@ struct FitEval {
     double h[2][2] = {{0, 0}, {0, 0}};  // Hessian (negative semidefinite)
 };
 
+/// Adds one decision's log P(chosen) and, with `derivatives`, its gradient and
+/// Hessian in (beta, mu) to `e`. `p` is scratch space.
 /// `exclude`: the visible target has probability 0 (mu = +inf; `mu` is unused).
+inline void fit_add_decision(FitEval& e, std::vector<double>& p, const Decision& d, double beta, double mu,
+                             bool exclude, bool derivatives) {
+    const std::size_t n = d.distance.size();
+    const auto vis = static_cast<std::size_t>(d.visible);  // huge for -1: never equal to an index
+    if (exclude && d.chosen == d.visible) {
+        e.f = -fit_inf;
+        return;
+    }
+    const auto utility = [&](std::size_t i) { return -beta * d.distance[i] - (i == vis ? mu : 0.0); };
+    double umax = -fit_inf;
+    for (std::size_t i = 0; i < n; ++i)
+        if (!(exclude && i == vis)) umax = std::max(umax, utility(i));
+    p.assign(n, 0.0);
+    double z = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (exclude && i == vis) continue;
+        p[i] = std::exp(utility(i) - umax);
+        z += p[i];
+    }
+    const auto c = static_cast<std::size_t>(d.chosen);
+    e.f += utility(c) - umax - std::log(z);
+    if (!derivatives) return;
+    // Features x_g = (-d_g, -a_g): gradient x_c - E[x], Hessian -Cov[x],
+    // the covariance centred in a second pass for accuracy.
+    double mean_d = 0, mean_a = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        p[i] /= z;
+        mean_d += p[i] * d.distance[i];
+    }
+    if (!exclude && d.visible >= 0) mean_a = p[vis];
+    double var_d = 0, cov_da = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double dd = d.distance[i] - mean_d;
+        var_d += p[i] * dd * dd;
+        if (!exclude && i == vis) cov_da += p[i] * dd;
+    }
+    const double var_a = mean_a * (1 - mean_a);
+    e.g[0] += mean_d - d.distance[c];
+    e.g[1] += mean_a - (c == vis && !exclude ? 1.0 : 0.0);
+    e.h[0][0] -= var_d;
+    e.h[0][1] -= cov_da;  // Cov(-d, -a) = Cov(d, a) = E[a (d - mean_d)]
+    e.h[1][1] -= var_a;
+}
+
+/// The log-likelihood of all decisions and its derivatives in (beta, mu).
 HRC_INLINE FitEval fit_evaluate(const ChoiceData& data, double beta, double mu, bool exclude, bool derivatives = true) {
     FitEval e;
     std::vector<double> p;
-    for (const Decision& d : data.decisions) {
-        const std::size_t n = d.distance.size();
-        const auto vis = static_cast<std::size_t>(d.visible);  // huge for -1: never equal to an index
-        if (exclude && d.chosen == d.visible) {
-            e.f = -fit_inf;
-            continue;
-        }
-        const auto utility = [&](std::size_t i) { return -beta * d.distance[i] - (i == vis ? mu : 0.0); };
-        double umax = -fit_inf;
-        for (std::size_t i = 0; i < n; ++i)
-            if (!(exclude && i == vis)) umax = std::max(umax, utility(i));
-        p.assign(n, 0.0);
-        double z = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (exclude && i == vis) continue;
-            p[i] = std::exp(utility(i) - umax);
-            z += p[i];
-        }
-        const auto c = static_cast<std::size_t>(d.chosen);
-        e.f += utility(c) - umax - std::log(z);
-        if (!derivatives) continue;
-        // Features x_g = (-d_g, -a_g): gradient x_c - E[x], Hessian -Cov[x],
-        // the covariance centred in a second pass for accuracy.
-        double mean_d = 0, mean_a = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            p[i] /= z;
-            mean_d += p[i] * d.distance[i];
-        }
-        if (!exclude && d.visible >= 0) mean_a = p[vis];
-        double var_d = 0, cov_da = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            const double dd = d.distance[i] - mean_d;
-            var_d += p[i] * dd * dd;
-            if (!exclude && i == vis) cov_da += p[i] * dd;
-        }
-        const double var_a = mean_a * (1 - mean_a);
-        e.g[0] += mean_d - d.distance[c];
-        e.g[1] += mean_a - (c == vis && !exclude ? 1.0 : 0.0);
-        e.h[0][0] -= var_d;
-        e.h[0][1] -= cov_da;  // Cov(-d, -a) = Cov(d, a) = E[a (d - mean_d)]
-        e.h[1][1] -= var_a;
-    }
+    for (const Decision& d : data.decisions) fit_add_decision(e, p, d, beta, mu, exclude, derivatives);
     e.h[1][0] = e.h[0][1];
     return e;
 }
@@ -197,17 +203,31 @@ struct TwoD {
     int iterations = 0;
 };
 
+/// The largest spread of distances within a decision [units]: a step (db, dm)
+/// changes every utility difference of every decision by at most
+/// |db| spread + |dm|.
+HRC_INLINE double distance_spread(const ChoiceData& data) {
+    double spread = 0;
+    for (const Decision& d : data.decisions) {
+        const auto [lo, hi] = std::minmax_element(d.distance.begin(), d.distance.end());
+        spread = std::max(spread, *hi - *lo);
+    }
+    return spread;
+}
+
 /// (beta, mu) on the box [0, inf)^2: projected Newton with an active set and
 /// an Armijo line search. Called only when mu's maximiser is finite.
 HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions& options) {
     TwoD r;
     double x[2] = {beta0, beta0};
     constexpr double beta_cap = 1e12;  // [1/units]: beyond this the choices are deterministic in distance
+    const double spread = distance_spread(data);
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
         r.e = fit_evaluate(data, x[0], x[1], false);
         const FitEval& e = r.e;
         const bool free[2] = {x[0] > 0 || e.g[0] > 0, x[1] > 0 || e.g[1] > 0};
         double p[2] = {0, 0};
+        bool newton = true;  // p is the Newton step of the free coordinates (not a gradient step)
         const double a = -e.h[0][0], b = -e.h[0][1], c = -e.h[1][1];
         if (free[0] && free[1]) {
             const double det = a * c - b * b;
@@ -219,12 +239,14 @@ HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions&
                 // coordinate's own Newton step, or its gradient.
                 p[0] = a > 0 ? e.g[0] / a : e.g[0];
                 p[1] = c > 0 ? e.g[1] / c : e.g[1];
+                newton = false;
             }
         } else {
             for (int i = 0; i < 2; ++i) {
                 if (!free[i]) continue;
                 const double hi = i == 0 ? a : c;
                 p[i] = hi > 0 ? e.g[i] / hi : e.g[i];
+                newton = newton && hi > 0;
             }
         }
         const double decrement = e.g[0] * p[0] + e.g[1] * p[1];
@@ -232,19 +254,24 @@ HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions&
             r.converged = true;
             break;
         }
+        // docs/fitting.md "Convergence": along a full Newton step that stays
+        // in the box and changes no utility difference by more than
+        // r = |p_beta| spread + |p_mu| <= 1, log L rises by at least
+        // (1 - (e^r - 1 - r) / r^2) >= 0.28 times the decrement (its third
+        // derivative is at most r times its second), so the Armijo test would
+        // pass: it is skipped. Near the maximum it could not be decided
+        // anyway: the gain falls below the rounding of log L, and a line
+        // search there accepts or rejects by noise and stalls.
+        const bool proven = newton && x[0] + p[0] >= 0 && x[1] + p[1] >= 0 &&
+                            std::abs(p[0]) * spread + std::abs(p[1]) <= 1;
         double step = 1;
         bool accepted = false;
         double next[2] = {x[0], x[1]};
-        // Close to the maximum the gain of a step (about the decrement) is
-        // below the rounding of log L itself, so a line search can no longer
-        // tell better from worse and would stall short of it; there the
-        // quadratic model is exact to rounding and the full step is taken.
-        const bool quadratic = decrement < 1e-10;
         for (int k = 0; k < 60; ++k, step *= 0.5) {
             next[0] = std::max(0.0, x[0] + step * p[0]);
             next[1] = std::max(0.0, x[1] + step * p[1]);
             const double gain = e.g[0] * (next[0] - x[0]) + e.g[1] * (next[1] - x[1]);
-            if (quadratic || fit_evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
+            if (proven || fit_evaluate(data, next[0], next[1], false, false).f >= e.f + 1e-4 * gain) {
                 accepted = true;
                 break;
             }
@@ -432,8 +459,22 @@ HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model,
             r.aic = 2 * r.parameters - 2 * r.log_likelihood;
             return r;
         }
+        // At mu = 0 the sees-robot model is the blind one (every utility is
+        // -beta d), so the maximum on that face is the blind fit; log L being
+        // concave in (beta, mu), that point is the maximum over the whole box
+        // exactly when log L does not rise with mu there. Then the sees-robot
+        // fit is the blind fit, to the last digit.
+        const auto blind_at_zero = [&] {
+            finish(blind);
+            r.lambda = {0, std::nullopt, Bound::zero};
+            r.aic = 2 * r.parameters - 2 * r.log_likelihood;
+            return r;
+        };
+        if (blind.bound == Bound::interior && detail::fit_evaluate(data, blind.beta, 0, false).g[1] <= 0)
+            return blind_at_zero();
         const double beta0 = blind.bound == Bound::interior ? blind.beta : 1.0;
         const detail::TwoD t = detail::fit_both(data, beta0, options);
+        if (t.mu == 0 && t.beta > 0 && !t.diverged && blind.bound == Bound::interior) return blind_at_zero();
         r.log_likelihood = t.e.f;
         r.converged = t.converged;
         r.iterations = t.iterations;
