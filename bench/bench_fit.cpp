@@ -11,6 +11,11 @@
 // experiment --human boltzmann --beta-choice 2 --beta-choice-spread 0 --seed
 // 1` (196 participants of the paper design, 31,878 informative decisions),
 // simulated once before timing.
+//
+// fit/random-effects/<model>/196 is the population fit (fit_random_effects)
+// of `hrc experiment --human boltzmann --beta-choice 1.3
+// --beta-choice-spread 0.3 --seed 1`: 196 participants x 45 trials, about
+// 32,000 informative decisions.
 
 #include "hrc/io/choices.hpp"
 #include "hrc/experiment.hpp"
@@ -132,6 +137,20 @@ void bm_fit_stalled(benchmark::State& state) {
     state.counters["converged"] = r.converged ? 1 : 0;
 }
 
+void bm_fit_population(benchmark::State& state, hrc::ChoiceModel model) {
+    static const hrc::ChoiceData data = experiment_log(1.3, 0.3, 1);
+    hrc::RandomEffectsResult r;
+    for (auto _ : state) {
+        r = hrc::fit_random_effects(data, model);
+        benchmark::DoNotOptimize(r.log_likelihood);
+    }
+    state.counters["decisions"] = static_cast<double>(data.decisions.size());
+    state.counters["participants"] = r.participants;
+    state.counters["iterations"] = r.iterations;
+    state.counters["median"] = r.beta_median.value;
+    state.counters["spread"] = r.beta_spread.value;
+}
+
 void bm_read(benchmark::State& state) {
     const Log& log = log_of_decisions();
     std::ostringstream csv;
@@ -152,6 +171,10 @@ const auto fit_registered = [] {
     benchmark::RegisterBenchmark("fit/blind/10000", bm_fit, hrc::ChoiceModel::blind);
     benchmark::RegisterBenchmark("fit/sees-robot/10000", bm_fit, hrc::ChoiceModel::sees_robot);
     benchmark::RegisterBenchmark("fit/sees-robot/experiment-blind-beta2", bm_fit_stalled)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("fit/random-effects/blind/196", bm_fit_population, hrc::ChoiceModel::blind)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("fit/random-effects/sees-robot/196", bm_fit_population, hrc::ChoiceModel::sees_robot)
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("choices/read/10000", bm_read);
     return 0;
 }();

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -264,7 +265,9 @@ TEST_CASE("fit: boundaries are decided exactly", "[fit]") {
         CHECK(choice_log_likelihood(data, ChoiceModel::sees_robot, {40, 0}) > -1e-15);
     }
     SECTION("no informative decision") {
-        const FitResult r = fit_choice_model(ChoiceData{{}, 3}, ChoiceModel::blind);
+        ChoiceData none;
+        none.skipped = 3;
+        const FitResult r = fit_choice_model(none, ChoiceModel::blind);
         CHECK(r.beta.bound == Bound::not_identified);
         CHECK(r.skipped == 3);
         CHECK(r.decisions == 0);
@@ -533,5 +536,281 @@ TEST_CASE("fit: the sees-robot fit converges where the line search can no longer
         CHECK(r.converged);
         CHECK(r.iterations <= 12);
         check_maximum(part, r);
+    }
+}
+
+TEST_CASE("fit: participant-clustered standard errors by hand", "[fit]") {
+    // Blind, 8 decisions between distances 1 and 2: participant 1 always near,
+    // participant 2 far twice in four. P(far) = 1/4 at beta = ln 3; each near
+    // choice scores 1 + p - 1 = 1/4, each far one -3/4: participant scores
+    // +1 and -1. Information A = 8 p (1 - p) = 3/2; meat B = 2/(2-1) (1 + 1) =
+    // 4; clustered variance B / A^2 = 16/9: se 4/3 (model-based 1/sqrt(3/2)).
+    ChoiceData data = two_groups(4, 0, 0, 0);
+    for (int i = 0; i < 4; ++i) data.decisions.push_back({{1.0, 2.0}, i < 2 ? 1 : 0, -1});
+    data.participant = {1, 1, 1, 1, 2, 2, 2, 2};
+    const FitResult r = fit_choice_model(data, ChoiceModel::blind);
+    CHECK(r.beta.value == Approx(std::log(3.0)).epsilon(1e-9));
+    CHECK(r.participants == 2);
+    REQUIRE(r.beta_se_clustered);
+    CHECK(*r.beta_se_clustered == Approx(4.0 / 3.0).epsilon(1e-6));
+    CHECK(*r.beta.se == Approx(1 / std::sqrt(1.5)).epsilon(1e-6));
+    CHECK_FALSE(r.lambda_se_clustered);
+    // Without participants (or with one) there is none.
+    data.participant.clear();
+    CHECK_FALSE(fit_choice_model(data, ChoiceModel::blind).beta_se_clustered);
+    data.participant.assign(8, 5);
+    CHECK_FALSE(fit_choice_model(data, ChoiceModel::blind).beta_se_clustered);
+}
+
+TEST_CASE("fit: clustered standard errors match the model's when decisions are independent", "[fit]") {
+    // Every decision its own participant: the sandwich estimates the same
+    // variance as the information when the model is right.
+    ChoiceData data = simulated_data(test::property_seed, 300, {1.05, 2});
+    data.participant.resize(data.decisions.size());
+    std::iota(data.participant.begin(), data.participant.end(), 0);
+    const FitResult r = fit_choice_model(data, ChoiceModel::sees_robot);
+    REQUIRE(r.lambda.bound == Bound::interior);
+    REQUIRE(r.beta_se_clustered);
+    REQUIRE(r.lambda_se_clustered);
+    INFO("beta se " << *r.beta.se << " clustered " << *r.beta_se_clustered << "; lambda se " << *r.lambda.se
+                    << " clustered " << *r.lambda_se_clustered);
+    CHECK(*r.beta_se_clustered / *r.beta.se == Approx(1).margin(0.2));
+    CHECK(*r.lambda_se_clustered / *r.lambda.se == Approx(1).margin(0.2));
+}
+
+namespace {
+
+/// A population of participants, each with beta_p = median e^(spread z_p),
+/// z_p standard normal, on `trials` layouts of their own of 5 or 6 tasks
+/// uniform in [0,10]^2 (a third joint), as simulate() (the robot's random
+/// target visible with probability 0.7, avoided with penalty lambda; 0: the
+/// blind human): generated directly as decisions, for speed.
+ChoiceData population_data(std::uint64_t seed, int participants, int trials, double median, double spread,
+                           double lambda = 0) {
+    std::mt19937_64 rng(seed);
+    const auto u = [&] { return uniform01(rng); };
+    ChoiceData data;
+    for (int p = 0; p < participants; ++p) {
+        const double beta = median * std::exp(spread * standard_normal(rng));
+        for (int trial = 0; trial < trials; ++trial) {
+            const int n = 5 + static_cast<int>(u() * 2);
+            std::vector<Vec2> pos;
+            std::vector<bool> joint;
+            for (int i = 0; i < n; ++i) {
+                pos.emplace_back(10 * u(), 10 * u());
+                joint.push_back(u() < 1.0 / 3);
+            }
+            std::vector<int> left(static_cast<std::size_t>(n));
+            std::iota(left.begin(), left.end(), 0);
+            Vec2 human(10 * u(), 10 * u());
+            while (left.size() > 1) {
+                const int target = left[static_cast<std::size_t>(u() * static_cast<double>(left.size()))];
+                const bool visible = u() < 0.7 && !joint[static_cast<std::size_t>(target)];
+                Decision d;
+                std::vector<double> w;
+                for (std::size_t k = 0; k < left.size(); ++k) {
+                    const int g = left[k];
+                    d.distance.push_back((pos[static_cast<std::size_t>(g)] - human).norm());
+                    if (visible && g == target) d.visible = static_cast<int>(k);
+                    w.push_back(std::exp(-beta * (d.distance.back() + (visible && g == target ? lambda : 0.0))));
+                }
+                d.chosen = categorical(rng, std::span<const double>(w));
+                const int chosen = left[static_cast<std::size_t>(d.chosen)];
+                data.decisions.push_back(std::move(d));
+                data.participant.push_back(p);
+                human = pos[static_cast<std::size_t>(chosen)];
+                std::erase(left, chosen);
+                if (target != chosen && !joint[static_cast<std::size_t>(target)] && u() < 0.5) std::erase(left, target);
+            }
+        }
+    }
+    return data;
+}
+
+/// The integral over t = ln beta of a participant's likelihood times the
+/// normal density of t, by the trapezoid rule on 40,001 points over
+/// m +- 12 s (spectrally accurate for this smooth, fast-decaying integrand).
+double brute_force_population_ll(const ChoiceData& data, ChoiceModel model, const PopulationParams& params) {
+    std::map<int, ChoiceData> people;
+    for (std::size_t i = 0; i < data.decisions.size(); ++i)
+        people[data.participant[i]].decisions.push_back(data.decisions[i]);
+    const double m = std::log(params.beta_median), s = params.beta_spread;
+    const int n = 40000;
+    const double lo = m - 12 * s, h = 24 * s / n;
+    double total = 0;
+    for (const auto& [p, person] : people) {
+        std::vector<double> a;
+        for (int i = 0; i <= n; ++i) {
+            const double t = lo + h * i, z = (t - m) / s;
+            const double w = (i == 0 || i == n) ? 0.5 : 1.0;
+            a.push_back(std::log(w * h) + choice_log_likelihood(person, model, {std::exp(t), params.lambda}) -
+                        0.5 * z * z - std::log(s * std::sqrt(2 * 3.141592653589793)));
+        }
+        const double amax = *std::max_element(a.begin(), a.end());
+        double sum = 0;
+        for (double x : a) sum += std::exp(x - amax);
+        total += amax + std::log(sum);
+    }
+    return total;
+}
+
+}  // namespace
+
+TEST_CASE("fit: the population likelihood's quadrature against brute-force integration", "[fit][population]") {
+    const ChoiceData data = population_data(test::property_seed, 6, 10, 1.3, 0.3, 2);
+    for (const auto& [model, params] : {std::pair{ChoiceModel::blind, PopulationParams{1.3, 0.3, 0}},
+                                        std::pair{ChoiceModel::blind, PopulationParams{0.6, 1.2, 0}},
+                                        std::pair{ChoiceModel::sees_robot, PopulationParams{1.1, 0.4, 1.5}},
+                                        std::pair{ChoiceModel::sees_robot, PopulationParams{2.5, 0.05, 4}}}) {
+        const double brute = brute_force_population_ll(data, model, params);
+        const double quad = population_log_likelihood(data, model, params);
+        INFO(to_string(model) << " median " << params.beta_median << " spread " << params.beta_spread << ": brute "
+                              << brute << " quadrature (16 nodes) " << quad);
+        // The default 16 nodes for spreads up to about 0.5; a wide spread over
+        // participants with few decisions needs more (docs/fitting.md).
+        const int nodes = params.beta_spread > 1 ? 48 : 16;
+        CHECK(std::abs(population_log_likelihood(data, model, params, {nodes}) - brute) < 1e-8);
+        if (nodes == 16) CHECK(quad == population_log_likelihood(data, model, params, {16}));
+        // Three nodes are not enough: the test can tell.
+        if (params.beta_spread > 0.2)
+            CHECK(std::abs(population_log_likelihood(data, model, params, {3}) - brute) > 1e-6);
+    }
+    // Spread 0 is the pooled likelihood.
+    CHECK(population_log_likelihood(data, ChoiceModel::sees_robot, {1.3, 0, 2}) ==
+          choice_log_likelihood(data, ChoiceModel::sees_robot, {1.3, 2}));
+    CHECK_THROWS_AS(population_log_likelihood(data, ChoiceModel::blind, {0, 0.3, 0}), ParameterError);
+    CHECK_THROWS_AS(population_log_likelihood(data, ChoiceModel::blind, {1, -0.3, 0}), ParameterError);
+    ChoiceData anonymous = data;
+    anonymous.participant.clear();
+    CHECK_THROWS_WITH(fit_random_effects(anonymous, ChoiceModel::blind), Contains("participant"));
+}
+
+namespace {
+
+struct Coverage {
+    bool median = false, spread = false;
+};
+
+/// Fits the population model to 196 participants x 45 trials (about 35,000
+/// decisions) with median 1.3 and spread 0.3; checks the estimate, its
+/// standard errors against finite differences, and the maximum.
+Coverage check_population_recovery(std::uint64_t seed) {
+    const ChoiceData data = population_data(seed, 196, 45, 1.3, 0.3);
+    const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::blind);
+    INFO("seed " << seed << ": median " << r.beta_median.value << " se " << r.beta_median.se.value_or(-1)
+                 << ", spread " << r.beta_spread.value << " se " << r.beta_spread.se.value_or(-1) << ", iterations "
+                 << r.iterations);
+    CHECK(r.converged);
+    CHECK(r.participants == 196);
+    REQUIRE(r.beta_spread.bound == Bound::interior);
+    REQUIRE(r.beta_median.se);
+    REQUIRE(r.beta_spread.se);
+    CHECK(std::abs(r.beta_median.value / 1.3 - 1) < 0.1);
+    CHECK(std::abs(r.beta_spread.value - 0.3) < 0.08);
+    const double ll =
+        population_log_likelihood(data, ChoiceModel::blind, {r.beta_median.value, r.beta_spread.value, 0});
+    CHECK(r.log_likelihood == Approx(ll).epsilon(1e-13));
+    CHECK(r.aic == Approx(4 - 2 * ll));
+    // The observed information by central differences of the log-likelihood
+    // in (ln median, spread), step 1e-3: the same standard errors within 2%.
+    const double m = std::log(r.beta_median.value), s = r.beta_spread.value, e = 1e-3;
+    const auto f = [&](double dm, double ds) {
+        return population_log_likelihood(data, ChoiceModel::blind, {std::exp(m + dm), s + ds, 0});
+    };
+    const double f0 = f(0, 0);
+    const double hmm = (f(e, 0) - 2 * f0 + f(-e, 0)) / (e * e), hss = (f(0, e) - 2 * f0 + f(0, -e)) / (e * e);
+    const double hms = (f(e, e) - f(e, -e) - f(-e, e) + f(-e, -e)) / (4 * e * e);
+    const double det = hmm * hss - hms * hms;
+    CHECK(r.beta_median.value * std::sqrt(-hss / det) == Approx(*r.beta_median.se).epsilon(0.02));
+    CHECK(std::sqrt(-hmm / det) == Approx(*r.beta_spread.se).epsilon(0.02));
+    CHECK(f(e, 0) < f0);
+    CHECK(f(-e, 0) < f0);
+    CHECK(f(0, e) < f0);
+    CHECK(f(0, -e) < f0);
+    // The pooled fit underestimates the uncertainty of a population: its
+    // clustered standard error is the larger.
+    const FitResult pooled = fit_choice_model(data, ChoiceModel::blind);
+    REQUIRE(pooled.beta_se_clustered);
+    CHECK(*pooled.beta_se_clustered > 1.5 * *pooled.beta.se);
+    return {std::abs(r.beta_median.value - 1.3) < 1.96 * *r.beta_median.se,
+            std::abs(r.beta_spread.value - 0.3) < 1.96 * *r.beta_spread.se};
+}
+
+}  // namespace
+
+TEST_CASE("fit: the population model's median and spread are recovered", "[fit][population][recovery]") {
+    int median = 0, spread = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const Coverage c = check_population_recovery(test::property_seed * 100 + seed);
+        median += c.median;
+        spread += c.spread;
+    }
+    // 95% intervals: at least 2 of 3 cover (fails by chance with probability 0.7%).
+    CHECK(median >= 2);
+    CHECK(spread >= 2);
+}
+
+// Not in the default run (hidden tag): hrc_tests "[coverage]". 20 seeds; the
+// 95% intervals must cover the truth on at least 18 (docs/fitting.md).
+TEST_CASE("fit: the population model's standard errors cover the truth on 18 of 20 seeds", "[.coverage]") {
+    int median = 0, spread = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        const Coverage c = check_population_recovery(seed);
+        median += c.median;
+        spread += c.spread;
+    }
+    WARN("95% intervals covering the truth in 20 seeds: median " << median << ", spread " << spread);
+    CHECK(median >= 18);
+    CHECK(spread >= 18);
+}
+
+TEST_CASE("fit: the population model with the sees-robot human and at spread 0", "[fit][population]") {
+    SECTION("sees-robot, lambda 2") {
+        const ChoiceData data = population_data(test::property_seed + 11, 100, 30, 1.3, 0.3, 2);
+        const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::sees_robot);
+        INFO("median " << r.beta_median.value << " spread " << r.beta_spread.value << " lambda " << r.lambda.value
+                       << " se " << r.lambda.se.value_or(-1));
+        CHECK(r.converged);
+        REQUIRE(r.lambda.bound == Bound::interior);
+        REQUIRE(r.lambda.se);
+        CHECK(std::abs(r.lambda.value - 2) < 3 * *r.lambda.se);
+        CHECK(std::abs(r.beta_median.value / 1.3 - 1) < 0.1);
+        CHECK(r.parameters == 3);
+        CHECK(r.log_likelihood == Approx(population_log_likelihood(data, ChoiceModel::sees_robot,
+                                                                   {r.beta_median.value, r.beta_spread.value,
+                                                                    r.lambda.value}))
+                                      .epsilon(1e-13));
+        const RandomEffectsResult blind = fit_random_effects(data, ChoiceModel::blind);
+        CHECK(likelihood_ratio_test(blind, r).p_value < 1e-6);
+    }
+    SECTION("blind data: lambda = 0 is the blind population fit") {
+        const ChoiceData data = population_data(test::property_seed + 12, 60, 20, 1.3, 0.3, 0);
+        const RandomEffectsResult sees = fit_random_effects(data, ChoiceModel::sees_robot);
+        const RandomEffectsResult blind = fit_random_effects(data, ChoiceModel::blind);
+        if (sees.lambda.bound == Bound::zero) {
+            CHECK(sees.beta_median.value == blind.beta_median.value);
+            CHECK(sees.log_likelihood == blind.log_likelihood);
+            CHECK(likelihood_ratio_test(blind, sees).statistic == 0);
+        } else {
+            CHECK(sees.log_likelihood >= blind.log_likelihood);
+        }
+    }
+    SECTION("participants alike: the spread goes to 0 gracefully") {
+        for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+            const ChoiceData data = population_data(test::property_seed * 10 + seed, 60, 20, 1.3, 0);
+            const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::blind);
+            INFO("seed " << seed << ": spread " << r.beta_spread.value << " (" << to_string(r.beta_spread.bound)
+                         << ")");
+            CHECK(r.converged);
+            CHECK(r.beta_spread.value < 0.08);
+            const FitResult pooled = fit_choice_model(data, ChoiceModel::blind);
+            if (r.beta_spread.bound == Bound::zero) {
+                CHECK(r.beta_median.value == pooled.beta.value);
+                CHECK(r.beta_median.se == pooled.beta.se);
+                CHECK(r.log_likelihood == pooled.log_likelihood);
+            } else {
+                CHECK(r.log_likelihood >= pooled.log_likelihood - 1e-9);
+            }
+        }
     }
 }

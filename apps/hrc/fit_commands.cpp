@@ -32,6 +32,8 @@ struct FitArgs {
     std::string layouts;
     std::string by;
     std::string format = "json";
+    bool random_effects = false;
+    RandomEffectsOptions population;
 };
 
 /// JSON has no infinity: +inf is the string "inf", NaN (no value) is null.
@@ -83,6 +85,10 @@ nlohmann::ordered_json to_json(const FitResult& r) {
     j["parameters"] = r.parameters;
     j["converged"] = r.converged;
     j["iterations"] = r.iterations;
+    // Participant-clustered standard errors (docs/fitting.md).
+    j["participants"] = r.participants;
+    j["beta_se_clustered"] = number(r.beta_se_clustered);
+    j["lambda_se_clustered"] = number(r.lambda_se_clustered);
     return j;
 }
 
@@ -101,7 +107,7 @@ nlohmann::ordered_json to_json(const Fits& f) {
 
 constexpr const char* csv_header =
     "participant,model,decisions,skipped,beta,beta_se,beta_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,"
-    "converged,lr_statistic,lr_p_value";
+    "converged,lr_statistic,lr_p_value,beta_se_clustered,lambda_se_clustered";
 
 void write_csv(std::ostream& out, const std::string& participant, const Fits& f) {
     for (const auto& m : f.models) {
@@ -110,8 +116,73 @@ void write_csv(std::ostream& out, const std::string& participant, const Fits& f)
             << text(m.beta.value) << ',' << text(m.beta.se) << ',' << to_string(m.beta.bound) << ','
             << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
             << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
-            << (lr ? text(f.lr->statistic) : "") << ',' << (lr ? text(f.lr->p_value) : "") << '\n';
+            << (lr ? text(f.lr->statistic) : "") << ',' << (lr ? text(f.lr->p_value) : "") << ','
+            << text(m.beta_se_clustered) << ',' << text(m.lambda_se_clustered) << '\n';
     }
+}
+
+// --random-effects: the population model (docs/fitting.md "Participants who differ").
+
+nlohmann::ordered_json to_json(const RandomEffectsResult& r) {
+    nlohmann::ordered_json j;
+    j["model"] = to_string(r.model);
+    j["beta_median"] = number(r.beta_median.value);
+    j["beta_median_se"] = number(r.beta_median.se);
+    j["beta_median_bound"] = to_string(r.beta_median.bound);
+    j["beta_spread"] = number(r.beta_spread.value);
+    j["beta_spread_se"] = number(r.beta_spread.se);
+    j["beta_spread_bound"] = to_string(r.beta_spread.bound);
+    j["lambda"] = number(r.lambda.value);
+    j["lambda_se"] = number(r.lambda.se);
+    j["lambda_bound"] = to_string(r.lambda.bound);
+    j["log_likelihood"] = number(r.log_likelihood);
+    j["aic"] = number(r.aic);
+    j["participants"] = r.participants;
+    j["decisions"] = r.decisions;
+    j["skipped"] = r.skipped;
+    j["parameters"] = r.parameters;
+    j["quadrature_nodes"] = r.quadrature_nodes;
+    j["converged"] = r.converged;
+    j["iterations"] = r.iterations;
+    return j;
+}
+
+void fit_population(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
+                    const std::string& source, const FitArgs& a) {
+    const ChoiceData data = prepare_choices(records, layouts, source);
+    std::vector<RandomEffectsResult> models;
+    if (a.model != "sees-robot") models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
+    if (a.model != "blind") models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
+    std::optional<LikelihoodRatioTest> lr;
+    if (models.size() == 2) lr = likelihood_ratio_test(models[0], models[1]);
+    if (a.format == "csv") {
+        std::cout << "model,participants,decisions,skipped,beta_median,beta_median_se,beta_median_bound,beta_spread,"
+                     "beta_spread_se,beta_spread_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,converged,"
+                     "lr_statistic,lr_p_value\n";
+        for (const auto& m : models) {
+            const bool test = lr && m.model == ChoiceModel::sees_robot;
+            std::cout << to_string(m.model) << ',' << m.participants << ',' << m.decisions << ',' << m.skipped << ','
+                      << text(m.beta_median.value) << ',' << text(m.beta_median.se) << ','
+                      << to_string(m.beta_median.bound) << ',' << text(m.beta_spread.value) << ','
+                      << text(m.beta_spread.se) << ',' << to_string(m.beta_spread.bound) << ','
+                      << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
+                      << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
+                      << (test ? text(lr->statistic) : "") << ',' << (test ? text(lr->p_value) : "") << '\n';
+        }
+        return;
+    }
+    nlohmann::ordered_json j;
+    j["choices"] = source;
+    j["records"] = static_cast<int>(records.size());
+    j["random_effects"] = true;
+    j["models"] = nlohmann::ordered_json::array();
+    for (const auto& m : models) j["models"].push_back(to_json(m));
+    if (lr) {
+        j["lr_test"]["statistic"] = number(lr->statistic);
+        j["lr_test"]["p_value"] = number(lr->p_value);
+        j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
+    }
+    std::cout << j.dump() << '\n';
 }
 
 void fit(const FitArgs& a) {
@@ -136,6 +207,7 @@ void fit(const FitArgs& a) {
         layouts.push_back(std::move(named.layout));
     }
 
+    if (a.random_effects) return fit_population(records, layouts, source, a);
     if (a.by.empty()) {
         const Fits f = fit_all(records, layouts, source, a.model);
         if (a.format == "csv") {
@@ -180,6 +252,13 @@ void register_fit(CLI::App& app) {
         ->check(CLI::IsMember({"participant"}));
     cmd->add_option("--format", args->format, "json (JSON Lines with --by) or csv")
         ->check(CLI::IsMember({"json", "csv"}))
+        ->capture_default_str();
+    cmd->add_flag("--random-effects", args->random_effects,
+                  "fit the population: each participant's beta log-normal (median, spread), by marginal likelihood")
+        ->excludes("--by");
+    cmd->add_option("--quadrature-nodes", args->population.quadrature_nodes,
+                    "--random-effects: Gauss-Hermite nodes per participant (adaptive quadrature)")
+        ->check(CLI::Range(1, 200))
         ->capture_default_str();
     cmd->callback([args] { fit(*args); });
 }

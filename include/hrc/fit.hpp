@@ -2,8 +2,9 @@
 // The human's choice model fitted to recorded decisions (docs/fitting.md,
 // docs/model.md §3): the likelihood of a choices CSV under the blind and the
 // sees-robot Boltzmann human, maximum-likelihood estimates with standard
-// errors from the observed information, and the likelihood-ratio test
-// between the two.
+// errors from the observed information (and clustered by participant), the
+// likelihood-ratio test between the two, and the population model in which
+// each participant has their own beta (fit_random_effects).
 
 #include "hrc/error.hpp"
 #include "hrc/config.hpp"
@@ -47,6 +48,10 @@ struct Decision {
 struct ChoiceData {
     std::vector<Decision> decisions;
     int skipped = 0;  ///< decisions with a single remaining task
+    /// The participant of each decision (the choices file's column), parallel
+    /// to `decisions`; empty when unknown (no clustered standard errors, no
+    /// random-effects fit).
+    std::vector<int> participant;
 };
 
 /// Resolves records against their layouts (matched by Layout::name): distances
@@ -94,6 +99,12 @@ struct FitResult {
     Estimate lambda;  ///< [units]; the blind model: 0, Bound::fixed
     /// Covariance of (beta, lambda) when both are interior; NaN otherwise.
     double covariance = std::numeric_limits<double>::quiet_NaN();
+    /// Participant-clustered (sandwich) standard errors (docs/fitting.md):
+    /// robust to the decisions of one participant being alike, for interior
+    /// estimates when the data name at least two participants.
+    std::optional<double> beta_se_clustered;
+    std::optional<double> lambda_se_clustered;
+    int participants = 0;  ///< distinct participants among the decisions (0: not known)
     double log_likelihood = 0;  ///< at the estimate (at the limit for an infinite estimate)
     int decisions = 0;          ///< informative decisions used (>= 2 remaining tasks)
     int skipped = 0;            ///< decisions with a single remaining task
@@ -110,6 +121,52 @@ struct FitResult {
 /// (the Hessian of -log L) in (beta, lambda) at the estimate.
 FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options = {});
 
+/// The population model (docs/fitting.md "Participants who differ"):
+/// participant p's beta_p is log-normal, ln beta_p ~ N(ln median, spread^2),
+/// the same for all of p's decisions; lambda (sees-robot) is shared by all.
+struct PopulationParams {
+    double beta_median = 1.05;  ///< [1/units], > 0
+    double beta_spread = 0.3;   ///< SD of ln beta_p, >= 0 (0: the pooled model)
+    double lambda = std::numeric_limits<double>::infinity();  ///< [units], >= 0 (sees-robot)
+};
+
+struct RandomEffectsOptions {
+    /// Gauss-Hermite nodes per participant, centred on and scaled to each
+    /// participant's posterior of ln beta_p (adaptive quadrature).
+    int quadrature_nodes = 16;
+    int max_iterations = 100;
+    double tolerance = 1e-10;  ///< converged when the Newton step is below tolerance * (1 + |parameter|)
+};
+
+/// The marginal log-likelihood: the sum over participants of the log of
+/// each participant's likelihood integrated over ln beta_p. Throws
+/// ParameterError for parameters out of range, or data without participants.
+double population_log_likelihood(const ChoiceData& data, ChoiceModel model, const PopulationParams& params,
+                                 const RandomEffectsOptions& options = {});
+
+struct RandomEffectsResult {
+    ChoiceModel model = ChoiceModel::blind;
+    Estimate beta_median;  ///< [1/units]
+    Estimate beta_spread;  ///< SD of ln beta_p; Bound::zero: the pooled fit
+    Estimate lambda;       ///< [units]; the blind model: 0, Bound::fixed
+    double log_likelihood = 0;  ///< marginal, at the estimate
+    int participants = 0;
+    int decisions = 0;
+    int skipped = 0;
+    int parameters = 0;  ///< 2 (blind) or 3 (sees-robot)
+    double aic = 0;      ///< 2 * parameters - 2 * log_likelihood
+    int quadrature_nodes = 0;
+    bool converged = false;
+    int iterations = 0;  ///< Newton iterations, over all re-centrings of the quadrature
+};
+
+/// The maximum-marginal-likelihood fit of the population model, with
+/// standard errors from the observed information of the marginal likelihood.
+/// Throws ParameterError when `data.participant` does not name every
+/// decision's participant.
+RandomEffectsResult fit_random_effects(const ChoiceData& data, ChoiceModel model,
+                                       const RandomEffectsOptions& options = {});
+
 /// The likelihood-ratio test of blind (lambda = 0) against sees-robot.
 struct LikelihoodRatioTest {
     double statistic = 0;  ///< 2 (ll_sees - ll_blind), >= 0
@@ -120,6 +177,8 @@ struct LikelihoodRatioTest {
 };
 /// Throws ParameterError unless `blind` and `sees` are fits of those models to the same decisions.
 LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees);
+/// The same test between the two population models.
+LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind, const RandomEffectsResult& sees);
 
 }  // namespace hrc
 

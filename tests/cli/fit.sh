@@ -120,6 +120,36 @@ check "seed 16: lambda = 0 is the blind fit, statistic 0, p 1" \
               .models[1].beta_se == .models[0].beta_se and .models[1].log_likelihood == .models[0].log_likelihood and
               .lr_test.statistic == 0 and .lr_test.p_value == 1'
 
+# Participant-clustered standard errors in the pooled fit (docs/fitting.md).
+expect 0 '"beta_se_clustered":' fit "$tmp/hand.csv" "${L[@]}"
+j=$out
+check "pooled: participants 2, clustered se keys" \
+    jq_check '[.models[] | .participants == 2 and has("beta_se_clustered") and has("lambda_se_clustered")] | all'
+expect 0 ',beta_se_clustered,lambda_se_clustered$' fit "$tmp/hand.csv" "${L[@]}" --format csv
+
+# --random-effects: the population model. The hand log's two participants
+# show no spread (each has all the information on one parameter): the pooled fit.
+expect 0 '"random_effects":true' fit "$tmp/hand.csv" "${L[@]}" --random-effects
+j=$out
+check "random effects: two models and the test" jq_check '(.models | length) == 2 and has("lr_test")'
+check "random effects: spread 0 is the pooled fit" \
+    jq_check '.models[0].beta_spread == 0 and .models[0].beta_spread_bound == "zero" and .models[0].beta_spread_se == null and
+              (.models[0].beta_median - 1.0986122886681098 | fabs) < 1e-12 and .models[0].parameters == 2 and
+              .models[1].parameters == 3 and .models[1].lambda == 1 and .models[0].quadrature_nodes == 16'
+expect 0 '^model,participants,decisions,skipped,beta_median,' fit "$tmp/hand.csv" "${L[@]}" --random-effects --format csv
+check "random effects csv: header + 2 rows" test "$(wc -l <<<"$out")" -eq 3
+expect 2 'excludes' fit "$tmp/hand.csv" "${L[@]}" --random-effects --by participant
+expect 2 '' fit "$tmp/hand.csv" "${L[@]}" --random-effects --quadrature-nodes 0
+
+# Recovery from the paper design: 196 participants, median 1.3, spread 0.3.
+expect 0 '' experiment --human boltzmann --beta-choice 1.3 --beta-choice-spread 0.3 \
+    --choices "$tmp/population.csv" --out "$tmp/population-trials.csv"
+expect 0 '"beta_spread_bound":"interior"' fit "$tmp/population.csv" --random-effects --model blind
+j=$out
+check "random effects: median within 10%, spread within 0.08, with standard errors" \
+    jq_check '.models[0] | .converged and ((.beta_median / 1.3 - 1) | fabs) < 0.1 and ((.beta_spread - 0.3) | fabs) < 0.08 and
+              .beta_median_se > 0 and .beta_spread_se > 0 and .participants == 196'
+
 # Bad data: exit 1 with one line naming file, line and column.
 expect 1 'cannot open' fit "$tmp/missing.csv"
 expect 1 'cannot open' fit "$tmp"

@@ -18,7 +18,10 @@
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -306,6 +309,364 @@ HRC_INLINE void check_choice_params(const ChoiceParams& params) {
         throw ParameterError("lambda " + number(params.lambda) + " must be >= 0 (+inf allowed)");
 }
 
+// ---- The population (random-effects) model: docs/fitting.md "Participants who differ".
+
+/// Gauss-Hermite nodes and weights for the integral of e^(-x^2) f(x):
+/// Newton on the orthonormal Hermite recurrence (Golub and Welsch's nodes
+/// without an eigensolver; Numerical Recipes' gauher), exact for polynomials
+/// f of degree < 2n.
+HRC_INLINE void gauss_hermite(int n, std::vector<double>& x, std::vector<double>& w) {
+    x.assign(static_cast<std::size_t>(n), 0.0);
+    w.assign(static_cast<std::size_t>(n), 0.0);
+    const double pim4 = 0.7511255444649425;  // pi^(-1/4)
+    const double nd = n;
+    double z = 0;
+    for (int i = 0; i < (n + 1) / 2; ++i) {
+        if (i == 0) z = std::sqrt(2 * nd + 1) - 1.85575 * std::pow(2 * nd + 1, -0.16667);
+        else if (i == 1) z -= 1.14 * std::pow(nd, 0.426) / z;
+        else if (i == 2) z = 1.86 * z - 0.86 * x[0];
+        else if (i == 3) z = 1.91 * z - 0.91 * x[1];
+        else z = 2 * z - x[static_cast<std::size_t>(i - 2)];
+        double pp = 0;
+        for (int it = 0; it < 100; ++it) {
+            double p1 = pim4, p2 = 0;
+            for (int j = 0; j < n; ++j) {
+                const double p3 = p2;
+                p2 = p1;
+                p1 = z * std::sqrt(2.0 / (j + 1)) * p2 - std::sqrt(static_cast<double>(j) / (j + 1)) * p3;
+            }
+            pp = std::sqrt(2 * nd) * p2;
+            const double z1 = z;
+            z = z1 - p1 / pp;
+            if (std::abs(z - z1) <= 1e-15 * (1 + std::abs(z))) break;
+        }
+        x[static_cast<std::size_t>(i)] = z;
+        x[static_cast<std::size_t>(n - 1 - i)] = -z;
+        w[static_cast<std::size_t>(i)] = w[static_cast<std::size_t>(n - 1 - i)] = 2 / (pp * pp);
+    }
+}
+
+/// How lambda enters a population fit.
+enum class LambdaMode {
+    none,     ///< mu = 0: the blind model, or sees-robot at lambda = 0 or without a visible target
+    exclude,  ///< lambda = +inf: the visible target has probability 0
+    free,     ///< mu = lambda beta_p, lambda a parameter
+};
+
+/// One participant's log-likelihood at beta = e^t and its derivatives in t
+/// and lambda.
+struct PersonEval {
+    double f = 0;
+    double dt = 0, dtt = 0;  // d/dt, d2/dt2
+    double dl = 0, dll = 0;  // d/dlambda, d2/dlambda2 (LambdaMode::free)
+};
+
+HRC_INLINE PersonEval person_evaluate(const std::vector<const Decision*>& person, double t, double lambda,
+                                      LambdaMode mode, bool derivatives, std::vector<double>& scratch) {
+    const double beta = std::exp(t);
+    const double lam = mode == LambdaMode::free ? lambda : 0.0;
+    FitEval e;
+    for (const Decision* d : person)
+        fit_add_decision(e, scratch, *d, beta, beta * lam, mode == LambdaMode::exclude, derivatives);
+    PersonEval r;
+    r.f = e.f;
+    if (!derivatives) return r;
+    // l(t, lambda) = L(beta = e^t, mu = lambda e^t).
+    r.dt = beta * (e.g[0] + lam * e.g[1]);
+    r.dtt = r.dt + beta * beta * (e.h[0][0] + 2 * lam * e.h[0][1] + lam * lam * e.h[1][1]);
+    r.dl = beta * e.g[1];
+    r.dll = beta * beta * e.h[1][1];
+    return r;
+}
+
+/// The decisions grouped by participant, in participant order.
+HRC_INLINE std::vector<std::vector<const Decision*>> group_by_participant(const ChoiceData& data) {
+    if (data.participant.size() != data.decisions.size())
+        throw ParameterError("the population fit needs each decision's participant (ChoiceData::participant has " +
+                             std::to_string(data.participant.size()) + " entries for " +
+                             std::to_string(data.decisions.size()) + " decisions)");
+    std::map<int, std::vector<const Decision*>> by;
+    for (std::size_t i = 0; i < data.decisions.size(); ++i) by[data.participant[i]].push_back(&data.decisions[i]);
+    std::vector<std::vector<const Decision*>> groups;
+    for (auto& [p, ds] : by) groups.push_back(std::move(ds));
+    return groups;
+}
+
+/// The population model's parameters: (m, s, lambda) = (ln median, spread, lambda).
+struct Theta {
+    double m = 0, s = 0, lambda = 0;
+};
+
+/// The adaptive quadrature of every participant: nodes t_pi on the scale of
+/// ln beta, centred on participant p's posterior mode of ln beta_p under the
+/// centring parameters and scaled by its curvature there (Liu and Pierce
+/// 1994), with log weights; and each participant's log-likelihood (with its
+/// lambda derivatives) at its nodes.
+struct Quadrature {
+    int nodes = 0;
+    std::vector<double> t, log_w;   // [p * nodes + i]
+    std::vector<double> f, dl, dll;  // log-likelihood at the nodes, at lambda
+    double lambda = fit_nan;         // of f, dl, dll
+    std::vector<double> centre;      // per participant, the last centre (a start for the next)
+};
+
+/// Participant p's posterior mode of t = ln beta_p and the curvature there:
+/// a bracketed, safeguarded Newton on d/dt [l_p(t) - (t - m)^2 / (2 s^2)].
+HRC_INLINE std::pair<double, double> person_mode(const std::vector<const Decision*>& person, const Theta& th,
+                                                 LambdaMode mode, double start, std::vector<double>& scratch) {
+    const double prec = 1 / (th.s * th.s);
+    double t = start, lo = -fit_inf, hi = fit_inf, curv = -prec;
+    for (int it = 0; it < 100; ++it) {
+        const PersonEval e = person_evaluate(person, t, th.lambda, mode, true, scratch);
+        const double g = e.dt - (t - th.m) * prec;
+        curv = e.dtt - prec;
+        if (g > 0) lo = t; else hi = t;
+        double step = curv < 0 ? -g / curv : (g > 0 ? th.s : -th.s);
+        step = std::clamp(step, -3 * th.s - 1, 3 * th.s + 1);
+        double next = t + step;
+        if (!(next > lo && next < hi) && std::isfinite(lo) && std::isfinite(hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - t) <= 1e-10 * (1 + std::abs(t)) || hi - lo <= 1e-12 * (1 + std::abs(t))) break;
+        t = next;
+    }
+    return {t, curv < 0 ? 1 / std::sqrt(-curv) : th.s};
+}
+
+HRC_INLINE void quadrature_centre(Quadrature& q, const std::vector<std::vector<const Decision*>>& groups,
+                                  const Theta& th, LambdaMode mode, int nodes) {
+    std::vector<double> x, w, scratch;
+    gauss_hermite(nodes, x, w);
+    q.nodes = nodes;
+    const std::size_t n = static_cast<std::size_t>(nodes);
+    q.t.assign(groups.size() * n, 0.0);
+    q.log_w.assign(groups.size() * n, 0.0);
+    if (q.centre.size() != groups.size()) q.centre.assign(groups.size(), th.m);
+    for (std::size_t p = 0; p < groups.size(); ++p) {
+        const auto [c, tau] = person_mode(groups[p], th, mode, q.centre[p], scratch);
+        q.centre[p] = c;
+        // The integral over t of g(t) = sqrt(2) tau * integral over x of g(c + sqrt(2) tau x) e^(x^2) e^(-x^2).
+        for (std::size_t i = 0; i < n; ++i) {
+            q.t[p * n + i] = c + std::sqrt(2.0) * tau * x[i];
+            q.log_w[p * n + i] = std::log(std::sqrt(2.0) * tau * w[i]) + x[i] * x[i];
+        }
+    }
+    q.lambda = fit_nan;
+}
+
+/// Each participant's log-likelihood at its nodes, at lambda.
+HRC_INLINE void quadrature_evaluate(Quadrature& q, const std::vector<std::vector<const Decision*>>& groups,
+                                    double lambda, LambdaMode mode) {
+    const std::size_t n = static_cast<std::size_t>(q.nodes);
+    q.f.assign(q.t.size(), 0.0);
+    q.dl.assign(q.t.size(), 0.0);
+    q.dll.assign(q.t.size(), 0.0);
+    std::vector<double> scratch;
+    for (std::size_t p = 0; p < groups.size(); ++p)
+        for (std::size_t i = 0; i < n; ++i) {
+            const PersonEval e =
+                person_evaluate(groups[p], q.t[p * n + i], lambda, mode, mode == LambdaMode::free, scratch);
+            q.f[p * n + i] = e.f;
+            q.dl[p * n + i] = e.dl;
+            q.dll[p * n + i] = e.dll;
+        }
+    q.lambda = lambda;
+}
+
+/// The marginal log-likelihood at theta with the quadrature's nodes, and its
+/// gradient and Hessian in (m, s, lambda) (k = 2 without lambda): exact for the
+/// quadrature sum, whose terms are smooth in theta.
+struct MarginalEval {
+    double f = 0;
+    double g[3] = {0, 0, 0};
+    double h[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+};
+
+HRC_INLINE MarginalEval marginal_evaluate(const Quadrature& q, const Theta& th, bool free_lambda, bool derivatives) {
+    MarginalEval r;
+    const std::size_t n = static_cast<std::size_t>(q.nodes);
+    const std::size_t people = q.t.size() / n;
+    const int k = free_lambda ? 3 : 2;
+    const double s = th.s, log_norm = -0.5 * std::log(2 * 3.141592653589793238462643383279502884) - std::log(s);
+    std::vector<double> a(n);
+    for (std::size_t p = 0; p < people; ++p) {
+        double amax = -fit_inf;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double dt = q.t[p * n + i] - th.m;
+            a[i] = q.log_w[p * n + i] + q.f[p * n + i] + log_norm - dt * dt / (2 * s * s);
+            amax = std::max(amax, a[i]);
+        }
+        if (amax == -fit_inf) {
+            r.f = -fit_inf;
+            continue;
+        }
+        double sum = 0;
+        for (std::size_t i = 0; i < n; ++i) sum += std::exp(a[i] - amax);
+        const double log_lp = amax + std::log(sum);
+        r.f += log_lp;
+        if (!derivatives) continue;
+        // With the posterior weights W_i at the nodes: gradient E_W[dA],
+        // Hessian E_W[d2A] + Cov_W[dA].
+        double mean[3] = {0, 0, 0}, second[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        for (std::size_t i = 0; i < n; ++i) {
+            const double wi = std::exp(a[i] - log_lp);
+            const double dt = q.t[p * n + i] - th.m;
+            const double da[3] = {dt / (s * s), -1 / s + dt * dt / (s * s * s), q.dl[p * n + i]};
+            const double d2a[3][3] = {{-1 / (s * s), -2 * dt / (s * s * s), 0},
+                                      {-2 * dt / (s * s * s), 1 / (s * s) - 3 * dt * dt / (s * s * s * s), 0},
+                                      {0, 0, q.dll[p * n + i]}};
+            for (int u = 0; u < k; ++u) {
+                mean[u] += wi * da[u];
+                for (int v = 0; v < k; ++v) second[u][v] += wi * (da[u] * da[v] + d2a[u][v]);
+            }
+        }
+        for (int u = 0; u < k; ++u) {
+            r.g[u] += mean[u];
+            for (int v = 0; v < k; ++v) r.h[u][v] += second[u][v] - mean[u] * mean[v];
+        }
+    }
+    return r;
+}
+
+struct PopulationFit {
+    Theta th;
+    MarginalEval e;  // at th, in (m, s, lambda), nodes centred at th
+    bool converged = false;
+    bool collapsed = false;  // the spread ran to 0: the pooled fit
+    int iterations = 0;
+};
+
+/// Newton in (m, u = ln s[, lambda]) with the nodes fixed, the Hessian's
+/// eigenvalues taken in absolute value where it is not negative definite and
+/// an Armijo line search; then the nodes are centred again at the estimate,
+/// until it stays put.
+HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const Decision*>>& groups, LambdaMode mode,
+                                             Theta th, const RandomEffectsOptions& o) {
+    const bool fl = mode == LambdaMode::free;
+    const int k = fl ? 3 : 2;
+    constexpr double min_spread = 1e-6;
+    Quadrature q;
+    PopulationFit r;
+    const auto coords = [](const Theta& t) { return std::array<double, 3>{t.m, std::log(t.s), t.lambda}; };
+    for (int round = 0; round < 10; ++round) {
+        quadrature_centre(q, groups, th, mode, o.quadrature_nodes);
+        quadrature_evaluate(q, groups, th.lambda, mode);
+        const auto before = coords(th);
+        bool inner = false;
+        for (int it = 0; it < o.max_iterations; ++it) {
+            ++r.iterations;
+            if (fl && q.lambda != th.lambda) quadrature_evaluate(q, groups, th.lambda, mode);
+            const MarginalEval e = marginal_evaluate(q, th, fl, true);
+            const double s = th.s;
+            // To (m, u = ln s, lambda): d/du = s d/ds, d2/du2 = s d/ds + s^2 d2/ds2.
+            const double jac[3] = {1, s, 1};
+            Eigen::MatrixXd info(k, k);
+            Eigen::VectorXd g(k);
+            for (int u = 0; u < k; ++u) {
+                g[u] = jac[u] * e.g[u];
+                for (int w = 0; w < k; ++w) info(u, w) = -jac[u] * jac[w] * e.h[u][w];
+            }
+            info(1, 1) -= s * e.g[1];
+            const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
+            Eigen::VectorXd ev = eig.eigenvalues();
+            const double scale = ev.cwiseAbs().maxCoeff();
+            const bool definite = ev.minCoeff() > 0;
+            for (int i = 0; i < k; ++i) ev[i] = std::max(std::abs(ev[i]), 1e-10 * scale + 1e-300);
+            const Eigen::VectorXd p = eig.eigenvectors() * (eig.eigenvectors().transpose() * g).cwiseQuotient(ev);
+            const double decrement = g.dot(p);
+            const auto v = coords(th);
+            bool small = true;
+            for (int i = 0; i < k; ++i)
+                small = small && std::abs(p[i]) <= o.tolerance * (1 + std::abs(v[static_cast<std::size_t>(i)]));
+            if (small) {
+                inner = true;
+                break;
+            }
+            // Within 1e-3 standard errors of the maximum (decrement < 1e-6) the
+            // quadratic model is exact far beyond the gain, which is below
+            // the rounding of log L: the Newton step is taken as it is.
+            const bool trust = definite && decrement < 1e-6;
+            double step = 1;
+            if (fl && th.lambda + p[2] <= 0) step = 0.5 * th.lambda / -p[2];  // lambda > 0 here: halfway to 0 at most
+            bool accepted = false;
+            Theta next = th;
+            for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
+                next.m = th.m + step * p[0];
+                next.s = std::exp(v[1] + step * p[1]);
+                if (fl) next.lambda = th.lambda + step * p[2];
+                if (trust) {
+                    accepted = true;
+                    break;
+                }
+                if (fl) quadrature_evaluate(q, groups, next.lambda, mode);
+                const double f = marginal_evaluate(q, next, fl, false).f;
+                if (f >= e.f + 1e-4 * step * decrement) {
+                    accepted = true;
+                    break;
+                }
+            }
+            if (!accepted) {
+                inner = decrement < 1e-6;
+                break;
+            }
+            th = next;
+            if (th.s < min_spread) {
+                r.collapsed = true;
+                r.th = th;
+                return r;
+            }
+        }
+        r.converged = inner;
+        const auto after = coords(th);
+        bool moved = false;
+        for (int i = 0; i < k; ++i)
+            moved = moved || std::abs(after[static_cast<std::size_t>(i)] - before[static_cast<std::size_t>(i)]) >
+                                 1e-7 * (1 + std::abs(before[static_cast<std::size_t>(i)]));
+        if (!moved) break;
+    }
+    quadrature_centre(q, groups, th, mode, o.quadrature_nodes);
+    quadrature_evaluate(q, groups, th.lambda, mode);
+    r.e = marginal_evaluate(q, th, fl, true);
+    r.th = th;
+    return r;
+}
+
+/// The pooled fit is the population model at spread 0, where d log L / ds
+/// vanishes; d log L / d(s^2) there is half the score
+/// D = sum over participants of (l_p'(m)^2 + l_p''(m)) (derivatives in
+/// t = ln beta at the pooled estimate). D <= 0: the marginal likelihood
+/// falls as the spread grows from 0. Also returns a start for the spread:
+/// the root in S = s^2 of sum_p [a_p^2 / (1 + b_p S)^2 - b_p / (1 + b_p S)],
+/// the score of the model with each participant's likelihood normal
+/// (a_p = l_p', b_p = -l_p'').
+HRC_INLINE std::pair<double, double> spread_score(const std::vector<std::vector<const Decision*>>& groups, double m,
+                                                  double lambda, LambdaMode mode) {
+    std::vector<double> a, b, scratch;
+    double score = 0;
+    for (const auto& person : groups) {
+        const PersonEval e = person_evaluate(person, m, lambda, mode, true, scratch);
+        score += e.dt * e.dt + e.dtt;
+        a.push_back(e.dt);
+        b.push_back(std::max(0.0, -e.dtt));
+    }
+    const auto f = [&](double S) {
+        double sum = 0;
+        for (std::size_t p = 0; p < a.size(); ++p)
+            sum += a[p] * a[p] / ((1 + b[p] * S) * (1 + b[p] * S)) - b[p] / (1 + b[p] * S);
+        return sum;
+    };
+    double lo = 0, hi = 25;
+    if (f(hi) > 0) return {score, 5.0};
+    for (int i = 0; i < 60; ++i) (f(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+    return {score, std::clamp(std::sqrt(0.5 * (lo + hi)), 0.02, 5.0)};
+}
+
+HRC_INLINE void check_population_options(const RandomEffectsOptions& o) {
+    if (o.quadrature_nodes < 1 || o.quadrature_nodes > 200)
+        throw ParameterError("quadrature_nodes " + std::to_string(o.quadrature_nodes) + " must be in 1 .. 200");
+    if (o.max_iterations < 1)
+        throw ParameterError("max_iterations " + std::to_string(o.max_iterations) + " must be >= 1");
+    if (!(o.tolerance > 0)) throw ParameterError("tolerance " + number(o.tolerance) + " must be > 0");
+}
+
 }  // namespace detail
 
 HRC_INLINE std::string_view to_string(ChoiceModel model) {
@@ -374,6 +735,7 @@ HRC_INLINE ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std
             continue;
         }
         data.decisions.push_back(std::move(d));
+        data.participant.push_back(r.participant);
     }
     return data;
 }
@@ -407,7 +769,9 @@ HRC_INLINE double choice_log_likelihood(const ChoiceData& data, ChoiceModel mode
     return detail::fit_evaluate(data, params.beta, params.beta * params.lambda, false, false).f;
 }
 
-HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
+namespace detail {
+
+HRC_INLINE FitResult fit_pooled(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
     FitResult r;
     r.model = model;
     r.decisions = static_cast<int>(data.decisions.size());
@@ -514,6 +878,62 @@ HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model,
     return r;
 }
 
+/// Participant-clustered (sandwich) standard errors (docs/fitting.md): the
+/// variance A^-1 B A^-1 with A the observed information and B = G / (G - 1)
+/// times the sum over the G participants of the outer product of each
+/// participant's score, in the free interior parameters at the estimate;
+/// mapped to (beta, lambda) by the delta method as the model-based ones.
+HRC_INLINE void add_clustered_se(FitResult& r, const ChoiceData& data) {
+    if (data.participant.size() != data.decisions.size() || data.decisions.empty()) return;
+    std::map<int, std::array<double, 2>> score;
+    for (int p : data.participant) score[p] = {0, 0};
+    r.participants = static_cast<int>(score.size());
+    if (r.beta.bound != Bound::interior || score.size() < 2) return;
+    const bool two = r.lambda.bound == Bound::interior;
+    const bool exclude = r.lambda.bound == Bound::infinite;
+    const double beta = r.beta.value, mu = two ? beta * r.lambda.value : 0.0;
+    double a = 0, b = 0, c = 0;  // the observed information in (beta, mu)
+    std::vector<double> scratch;
+    for (std::size_t i = 0; i < data.decisions.size(); ++i) {
+        FitEval e;
+        fit_add_decision(e, scratch, data.decisions[i], beta, mu, exclude, true);
+        auto& s = score[data.participant[i]];
+        s[0] += e.g[0];
+        s[1] += e.g[1];
+        a -= e.h[0][0];
+        b -= e.h[0][1];
+        c -= e.h[1][1];
+    }
+    const double g = static_cast<double>(score.size()), factor = g / (g - 1);
+    double bb = 0, bm = 0, mm = 0;  // the meat
+    for (const auto& [p, s] : score) {
+        bb += factor * s[0] * s[0];
+        bm += factor * s[0] * s[1];
+        mm += factor * s[1] * s[1];
+    }
+    if (!two) {
+        if (a > 0) r.beta_se_clustered = std::sqrt(bb) / a;
+        return;
+    }
+    const double det = a * c - b * b;
+    if (!(a > 0 && det > 0)) return;
+    const double ia = c / det, ib = -b / det, ic = a / det;  // A^-1 = [[ia, ib], [ib, ic]]
+    // V = A^-1 B A^-1
+    const double t00 = ia * bb + ib * bm, t01 = ia * bm + ib * mm, t10 = ib * bb + ic * bm, t11 = ib * bm + ic * mm;
+    const double v_bb = t00 * ia + t01 * ib, v_bm = t00 * ib + t01 * ic, v_mm = t10 * ib + t11 * ic;
+    const double j = -mu / (beta * beta), k = 1 / beta;
+    r.beta_se_clustered = std::sqrt(v_bb);
+    r.lambda_se_clustered = std::sqrt(std::max(0.0, j * j * v_bb + 2 * j * k * v_bm + k * k * v_mm));
+}
+
+}  // namespace detail
+
+HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
+    FitResult r = detail::fit_pooled(data, model, options);
+    detail::add_clustered_se(r, data);
+    return r;
+}
+
 HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees) {
     if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
         throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
@@ -523,6 +943,145 @@ HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, con
     LikelihoodRatioTest t;
     // The sees-robot model contains the blind one (lambda = 0), so the
     // statistic is >= 0 up to the optimiser's rounding, which is clamped.
+    t.statistic = std::max(0.0, 2 * (sees.log_likelihood - blind.log_likelihood));
+    t.p_value = t.statistic > 0 ? 0.5 * std::erfc(std::sqrt(t.statistic / 2)) : 1.0;
+    return t;
+}
+
+HRC_INLINE double population_log_likelihood(const ChoiceData& data, ChoiceModel model, const PopulationParams& params,
+                                            const RandomEffectsOptions& options) {
+    detail::check_population_options(options);
+    if (!(params.beta_median > 0) || std::isinf(params.beta_median))
+        throw ParameterError("beta_median " + number(params.beta_median) + " must be finite and > 0");
+    if (!(params.beta_spread >= 0) || std::isinf(params.beta_spread))
+        throw ParameterError("beta_spread " + number(params.beta_spread) + " must be finite and >= 0");
+    if (model == ChoiceModel::sees_robot && !(params.lambda >= 0))
+        throw ParameterError("lambda " + number(params.lambda) + " must be >= 0 (+inf allowed)");
+    const auto groups = detail::group_by_participant(data);
+    if (params.beta_spread == 0) return choice_log_likelihood(data, model, {params.beta_median, params.lambda});
+    detail::LambdaMode mode = detail::LambdaMode::none;
+    if (model == ChoiceModel::sees_robot && params.lambda > 0)
+        mode = std::isinf(params.lambda) ? detail::LambdaMode::exclude : detail::LambdaMode::free;
+    if (mode == detail::LambdaMode::exclude)
+        for (const Decision& d : data.decisions)
+            if (d.chosen == d.visible) return -detail::fit_inf;
+    const detail::Theta th{std::log(params.beta_median), params.beta_spread,
+                           mode == detail::LambdaMode::free ? params.lambda : 0.0};
+    detail::Quadrature q;
+    detail::quadrature_centre(q, groups, th, mode, options.quadrature_nodes);
+    detail::quadrature_evaluate(q, groups, th.lambda, mode);
+    return detail::marginal_evaluate(q, th, mode == detail::LambdaMode::free, false).f;
+}
+
+HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, ChoiceModel model,
+                                                  const RandomEffectsOptions& options) {
+    using detail::LambdaMode;
+    detail::check_population_options(options);
+    const auto groups = detail::group_by_participant(data);
+    RandomEffectsResult r;
+    r.model = model;
+    r.participants = static_cast<int>(groups.size());
+    r.decisions = static_cast<int>(data.decisions.size());
+    r.skipped = data.skipped;
+    r.parameters = model == ChoiceModel::blind ? 2 : 3;
+    r.quadrature_nodes = options.quadrature_nodes;
+    const auto done = [&] {
+        r.aic = 2 * r.parameters - 2 * r.log_likelihood;
+        return r;
+    };
+    // Spread 0, or a pooled fit on a boundary of beta (degenerate logs): the pooled fit.
+    const auto from_pooled = [&](const FitResult& pooled, Bound spread) {
+        r.beta_median = pooled.beta;
+        r.beta_spread = {spread == Bound::zero ? 0.0 : detail::fit_nan, std::nullopt, spread};
+        r.lambda = pooled.lambda;
+        r.log_likelihood = pooled.log_likelihood;
+        r.converged = pooled.converged;
+        r.iterations = pooled.iterations;
+        return done();
+    };
+    const auto from_fit = [&](const detail::PopulationFit& f, bool free_lambda) {
+        const int k = free_lambda ? 3 : 2;
+        Eigen::Matrix3d info;
+        for (int u = 0; u < 3; ++u)
+            for (int v = 0; v < 3; ++v) info(u, v) = -f.e.h[u][v];
+        r.beta_median = {std::exp(f.th.m), std::nullopt, Bound::interior};
+        r.beta_spread = {f.th.s, std::nullopt, Bound::interior};
+        if (free_lambda) r.lambda = {f.th.lambda, std::nullopt, Bound::interior};
+        const Eigen::LLT<Eigen::MatrixXd> llt(info.topLeftCorner(k, k));
+        if (llt.info() == Eigen::Success) {
+            const Eigen::MatrixXd cov = llt.solve(Eigen::MatrixXd::Identity(k, k));
+            // Delta method: d median / d m = median.
+            r.beta_median.se = std::exp(f.th.m) * std::sqrt(cov(0, 0));
+            r.beta_spread.se = std::sqrt(cov(1, 1));
+            if (free_lambda) r.lambda.se = std::sqrt(cov(2, 2));
+        }
+        r.log_likelihood = f.e.f;
+        r.converged = f.converged;
+        r.iterations = f.iterations;
+        return done();
+    };
+    // lambda fixed (none: 0 or without effect; exclude: +inf): beta's population alone.
+    const auto fixed_lambda = [&](const FitResult& pooled, LambdaMode mode) {
+        if (pooled.beta.bound != Bound::interior) return from_pooled(pooled, Bound::not_identified);
+        const double m = std::log(pooled.beta.value);
+        const auto [score, s0] = detail::spread_score(groups, m, 0, mode);
+        if (score <= 0) return from_pooled(pooled, Bound::zero);
+        const detail::PopulationFit f = detail::population_optimise(groups, mode, {m, s0, 0}, options);
+        if (f.collapsed) return from_pooled(pooled, Bound::zero);
+        r.lambda = pooled.lambda;
+        return from_fit(f, false);
+    };
+    if (model == ChoiceModel::blind) return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
+    int with_visible = 0, chose_visible = 0;
+    for (const Decision& d : data.decisions) {
+        if (d.visible < 0) continue;
+        ++with_visible;
+        if (d.chosen == d.visible) ++chose_visible;
+    }
+    // As in the pooled fit: lambda without effect, or +inf, is decided by the data.
+    if (with_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
+    if (chose_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::exclude);
+    // lambda = 0 is the blind population model; it is the maximum exactly
+    // when the marginal likelihood does not rise with lambda there.
+    const FitResult pooled_blind = fit_choice_model(data, ChoiceModel::blind);
+    const RandomEffectsResult blind = fixed_lambda(pooled_blind, LambdaMode::none);
+    double lambda_score = 1;
+    if (blind.beta_spread.bound == Bound::interior) {
+        const detail::Theta th{std::log(blind.beta_median.value), blind.beta_spread.value, 0};
+        detail::Quadrature q;
+        detail::quadrature_centre(q, groups, th, LambdaMode::free, options.quadrature_nodes);
+        detail::quadrature_evaluate(q, groups, 0, LambdaMode::free);
+        lambda_score = detail::marginal_evaluate(q, th, true, true).g[2];
+    } else if (pooled_blind.beta.bound == Bound::interior) {
+        lambda_score = detail::fit_evaluate(data, pooled_blind.beta.value, 0, false).g[1];
+    }
+    if (lambda_score <= 0) {
+        r = blind;
+        r.model = model;
+        r.parameters = 3;
+        r.lambda = {0, std::nullopt, Bound::zero};
+        return done();
+    }
+    const FitResult pooled = fit_choice_model(data, model);
+    if (pooled.beta.bound != Bound::interior || pooled.lambda.bound != Bound::interior)
+        return from_pooled(pooled, Bound::not_identified);
+    const double m = std::log(pooled.beta.value);
+    const auto [score, s0] = detail::spread_score(groups, m, pooled.lambda.value, LambdaMode::free);
+    if (score <= 0) return from_pooled(pooled, Bound::zero);
+    const detail::PopulationFit f =
+        detail::population_optimise(groups, LambdaMode::free, {m, s0, pooled.lambda.value}, options);
+    if (f.collapsed) return from_pooled(pooled, Bound::zero);
+    return from_fit(f, true);
+}
+
+HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind,
+                                                     const RandomEffectsResult& sees) {
+    if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
+        throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
+    if (blind.decisions != sees.decisions)
+        throw ParameterError("likelihood_ratio_test: the fits used " + std::to_string(blind.decisions) + " and " +
+                             std::to_string(sees.decisions) + " decisions; they must be of the same data");
+    LikelihoodRatioTest t;
     t.statistic = std::max(0.0, 2 * (sees.log_likelihood - blind.log_likelihood));
     t.p_value = t.statistic > 0 ? 0.5 * std::erfc(std::sqrt(t.statistic / 2)) : 1.0;
     return t;
