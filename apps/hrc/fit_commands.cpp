@@ -31,6 +31,8 @@ struct FitArgs {
     std::string layouts;
     std::string by;
     std::string format = "json";
+    bool random_effects = false;
+    RandomEffectsOptions population;
 };
 
 /// CSV text of a number: empty for none, inf for +inf.
@@ -54,7 +56,7 @@ FitReport fit_all(const std::vector<ChoiceRecord>& records, const std::vector<La
 
 constexpr const char* csv_header =
     "participant,model,decisions,skipped,beta,beta_se,beta_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,"
-    "converged,lr_statistic,lr_p_value";
+    "converged,lr_statistic,lr_p_value,beta_se_clustered,lambda_se_clustered";
 
 void write_csv(std::ostream& out, const std::string& participant, const FitReport& f) {
     for (const auto& m : f.models) {
@@ -63,8 +65,38 @@ void write_csv(std::ostream& out, const std::string& participant, const FitRepor
             << text(m.beta.value) << ',' << text(m.beta.se) << ',' << to_string(m.beta.bound) << ','
             << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
             << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
-            << (lr ? text(f.lr->statistic) : "") << ',' << (lr ? text(f.lr->p_value) : "") << '\n';
+            << (lr ? text(f.lr->statistic) : "") << ',' << (lr ? text(f.lr->p_value) : "") << ','
+            << text(m.beta_se_clustered) << ',' << text(m.lambda_se_clustered) << '\n';
     }
+}
+
+// --random-effects: the population model (docs/fitting.md "Participants who differ").
+
+void fit_population(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
+                    const std::string& source, const FitArgs& a) {
+    const ChoiceData data = prepare_choices(records, layouts, source);
+    std::vector<RandomEffectsResult> models;
+    if (a.model != "sees-robot") models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
+    if (a.model != "blind") models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
+    std::optional<LikelihoodRatioTest> lr;
+    if (models.size() == 2) lr = likelihood_ratio_test(models[0], models[1]);
+    if (a.format == "csv") {
+        std::cout << "model,participants,decisions,skipped,beta_median,beta_median_se,beta_median_bound,beta_spread,"
+                     "beta_spread_se,beta_spread_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,converged,"
+                     "lr_statistic,lr_p_value\n";
+        for (const auto& m : models) {
+            const bool test = lr && m.model == ChoiceModel::sees_robot;
+            std::cout << to_string(m.model) << ',' << m.participants << ',' << m.decisions << ',' << m.skipped << ','
+                      << text(m.beta_median.value) << ',' << text(m.beta_median.se) << ','
+                      << to_string(m.beta_median.bound) << ',' << text(m.beta_spread.value) << ','
+                      << text(m.beta_spread.se) << ',' << to_string(m.beta_spread.bound) << ','
+                      << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
+                      << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
+                      << (test ? text(lr->statistic) : "") << ',' << (test ? text(lr->p_value) : "") << '\n';
+        }
+        return;
+    }
+    std::cout << population_fit_json({static_cast<int>(records.size()), models, lr}, source) << '\n';
 }
 
 void fit(const FitArgs& a) {
@@ -89,6 +121,7 @@ void fit(const FitArgs& a) {
         layouts.push_back(std::move(named.layout));
     }
 
+    if (a.random_effects) return fit_population(records, layouts, source, a);
     if (a.by.empty()) {
         const FitReport f = fit_all(records, layouts, source, a.model);
         if (a.format == "csv") {
@@ -127,6 +160,13 @@ void register_fit(CLI::App& app) {
         ->check(CLI::IsMember({"participant"}));
     cmd->add_option("--format", args->format, "json (JSON Lines with --by) or csv")
         ->check(CLI::IsMember({"json", "csv"}))
+        ->capture_default_str();
+    cmd->add_flag("--random-effects", args->random_effects,
+                  "fit the population: each participant's beta log-normal (median, spread), by marginal likelihood")
+        ->excludes("--by");
+    cmd->add_option("--quadrature-nodes", args->population.quadrature_nodes,
+                    "--random-effects: Gauss-Hermite nodes per participant (adaptive quadrature)")
+        ->check(CLI::Range(1, 200))
         ->capture_default_str();
     cmd->callback([args] { fit(*args); });
 }

@@ -35,7 +35,42 @@ ojson to_json(const FitResult& r) {
     j["parameters"] = r.parameters;
     j["converged"] = r.converged;
     j["iterations"] = r.iterations;
+    // Participant-clustered standard errors (docs/fitting.md).
+    j["participants"] = r.participants;
+    j["beta_se_clustered"] = number(r.beta_se_clustered);
+    j["lambda_se_clustered"] = number(r.lambda_se_clustered);
     return j;
+}
+
+ojson to_json(const RandomEffectsResult& r) {
+    ojson j;
+    j["model"] = to_string(r.model);
+    j["beta_median"] = number(r.beta_median.value);
+    j["beta_median_se"] = number(r.beta_median.se);
+    j["beta_median_bound"] = to_string(r.beta_median.bound);
+    j["beta_spread"] = number(r.beta_spread.value);
+    j["beta_spread_se"] = number(r.beta_spread.se);
+    j["beta_spread_bound"] = to_string(r.beta_spread.bound);
+    j["lambda"] = number(r.lambda.value);
+    j["lambda_se"] = number(r.lambda.se);
+    j["lambda_bound"] = to_string(r.lambda.bound);
+    j["log_likelihood"] = number(r.log_likelihood);
+    j["aic"] = number(r.aic);
+    j["participants"] = r.participants;
+    j["decisions"] = r.decisions;
+    j["skipped"] = r.skipped;
+    j["parameters"] = r.parameters;
+    j["quadrature_nodes"] = r.quadrature_nodes;
+    j["converged"] = r.converged;
+    j["iterations"] = r.iterations;
+    return j;
+}
+
+void add_lr_test(ojson& j, const std::optional<LikelihoodRatioTest>& lr) {
+    if (!lr) return;
+    j["lr_test"]["statistic"] = number(lr->statistic);
+    j["lr_test"]["p_value"] = number(lr->p_value);
+    j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
 }
 
 /// `j` (which holds the leading key) with the report's keys after it, as one line.
@@ -43,11 +78,7 @@ std::string dump(ojson j, const FitReport& f) {
     j["records"] = f.records;
     j["models"] = ojson::array();
     for (const auto& m : f.models) j["models"].push_back(to_json(m));
-    if (f.lr) {
-        j["lr_test"]["statistic"] = number(f.lr->statistic);
-        j["lr_test"]["p_value"] = number(f.lr->p_value);
-        j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
-    }
+    add_lr_test(j, f.lr);
     return j.dump();
 }
 
@@ -63,6 +94,17 @@ std::string participant_fit_json(const FitReport& report, int participant) {
     ojson j;
     j["participant"] = participant;
     return dump(std::move(j), report);
+}
+
+std::string population_fit_json(const PopulationFitReport& report, std::string_view choices) {
+    ojson j;
+    j["choices"] = choices;
+    j["records"] = report.records;
+    j["random_effects"] = true;
+    j["models"] = ojson::array();
+    for (const auto& m : report.models) j["models"].push_back(to_json(m));
+    add_lr_test(j, report.lr);
+    return j.dump();
 }
 
 }  // namespace hrc

@@ -30,4 +30,15 @@ std::string fit_json(const FitReport& report, std::string_view choices);
 /// of `hrc fit --by participant`.
 std::string participant_fit_json(const FitReport& report, int participant);
 
+/// The population fits of one set of choices (`hrc fit --random-effects`).
+struct PopulationFitReport {
+    int records = 0;
+    std::vector<RandomEffectsResult> models;
+    std::optional<LikelihoodRatioTest> lr;
+};
+
+/// {"choices": SOURCE, "records": N, "random_effects": true, "models": [...],
+/// "lr_test": {...}} on one line, numbers as in fit_json.
+std::string population_fit_json(const PopulationFitReport& report, std::string_view choices);
+
 }  // namespace hrc
