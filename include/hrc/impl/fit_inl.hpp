@@ -934,7 +934,11 @@ HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model,
     return r;
 }
 
-HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees) {
+namespace detail {
+// The test between a blind and a sees-robot fit, pooled or of the population
+// (both have the model, the decisions and the log-likelihood it needs).
+template <class Fit>
+LikelihoodRatioTest likelihood_ratio(const Fit& blind, const Fit& sees) {
     if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
         throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
     if (blind.decisions != sees.decisions)
@@ -946,6 +950,11 @@ HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, con
     t.statistic = std::max(0.0, 2 * (sees.log_likelihood - blind.log_likelihood));
     t.p_value = t.statistic > 0 ? 0.5 * std::erfc(std::sqrt(t.statistic / 2)) : 1.0;
     return t;
+}
+}  // namespace detail
+
+HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees) {
+    return detail::likelihood_ratio(blind, sees);
 }
 
 HRC_INLINE double population_log_likelihood(const ChoiceData& data, ChoiceModel model, const PopulationParams& params,
@@ -1076,15 +1085,7 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
 
 HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind,
                                                      const RandomEffectsResult& sees) {
-    if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
-        throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
-    if (blind.decisions != sees.decisions)
-        throw ParameterError("likelihood_ratio_test: the fits used " + std::to_string(blind.decisions) + " and " +
-                             std::to_string(sees.decisions) + " decisions; they must be of the same data");
-    LikelihoodRatioTest t;
-    t.statistic = std::max(0.0, 2 * (sees.log_likelihood - blind.log_likelihood));
-    t.p_value = t.statistic > 0 ? 0.5 * std::erfc(std::sqrt(t.statistic / 2)) : 1.0;
-    return t;
+    return detail::likelihood_ratio(blind, sees);
 }
 
 }  // namespace hrc
