@@ -162,9 +162,7 @@ void simulate(SimulateArgs& a) {
             if (given(o))
                 throw UsageError(o->get_name() + ": only the bayesian robot infers goals (--robot is " +
                                  std::string(to_string(settings.robot)) + ")");
-    auto robot = make_robot(settings.robot, layout, settings.inference);
     auto allocator = make_named_allocator(a.model.allocator, settings.allocator_options, "--allocator");
-    TrialOptions options = settings.trial;
     // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
     const bool trace_stdout = a.trace == "-";
     if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
@@ -179,7 +177,7 @@ void simulate(SimulateArgs& a) {
         if (!trace_file) throw InputError(a.trace + ": cannot open the trace file for writing (" + os_reason() + ")");
         trace = &trace_file;
     }
-    options.record_decisions = !a.choices.empty();
+    settings.trial.record_decisions = !a.choices.empty();
     std::ofstream choices;
     if (!a.choices.empty()) {
         errno = 0;
@@ -189,9 +187,9 @@ void simulate(SimulateArgs& a) {
     std::optional<TraceWriter> trace_writer;
     if (trace) {
         *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
-        options.observer = &trace_writer.emplace(*trace, layout);
+        settings.trial.observer = &trace_writer.emplace(*trace, layout);
     }
-    const TrialResult r = run_trial(layout, *robot, settings.human, settings.seed, *allocator, options);
+    const TrialResult r = run_trial(layout, settings, *allocator);
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.
     const std::string layout_id = std::filesystem::path(a.layout).stem().string();
     const std::string result = trial_result_json(layout, settings, r, layout_id);
