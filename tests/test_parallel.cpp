@@ -87,7 +87,9 @@ TEST_CASE("parallel_for: the stop flag and the monitor", "[parallel]") {
         },
         options);
     CHECK(done == 10);  // item 9 set the flag: none started after it
-    CHECK(monitored >= 2);
+    // At once and after every worker stopped: one call when the worker was done
+    // before the first (timing), so at least one, and the last saw all ten.
+    CHECK(monitored >= 1);
     CHECK(last_seen == 10);  // a last call after every worker stopped
     CHECK(monitor_on_caller);
     CHECK(items_off_caller);  // with a monitor, even one job runs on a worker
