@@ -43,7 +43,7 @@ ReplanInput at(double t, Vec2 human, Vec2 robot, std::vector<TaskIndex> done = {
 struct Recorder final : TrialObserver, ReplanObserver {
     std::vector<ReplanInput> inputs;
     struct Made {
-        double t;
+        double t, computed_at;
         bool counted;
         ReplanReason reason;
         TaskIndex human_first;
@@ -55,7 +55,7 @@ struct Recorder final : TrialObserver, ReplanObserver {
     std::vector<Made> plans;
     void on_replanner_input(const ReplanInput& in) override { inputs.push_back(in); }
     void on_replan(const ReplanRecord& r) override {
-        plans.push_back({r.t, r.counted, r.reason, r.human_first, r.status, {r.human.begin(), r.human.end()},
+        plans.push_back({r.t, r.computed_at, r.counted, r.reason, r.human_first, r.status, {r.human.begin(), r.human.end()},
                          {r.robot.begin(), r.robot.end()}, r.makespan});
     }
 };
@@ -271,21 +271,27 @@ TEST_CASE("replanner: fed the engine's inputs, a Replanner of one's own makes th
     int trials = 0, plans = 0;
     for (int k = 0; k < 30; ++k) {
         const Layout layout = test::random_layout(rng, 4 + k % 4, 0.4);
+        // With a re-plan latency (docs/model.md §6.10) too: the same latency, the same plans.
+        const double latency = k % 2 == 0 ? 0.0 : 0.35 * (k % 5);
         for (RobotKind kind : all_robot_kinds) {
             for (HumanKind hk : {HumanKind::sees_robot, HumanKind::boltzmann, HumanKind::optimal}) {
-                INFO("layout " << k << " robot " << to_string(kind) << " human " << to_string(hk));
+                INFO("layout " << k << " robot " << to_string(kind) << " human " << to_string(hk) << " latency "
+                               << latency);
                 HumanModel human;
                 human.kind = hk;
                 Recorder engine;
                 TrialOptions options;
                 options.observer = &engine;
+                options.replan_latency = latency;
                 auto allocator = make_search_allocator();
                 const TrialResult result =
                     run_trial(layout, *make_robot(kind, layout), human, 100 + static_cast<std::uint64_t>(k),
                               *allocator, options);
                 REQUIRE(result.status == TrialStatus::ok);
 
-                Replanner own(layout, kind);  // as a robot's code makes it
+                ReplannerOptions own_options;
+                own_options.replan_latency = latency;
+                Replanner own(layout, kind, own_options);  // as a robot's code makes it
                 Recorder mine;
                 own.set_observer(&mine);
                 ReplanOutput out;

@@ -64,6 +64,7 @@ TEST_CASE("simulation: a one-task layout", "[simulation]") {
         CHECK(r.contested == 0);
         CHECK(r.single_tasks == 1);
         CHECK(r.error_rate.has_value() == (robot == RobotKind::bayesian));
+        CHECK(r.error_rate_belief.has_value() == (robot == RobotKind::bayesian));
     }
     // The oracle re-plans once, at the human's first pick; nobody else does.
     CHECK(run(l, RobotKind::oracle, human).replans == 1);
@@ -346,4 +347,120 @@ TEST_CASE("simulation: a trial borrows the caller's layout and allocator, its co
     while (copy.advance()) copy.decide(copy.remaining().front(), side_none);
     CHECK(counting.solves > before);
     CHECK(&copy.layout() == &l);
+}
+
+namespace {
+
+// What a trial reports: its events and plans.
+struct Recorder final : TrialObserver {
+    std::vector<TrialEvent> events;
+    std::vector<ReplanRecord> plans;
+    void on_event(const TrialEvent& e) override { events.push_back(e); }
+    void on_replan(const ReplanRecord& r) override {
+        plans.push_back(r);
+        plans.back().human = {}, plans.back().robot = {};  // the spans die with the call
+    }
+    std::vector<std::pair<double, TaskIndex>> robot_targets() const {
+        std::vector<std::pair<double, TaskIndex>> out;
+        for (const TrialEvent& e : events)
+            if (e.kind == TrialEventKind::robot_target) out.emplace_back(e.t, e.task);
+        return out;
+    }
+};
+
+TrialResult run_with_latency(const Layout& layout, RobotKind robot, const HumanModel& human, double latency,
+                             Recorder& recorder) {
+    auto allocator = make_search_allocator();
+    auto policy = make_robot(robot, layout);
+    TrialOptions options;
+    options.replan_latency = latency;
+    options.observer = &recorder;
+    return run_trial(layout, *policy, human, 1, *allocator, options);
+}
+
+}  // namespace
+
+// docs/model.md §6.10, by hand. Speed 1; the human at x = 0 does A (x = 4) then
+// B (x = -4), straight; the robot starts at x = 1. The initial plan sends the
+// robot to A (makespan 4, against 5 the other way); the oracle's re-plan at the
+// human's pick of A sends it to B; at the pick of B (t = 4) the oracle forces B
+// on the human and the robot has nothing left to do: it stops.
+TEST_CASE("simulation: a re-plan latency delays the oracle's plans by hand", "[simulation]") {
+    const Layout l = line_layout({{4, false}, {-4, false}}, 0, 1);
+    const HumanModel human = straight_scripted({0, 1});
+    using Targets = std::vector<std::pair<double, TaskIndex>>;
+
+    SECTION("0: at once") {
+        Recorder rec;
+        const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 0, rec);
+        CHECK(rec.robot_targets() == Targets{{0, 0}, {0, 1}});
+        CHECK(r.completion_time == Approx(12));
+        CHECK(r.human_single == 2);
+        CHECK(r.replans == 2);
+        // The robot stopped at t = 4 at x = 1 - 4 = -3.
+        CHECK(rec.events.back().robot.x() == Approx(-3));
+    }
+    SECTION("1 s: the robot heads for A until t = 1, stops at t = 5") {
+        Recorder rec;
+        const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 1, rec);
+        CHECK(rec.robot_targets() == Targets{{0, 0}, {1, 1}});
+        REQUIRE(rec.plans.size() == 3);
+        CHECK((rec.plans[1].t == 1 && rec.plans[1].computed_at == 0));
+        CHECK((rec.plans[2].t == 5 && rec.plans[2].computed_at == 4));
+        CHECK(r.completion_time == Approx(12));
+        CHECK(r.human_single == 2);
+        CHECK(r.replans == 2);
+        // x = 2 at t = 1, then 4 s toward B: -2 when the plan of t = 4 takes effect.
+        CHECK(rec.events.back().robot.x() == Approx(-2));
+    }
+    SECTION("3 s: the robot reaches A first and takes it from the human") {
+        // At t = 3 the robot arrives at A as the first re-plan takes effect: the
+        // arrival first (A done, contested: the human was on its way), then that
+        // plan (B for the robot). The human's target vanished at (3, 0): it picks
+        // B, 7 units away, and the oracle's re-plan of t = 3 stops the robot at
+        // t = 6 at x = 4 - 3 = 1. The human completes B at 3 + 7 = 10.
+        Recorder rec;
+        const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 3, rec);
+        CHECK(rec.robot_targets() == Targets{{0, 0}, {3, 1}});
+        CHECK(r.robot_single == 1);
+        CHECK(r.robot_contested == 1);
+        CHECK(r.human_single == 1);
+        CHECK(r.contested == 1);
+        CHECK(r.completion_time == Approx(10));
+        CHECK(r.replans == 2);
+        CHECK(rec.events.back().robot.x() == Approx(1));
+    }
+}
+
+TEST_CASE("simulation: with a re-plan latency one re-plan is computed at a time, each taking effect L later",
+          "[simulation][property]") {
+    std::mt19937_64 rng(test::property_seed + 23);
+    const int cases = std::max(10, test::property_cases / 25);
+    for (int c = 0; c < cases; ++c) {
+        const Layout l = test::random_layout(rng, 6, 0.3);
+        const double latency = std::uniform_real_distribution<double>(0.05, 2.0)(rng);
+        for (RobotKind robot : all_robot_kinds) {
+            INFO("case " << c << ", " << to_string(robot) << ", latency " << latency);
+            Recorder rec;
+            HumanModel human;
+            const TrialResult r = run_with_latency(l, robot, human, latency, rec);
+            CHECK(r.status == TrialStatus::ok);
+            CHECK(robot_uncontested(r) + human_uncontested(r) + r.contested == r.single_tasks);
+            int counted = 0;
+            double previous_effect = 0;
+            for (const ReplanRecord& p : rec.plans) {
+                if (!p.counted) {
+                    CHECK(p.t == p.computed_at);  // the initial plan: at once
+                    continue;
+                }
+                ++counted;
+                CHECK(p.t == p.computed_at + latency);
+                CHECK(p.computed_at >= previous_effect);  // none computed while another was pending
+                previous_effect = p.t;
+            }
+            // A re-plan still pending when the trial ends is counted, never taken.
+            CHECK(counted <= r.replans);
+            CHECK(counted >= r.replans - 1);
+        }
+    }
 }

@@ -166,7 +166,7 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
             // The bayesian robot's belief: a distribution every step, whose MAP
             // goal gives the result's error rate.
             if (kind == RobotKind::bayesian) {
-                int counted = 0, errors = 0;
+                int counted = 0, errors = 0, belief_errors = 0;
                 for (std::size_t k = 0; k < t.steps.size(); ++k) {
                     const TraceStep& x = t.steps[k];
                     REQUIRE(x.belief.size() == layout.tasks.size());
@@ -177,10 +177,16 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
                     const auto map = std::max_element(x.belief.begin(), x.belief.end()) - x.belief.begin();
                     ++counted;
                     errors += map != x.human_target ? 1 : 0;
+                    const double p_target = x.belief[static_cast<std::size_t>(x.human_target)];
+                    belief_errors += p_target < 0.5 ? 1 : 0;
+                    if (map != x.human_target) CHECK(p_target <= 0.5);  // another task is at least as probable
                 }
                 REQUIRE(w.result.error_rate.has_value());
+                REQUIRE(w.result.error_rate_belief.has_value());
                 CHECK(counted == w.result.inference_steps);
                 CHECK(static_cast<double>(errors) / counted == Approx(*w.result.error_rate).margin(1e-12));
+                CHECK(static_cast<double>(belief_errors) / counted ==
+                      Approx(*w.result.error_rate_belief).margin(1e-12));
             } else {
                 for (const TraceStep& x : t.steps) CHECK(x.belief.empty());
             }

@@ -84,6 +84,11 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
             ->type_name("SECONDS")
             ->capture_default_str();
     deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
+    cmd.add_option("--replan-latency", s.trial.replan_latency,
+                   "simulated seconds from the state a re-plan is computed from to its taking effect; the robot "
+                   "follows its old plan meanwhile (docs/model.md §6.10)")
+        ->type_name("SECONDS")
+        ->capture_default_str();
     cmd.add_option("--allocator", m.allocator, "task allocator")
         ->check(CLI::IsMember({"search", "milp"}))
         ->capture_default_str();

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -79,11 +80,15 @@ struct ReplanOutput {
     std::vector<double> belief;                // over the layout's tasks; empty without inference
     TaskIndex map_goal = -1;                   // the policy's estimate of the human's goal (-1: none)
     double allocator_seconds = 0;              // wall time in the allocator in this update [s]
+    /// When the re-plan being computed takes effect (ReplannerOptions::replan_latency):
+    /// call update() again at that time. Infinity: none pending.
+    double replan_ready_at = std::numeric_limits<double>::infinity();
 };
 
-/// A plan made: what a trace records of it.
+/// A plan made: what a trace records of it, when it takes effect.
 struct ReplanRecord {
-    double t = 0;  // [s]
+    double t = 0;            // when the plan took effect [s]
+    double computed_at = 0;  // the time of the state it was computed from: t less the re-plan latency [s]
     bool counted = true;  // false for the initial plan
     ReplanReason reason = ReplanReason::none;
     TaskIndex human_first = -1;  // the task forced as the human's first (-1: none)
@@ -121,6 +126,9 @@ public:
     /// Re-plans now with `human_first` forced as the human's first task (-1:
     /// none). A waiting human keeps its joint task whatever is passed. Returns
     /// false when the problem is infeasible and the current plan was kept.
+    /// With a re-plan latency (docs/model.md §6.10) the plan takes effect later
+    /// (true: it is feasible); asked while another is pending, the request waits
+    /// for that one (false).
     virtual bool replan(TaskIndex human_first = -1) = 0;
 
 protected:
@@ -171,6 +179,10 @@ struct ReplannerOptions {
     /// The human is at a task when this close to it [units]: how a completion
     /// is told to be the human's arrival (docs/model.md §6.9).
     double arrival_radius = 1e-6;
+    /// docs/model.md §6.10: a re-plan's result takes effect this long after the
+    /// state it was computed from; the robot follows its old plan meanwhile [s].
+    /// 0: at once. The initial plan is always at once.
+    double replan_latency = 0;
 };
 
 /// The online re-planner. Copies are deep (the policy's state included) and
@@ -217,6 +229,8 @@ private:
     bool replan(TaskIndex human_first) override { return plan(human_first, -1, true, reason_); }
 
     bool plan(TaskIndex human_first, TaskIndex robot_first, bool counted, ReplanReason reason);
+    bool adopt(const Plan& result, double computed_at, bool counted, ReplanReason reason, TaskIndex human_first);
+    void take_pending();
     void follow_plan();
     void set_target(TaskIndex target);
     TaskIndex waited_task() const;  // the joint task the human stands at (-1: none)
@@ -252,6 +266,22 @@ private:
     AllocationProblem problem_;  // reused: re-plans happen thousands of times
     std::vector<TaskIndex> completed_;
     std::vector<TaskIndex> last_done_;  // the previous input's `done`, as given
+
+    // docs/model.md §6.10: the re-plan being computed, and the latest one asked
+    // for meanwhile (started when the pending one takes effect).
+    struct PendingPlan {
+        double ready_at = 0, computed_at = 0;
+        Plan result;
+        bool counted = true;
+        ReplanReason reason = ReplanReason::none;
+        TaskIndex human_first = -1;
+    };
+    struct ReplanRequest {
+        TaskIndex human_first = -1, robot_first = -1;
+        ReplanReason reason = ReplanReason::none;
+    };
+    std::optional<PendingPlan> pending_;
+    std::optional<ReplanRequest> requested_;
 
     // Of the update in progress.
     int replans_ = 0;

@@ -32,6 +32,7 @@ namespace hrc {
 struct TrialOptions {
     double dt = 0.05;            // observation step [s]
     double time_limit = 1000.0;  // simulated time after which a trial fails [s]
+    double replan_latency = 0;   // docs/model.md §6.10: a re-plan takes effect this long after its state [s]
     TrialObserver* observer = nullptr;  // told of every event, step and plan (a trace: TraceWriter)
     bool record_decisions = false;  // fill TrialResult::decisions
 };
@@ -64,7 +65,9 @@ struct TrialResult {
     double allocator_seconds = 0;      // wall time in the allocator [s]; not deterministic
     int inference_steps = 0;           // observed steps while the human moved (bayesian)
     int inference_errors = 0;          // ... in which the MAP goal was not the human's target
-    std::optional<double> error_rate;  // errors / steps, bayesian robot only
+    int inference_belief_errors = 0;   // ... in which the target's posterior probability was below 0.5
+    std::optional<double> error_rate;         // errors / steps, bayesian robot only (docs/model.md §7.1)
+    std::optional<double> error_rate_belief;  // belief errors / steps, bayesian robot only
     std::vector<HumanDecision> decisions;  // every pick, when TrialOptions::record_decisions
 };
 
@@ -144,8 +147,8 @@ struct TrialSettings {
 /// core cannot make the MILP one).
 TrialResult run_trial(const Layout& layout, const TrialSettings& settings, Allocator& allocator);
 
-/// Throws ParameterError when dt or the time limit is out of range (parameter
-/// "dt" or "time limit").
+/// Throws ParameterError when dt, the time limit or the re-plan latency is out
+/// of range (parameter "dt", "time limit" or "replan latency").
 void validate(const TrialOptions& options);
 /// Throws ParameterError naming the first setting out of range: the human
 /// model (for this layout), the inference, the trial and the allocator options.

@@ -153,8 +153,21 @@ means_json <- function(cs, v) {
 units <- c(completion_time = "s, per-participant mean over stimuli",
            robot_uncontested = "the paper's H2 measure: one-agent tasks the robot completed while the human was not moving toward them, per participant, summed over stimuli",
            robot_single = "sensitivity: every one-agent task the robot completed (contested ones included), per participant, summed over stimuli")
+# One reading of the error rate (docs/model.md §7.1), as error_rate_models gives it.
+error_json <- function(er, column) {
+    if (is.null(er)) return(NULL)
+    list(
+        mean = er$mean, se = er$se, df = er$df, t = er$t, p = er$p,
+        min = er$min, min_se = er$min_se, min_layout = er$min_layout,
+        max = er$max, max_se = er$max_se, max_layout = er$max_layout,
+        raw_mean = er$raw_mean, trials = er$trials, variance = er$variance,
+        model = sprintf("mean: lmer(%s ~ 1 + (1|participant) + (1|layout)); min/max: lmer(%s ~ 0 + layout + (1|participant))", column, column),
+        per_layout = stats::setNames(lapply(seq_len(nrow(er$per_layout)), function(k)
+            list(estimate = er$per_layout$estimate[k], se = er$per_layout$se[k],
+                 raw_mean = er$per_layout$raw_mean[k])), er$per_layout$layout),
+        paper = paper$error_rate)
+}
 run_json <- function(res) {
-    er <- res$error_rate
     out <- list(trials_file = res$file, description = res$description, settings = res$settings,
                 participants = res$participants, trials = res$trials, failed_trials = res$failed,
                 participant_params = res$participant_params)
@@ -164,16 +177,8 @@ run_json <- function(res) {
                          means = means_json(res$cells, m))
     out$competition_rate <- lapply(stats::setNames(robots, robots), function(r)
         c(res$competition[[r]], list(paper = paper$competition_rate[[r]])))
-    out$error_rate <- list(
-        mean = er$mean, se = er$se, df = er$df, t = er$t, p = er$p,
-        min = er$min, min_se = er$min_se, min_layout = er$min_layout,
-        max = er$max, max_se = er$max_se, max_layout = er$max_layout,
-        raw_mean = er$raw_mean, trials = er$trials, variance = er$variance,
-        model = "mean: lmer(error_rate ~ 1 + (1|participant) + (1|layout)); min/max: lmer(error_rate ~ 0 + layout + (1|participant))",
-        per_layout = stats::setNames(lapply(seq_len(nrow(er$per_layout)), function(k)
-            list(estimate = er$per_layout$estimate[k], se = er$per_layout$se[k],
-                 raw_mean = er$per_layout$raw_mean[k])), er$per_layout$layout),
-        paper = paper$error_rate)
+    out$error_rate <- error_json(res$error_rate, "error_rate")
+    out$error_rate_belief <- error_json(res$error_rate_belief, "error_rate_belief")
     out
 }
 summary <- list(
@@ -290,17 +295,23 @@ competition_rows <- function() {
 }
 lines <- c(lines, block("competition", competition_rows()))
 
+# Both readings (docs/model.md §7.1): "MAP" (error_rate, hrc's default) and
+# "belief" (error_rate_belief); "-" for a run whose CSV has no belief reading.
 error_rows <- function() {
     out <- heading()
-    e <- lapply(results, function(r) r$error_rate)
-    out <- c(out,
-             row("mean (participants and stimuli random)", "27% +/- 2.1%, t(14.04) = 12.83",
-                 vapply(e, function(x) sprintf("%s%% +/- %s%%, t(%s) = %s", f(100 * x$mean, 1), f(100 * x$se, 2), f(x$df, 2), f(x$t)), "")),
-             row("lowest stimulus (stimuli fixed)", "15.0% +/- 1.18%",
-                 vapply(e, function(x) sprintf("%s%% +/- %s%% (%s)", f(100 * x$min, 1), f(100 * x$min_se, 2), x$min_layout), "")),
-             row("highest stimulus", "41.0% +/- 1.18%",
-                 vapply(e, function(x) sprintf("%s%% +/- %s%% (%s)", f(100 * x$max, 1), f(100 * x$max_se, 2), x$max_layout), "")),
-             row("raw mean over trials", "-", vapply(e, function(x) sprintf("%s%%", f(100 * x$raw_mean, 1)), "")))
+    cell <- function(x, fmt) if (is.null(x)) "-" else fmt(x)
+    for (reading in c("error_rate", "error_rate_belief")) {
+        e <- lapply(results, function(r) r[[reading]])
+        label <- if (reading == "error_rate") "MAP goal wrong" else "target below 0.5"
+        out <- c(out,
+                 row(sprintf("%s: mean (participants and stimuli random)", label), "27% +/- 2.1%, t(14.04) = 12.83",
+                     vapply(e, cell, "", function(x) sprintf("%s%% +/- %s%%, t(%s) = %s", f(100 * x$mean, 1), f(100 * x$se, 2), f(x$df, 2), f(x$t)))),
+                 row(sprintf("%s: lowest stimulus (stimuli fixed)", label), "15.0% +/- 1.18%",
+                     vapply(e, cell, "", function(x) sprintf("%s%% +/- %s%% (%s)", f(100 * x$min, 1), f(100 * x$min_se, 2), x$min_layout))),
+                 row(sprintf("%s: highest stimulus", label), "41.0% +/- 1.18%",
+                     vapply(e, cell, "", function(x) sprintf("%s%% +/- %s%% (%s)", f(100 * x$max, 1), f(100 * x$max_se, 2), x$max_layout))),
+                 row(sprintf("%s: raw mean over trials", label), "-", vapply(e, cell, "", function(x) sprintf("%s%%", f(100 * x$raw_mean, 1)))))
+    }
     out
 }
 lines <- c(lines, block("error-rate", error_rows()))

@@ -19,7 +19,10 @@ suppressPackageStartupMessages({
 
 trial_header <- c("participant", "condition", "robot", "layout", "seed", "beta_choice", "bezier_b",
                   "completion_time", "single_tasks", "robot_single", "human_single", "both_single",
-                  "robot_uncontested", "human_uncontested", "contested", "replans", "error_rate", "status")
+                  "robot_uncontested", "human_uncontested", "contested", "replans", "error_rate",
+                  "error_rate_belief", "status")
+# The header before error_rate_belief (docs/model.md §7.1) was added.
+belief_less_trial_header <- setdiff(trial_header, "error_rate_belief")
 # The header `hrc experiment` wrote before the contested tasks were split by agent.
 old_trial_header <- c("participant", "condition", "robot", "layout", "seed", "completion_time",
                       "robot_single", "human_single", "both_single", "contested", "replans",
@@ -88,6 +91,9 @@ read_trials <- function(path) {
     header <- strsplit(first, ",", fixed = TRUE)[[1]]
     if (identical(header, old_trial_header))
         stopf("%s: header is the one hrc experiment wrote before robot_uncontested and human_uncontested existed; rerun the experiment with this hrc (expected %s)",
+              path, paste(trial_header, collapse = ","))
+    if (identical(header, belief_less_trial_header))
+        stopf("%s: header is the one hrc experiment wrote before error_rate_belief existed; rerun the experiment with this hrc (expected %s)",
               path, paste(trial_header, collapse = ","))
     if (!identical(header, trial_header))
         stopf("%s: header is not %s", path, paste(trial_header, collapse = ","))
@@ -259,13 +265,17 @@ competition_rates <- function(d) {
 # Error rate of the bayesian robot (paper, Manipulation checks): an
 # intercept-only lmer with participants and stimuli as random effects; then
 # stimuli as fixed effects (participants random) for the range across stimuli.
-error_rate_models <- function(d) {
+# `column` is the reading (docs/model.md §7.1): error_rate (the MAP goal is
+# not the target) or error_rate_belief (the target's probability is below 0.5).
+error_rate_models <- function(d, column = "error_rate") {
     b <- d[d$robot == "bayesian", ]
     if (nrow(b) == 0) stopf("no bayesian trials: the error rate needs the bayesian condition")
+    b$error_rate <- b[[column]]
     if (any(!is.finite(b$error_rate))) {
         n <- sum(!is.finite(b$error_rate))
-        warning(sprintf("%d bayesian trials without an error rate are left out", n), call. = FALSE)
+        warning(sprintf("%d bayesian trials without %s are left out", n, column), call. = FALSE)
         b <- b[is.finite(b$error_rate), ]
+        if (nrow(b) == 0) return(NULL)
     }
     b$layout <- factor(b$layout)
     nl <- nlevels(b$layout)
@@ -319,6 +329,7 @@ analyze_trials <- function(d, seed) {
     }
     res$competition <- competition_rates(d)
     res$error_rate <- error_rate_models(d)
+    res$error_rate_belief <- error_rate_models(d, "error_rate_belief")
     # The participants' own human parameters (docs/model.md §8.2), one row each.
     pp <- d[!duplicated(d$participant), c("beta_choice", "bezier_b")]
     res$participant_params <- lapply(pp, function(x) {

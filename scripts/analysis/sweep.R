@@ -54,11 +54,14 @@ for (k in seq_len(nrow(runs))) {
     }
     for (r in robots)
         add(run, "competition_rate", r, res$competition[[r]]$rate, NA, NA, NA, NA)
-    er <- res$error_rate
-    qt975 <- stats::qt(0.975, er$df)
-    add(run, "error_rate", "mean", er$mean, er$se, er$df, er$mean - qt975 * er$se, er$mean + qt975 * er$se, er$p)
-    add(run, "error_rate", "min", er$min, er$min_se, NA, NA, NA)
-    add(run, "error_rate", "max", er$max, er$max_se, NA, NA, NA)
+    for (reading in c("error_rate", "error_rate_belief")) {  # docs/model.md §7.1
+        er <- res[[reading]]
+        if (is.null(er)) next
+        qt975 <- stats::qt(0.975, er$df)
+        add(run, reading, "mean", er$mean, er$se, er$df, er$mean - qt975 * er$se, er$mean + qt975 * er$se, er$p)
+        add(run, reading, "min", er$min, er$min_se, NA, NA, NA)
+        add(run, reading, "max", er$max, er$max_se, NA, NA, NA)
+    }
     add(run, "failed_trials", "all", res$failed, NA, NA, NA, NA)
 }
 sw <- do.call(rbind, rows)

@@ -39,7 +39,8 @@ inline nlohmann::ordered_json inference_json(const InferenceParams& p) {
 }
 
 /// The settings a trial and an experiment share, in the order both files have
-/// them: allocator, allocator_time_limit, dt, time_limit, human.
+/// them: allocator, allocator_time_limit, dt, time_limit, replan_latency (when
+/// not 0), human.
 inline void add_trial_model_json(nlohmann::ordered_json& j, AllocatorKind allocator,
                                  const AllocatorOptions& allocator_options, const TrialOptions& trial,
                                  const HumanModel& human) {
@@ -47,6 +48,9 @@ inline void add_trial_model_json(nlohmann::ordered_json& j, AllocatorKind alloca
     j["allocator_time_limit"] = allocator_options.time_limit;
     j["dt"] = trial.dt;
     j["time_limit"] = trial.time_limit;
+    // docs/model.md §6.10; written only when set, so that files of runs without
+    // it stay as they were (and resume): absent means 0.
+    if (trial.replan_latency != 0) j["replan_latency"] = trial.replan_latency;
     j["human"] = human_model_json(human);
 }
 

@@ -25,6 +25,7 @@ SummaryRow summary_row(const TrialRow& row) {
     s.contested = r.contested;
     s.single_tasks = r.single_tasks;
     s.error_rate = r.error_rate;
+    s.error_rate_belief = r.error_rate_belief;
     return s;
 }
 
@@ -40,6 +41,9 @@ std::vector<SummaryRow> summary_rows(const std::string& header, const std::vecto
     const std::size_t c_robot = column("robot"), c_status = column("status"), c_time = column("completion_time"),
                       c_single = column("robot_uncontested"), c_contested = column("contested"),
                       c_singles = column("single_tasks"), c_error = column("error_rate");
+    // Optional: a file of an hrc before it has no such column.
+    const auto belief_it = std::find(names.begin(), names.end(), "error_rate_belief");
+    const std::size_t c_belief = static_cast<std::size_t>(belief_it - names.begin());
     // Rows come from this hrc (fresh or checked on resume); a field that is
     // not a number counts as 0 rather than aborting the summary.
     const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
@@ -61,6 +65,7 @@ std::vector<SummaryRow> summary_rows(const std::string& header, const std::vecto
         s.contested = count(f[c_contested]);
         s.single_tasks = count(f[c_singles]);
         if (!f[c_error].empty()) s.error_rate = num(f[c_error]);
+        if (c_belief < f.size() && !f[c_belief].empty()) s.error_rate_belief = num(f[c_belief]);
         out.push_back(std::move(s));
     }
     return out;
@@ -71,8 +76,8 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
         int trials = 0, failed = 0;
         double sum = 0, sum2 = 0;
         long robot_single = 0, contested = 0, single_tasks = 0;
-        double error_sum = 0;
-        int error_n = 0;
+        double error_sum = 0, belief_sum = 0;
+        int error_n = 0, belief_n = 0;
     };
     std::map<std::string, Acc> acc;
     std::vector<std::string> order = {"fixed", "reactive", "oracle", "bayesian"};
@@ -93,11 +98,15 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
             a.error_sum += *r.error_rate;
             ++a.error_n;
         }
+        if (r.error_rate_belief) {
+            a.belief_sum += *r.error_rate_belief;
+            ++a.belief_n;
+        }
     }
     std::ostringstream out;
     char line[256];
-    std::snprintf(line, sizeof line, "%-9s %7s %7s %22s %13s %11s %10s\n", "robot", "trials", "failed",
-                  "completion [s] (95% CI)", "robot single*", "competition", "error rate");
+    std::snprintf(line, sizeof line, "%-9s %7s %7s %22s %13s %11s %10s %12s\n", "robot", "trials", "failed",
+                  "completion [s] (95% CI)", "robot single*", "competition", "error rate", "belief err**");
     out << line;
     for (const auto& name : order) {
         const auto it = acc.find(name);
@@ -107,20 +116,25 @@ std::string summary_table(const std::vector<SummaryRow>& rows) {
         const double mean = n > 0 ? a.sum / n : NAN;
         const double var = n > 1 ? (a.sum2 - n * mean * mean) / (n - 1) : 0.0;
         const double half = n > 1 ? 1.96 * std::sqrt(std::max(var, 0.0) / n) : 0.0;
-        char ci[64], err[32];
+        char ci[64], err[32], belief[32];
         std::snprintf(ci, sizeof ci, "%.3f +/- %.3f", mean, half);
-        if (a.error_n > 0)
-            std::snprintf(err, sizeof err, "%.1f%%", 100.0 * a.error_sum / a.error_n);
-        else
-            std::snprintf(err, sizeof err, "-");
-        std::snprintf(line, sizeof line, "%-9s %7d %7d %22s %13.3f %10.1f%% %10s\n", name.c_str(), a.trials, a.failed,
-                      ci, n > 0 ? static_cast<double>(a.robot_single) / n : 0.0,
+        const auto percent = [](char* text, std::size_t size, double sum, int count) {
+            if (count > 0)
+                std::snprintf(text, size, "%.1f%%", 100.0 * sum / count);
+            else
+                std::snprintf(text, size, "-");
+        };
+        percent(err, sizeof err, a.error_sum, a.error_n);
+        percent(belief, sizeof belief, a.belief_sum, a.belief_n);
+        std::snprintf(line, sizeof line, "%-9s %7d %7d %22s %13.3f %10.1f%% %10s %12s\n", name.c_str(), a.trials,
+                      a.failed, ci, n > 0 ? static_cast<double>(a.robot_single) / n : 0.0,
                       a.single_tasks > 0 ? 100.0 * static_cast<double>(a.contested) / static_cast<double>(a.single_tasks) : 0.0,
-                      err);
+                      err, belief);
         out << line;
     }
     out << "* one-agent tasks per trial the robot completed while the human was not moving toward them "
-           "(docs/model.md §7.1)\n";
+           "(docs/model.md §7.1)\n"
+           "** the error rate read as the steps at which the target's posterior probability was below 0.5 (§7.1)\n";
     return out.str();
 }
 

@@ -171,6 +171,7 @@ std::string trial_result_json(const Layout& layout, const TrialSettings& setting
     out["single_tasks"] = r.single_tasks;
     out["replans"] = r.replans;
     out["error_rate"] = r.error_rate ? ojson(*r.error_rate) : ojson(nullptr);
+    out["error_rate_belief"] = r.error_rate_belief ? ojson(*r.error_rate_belief) : ojson(nullptr);
     out["allocator_ms"] = r.allocator_seconds * 1e3;
     return out.dump(-1, ' ', false, ojson::error_handler_t::replace);  // a file stem need not be UTF-8
 }
@@ -284,6 +285,7 @@ Trace read_trace(std::istream& in, std::string_view source) {
             p.reason = r.string("reason");
             p.human_first = r.task("human_first", true);
             p.status = r.string("status");
+            p.computed_at = r.has("computed_at") ? r.number("computed_at") : t;
             if (p.status != "infeasible") {
                 p.human = r.tasks("human");
                 p.robot = r.tasks("robot");

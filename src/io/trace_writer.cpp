@@ -53,6 +53,9 @@ void TraceWriter::on_replan(const ReplanRecord& r) {
                                 {"reason", to_string(r.reason)},
                                 {"human_first", id(layout_, r.human_first)},
                                 {"status", to_string(r.status)}};
+    // docs/model.md §6.10: only a plan that took effect later than its state
+    // says when it was computed (no key without a re-plan latency).
+    if (r.computed_at != r.t) line["computed_at"] = r.computed_at;
     if (r.status != SolveStatus::infeasible) {
         std::vector<std::string> h, rb;
         for (TaskIndex t : r.human) h.push_back(id(layout_, t));

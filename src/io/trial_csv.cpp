@@ -10,7 +10,7 @@ namespace hrc {
 std::string csv_header(bool timings) {
     std::string h =
         "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"
-        "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status";
+        "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,error_rate_belief,status";
     if (timings) h += ",allocator_ms";
     return h;
 }
@@ -41,6 +41,8 @@ std::string csv_row(const TrialRow& row, bool timings) {
     }
     s += ',';
     if (r.error_rate) s += number(*r.error_rate);
+    s += ',';
+    if (r.error_rate_belief) s += number(*r.error_rate_belief);
     s += ',';
     s += to_string(r.status);
     if (timings) {

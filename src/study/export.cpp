@@ -37,6 +37,19 @@ void write_record(std::ostream& out, std::initializer_list<std::string_view> cel
     out << '\n';
 }
 
+/// A trial's row as the current trial CSV has it. A database written by an hrc
+/// before error_rate_belief (docs/model.md §7.1) holds rows one field short:
+/// that field, second to last, is left empty (not recorded), before the status,
+/// which is last and never quoted.
+std::string current_trial_row(const std::string& row, std::size_t header_fields) {
+    if (split_csv_record(row, "study trial row").size() + 1 != header_fields) return row;
+    const std::size_t status_at = row.rfind(',') + 1;
+    std::string current(row, 0, status_at);
+    current += ',';
+    current.append(row, status_at);
+    return current;
+}
+
 }  // namespace
 
 void export_study(const std::filesystem::path& db, const std::filesystem::path& out, bool force) {
@@ -50,11 +63,13 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
 
     const auto trials_path = out / "trials.csv";
     std::ostringstream trials;
-    trials << csv_header(false) << '\n';
+    const std::string header = csv_header(false);
+    const std::size_t header_fields = split_csv_record(header).size();
+    trials << header << '\n';
     store.query(
         "SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
         "WHERE t.practice = 0 ORDER BY p.number, t.seq",
-        {}, [&](Statement& s) { trials << s.text(0) << '\n'; });
+        {}, [&](Statement& s) { trials << current_trial_row(s.text(0), header_fields) << '\n'; });
     write_text_file(trials_path, trials.str(), force);
 
     // The decisions of each finished trial's own attempt (an interrupted one is not the trial).

@@ -8,7 +8,7 @@
 //     positions of both agents match the trace within a pixel, and every
 //     task's drawn state (pending, waiting, done and by whom) matches its events;
 //   - the drawn targets match the step records; the belief bars sum to 1 and
-//     mark the MAP goal; the final contested count and MAP error tally equal
+//     mark the MAP goal; the final contested count and both error tallies equal
 //     the trace's result;
 //   - side by side, one clock: while playing, both panels show the same time
 //     and each agent is where its own trace has it then;
@@ -92,7 +92,7 @@ function stepAt(tr, t) {
 
 // The error rate the engine reports, recounted from the step records.
 function errorTally(tr) {
-  let counted = 0, errors = 0;
+  let counted = 0, errors = 0, beliefErrors = 0;
   tr.steps.forEach((s, k) => {
     if (k === 0 || !s.belief || s.human_target === '' || s.human_waiting) return;
     const ids = tr.layout.tasks.map((x) => x.id);
@@ -100,8 +100,9 @@ function errorTally(tr) {
     for (const id of ids) if (id in s.belief && (best === null || s.belief[id] > s.belief[best])) best = id;
     counted++;
     if (best !== s.human_target) errors++;
+    if (s.belief[s.human_target] < 0.5) beliefErrors++;
   });
-  return { counted, errors };
+  return { counted, errors, beliefErrors };
 }
 
 // The page's script parses on its own (the source is kept lintable, apart from the page).
@@ -199,7 +200,7 @@ async function drawn(page, panels) {
         targetH: target('#panel' + p + ' .target-h'), targetR: target('#panel' + p + ' .target-r'),
         clock: document.querySelector('#panel' + p + ' .fclock').textContent, rows,
         contested: Number(document.querySelector('#panel' + p + ' .counts').getAttribute('data-contested')),
-        tally: (() => { const e = document.querySelector('#panel' + p + ' .belief .note[data-errors]'); return e ? [Number(e.getAttribute('data-errors')), Number(e.getAttribute('data-counted'))] : null; })(),
+        tally: (() => { const e = document.querySelector('#panel' + p + ' .belief .note[data-errors]'); return e ? [Number(e.getAttribute('data-errors')), Number(e.getAttribute('data-counted')), Number(e.getAttribute('data-belief-errors'))] : null; })(),
       });
     }
     return out;
@@ -295,11 +296,13 @@ async function checkPage(context, file, traces, sideBySide) {
     if (tr.result.error_rate !== null) {
       const tally = errorTally(tr);
       check(Math.abs(tally.errors / tally.counted - tr.result.error_rate) < 1e-12, name + ': the steps give an error rate of ' + tally.errors / tally.counted + ', the result ' + tr.result.error_rate);
-      check(end.panels[p].tally && end.panels[p].tally[0] === tally.errors && end.panels[p].tally[1] === tally.counted,
-        name + ': panel ' + p + ' tallies ' + end.panels[p].tally + ' wrong/scored MAP steps, the trace ' + tally.errors + '/' + tally.counted);
+      check(Math.abs(tally.beliefErrors / tally.counted - tr.result.error_rate_belief) < 1e-12, name + ': the steps give a belief error rate of ' + tally.beliefErrors / tally.counted + ', the result ' + tr.result.error_rate_belief);
+      check(end.panels[p].tally && end.panels[p].tally[0] === tally.errors && end.panels[p].tally[1] === tally.counted &&
+        end.panels[p].tally[2] === tally.beliefErrors,
+        name + ': panel ' + p + ' tallies ' + end.panels[p].tally + ' wrong/scored/below-half steps, the trace ' + tally.errors + '/' + tally.counted + '/' + tally.beliefErrors);
     }
   });
-  ok(name + ': contested counts and MAP error tallies equal the results');
+  ok(name + ': contested counts and both error tallies equal the results');
 
   // Controls: next/previous event by button and key, play/pause by key.
   const allTimes = [...new Set(traces.flatMap((tr) => tr.body.filter((r) => r.type !== 'step').map((r) => r.t)))].sort((a, b) => a - b);

@@ -10,13 +10,15 @@ layouts="$src/data/layouts/examples"
 # --- hrc simulate: one JSON object with the docs/model.md §7.2 measures -----------
 for robot in fixed reactive oracle bayesian; do
     out=$(timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 7) || fail "simulate --robot $robot exited $?"
-    for key in completion_time robot_single human_single both_single contested replans error_rate status; do
+    for key in completion_time robot_single human_single both_single contested replans error_rate error_rate_belief status; do
         grep -q "\"$key\":" <<<"$out" || fail "simulate --robot $robot: no $key in $out"
     done
     if [[ $robot == bayesian ]]; then
         grep -q '"error_rate":null' <<<"$out" && fail "simulate bayesian: error_rate is null"
+        grep -q '"error_rate_belief":null' <<<"$out" && fail "simulate bayesian: error_rate_belief is null"
     else
         grep -q '"error_rate":null' <<<"$out" || fail "simulate $robot: error_rate should be null"
+        grep -q '"error_rate_belief":null' <<<"$out" || fail "simulate $robot: error_rate_belief should be null"
     fi
 done
 timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot bayesian --trace trace.jsonl >/dev/null || fail "simulate --trace"
@@ -60,7 +62,7 @@ timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment
 timeout 60 "$hrc" "${args[@]}" --jobs 2 >two.csv 2>/dev/null || fail "experiment --jobs 2"
 timeout 60 "$hrc" "${args[@]}" --jobs 7 >seven.csv 2>/dev/null || fail "experiment --jobs 7"
 cmp -s one.csv two.csv && cmp -s one.csv seven.csv || fail "output differs between --jobs 1, 2 and 7"
-[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,status" ]] ||
+[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,error_rate_belief,status" ]] ||
     fail "header is $(head -1 one.csv)"
 # 30 participants x 3 layouts x 3 robots, plus the header.
 [[ $(wc -l <one.csv) == 271 ]] || fail "expected 271 lines, got $(wc -l <one.csv)"
@@ -160,7 +162,7 @@ timeout 60 "$hrc" "${big[@]}" --human optimal --out torn.csv --resume >/dev/null
 timeout 60 "$hrc" "${big[@]}" --timings --out torn.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "resume with --timings: $(cat err.txt)"
 # A file written before beta_choice, bezier_b, single_tasks and the uncontested counts were added: its header differs.
-{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-5,8,10-12,15-18; } >old.csv
+{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-5,8,10-12,15-17,19; } >old.csv
 cp full.csv.meta.json old.csv.meta.json
 timeout 60 "$hrc" "${big[@]}" --out old.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'old.csv: its header differs from this hrc.s (column 6 is "completion_time", expected "beta_choice")' err.txt ||
@@ -236,7 +238,7 @@ replay=$(grep -E "^awk -F, -v row=7 .* \| xargs hrc simulate$" "$readme")
 mkdir -p out && cp paper.csv out/trials.csv
 got=$(cd "$src" && eval "$(sed "s#out/trials.csv#$tmp/out/trials.csv#; s#xargs hrc#xargs $hrc#" <<<"$replay")")
 row=$(sed -n 8p paper.csv)
-IFS=, read -r _ _ robot layout seed _ _ time singles rs hs bs ru hu cont replans err status <<<"$row"
+IFS=, read -r _ _ robot layout seed _ _ time singles rs hs bs ru hu cont replans err err_belief status <<<"$row"
 expected="\"seed\":$seed,\"status\":\"$status\",\"completion_time\":$time,\"robot_single\":$rs,\"human_single\":$hs,\"both_single\":$bs,\"robot_uncontested\":$ru,\"human_uncontested\":$hu,\"contested\":$cont,\"single_tasks\":$singles,\"replans\":$replans"
 [[ $got == *"\"layout\":\"$layout\",\"robot\":\"$robot\""* && $got == *"$expected"* ]] ||
     fail "the README's replay of row 7 does not give the row"$'\n'"  row: $row"$'\n'"  got: $got"
@@ -345,9 +347,38 @@ for t in 0 -1 nan 1e300; do
     expect_error 2 "--allocator-time-limit: .* must be" experiment --layouts "$layouts" --allocator-time-limit "$t"
 done
 expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --allocator-time-limit abc
+for t in -1 nan inf; do
+    expect_error 2 "--replan-latency $t must be a finite number of seconds >= 0" simulate "$layouts/scatter5.json" --robot oracle --replan-latency "$t"
+done
 expect_error 1 "cannot open .*No such file" merge /nonexistent.csv
 expect_error 1 "regular file" experiment --layouts "$layouts" --participants 1 --out /dev/null --resume
 [[ -c /dev/null ]] || fail "/dev/null is no longer a device"
 ok "errors"
+
+# --- --replan-latency (docs/model.md §6.10) ------------------------------------------
+# 0 is today's behaviour byte for byte: the trials, their settings and a trace.
+for robot in oracle bayesian; do
+    "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 3 --trace lat-none.jsonl --force >lat-none.json
+    "$hrc" simulate "$layouts/scatter5.json" --robot $robot --seed 3 --replan-latency 0 --trace lat-0.jsonl --force >lat-0.json
+    # All but the wall time in the allocator (the result, the trace's last line).
+    cmp <(head -n -1 lat-none.jsonl) <(head -n -1 lat-0.jsonl) &&
+        cmp <(jq -c 'del(.allocator_ms)' lat-none.json) <(jq -c 'del(.allocator_ms)' lat-0.json) ||
+        fail "simulate --robot $robot --replan-latency 0 differs from no latency"
+done
+"$hrc" experiment --layouts "$layouts" --participants 4 --out lat-none.csv 2>/dev/null
+"$hrc" experiment --layouts "$layouts" --participants 4 --replan-latency 0 --out lat-0.csv 2>/dev/null
+cmp lat-none.csv lat-0.csv && cmp lat-none.csv.meta.json lat-0.csv.meta.json || fail "experiment --replan-latency 0 differs"
+# A latency is recorded, changes the oracle's trials, and is part of the settings a resume checks.
+"$hrc" experiment --layouts "$layouts" --participants 4 --replan-latency 1.5 --out lat-1.csv 2>/dev/null
+[[ $(jq .settings.replan_latency lat-1.csv.meta.json) == 1.5 ]] || fail "the meta file does not record replan_latency 1.5"
+cmp -s lat-0.csv lat-1.csv && fail "a 1.5 s re-plan latency changed no trial"
+"$hrc" experiment --layouts "$layouts" --participants 4 --out lat-1.csv --resume >/dev/null 2>err.txt
+[[ $? == 1 ]] && grep -q 'replan_latency' err.txt || fail "resume without the latency of the file: $(cat err.txt)"
+"$hrc" simulate "$layouts/scatter5.json" --robot oracle --seed 3 --replan-latency 0.5 --trace lat.jsonl --force >/dev/null
+[[ $(head -1 lat.jsonl | jq .settings.replan_latency) == 0.5 ]] || fail "the trace header does not record replan_latency"
+# Every re-plan takes effect 0.5 s after the state it was computed from.
+bad=$(jq -r 'select(.type == "replan" and .counted) | select((.t - .computed_at - 0.5) | fabs > 1e-9) | .t' lat.jsonl)
+[[ -z $bad ]] && grep -q computed_at lat.jsonl || fail "re-plans not taking effect 0.5 s after their state: $bad"
+ok "replan latency"
 
 finish

@@ -182,7 +182,7 @@ ok "exports: formats and counts"
 # --- every trial of one participant replayed by hrc simulate, exactly ---------
 replayed=0
 first_done=$(awk -F, 'NR > 1 && $6 == 1 {print $1; exit}' participants.csv)
-while IFS=, read -r part cond robot layout seed _ _ ctime single rsingle hsingle both runc hunc contested replans erate status; do
+while IFS=, read -r part cond robot layout seed _ _ ctime single rsingle hsingle both runc hunc contested replans erate ebelief status; do
     [[ $part == "$first_done" ]] || continue
     ids=$(awk -F, -v s="$seed" '$5 == s {print $13}' choices.csv | paste -sd,)
     all=$(jq -r '[.tasks[].id] | join(",")' "$src/data/layouts/paper/$layout.json")
@@ -190,9 +190,9 @@ while IFS=, read -r part cond robot layout seed _ _ ctime single rsingle hsingle
     for t in ${all//,/ }; do [[ ",$ids," == *",$t,"* ]] || order+=",$t"; done
     "$hrc" simulate "$src/data/layouts/paper/$layout.json" --robot "$robot" --seed "$seed" --human scripted \
         --order "$order" --choices sim_choices.csv --force >sim.json || { fail "simulate $layout $robot"; continue; }
-    got=$(jq -r '[.completion_time, .robot_single, .human_single, .both_single, .robot_uncontested, .human_uncontested, .contested, .replans, (.error_rate // ""), .status] | map(tostring) | join(",")' sim.json)
+    got=$(jq -r '[.completion_time, .robot_single, .human_single, .both_single, .robot_uncontested, .human_uncontested, .contested, .replans, (.error_rate // ""), (.error_rate_belief // ""), .status] | map(tostring) | join(",")' sim.json)
     # jq prints doubles with 17 significant digits; compare as numbers where they are doubles.
-    want="$ctime,$rsingle,$hsingle,$both,$runc,$hunc,$contested,$replans,$erate,$status"
+    want="$ctime,$rsingle,$hsingle,$both,$runc,$hunc,$contested,$replans,$erate,$ebelief,$status"
     # awk compares fields that look numeric as numbers (strtod: the same double), the rest as strings.
     same=$(awk -v g="$got" -v w="$want" 'BEGIN {n = split(g, a, ","); m = split(w, b, ",");
         ok = n == m; for (i = 1; i <= n; i++) if (!(a[i] == b[i])) ok = 0; print ok ? "True" : "False"}')

@@ -1,20 +1,26 @@
 // The study's design functions and its SQLite store (include/hrc/study/, docs/study.md).
 
 #include "hrc/study/design.hpp"
+#include "hrc/study/export.hpp"
 #include "hrc/study/store.hpp"
 
+#include "hrc/io/csv.hpp"
+#include "hrc/io/trial_csv.hpp"
 #include "hrc/random.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <atomic>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <set>
 #include <thread>
 
 using namespace hrc::study;
+using hrc::csv_header;
+using hrc::split_csv_record;
 
 TEST_CASE("study: conditions alternate and colours are counterbalanced within each condition", "[study]") {
     int oracle = 0;
@@ -219,5 +225,35 @@ TEST_CASE("study: group commit keeps every unit from many threads, and undoes a 
         CHECK(store.integer("SELECT count(*) FROM t") == 8 * 45 * 2);  // the failing units left nothing
         CHECK(store.integer("SELECT count(*) FROM t WHERE k % 1000 % 10 = 0 AND k % 1000 < 50") == 0);
     }
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("study: the export writes a trial row of an hrc before error_rate_belief with that field empty", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    const auto path = dir / "s.sqlite";
+    // Two bayesian trials: one as this hrc writes its row, one as an hrc of one field fewer did.
+    const std::string now = "0,bayesian,bayesian,\"a,b\",7,1.05,0.35,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
+    const std::string before = "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,11,4,1,3,0,1,3,0,2,0.5,failed";
+    {
+        Store store(path, study_schema);
+        store.run("INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
+                  "colour_predictive, created) VALUES ('p', 0, 1, 'bayesian', 'red', 'green', 'blue', 0)");
+        for (const auto& [seq, row] : {std::pair{1, now}, std::pair{2, before}})
+            store.run("INSERT INTO trials (participant, seq, practice, robot, colour, layout, seed, attempt, "
+                      "completion_time, bonus_cents, task_order, csv_row, finished) "
+                      "VALUES ('p', ?, 0, 'bayesian', 'blue', 'a,b', 7, 0, 12.5, 0, '', ?, 0)",
+                      {std::int64_t{seq}, row});
+    }
+    export_study(path, dir / "out", false);
+    std::ifstream in(dir / "out" / "trials.csv");
+    std::string header, first, second;
+    std::getline(in, header);
+    std::getline(in, first);
+    std::getline(in, second);
+    CHECK(header == csv_header(false));
+    CHECK(first == now);
+    CHECK(second == "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,11,4,1,3,0,1,3,0,2,0.5,,failed");
+    CHECK(split_csv_record(second).size() == split_csv_record(header).size());
     std::filesystem::remove_all(dir);
 }

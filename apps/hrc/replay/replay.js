@@ -101,10 +101,11 @@ window.addEventListener('error', (e) => {
     if (m.belief) {
       // MAP goal per step (first of the largest, layout order, as the robot's
       // map_goal), whether it is wrong (the human moves to another task), and
-      // the running tally the error rate is made of (steps after t = 0).
+      // the running tallies the two error rates are made of (steps after t = 0;
+      // docs/model.md §7.1): the MAP goal wrong, the target's probability below 0.5.
       const ns = st.length;
       m.map = new Int32Array(ns); m.wrong = new Uint8Array(ns);
-      m.counted = new Int32Array(ns); m.errors = new Int32Array(ns);
+      m.counted = new Int32Array(ns); m.errors = new Int32Array(ns); m.beliefErrors = new Int32Array(ns);
       for (let k = 0; k < ns; k++) {
         const b = m.belief[k];
         let best = -1;
@@ -115,6 +116,7 @@ window.addEventListener('error', (e) => {
         m.wrong[k] = moving && best !== tr.steps.ht[k] ? 1 : 0;
         m.counted[k] = (k > 0 ? m.counted[k - 1] : 0) + (counts ? 1 : 0);
         m.errors[k] = (k > 0 ? m.errors[k - 1] : 0) + (counts && m.wrong[k] ? 1 : 0);
+        m.beliefErrors[k] = (k > 0 ? m.beliefErrors[k - 1] : 0) + (counts && b[tr.steps.ht[k]] < 0.5 ? 1 : 0);
       }
     }
 
@@ -495,9 +497,12 @@ window.addEventListener('error', (e) => {
     p.mapLine.textContent = map < 0 ? '' : !moving ? 'MAP goal ' + taskName(map) + ' (the human is not moving: not scored)'
       : wrong ? 'MAP goal ' + taskName(map) + ' is wrong: the human heads for ' + taskName(target)
       : 'MAP goal ' + taskName(map) + ' = the human\u2019s target';
-    const c = m.counted[Math.max(k, 0)], e = m.errors[Math.max(k, 0)];
-    p.tally.textContent = 'MAP wrong at ' + e + ' of ' + c + ' scored steps so far' + (c ? ' (' + (100 * e / c).toFixed(1) + '%)' : '');
+    const c = m.counted[Math.max(k, 0)], e = m.errors[Math.max(k, 0)], be = m.beliefErrors[Math.max(k, 0)];
+    const share = (n) => c ? ' (' + (100 * n / c).toFixed(1) + '%)' : '';
+    p.tally.textContent = 'Of ' + c + ' scored steps so far: MAP wrong at ' + e + share(e) +
+      ', target below 50% at ' + be + share(be);
     p.tally.setAttribute('data-errors', e); p.tally.setAttribute('data-counted', c);
+    p.tally.setAttribute('data-belief-errors', be);
   }
 
   function renderPanel(p, t) {

@@ -157,6 +157,9 @@ HRC_INLINE void Replanner::init() {
     if (!(options_.arrival_radius >= 0 && std::isfinite(options_.arrival_radius)))
         throw ParameterError("Replanner: arrival_radius " + number(options_.arrival_radius) +
                              " must be a finite distance >= 0");
+    if (!(options_.replan_latency >= 0 && std::isfinite(options_.replan_latency)))
+        throw ParameterError("Replanner: replan_latency " + number(options_.replan_latency) +
+                             " s must be a finite time >= 0");
     const std::size_t n = layout_->tasks.size();
     done_.assign(n, 0);
     left_ = static_cast<int>(n);
@@ -170,7 +173,7 @@ HRC_INLINE Replanner::Replanner(const Replanner& o)
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
       robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), plan_version_(o.plan_version_),
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
-      problem_(o.problem_), last_done_(o.last_done_) {}
+      problem_(o.problem_), last_done_(o.last_done_), pending_(o.pending_), requested_(o.requested_) {}
 
 HRC_INLINE Replanner& Replanner::operator=(const Replanner& other) {
     if (this != &other) {
@@ -206,6 +209,13 @@ HRC_INLINE void Replanner::follow_plan() {
 }
 
 HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bool counted, ReplanReason reason) {
+    // docs/model.md §6.10: with a latency a re-plan takes effect later, and one
+    // asked for while another is being computed waits for it.
+    const bool delayed = counted && options_.replan_latency > 0;
+    if (delayed && pending_) {
+        requested_ = ReplanRequest{human_first, robot_first, reason};
+        return false;
+    }
     const Layout& layout = *layout_;
     AllocationProblem& p = problem_;
     p.tasks.clear();
@@ -229,28 +239,61 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
         r.first = robot_target_, r.waiting = true;
 
     const auto started = std::chrono::steady_clock::now();
-    const Plan result = allocator_->solve(p);
+    Plan result = allocator_->solve(p);
     allocator_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (counted) ++replans_;
+    if (delayed) {
+        const bool feasible = result.status != SolveStatus::infeasible;
+        pending_ = PendingPlan{input_time_ + options_.replan_latency, input_time_, std::move(result), counted, reason,
+                               human_first};
+        return feasible;
+    }
+    return adopt(result, input_time_, counted, reason, human_first);
+}
+
+// A plan computed from the state at `computed_at` takes effect now: less the
+// tasks completed since (docs/model.md §6.10), followed as any plan (§6.1).
+HRC_INLINE bool Replanner::adopt(const Plan& result, double computed_at, bool counted, ReplanReason reason,
+                                 TaskIndex human_first) {
     last_reason_ = reason;
     const bool feasible = result.status != SolveStatus::infeasible;
     if (feasible) {
         robot_plan_ = result.of(Agent::robot);
         human_plan_ = result.of(Agent::human);
+        if (computed_at < input_time_) {
+            const auto is_done = [&](TaskIndex t) { return done(t); };
+            std::erase_if(robot_plan_, is_done);
+            std::erase_if(human_plan_, is_done);
+        }
         ++plan_version_;
-        planned_at_ = input_time_, makespan_ = result.makespan, total_ = result.total;
+        planned_at_ = computed_at, makespan_ = result.makespan, total_ = result.total;
         plan_status_ = result.status;
         any_plan_ = true;
     } else {
         any_kept_ = true;
     }
     if (observer_) {
-        ReplanRecord record{input_time_, counted, reason, human_first, result.status, {}, {}, result.makespan};
+        ReplanRecord record{input_time_, computed_at, counted,  reason, human_first,
+                            result.status, {},        {},       result.makespan};
         if (feasible) record.human = human_plan_, record.robot = robot_plan_;
         observer_->on_replan(record);
     }
     if (feasible) follow_plan();
     return feasible;
+}
+
+// docs/model.md §6.10: the pending re-plan takes effect at its time; the latest
+// request made meanwhile starts then, from the state then.
+HRC_INLINE void Replanner::take_pending() {
+    if (!pending_ || input_time_ < pending_->ready_at) return;
+    const PendingPlan ready = std::move(*pending_);
+    pending_.reset();
+    adopt(ready.result, ready.computed_at, ready.counted, ready.reason, ready.human_first);
+    if (!requested_) return;
+    ReplanRequest next = *requested_;
+    requested_.reset();
+    if (next.robot_first >= 0 && done(next.robot_first)) next.robot_first = -1;  // that deadlock is over
+    plan(next.human_first, next.robot_first, true, next.reason);
 }
 
 // Any other `done`, checked in full: every task known done must be in it again.
@@ -318,6 +361,7 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
         std::erase(human_plan_, t);
     }
     if (!completed_.empty()) ++plan_version_;
+    if (left_ == 0) pending_.reset(), requested_.reset();  // nothing left to plan
 
     if (!started_) {
         started_ = true;
@@ -328,6 +372,7 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
             policy_->on_start(*this);
         }
     } else if (left_ > 0) {
+        take_pending();
         follow_plan();
         // docs/model.md §6: completions first, then the human's arrival, then its
         // announced goal, then the observation (the trial engine's order, §2.7).
@@ -364,6 +409,14 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
         if (observer_) observer_->on_deadlock(input_time_, human_waits_on_);
         robot_waiting_ = false;
         set_target(-1);
+        if (options_.replan_latency > 0) {
+            // §6.10: the rule acts at once, the re-plan later: the robot heads for
+            // the human's task first, then follows the rest of its plan.
+            std::erase(robot_plan_, human_waits_on_);
+            robot_plan_.insert(robot_plan_.begin(), human_waits_on_);
+            ++plan_version_;
+            follow_plan();
+        }
         plan(-1, human_waits_on_, true, ReplanReason::deadlock);
     }
 
@@ -392,6 +445,7 @@ HRC_INLINE void Replanner::fill(ReplanOutput& out) const {
     out.belief.assign(b.begin(), b.end());
     out.map_goal = policy_->goal_estimate();
     out.allocator_seconds = allocator_seconds_;
+    out.replan_ready_at = pending_ ? pending_->ready_at : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace hrc

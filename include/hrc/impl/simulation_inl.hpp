@@ -26,6 +26,13 @@ inline constexpr double engine_inf = std::numeric_limits<double>::infinity();
 inline constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals this close are one instant [s]
 inline constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
 
+// What the trial's options say of its robot's re-planner (the rest is the policy's).
+inline ReplannerOptions replanner_options(const TrialOptions& trial) {
+    ReplannerOptions options;
+    options.replan_latency = trial.replan_latency;
+    return options;
+}
+
 }  // namespace detail
 
 // The engine behind hrc::Trial. A value type: copying it at a decision point
@@ -38,7 +45,8 @@ public:
         : layout_(&layout), human_(std::move(human)), motion_(motion), rng_(seed),
           owned_allocator_(allocator ? nullptr : std::shared_ptr<Allocator>(make_search_allocator())),
           allocator_(allocator ? allocator : owned_allocator_.get()),
-          replanner_(layout, robot, *allocator_), options_(options), external_(external),
+          replanner_(layout, robot, *allocator_, detail::replanner_options(options)),
+          options_(options), external_(external),
           done_(layout_->tasks.size(), 0), left_(static_cast<int>(layout_->tasks.size())) {
         for (const Task& t : layout_->tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
         human_pos_ = layout_->human;
@@ -348,12 +356,14 @@ HRC_INLINE bool Trial::Engine::advance() {
     }
     const bool observes = replanner_.policy().observes();
     const bool estimates = replanner_.policy().estimates_goal();
+    const bool believes = estimates && !replanner_.belief().empty();  // a policy may estimate without a belief
     while (left_ > 0) {
         const double boundary = static_cast<double>(step_ + 1) * options_.dt;
-        // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones together.
+        // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones
+        // together; §6.10: a pending re-plan taking effect is an event of its own.
         for (int events = 0; left_ > 0; ++events) {
-            const double th = human_arrival(), tr = robot_arrival();
-            const double te = std::min(th, tr);
+            const double th = human_arrival(), tr = robot_arrival(), tp = output_.replan_ready_at;
+            const double te = std::min({th, tr, tp});
             if (te > boundary || te > options_.time_limit) break;
             if (events > detail::max_events_per_step) {
                 result_.status = TrialStatus::failed;
@@ -361,7 +371,11 @@ HRC_INLINE bool Trial::Engine::advance() {
                 return false;
             }
             now_ = std::max(now_, te);
-            process_instant(th <= te + detail::same_instant, tr <= te + detail::same_instant);
+            const bool human_arrives = th <= te + detail::same_instant, robot_arrives = tr <= te + detail::same_instant;
+            if (human_arrives || robot_arrives)
+                process_instant(human_arrives, robot_arrives);  // takes a plan due by now too
+            else
+                update_robot(false);  // only a plan taking effect
             if (pending_) return true;
         }
         if (left_ == 0) break;
@@ -372,19 +386,25 @@ HRC_INLINE bool Trial::Engine::advance() {
         }
         now_ = boundary;
         if (observes) update_robot(true);
-        // docs/model.md §7.1: the error rate, from the policy's goal estimate while the human moves.
+        // docs/model.md §7.1: the two readings of the error rate, from the policy's
+        // goal estimate and from its belief in the target, while the human moves.
         if (estimates && human_moving()) {
             ++result_.inference_steps;
             result_.inference_errors += output_.map_goal != human_target_ ? 1 : 0;
+            if (believes)
+                result_.inference_belief_errors += output_.belief[static_cast<std::size_t>(human_target_)] < 0.5 ? 1 : 0;
         }
         trace_step();
         ++step_;
     }
     result_.completion_time = last_completion_;
-    if (estimates)
-        result_.error_rate = result_.inference_steps > 0
-                                 ? static_cast<double>(result_.inference_errors) / result_.inference_steps
-                                 : 0.0;
+    if (estimates) {
+        const auto rate = [&](int errors) {
+            return result_.inference_steps > 0 ? static_cast<double>(errors) / result_.inference_steps : 0.0;
+        };
+        result_.error_rate = rate(result_.inference_errors);
+        if (believes) result_.error_rate_belief = rate(result_.inference_belief_errors);
+    }
     return false;
 }
 
@@ -426,6 +446,9 @@ HRC_INLINE void validate(const TrialOptions& options) {
         throw ParameterError("dt", "dt " + number(options.dt) + " must be a finite number of seconds > 0");
     if (!(options.time_limit > 0))
         throw ParameterError("time limit", "time limit " + number(options.time_limit) + " must be > 0 seconds");
+    if (!(std::isfinite(options.replan_latency) && options.replan_latency >= 0))
+        throw ParameterError("replan latency", "replan latency " + number(options.replan_latency) +
+                                                   " must be a finite number of seconds >= 0");
 }
 
 HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {

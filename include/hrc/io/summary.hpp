@@ -1,6 +1,6 @@
 #pragma once
 // The summary of an experiment run that hrc experiment prints at its end: per
-// robot, trials, completion time, single tasks, competition and error rate.
+// robot, trials, completion time, single tasks, competition and error rates.
 // Part of hrc::io.
 
 #include "hrc/experiment.hpp"
@@ -20,7 +20,8 @@ struct SummaryRow {
     long robot_uncontested = 0;        // the robot's uncontested single tasks (docs/model.md §7.1)
     long contested = 0;                // single tasks the other agent was heading for
     long single_tasks = 0;             // single tasks in the layout
-    std::optional<double> error_rate;  // bayesian robot only
+    std::optional<double> error_rate;         // bayesian robot only
+    std::optional<double> error_rate_belief;  // ... when the CSV has the column (an older one does not)
 };
 
 /// The summary's fields of a finished trial, as its CSV row has them.
@@ -36,7 +37,7 @@ std::vector<SummaryRow> summary_rows(const std::string& header, const std::vecto
 
 /// Per robot: trials, mean completion time with a 95% CI, the robot's
 /// uncontested single tasks per trial (the paper's count, docs/model.md §7.1),
-/// competition rate (contested / single tasks), error rate.
+/// competition rate (contested / single tasks), the two error rates.
 std::string summary_table(const std::vector<SummaryRow>& rows);
 /// summary_table of the summary_rows of `rows` under `header`.
 std::string summary_table(const std::string& header, const std::vector<std::string>& rows);

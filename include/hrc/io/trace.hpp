@@ -91,8 +91,9 @@ struct TraceEvent {
 /// An allocator call: the initial plan or a re-plan.
 struct TraceReplan {
     int line = 0;
-    double t = 0;         // [s]
-    bool counted = true;  // false for the initial plan only
+    double t = 0;            // when the plan took effect [s]
+    double computed_at = 0;  // the time of the state it was computed from (t less the re-plan latency) [s]
+    bool counted = true;     // false for the initial plan only
     /// Why: initial, start, human_arrived, human_picked, tasks_completed, step, deadlock (docs/trace.md).
     std::string reason;
     TaskIndex human_first = -1;           // the task forced as the human's first (-1: none)
