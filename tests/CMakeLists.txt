@@ -57,15 +57,17 @@ add_test(NAME docs.citations COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citat
 # The installed package works for a consumer (find_package) and so does add_subdirectory.
 add_test(NAME package.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-set_tests_properties(package.consumer PROPERTIES TIMEOUT 600)
+# It compares the installed core's output with package.header_only's (its fixture).
+set_tests_properties(package.consumer PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED hrc_header_only_output)
 # The same with BUILD_SHARED_LIBS=ON: hrc built, installed and used as shared libraries.
 add_test(NAME package.consumer_shared
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} --shared)
 set_tests_properties(package.consumer_shared PROPERTIES TIMEOUT 1200)
 # Header-only: <hrc/hrc.hpp> with a plain compiler command, no CMake, no hrc library.
 add_test(NAME package.header_only
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/header_only.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER})
-set_tests_properties(package.header_only PROPERTIES TIMEOUT 600)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/header_only.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CXX_COMPILER}
+                 ${PROJECT_BINARY_DIR}/header_only.out)
+set_tests_properties(package.header_only PROPERTIES TIMEOUT 600 FIXTURES_SETUP hrc_header_only_output)
 add_test(NAME package.examples
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(package.examples PROPERTIES TIMEOUT 900)

@@ -352,7 +352,7 @@ TEST_CASE("simulation: a trial borrows the caller's layout and allocator, its co
 namespace {
 
 // What a trial reports: its events and plans.
-struct Recorder final : TrialObserver {
+struct TrialRecorder final : TrialObserver {
     std::vector<TrialEvent> events;
     std::vector<ReplanRecord> plans;
     void on_event(const TrialEvent& e) override { events.push_back(e); }
@@ -369,7 +369,7 @@ struct Recorder final : TrialObserver {
 };
 
 TrialResult run_with_latency(const Layout& layout, RobotKind robot, const HumanModel& human, double latency,
-                             Recorder& recorder) {
+                             TrialRecorder& recorder) {
     auto allocator = make_search_allocator();
     auto policy = make_robot(robot, layout);
     TrialOptions options;
@@ -391,7 +391,7 @@ TEST_CASE("simulation: a re-plan latency delays the oracle's plans by hand", "[s
     using Targets = std::vector<std::pair<double, TaskIndex>>;
 
     SECTION("0: at once") {
-        Recorder rec;
+        TrialRecorder rec;
         const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 0, rec);
         CHECK(rec.robot_targets() == Targets{{0, 0}, {0, 1}});
         CHECK(r.completion_time == Approx(12));
@@ -401,7 +401,7 @@ TEST_CASE("simulation: a re-plan latency delays the oracle's plans by hand", "[s
         CHECK(rec.events.back().robot.x() == Approx(-3));
     }
     SECTION("1 s: the robot heads for A until t = 1, stops at t = 5") {
-        Recorder rec;
+        TrialRecorder rec;
         const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 1, rec);
         CHECK(rec.robot_targets() == Targets{{0, 0}, {1, 1}});
         REQUIRE(rec.plans.size() == 3);
@@ -419,7 +419,7 @@ TEST_CASE("simulation: a re-plan latency delays the oracle's plans by hand", "[s
         // plan (B for the robot). The human's target vanished at (3, 0): it picks
         // B, 7 units away, and the oracle's re-plan of t = 3 stops the robot at
         // t = 6 at x = 4 - 3 = 1. The human completes B at 3 + 7 = 10.
-        Recorder rec;
+        TrialRecorder rec;
         const TrialResult r = run_with_latency(l, RobotKind::oracle, human, 3, rec);
         CHECK(rec.robot_targets() == Targets{{0, 0}, {3, 1}});
         CHECK(r.robot_single == 1);
@@ -441,7 +441,7 @@ TEST_CASE("simulation: with a re-plan latency one re-plan is computed at a time,
         const double latency = std::uniform_real_distribution<double>(0.05, 2.0)(rng);
         for (RobotKind robot : all_robot_kinds) {
             INFO("case " << c << ", " << to_string(robot) << ", latency " << latency);
-            Recorder rec;
+            TrialRecorder rec;
             HumanModel human;
             const TrialResult r = run_with_latency(l, robot, human, latency, rec);
             CHECK(r.status == TrialStatus::ok);

@@ -32,8 +32,10 @@ if [[ $shared == --shared ]]; then
     # No build type: no optimisation, the quickest compile of the whole library.
     apps=OFF
     [[ ${HRC_TEST_SHARED_CLI:-0} == 1 ]] && apps=ON
+    # A unity build (what is exported does not depend on it): half the compile time.
     cmake -S "$src" -B "$tmp/shared" -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE= -DHRC_BUILD_TESTS=OFF \
-        -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=$apps -DHRC_WITH_GLPK="${with_glpk:-ON}" >"$tmp/shared.log" ||
+        -DHRC_BUILD_BENCHMARKS=OFF -DHRC_BUILD_APPS=$apps -DHRC_WITH_GLPK="${with_glpk:-ON}" \
+        -DCMAKE_UNITY_BUILD=ON >"$tmp/shared.log" ||
         { cat "$tmp/shared.log"; exit 1; }
     # The libraries, and with the apps the CLI (which depends on all three); not the study's test client.
     if [[ $apps == ON ]]; then
@@ -73,18 +75,19 @@ if [[ $shared == --shared ]]; then
     echo "package.consumer_shared: 1 passed, 0 failed"
     exit 0
 fi
-# The same program header-only, from the installed headers: the same output, bit for bit.
-# shellcheck disable=SC2046 # pkg-config gives several flags
-"${cxx:-c++}" -std=c++20 -O2 -I "$tmp/prefix/include" $(pkg-config --cflags eigen3) \
-    "$here/header_only.cpp" "$here/header_only_second.cpp" -o "$tmp/header_only"
-"$tmp/header_only" >"$tmp/header_only.out"
-cmp "$tmp/core.out" "$tmp/header_only.out" || { diff "$tmp/core.out" "$tmp/header_only.out"; exit 1; }
+# The same program header-only (package.header_only, this test's fixture, ran
+# it and kept its output): the same output, bit for bit.
+# The installed headers are the source tree's (but the study's, not installed), so that build stands for them too.
+diff -r -x study "$src/include/hrc" "$tmp/prefix/include/hrc" || { echo "FAIL: the installed headers differ from include/hrc"; exit 1; }
+header_only_out=$bin/header_only.out
+[[ -s $header_only_out ]] || { echo "FAIL: no $header_only_out: package.header_only did not run"; exit 1; }
+cmp "$tmp/core.out" "$header_only_out" || { diff "$tmp/core.out" "$header_only_out"; exit 1; }
 echo "consumer_core: the precompiled and the header-only core agree"
 
 echo "== (b) add_subdirectory(hrc)"
 # No build type: no optimisation, the quickest compile of the whole library.
 cmake -S "$here" -B "$tmp/b" -DHRC_SOURCE_DIR="$src" -DCMAKE_BUILD_TYPE= -DHRC_WITH_GLPK="${with_glpk:-ON}" \
-    >"$tmp/b.log" || { cat "$tmp/b.log"; exit 1; }
+    -DCMAKE_UNITY_BUILD=ON >"$tmp/b.log" || { cat "$tmp/b.log"; exit 1; }
 # The core's program only: compiling hrc::io and hrc::glpk once more at -O0
 # would test nothing that (a) does not (tests/consumer/CMakeLists.txt checks
 # that the subproject defines them).
