@@ -2,6 +2,7 @@
 // likelihoods and estimates, recovery of known parameters from simulated
 // choices, and the maximum's properties.
 
+#include "hrc/calibration.hpp"
 #include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
@@ -487,23 +488,8 @@ ChoiceData experiment_choices(int participants, std::uint64_t seed, double beta,
     s.human.beta_choice = beta;
     s.spread.beta_choice = spread;
     s.trial.record_decisions = true;
-    const auto trials = make_trials(s, layouts);
-    std::vector<std::vector<ChoiceRecord>> rows(trials.size());
-    RunCallbacks cb;
-    cb.on_row = [&](std::size_t i, const TrialRow& row) {
-        rows[i] = choice_records(layouts[static_cast<std::size_t>(row.spec.layout)].layout, row.spec, row.layout_name,
-                                 row.result.decisions);
-    };
-    run_trials(
-        s, layouts, trials, available_cpus(), [] { return make_search_allocator(); }, cb);
-    std::vector<ChoiceRecord> records;
-    for (auto& r : rows) records.insert(records.end(), r.begin(), r.end());
-    std::vector<Layout> named;
-    for (auto& l : layouts) {
-        l.layout.name = l.name;
-        named.push_back(std::move(l.layout));
-    }
-    return prepare_choices(records, named, "experiment");
+    return simulated_choices(s, layouts, make_trials(s, layouts), available_cpus(),
+                             [] { return make_search_allocator(); });
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
-// `hrc simulate`, `hrc experiment` and `hrc merge`: parse, call the library, print.
+// `hrc simulate`, `hrc experiment`, `hrc merge` and `hrc calibrate`: parse, call
+// the library, print.
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 
+#include "hrc/calibration.hpp"
 #include "hrc/io/choices.hpp"
+#include "hrc/io/fit_json.hpp"
 #include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
@@ -394,6 +397,74 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
 
 }  // namespace
 
+// ---------------------------------------------------------------------------
+// hrc calibrate
+
+struct CalibrateArgs {
+    std::string layouts;
+    std::string robots = "all";
+    ExperimentSettings settings;  // --participants, --seed, --beta-choice-spread and the model options
+    CalibrationOptions options;
+    int jobs = 0;
+    bool progress = false;
+    ModelArgs model;
+    ModelSettings model_settings() {
+        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
+    }
+};
+
+constexpr OptionName calibration_option_names[] = {
+    {"target", "--target"}, {"bracket", "--lower/--upper"}, {"tolerance", "--tolerance"}};
+
+void calibrate(CalibrateArgs& a) {
+    ExperimentSettings& settings = a.settings;
+    as_usage([&] { settings.allocator = parse_allocator_kind(a.model.allocator); });
+    if (given(a.model.beta_choice_opt))
+        throw UsageError("--beta-choice: hrc calibrate finds the median beta_choice; give the estimate to reach "
+                         "with --target");
+    complete_model(a.model, a.model_settings(), nullptr);
+    if (settings.human.kind != HumanKind::sees_robot && settings.human.kind != HumanKind::boltzmann)
+        throw UsageError("--human: only the sees-robot and boltzmann humans have a beta_choice to calibrate (--human is " +
+                         std::string(to_string(settings.human.kind)) + ")");
+    as_usage([&] { validate(settings); }, model_option_names);
+    std::vector<std::optional<RobotKind>> robots;
+    std::stringstream list(a.robots);
+    for (std::string name; std::getline(list, name, ',');) {
+        if (name == "all")
+            robots.emplace_back(std::nullopt);
+        else
+            as_usage([&] { robots.emplace_back(parse_robot_kind(name)); });
+    }
+    if (robots.empty()) throw UsageError("--pilot-robot: give a robot, or all");
+    a.options.jobs = a.jobs > 0 ? a.jobs : available_cpus();
+
+    const auto layouts =
+        load_layout_dir(a.layouts.empty() ? default_stimuli("calibrate") : std::filesystem::path(a.layouts));
+    for (const auto& l : layouts) as_usage([&] { validate_trial(l.layout, settings.human, settings.trial); });
+    const std::string allocator_name = a.model.allocator;
+    const AllocatorFactory make_allocator = [&] {
+        return make_named_allocator(allocator_name, settings.allocator_options, "--allocator");
+    };
+    const bool progress = a.progress || isatty(STDERR_FILENO);
+    for (const auto& robot : robots) {
+        const PilotDesign pilot{robot, settings};
+        const std::string name = robot ? std::string(to_string(*robot)) : "all";
+        int runs = 0;
+        const auto on_point = [&](const CalibrationPoint& p) {
+            ++runs;
+            if (!progress) return;
+            std::fprintf(stderr, "\rhrc calibrate: pilot robot %s, run %d: median %.6g gives %.6g   ", name.c_str(), runs,
+                         p.median, p.estimate);
+            std::fflush(stderr);
+        };
+        CalibrationResult result;
+        as_usage([&] { result = calibrate_beta_choice(pilot, layouts, a.options, make_allocator, on_point); },
+                 calibration_option_names);
+        if (progress) std::fprintf(stderr, "\n");
+        std::cout << calibration_json(result, pilot, a.options, static_cast<int>(layouts.size())) << std::endl;
+    }
+}
+
 void register_simulation(CLI::App& app) {
     auto sim_args = std::make_shared<SimulateArgs>();
     CLI::App* sim = app.add_subcommand("simulate", "run one trial and print its result as JSON");
@@ -457,6 +528,40 @@ void register_simulation(CLI::App& app) {
         const int rc = experiment(*ex_args);
         if (rc != 0) throw Exit{rc};
     });
+
+    auto cal_args = std::make_shared<CalibrateArgs>();
+    CLI::App* cal = app.add_subcommand(
+        "calibrate",
+        "find the population median beta_choice for which the paper's estimator (a pooled blind fit of simulated "
+        "pilot choices) returns --target (docs/model.md §8.4); one JSON line per pilot robot");
+    cal->add_option("--layouts", cal_args->layouts, "the pilot's layouts (default: the shipped paper stimuli)");
+    cal->add_option("--pilot-robot", cal_args->robots,
+                    "the robot the pilot participants worked with: fixed, reactive, oracle, bayesian, or all (each "
+                    "participant with all four, pooled); several, comma-separated, give one line each")
+        ->capture_default_str();
+    cal->add_option("--participants", cal_args->settings.participants, "pilot participants")
+        ->check(integer_value)
+        ->check(CLI::Range(1, 10000000))
+        ->capture_default_str();
+    cal->add_option("--seed", cal_args->settings.seed, "pilot seed, 0 .. 2^53-1 (the same for every run)")
+        ->check(seed_value)
+        ->capture_default_str();
+    cal->add_option("--beta-choice-spread", cal_args->settings.spread.beta_choice,
+                    "SD of ln(beta_choice) across pilot participants (docs/model.md §8.4)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    cal->add_option("--target", cal_args->options.target, "the estimate to reach (the paper's fitted beta)")
+        ->capture_default_str();
+    cal->add_option("--lower", cal_args->options.lower, "the smallest median searched")->capture_default_str();
+    cal->add_option("--upper", cal_args->options.upper, "the largest median searched")->capture_default_str();
+    cal->add_option("--tolerance", cal_args->options.tolerance, "stop when upper / lower - 1 is below this")
+        ->capture_default_str();
+    cal->add_option("--jobs", cal_args->jobs, "worker threads (default: the CPUs this process may use)")
+        ->check(integer_value)
+        ->check(CLI::Range(1, 4096));
+    cal->add_flag("--progress", cal_args->progress, "show each pilot run on stderr even when it is not a terminal");
+    add_model_options(*cal, cal_args->model, cal_args->model_settings());
+    cal->callback([cal_args] { calibrate(*cal_args); });
 
     auto merge_files = std::make_shared<std::vector<std::string>>();
     auto merge_out = std::make_shared<std::string>();

@@ -12,6 +12,7 @@
 #include "hrc/config.hpp"
 
 #include "hrc/allocation.hpp"
+#include "hrc/calibration.hpp"
 #include "hrc/choice_record.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"

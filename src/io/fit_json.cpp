@@ -12,24 +12,24 @@ namespace {
 using ojson = nlohmann::ordered_json;
 
 /// JSON has no infinity: +inf is the string "inf", NaN (no value) is null.
-ojson number(double v) {
+ojson json_number(double v) {
     if (std::isnan(v)) return nullptr;
     if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
     return v;
 }
-ojson number(const std::optional<double>& v) { return v ? number(*v) : nullptr; }
+ojson json_number(const std::optional<double>& v) { return v ? json_number(*v) : nullptr; }
 
 ojson to_json(const FitResult& r) {
     ojson j;
     j["model"] = to_string(r.model);
-    j["beta"] = number(r.beta.value);
-    j["beta_se"] = number(r.beta.se);
+    j["beta"] = json_number(r.beta.value);
+    j["beta_se"] = json_number(r.beta.se);
     j["beta_bound"] = to_string(r.beta.bound);
-    j["lambda"] = number(r.lambda.value);
-    j["lambda_se"] = number(r.lambda.se);
+    j["lambda"] = json_number(r.lambda.value);
+    j["lambda_se"] = json_number(r.lambda.se);
     j["lambda_bound"] = to_string(r.lambda.bound);
-    j["log_likelihood"] = number(r.log_likelihood);
-    j["aic"] = number(r.aic);
+    j["log_likelihood"] = json_number(r.log_likelihood);
+    j["aic"] = json_number(r.aic);
     j["decisions"] = r.decisions;
     j["skipped"] = r.skipped;
     j["parameters"] = r.parameters;
@@ -37,25 +37,25 @@ ojson to_json(const FitResult& r) {
     j["iterations"] = r.iterations;
     // Participant-clustered standard errors (docs/fitting.md).
     j["participants"] = r.participants;
-    j["beta_se_clustered"] = number(r.beta_se_clustered);
-    j["lambda_se_clustered"] = number(r.lambda_se_clustered);
+    j["beta_se_clustered"] = json_number(r.beta_se_clustered);
+    j["lambda_se_clustered"] = json_number(r.lambda_se_clustered);
     return j;
 }
 
 ojson to_json(const RandomEffectsResult& r) {
     ojson j;
     j["model"] = to_string(r.model);
-    j["beta_median"] = number(r.beta_median.value);
-    j["beta_median_se"] = number(r.beta_median.se);
+    j["beta_median"] = json_number(r.beta_median.value);
+    j["beta_median_se"] = json_number(r.beta_median.se);
     j["beta_median_bound"] = to_string(r.beta_median.bound);
-    j["beta_spread"] = number(r.beta_spread.value);
-    j["beta_spread_se"] = number(r.beta_spread.se);
+    j["beta_spread"] = json_number(r.beta_spread.value);
+    j["beta_spread_se"] = json_number(r.beta_spread.se);
     j["beta_spread_bound"] = to_string(r.beta_spread.bound);
-    j["lambda"] = number(r.lambda.value);
-    j["lambda_se"] = number(r.lambda.se);
+    j["lambda"] = json_number(r.lambda.value);
+    j["lambda_se"] = json_number(r.lambda.se);
     j["lambda_bound"] = to_string(r.lambda.bound);
-    j["log_likelihood"] = number(r.log_likelihood);
-    j["aic"] = number(r.aic);
+    j["log_likelihood"] = json_number(r.log_likelihood);
+    j["aic"] = json_number(r.aic);
     j["participants"] = r.participants;
     j["decisions"] = r.decisions;
     j["skipped"] = r.skipped;
@@ -68,8 +68,8 @@ ojson to_json(const RandomEffectsResult& r) {
 
 void add_lr_test(ojson& j, const std::optional<LikelihoodRatioTest>& lr) {
     if (!lr) return;
-    j["lr_test"]["statistic"] = number(lr->statistic);
-    j["lr_test"]["p_value"] = number(lr->p_value);
+    j["lr_test"]["statistic"] = json_number(lr->statistic);
+    j["lr_test"]["p_value"] = json_number(lr->p_value);
     j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
 }
 
@@ -94,6 +94,30 @@ std::string participant_fit_json(const FitReport& report, int participant) {
     ojson j;
     j["participant"] = participant;
     return dump(std::move(j), report);
+}
+
+std::string calibration_json(const CalibrationResult& r, const PilotDesign& pilot, const CalibrationOptions& options,
+                             int layouts) {
+    ojson j;
+    j["pilot_robot"] = pilot.robot ? std::string(to_string(*pilot.robot)) : std::string("all");
+    j["participants"] = pilot.settings.participants;
+    j["layouts"] = layouts;
+    j["trials"] = r.trials;
+    j["human"] = to_string(pilot.settings.human.kind);
+    j["beta_choice_spread"] = json_number(pilot.settings.spread.beta_choice);
+    j["seed"] = pilot.settings.seed;
+    j["target"] = json_number(options.target);
+    j["median"] = json_number(r.median);
+    j["median_se"] = json_number(r.median_se);
+    j["estimate"] = json_number(r.fit.beta.value);
+    j["estimate_se"] = json_number(r.fit.beta.se);
+    j["estimate_se_clustered"] = json_number(r.fit.beta_se_clustered);
+    j["decisions"] = r.fit.decisions;
+    j["slope"] = json_number(r.slope);
+    j["evaluations"] = ojson::array();
+    for (const CalibrationPoint& p : r.evaluations)
+        j["evaluations"].push_back({{"median", json_number(p.median)}, {"estimate", json_number(p.estimate)}});
+    return j.dump();
 }
 
 std::string population_fit_json(const PopulationFitReport& report, std::string_view choices) {

@@ -33,9 +33,13 @@ grep -q '^patient ' "$tmp/04.out"
 echo "== (b) header-only, with the plain compiler command"
 for example in 01_allocate_layout 02_infer_goal 03_online_replanning; do
     echo "-- $example"
-    # The command each example's header shows, with the source tree's headers.
+    # The command each example's header shows, with the source tree's headers;
+    # it is the same command for all three, so 01 and 02 are compiled without
+    # optimisation (a third of the time; the output must be the same all the same).
+    optimise=-O2
+    [[ $example == 03_online_replanning ]] || optimise=-O0
     # shellcheck disable=SC2046 # pkg-config gives several flags
-    (cd "$src" && "${cxx:-c++}" -std=c++20 -O2 -I include $(pkg-config --cflags eigen3) "examples/$example.cpp" \
+    (cd "$src" && "${cxx:-c++}" -std=c++20 $optimise -I include $(pkg-config --cflags eigen3) "examples/$example.cpp" \
         -o "$tmp/$example.h")
     "$tmp/$example.h" >"$tmp/$example.b.out"
     cmp "$tmp/$example.a.out" "$tmp/$example.b.out" ||

@@ -3,6 +3,7 @@
 // object per set of choices. Part of hrc::io (compiled; nlohmann_json is
 // private to it).
 
+#include "hrc/calibration.hpp"
 #include "hrc/fit.hpp"
 
 #include <optional>
@@ -40,5 +41,14 @@ struct PopulationFitReport {
 /// {"choices": SOURCE, "records": N, "random_effects": true, "models": [...],
 /// "lr_test": {...}} on one line, numbers as in fit_json.
 std::string population_fit_json(const PopulationFitReport& report, std::string_view choices);
+
+/// One calibration (`hrc calibrate`, docs/model.md §8.4) on one line: the
+/// pilot ("pilot_robot": a robot or "all", participants, layouts, trials,
+/// spread, human, seed), the target, the calibrated "median", the pooled blind
+/// fit at it ("estimate", "estimate_se", "estimate_se_clustered", "decisions"),
+/// "slope", "median_se", and every pilot run made ("evaluations": [{"median",
+/// "estimate"}, ...]), numbers as in fit_json.
+std::string calibration_json(const CalibrationResult& result, const PilotDesign& pilot,
+                             const CalibrationOptions& options, int layouts);
 
 }  // namespace hrc
