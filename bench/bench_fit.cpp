@@ -12,11 +12,15 @@
 // 1` (196 participants of the paper design, 31,878 informative decisions),
 // simulated once before timing.
 //
+// calibrate/pilot-run/all/196 and calibrate/all/196: hrc calibrate's pilot run
+// and the whole calibration (docs/model.md §8.4), defined below.
+//
 // fit/random-effects/<model>/196 is the population fit (fit_random_effects)
 // of `hrc experiment --human boltzmann --beta-choice 1.3
 // --beta-choice-spread 0.3 --seed 1`: 196 participants x 45 trials, about
 // 32,000 informative decisions.
 
+#include "hrc/calibration.hpp"
 #include "hrc/io/choices.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
@@ -105,23 +109,43 @@ hrc::ChoiceData experiment_log(double beta, double spread, std::uint64_t seed) {
     settings.human.beta_choice = beta;
     settings.spread.beta_choice = spread;
     settings.trial.record_decisions = true;
-    const auto trials = hrc::make_trials(settings, layouts);
-    std::vector<std::vector<hrc::ChoiceRecord>> rows(trials.size());
-    hrc::RunCallbacks callbacks;
-    callbacks.on_row = [&](std::size_t i, const hrc::TrialRow& row) {
-        rows[i] = hrc::choice_records(layouts[static_cast<std::size_t>(row.spec.layout)].layout, row.spec,
-                                      row.layout_name, row.result.decisions);
-    };
-    hrc::run_trials(
-        settings, layouts, trials, hrc::available_cpus(), [] { return hrc::make_search_allocator(); }, callbacks);
-    std::vector<hrc::ChoiceRecord> records;
-    for (auto& r : rows) records.insert(records.end(), r.begin(), r.end());
-    std::vector<hrc::Layout> named;
-    for (auto& l : layouts) {
-        l.layout.name = l.name;
-        named.push_back(std::move(l.layout));
+    return hrc::simulated_choices(settings, layouts, hrc::make_trials(settings, layouts), hrc::available_cpus(),
+                                  [] { return hrc::make_search_allocator(); });
+}
+
+// calibrate/pilot-run/all/196: one run of the calibration (docs/model.md §8.4),
+// the paper's estimator on a pilot of 196 participants with all four robots on
+// the shipped stimuli (11,760 trials simulated, then the pooled blind fit);
+// calibrate/all/196: the whole calibration, about 21 such runs.
+const std::vector<hrc::NamedLayout>& paper_stimuli() {
+    static const auto layouts = hrc::load_layout_dir(std::string(HRC_SOURCE_DIR) + "/data/layouts/paper");
+    return layouts;
+}
+const hrc::AllocatorFactory search_allocator = [] { return hrc::make_search_allocator(); };
+
+void bm_pilot_run(benchmark::State& state) {
+    const hrc::PilotDesign pilot;  // all four robots, hrc experiment's default population
+    hrc::FitResult r;
+    for (auto _ : state) {
+        r = hrc::pilot_estimate(pilot, paper_stimuli(), hrc::calibrated_beta_choice_median, hrc::available_cpus(),
+                                search_allocator);
+        benchmark::DoNotOptimize(r.beta.value);
     }
-    return hrc::prepare_choices(records, named, "experiment");
+    state.counters["decisions"] = r.decisions;
+    state.counters["estimate"] = r.beta.value;
+}
+
+void bm_calibrate(benchmark::State& state) {
+    const hrc::PilotDesign pilot;
+    hrc::CalibrationOptions options;
+    options.jobs = hrc::available_cpus();
+    hrc::CalibrationResult r;
+    for (auto _ : state) {
+        r = hrc::calibrate_beta_choice(pilot, paper_stimuli(), options, search_allocator);
+        benchmark::DoNotOptimize(r.median);
+    }
+    state.counters["runs"] = static_cast<double>(r.evaluations.size());
+    state.counters["median"] = r.median;
 }
 
 void bm_fit_stalled(benchmark::State& state) {
@@ -176,6 +200,8 @@ const auto fit_registered = [] {
     benchmark::RegisterBenchmark("fit/random-effects/sees-robot/196", bm_fit_population, hrc::ChoiceModel::sees_robot)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("choices/read/10000", bm_read);
+    benchmark::RegisterBenchmark("calibrate/pilot-run/all/196", bm_pilot_run)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("calibrate/all/196", bm_calibrate)->Unit(benchmark::kSecond)->Iterations(1);
     return 0;
 }();
 

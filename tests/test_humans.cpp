@@ -250,13 +250,13 @@ TEST_CASE("humans: participants draw their own parameters once", "[humans][exper
         const ParticipantParams a = participant_params(s, p);
         const ParticipantParams again = participant_params(s, p);
         REQUIRE(a.beta_choice == again.beta_choice);
-        const double z = std::log(a.beta_choice / 1.05);
+        const double z = std::log(a.beta_choice / calibrated_beta_choice_median);
         sum += z;
         sum2 += z * z;
         sum_b += std::log(a.bezier_b / 0.35);
     }
     const double n = s.participants, mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
-    CHECK(std::abs(mean) < 4 * 0.3 / std::sqrt(n));  // median 1.05
+    CHECK(std::abs(mean) < 4 * 0.3 / std::sqrt(n));  // the median, 1.35 (docs/model.md §8.4)
     CHECK(sd == Approx(0.3).epsilon(0.05));
     CHECK(std::abs(sum_b / n) < 4 * 0.2 / std::sqrt(n));
 
@@ -267,7 +267,7 @@ TEST_CASE("humans: participants draw their own parameters once", "[humans][exper
     CHECK(participant_params(no_b, 7).bezier_b == 0.35);
     ExperimentSettings alike = s;
     alike.spread = {0, 0};
-    CHECK(participant_params(alike, 7).beta_choice == 1.05);
+    CHECK(participant_params(alike, 7).beta_choice == 1.35);
 
     // Every trial of a participant carries its parameters.
     std::mt19937_64 rng(1);

@@ -262,7 +262,7 @@ TEST_CASE("plan_resume: errors name the file, the line and what differs", "[run_
                    Contains(name + ": was written with other settings (seed: 1 in the file, 2 now"));
         other.settings.seed = 1;
         other.settings.human.beta_choice = 2;
-        CHECK_THAT(error_of([&] { other.resume(csv); }), Contains("human.beta_choice: 1.05 in the file, 2.0 now"));
+        CHECK_THAT(error_of([&] { other.resume(csv); }), Contains("human.beta_choice: 1.35 in the file, 2.0 now"));
     }
     SECTION("another shard") {
         CHECK_THAT(error_of([&] { run.resume(csv, {1, 2}); }), Contains("--shard: 1/1 in the file, 1/2 now"));

@@ -41,13 +41,30 @@ struct ParticipantSpread {
     double bezier_b = 0.0;     // SD of ln(b), the path deviation, across participants
 };
 
+/// docs/model.md §8.4: the median beta_choice of a simulated population, the
+/// one for which the paper's estimator (a pooled blind fit of pilot choices,
+/// which gave the paper its 1.05) returns 1.05 on hrc's default population
+/// (the human who sees the robot, spread 0.3) in a pilot of 196 participants
+/// with all four robots on the paper stimuli: `hrc calibrate` gives 1.347
+/// (SE 0.032; 1.27 to 1.44 with one robot), rounded to 1.35.
+inline constexpr double calibrated_beta_choice_median = 1.35;
+
+/// The human model of a simulated population: the default HumanModel (whose
+/// beta_choice, 1.05, is the paper's estimate, the model of one person) with
+/// the calibrated median.
+inline HumanModel population_human() {
+    HumanModel human;
+    human.beta_choice = calibrated_beta_choice_median;
+    return human;
+}
+
 struct ExperimentSettings {
     Design design = Design::paper;
     int participants = 196;
     std::uint64_t seed = 1;  // at most max_seed (make_trials throws ParameterError)
     AllocatorKind allocator = AllocatorKind::search;
     AllocatorOptions allocator_options;  // per solve time limit
-    HumanModel human;                    // beta_choice and motion.b are the participants' medians
+    HumanModel human = population_human();  // beta_choice and motion.b are the participants' medians
     ParticipantSpread spread;
     /// A participant's stream for a layout does not depend on the robot, so the
     /// same person in the same situation chooses alike with every robot.

@@ -336,6 +336,92 @@ variance_rows <- function() {
     c(out, "", "The paper gives no variance components; \"implied\" are those its SEs imply in a balanced design with 98 participants per condition: residual SD = SE(within-participant cell contrast) x sqrt(98 / 2), participant SD = sqrt(SE(bayesian-oracle)^2 x 98 / 2 - residual SD^2).")
 }
 lines <- c(lines, block("variance", variance_rows()))
+
+# ---- the fidelity scorecard: every number of the paper's objective results ----
+# One row per number; per run the value, its ratio to the paper's and a
+# verdict computed by fixed rules (nothing here is chosen per number):
+# - a contrast: verdict() above (sign and significance, then the ratio);
+# - an F test: "agrees" when both are significant at 0.05 or both are not;
+# - a rate or an implied SD: "agrees (within 2x)" when the ratio is in [0.5, 2].
+scorecard_rows <- function() {
+    out <- heading("number")
+    ratio <- function(x, p) if (is.finite(x) && is.finite(p) && p != 0) x / p else NA
+    within <- function(r) if (is.na(r)) "-" else if (r >= 0.5 && r <= 2) "agrees (within 2x)" else sprintf("%s x paper", f(r, 1))
+    tally <- stats::setNames(rep(0L, length(run_names)), run_names)
+    total <- 0L
+    add <- function(label, paper_cell, values, counted = TRUE) {
+        # values: per run list(text, agrees); a row not counted is shown only
+        if (counted) {
+            total <<- total + 1L
+            for (n in run_names) if (isTRUE(values[[n]]$agrees)) tally[[n]] <<- tally[[n]] + 1L
+        }
+        out <<- c(out, row(label, paper_cell, vapply(run_names, function(n) values[[n]]$text, "")))
+    }
+    for (m in c("completion_time", "robot_uncontested")) {
+        unit <- if (m == "completion_time") "s" else "tasks"
+        label_m <- if (m == "completion_time") "H1 completion time" else "H2 robot's one-agent tasks"
+        for (name in names(paper[[m]]$contrasts)) {
+            pp <- paper[[m]]$contrasts[[name]]
+            values <- lapply(stats::setNames(run_names, run_names), function(n) {
+                r <- results[[n]][[m]]$contrasts
+                r <- r[r$contrast == name, ]
+                if (nrow(r) == 0) return(list(text = "-", agrees = FALSE))
+                v <- verdict(r$estimate, r$p, pp)
+                list(text = sprintf("%s %s: %s", f(r$estimate), unit, v), agrees = grepl("^agrees", v))
+            })
+            pcell <- if (is.na(pv(pp, "estimate"))) sprintf("t = %s, p %s", f(pp$t), paper_p(pp$p))
+                     else sprintf("%s %s, p %s", f(pp$estimate), unit, paper_p(pp$p))
+            add(sprintf("%s: %s", label_m, name), pcell, values)
+        }
+        for (term in names(paper[[m]]$anova)) {
+            pp <- paper[[m]]$anova[[term]]
+            psig <- paper_significant(pp$p)
+            values <- lapply(stats::setNames(run_names, run_names), function(n) {
+                an <- results[[n]][[m]]$anova[[term]]
+                sig <- is.finite(an$p) && an$p < 0.05
+                list(text = sprintf("F = %s, p %s: %s", f(an$F), fp(an$p),
+                                    if (sig == psig) "agrees" else if (sig) "significant, paper n.s." else "n.s., paper significant"),
+                     agrees = sig == psig)
+            })
+            add(sprintf("%s: F test %s", label_m, term), sprintf("F = %s, p %s", f(pp$F), paper_p(pp$p)), values)
+        }
+    }
+    # Both readings of the error rate (docs/model.md §7.1); the MAP one is hrc's.
+    for (reading in c("error_rate", "error_rate_belief")) for (k in c("mean", "min", "max")) {
+        pval <- paper$error_rate[[k]]
+        values <- lapply(stats::setNames(run_names, run_names), function(n) {
+            x <- results[[n]][[reading]][[k]]
+            if (is.null(x)) return(list(text = "-", agrees = FALSE))
+            r <- ratio(x, pval)
+            list(text = sprintf("%s%%: %s", f(100 * x, 1), within(r)), agrees = !is.na(r) && r >= 0.5 && r <= 2)
+        })
+        add(sprintf("error rate (%s): %s", if (reading == "error_rate") "MAP goal wrong" else "target below 0.5",
+                    if (k == "mean") "mean" else if (k == "min") "lowest stimulus" else "highest stimulus"),
+            sprintf("%s%%", f(100 * pval, 1)), values, counted = reading == "error_rate")
+    }
+    for (rb in c("oracle", "bayesian", "reactive", "fixed")) {
+        pval <- paper$competition_rate[[rb]]
+        values <- lapply(stats::setNames(run_names, run_names), function(n) {
+            x <- results[[n]]$competition[[rb]]$rate
+            r <- ratio(x, pval)
+            list(text = sprintf("%s%%: %s", f(100 * x, 1), within(r)), agrees = !is.na(r) && r >= 0.5 && r <= 2)
+        })
+        add(sprintf("competition rate: %s", rb), sprintf("%s%%", f(100 * pval, 1)), values)
+    }
+    for (m in c("completion_time", "robot_uncontested")) for (key in c("participant_sd", "residual_sd")) {
+        pval <- paper[[m]]$variance[[key]]
+        values <- lapply(stats::setNames(run_names, run_names), function(n) {
+            x <- results[[n]][[m]]$variance[[key]]
+            r <- if (is.null(x)) NA else ratio(x, pval)
+            list(text = if (is.null(x)) "-" else sprintf("%s: %s", f(x, 2), within(r)), agrees = !is.na(r) && r >= 0.5 && r <= 2)
+        })
+        add(sprintf("%s: %s", if (m == "completion_time") "completion time [s]" else "robot's one-agent tasks",
+                    sub("_sd$", " SD (implied by the paper's SEs)", key)), sprintf("about %s", f(pval, 2)), values)
+    }
+    c(out, "", sprintf("Agreeing, of %d numbers (the error rate's belief reading shown, not counted): %s.", total,
+                       paste(vapply(run_names, function(n) sprintf("%s %d", n, tally[[n]]), ""), collapse = ", ")))
+}
+lines <- c(lines, block("scorecard", scorecard_rows()))
 writeLines(lines, file.path(opts$out, "tables.md"))
 
 # ---- figures: one panel per run --------------------------------------------

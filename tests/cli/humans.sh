@@ -12,7 +12,7 @@ column() { head -1 "$2" | tr ',' '\n' | grep -n -x "$1" | cut -d: -f1; }
 
 # --- choices written, fitted back ----------------------------------------------
 # Participants alike (spread 0): the pooled fit must find the simulated beta.
-timeout 120 "$hrc" experiment --layouts "$layouts" --participants 60 --seed 3 --beta-choice-spread 0 \
+timeout 120 "$hrc" experiment --layouts "$layouts" --participants 60 --seed 3 --beta-choice 1.05 --beta-choice-spread 0 \
     --out trials.csv --choices choices.csv 2>/dev/null || fail "experiment --choices exited $?"
 [[ $(head -1 choices.csv) == "participant,condition,robot,layout,seed,decision,t,human_x,human_y,remaining,robot_target,robot_target_visible,chosen" ]] ||
     fail "choices header is $(head -1 choices.csv)"
@@ -27,7 +27,7 @@ jq -e '.models[] | select(.model == "sees-robot") | .lambda == "inf" and ((.beta
     <<<"$fit" >/dev/null || fail "sees-robot fit of sees-robot choices: $fit"
 jq -e '.lr_test.p_value < 1e-6' <<<"$fit" >/dev/null || fail "the LR test does not prefer sees-robot: $fit"
 # The blind human's choices: the fitted penalty is no longer infinite and the blind beta is recovered.
-timeout 120 "$hrc" experiment --layouts "$layouts" --participants 60 --seed 3 --beta-choice-spread 0 \
+timeout 120 "$hrc" experiment --layouts "$layouts" --participants 60 --seed 3 --beta-choice 1.05 --beta-choice-spread 0 \
     --human boltzmann --out blind.csv --choices blind_choices.csv 2>/dev/null || fail "blind experiment exited $?"
 fit=$(timeout 60 "$hrc" fit blind_choices.csv --layouts "$layouts" --model both) || fail "fit exited $?"
 jq -e '.models[] | select(.model == "blind") | ((.beta - 1.05) | fabs) < 3 * .beta_se' <<<"$fit" >/dev/null ||
@@ -65,7 +65,8 @@ per=$(tail -n +2 spread.csv | cut -d, -f1,"$cb" | sort -u | wc -l)
 ((per == 40)) || fail "expected 40 (participant, beta_choice) pairs, got $per"
 [[ $(tail -n +2 spread.csv | cut -d, -f"$cbb" | sort -u) == 0.35 ]] || fail "bezier_b varies with spread 0"
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 4 --seed 5 --beta-choice-spread 0 >alike.csv 2>/dev/null
-[[ $(tail -n +2 alike.csv | cut -d, -f"$cb" | sort -u) == 1.05 ]] || fail "--beta-choice-spread 0: beta_choice varies"
+# Alike: every participant has the default median (docs/model.md §8.4).
+[[ $(tail -n +2 alike.csv | cut -d, -f"$cb" | sort -u) == 1.35 ]] || fail "--beta-choice-spread 0: beta_choice varies, or is not the median 1.35"
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 4 --seed 5 --bezier-b-spread 0.3 >bspread.csv 2>/dev/null
 (($(tail -n +2 bspread.csv | cut -d, -f1,"$cbb" | sort -u | wc -l) == 4)) || fail "--bezier-b-spread 0.3: b not per participant"
 # Turning the b spread on keeps every participant's beta.
