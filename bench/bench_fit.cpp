@@ -129,7 +129,7 @@ void bm_pilot_run(benchmark::State& state) {
     for (auto _ : state) {
         r = hrc::pilot_estimate(pilot, paper_stimuli(), hrc::calibrated_beta_choice_median, hrc::available_cpus(),
                                 search_allocator);
-        benchmark::DoNotOptimize(r.beta.value);
+        benchmark::DoNotOptimize(r.log_likelihood);
     }
     state.counters["decisions"] = r.decisions;
     state.counters["estimate"] = r.beta.value;
@@ -142,7 +142,7 @@ void bm_calibrate(benchmark::State& state) {
     hrc::CalibrationResult r;
     for (auto _ : state) {
         r = hrc::calibrate_beta_choice(pilot, paper_stimuli(), options, search_allocator);
-        benchmark::DoNotOptimize(r.median);
+        benchmark::DoNotOptimize(r.slope);
     }
     state.counters["runs"] = static_cast<double>(r.evaluations.size());
     state.counters["median"] = r.median;

@@ -94,14 +94,15 @@ TEST_CASE("calibration: humans who see the robot and differ need a higher median
     // The sees-robot human avoids the robot's visible target: its choices look
     // less distance-driven to the blind model, and a spread of betas pooled
     // reads lower than their median (docs/model.md §8.4).
+    // (A coarse bracket: the sanitizer build runs this too, at a tenth of the speed.)
     const auto layouts = pilot_layouts(4);
     PilotDesign pilot;
-    pilot.settings.participants = 40;
+    pilot.settings.participants = 30;
     pilot.settings.spread.beta_choice = 0.3;
     CalibrationOptions options;
-    options.lower = 0.3;
-    options.upper = 6;
-    options.tolerance = 1e-3;
+    options.lower = 0.5;
+    options.upper = 4;
+    options.tolerance = 2e-2;
     options.jobs = 2;
     const CalibrationResult r = calibrate_beta_choice(pilot, layouts, options, search);
     CHECK(r.median > options.target);

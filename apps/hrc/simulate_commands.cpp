@@ -74,7 +74,7 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
     m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
     m.alpha_opt = cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")
                       ->capture_default_str();
-    m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]")
+    m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]; in hrc experiment the participants' median (docs/model.md §8.4)")
                             ->capture_default_str();
     cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
         ->capture_default_str();
