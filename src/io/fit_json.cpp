@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <string>
 
 namespace hrc {
 namespace {
@@ -19,15 +20,18 @@ ojson json_number(double v) {
 }
 ojson json_number(const std::optional<double>& v) { return v ? json_number(*v) : nullptr; }
 
+/// An estimate as three keys: NAME, NAME_se and NAME_bound.
+void add_estimate(ojson& j, const std::string& name, const Estimate& e) {
+    j[name] = json_number(e.value);
+    j[name + "_se"] = json_number(e.se);
+    j[name + "_bound"] = to_string(e.bound);
+}
+
 ojson to_json(const FitResult& r) {
     ojson j;
     j["model"] = to_string(r.model);
-    j["beta"] = json_number(r.beta.value);
-    j["beta_se"] = json_number(r.beta.se);
-    j["beta_bound"] = to_string(r.beta.bound);
-    j["lambda"] = json_number(r.lambda.value);
-    j["lambda_se"] = json_number(r.lambda.se);
-    j["lambda_bound"] = to_string(r.lambda.bound);
+    add_estimate(j, "beta", r.beta);
+    add_estimate(j, "lambda", r.lambda);
     j["log_likelihood"] = json_number(r.log_likelihood);
     j["aic"] = json_number(r.aic);
     j["decisions"] = r.decisions;
@@ -45,15 +49,9 @@ ojson to_json(const FitResult& r) {
 ojson to_json(const RandomEffectsResult& r) {
     ojson j;
     j["model"] = to_string(r.model);
-    j["beta_median"] = json_number(r.beta_median.value);
-    j["beta_median_se"] = json_number(r.beta_median.se);
-    j["beta_median_bound"] = to_string(r.beta_median.bound);
-    j["beta_spread"] = json_number(r.beta_spread.value);
-    j["beta_spread_se"] = json_number(r.beta_spread.se);
-    j["beta_spread_bound"] = to_string(r.beta_spread.bound);
-    j["lambda"] = json_number(r.lambda.value);
-    j["lambda_se"] = json_number(r.lambda.se);
-    j["lambda_bound"] = to_string(r.lambda.bound);
+    add_estimate(j, "beta_median", r.beta_median);
+    add_estimate(j, "beta_spread", r.beta_spread);
+    add_estimate(j, "lambda", r.lambda);
     j["log_likelihood"] = json_number(r.log_likelihood);
     j["aic"] = json_number(r.aic);
     j["participants"] = r.participants;

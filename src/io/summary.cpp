@@ -33,17 +33,19 @@ std::vector<SummaryRow> summary_rows(const std::string& header, const std::vecto
     // Columns by name from the file's own header (checked against csv_header
     // on resume), so a reordered or extended header still reads the right ones.
     const auto names = split_csv_record(header, "trial header");
+    // A column's index; names.size() when the header lacks it.
+    auto find_column = [&](std::string_view name) {
+        return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    };
     auto column = [&](std::string_view name) {
-        const auto it = std::find(names.begin(), names.end(), name);
-        if (it == names.end()) throw InputError("summary: the CSV header has no column " + std::string(name));
-        return static_cast<std::size_t>(it - names.begin());
+        const std::size_t c = find_column(name);
+        if (c == names.size()) throw InputError("summary: the CSV header has no column " + std::string(name));
+        return c;
     };
     const std::size_t c_robot = column("robot"), c_status = column("status"), c_time = column("completion_time"),
                       c_single = column("robot_uncontested"), c_contested = column("contested"),
                       c_singles = column("single_tasks"), c_error = column("error_rate");
-    // Optional: a file of an hrc before it has no such column.
-    const auto belief_it = std::find(names.begin(), names.end(), "error_rate_belief");
-    const std::size_t c_belief = static_cast<std::size_t>(belief_it - names.begin());
+    const std::size_t c_belief = find_column("error_rate_belief");  // a file of an hrc before it has none
     // Rows come from this hrc (fresh or checked on resume); a field that is
     // not a number counts as 0 rather than aborting the summary.
     const auto num = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
