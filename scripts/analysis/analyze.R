@@ -426,8 +426,10 @@ writeLines(lines, file.path(opts$out, "tables.md"))
 
 # ---- figures: one panel per run --------------------------------------------
 run_label <- vapply(run_names, function(n) {
-    m <- results[[n]]$settings$human$model
-    if (is.null(m)) n else sprintf("%s: %s human", n, m)
+    h <- results[[n]]$settings$human
+    if (is.null(h$model)) n
+    else if (is.null(h$beta_choice)) sprintf("%s: %s human", n, h$model)
+    else sprintf("%s: %s human, beta_choice %s", n, h$model, format(h$beta_choice))
 }, "")
 cs <- do.call(rbind, lapply(run_names, function(n) cbind(run = run_label[[n]], results[[n]]$cells, stringsAsFactors = FALSE)))
 cs$run <- factor(cs$run, levels = run_label)
@@ -494,8 +496,9 @@ p3 <- ggplot(pl, aes(layout, 100 * estimate, colour = run)) +
     labs(x = sprintf("stimulus (ordered by the %s run)", run_names[1]), y = "error rate [% of steps]", colour = NULL,
          title = "Error rate of the bayesian robot per stimulus",
          subtitle = "estimate +/- 1.96 SE (stimuli fixed, participants random); dashed: each run's mean\nshaded: the paper's range across stimuli, 15%-41%; dotted: the paper's mean, 27%") +
-    theme(axis.text.x = element_text(angle = 45, hjust = 1))
-ggsave(file.path(opts$out, "error_rate.png"), p3, width = 7, height = 4.6, dpi = 120)
+    theme(axis.text.x = element_text(angle = 45, hjust = 1)) +
+    guides(colour = guide_legend(ncol = 1))  # one run a line: the labels are long
+ggsave(file.path(opts$out, "error_rate.png"), p3, width = 7, height = 5.2, dpi = 120)
 
 writeLines(utils::capture.output(utils::sessionInfo()), file.path(opts$out, "sessionInfo.txt"))
 invisible(TRUE)
