@@ -18,7 +18,8 @@
 // fit/random-effects/<model>/196 is the population fit (fit_random_effects)
 // of `hrc experiment --human boltzmann --beta-choice 1.3
 // --beta-choice-spread 0.3 --seed 1`: 196 participants x 45 trials, about
-// 32,000 informative decisions.
+// 32,000 informative decisions; fit/random-effects/mixture/196 the mixture's
+// of `hrc experiment --avoiders 0.5 --seed 1`.
 
 #include "hrc/calibration.hpp"
 #include "hrc/io/choices.hpp"
@@ -175,6 +176,26 @@ void bm_fit_population(benchmark::State& state, hrc::ChoiceModel model) {
     state.counters["spread"] = r.beta_spread.value;
 }
 
+/// The choices of `hrc experiment --avoiders 0.5 --seed 1` (hrc's default
+/// population, half of it racing the robot), fitted by the mixture.
+void bm_fit_mixture(benchmark::State& state) {
+    static const hrc::ChoiceData data = [] {
+        hrc::ExperimentSettings settings;
+        settings.spread.avoiders = 0.5;
+        settings.trial.record_decisions = true;
+        return hrc::simulated_choices(settings, paper_stimuli(), hrc::make_trials(settings, paper_stimuli()),
+                                      hrc::available_cpus(), search_allocator);
+    }();
+    hrc::RandomEffectsResult r;
+    for (auto _ : state) {
+        r = hrc::fit_random_effects(data, hrc::ChoiceModel::mixture);
+        benchmark::DoNotOptimize(r.log_likelihood);
+    }
+    state.counters["decisions"] = static_cast<double>(data.decisions.size());
+    state.counters["iterations"] = r.iterations;
+    state.counters["avoiders"] = r.avoiders.value;
+}
+
 void bm_read(benchmark::State& state) {
     const Log& log = log_of_decisions();
     std::ostringstream csv;
@@ -197,6 +218,7 @@ const auto fit_registered = [] {
     benchmark::RegisterBenchmark("fit/sees-robot/experiment-blind-beta2", bm_fit_stalled)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("fit/random-effects/blind/196", bm_fit_population, hrc::ChoiceModel::blind)
         ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("fit/random-effects/mixture/196", bm_fit_mixture)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("fit/random-effects/sees-robot/196", bm_fit_population, hrc::ChoiceModel::sees_robot)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark("choices/read/10000", bm_read);

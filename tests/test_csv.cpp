@@ -195,11 +195,11 @@ TEST_CASE("csv: the trajectory reader reads R's write.csv output, CRLF and a BOM
 
 TEST_CASE("csv: trial rows for merge and resume", "[csv]") {
     const std::string header = csv_header(false);
-    const std::string text = header + "\r\n0,oracle,fixed,\"a,b\",7,1.05,0.35,18.5,3,1,2,0,1,1,1,4,,,ok\r\n1,oracle,fixed,c,8,1";
+    const std::string text = header + "\r\n0,oracle,fixed,\"a,b\",7,1.05,0.35,inf,18.5,3,1,2,0,1,1,1,4,,,ok\r\n1,oracle,fixed,c,8,1";
     const TrialCsv csv = parse_trial_csv(text, "t.csv");
     CHECK(csv.header == header);
     REQUIRE(csv.rows.size() == 1);
-    CHECK(csv.rows[0] == "0,oracle,fixed,\"a,b\",7,1.05,0.35,18.5,3,1,2,0,1,1,1,4,,,ok");
+    CHECK(csv.rows[0] == "0,oracle,fixed,\"a,b\",7,1.05,0.35,inf,18.5,3,1,2,0,1,1,1,4,,,ok");
     CHECK(csv.lines[0] == 2);
     CHECK(csv.torn);
     CHECK(trial_key(csv.rows[0]) == "0,oracle,fixed,\"a,b\"");
@@ -209,7 +209,7 @@ TEST_CASE("csv: trial rows for merge and resume", "[csv]") {
     spec.robot = RobotKind::fixed;
     CHECK(trial_key(spec, "a,b") == trial_key(csv.rows[0]));
     CHECK_THROWS_WITH(parse_trial_csv(header + "\n1,2\n", "t.csv"),
-                      Catch::Contains("t.csv:2: 2 fields, the header has 19"));
+                      Catch::Contains("t.csv:2: 2 fields, the header has 20"));
     // A file of an older hrc (no beta_choice, ... columns) is refused with what differs.
     const std::string old =
         "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,"

@@ -13,6 +13,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -295,11 +296,16 @@ std::pair<std::vector<ChoiceRecord>, std::vector<Layout>> simulate(std::uint64_t
     std::vector<Layout> layouts;
     for (int trial = 0; trial < trials; ++trial) {
         Layout layout;
-        layout.name = "L" + std::to_string(trial);
+        // Appended, not "L" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329).
+        layout.name = "L";
+        layout.name += std::to_string(trial);
         const int n = 5 + static_cast<int>(u() * 4);
-        for (int i = 0; i < n; ++i)
-            layout.tasks.push_back({"t" + std::to_string(i), u() < 1.0 / 3 ? TaskKind::joint : TaskKind::single,
+        for (int i = 0; i < n; ++i) {
+            std::string id = "t";
+            id += std::to_string(i);
+            layout.tasks.push_back({id, u() < 1.0 / 3 ? TaskKind::joint : TaskKind::single,
                                     Vec2(10 * u(), 10 * u())});
+        }
         std::vector<int> left(static_cast<std::size_t>(n));
         std::iota(left.begin(), left.end(), 0);
         Vec2 human(10 * u(), 10 * u());
@@ -570,14 +576,17 @@ namespace {
 /// z_p standard normal, on `trials` layouts of their own of 5 or 6 tasks
 /// uniform in [0,10]^2 (a third joint), as simulate() (the robot's random
 /// target visible with probability 0.7, avoided with penalty lambda; 0: the
-/// blind human): generated directly as decisions, for speed.
+/// blind human): generated directly as decisions, for speed. `avoiders` < 1:
+/// each participant has the penalty lambda with that probability, else 0 (a
+/// racer; the mixture).
 ChoiceData population_data(std::uint64_t seed, int participants, int trials, double median, double spread,
-                           double lambda = 0) {
+                           double lambda = 0, double avoiders = 1) {
     std::mt19937_64 rng(seed);
     const auto u = [&] { return uniform01(rng); };
     ChoiceData data;
     for (int p = 0; p < participants; ++p) {
         const double beta = median * std::exp(spread * standard_normal(rng));
+        const double penalty = avoiders < 1 && u() >= avoiders ? 0.0 : lambda;
         for (int trial = 0; trial < trials; ++trial) {
             const int n = 5 + static_cast<int>(u() * 2);
             std::vector<Vec2> pos;
@@ -598,7 +607,7 @@ ChoiceData population_data(std::uint64_t seed, int participants, int trials, dou
                     const int g = left[k];
                     d.distance.push_back((pos[static_cast<std::size_t>(g)] - human).norm());
                     if (visible && g == target) d.visible = static_cast<int>(k);
-                    w.push_back(std::exp(-beta * (d.distance.back() + (visible && g == target ? lambda : 0.0))));
+                    w.push_back(std::exp(-beta * (d.distance.back() + (visible && g == target ? penalty : 0.0))));
                 }
                 d.chosen = categorical(rng, std::span<const double>(w));
                 const int chosen = left[static_cast<std::size_t>(d.chosen)];
@@ -629,8 +638,15 @@ double brute_force_population_ll(const ChoiceData& data, ChoiceModel model, cons
         for (int i = 0; i <= n; ++i) {
             const double t = lo + h * i, z = (t - m) / s;
             const double w = (i == 0 || i == n) ? 0.5 : 1.0;
-            a.push_back(std::log(w * h) + choice_log_likelihood(person, model, {std::exp(t), params.lambda}) -
-                        0.5 * z * z - std::log(s * std::sqrt(2 * 3.141592653589793)));
+            // The mixture: an avoider's (sees-robot, +inf) and a racer's (blind) likelihood, weighted.
+            const double l = model != ChoiceModel::mixture
+                                 ? choice_log_likelihood(person, model, {std::exp(t), params.lambda})
+                                 : std::log(params.avoiders * std::exp(choice_log_likelihood(
+                                                                  person, ChoiceModel::sees_robot,
+                                                                  {std::exp(t), std::numeric_limits<double>::infinity()})) +
+                                            (1 - params.avoiders) *
+                                                std::exp(choice_log_likelihood(person, ChoiceModel::blind, {std::exp(t), 0})));
+            a.push_back(std::log(w * h) + l - 0.5 * z * z - std::log(s * std::sqrt(2 * 3.141592653589793)));
         }
         const double amax = *std::max_element(a.begin(), a.end());
         double sum = 0;
@@ -797,6 +813,166 @@ TEST_CASE("fit: the population model with the sees-robot human and at spread 0",
             } else {
                 CHECK(r.log_likelihood >= pooled.log_likelihood - 1e-9);
             }
+        }
+    }
+}
+
+// ---- The mixture of avoiders and racers (docs/fitting.md "Avoiders and racers").
+
+TEST_CASE("fit: the mixture's likelihood against brute-force integration", "[fit][population][mixture]") {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const ChoiceData data = population_data(test::property_seed + 21, 8, 10, 1.3, 0.3, inf, 0.5);
+    for (const PopulationParams& params :
+         {PopulationParams{1.3, 0.3, inf, 0.5}, PopulationParams{0.8, 0.6, inf, 0.1}, PopulationParams{2, 0.2, inf, 0.9}}) {
+        const double brute = brute_force_population_ll(data, ChoiceModel::mixture, params);
+        INFO("median " << params.beta_median << " spread " << params.beta_spread << " avoiders " << params.avoiders
+                       << ": brute " << brute);
+        CHECK(std::abs(population_log_likelihood(data, ChoiceModel::mixture, params, {32}) - brute) < 1e-8);
+    }
+    // The fraction's ends are the two models.
+    CHECK(population_log_likelihood(data, ChoiceModel::mixture, {1.3, 0.3, inf, 0}) ==
+          Approx(population_log_likelihood(data, ChoiceModel::blind, {1.3, 0.3, 0})).epsilon(1e-13));
+    ChoiceData avoiding = population_data(test::property_seed + 22, 8, 10, 1.3, 0.3, inf, 1);
+    CHECK(population_log_likelihood(avoiding, ChoiceModel::mixture, {1.3, 0.3, inf, 1}) ==
+          Approx(population_log_likelihood(avoiding, ChoiceModel::sees_robot, {1.3, 0.3, inf})).epsilon(1e-13));
+    // A participant who chose a visible target is no avoider.
+    CHECK(population_log_likelihood(data, ChoiceModel::mixture, {1.3, 0.3, inf, 1}) == -inf);
+    // At spread 0: each participant's mixture at one beta, by hand.
+    double by_hand = 0;
+    std::map<int, ChoiceData> people;
+    for (std::size_t i = 0; i < data.decisions.size(); ++i) people[data.participant[i]].decisions.push_back(data.decisions[i]);
+    for (const auto& [p, person] : people)
+        by_hand += std::log(0.3 * std::exp(choice_log_likelihood(person, ChoiceModel::sees_robot, {1.3, inf})) +
+                            0.7 * std::exp(choice_log_likelihood(person, ChoiceModel::blind, {1.3, 0})));
+    CHECK(population_log_likelihood(data, ChoiceModel::mixture, {1.3, 0, inf, 0.3}) == Approx(by_hand).epsilon(1e-13));
+    CHECK_THROWS_WITH(population_log_likelihood(data, ChoiceModel::mixture, {1.3, 0.3, inf, 1.5}), Contains("avoiders"));
+    // The mixture is no model of single decisions.
+    CHECK_THROWS_WITH(fit_choice_model(data, ChoiceModel::mixture), Contains("fit_random_effects"));
+    CHECK_THROWS_AS(choice_log_likelihood(data, ChoiceModel::mixture, {1, inf}), ParameterError);
+    CHECK_THROWS_AS(choice_probabilities(data.decisions[0], ChoiceModel::mixture, {1, inf}), ParameterError);
+    CHECK(parse_choice_model("mixture") == ChoiceModel::mixture);
+    CHECK(to_string(ChoiceModel::mixture) == "mixture");
+}
+
+TEST_CASE("fit: the mixture's fraction, median and spread are recovered", "[fit][population][mixture][recovery]") {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    // 196 participants x 45 trials, half of them avoiders (drawn: the
+    // estimate is of the population's fraction, the SE counts the draw).
+    const ChoiceData data = population_data(test::property_seed + 23, 196, 45, 1.3, 0.3, inf, 0.5);
+    const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::mixture);
+    INFO("median " << r.beta_median.value << " spread " << r.beta_spread.value << " avoiders " << r.avoiders.value
+                   << " se " << r.avoiders.se.value_or(-1) << ", iterations " << r.iterations);
+    CHECK(r.converged);
+    CHECK(r.parameters == 3);
+    CHECK(r.lambda.bound == Bound::fixed);
+    CHECK(r.lambda.value == inf);
+    REQUIRE(r.avoiders.bound == Bound::interior);
+    REQUIRE(r.avoiders.se);
+    REQUIRE(r.beta_median.se);
+    REQUIRE(r.beta_spread.se);
+    CHECK(std::abs(r.avoiders.value - 0.5) < 3 * *r.avoiders.se);
+    CHECK(std::abs(r.beta_median.value / 1.3 - 1) < 0.1);
+    CHECK(std::abs(r.beta_spread.value - 0.3) < 0.08);
+    const double m = std::log(r.beta_median.value), s = r.beta_spread.value, q = r.avoiders.value;
+    const auto f = [&](double dm, double ds, double dq) {
+        return population_log_likelihood(data, ChoiceModel::mixture, {std::exp(m + dm), s + ds, inf, q + dq});
+    };
+    const double f0 = f(0, 0, 0);
+    CHECK(r.log_likelihood == Approx(f0).epsilon(1e-13));
+    CHECK(r.aic == Approx(6 - 2 * f0));
+    // The maximum, and the SEs against the observed information by central
+    // differences in (ln median, spread, fraction), step 1e-3.
+    const double e = 1e-3;
+    const std::array<std::array<double, 3>, 3> unit = {{{e, 0, 0}, {0, e, 0}, {0, 0, e}}};
+    double h[3][3];
+    for (int a = 0; a < 3; ++a) {
+        const auto& ua = unit[static_cast<std::size_t>(a)];
+        CHECK(f(ua[0], ua[1], ua[2]) < f0);
+        CHECK(f(-ua[0], -ua[1], -ua[2]) < f0);
+        for (int b = 0; b < 3; ++b) {
+            const auto& ub = unit[static_cast<std::size_t>(b)];
+            h[a][b] = (f(ua[0] + ub[0], ua[1] + ub[1], ua[2] + ub[2]) - f(ua[0] - ub[0], ua[1] - ub[1], ua[2] - ub[2]) -
+                       f(-ua[0] + ub[0], -ua[1] + ub[1], -ua[2] + ub[2]) +
+                       f(-ua[0] - ub[0], -ua[1] - ub[1], -ua[2] - ub[2])) /
+                      (4 * e * e);
+        }
+    }
+    // The diagonal of (-h)^-1 by cofactors.
+    const auto minor = [&](int i, int j) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+        return h[i1][j1] * h[i2][j2] - h[i1][j2] * h[i2][j1];
+    };
+    const double det = h[0][0] * minor(0, 0) + h[0][1] * minor(0, 1) + h[0][2] * minor(0, 2);
+    const auto variance = [&](int i) { return -minor(i, i) / det; };  // (-h)^-1 = -(h^-1)
+    CHECK(r.beta_median.value * std::sqrt(variance(0)) == Approx(*r.beta_median.se).epsilon(0.02));
+    CHECK(std::sqrt(variance(1)) == Approx(*r.beta_spread.se).epsilon(0.02));
+    CHECK(std::sqrt(variance(2)) == Approx(*r.avoiders.se).epsilon(0.02));
+    // Against each end: the mixture is far more likely than either.
+    const RandomEffectsResult blind = fit_random_effects(data, ChoiceModel::blind);
+    CHECK(blind.avoiders.value == 0);
+    CHECK(blind.avoiders.bound == Bound::fixed);
+    CHECK(likelihood_ratio_test(blind, r).p_value < 1e-6);
+    CHECK(r.log_likelihood > fit_random_effects(data, ChoiceModel::sees_robot).log_likelihood);
+}
+
+TEST_CASE("fit: the mixture's boundaries are decided exactly", "[fit][population][mixture]") {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    SECTION("everyone avoids: the fraction is 1, the sees-robot population at +inf") {
+        const ChoiceData data = population_data(test::property_seed + 24, 60, 20, 1.3, 0.3, inf, 1);
+        const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::mixture);
+        const RandomEffectsResult sees = fit_random_effects(data, ChoiceModel::sees_robot);
+        CHECK(r.avoiders.bound == Bound::one);
+        CHECK(r.avoiders.value == 1);
+        CHECK(r.beta_median.value == sees.beta_median.value);
+        CHECK(r.log_likelihood == sees.log_likelihood);
+        CHECK(r.parameters == 3);
+    }
+    SECTION("everyone races: the fraction is 0 (the blind population) or small") {
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            const ChoiceData data = population_data(test::property_seed * 10 + 30 + seed, 60, 20, 1.3, 0.3, 0, 1);
+            const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::mixture);
+            const RandomEffectsResult blind = fit_random_effects(data, ChoiceModel::blind);
+            INFO("seed " << seed << ": avoiders " << r.avoiders.value << " (" << to_string(r.avoiders.bound) << ")");
+            CHECK(r.converged);
+            if (r.avoiders.bound == Bound::zero) {
+                CHECK(r.avoiders.value == 0);
+                CHECK(r.log_likelihood == blind.log_likelihood);
+                CHECK(likelihood_ratio_test(blind, r).statistic == 0);
+                CHECK(likelihood_ratio_test(blind, r).p_value == 1);
+            } else {
+                REQUIRE(r.avoiders.bound == Bound::interior);
+                CHECK(r.avoiders.value < 0.2);
+                CHECK(r.log_likelihood >= blind.log_likelihood);
+            }
+        }
+    }
+    SECTION("no visible target: the fraction is not identified") {
+        ChoiceData data = population_data(test::property_seed + 25, 30, 10, 1.3, 0.3, 0, 1);
+        for (Decision& d : data.decisions) d.visible = -1;
+        const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::mixture);
+        CHECK(r.avoiders.bound == Bound::not_identified);
+        CHECK(r.log_likelihood == fit_random_effects(data, ChoiceModel::blind).log_likelihood);
+    }
+    SECTION("participants alike: the spread on its boundary, the fraction still estimated") {
+        const ChoiceData data = population_data(test::property_seed + 26, 120, 30, 1.3, 0, inf, 0.5);
+        const RandomEffectsResult r = fit_random_effects(data, ChoiceModel::mixture);
+        INFO("spread " << r.beta_spread.value << " (" << to_string(r.beta_spread.bound) << "), avoiders "
+                       << r.avoiders.value << " se " << r.avoiders.se.value_or(-1));
+        CHECK(r.converged);
+        CHECK(r.beta_spread.value < 0.08);
+        REQUIRE(r.avoiders.bound == Bound::interior);
+        REQUIRE(r.avoiders.se);
+        CHECK(std::abs(r.avoiders.value - 0.5) < 3 * *r.avoiders.se);
+        // At the estimate no nearby fraction or median is more likely.
+        const double spread = r.beta_spread.bound == Bound::zero ? 0.0 : r.beta_spread.value;
+        const auto f = [&](double median, double q) {
+            return population_log_likelihood(data, ChoiceModel::mixture, {median, spread, inf, q});
+        };
+        const double f0 = f(r.beta_median.value, r.avoiders.value);
+        CHECK(r.log_likelihood == Approx(f0).epsilon(1e-9));
+        for (double d : {-1e-3, 1e-3}) {
+            CHECK(f(r.beta_median.value * (1 + d), r.avoiders.value) < f0);
+            CHECK(f(r.beta_median.value, r.avoiders.value + d) < f0);
         }
     }
 }

@@ -279,6 +279,64 @@ TEST_CASE("humans: participants draw their own parameters once", "[humans][exper
     CHECK_THROWS_AS(make_trials(s, layouts), ParameterError);
 }
 
+TEST_CASE("humans: a fraction of participants avoid the robot, the others race it", "[humans][experiment]") {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    ExperimentSettings s;
+    s.participants = 4000;
+    ExperimentSettings all = s, some = s, more = s;
+    some.spread.avoiders = 0.3;
+    more.spread.avoiders = 0.6;
+    int avoiders = 0;
+    for (int p = 0; p < s.participants; ++p) {
+        const ParticipantParams a = participant_params(some, p);
+        // The uniform is drawn after the two normals: beta and b as without it.
+        REQUIRE(a.beta_choice == participant_params(all, p).beta_choice);
+        REQUIRE(a.bezier_b == participant_params(all, p).bezier_b);
+        REQUIRE(participant_params(all, p).avoid_penalty == inf);
+        REQUIRE((a.avoid_penalty == inf || a.avoid_penalty == 0));
+        avoiders += a.avoid_penalty == inf;
+        // One uniform per participant: an avoider at 0.3 is one at 0.6 too.
+        if (a.avoid_penalty == inf) REQUIRE(participant_params(more, p).avoid_penalty == inf);
+    }
+    const double n = s.participants;
+    CHECK(std::abs(avoiders / n - 0.3) < 4 * std::sqrt(0.3 * 0.7 / n));
+    ExperimentSettings none = s;
+    none.spread.avoiders = 0;
+    none.human.avoid_penalty = 2;
+    CHECK(participant_params(none, 3).avoid_penalty == 0);
+    none.spread.avoiders = 1;
+    CHECK(participant_params(none, 3).avoid_penalty == 2);
+    CHECK(participant_human(s.human, {1.2, 0.3, 0}).avoid_penalty == 0);
+
+    // A racer chooses as the blind human: the same trial, draw for draw.
+    HumanModel racer = s.human, blind = s.human;
+    racer.avoid_penalty = 0;
+    blind.kind = HumanKind::boltzmann;
+    for (RobotKind robot : {RobotKind::fixed, RobotKind::bayesian}) {
+        const Logged a = log_decisions(racer, robot, 10, 77), b = log_decisions(blind, robot, 10, 77);
+        REQUIRE(a.decisions.size() == b.decisions.size());
+        for (std::size_t k = 0; k < a.decisions.size(); ++k) {
+            CHECK(a.decisions[k].second.chosen == b.decisions[k].second.chosen);
+            CHECK(a.decisions[k].second.t == b.decisions[k].second.t);
+        }
+    }
+
+    ExperimentSettings bad = s;
+    bad.spread.avoiders = 1.5;
+    CHECK_THROWS_WITH(validate(bad), Catch::Matchers::Contains("avoiders 1.5"));
+    bad.spread.avoiders = std::nan("");
+    CHECK_THROWS_AS(validate(bad), ParameterError);
+    bad.spread.avoiders = 0.5;
+    bad.human.kind = HumanKind::boltzmann;
+    try {
+        validate(bad);
+        FAIL("a fraction of avoiders among blind humans was accepted");
+    } catch (const ParameterError& e) {
+        CHECK(e.parameter() == "avoiders");
+        CHECK_THAT(e.what(), Catch::Matchers::Contains("sees-robot"));
+    }
+}
+
 TEST_CASE("humans: common random numbers give every robot the same person", "[humans][experiment]") {
     std::mt19937_64 rng(9);
     std::vector<NamedLayout> layouts;

@@ -39,7 +39,7 @@ inline constexpr OptionName model_option_names[] = {
     {"beta_choice", "--beta-choice"},        {"alpha", "--alpha"},
     {"dt", "--dt"},                          {"time limit", "--trial-time-limit"},
     {"allocator time limit", "--allocator-time-limit"}, {"order", "--order"},
-    {"replan latency", "--replan-latency"},
+    {"replan latency", "--replan-latency"},  {"avoiders", "--avoiders"},
 };
 
 /// The message of `e`, with the option of `names` that sets its parameter in

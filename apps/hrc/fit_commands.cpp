@@ -75,28 +75,42 @@ void write_csv(std::ostream& out, const std::string& participant, const FitRepor
 void fit_population(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
                     const std::string& source, const FitArgs& a) {
     const ChoiceData data = prepare_choices(records, layouts, source);
+    // both: blind and sees-robot; all: and the mixture. Each model against blind
+    // when both are fitted.
+    const bool all = a.model == "all";
     std::vector<RandomEffectsResult> models;
-    if (a.model != "sees-robot") models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
-    if (a.model != "blind") models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
-    std::optional<LikelihoodRatioTest> lr;
-    if (models.size() == 2) lr = likelihood_ratio_test(models[0], models[1]);
+    if (a.model == "blind" || a.model == "both" || all)
+        models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
+    if (a.model == "sees-robot" || a.model == "both" || all)
+        models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
+    if (a.model == "mixture" || all) models.push_back(fit_random_effects(data, ChoiceModel::mixture, a.population));
+    PopulationFitReport report{static_cast<int>(records.size()), models, std::nullopt, std::nullopt};
+    if (models.size() > 1 && models[0].model == ChoiceModel::blind) {
+        for (std::size_t k = 1; k < models.size(); ++k)
+            (models[k].model == ChoiceModel::sees_robot ? report.lr : report.lr_mixture) =
+                likelihood_ratio_test(models[0], models[k]);
+    }
     if (a.format == "csv") {
         std::cout << "model,participants,decisions,skipped,beta_median,beta_median_se,beta_median_bound,beta_spread,"
                      "beta_spread_se,beta_spread_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,converged,"
-                     "lr_statistic,lr_p_value\n";
+                     "lr_statistic,lr_p_value,avoiders,avoiders_se,avoiders_bound\n";
         for (const auto& m : models) {
-            const bool test = lr && m.model == ChoiceModel::sees_robot;
+            const std::optional<LikelihoodRatioTest>& lr =
+                m.model == ChoiceModel::sees_robot ? report.lr : report.lr_mixture;
+            const bool test = lr && m.model != ChoiceModel::blind;
             std::cout << to_string(m.model) << ',' << m.participants << ',' << m.decisions << ',' << m.skipped << ','
                       << text(m.beta_median.value) << ',' << text(m.beta_median.se) << ','
                       << to_string(m.beta_median.bound) << ',' << text(m.beta_spread.value) << ','
                       << text(m.beta_spread.se) << ',' << to_string(m.beta_spread.bound) << ','
                       << text(m.lambda.value) << ',' << text(m.lambda.se) << ',' << to_string(m.lambda.bound) << ','
                       << text(m.log_likelihood) << ',' << text(m.aic) << ',' << (m.converged ? 1 : 0) << ','
-                      << (test ? text(lr->statistic) : "") << ',' << (test ? text(lr->p_value) : "") << '\n';
+                      << (test ? text(lr->statistic) : "") << ',' << (test ? text(lr->p_value) : "") << ','
+                      << text(m.avoiders.value) << ',' << text(m.avoiders.se) << ',' << to_string(m.avoiders.bound)
+                      << '\n';
         }
         return;
     }
-    std::cout << population_fit_json({static_cast<int>(records.size()), models, lr}, source) << '\n';
+    std::cout << population_fit_json(report, source) << '\n';
 }
 
 void fit(const FitArgs& a) {
@@ -122,6 +136,10 @@ void fit(const FitArgs& a) {
     }
 
     if (a.random_effects) return fit_population(records, layouts, source, a);
+    if (a.model == "mixture" || a.model == "all")
+        throw UsageError("--model " + a.model +
+                         ": the mixture is a model of participants (each an avoider or a racer for all their "
+                         "decisions); fit it with --random-effects");
     if (a.by.empty()) {
         const FitReport f = fit_all(records, layouts, source, a.model);
         if (a.format == "csv") {
@@ -152,8 +170,10 @@ void register_fit(CLI::App& app) {
     auto args = std::make_shared<FitArgs>();
     CLI::App* cmd = app.add_subcommand("fit", "fit the human's choice model to a choices CSV (docs/fitting.md)");
     cmd->add_option("choices", args->choices, "choices CSV file (- for stdin)")->required();
-    cmd->add_option("--model", args->model, "choice model to fit")
-        ->check(CLI::IsMember({"blind", "sees-robot", "both"}))
+    cmd->add_option("--model", args->model,
+                    "choice model to fit: blind, sees-robot, both; with --random-effects also mixture (avoiders "
+                    "and racers, docs/fitting.md) and all (the three)")
+        ->check(CLI::IsMember({"blind", "sees-robot", "both", "mixture", "all"}))
         ->capture_default_str();
     cmd->add_option("--layouts", args->layouts, "folder of the layouts named in the file (default: the paper stimuli)");
     cmd->add_option("--by", args->by, "fit each participant separately (one JSON line or CSV rows each)")

@@ -521,6 +521,11 @@ void register_simulation(CLI::App& app) {
                        "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
+    ex->add_option("--avoiders", ex_args->settings.spread.avoiders,
+                   "sees-robot human: the fraction of participants who avoid the robot's visible target (with "
+                   "--avoid-penalty); the others race it, choosing as the blind human (docs/model.md §8.4)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
     add_model_options(*ex, ex_args->model, ex_args->model_settings());
@@ -549,6 +554,11 @@ void register_simulation(CLI::App& app) {
     cal->add_option("--beta-choice-spread", cal_args->settings.spread.beta_choice,
                     "SD of ln(beta_choice) across pilot participants (docs/model.md §8.4)")
         ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    cal->add_option("--avoiders", cal_args->settings.spread.avoiders,
+                    "sees-robot human: the fraction of pilot participants who avoid the robot's visible target "
+                    "(docs/model.md §8.4)")
+        ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
     cal->add_option("--target", cal_args->options.target, "the estimate to reach (the paper's fitted beta)")
         ->capture_default_str();

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +40,11 @@ using AllocatorFactory = std::function<std::unique_ptr<Allocator>()>;
 struct ParticipantSpread {
     double beta_choice = 0.3;  // SD of ln(beta_choice) across participants
     double bezier_b = 0.0;     // SD of ln(b), the path deviation, across participants
+    /// The sees-robot human: the fraction of participants who avoid the
+    /// robot's visible target (with the human model's avoid_penalty); the
+    /// others race it (penalty 0: they choose as the blind human does).
+    /// 1: everyone avoids, as without it.
+    double avoiders = 1.0;
 };
 
 /// docs/model.md §8.4: the median beta_choice of a simulated population, the
@@ -82,6 +88,9 @@ void validate(const ExperimentSettings& settings);
 struct ParticipantParams {
     double beta_choice = 1.05;  // [1/units]
     double bezier_b = 0.35;     // path deviation
+    /// [units] the sees-robot human's penalty on the robot's visible target:
+    /// the human model's (an avoider) or 0 (a racer, ParticipantSpread::avoiders).
+    double avoid_penalty = std::numeric_limits<double>::infinity();
 };
 /// Drawn from the participant's own stream (seed, participant), independent of
 /// layouts, robots and the other participants.

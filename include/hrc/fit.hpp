@@ -26,8 +26,12 @@ namespace hrc {
 enum class ChoiceModel {
     blind,       ///< cost = distance from the human to g (the "boltzmann" human)
     sees_robot,  ///< cost = distance + lambda if g is the robot's visible one-agent target
+    /// A population model only (fit_random_effects): each participant is an
+    /// avoider (sees-robot with lambda = +inf) with probability `avoiders`,
+    /// else a racer (blind), for all their decisions (docs/model.md §8.4).
+    mixture,
 };
-std::string_view to_string(ChoiceModel model);         // "blind", "sees-robot"
+std::string_view to_string(ChoiceModel model);         // "blind", "sees-robot", "mixture"
 ChoiceModel parse_choice_model(std::string_view text);  // throws ParameterError
 
 struct ChoiceParams {
@@ -65,7 +69,8 @@ ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<cons
 
 /// P(g) for each remaining task of one decision under the model. The blind
 /// model ignores `params.lambda`. Throws ParameterError for beta < 0, lambda
-/// < 0 or NaN.
+/// < 0 or NaN, and for the mixture (a model of participants, not of one
+/// decision; so do choice_log_likelihood and fit_choice_model).
 std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model, const ChoiceParams& params);
 
 /// Sum over decisions of log P(chosen); -inf when a decision chose the robot's
@@ -79,8 +84,9 @@ enum class Bound {
     infinite,        ///< the likelihood rises without limit toward +inf: the estimate is +inf
     not_identified,  ///< the likelihood does not depend on it (no decision where it could matter)
     fixed,           ///< not a parameter of the model (lambda of the blind model, fixed at 0)
+    one,             ///< a fraction on its boundary 1 (the likelihood rises toward it)
 };
-std::string_view to_string(Bound bound);  // "interior", "zero", "infinite", "not identified", "fixed"
+std::string_view to_string(Bound bound);  // "interior", "zero", "infinite", "not identified", "fixed", "one"
 
 struct Estimate {
     double value = std::numeric_limits<double>::quiet_NaN();
@@ -128,6 +134,7 @@ struct PopulationParams {
     double beta_median = 1.05;  ///< [1/units], > 0
     double beta_spread = 0.3;   ///< SD of ln beta_p, >= 0 (0: the pooled model)
     double lambda = std::numeric_limits<double>::infinity();  ///< [units], >= 0 (sees-robot)
+    double avoiders = 1.0;  ///< the mixture: the fraction of avoiders, in [0, 1]
 };
 
 struct RandomEffectsOptions {
@@ -148,12 +155,15 @@ struct RandomEffectsResult {
     ChoiceModel model = ChoiceModel::blind;
     Estimate beta_median;  ///< [1/units]
     Estimate beta_spread;  ///< SD of ln beta_p; Bound::zero: the pooled fit
-    Estimate lambda;       ///< [units]; the blind model: 0, Bound::fixed
+    Estimate lambda;       ///< [units]; the blind model: 0, Bound::fixed; the mixture's avoiders: +inf, Bound::fixed
+    /// The fraction of participants who avoid the robot's visible target: the
+    /// mixture's parameter; 0 (blind) and 1 (sees-robot), Bound::fixed, otherwise.
+    Estimate avoiders;
     double log_likelihood = 0;  ///< marginal, at the estimate
     int participants = 0;
     int decisions = 0;
     int skipped = 0;
-    int parameters = 0;  ///< 2 (blind) or 3 (sees-robot)
+    int parameters = 0;  ///< 2 (blind) or 3 (sees-robot, mixture)
     double aic = 0;      ///< 2 * parameters - 2 * log_likelihood
     int quadrature_nodes = 0;
     bool converged = false;
@@ -167,17 +177,18 @@ struct RandomEffectsResult {
 RandomEffectsResult fit_random_effects(const ChoiceData& data, ChoiceModel model,
                                        const RandomEffectsOptions& options = {});
 
-/// The likelihood-ratio test of blind (lambda = 0) against sees-robot.
+/// The likelihood-ratio test of blind (lambda = 0) against sees-robot (or,
+/// for the population models, against the mixture: avoiders = 0 is blind).
 struct LikelihoodRatioTest {
     double statistic = 0;  ///< 2 (ll_sees - ll_blind), >= 0
-    /// Under lambda = 0 the null lies on the boundary of lambda >= 0, so the
+    /// Under lambda = 0 (avoiders = 0) the null lies on the boundary of the parameter space, so the
     /// statistic is a 50:50 mixture of chi2_0 and chi2_1 (Self and Liang 1987):
     /// p = 0.5 P(chi2_1 > statistic) for statistic > 0, and 1 at 0.
     double p_value = 1;
 };
 /// Throws ParameterError unless `blind` and `sees` are fits of those models to the same decisions.
 LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees);
-/// The same test between the two population models.
+/// The same test between two population models: blind, and sees-robot or the mixture.
 LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind, const RandomEffectsResult& sees);
 
 }  // namespace hrc

@@ -18,11 +18,13 @@ suppressPackageStartupMessages({
 })
 
 trial_header <- c("participant", "condition", "robot", "layout", "seed", "beta_choice", "bezier_b",
-                  "completion_time", "single_tasks", "robot_single", "human_single", "both_single",
+                  "avoid_penalty", "completion_time", "single_tasks", "robot_single", "human_single", "both_single",
                   "robot_uncontested", "human_uncontested", "contested", "replans", "error_rate",
                   "error_rate_belief", "status")
+# The header before avoid_penalty (the participant's own, docs/model.md §8.4) was added.
+penalty_less_trial_header <- setdiff(trial_header, "avoid_penalty")
 # The header before error_rate_belief (docs/model.md §7.1) was added.
-belief_less_trial_header <- setdiff(trial_header, "error_rate_belief")
+belief_less_trial_header <- setdiff(penalty_less_trial_header, "error_rate_belief")
 # The header `hrc experiment` wrote before the contested tasks were split by agent.
 old_trial_header <- c("participant", "condition", "robot", "layout", "seed", "completion_time",
                       "robot_single", "human_single", "both_single", "contested", "replans",
@@ -91,6 +93,9 @@ read_trials <- function(path) {
     header <- strsplit(first, ",", fixed = TRUE)[[1]]
     if (identical(header, old_trial_header))
         stopf("%s: header is the one hrc experiment wrote before robot_uncontested and human_uncontested existed; rerun the experiment with this hrc (expected %s)",
+              path, paste(trial_header, collapse = ","))
+    if (identical(header, penalty_less_trial_header))
+        stopf("%s: header is the one hrc experiment wrote before avoid_penalty existed; rerun the experiment with this hrc (expected %s)",
               path, paste(trial_header, collapse = ","))
     if (identical(header, belief_less_trial_header))
         stopf("%s: header is the one hrc experiment wrote before error_rate_belief existed; rerun the experiment with this hrc (expected %s)",

@@ -52,6 +52,7 @@ ojson to_json(const RandomEffectsResult& r) {
     add_estimate(j, "beta_median", r.beta_median);
     add_estimate(j, "beta_spread", r.beta_spread);
     add_estimate(j, "lambda", r.lambda);
+    add_estimate(j, "avoiders", r.avoiders);
     j["log_likelihood"] = json_number(r.log_likelihood);
     j["aic"] = json_number(r.aic);
     j["participants"] = r.participants;
@@ -64,11 +65,11 @@ ojson to_json(const RandomEffectsResult& r) {
     return j;
 }
 
-void add_lr_test(ojson& j, const std::optional<LikelihoodRatioTest>& lr) {
+void add_lr_test(ojson& j, const std::optional<LikelihoodRatioTest>& lr, const char* key = "lr_test") {
     if (!lr) return;
-    j["lr_test"]["statistic"] = json_number(lr->statistic);
-    j["lr_test"]["p_value"] = json_number(lr->p_value);
-    j["lr_test"]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
+    j[key]["statistic"] = json_number(lr->statistic);
+    j[key]["p_value"] = json_number(lr->p_value);
+    j[key]["null_distribution"] = "0.5 chi2_0 + 0.5 chi2_1";
 }
 
 /// `j` (which holds the leading key) with the report's keys after it, as one line.
@@ -103,6 +104,7 @@ std::string calibration_json(const CalibrationResult& r, const PilotDesign& pilo
     j["trials"] = r.trials;
     j["human"] = to_string(pilot.settings.human.kind);
     j["beta_choice_spread"] = json_number(pilot.settings.spread.beta_choice);
+    j["avoiders"] = json_number(pilot.settings.spread.avoiders);
     j["seed"] = pilot.settings.seed;
     j["target"] = json_number(options.target);
     j["median"] = json_number(r.median);
@@ -126,6 +128,7 @@ std::string population_fit_json(const PopulationFitReport& report, std::string_v
     j["models"] = ojson::array();
     for (const auto& m : report.models) j["models"].push_back(to_json(m));
     add_lr_test(j, report.lr);
+    add_lr_test(j, report.lr_mixture, "lr_test_mixture");
     return j.dump();
 }
 

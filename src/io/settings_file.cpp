@@ -91,6 +91,7 @@ std::string settings_json(const ExperimentSettings& s, const std::vector<NamedLa
     ojson spread;
     spread["beta_choice"] = s.spread.beta_choice;
     spread["bezier_b"] = s.spread.bezier_b;
+    spread["avoiders"] = s.spread.avoiders;
     j["participant_spread"] = spread;
     j["common_random_numbers"] = s.common_random_numbers;
     j["inference"] = detail::inference_json(s.inference);

@@ -9,7 +9,7 @@ namespace hrc {
 
 std::string csv_header(bool timings) {
     std::string h =
-        "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,"
+        "participant,condition,robot,layout,seed,beta_choice,bezier_b,avoid_penalty,completion_time,single_tasks,robot_single,"
         "human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,error_rate_belief,status";
     if (timings) h += ",allocator_ms";
     return h;
@@ -32,6 +32,8 @@ std::string csv_row(const TrialRow& row, bool timings) {
     s += number(row.spec.human.beta_choice);
     s += ',';
     s += number(row.spec.human.bezier_b);
+    s += ',';
+    s += number(row.spec.human.avoid_penalty);  // "inf": never chosen while another task remains
     s += ',';
     s += number(r.completion_time);
     for (int v : {r.single_tasks, r.robot_single, r.human_single, r.both_single, robot_uncontested(r), human_uncontested(r),

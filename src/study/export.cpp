@@ -12,12 +12,14 @@
 #include "hrc/experiment.hpp"
 #include "hrc/io/trial_csv.hpp"
 
+#include <algorithm>
 #include <initializer_list>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 namespace hrc::study {
 namespace {
@@ -37,16 +39,21 @@ void write_record(std::ostream& out, std::initializer_list<std::string_view> cel
     out << '\n';
 }
 
-/// A trial's row as the current trial CSV has it. A database written by an hrc
-/// before error_rate_belief (docs/model.md §7.1) holds rows one field short:
-/// that field, second to last, is left empty (not recorded), before the status,
-/// which is last and never quoted.
+/// A trial's row as the current trial CSV has it. A database written by an
+/// older hrc holds rows with fewer fields: before avoid_penalty (docs/model.md
+/// §8.4), the eighth, one short; before error_rate_belief (§7.1) too, second
+/// to last, two short. The missing fields are left empty (not recorded).
 std::string current_trial_row(const std::string& row, std::size_t header_fields) {
-    if (split_csv_record(row, "study trial row").size() + 1 != header_fields) return row;
-    const std::size_t status_at = row.rfind(',') + 1;
-    std::string current(row, 0, status_at);
-    current += ',';
-    current.append(row, status_at);
+    std::vector<std::string> fields = split_csv_record(row, "study trial row");
+    const std::size_t missing = header_fields - std::min(header_fields, fields.size());
+    if (missing == 0 || missing > 2) return row;
+    if (missing == 2) fields.insert(fields.end() - 1, std::string());  // error_rate_belief, before the status
+    fields.insert(fields.begin() + 7, std::string());                   // avoid_penalty, after bezier_b
+    std::string current;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (i > 0) current += ',';
+        current += csv_quote(fields[i]);
+    }
     return current;
 }
 

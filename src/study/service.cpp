@@ -409,7 +409,7 @@ json StudyService::decide(Slot& s, const json& body) {
     spec.robot = a->robot;
     spec.layout = a->layout_index;
     spec.seed = a->seed;
-    spec.human = {a->human.beta_choice, a->human.motion.b};
+    spec.human = {a->human.beta_choice, a->human.motion.b, a->human.avoid_penalty};
     const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
     std::ostringstream row;
     write_choice_row(row, records.back());

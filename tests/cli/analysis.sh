@@ -73,13 +73,13 @@ rejects() {  # FILE WORD WHAT: analyze.R must fail on FILE with WORD in its mess
 sed '1s/completion_time/time/' trials.csv >badheader.csv
 rejects badheader.csv 'header is not participant,condition,robot,layout,seed,beta_choice' "a wrong header"
 # The header hrc experiment wrote before the uncontested counts: said so.
-cut -d, -f1-5,8,10-12,15-17,19 trials.csv >oldheader.csv
+cut -d, -f1-5,9,11-13,16-18,20 trials.csv >oldheader.csv
 head -1 oldheader.csv | grep -qx 'participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status' ||
     fail "oldheader.csv: the old header is $(head -1 oldheader.csv)"
 rejects oldheader.csv 'rerun the experiment' "the previous header"
 awk -F, 'NR == 1 || $3 != "oracle"' trials.csv | sed 's/,oracle,/,all,/' >alldesign.csv
 rejects alldesign.csv 'condition' "a non-paper design"
-awk -F, -v OFS=, 'NR == 2 {$15 = $15 + 1} 1' trials.csv >badcounts.csv
+awk -F, -v OFS=, 'NR == 2 {$16 = $16 + 1} 1' trials.csv >badcounts.csv
 rejects badcounts.csv 'line 2: contested is not robot-won' "counts that do not add up"
 rejects missing.csv 'no such file' "a missing file"
 ok "bad input rejected"

@@ -13,7 +13,7 @@ small=(--participants 6 --seed 3 --tolerance 1e-2 --jobs 2)
 expect 0 '"pilot_robot":"fixed".*' calibrate "${small[@]}" --pilot-robot fixed,all
 first=$out
 [[ $(wc -l <<<"$first") == 2 ]] || fail "two pilot robots, not two lines: $first"
-for key in pilot_robot participants layouts trials human beta_choice_spread seed target median median_se estimate \
+for key in pilot_robot participants layouts trials human beta_choice_spread avoiders seed target median median_se estimate \
     estimate_se estimate_se_clustered decisions slope evaluations; do
     jq -e "has(\"$key\")" <<<"$(head -1 <<<"$first")" >/dev/null || fail "no key $key in $(head -1 <<<"$first")"
 done
@@ -43,6 +43,11 @@ expect 2 '--target 0 must be' calibrate --target 0
 expect 2 '--lower/--upper' calibrate --lower 3 --upper 2
 expect 2 'only the sees-robot and boltzmann humans' calibrate --human optimal
 expect 1 'is not between them' calibrate "${small[@]}" --lower 5 --upper 6
+# A pilot with racers (docs/model.md §8.4): recorded, and another population's median.
+expect 0 '"avoiders":0.5' calibrate "${small[@]}" --pilot-robot fixed --avoiders 0.5
+# (the coarse bisection may land on the same median: the pilot's estimates there differ)
+[[ $(jq .estimate <<<"$out") != $(head -1 <<<"$first" | jq .estimate) ]] || fail "--avoiders 0.5 left the pilot as it was"
+expect 2 '--avoiders 0.5: only the sees-robot human' calibrate --human boltzmann --avoiders 0.5
 expect 0 'pilot' calibrate --help
 
 finish

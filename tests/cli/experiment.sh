@@ -62,7 +62,7 @@ timeout 60 "$hrc" "${args[@]}" --jobs 1 >one.csv 2>/dev/null || fail "experiment
 timeout 60 "$hrc" "${args[@]}" --jobs 2 >two.csv 2>/dev/null || fail "experiment --jobs 2"
 timeout 60 "$hrc" "${args[@]}" --jobs 7 >seven.csv 2>/dev/null || fail "experiment --jobs 7"
 cmp -s one.csv two.csv && cmp -s one.csv seven.csv || fail "output differs between --jobs 1, 2 and 7"
-[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,beta_choice,bezier_b,completion_time,single_tasks,robot_single,human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,error_rate_belief,status" ]] ||
+[[ $(head -1 one.csv) == "participant,condition,robot,layout,seed,beta_choice,bezier_b,avoid_penalty,completion_time,single_tasks,robot_single,human_single,both_single,robot_uncontested,human_uncontested,contested,replans,error_rate,error_rate_belief,status" ]] ||
     fail "header is $(head -1 one.csv)"
 # 30 participants x 3 layouts x 3 robots, plus the header.
 [[ $(wc -l <one.csv) == 271 ]] || fail "expected 271 lines, got $(wc -l <one.csv)"
@@ -140,13 +140,13 @@ sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "
 timeout 300 "$hrc" "${big[@]}" --out torn.csv --resume 2>/dev/null || fail "resume of a torn file"
 cmp -s torn.csv full.csv || fail "resume of a torn file differs"
 # A row changed in the middle of a finished file is found (checksum, then a re-run names it).
-awk -F, -v OFS=, 'NR == 5000 { $8 = 1.5 } 1' full.csv >changed.csv
+awk -F, -v OFS=, 'NR == 5000 { $9 = 1.5 } 1' full.csv >changed.csv
 cp full.csv.meta.json changed.csv.meta.json
 timeout 300 "$hrc" "${big[@]}" --out changed.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q '^hrc: changed.csv:5000: trial .* was changed after hrc wrote it (completion_time "1.5" in the file' err.txt ||
     fail "resume of a file with a changed row: $(cat err.txt)"
 # ... and one changed after the last checkpoint (a crash) too.
-awk -F, -v OFS=, 'NR == 26990 { $10 = 9 } 1' full.csv >late.csv
+awk -F, -v OFS=, 'NR == 26990 { $11 = 9 } 1' full.csv >late.csv
 sed -E 's/"rows": [0-9]+/"rows": 0/; s/"rows_fnv1a": "[0-9a-f]+"/"rows_fnv1a": "cbf29ce484222325"/' full.csv.meta.json >late.csv.meta.json
 timeout 300 "$hrc" "${big[@]}" --out late.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q '^hrc: late.csv:26990: .*robot_single "9" in the file' err.txt ||
@@ -162,7 +162,7 @@ timeout 60 "$hrc" "${big[@]}" --human optimal --out torn.csv --resume >/dev/null
 timeout 60 "$hrc" "${big[@]}" --timings --out torn.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'header differs' err.txt || fail "resume with --timings: $(cat err.txt)"
 # A file written before beta_choice, bezier_b, single_tasks and the uncontested counts were added: its header differs.
-{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-5,8,10-12,15-17,19; } >old.csv
+{ echo "participant,condition,robot,layout,seed,completion_time,robot_single,human_single,both_single,contested,replans,error_rate,status"; tail -n +2 full.csv | cut -d, -f1-5,9,11-13,16-18,20; } >old.csv
 cp full.csv.meta.json old.csv.meta.json
 timeout 60 "$hrc" "${big[@]}" --out old.csv --resume >/dev/null 2>err.txt
 [[ $? == 1 ]] && grep -q 'old.csv: its header differs from this hrc.s (column 6 is "completion_time", expected "beta_choice")' err.txt ||
@@ -238,7 +238,7 @@ replay=$(grep -E "^awk -F, -v row=7 .* \| xargs hrc simulate$" "$readme")
 mkdir -p out && cp paper.csv out/trials.csv
 got=$(cd "$src" && eval "$(sed "s#out/trials.csv#$tmp/out/trials.csv#; s#xargs hrc#xargs $hrc#" <<<"$replay")")
 row=$(sed -n 8p paper.csv)
-IFS=, read -r _ _ robot layout seed _ _ time singles rs hs bs ru hu cont replans err err_belief status <<<"$row"
+IFS=, read -r _ _ robot layout seed _ _ _ time singles rs hs bs ru hu cont replans err err_belief status <<<"$row"
 expected="\"seed\":$seed,\"status\":\"$status\",\"completion_time\":$time,\"robot_single\":$rs,\"human_single\":$hs,\"both_single\":$bs,\"robot_uncontested\":$ru,\"human_uncontested\":$hu,\"contested\":$cont,\"single_tasks\":$singles,\"replans\":$replans"
 [[ $got == *"\"layout\":\"$layout\",\"robot\":\"$robot\""* && $got == *"$expected"* ]] ||
     fail "the README's replay of row 7 does not give the row"$'\n'"  row: $row"$'\n'"  got: $got"

@@ -37,7 +37,7 @@ header=participant,condition,robot,layout,seed,decision,t,human_x,human_y,remain
 L=(--layouts "$tmp/layouts")
 expect 0 '"model":"blind".*"model":"sees-robot".*"lr_test"' fit "$tmp/hand.csv" "${L[@]}"
 j=$out
-jq_check() { jq -e "$1" <<<"$j" >/dev/null; }
+jq_check() { jq -e "$@" <<<"$j" >/dev/null; }  # jq_check [--argjson NAME VALUE] FILTER
 check "records 9" jq_check '.records == 9 and .choices == "'"$tmp/hand.csv"'"'
 check "blind: 8 decisions, 1 skipped" jq_check '.models[0].decisions == 8 and .models[0].skipped == 1'
 check "blind beta = ln 3" near "$(jq '.models[0].beta' <<<"$j")" 1.0986122886681098
@@ -149,6 +149,21 @@ j=$out
 check "random effects: median within 10%, spread within 0.08, with standard errors" \
     jq_check '.models[0] | .converged and ((.beta_median / 1.3 - 1) | fabs) < 0.1 and ((.beta_spread - 0.3) | fabs) < 0.08 and
               .beta_median_se > 0 and .beta_spread_se > 0 and .participants == 196'
+
+# The mixture of avoiders and racers: half the participants race the robot.
+expect 0 '' experiment --avoiders 0.5 --choices "$tmp/mixture.csv" --out "$tmp/mixture-trials.csv"
+realised=$(awk -F, 'NR > 1 && !seen[$1]++ {n++; if ($8 == "inf") a++} END {print a / n}' "$tmp/mixture-trials.csv")
+expect 0 '"lr_test_mixture"' fit "$tmp/mixture.csv" --random-effects --model all
+j=$out
+check "mixture: three models, the fraction recovered (realised $realised) within 3 standard errors" \
+    jq_check --argjson q "$realised" '(.models | length) == 3 and .lr_test.p_value < 1e-6 and .lr_test_mixture.p_value < 1e-6 and
+              (.models[2] | .model == "mixture" and .converged and .avoiders_bound == "interior" and .lambda == "inf" and
+               .lambda_bound == "fixed" and ((.avoiders - $q) | fabs) < 3 * .avoiders_se and .parameters == 3) and
+              .models[0].avoiders == 0 and .models[1].avoiders == 1 and .models[2].aic < .models[1].aic'
+expect 0 ',avoiders,avoiders_se,avoiders_bound$' fit "$tmp/mixture.csv" --random-effects --model mixture --format csv
+check "mixture csv: header + 1 row" test "$(wc -l <<<"$out")" -eq 2
+expect 2 'random-effects' fit "$tmp/mixture.csv" --model mixture
+expect 2 'random-effects' fit "$tmp/mixture.csv" --model all
 
 # Bad data: exit 1 with one line naming file, line and column.
 expect 1 'cannot open' fit "$tmp/missing.csv"

@@ -74,7 +74,7 @@ timeout 60 "$hrc" experiment --layouts "$layouts" --participants 4 --seed 5 --be
     fail "--bezier-b-spread changed the beta draws"
 # A participant's row replays with hrc simulate, its beta and b given.
 IFS=, read -r _ _ robot layout seed beta b <<<"$(awk -F, 'NR == 5' spread.csv | cut -d, -f1-7)"
-want=$(awk -F, 'NR == 5' spread.csv | cut -d, -f8)
+want=$(awk -F, 'NR == 5' spread.csv | cut -d, -f"$(column completion_time spread.csv)")
 got=$(timeout 20 "$hrc" simulate "$layouts/$layout.json" --robot "$robot" --seed "$seed" --beta-choice "$beta" \
     --bezier-b "$b" | jq -r '.completion_time')
 [[ $got == "$want" ]] || fail "replay of row 5: completion_time $got, the CSV has $want"
@@ -82,6 +82,35 @@ if timeout 20 "$hrc" experiment --layouts "$layouts" --participants 2 --beta-cho
     fail "--beta-choice-spread -1 accepted"
 fi
 ok "participants"
+
+# --- avoiders and racers (docs/model.md §8.4) ------------------------------------
+timeout 60 "$hrc" experiment --layouts "$layouts" --participants 40 --seed 5 --avoiders 0.5 --out mix.csv \
+    2>/dev/null || fail "experiment --avoiders 0.5 exited $?"
+ca=$(column avoid_penalty mix.csv)
+[[ $(tail -n +2 spread.csv | cut -d, -f"$ca" | sort -u) == inf ]] || fail "without --avoiders, a participant does not avoid"
+# One penalty per participant, +inf or 0, both kinds present; beta as without the option.
+(($(tail -n +2 mix.csv | cut -d, -f1,"$ca" | sort -u | wc -l) == 40)) || fail "--avoiders: the penalty is not per participant"
+[[ $(tail -n +2 mix.csv | cut -d, -f"$ca" | sort -u | tr '\n' ' ') == "0 inf " ]] || fail "--avoiders 0.5: penalties are not 0 and inf"
+[[ $(tail -n +2 mix.csv | cut -d, -f1,"$cb") == $(tail -n +2 spread.csv | cut -d, -f1,"$cb") ]] || fail "--avoiders changed the beta draws"
+jq -e '.settings.participant_spread.avoiders == 0.5' mix.csv.meta.json >/dev/null || fail "the settings lack avoiders 0.5"
+# A racer's row replays with hrc simulate --avoid-penalty 0.
+row=$(awk -F, -v c="$ca" 'NR > 1 && $c == "0" && $3 == "reactive"' mix.csv | head -1)
+IFS=, read -r _ _ robot layout seed beta b penalty <<<"$(cut -d, -f1-8 <<<"$row")"
+want=$(cut -d, -f"$(column completion_time mix.csv)" <<<"$row")
+got=$(timeout 20 "$hrc" simulate "$layouts/$layout.json" --robot "$robot" --seed "$seed" --beta-choice "$beta" \
+    --bezier-b "$b" --avoid-penalty "$penalty" | jq -r '.completion_time')
+[[ $got == "$want" ]] || fail "replay of a racer's row: completion_time $got, the CSV has $want"
+for bad in 1.5 -0.1; do
+    if timeout 20 "$hrc" experiment --layouts "$layouts" --participants 2 --avoiders $bad >/dev/null 2>err.txt; then
+        fail "--avoiders $bad accepted"
+    fi
+    grep -q -- "--avoiders" err.txt || fail "--avoiders $bad: $(cat err.txt)"
+done
+if timeout 20 "$hrc" experiment --layouts "$layouts" --participants 2 --human boltzmann --avoiders 0.5 >/dev/null 2>err.txt; then
+    fail "--avoiders with the blind human accepted"
+fi
+grep -q -- "--avoiders 0.5: only the sees-robot human" err.txt || fail "--avoiders, blind human: $(cat err.txt)"
+ok "avoiders and racers"
 
 # --- common random numbers --------------------------------------------------------
 timeout 60 "$hrc" experiment --layouts "$layouts" --participants 4 --design all --common-random-numbers \

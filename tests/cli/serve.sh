@@ -182,7 +182,7 @@ ok "exports: formats and counts"
 # --- every trial of one participant replayed by hrc simulate, exactly ---------
 replayed=0
 first_done=$(awk -F, 'NR > 1 && $6 == 1 {print $1; exit}' participants.csv)
-while IFS=, read -r part cond robot layout seed _ _ ctime single rsingle hsingle both runc hunc contested replans erate ebelief status; do
+while IFS=, read -r part cond robot layout seed _ _ _ ctime single rsingle hsingle both runc hunc contested replans erate ebelief status; do
     [[ $part == "$first_done" ]] || continue
     ids=$(awk -F, -v s="$seed" '$5 == s {print $13}' choices.csv | paste -sd,)
     all=$(jq -r '[.tasks[].id] | join(",")' "$src/data/layouts/paper/$layout.json")

@@ -228,18 +228,20 @@ TEST_CASE("study: group commit keeps every unit from many threads, and undoes a 
     std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("study: the export writes a trial row of an hrc before error_rate_belief with that field empty", "[study]") {
+TEST_CASE("study: the export writes the trial rows of older hrcs with their missing fields empty", "[study]") {
     const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
     std::filesystem::create_directories(dir);
     const auto path = dir / "s.sqlite";
-    // Two bayesian trials: one as this hrc writes its row, one as an hrc of one field fewer did.
-    const std::string now = "0,bayesian,bayesian,\"a,b\",7,1.05,0.35,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
+    // Three bayesian trials: as this hrc writes its row, as an hrc before
+    // avoid_penalty did, and as one before error_rate_belief too.
+    const std::string now = "0,bayesian,bayesian,\"a,b\",7,1.05,0.35,inf,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
+    const std::string no_penalty = "0,bayesian,bayesian,\"a,b\",9,1.05,0.35,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
     const std::string before = "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,11,4,1,3,0,1,3,0,2,0.5,failed";
     {
         Store store(path, study_schema);
         store.run("INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
                   "colour_predictive, created) VALUES ('p', 0, 1, 'bayesian', 'red', 'green', 'blue', 0)");
-        for (const auto& [seq, row] : {std::pair{1, now}, std::pair{2, before}})
+        for (const auto& [seq, row] : {std::pair{1, now}, std::pair{2, no_penalty}, std::pair{3, before}})
             store.run("INSERT INTO trials (participant, seq, practice, robot, colour, layout, seed, attempt, "
                       "completion_time, bonus_cents, task_order, csv_row, finished) "
                       "VALUES ('p', ?, 0, 'bayesian', 'blue', 'a,b', 7, 0, 12.5, 0, '', ?, 0)",
@@ -247,13 +249,16 @@ TEST_CASE("study: the export writes a trial row of an hrc before error_rate_beli
     }
     export_study(path, dir / "out", false);
     std::ifstream in(dir / "out" / "trials.csv");
-    std::string header, first, second;
+    std::string header, first, second, third;
     std::getline(in, header);
     std::getline(in, first);
     std::getline(in, second);
+    std::getline(in, third);
     CHECK(header == csv_header(false));
     CHECK(first == now);
-    CHECK(second == "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,11,4,1,3,0,1,3,0,2,0.5,,failed");
-    CHECK(split_csv_record(second).size() == split_csv_record(header).size());
+    CHECK(second == "0,bayesian,bayesian,\"a,b\",9,1.05,0.35,,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok");
+    CHECK(third == "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,,11,4,1,3,0,1,3,0,2,0.5,,failed");
+    for (const std::string& row : {first, second, third})
+        CHECK(split_csv_record(row).size() == split_csv_record(header).size());
     std::filesystem::remove_all(dir);
 }

@@ -41,20 +41,26 @@ HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::st
 
 HRC_INLINE ParticipantParams participant_params(const ExperimentSettings& settings, int participant) {
     // docs/model.md §8.4: the participant's own stream, tagged so that it never
-    // coincides with a trial's; both normals are always drawn, so turning one
-    // spread on does not change the other parameter's draws.
+    // coincides with a trial's; both normals and the uniform are always drawn,
+    // in that order, so turning one spread on does not change the other
+    // parameters' draws (the uniform came last, after the two normals, so
+    // the populations from before it are drawn as they were).
     constexpr std::uint64_t tag = 0x7061727469636970ull;  // "particip"
     SplitMix64 rng(derive_seed({settings.seed, static_cast<std::uint64_t>(participant), tag}));
     const double z_beta = standard_normal(rng);
     const double z_b = standard_normal(rng);
+    const double u = uniform01(rng);
+    const bool avoids = u < settings.spread.avoiders;
     return {settings.human.beta_choice * std::exp(settings.spread.beta_choice * z_beta),
-            settings.human.motion.b * std::exp(settings.spread.bezier_b * z_b)};
+            settings.human.motion.b * std::exp(settings.spread.bezier_b * z_b),
+            avoids ? settings.human.avoid_penalty : 0.0};
 }
 
 HRC_INLINE HumanModel participant_human(const HumanModel& model, const ParticipantParams& params) {
     HumanModel h = model;
     h.beta_choice = params.beta_choice;
     h.motion.b = params.bezier_b;
+    h.avoid_penalty = params.avoid_penalty;
     return h;
 }
 
@@ -67,6 +73,12 @@ HRC_INLINE void validate(const ExperimentSettings& settings) {
     for (double spread : {settings.spread.beta_choice, settings.spread.bezier_b})
         if (!(std::isfinite(spread) && spread >= 0))
             throw ParameterError("participant spread " + number(spread) + " must be a finite SD >= 0");
+    if (!(settings.spread.avoiders >= 0 && settings.spread.avoiders <= 1))
+        throw ParameterError("avoiders", "avoiders " + number(settings.spread.avoiders) + " must be a fraction in [0, 1]");
+    if (settings.spread.avoiders != 1 && settings.human.kind != HumanKind::sees_robot)
+        throw ParameterError("avoiders", "avoiders " + number(settings.spread.avoiders) +
+                             ": only the sees-robot human avoids the robot's target (the human is " +
+                             std::string(to_string(settings.human.kind)) + ")");
     validate(settings.human);
     validate(settings.inference);
     validate(settings.trial);

@@ -302,6 +302,14 @@ HRC_INLINE std::optional<double> se_of(double information) {
     return 1 / std::sqrt(information);
 }
 
+/// The mixture is a model of participants: one decision has no likelihood under it.
+HRC_INLINE void check_not_mixture(ChoiceModel model, const char* function) {
+    if (model == ChoiceModel::mixture)
+        throw ParameterError(std::string(function) +
+                             ": the mixture is a model of participants (each an avoider or a racer for all their "
+                             "decisions): fit it with fit_random_effects");
+}
+
 HRC_INLINE void check_choice_params(const ChoiceParams& params) {
     if (!(params.beta >= 0) || std::isinf(params.beta))
         throw ParameterError("beta_choice " + number(params.beta) + " must be finite and >= 0");
@@ -351,6 +359,7 @@ enum class LambdaMode {
     none,     ///< mu = 0: the blind model, or sees-robot at lambda = 0 or without a visible target
     exclude,  ///< lambda = +inf: the visible target has probability 0
     free,     ///< mu = lambda beta_p, lambda a parameter
+    mixture,  ///< a participant avoids (exclude) with probability q, else is blind (none); Theta::lambda holds q
 };
 
 /// One participant's log-likelihood at beta = e^t and its derivatives in t
@@ -361,8 +370,39 @@ struct PersonEval {
     double dl = 0, dll = 0;  // d/dlambda, d2/dlambda2 (LambdaMode::free)
 };
 
+/// The mixture of an avoider's log-likelihood `a` and a blind one's `b` with
+/// weights q and 1 - q: log(q e^a + (1 - q) e^b), its derivatives in q and,
+/// from those of a and b, in t. q < 1 (a participant who chose a visible
+/// target has a = -inf).
+HRC_INLINE PersonEval mixture_combine(const PersonEval& a, const PersonEval& b, double q, bool derivatives) {
+    PersonEval r;
+    if (a.f == -fit_inf) {
+        r.f = std::log1p(-q) + b.f;
+        r.dl = -1 / (1 - q);
+        r.dll = -r.dl * r.dl;
+        r.dt = b.dt;
+        r.dtt = b.dtt;
+        return r;
+    }
+    const double top = std::max(a.f, b.f);
+    r.f = top + std::log(q * std::exp(a.f - top) + (1 - q) * std::exp(b.f - top));
+    const double ea = std::exp(a.f - r.f), eb = std::exp(b.f - r.f);
+    r.dl = ea - eb;
+    r.dll = -r.dl * r.dl;
+    if (!derivatives) return r;
+    // The posterior probabilities of the two kinds weight their derivatives.
+    const double wa = q * ea, wb = (1 - q) * eb;
+    r.dt = wa * a.dt + wb * b.dt;
+    r.dtt = wa * (a.dtt + a.dt * a.dt) + wb * (b.dtt + b.dt * b.dt) - r.dt * r.dt;
+    return r;
+}
+
 HRC_INLINE PersonEval person_evaluate(const std::vector<const Decision*>& person, double t, double lambda,
                                       LambdaMode mode, bool derivatives, std::vector<double>& scratch) {
+    if (mode == LambdaMode::mixture)
+        return mixture_combine(person_evaluate(person, t, 0, LambdaMode::exclude, derivatives, scratch),
+                               person_evaluate(person, t, 0, LambdaMode::none, derivatives, scratch), lambda,
+                               derivatives);
     const double beta = std::exp(t);
     const double lam = mode == LambdaMode::free ? lambda : 0.0;
     FitEval e;
@@ -407,6 +447,7 @@ struct Quadrature {
     std::vector<double> t, log_w;   // [p * nodes + i]
     std::vector<double> f, dl, dll;  // log-likelihood at the nodes, at lambda
     double lambda = fit_nan;         // of f, dl, dll
+    std::vector<double> fa, fb;      // LambdaMode::mixture: an avoider's and a blind one's, at the nodes
     std::vector<double> centre;      // per participant, the last centre (a start for the next)
 };
 
@@ -450,6 +491,8 @@ HRC_INLINE void quadrature_centre(Quadrature& q, const std::vector<std::vector<c
         }
     }
     q.lambda = fit_nan;
+    q.fa.clear();
+    q.fb.clear();
 }
 
 /// Each participant's log-likelihood at its nodes, at lambda.
@@ -460,6 +503,29 @@ HRC_INLINE void quadrature_evaluate(Quadrature& q, const std::vector<std::vector
     q.dl.assign(q.t.size(), 0.0);
     q.dll.assign(q.t.size(), 0.0);
     std::vector<double> scratch;
+    if (mode == LambdaMode::mixture) {
+        // The two kinds' log-likelihoods do not depend on q: computed once per centring.
+        if (q.fa.size() != q.t.size()) {
+            q.fa.assign(q.t.size(), 0.0);
+            q.fb.assign(q.t.size(), 0.0);
+            for (std::size_t p = 0; p < groups.size(); ++p)
+                for (std::size_t i = 0; i < n; ++i) {
+                    q.fa[p * n + i] = person_evaluate(groups[p], q.t[p * n + i], 0, LambdaMode::exclude, false, scratch).f;
+                    q.fb[p * n + i] = person_evaluate(groups[p], q.t[p * n + i], 0, LambdaMode::none, false, scratch).f;
+                }
+        }
+        for (std::size_t k = 0; k < q.t.size(); ++k) {
+            PersonEval a, b;
+            a.f = q.fa[k];
+            b.f = q.fb[k];
+            const PersonEval e = mixture_combine(a, b, lambda, false);
+            q.f[k] = e.f;
+            q.dl[k] = e.dl;
+            q.dll[k] = e.dll;
+        }
+        q.lambda = lambda;
+        return;
+    }
     for (std::size_t p = 0; p < groups.size(); ++p)
         for (std::size_t i = 0; i < n; ++i) {
             const PersonEval e =
@@ -534,13 +600,14 @@ struct PopulationFit {
     int iterations = 0;
 };
 
-/// Newton in (m, u = ln s[, lambda]) with the nodes fixed, the Hessian's
+/// Newton in (m, u = ln s[, lambda or q]) with the nodes fixed, the Hessian's
 /// eigenvalues taken in absolute value where it is not negative definite and
 /// an Armijo line search; then the nodes are centred again at the estimate,
-/// until it stays put.
+/// until it stays put. `hold_spread`: s stays as given (the mixture at a
+/// spread of 0, approached by a tiny s).
 HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const Decision*>>& groups, LambdaMode mode,
-                                             Theta th, const RandomEffectsOptions& o) {
-    const bool fl = mode == LambdaMode::free;
+                                             Theta th, const RandomEffectsOptions& o, bool hold_spread = false) {
+    const bool fl = mode == LambdaMode::free || mode == LambdaMode::mixture;
     const int k = fl ? 3 : 2;
     constexpr double min_spread = 1e-6;
     Quadrature q;
@@ -565,6 +632,12 @@ HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const
                 for (int w = 0; w < k; ++w) info(u, w) = -jac[u] * jac[w] * e.h[u][w];
             }
             info(1, 1) -= s * e.g[1];
+            if (hold_spread) {
+                g[1] = 0;
+                info.row(1).setZero();
+                info.col(1).setZero();
+                info(1, 1) = 1;
+            }
             const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
             Eigen::VectorXd ev = eig.eigenvalues();
             const double scale = ev.cwiseAbs().maxCoeff();
@@ -586,6 +659,8 @@ HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const
             const bool trust = definite && decrement < 1e-6;
             double step = 1;
             if (fl && th.lambda + p[2] <= 0) step = 0.5 * th.lambda / -p[2];  // lambda > 0 here: halfway to 0 at most
+            if (mode == LambdaMode::mixture && th.lambda + p[2] >= 1)
+                step = 0.5 * (1 - th.lambda) / p[2];  // and a fraction below 1: halfway to 1 at most
             bool accepted = false;
             Theta next = th;
             for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
@@ -608,7 +683,7 @@ HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const
                 break;
             }
             th = next;
-            if (th.s < min_spread) {
+            if (!hold_spread && th.s < min_spread) {
                 r.collapsed = true;
                 r.th = th;
                 return r;
@@ -670,13 +745,19 @@ HRC_INLINE void check_population_options(const RandomEffectsOptions& o) {
 }  // namespace detail
 
 HRC_INLINE std::string_view to_string(ChoiceModel model) {
-    return model == ChoiceModel::blind ? "blind" : "sees-robot";
+    switch (model) {
+        case ChoiceModel::blind: return "blind";
+        case ChoiceModel::sees_robot: return "sees-robot";
+        case ChoiceModel::mixture: return "mixture";
+    }
+    return "?";
 }
 
 HRC_INLINE ChoiceModel parse_choice_model(std::string_view text) {
     if (text == "blind") return ChoiceModel::blind;
     if (text == "sees-robot") return ChoiceModel::sees_robot;
-    throw ParameterError("unknown choice model " + detail::fit_quote(text) + " (expected blind or sees-robot)");
+    if (text == "mixture") return ChoiceModel::mixture;
+    throw ParameterError("unknown choice model " + detail::fit_quote(text) + " (expected blind, sees-robot or mixture)");
 }
 
 HRC_INLINE std::string_view to_string(Bound bound) {
@@ -686,6 +767,7 @@ HRC_INLINE std::string_view to_string(Bound bound) {
         case Bound::infinite: return "infinite";
         case Bound::not_identified: return "not identified";
         case Bound::fixed: return "fixed";
+        case Bound::one: return "one";
     }
     return "?";
 }
@@ -742,6 +824,7 @@ HRC_INLINE ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std
 
 HRC_INLINE std::vector<double> choice_probabilities(const Decision& decision, ChoiceModel model,
                                                     const ChoiceParams& params) {
+    detail::check_not_mixture(model, "choice_probabilities");
     detail::check_choice_params(params);
     const std::size_t n = decision.distance.size();
     // docs/model.md §3: when the robot's visible target is the only task left, the human takes it.
@@ -763,6 +846,7 @@ HRC_INLINE std::vector<double> choice_probabilities(const Decision& decision, Ch
 }
 
 HRC_INLINE double choice_log_likelihood(const ChoiceData& data, ChoiceModel model, const ChoiceParams& params) {
+    detail::check_not_mixture(model, "choice_log_likelihood");
     detail::check_choice_params(params);
     if (model == ChoiceModel::blind) return detail::fit_evaluate(data, params.beta, 0, false, false).f;
     if (std::isinf(params.lambda)) return detail::fit_evaluate(data, params.beta, 0, true, false).f;
@@ -929,6 +1013,7 @@ HRC_INLINE void add_clustered_se(FitResult& r, const ChoiceData& data) {
 }  // namespace detail
 
 HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
+    detail::check_not_mixture(model, "fit_choice_model");
     FitResult r = detail::fit_pooled(data, model, options);
     detail::add_clustered_se(r, data);
     return r;
@@ -939,8 +1024,8 @@ namespace detail {
 // (both have the model, the decisions and the log-likelihood it needs).
 template <class Fit>
 LikelihoodRatioTest likelihood_ratio(const Fit& blind, const Fit& sees) {
-    if (blind.model != ChoiceModel::blind || sees.model != ChoiceModel::sees_robot)
-        throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot fit, in that order");
+    if (blind.model != ChoiceModel::blind || sees.model == ChoiceModel::blind)
+        throw ParameterError("likelihood_ratio_test: needs a blind fit and a sees-robot (or mixture) fit, in that order");
     if (blind.decisions != sees.decisions)
         throw ParameterError("likelihood_ratio_test: the fits used " + std::to_string(blind.decisions) + " and " +
                              std::to_string(sees.decisions) + " decisions; they must be of the same data");
@@ -966,7 +1051,23 @@ HRC_INLINE double population_log_likelihood(const ChoiceData& data, ChoiceModel 
         throw ParameterError("beta_spread " + number(params.beta_spread) + " must be finite and >= 0");
     if (model == ChoiceModel::sees_robot && !(params.lambda >= 0))
         throw ParameterError("lambda " + number(params.lambda) + " must be >= 0 (+inf allowed)");
+    if (model == ChoiceModel::mixture && !(params.avoiders >= 0 && params.avoiders <= 1))
+        throw ParameterError("avoiders " + number(params.avoiders) + " must be a fraction in [0, 1]");
     const auto groups = detail::group_by_participant(data);
+    if (model == ChoiceModel::mixture) {
+        const detail::Theta th{std::log(params.beta_median), params.beta_spread, params.avoiders};
+        if (params.beta_spread == 0) {
+            double f = 0;
+            std::vector<double> scratch;
+            for (const auto& person : groups)
+                f += detail::person_evaluate(person, th.m, th.lambda, detail::LambdaMode::mixture, false, scratch).f;
+            return f;
+        }
+        detail::Quadrature q;
+        detail::quadrature_centre(q, groups, th, detail::LambdaMode::mixture, options.quadrature_nodes);
+        detail::quadrature_evaluate(q, groups, th.lambda, detail::LambdaMode::mixture);
+        return detail::marginal_evaluate(q, th, true, false).f;
+    }
     if (params.beta_spread == 0) return choice_log_likelihood(data, model, {params.beta_median, params.lambda});
     detail::LambdaMode mode = detail::LambdaMode::none;
     if (model == ChoiceModel::sees_robot && params.lambda > 0)
@@ -1008,21 +1109,26 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
         r.iterations = pooled.iterations;
         return done();
     };
-    const auto from_fit = [&](const detail::PopulationFit& f, bool free_lambda) {
-        const int k = free_lambda ? 3 : 2;
-        Eigen::Matrix3d info;
-        for (int u = 0; u < 3; ++u)
-            for (int v = 0; v < 3; ++v) info(u, v) = -f.e.h[u][v];
+    // `third`: the third parameter's estimate (lambda or avoiders), or none.
+    // `spread_held`: the spread is on its boundary 0 (held at a tiny value).
+    const auto from_fit = [&](const detail::PopulationFit& f, Estimate* third, bool spread_held = false) {
+        std::vector<int> free = {0};
+        if (!spread_held) free.push_back(1);
+        if (third) free.push_back(2);
+        const int k = static_cast<int>(free.size());
+        Eigen::MatrixXd info(k, k);
+        for (int u = 0; u < k; ++u)
+            for (int v = 0; v < k; ++v) info(u, v) = -f.e.h[free[static_cast<std::size_t>(u)]][free[static_cast<std::size_t>(v)]];
         r.beta_median = {std::exp(f.th.m), std::nullopt, Bound::interior};
-        r.beta_spread = {f.th.s, std::nullopt, Bound::interior};
-        if (free_lambda) r.lambda = {f.th.lambda, std::nullopt, Bound::interior};
-        const Eigen::LLT<Eigen::MatrixXd> llt(info.topLeftCorner(k, k));
+        r.beta_spread = spread_held ? Estimate{0, std::nullopt, Bound::zero} : Estimate{f.th.s, std::nullopt, Bound::interior};
+        if (third) *third = {f.th.lambda, std::nullopt, Bound::interior};
+        const Eigen::LLT<Eigen::MatrixXd> llt(info);
         if (llt.info() == Eigen::Success) {
             const Eigen::MatrixXd cov = llt.solve(Eigen::MatrixXd::Identity(k, k));
             // Delta method: d median / d m = median.
             r.beta_median.se = std::exp(f.th.m) * std::sqrt(cov(0, 0));
-            r.beta_spread.se = std::sqrt(cov(1, 1));
-            if (free_lambda) r.lambda.se = std::sqrt(cov(2, 2));
+            if (!spread_held) r.beta_spread.se = std::sqrt(cov(1, 1));
+            if (third) third->se = std::sqrt(cov(k - 1, k - 1));
         }
         r.log_likelihood = f.e.f;
         r.converged = f.converged;
@@ -1038,15 +1144,82 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
         const detail::PopulationFit f = detail::population_optimise(groups, mode, {m, s0, 0}, options);
         if (f.collapsed) return from_pooled(pooled, Bound::zero);
         r.lambda = pooled.lambda;
-        return from_fit(f, false);
+        return from_fit(f, nullptr);
     };
-    if (model == ChoiceModel::blind) return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
+    if (model == ChoiceModel::blind) {
+        r.avoiders = {0, std::nullopt, Bound::fixed};
+        return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
+    }
     int with_visible = 0, chose_visible = 0;
     for (const Decision& d : data.decisions) {
         if (d.visible < 0) continue;
         ++with_visible;
         if (d.chosen == d.visible) ++chose_visible;
     }
+    if (model == ChoiceModel::mixture) {
+        // docs/fitting.md "Avoiders and racers": each participant avoids the
+        // visible target (lambda = +inf) with probability `avoiders`, else is
+        // blind. The fraction's boundaries are decided as lambda's are.
+        const auto as_mixture = [&](const RandomEffectsResult& fit, Estimate avoiders) {
+            r = fit;
+            r.model = model;
+            r.parameters = 3;
+            r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};
+            r.avoiders = avoiders;
+            return done();
+        };
+        if (with_visible == 0)  // nobody could avoid anything: the fraction has no effect
+            return as_mixture(fixed_lambda(fit_choice_model(data, ChoiceModel::blind), LambdaMode::none),
+                              {detail::fit_nan, std::nullopt, Bound::not_identified});
+        if (chose_visible == 0)  // nobody chose a visible target: everyone avoids, the sees-robot population at +inf
+            return as_mixture(fixed_lambda(fit_choice_model(data, ChoiceModel::sees_robot), LambdaMode::exclude),
+                              {1, std::nullopt, Bound::one});
+        const FitResult pooled_blind = fit_choice_model(data, ChoiceModel::blind);
+        const RandomEffectsResult blind = fixed_lambda(pooled_blind, LambdaMode::none);
+        if (pooled_blind.beta.bound != Bound::interior)
+            return as_mixture(blind, {detail::fit_nan, std::nullopt, Bound::not_identified});
+        // avoiders = 0 is the blind population model; it is the maximum
+        // exactly when the marginal likelihood does not rise with the fraction
+        // there (log L is concave in the fraction: each participant's
+        // likelihood is linear in it).
+        const bool blind_spread = blind.beta_spread.bound == Bound::interior;
+        const detail::Theta at_zero{std::log(blind.beta_median.value), blind_spread ? blind.beta_spread.value : 1e-6, 0};
+        detail::Quadrature q;
+        detail::quadrature_centre(q, groups, at_zero, LambdaMode::mixture, options.quadrature_nodes);
+        detail::quadrature_evaluate(q, groups, 0, LambdaMode::mixture);
+        if (detail::marginal_evaluate(q, at_zero, true, true).g[2] <= 0)
+            return as_mixture(blind, {0, std::nullopt, Bound::zero});
+        // Start: the share of participants who never chose a visible target
+        // among those who had one (a racer with many such decisions rarely
+        // avoids it every time).
+        std::map<int, std::pair<int, int>> seen;  // participant: visible decisions, chosen
+        for (std::size_t i = 0; i < data.decisions.size(); ++i) {
+            const Decision& d = data.decisions[i];
+            if (d.visible < 0) continue;
+            auto& [had, chose] = seen[data.participant[i]];
+            ++had;
+            chose += d.chosen == d.visible;
+        }
+        int never = 0;
+        for (const auto& [p, counts] : seen) never += counts.second == 0;
+        const double q0 = std::clamp(static_cast<double>(never) / static_cast<double>(seen.size()), 0.05, 0.95);
+        detail::PopulationFit f =
+            detail::population_optimise(groups, LambdaMode::mixture, {at_zero.m, blind_spread ? at_zero.s : 0.3, q0}, options);
+        r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};
+        if (!f.collapsed) {
+            from_fit(f, &r.avoiders);
+        } else {
+            // The spread ran to 0: the mixture with one beta for all, the spread
+            // held at a value (1e-6) at which the quadrature is that to ~1e-12.
+            f = detail::population_optimise(groups, LambdaMode::mixture, {f.th.m, 1e-6, f.th.lambda}, options, true);
+            from_fit(f, &r.avoiders, true);
+        }
+        r.model = model;
+        r.parameters = 3;
+        r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};
+        return done();
+    }
+    r.avoiders = {1, std::nullopt, Bound::fixed};
     // As in the pooled fit: lambda without effect, or +inf, is decided by the data.
     if (with_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
     if (chose_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::exclude);
@@ -1080,7 +1253,7 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
     const detail::PopulationFit f =
         detail::population_optimise(groups, LambdaMode::free, {m, s0, pooled.lambda.value}, options);
     if (f.collapsed) return from_pooled(pooled, Bound::zero);
-    return from_fit(f, true);
+    return from_fit(f, &r.lambda);
 }
 
 HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind,

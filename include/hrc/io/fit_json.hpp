@@ -35,11 +35,13 @@ std::string participant_fit_json(const FitReport& report, int participant);
 struct PopulationFitReport {
     int records = 0;
     std::vector<RandomEffectsResult> models;
-    std::optional<LikelihoodRatioTest> lr;
+    std::optional<LikelihoodRatioTest> lr;          ///< blind against sees-robot
+    std::optional<LikelihoodRatioTest> lr_mixture;  ///< blind against the mixture
 };
 
 /// {"choices": SOURCE, "records": N, "random_effects": true, "models": [...],
-/// "lr_test": {...}} on one line, numbers as in fit_json.
+/// "lr_test": {...}, "lr_test_mixture": {...}} on one line (each test only
+/// when made), numbers as in fit_json.
 std::string population_fit_json(const PopulationFitReport& report, std::string_view choices);
 
 /// One calibration (`hrc calibrate`, docs/model.md §8.4) on one line: the
