@@ -84,12 +84,12 @@ h2 <- c("reactive-fixed", "oracle-reactive", "bayesian-reactive", "bayesian-orac
 md <- c("<!-- begin generated sweep -->",
         paste0("| parameter | value | ", paste(paste0("H1 ", h1, " [s]"), collapse = " | "), " | ",
                paste(paste0("H2 ", h2), collapse = " | "),
-               " | competition oracle / fixed | error rate: MAP / belief | completion-time participant / residual SD | failed |"),
-        paste0("|", strrep(" --- |", 2 + 4 + 4 + 4)))
+               " | competition oracle / fixed | error rate: MAP / belief | completion-time participant / residual SD | H2 count participant SD | failed |"),
+        paste0("|", strrep(" --- |", 2 + 4 + 4 + 5)))
 for (k in seq_len(nrow(runs))) {
     p <- runs$parameter[k]
     v <- runs$value[k]
-    md <- c(md, sprintf("| %s | %s%s | %s | %s | %s%% / %s%% | %s%% / %s%% | %s / %s | %s |", p, v,
+    md <- c(md, sprintf("| %s | %s%s | %s | %s | %s%% / %s%% | %s%% / %s%% | %s / %s | %s | %s |", p, v,
                         if (runs$default[k] == "yes") " (default)" else "",
                         paste(f(vapply(h1, function(cn) get(p, v, "completion_time", cn), 0)), collapse = " | "),
                         paste(f(vapply(h2, function(cn) get(p, v, "robot_uncontested", cn), 0)), collapse = " | "),
@@ -97,14 +97,15 @@ for (k in seq_len(nrow(runs))) {
                         f(100 * get(p, v, "error_rate", "mean"), 1), f(100 * get(p, v, "error_rate_belief", "mean"), 1),
                         f(get(p, v, "completion_time_variance", "participant_sd"), 2),
                         f(get(p, v, "completion_time_variance", "residual_sd"), 2),
+                        f(get(p, v, "robot_uncontested_variance", "participant_sd"), 2),
                         f(get(p, v, "failed_trials", "all"), 0)))
 }
-md <- c(md, "", "H2: one-agent tasks done by the robot, the paper's count (tasks the human was moving toward excluded), per participant. Error rate: the two readings of docs/model.md §7.1, the MAP goal wrong / the target's probability below 0.5.",
+md <- c(md, "", "H2: one-agent tasks done by the robot, the paper's count (tasks the human was moving toward excluded), per participant; its participant SD is the mixed model's (the paper's SEs imply about 3.3). Error rate: the two readings of docs/model.md §7.1, the MAP goal wrong / the target's probability below 0.5.",
         "<!-- end generated sweep -->")
 writeLines(md, file.path(opts$out, "sweep.md"))
 
 # ---- the figure: completion-time contrasts (top) and error rate (bottom) ----
-labels <- c(human = "human model", avoid_penalty = "avoidance penalty",
+labels <- c(human = "human model", avoid_penalty = "avoidance penalty", avoiders = "fraction of avoiders",
             beta_choice = "human choice beta_choice", beta_choice_spread = "spread of beta_choice",
             bezier_b = "human path deviation b", bezier_b_spread = "spread of b",
             common_random_numbers = "common random numbers",
