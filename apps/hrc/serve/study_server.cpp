@@ -12,10 +12,13 @@
 #include <pthread.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
+#include <mutex>
 #include <thread>
 
 namespace hrc::cli {
@@ -65,12 +68,46 @@ void security_headers(httplib::Response& res) {
 
 int run_server(const ServeOptions& o) {
     // SIGINT and SIGTERM are taken by one thread (sigwait), which stops the
-    // server: no handler runs inside an HTTP thread or the database.
+    // server: no handler runs inside an HTTP thread or the database. It waits
+    // from the very start, so a signal during start-up is taken too.
     sigset_t signals;
     sigemptyset(&signals);
     sigaddset(&signals, SIGINT);
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    std::atomic<bool> stop_requested{false}, listen_returned{false};
+    httplib::Server* listening = nullptr;  // set (under `stopping`) once the server exists
+    std::mutex stopping;
+    std::thread stopper([&] {
+        int sig = 0;
+        sigwait(&signals, &sig);
+        if (listen_returned) return;  // woken by run_server's own end
+        std::cerr << "hrc serve: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
+        stop_requested = true;
+        // httplib's stop() does nothing until listen_after_bind is running
+        // (yhirose/cpp-httplib#1645): wait for it to run, then stop it once
+        // (a second stop() would close the closed socket again).
+        while (!listen_returned) {
+            {
+                const std::lock_guard<std::mutex> lock(stopping);
+                if (listening && listening->is_running()) {
+                    listening->stop();
+                    return;
+                }
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
+    });
+    // The stopper is joined on every way out, an exception's too.
+    struct StopperJoin {
+        std::thread& thread;
+        std::atomic<bool>& done;
+        ~StopperJoin() {
+            done = true;
+            pthread_kill(thread.native_handle(), SIGTERM);  // wakes its sigwait if it still waits
+            thread.join();
+        }
+    } join_stopper{stopper, listen_returned};
 
     const auto start = std::chrono::steady_clock::now();
     const study::Stimuli stimuli =
@@ -141,18 +178,26 @@ int run_server(const ServeOptions& o) {
               << o.stimuli.string() << ", database " << o.db.string() << "; ready in " << std::fixed
               << std::setprecision(1) << secs << " s)" << std::endl;
 
-    std::thread stopper([&] {
-        int sig = 0;
-        sigwait(&signals, &sig);
-        std::cerr << "hrc serve: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
-        server.stop();
-    });
-    const bool ok = server.listen_after_bind();
-    if (!ok && server.is_running()) std::cerr << "hrc serve: the listener failed\n";
-    // listen_after_bind returned: stopped by the signal (or failed). Wake the
-    // stopper if it is still waiting, so that it can be joined.
-    pthread_kill(stopper.native_handle(), SIGTERM);
-    stopper.join();
+    {
+        const std::lock_guard<std::mutex> lock(stopping);
+        listening = &server;
+    }
+    // A signal before this point: never listen (the stopper's loop covers the
+    // moment between this check and the listener's start).
+    bool ok = true;
+    if (!stop_requested) {
+        // A test hook (tests/cli/serve_signals.sh): widens that moment, where a
+        // stop was once lost, from microseconds to what a loaded machine gives.
+        if (const char* delay = std::getenv("HRC_SERVE_TEST_LISTEN_DELAY_MS"))
+            std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(delay)));
+        ok = server.listen_after_bind();
+    }
+    if (!ok) std::cerr << "hrc serve: the listener failed\n";
+    {
+        const std::lock_guard<std::mutex> lock(stopping);
+        listening = nullptr;
+        listen_returned = true;
+    }
     std::cerr << "hrc serve: stopped; every answer is in " << o.db.string() << std::endl;
     return 0;
 }
