@@ -343,7 +343,12 @@ TEST_CASE("svg: a 30-task layout's labels overlap no marker and no other label",
         for (const Rect& m : markers) CHECK_FALSE(labels[i].overlaps(m));
     }
     // Ticks 0..10 on both axes, a legend, the title above the plot.
-    for (int k = 0; k <= 10; ++k) CHECK_THAT(svg, Catch::Contains(">" + std::to_string(k) + "</text>"));
+    for (int k = 0; k <= 10; ++k) {
+        std::string tick = ">";  // appended, not ">" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+        tick += std::to_string(k);
+        tick += "</text>";
+        CHECK_THAT(svg, Catch::Contains(tick));
+    }
     CHECK_THAT(svg, Catch::Contains(">joint task (both agents)</text>") && Catch::Contains(">human start</text>"));
     CHECK_THAT(svg, Catch::Contains("font-weight=\"bold\" fill=\"#222\">thirty-tasks</text>"));
 }

@@ -395,8 +395,6 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
     merge_shard_files(shards, path);
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------
 // hrc calibrate
 
@@ -464,6 +462,8 @@ void calibrate(CalibrateArgs& a) {
         std::cout << calibration_json(result, pilot, a.options, static_cast<int>(layouts.size())) << std::endl;
     }
 }
+
+}  // namespace
 
 void register_simulation(CLI::App& app) {
     auto sim_args = std::make_shared<SimulateArgs>();

@@ -26,6 +26,14 @@ void register_serve(CLI::App& app) {
         ->check(CLI::IsMember({"oracle", "bayesian", "balanced"}))
         ->capture_default_str();
     serve->add_option("--threads", o->threads, "HTTP worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+    serve->add_option("--read-timeout", o->read_timeout,
+                      "seconds a request's headers and body may take to arrive (a half-sent request is dropped)")
+        ->check(CLI::Range(1, 3600))
+        ->capture_default_str();
+    serve->add_option("--keep-alive-timeout", o->keep_alive_timeout,
+                      "seconds a connection may stay idle between requests before it is closed (its thread freed)")
+        ->check(CLI::Range(1, 3600))
+        ->capture_default_str();
     auto sync = std::make_shared<std::string>("full");
     serve
         ->add_option("--sync", *sync,

@@ -12,6 +12,7 @@
 #include <pthread.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -121,10 +122,13 @@ int run_server(const ServeOptions& o) {
     server.set_payload_max_length(max_body);
     server.set_tcp_nodelay(true);  // small JSON answers: no Nagle delay waiting for an ACK
     server.set_keep_alive_max_count(1000);
-    server.set_read_timeout(30, 0);
+    // Idle and half-sent requests hold a worker thread: both are dropped within seconds.
+    server.set_read_timeout(o.read_timeout, 0);
+    server.set_keep_alive_timeout(o.keep_alive_timeout);
     server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
         if (!res.body.empty()) return;  // a handler's own JSON error
-        security_headers(res);
+        // Once only: the pre-routing handler has set them when the request got that far.
+        if (!res.has_header("Content-Security-Policy")) security_headers(res);
         send_error(res, res.status,
                    res.status == 413   ? "request body too large (at most 16 KiB)"
                    : res.status == 404 ? "not found"
@@ -133,8 +137,28 @@ int run_server(const ServeOptions& o) {
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
     });
-    server.set_pre_routing_handler([](const httplib::Request&, httplib::Response& res) {
+    server.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
         security_headers(res);
+        // Before the body is read (httplib reads it after this handler): a body
+        // announced too large, or chunked (the page never sends one; its size is
+        // not known in advance), is refused at once rather than read to its end
+        // or to the read timeout. (httplib 0.11 cannot close the connection from
+        // here: what such a client sends on is read as further requests, each
+        // refused at once, and an idle one is closed after the keep-alive timeout.)
+        const bool chunked = req.get_header_value("Transfer-Encoding").find("chunked") != std::string::npos;
+        const std::string length = req.get_header_value("Content-Length");
+        const bool digits = std::all_of(length.begin(), length.end(), [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits) {
+            send_error(res, 400, "Content-Length is not a number");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        const bool too_long = !length.empty() && (length.size() > 12 || std::stoull(length) > max_body);
+        if (chunked || too_long) {
+            send_error(res, 413,
+                       chunked ? "a chunked request body is not accepted (send at most 16 KiB with Content-Length)"
+                               : "request body too large (at most 16 KiB)");
+            return httplib::Server::HandlerResponse::Handled;
+        }
         return httplib::Server::HandlerResponse::Unhandled;
     });
 

@@ -18,6 +18,10 @@ struct ServeOptions {
     std::optional<study::Condition> condition;
     int threads = 64;  // a keep-alive connection holds a thread while it lasts: at least one per participant at once
     bool sync_full = true;  // SQLite synchronous=FULL (else NORMAL)
+    /// [s] a request's headers and body must arrive within this; a connection
+    /// idle between requests this long is closed (docs/study.md).
+    int read_timeout = 5;
+    int keep_alive_timeout = 5;
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.
