@@ -752,18 +752,22 @@ TEST_CASE("fit: the population model's median and spread are recovered", "[fit][
     CHECK(spread >= 2);
 }
 
-// Not in the default run (hidden tag): hrc_tests "[coverage]". 20 seeds; the
-// 95% intervals must cover the truth on at least 18 (docs/fitting.md).
-TEST_CASE("fit: the population model's standard errors cover the truth on 18 of 20 seeds", "[.coverage]") {
+// Not in the default run (hidden tag): hrc_tests "[coverage]". The 95%
+// intervals must cover the truth on at least 90% of the seeds, 72 of seeds 1
+// to 80 (docs/fitting.md): at nominal coverage that fails by chance with
+// probability 0.02; 18 of 20 seeds, the same 90%, would fail with 0.075.
+TEST_CASE("fit: the population model's standard errors cover the truth on 90% of 80 seeds", "[.coverage]") {
     int median = 0, spread = 0;
-    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    for (std::uint64_t seed = 1; seed <= 80; ++seed) {
         const Coverage c = check_population_recovery(seed);
         median += c.median;
         spread += c.spread;
+        if (seed % 20 == 0)
+            WARN("95% intervals covering the truth in seeds 1 to " << seed << ": median " << median << ", spread "
+                                                                  << spread);
     }
-    WARN("95% intervals covering the truth in 20 seeds: median " << median << ", spread " << spread);
-    CHECK(median >= 18);
-    CHECK(spread >= 18);
+    CHECK(median >= 72);
+    CHECK(spread >= 72);
 }
 
 TEST_CASE("fit: the population model with the sees-robot human and at spread 0", "[fit][population]") {
