@@ -21,6 +21,8 @@ trial_header <- c("participant", "condition", "robot", "layout", "seed", "beta_c
                   "avoid_penalty", "completion_time", "single_tasks", "robot_single", "human_single", "both_single",
                   "robot_uncontested", "human_uncontested", "contested", "replans", "error_rate",
                   "error_rate_belief", "status")
+# hrc study export's trials.csv: these columns, then the study's own (docs/study.md "Data").
+study_trial_columns <- c("attempts", "restarts", "speed")
 # The header before avoid_penalty (the participant's own, docs/model.md §8.4) was added.
 penalty_less_trial_header <- setdiff(trial_header, "avoid_penalty")
 # The header before error_rate_belief (docs/model.md §7.1) was added.
@@ -100,8 +102,9 @@ read_trials <- function(path) {
     if (identical(header, belief_less_trial_header))
         stopf("%s: header is the one hrc experiment wrote before error_rate_belief existed; rerun the experiment with this hrc (expected %s)",
               path, paste(trial_header, collapse = ","))
-    if (!identical(header, trial_header))
-        stopf("%s: header is not %s", path, paste(trial_header, collapse = ","))
+    if (!identical(header, trial_header) && !identical(header, c(trial_header, study_trial_columns)))
+        stopf("%s: header is not %s (hrc experiment; hrc study export adds %s)", path,
+              paste(trial_header, collapse = ","), paste(study_trial_columns, collapse = ","))
     d <- utils::read.csv(path, colClasses = c(seed = "character", layout = "character",
                                               condition = "character", robot = "character",
                                               status = "character"))

@@ -45,7 +45,10 @@ seed <- as.integer(opts$seed)
 
 # ---- the export's formats (docs/study-analysis.md) ------------------------------
 participants_header <- c("participant", "condition", "colours", "attention_colours_ok", "attention_final",
-                         "completed", "bonus_cents", "completion_code")
+                         "completed", "bonus_cents", "completion_code", "created", "consented", "finished",
+                         "session_seconds")
+# An export of an hrc before the session's times (the same participants, fewer columns).
+participants_header_before_times <- participants_header[1:8]
 preferences_header <- c("participant", "condition", "block", "trial", "robot", "colour", "chosen")
 survey_header <- c("participant", "condition", "robot", "colour", "scale", "item", "reversed", "response")
 scale_items <- c(fluency = 2, contribution = 3, trust = 2, capability = 2, perceptiveness = 2)
@@ -53,11 +56,12 @@ reversed_items <- c(contribution = "1", perceptiveness = "2")
 colour_names <- c("red", "blue", "yellow")
 blocks <- 1:5
 
-read_export <- function(name, header) {
+read_export <- function(name, header, also = NULL) {
     path <- file.path(opts$study, name)
     if (!file.exists(path)) stopf("%s: no such file", path)
     first <- strsplit(readLines(path, n = 1, warn = FALSE), ",", fixed = TRUE)[[1]]
-    if (!identical(first, header)) stopf("%s: header is not %s", path, paste(header, collapse = ","))
+    if (!identical(first, header) && !identical(first, also))
+        stopf("%s: header is not %s", path, paste(header, collapse = ","))
     d <- utils::read.csv(path, colClasses = "character", na.strings = character())
     attr(d, "path") <- path
     d
@@ -73,7 +77,7 @@ require_rows <- function(d, bad, what, column = NULL) {
 }
 whole <- function(x, lo, hi) grepl("^[0-9]+$", x) & suppressWarnings(as.numeric(x)) >= lo & suppressWarnings(as.numeric(x)) <= hi
 
-pa <- read_export("participants.csv", participants_header)
+pa <- read_export("participants.csv", participants_header, participants_header_before_times)
 require_rows(pa, duplicated(pa$participant), "a participant listed twice", "participant")
 require_rows(pa, !(pa$condition %in% c("oracle", "bayesian")), "condition must be oracle or bayesian", "condition")
 for (v in c("attention_colours_ok", "attention_final", "completed"))

@@ -124,8 +124,13 @@ for (j in seq_along(ids)) {
                             attention_final = as.integer(f != "final"),
                             completed = as.integer(f != "incomplete"),
                             bonus_cents = sample(0:135, 1), completion_code = sprintf("SYN%05d", id))
+    # The session's times (not drawn from the stream: the other columns keep their values).
+    part[[j]]$created <- 1.8e9 + 3600 * id
+    part[[j]]$consented <- part[[j]]$created + 20
+    part[[j]]$finished <- if (f == "incomplete") NA else part[[j]]$consented + 1500 + id
+    part[[j]]$session_seconds <- part[[j]]$finished - part[[j]]$consented
 }
-write <- function(x, name) utils::write.csv(do.call(rbind, x), file.path(opts$out, name), row.names = FALSE, quote = FALSE)
+write <- function(x, name) utils::write.csv(do.call(rbind, x), file.path(opts$out, name), row.names = FALSE, quote = FALSE, na = "")
 write(pref, "preferences.csv")
 write(survey, "survey.csv")
 write(part, "participants.csv")

@@ -11,6 +11,7 @@
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/io/trial_csv.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <initializer_list>
@@ -63,6 +64,7 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     std::error_code ec;
     if (!std::filesystem::is_regular_file(db, ec)) throw InputError(db.string() + ": no such database");
     Store store(db, study_schema);
+    upgrade_study_schema(store);  // a database of an earlier hrc: the newer columns, NULL
     std::filesystem::create_directories(out, ec);
     if (ec) throw InputError(out.string() + ": cannot create the folder (" + ec.message() + ")");
     // One read transaction: the five files are one snapshot even while the study runs.
@@ -72,11 +74,20 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     std::ostringstream trials;
     const std::string header = csv_header(false);
     const std::size_t header_fields = split_csv_record(header).size();
-    trials << header << '\n';
+    // hrc experiment's columns, then the study's own: how many attempts the
+    // trial took, why each restart happened, and the finished attempt's speed.
+    trials << header << ",attempts,restarts,speed\n";
     store.query(
-        "SELECT t.csv_row FROM trials t JOIN participants p ON p.id = t.participant "
-        "WHERE t.practice = 0 ORDER BY p.number, t.seq",
-        {}, [&](Statement& s) { trials << current_trial_row(s.text(0), header_fields) << '\n'; });
+        "SELECT t.csv_row, t.attempt, "
+        "(SELECT coalesce(group_concat(c, ';'), '') FROM (SELECT coalesce(a.cause, 'unknown') AS c FROM attempts a "
+        "WHERE a.participant = t.participant AND a.seq = t.seq AND a.attempt > 1 ORDER BY a.attempt)), "
+        "(SELECT a.speed FROM attempts a WHERE a.participant = t.participant AND a.seq = t.seq AND "
+        "a.attempt = t.attempt) "
+        "FROM trials t JOIN participants p ON p.id = t.participant WHERE t.practice = 0 ORDER BY p.number, t.seq",
+        {}, [&](Statement& s) {
+            trials << current_trial_row(s.text(0), header_fields) << ',' << s.integer(1) << ','
+                   << csv_quote(s.text(2)) << ',' << (s.is_null(3) ? std::string() : number(s.real(3))) << '\n';
+        });
     write_text_file(trials_path, trials.str(), force);
 
     // The decisions of each finished trial's own attempt (an interrupted one is not the trial).
@@ -130,19 +141,24 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
 
     const auto people_path = out / "participants.csv";
     std::ostringstream people;
+    // The session's times on the server's clock [unix s], and its length from consent to the last answer.
     write_record(people, {"participant", "condition", "colours", "attention_colours_ok", "attention_final", "completed",
-                          "bonus_cents", "completion_code"});
+                          "bonus_cents", "completion_code", "created", "consented", "finished", "session_seconds"});
     store.query(
         "SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
         "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
         "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
-        "coalesce(p.completion_code, '') FROM participants p ORDER BY p.number",
+        "coalesce(p.completion_code, ''), p.created, p.consented, p.finished FROM participants p ORDER BY p.number",
         {}, [&](Statement& s) {
             const std::string cond = s.text(1);
             const std::string colours = "fixed=" + s.text(2) + ";reactive=" + s.text(3) + ';' + cond + '=' + s.text(4);
+            const auto time = [&](int column) { return s.is_null(column) ? std::string() : number(s.real(column)); };
+            const std::string session =
+                s.is_null(11) || s.is_null(12) ? std::string() : number(s.real(12) - s.real(11));
             write_record(people, {std::to_string(s.integer(0)), cond, colours,
                                   s.is_null(5) ? std::string() : std::to_string(s.integer(5)), s.text(6),
-                                  std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9)});
+                                  std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9), time(10),
+                                  time(11), time(12), session});
         });
     write_text_file(people_path, people.str(), force);
     snapshot.commit();

@@ -11,6 +11,7 @@
 #include "hrc/simulation.hpp"
 #include "hrc/io/trace.hpp"
 #include "hrc/io/trial_csv.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <array>
@@ -154,8 +155,9 @@ struct StudyService::Slot {
     std::unique_ptr<ActiveTrial> active;
 };
 
-StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition)
-    : store_(store), stimuli_(stimuli), condition_(condition) {
+StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot)
+    : store_(store), stimuli_(stimuli), condition_(condition), pilot_(pilot) {
+    upgrade_study_schema(store);
     // The stimuli are part of the data: a database started with one set
     // refuses another (the schedules and the trial seeds depend on it).
     std::string names;
@@ -234,7 +236,8 @@ json StudyService::state_of(const Record& record) const {
              {"colours", json::array({colour_names[0], colour_names[1], colour_names[2]})},
              {"trials", main_trials},
              {"blocks", main_trials / trials_per_block},
-             {"practice_trials", practice_trials}};
+             {"practice_trials", practice_trials},
+             {"pilot", pilot_}};
     if (phase == "practice" || phase == "trial") out["seq"] = r->trials_done;
     if (phase == "trial" || phase == "preference" || phase == "survey")
         out["trials_done"] = std::max(0, r->trials_done - practice_trials);
@@ -329,6 +332,24 @@ json StudyService::start_trial(Slot& s, const json& body) {
     if (seq != r->trials_done)
         refuse(409,
                "trial: trial " + std::to_string(seq) + " is not the next one (" + std::to_string(r->trials_done) + ")");
+    // What the page says of this start (docs/study.md "Data"): whether it
+    // recovers a trial it was running itself ("connection") or starts one it
+    // came to (after a screen, or freshly loaded: "page"); and its speed.
+    std::string said;
+    if (body.contains("cause")) {
+        said = string_field(body, "cause");
+        if (said != "page" && said != "connection") refuse(400, "trial: field \"cause\" must be page or connection");
+    }
+    double speed = 1;
+    if (body.contains("speed")) {
+        const json& v = body["speed"];
+        if (!v.is_number() || !(v.get<double>() >= 0.1 && v.get<double>() <= 1000))
+            refuse(400, "trial: field \"speed\" must be a number from 0.1 to 1000");
+        speed = v.get<double>();
+    }
+    if (speed != 1 && !pilot_)
+        refuse(400, "trial: speed " + number(speed) +
+                        ": only a pilot study (hrc serve --pilot) runs trials at another speed than real time");
     auto a = std::make_unique<ActiveTrial>();
     a->seq = r->trials_done;
     a->practice = a->seq < practice_trials;
@@ -362,11 +383,20 @@ json StudyService::start_trial(Slot& s, const json& body) {
             .integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
                      {id, std::int64_t{a->seq}})
             .value_or(1));
+    // A first attempt starts; a later one restarts the trial, whose earlier
+    // attempt never finished: after a reload (or the page opened again), or
+    // after a lost connection; NULL when the client did not say.
+    Value cause;
+    if (a->attempt == 1)
+        cause = std::string("start");
+    else if (!said.empty())
+        cause = std::string(said == "connection" ? "connection" : "reload");
     store_.commit_unit(
         {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
           {id, std::int64_t{a->seq}}},
-         {"INSERT INTO attempts (participant, seq, attempt, status, started) VALUES (?, ?, ?, 'running', ?)",
-          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now()}}});
+         {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
+          "VALUES (?, ?, ?, 'running', ?, ?, ?)",
+          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now(), cause, speed}}});
     // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
     a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options, true);
     const bool more = a->trial->advance();

@@ -2,6 +2,8 @@
 
 #include "hrc/study/store.hpp"
 
+#include <array>
+
 #include <sqlite3.h>
 
 #include <fcntl.h>
@@ -38,6 +40,8 @@ CREATE TABLE IF NOT EXISTS attempts (
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
   status TEXT NOT NULL,             -- running | finished | interrupted
   started REAL NOT NULL,
+  cause TEXT,                       -- start | reload | connection (a restart's; NULL: not said)
+  speed REAL,                       -- the page's animation speed (1: real time; NULL: not said)
   PRIMARY KEY (participant, seq, attempt));
 CREATE TABLE IF NOT EXISTS decisions (
   participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
@@ -297,6 +301,24 @@ std::optional<std::int64_t> Store::Transaction::integer(std::string_view sql, co
 void Store::Transaction::commit() {
     store_.run_locked("COMMIT", {});
     done_ = true;
+}
+
+bool has_column(Store& store, const std::string& table, const std::string& column) {
+    bool found = false;
+    store.query("SELECT 1 FROM pragma_table_info(?) WHERE name = ?", {table, column},
+                [&](Statement&) { found = true; });
+    return found;
+}
+
+void upgrade_study_schema(Store& store) {
+    // Columns added after the first databases were written, in order.
+    static const std::array<std::array<const char*, 3>, 2> added = {{
+        {"attempts", "cause", "TEXT"},
+        {"attempts", "speed", "REAL"},
+    }};
+    for (const auto& [table, column, type] : added)
+        if (!has_column(store, table, column))
+            store.run(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " " + type, {});
 }
 
 }  // namespace hrc::study

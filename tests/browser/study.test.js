@@ -35,7 +35,8 @@ const db = path.join(tmp, 'study.sqlite');
 
 function startServer() {
   return new Promise((resolve, reject) => {
-    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    // --pilot: the page's ?speed is honoured (a real study's server runs every trial in real time).
+    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0', '--pilot'], { stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '', err = '';
     proc.stdout.on('data', (d) => {
       out += d;
@@ -191,6 +192,15 @@ async function main() {
     }
   }
   check(mismatches === 0, 'every trial\'s decisions are the clicks');
+  // Every attempt is in the export: trial 2 was reloaded once, the others ran once, at the page's speed.
+  const speedAsked = String(shots ? 40 : 400);
+  for (let i = 0; i < trials.length; i++) {
+    const t = trials[i], want = i === 1 ? ['2', 'reload'] : ['1', ''];
+    check(t.attempts === want[0] && t.restarts === want[1] && t.speed === speedAsked,
+      `trial ${i + 1}: attempts ${t.attempts}, restarts "${t.restarts}", speed ${t.speed}; expected ${want[0]}, "${want[1]}", ${speedAsked}`);
+  }
+  check(Number(me.session_seconds) > 0 && Number(me.finished) - Number(me.consented) === Number(me.session_seconds),
+    'the session\'s times: ' + JSON.stringify(me));
   const prefs = readCsv(path.join(out, 'preferences.csv'));
   for (const p of clicked.prefs) {
     const rows = prefs.filter((r) => Number(r.block) === p.block);

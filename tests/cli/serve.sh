@@ -86,6 +86,8 @@ expect 200 POST "$api/attention" '{"single":"orange","joint":"cyan"}'
 expect 409 POST "$api/decide" '{"seq":0,"step":0,"task":"s1"}'  # no trial running
 expect 409 POST "$api/trial" '{"seq":1}'  # out of order
 expect 400 POST "$api/trial" '{"seq":"0"}'
+expect 400 POST "$api/trial" '{"seq":0,"speed":10}'  # only a pilot server (--pilot) runs another speed
+expect 400 POST "$api/trial" '{"seq":0,"cause":"bored"}'
 expect 200 POST "$api/trial" '{"seq":0}'
 first=$(jq -r '.segment.remaining[0]' resp.json)
 [[ $(jq -r .attempt resp.json) == 1 ]] || fail "first attempt is not 1"
@@ -132,14 +134,14 @@ grep -q "stopping" server.err || fail "no stop message"
 "$hrc" study export --db s.sqlite --out exp >/dev/null 2>err.txt && fail "export over existing files without --force"
 "$hrc" study export --db s.sqlite --out exp --force || fail "study export --force"
 cd exp
-[[ $(head -1 trials.csv) == $(timeout 60 "$hrc" experiment --participants 1 --layouts "$src/data/layouts/paper" 2>/dev/null | head -1) ]] ||
-    fail "trials.csv's header is not hrc experiment's: $(head -1 trials.csv)"
+[[ $(head -1 trials.csv) == "$(timeout 60 "$hrc" experiment --participants 1 --layouts "$src/data/layouts/paper" 2>/dev/null | head -1),attempts,restarts,speed" ]] ||
+    fail "trials.csv's header is not hrc experiment's and the study's attempts, restarts, speed: $(head -1 trials.csv)"
 [[ $(head -1 choices.csv) == "participant,condition,robot,layout,seed,decision,t,human_x,human_y,remaining,robot_target,robot_target_visible,chosen" ]] ||
     fail "choices.csv header: $(head -1 choices.csv)"
 [[ $(head -1 preferences.csv) == "participant,condition,block,trial,robot,colour,chosen" ]] || fail "preferences.csv header"
 [[ $(head -1 survey.csv) == "participant,condition,robot,colour,scale,item,reversed,response" ]] || fail "survey.csv header"
-[[ $(head -1 participants.csv) == "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,completion_code" ]] ||
-    fail "participants.csv header"
+[[ $(head -1 participants.csv) == "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,completion_code,created,consented,finished,session_seconds" ]] ||
+    fail "participants.csv header: $(head -1 participants.csv)"
 # 7 participants: those of the 4xx checks and the fuzz run (unfinished), 4 + 1 finished.
 [[ $(tail -n +2 participants.csv | wc -l) == 7 ]] || fail "participants.csv rows: $(cat participants.csv)"
 [[ $(awk -F, 'NR > 1 && $6 == 1' participants.csv | wc -l) == 5 ]] || fail "5 completed participants: $(cat participants.csv)"
@@ -182,7 +184,7 @@ ok "exports: formats and counts"
 # --- every trial of one participant replayed by hrc simulate, exactly ---------
 replayed=0
 first_done=$(awk -F, 'NR > 1 && $6 == 1 {print $1; exit}' participants.csv)
-while IFS=, read -r part cond robot layout seed _ _ _ ctime single rsingle hsingle both runc hunc contested replans erate ebelief status; do
+while IFS=, read -r part cond robot layout seed _ _ _ ctime single rsingle hsingle both runc hunc contested replans erate ebelief status _; do
     [[ $part == "$first_done" ]] || continue
     ids=$(awk -F, -v s="$seed" '$5 == s {print $13}' choices.csv | paste -sd,)
     all=$(jq -r '[.tasks[].id] | join(",")' "$src/data/layouts/paper/$layout.json")

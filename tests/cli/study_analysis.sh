@@ -69,6 +69,14 @@ n=$(Rscript -e 'cat(jsonlite::fromJSON("letin-out/study.json")$participants$incl
 [[ $n == 130 ]] && awk -v p="$p" 'BEGIN {exit !(p < 0.001)}' ||
     fail "with the 10 who failed a check let in, 130 should be analysed ($n) and adaptivity be significant (p = $p)"
 ok "the exclusions are what keeps the null study null"
+# An export of an hrc before the session's times (participants.csv's first 8 columns): the same analysis.
+cp -r null older
+cut -d, -f1-8 null/participants.csv >older/participants.csv
+study older older-out || { cat err.txt; fail "study.R on an older export exited $?"; }
+# (study.json names its folder: compared without it)
+cmp -s <(jq -S 'del(.study)' null-out/study.json) <(jq -S 'del(.study)' older-out/study.json) ||
+    fail "the older export's analysis differs from the current one's"
+ok "an export without the session's times is read alike"
 
 # --- bad exports fail with a message naming the file and line --------------------------
 rejects() {  # FILE WORD WHAT: FILE (in bad/) changed by the caller; study.R must fail with WORD

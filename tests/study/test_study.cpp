@@ -2,6 +2,8 @@
 
 #include "hrc/study/design.hpp"
 #include "hrc/study/export.hpp"
+#include "hrc/study/service.hpp"
+#include "hrc/study/stimuli.hpp"
 #include "hrc/study/store.hpp"
 
 #include "hrc/io/csv.hpp"
@@ -14,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
 #include <thread>
@@ -254,11 +257,117 @@ TEST_CASE("study: the export writes the trial rows of older hrcs with their miss
     std::getline(in, first);
     std::getline(in, second);
     std::getline(in, third);
-    CHECK(header == csv_header(false));
-    CHECK(first == now);
-    CHECK(second == "0,bayesian,bayesian,\"a,b\",9,1.05,0.35,,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok");
-    CHECK(third == "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,,11,4,1,3,0,1,3,0,2,0.5,,failed");
+    // The study's own columns after the trial's (attempt 0 here: no attempts rows).
+    CHECK(header == csv_header(false) + ",attempts,restarts,speed");
+    CHECK(first == now + ",0,,");
+    CHECK(second == "0,bayesian,bayesian,\"a,b\",9,1.05,0.35,,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok,0,,");
+    CHECK(third == "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,,11,4,1,3,0,1,3,0,2,0.5,,failed,0,,");
     for (const std::string& row : {first, second, third})
         CHECK(split_csv_record(row).size() == split_csv_record(header).size());
+    std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+/// Plays the running trial to its end: each decision the first remaining task.
+nlohmann::json play_trial(StudyService& service, const std::string& id, nlohmann::json segment) {
+    while (segment["pending"].get<bool>())
+        segment = service.act(id, "decide",
+                              {{"seq", segment["seq"]}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
+    return segment;
+}
+
+}  // namespace
+
+TEST_CASE("study: every attempt, its cause and speed, and the session's times are in the export", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "data/layouts/paper", 2);
+    {
+        Store store(dir / "s.sqlite", study_schema);
+        StudyService service(store, stimuli, Condition::bayesian);  // not a pilot
+        const std::string id = service.create_participant()["participant"];
+        service.act(id, "consent", {{"consent", true}});
+        service.act(id, "attention", {{"single", "orange"}, {"joint", "cyan"}});
+        for (int seq = 0; seq < practice_trials; ++seq)
+            play_trial(service, id, service.act(id, "trial", {{"seq", seq}})["segment"]);
+        // The first main trial: started, restarted by a reload, by a lost
+        // connection, by a client that does not say, then played.
+        const int seq = practice_trials;
+        CHECK_THROWS_WITH(service.act(id, "trial", {{"seq", seq}, {"cause", "page"}, {"speed", 10}}),
+                          Catch::Contains("only a pilot study"));
+        CHECK_THROWS_WITH(service.act(id, "trial", {{"seq", seq}, {"cause", "bored"}}), Catch::Contains("cause"));
+        service.act(id, "trial", {{"seq", seq}, {"cause", "page"}, {"speed", 1}});
+        service.act(id, "trial", {{"seq", seq}, {"cause", "page"}});
+        service.act(id, "trial", {{"seq", seq}, {"cause", "connection"}});
+        const auto started = service.act(id, "trial", {{"seq", seq}});
+        CHECK(started["attempt"] == 4);
+        play_trial(service, id, started["segment"]);
+        // The next: once, at once.
+        play_trial(service, id, service.act(id, "trial", {{"seq", seq + 1}, {"cause", "page"}})["segment"]);
+        CHECK(service.state(id)["pilot"] == false);
+    }
+    {
+        // A pilot server: another speed is run and recorded.
+        Store store(dir / "p.sqlite", study_schema);
+        StudyService service(store, stimuli, Condition::oracle, true);
+        const std::string id = service.create_participant()["participant"];
+        CHECK(service.state(id)["pilot"] == true);
+        service.act(id, "consent", {{"consent", true}});
+        service.act(id, "attention", {{"single", "orange"}, {"joint", "cyan"}});
+        for (int seq = 0; seq < practice_trials; ++seq)
+            play_trial(service, id, service.act(id, "trial", {{"seq", seq}, {"speed", 8}})["segment"]);
+        play_trial(service, id, service.act(id, "trial", {{"seq", practice_trials}, {"speed", 2.5}})["segment"]);
+        CHECK_THROWS_WITH(service.act(id, "trial", {{"seq", practice_trials + 1}, {"speed", 5000}}),
+                          Catch::Contains("speed"));
+    }
+    export_study(dir / "s.sqlite", dir / "s", false);
+    export_study(dir / "p.sqlite", dir / "p", false);
+    const auto rows = [](const std::filesystem::path& path) {
+        std::ifstream in(path);
+        std::vector<std::vector<std::string>> out;
+        for (std::string line; std::getline(in, line);) out.push_back(split_csv_record(line));
+        return out;
+    };
+    const auto trials = rows(dir / "s" / "trials.csv");
+    REQUIRE(trials.size() == 3);
+    const std::size_t n = trials[0].size();
+    CHECK(std::vector<std::string>(trials[0].end() - 3, trials[0].end()) ==
+          std::vector<std::string>{"attempts", "restarts", "speed"});
+    CHECK(std::vector<std::string>(trials[1].end() - 3, trials[1].end()) ==
+          std::vector<std::string>{"4", "reload;connection;unknown", "1"});
+    CHECK(std::vector<std::string>(trials[2].end() - 3, trials[2].end()) == std::vector<std::string>{"1", "", "1"});
+    CHECK(trials[1].size() == n);
+    const auto pilot = rows(dir / "p" / "trials.csv");
+    REQUIRE(pilot.size() == 2);
+    CHECK(pilot[1].back() == "2.5");
+    // The session: created <= consented; not finished yet, so no length.
+    const auto people = rows(dir / "s" / "participants.csv");
+    REQUIRE(people.size() == 2);
+    CHECK(std::vector<std::string>(people[0].end() - 4, people[0].end()) ==
+          std::vector<std::string>{"created", "consented", "finished", "session_seconds"});
+    CHECK(std::stod(people[1][8]) <= std::stod(people[1][9]));
+    CHECK(people[1][10].empty());
+    CHECK(people[1][11].empty());
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("study: a database of an earlier hrc gains the newer columns", "[study]") {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
+    std::filesystem::create_directories(dir);
+    {
+        // The attempts table as an hrc before cause and speed made it.
+        Store store(dir / "old.sqlite",
+                    "CREATE TABLE attempts (participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, "
+                    "status TEXT NOT NULL, started REAL NOT NULL, PRIMARY KEY (participant, seq, attempt));");
+        store.run("INSERT INTO attempts VALUES ('p', 4, 1, 'interrupted', 0), ('p', 4, 2, 'finished', 1)");
+        CHECK_FALSE(has_column(store, "attempts", "cause"));
+    }
+    Store store(dir / "old.sqlite", study_schema);
+    upgrade_study_schema(store);
+    upgrade_study_schema(store);  // twice: nothing more to add
+    CHECK(has_column(store, "attempts", "cause"));
+    CHECK(has_column(store, "attempts", "speed"));
+    CHECK(store.integer("SELECT count(*) FROM attempts WHERE cause IS NULL AND speed IS NULL") == 2);
     std::filesystem::remove_all(dir);
 }

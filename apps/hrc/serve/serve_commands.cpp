@@ -34,6 +34,9 @@ void register_serve(CLI::App& app) {
                       "seconds a connection may stay idle between requests before it is closed (its thread freed)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
+    serve->add_flag("--pilot", o->pilot,
+                    "a pilot study: the page's ?speed=N runs the trials N times faster (recorded in the export); "
+                    "without it ?speed is ignored and every trial runs in real time");
     auto sync = std::make_shared<std::string>("full");
     serve
         ->add_option("--sync", *sync,

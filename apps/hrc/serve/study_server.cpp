@@ -115,7 +115,7 @@ int run_server(const ServeOptions& o) {
         study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     study::Store store(o.db, study::study_schema, o.sync_full);
     store.claim_single_writer();  // the service keeps participants' records in memory
-    study::StudyService service(store, stimuli, o.condition);
+    study::StudyService service(store, stimuli, o.condition, o.pilot);
 
     httplib::Server server;
     server.new_task_queue = [n = o.threads] { return new httplib::ThreadPool(static_cast<std::size_t>(n)); };

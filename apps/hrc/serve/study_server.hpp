@@ -22,6 +22,7 @@ struct ServeOptions {
     /// idle between requests this long is closed (docs/study.md).
     int read_timeout = 5;
     int keep_alive_timeout = 5;
+    bool pilot = false;  // trials may run at another speed (the page's ?speed)
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.

@@ -32,7 +32,9 @@ struct Record;  // a participant, as the database has them (service.cpp)
 class StudyService {
 public:
     /// `condition`: every new participant's condition (nullopt: balanced).
-    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition);
+    /// `pilot`: trials may run at another animation speed than real time (the
+    /// page's ?speed; hrc serve --pilot). Upgrades an older database's schema.
+    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot = false);
     ~StudyService();
 
     nlohmann::json create_participant();
@@ -62,6 +64,7 @@ private:
     Store& store_;
     const Stimuli& stimuli_;
     std::optional<Condition> condition_;
+    bool pilot_ = false;
     std::mutex slots_mutex_;
     std::map<std::string, std::unique_ptr<Slot>> slots_;
 };

@@ -153,4 +153,11 @@ private:
 /// them, `hrc study export` reads them.
 extern const char* const study_schema;
 
+/// Adds to a database of an earlier hrc the columns added since (study_schema
+/// has them for a new one): hrc serve and hrc study export call it after
+/// opening. Older rows hold NULL there (not recorded).
+void upgrade_study_schema(Store& store);
+/// Whether `table` has `column` (PRAGMA table_info).
+bool has_column(Store& store, const std::string& table, const std::string& column);
+
 }  // namespace hrc::study

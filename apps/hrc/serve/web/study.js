@@ -5,8 +5,11 @@
 
 (function () {
   const params = new URLSearchParams(location.search);
-  // Animation speed: 1 is real time (the paper's). Larger values are for piloting and tests.
-  const speed = Math.max(0.1, Math.min(1000, Number(params.get('speed')) || 1));
+  // Animation speed: 1 is real time (the paper's). Larger values are for
+  // piloting and tests, and only a pilot server (hrc serve --pilot) runs them.
+  const askedSpeed = Math.max(0.1, Math.min(1000, Number(params.get('speed')) || 1));
+  let speed = 1;
+  let recovering = false;  // the next trial start recovers a trial this page was running
   const colourFill = { red: '#dc2626', blue: '#2563eb', yellow: '#eab308', gray: '#9ca3af' };
   const svgNS = 'http://www.w3.org/2000/svg';
   let participant = params.get('p') || readStored();
@@ -44,6 +47,7 @@
   // re-reads the state, which resumes where the participant is (an
   // interrupted trial restarts from its beginning).
   async function recover(err) {
+    if (trial) recovering = true;
     if (err && err.code === 0) status('The connection to the study was lost; retrying…');
     for (let wait = 1000; ; wait = Math.min(wait * 2, 10000)) {
       try { await load(); status(''); return; } catch (e) {
@@ -70,6 +74,7 @@
 
   function render(state) {
     current = state;
+    speed = state.pilot ? askedSpeed : 1;
     switch (state.phase) {
       case 'consent': show('consent'); break;
       case 'attention': show('instructions'); break;
@@ -154,7 +159,9 @@
   function setTimer(t) { $('timer').textContent = t.toFixed(1); }
 
   async function startTrial(seq) {
-    const data = await act('trial', { seq });
+    const cause = recovering && trial && trial.seq === seq ? 'connection' : 'page';
+    recovering = false;
+    const data = await act('trial', { seq, cause, speed });
     trial = { seq, data, step: 0, busy: false, view: drawBoard(data.layout, data.colour), t: 0 };
     $('trial-title').textContent = data.practice
       ? `Practice trial ${data.number} of ${data.of} (gray robot)`
