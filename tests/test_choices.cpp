@@ -176,3 +176,18 @@ TEST_CASE("choices: malformed input is an error naming the line and the column",
     CHECK_THAT(error_of(header + "\n1,\"two\nlines\",fixed,grid,5,0,0,1,2,a;b,a,1,q\n"),
                Contains("c.csv:3: column 13 (chosen):"));
 }
+
+TEST_CASE("choices: hrc study export's response_ms column is read, checked and left out", "[choices]") {
+    const std::string row = "1,oracle,fixed,two,11,0,0,0,0,n;f,,0,f";
+    const auto plain = read(header + "\n" + row + "\n");
+    const auto timed = read(header + ",response_ms\n" + row + ",1234.5\n" + row + ",\n");
+    REQUIRE(timed.size() == 2);
+    CHECK(timed[0].chosen == plain[0].chosen);
+    CHECK(timed[1].remaining == plain[0].remaining);
+    CHECK_THAT(error_of(header + ",response_ms\n" + row + ",soon\n"),
+               Contains("c.csv:2: column 14 (response_ms)") && Contains("\"soon\" is not a number of milliseconds"));
+    CHECK_THAT(error_of(header + ",response_ms\n" + row + ",-1\n"), Contains("column 14 (response_ms)"));
+    CHECK_THAT(error_of(header + ",response_ms\n" + row + "\n"), Contains("expected 14 fields"));
+    // Another extra column is still refused.
+    CHECK_THAT(error_of(header + ",mood\n" + row + ",1\n"), Contains("\"mood\" where the line ends belongs"));
+}

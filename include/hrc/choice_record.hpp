@@ -33,5 +33,8 @@ struct ChoiceRecord {
 inline constexpr const char* choices_columns[] = {
     "participant", "condition", "robot",   "layout",       "seed",                 "decision", "t",
     "human_x",     "human_y",   "remaining", "robot_target", "robot_target_visible", "chosen"};
+/// The column hrc study export adds after them (the page's response time of
+/// each decision [ms], empty when not recorded); read_choices accepts it.
+inline constexpr const char* choices_response_column = "response_ms";
 
 }  // namespace hrc

@@ -198,6 +198,7 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
         return csv_field_error(source_name, line, column, {}, what);
     };
     bool have_header = false;
+    std::size_t width = n_columns;  // + 1 with hrc study export's response_ms
     std::vector<ChoiceRecord> out;
     CsvOptions options;
     options.skip_blank_lines = false;  // below: a record of one empty field is blank, quoted ("") or not
@@ -206,7 +207,10 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
         const auto& fields = record.fields;
         if (fields.size() == 1 && fields[0].empty()) return;
         if (!have_header) {
-            for (std::size_t c = 0; c < std::max(fields.size(), n_columns); ++c) {
+            // hrc study export adds the page's response time of each decision: read, checked, not used.
+            if (fields.size() == n_columns + 1 && fields.back() == choices_response_column) width = n_columns + 1;
+            for (std::size_t c = 0; c < std::max(fields.size(), width); ++c) {
+                if (c == n_columns && width > n_columns) continue;
                 const std::string got = c < fields.size() ? fields[c] : std::string();
                 if (c >= n_columns || got != choices_columns[c])
                     throw fail(record.line, c + 1,
@@ -218,10 +222,19 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
             have_header = true;
             return;
         }
-        if (fields.size() != n_columns)
-            throw fail(record.line, std::min(fields.size(), n_columns) + 1,
-                       "expected " + std::to_string(n_columns) + " fields as in the header, got " +
+        if (fields.size() != width)
+            throw fail(record.line, std::min(fields.size(), width) + 1,
+                       "expected " + std::to_string(width) + " fields as in the header, got " +
                            std::to_string(fields.size()));
+        if (width > n_columns && !fields.back().empty()) {
+            const std::string& v = fields.back();
+            double ms = -1;
+            const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), ms);
+            if (ec != std::errc() || ptr != v.data() + v.size() || !(ms >= 0) || !std::isfinite(ms))
+                throw csv_field_error(source_name, record.field_lines[n_columns], n_columns + 1,
+                                      choices_response_column,
+                                      double_quoted(v) + " is not a number of milliseconds >= 0 (or empty)");
+        }
         out.push_back(parse_row(source_name, record));
     };
     try {

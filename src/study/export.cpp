@@ -93,12 +93,19 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     // The decisions of each finished trial's own attempt (an interrupted one is not the trial).
     const auto choices_path = out / "choices.csv";
     std::ostringstream choices;
-    write_choices_header(choices);
+    // hrc fit's columns, then the page's response time of each decision (hrc fit reads it and ignores it).
+    std::ostringstream header_line;
+    write_choices_header(header_line);
+    std::string choices_header = header_line.str();
+    choices_header.insert(choices_header.find_last_not_of('\n') + 1, ",response_ms");
+    choices << choices_header;
     store.query(
-        "SELECT d.choice_row FROM decisions d JOIN trials t ON t.participant = d.participant AND "
+        "SELECT d.choice_row, d.response_ms FROM decisions d JOIN trials t ON t.participant = d.participant AND "
         "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "
         "WHERE t.practice = 0 ORDER BY p.number, d.seq, d.step",
-        {}, [&](Statement& s) { choices << s.text(0) << '\n'; });
+        {}, [&](Statement& s) {
+            choices << s.text(0) << ',' << (s.is_null(1) ? std::string() : number(s.real(1))) << '\n';
+        });
     write_text_file(choices_path, choices.str(), force);
 
     const auto robot_column = [](const std::string& role, const std::string& condition) {

@@ -418,6 +418,14 @@ json StudyService::decide(Slot& s, const json& body) {
     const std::string& id = r->id;
     const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
     const std::string task = string_field(body, "task");
+    // The page's measure of the decision: from the choice offered to the click [ms] (docs/study.md "Data").
+    Value response_ms;
+    if (body.contains("response_ms")) {
+        const json& v = body["response_ms"];
+        if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 1e8))
+            refuse(400, "decide: field \"response_ms\" must be a number of milliseconds from 0 to 1e8");
+        response_ms = v.get<double>();
+    }
     ActiveTrial* a = s.active.get();
     if (!a || a->seq != seq || seq != r->trials_done)
         refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
@@ -446,10 +454,10 @@ json StudyService::decide(Slot& s, const json& body) {
     std::string row_text = row.str();
     if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
     store_.commit_unit(
-        {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at, response_ms) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
           {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
-           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now()}}});
+           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now(), response_ms}}});
     a->chosen.push_back(task);
     ++a->step;
     const bool more = a->trial->advance();

@@ -48,6 +48,7 @@ CREATE TABLE IF NOT EXISTS decisions (
   task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
   choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/io/choices.hpp)
   at REAL NOT NULL,
+  response_ms REAL,                 -- the page's: from the choice offered to the click (NULL: not said)
   PRIMARY KEY (participant, seq, attempt, step),
   FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
 CREATE TABLE IF NOT EXISTS trials (
@@ -312,9 +313,10 @@ bool has_column(Store& store, const std::string& table, const std::string& colum
 
 void upgrade_study_schema(Store& store) {
     // Columns added after the first databases were written, in order.
-    static const std::array<std::array<const char*, 3>, 2> added = {{
+    static const std::array<std::array<const char*, 3>, 3> added = {{
         {"attempts", "cause", "TEXT"},
         {"attempts", "speed", "REAL"},
+        {"decisions", "response_ms", "REAL"},
     }};
     for (const auto& [table, column, type] : added)
         if (!has_column(store, table, column))

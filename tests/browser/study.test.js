@@ -192,6 +192,10 @@ async function main() {
     }
   }
   check(mismatches === 0, 'every trial\'s decisions are the clicks');
+  // Each click's response time, as the page measured it (the test clicks at once, so a little over 0).
+  const timed = choices.filter((c) => c.response_ms !== '' && Number(c.response_ms) >= 0 && Number(c.response_ms) < 60000);
+  check(choices.length > 0 && timed.length === choices.length,
+    `${timed.length} of ${choices.length} decisions have a response time`);
   // Every attempt is in the export: trial 2 was reloaded once, the others ran once, at the page's speed.
   const speedAsked = String(shots ? 40 : 400);
   for (let i = 0; i < trials.length; i++) {

@@ -92,6 +92,7 @@ expect 200 POST "$api/trial" '{"seq":0}'
 first=$(jq -r '.segment.remaining[0]' resp.json)
 [[ $(jq -r .attempt resp.json) == 1 ]] || fail "first attempt is not 1"
 expect 400 POST "$api/decide" '{"seq":0,"step":0,"task":"no-such-task"}'
+expect 400 POST "$api/decide" '{"seq":0,"step":0,"task":"'"$first"'","response_ms":"fast"}'
 expect 409 POST "$api/decide" '{"seq":0,"step":1,"task":"'"$first"'"}'  # out of order
 expect 200 POST "$api/decide" '{"seq":0,"step":0,"task":"'"$first"'"}'
 expect 409 POST "$api/decide" '{"seq":0,"step":0,"task":"'"$first"'"}'  # replayed
@@ -136,7 +137,7 @@ grep -q "stopping" server.err || fail "no stop message"
 cd exp
 [[ $(head -1 trials.csv) == "$(timeout 60 "$hrc" experiment --participants 1 --layouts "$src/data/layouts/paper" 2>/dev/null | head -1),attempts,restarts,speed" ]] ||
     fail "trials.csv's header is not hrc experiment's and the study's attempts, restarts, speed: $(head -1 trials.csv)"
-[[ $(head -1 choices.csv) == "participant,condition,robot,layout,seed,decision,t,human_x,human_y,remaining,robot_target,robot_target_visible,chosen" ]] ||
+[[ $(head -1 choices.csv) == "participant,condition,robot,layout,seed,decision,t,human_x,human_y,remaining,robot_target,robot_target_visible,chosen,response_ms" ]] ||
     fail "choices.csv header: $(head -1 choices.csv)"
 [[ $(head -1 preferences.csv) == "participant,condition,block,trial,robot,colour,chosen" ]] || fail "preferences.csv header"
 [[ $(head -1 survey.csv) == "participant,condition,robot,colour,scale,item,reversed,response" ]] || fail "survey.csv header"
@@ -200,7 +201,8 @@ while IFS=, read -r part cond robot layout seed _ _ _ ctime single rsingle hsing
         ok = n == m; for (i = 1; i <= n; i++) if (!(a[i] == b[i])) ok = 0; print ok ? "True" : "False"}')
     [[ $same == True ]] || fail "trial $layout $robot seed $seed: simulate gives $got, the study recorded $want"
     # The decisions too: the same situations and choices (all columns but participant and condition).
-    diff <(tail -n +2 sim_choices.csv | cut -d, -f3-) <(awk -F, -v s="$seed" '$5 == s' choices.csv | cut -d, -f3-) >/dev/null ||
+    # (the export's last column, the page's response time, is not simulate's)
+    diff <(tail -n +2 sim_choices.csv | cut -d, -f3-) <(awk -F, -v s="$seed" '$5 == s' choices.csv | cut -d, -f3-13) >/dev/null ||
         fail "trial $layout $robot seed $seed: simulate's decisions differ from the recorded ones"
     replayed=$((replayed + 1))
 done < <(tail -n +2 trials.csv)

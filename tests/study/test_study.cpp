@@ -271,9 +271,13 @@ namespace {
 
 /// Plays the running trial to its end: each decision the first remaining task.
 nlohmann::json play_trial(StudyService& service, const std::string& id, nlohmann::json segment) {
+    // Each decision's response time as a page would measure it: 500 ms + 10 per step.
     while (segment["pending"].get<bool>())
         segment = service.act(id, "decide",
-                              {{"seq", segment["seq"]}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
+                              {{"seq", segment["seq"]},
+                               {"step", segment["step"]},
+                               {"task", segment["remaining"][0]},
+                               {"response_ms", 500 + 10 * segment["step"].get<int>()}});
     return segment;
 }
 
@@ -349,6 +353,12 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     CHECK(std::stod(people[1][8]) <= std::stod(people[1][9]));
     CHECK(people[1][10].empty());
     CHECK(people[1][11].empty());
+    // Each decision's response time after hrc fit's columns: the finished attempts' (step k: 500 + 10 k).
+    const auto choices = rows(dir / "s" / "choices.csv");
+    REQUIRE(choices.size() > 2);
+    CHECK(choices[0].back() == "response_ms");
+    for (std::size_t i = 1; i < choices.size(); ++i)
+        CHECK(choices[i].back() == std::to_string(500 + 10 * std::stoi(choices[i][5])));
     std::filesystem::remove_all(dir);
 }
 

@@ -176,6 +176,7 @@
 
   function setChoosing(on, remaining) {
     document.body.dataset.choosing = on ? 'yes' : 'no';
+    if (on) trial.offeredAt = performance.now();  // the decision's response time starts here
     for (const [id, g] of Object.entries(trial.view.tasks)) g.classList.toggle('choosable', on && remaining.includes(id));
     $('prompt').textContent = on ? 'Click the task you want to do next. (The timer is paused.)' : '';
   }
@@ -226,9 +227,10 @@
     if (!trial || trial.busy || document.body.dataset.choosing !== 'yes') return;
     if (!trial.view.tasks[task].classList.contains('choosable')) return;
     trial.busy = true;
+    const responseMs = Math.round((performance.now() - trial.offeredAt) * 10) / 10;
     setChoosing(false, []);
     try {
-      const segment = await act('decide', { seq: trial.seq, step: trial.step, task });
+      const segment = await act('decide', { seq: trial.seq, step: trial.step, task, response_ms: responseMs });
       trial.busy = false;
       await play(segment);
     } catch (e) {
