@@ -33,19 +33,26 @@ start_server() {
     url=${url%/}
 }
 
+# gone_within_10s PID: waits for the process to exit; when it has not after
+# 10 s, kills it and returns 1.
+gone_within_10s() {
+    for _ in $(seq 1 100); do
+        kill -0 "$1" 2>/dev/null || return 0
+        sleep 0.1
+    done
+    kill -KILL "$1"
+    wait "$1" 2>/dev/null
+    return 1
+}
+
 # stop_server: SIGTERM, and the server must exit 0 within 10 s.
 stop_server() {
     kill -TERM "$server_pid"
-    local rc=0
-    for _ in $(seq 1 100); do
-        kill -0 "$server_pid" 2>/dev/null || break
-        sleep 0.1
-    done
-    if kill -0 "$server_pid" 2>/dev/null; then
+    if ! gone_within_10s "$server_pid"; then
         fail "hrc serve did not stop within 10 s of SIGTERM"
-        kill -KILL "$server_pid"
+        return
     fi
     wait "$server_pid"
-    rc=$?
+    local rc=$?
     [[ $rc == 0 ]] || fail "hrc serve exited $rc after SIGTERM: $(tail -3 server.err)"
 }

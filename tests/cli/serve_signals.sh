@@ -31,14 +31,8 @@ for run in $(seq 1 16); do
     pid=$!
     sleep "$(printf '%d.%03d' $((delay_ms / 1000)) $((delay_ms % 1000)))"
     kill -"$sig" "$pid"
-    for _ in $(seq 1 100); do
-        kill -0 "$pid" 2>/dev/null || break
-        sleep 0.1
-    done
-    if kill -0 "$pid" 2>/dev/null; then
+    if ! gone_within_10s "$pid"; then
         fail "run $run: SIG$sig after $delay_ms ms: still running 10 s later"
-        kill -KILL "$pid"
-        wait "$pid" 2>/dev/null
         continue
     fi
     wait "$pid"
