@@ -239,8 +239,10 @@ json StudyService::state_of(const Record& record) const {
              {"practice_trials", practice_trials},
              {"pilot", pilot_}};
     if (phase == "practice" || phase == "trial") out["seq"] = r->trials_done;
-    if (phase == "trial" || phase == "preference" || phase == "survey")
+    if (phase == "trial" || phase == "preference" || phase == "survey") {
         out["trials_done"] = std::max(0, r->trials_done - practice_trials);
+        out["bonus_cents"] = r->bonus_cents;  // earned so far: the page shows it
+    }
     if (phase == "preference") out["block"] = r->preferences + 1;
     if (phase == "done") {
         out["completion_code"] = r->completion_code;

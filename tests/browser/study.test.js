@@ -113,6 +113,12 @@ async function main() {
         await page.waitForFunction(() => document.body.dataset.trialDone === undefined, null, { timeout: 30000 });
         continue;
       }
+      if (!practice) check(/bonus so far: \d+ cents?$/.test(title), 'the trial title shows the bonus so far: ' + title);
+      // After the reload, trial 2 says that it starts again (until the first click).
+      if (!practice && number === 2 && reloaded && clicked.trials[key].length === 0) {
+        const said = await page.textContent('#status');
+        check(/interrupted and starts again/.test(said) && await page.isVisible('#status'), 'the restart is said: "' + said + '"');
+      }
       const choosable = await page.$$eval('#board g.task.choosable', (gs) => gs.map((g) => g.dataset.task));
       check(choosable.length > 0, key + ': asked to choose, but no task is choosable');
       if (!clicked.trials[key]) clicked.trials[key] = [];
@@ -138,6 +144,16 @@ async function main() {
     check(reloaded, 'the reload happened');
 
     await phase('survey');
+    // Continue with one Likert row of the red robot and the "least" question left: both marked, the first in view.
+    for (let i = 1; i < 11; i++) await page.check(`input[name="l-red-${i}"][value="4"]`);
+    await page.check('input[name="most"][value="blue"]');
+    await page.click('#survey-submit');
+    const marked = await page.$$eval('#screen-survey .missing', (els) => els.map((e) => e.id || e.tagName));
+    const warning = await page.textContent('#survey-missing');
+    // One red row, the blue and yellow tables' 11 each, and the "least" question.
+    check(marked.length === 1 + 2 * 11 + 1 && marked.includes('least-options') && /\b24 are not answered/.test(warning),
+      `the missing answers are marked (${marked.length}): "${warning}"`);
+    check(await page.evaluate(() => document.body.dataset.phase) === 'survey', 'an incomplete survey is not sent');
     const colours = ['red', 'blue', 'yellow'];
     for (const c of colours) {
       clicked.survey[c] = [];
@@ -148,6 +164,9 @@ async function main() {
       }
     }
     clicked.most = 'blue'; clicked.least = 'yellow';
+    await page.check('input[name="least"][value="yellow"]');
+    check((await page.$$('#screen-survey .missing')).length === 0 && !(await page.isVisible('#survey-missing')),
+      'answering clears the marks and the warning');
     await page.check('input[name="most"][value="blue"]');
     await page.check('input[name="least"][value="yellow"]');
     await shot('8-survey');
@@ -157,6 +176,7 @@ async function main() {
     await page.click('#final-yes');
     await phase('done');
     clicked.code = (await page.textContent('#code')).trim();
+    check(/site that recruited you/.test(await page.textContent('#screen-done')), 'the final screen says where the code goes');
     await shot('10-done');
     check(/^HRC-[0-9A-F]{10}$/.test(clicked.code), 'completion code ' + clicked.code);
     check(problems.length === 0, 'page problems: ' + problems.join('; '));

@@ -163,9 +163,12 @@
     recovering = false;
     const data = await act('trial', { seq, cause, speed });
     trial = { seq, data, step: 0, busy: false, view: drawBoard(data.layout, data.colour), t: 0 };
+    const bonus = current && current.bonus_cents !== undefined ? current.bonus_cents : 0;
     $('trial-title').textContent = data.practice
       ? `Practice trial ${data.number} of ${data.of} (gray robot)`
-      : `Trial ${data.number} of ${data.of}`;
+      : `Trial ${data.number} of ${data.of} · bonus so far: ${bonus} cent${bonus === 1 ? '' : 's'}`;
+    // A restart is said, not silent: the trial begins again at 0.0 s.
+    status(data.attempt > 1 ? 'This trial was interrupted and starts again from its beginning.' : '');
     $('trial-done').classList.add('hidden');
     const l = data.layout;
     place(trial.view, [0, l.human[0], l.human[1], l.robot[0], l.robot[1]]);
@@ -227,6 +230,7 @@
     if (!trial || trial.busy || document.body.dataset.choosing !== 'yes') return;
     if (!trial.view.tasks[task].classList.contains('choosable')) return;
     trial.busy = true;
+    status('');
     const responseMs = Math.round((performance.now() - trial.offeredAt) * 10) / 10;
     setChoosing(false, []);
     try {
@@ -304,14 +308,33 @@
     $('survey-missing').classList.add('hidden');
     show('survey');
   }
+  // An answer clears its question's mark, and the warning with the last mark.
+  $('screen-survey').addEventListener('change', (e) => {
+    const marked = e.target.closest('.missing');
+    if (marked) marked.classList.remove('missing');
+    if (!document.querySelector('#screen-survey .missing')) $('survey-missing').classList.add('hidden');
+  });
   $('survey-submit').addEventListener('click', guard(async () => {
     const likert = {};
-    let missing = false;
+    const unanswered = [];  // the rows to mark
     for (const c of current.colours) {
-      likert[c] = likertItems.map((_, i) => { const v = checked(`l-${c}-${i}`); if (!v) missing = true; return Number(v); });
+      likert[c] = likertItems.map((_, i) => {
+        const v = checked(`l-${c}-${i}`);
+        if (!v) unanswered.push(document.querySelector(`input[name="l-${c}-${i}"]`).closest('tr'));
+        return Number(v);
+      });
     }
     const most = checked('most'), least = checked('least');
-    if (missing || !most || !least) { $('survey-missing').textContent = 'Please answer every question.'; $('survey-missing').classList.remove('hidden'); return; }
+    if (!most) unanswered.push($('most-options'));
+    if (!least) unanswered.push($('least-options'));
+    for (const el of document.querySelectorAll('#screen-survey .missing')) el.classList.remove('missing');
+    if (unanswered.length) {
+      for (const el of unanswered) el.classList.add('missing');
+      $('survey-missing').textContent = `Please answer every question: ${unanswered.length} ${unanswered.length === 1 ? 'is' : 'are'} not answered yet (marked in red).`;
+      $('survey-missing').classList.remove('hidden');
+      unanswered[0].scrollIntoView({ block: 'center' });
+      return;
+    }
     if (most === least) { $('survey-missing').textContent = 'The most and the least preferred robot must differ.'; $('survey-missing').classList.remove('hidden'); return; }
     render(await act('survey', { likert, most, least }));
   }));
