@@ -155,8 +155,12 @@ struct StudyService::Slot {
     std::unique_ptr<ActiveTrial> active;
 };
 
-StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot)
-    : store_(store), stimuli_(stimuli), condition_(condition), pilot_(pilot) {
+StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot,
+                           CreationLimit creation)
+    : store_(store), stimuli_(stimuli), condition_(condition), pilot_(pilot),
+      creation_(creation.per_second, creation.burst) {
+    if (!(creation.per_second > 0) || !(creation.burst >= 1))
+        throw ParameterError("new participants: a rate > 0 per second and a burst >= 1");
     upgrade_study_schema(store);
     // The stimuli are part of the data: a database started with one set
     // refuses another (the schedules and the trial seeds depend on it).
@@ -185,6 +189,13 @@ StudyService::Slot* StudyService::slot(const std::string& id) {
 }
 
 json StudyService::create_participant() {
+    {
+        // Bots and reloading scripts cannot use up the conditions' slots at once.
+        const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+        const std::lock_guard lock(creation_mutex_);
+        if (!creation_.take(now))
+            throw RequestError(429, "too many new participants at once: try again in a moment", creation_.wait(now));
+    }
     Store::Transaction tx(store_);
     const int number =
         static_cast<int>(tx.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));

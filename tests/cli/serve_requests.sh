@@ -112,6 +112,28 @@ python3 probe.py "$port" "$p" || fail "the probe found the failures above"
 # The server is still well: it answers, and stops cleanly.
 [[ $(curl -sS -o /dev/null -w '%{http_code}' "$url/") == 200 ]] || fail "the server stopped answering"
 stop_server
+# New participants: a burst of 3, then 1 per second here; the others get a JSON 429 with Retry-After.
+start_server s3.sqlite --new-burst 3 --new-per-second 1
+made=0 refused=0
+for _ in $(seq 1 10); do
+    code=$(curl -sS -D headers.txt -o resp.json -w '%{http_code}' -X POST -d '{}' "$url/api/participants")
+    if [[ $code == 200 ]]; then
+        made=$((made + 1))
+    elif [[ $code == 429 ]]; then
+        refused=$((refused + 1))
+        jq -e '.error | test("too many new participants")' resp.json >/dev/null || fail "429 without its JSON error: $(cat resp.json)"
+        grep -qi '^Retry-After: [1-9]' headers.txt || fail "429 without Retry-After: $(cat headers.txt)"
+    else
+        fail "a new participant: status $code"
+    fi
+done
+# Ten requests take well under a second: the burst and at most one refill.
+((made >= 3 && made <= 4 && refused == 10 - made)) || fail "10 new participants at once: $made made, $refused refused"
+sleep 1.2
+[[ $(curl -sS -o /dev/null -w '%{http_code}' -X POST -d '{}' "$url/api/participants") == 200 ]] ||
+    fail "no new participant a second later"
+ok "new participants: $made of 10 at once, the rest refused (429), one more a second later"
+stop_server
 "$hrc" serve --db s2.sqlite --read-timeout 0 >/dev/null 2>err.txt && fail "--read-timeout 0 accepted"
 grep -q -- "--read-timeout" err.txt || fail "--read-timeout 0: $(cat err.txt)"
 ((failures == 0)) || exit 1

@@ -381,3 +381,22 @@ TEST_CASE("study: a database of an earlier hrc gains the newer columns", "[study
     CHECK(store.integer("SELECT count(*) FROM attempts WHERE cause IS NULL AND speed IS NULL") == 2);
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("study: the rate limit of new participants is a token bucket", "[study]") {
+    RateLimit limit(2, 3);  // a burst of 3, then 2 per second
+    CHECK(limit.take(10));
+    CHECK(limit.take(10));
+    CHECK(limit.take(10));
+    CHECK_FALSE(limit.take(10));
+    CHECK(limit.wait(10) == Approx(0.5));
+    CHECK_FALSE(limit.take(10.4));  // 0.8 of a token
+    CHECK(limit.take(10.5));
+    CHECK_FALSE(limit.take(10.5));
+    CHECK(limit.take(100));  // refilled to the burst, not beyond
+    CHECK(limit.take(100));
+    CHECK(limit.take(100));
+    CHECK_FALSE(limit.take(100));
+    CHECK_FALSE(limit.take(99));  // a clock that goes back gives nothing, and takes nothing
+    CHECK(limit.wait(99) == Approx(0.5));
+    CHECK(limit.take(100.5));
+}

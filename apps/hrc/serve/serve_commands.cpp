@@ -34,6 +34,14 @@ void register_serve(CLI::App& app) {
                       "seconds a connection may stay idle between requests before it is closed (its thread freed)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
+    serve->add_option("--new-per-second", o->creation.per_second,
+                      "new participants per second, after a burst of --new-burst (more get a 429 and their page "
+                      "retries)")
+        ->check(CLI::Range(0.001, 1e6))
+        ->capture_default_str();
+    serve->add_option("--new-burst", o->creation.burst, "new participants at once")
+        ->check(CLI::Range(1.0, 1e6))
+        ->capture_default_str();
     serve->add_flag("--pilot", o->pilot,
                     "a pilot study: the page's ?speed=N runs the trials N times faster (recorded in the export); "
                     "without it ?speed is ignored and every trial runs in real time");

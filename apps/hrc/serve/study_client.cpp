@@ -88,7 +88,13 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
     std::string id = existing;
     json state;
     if (id.empty()) {
-        const json made = post("/api/participants", json::object());
+        // A 429 (too many new participants at once) is waited out, as the page does.
+        json made = call(c, "POST", "/api/participants", json::object(), &status);
+        for (int tries = 0; status == 429 && tries < 600; ++tries) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            made = call(c, "POST", "/api/participants", json::object(), &status);
+        }
+        if (status != 200) fail("/api/participants -> " + std::to_string(status) + " " + made.dump());
         if (status != 200) return false;
         id = made["participant"].get<std::string>();
         log_line("participant " + id);

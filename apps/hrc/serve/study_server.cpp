@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <iomanip>
@@ -48,6 +49,7 @@ void guarded(httplib::Response& res, F&& f) {
     try {
         send_json(res, 200, f());
     } catch (const RequestError& e) {
+        if (e.retry_after > 0) res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(e.retry_after))));
         send_error(res, e.status, e.what());
     } catch (const std::exception& e) {
         std::cerr << "hrc serve: error: " << e.what() << "\n";
@@ -115,7 +117,7 @@ int run_server(const ServeOptions& o) {
         study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     study::Store store(o.db, study::study_schema, o.sync_full);
     store.claim_single_writer();  // the service keeps participants' records in memory
-    study::StudyService service(store, stimuli, o.condition, o.pilot);
+    study::StudyService service(store, stimuli, o.condition, o.pilot, o.creation);
 
     httplib::Server server;
     server.new_task_queue = [n = o.threads] { return new httplib::ThreadPool(static_cast<std::size_t>(n)); };

@@ -3,6 +3,7 @@
 // (include/hrc/study/service.hpp) behind cpp-httplib.
 
 #include "hrc/study/design.hpp"
+#include "hrc/study/service.hpp"
 
 #include <filesystem>
 #include <optional>
@@ -23,6 +24,7 @@ struct ServeOptions {
     int read_timeout = 5;
     int keep_alive_timeout = 5;
     bool pilot = false;  // trials may run at another speed (the page's ?speed)
+    study::CreationLimit creation;  // new participants: a burst, then a rate
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -23,8 +24,44 @@ namespace hrc::study {
 /// the message (what()) for the JSON error body.
 class RequestError : public Error {
 public:
-    RequestError(int status_code, const std::string& message) : Error(message), status(status_code) {}
+    RequestError(int status_code, const std::string& message, double retry_after_seconds = 0)
+        : Error(message), status(status_code), retry_after(retry_after_seconds) {}
     int status;  // 4xx
+    double retry_after;  // [s] > 0: when to try again (a 429's Retry-After)
+};
+
+/// A token bucket (docs/study.md "Security and robustness"): at most `burst`
+/// at once, refilled at `per_second`. Times are the caller's [s], increasing.
+class RateLimit {
+public:
+    RateLimit(double per_second, double burst) : rate_(per_second), burst_(burst), tokens_(burst) {}
+    /// Takes one token at `now`; false when there is none.
+    bool take(double now) {
+        refill(now);
+        if (tokens_ < 1) return false;
+        tokens_ -= 1;
+        return true;
+    }
+    /// Seconds from `now` until a token is there (0: one is).
+    double wait(double now) {
+        refill(now);
+        return tokens_ >= 1 ? 0.0 : (1 - tokens_) / rate_;
+    }
+
+private:
+    void refill(double now) {
+        if (last_ >= 0 && now > last_) tokens_ = std::min(burst_, tokens_ + (now - last_) * rate_);
+        last_ = std::max(last_, now);
+    }
+    double rate_, burst_, tokens_;
+    double last_ = -1;
+};
+
+/// How fast new participants may be made: a burst, then a rate (hrc serve's
+/// --new-per-second, --new-burst).
+struct CreationLimit {
+    double per_second = 2;
+    double burst = 30;
 };
 
 struct Record;  // a participant, as the database has them (service.cpp)
@@ -34,7 +71,8 @@ public:
     /// `condition`: every new participant's condition (nullopt: balanced).
     /// `pilot`: trials may run at another animation speed than real time (the
     /// page's ?speed; hrc serve --pilot). Upgrades an older database's schema.
-    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot = false);
+    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot = false,
+                 CreationLimit creation = {});
     ~StudyService();
 
     nlohmann::json create_participant();
@@ -65,6 +103,8 @@ private:
     const Stimuli& stimuli_;
     std::optional<Condition> condition_;
     bool pilot_ = false;
+    std::mutex creation_mutex_;
+    RateLimit creation_;
     std::mutex slots_mutex_;
     std::map<std::string, std::unique_ptr<Slot>> slots_;
 };

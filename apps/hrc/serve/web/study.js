@@ -52,7 +52,8 @@
     for (let wait = 1000; ; wait = Math.min(wait * 2, 10000)) {
       try { await load(); status(''); return; } catch (e) {
         if (e.code === 404) { status('This study session is unknown; please contact the researcher.'); return; }
-        status('The connection to the study was lost; retrying…');
+        status(e.code === 429 ? 'Many people are starting the study at this moment; please wait, it will begin shortly…'
+          : 'The connection to the study was lost; retrying…');
         await new Promise((r) => setTimeout(r, wait));
       }
     }
