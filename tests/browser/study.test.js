@@ -133,7 +133,20 @@ async function main() {
       }
       const task = choosable[Math.floor(rng() * choosable.length)];
       const before = await page.evaluate(() => document.body.dataset.step);
-      await page.click(`#board g.task[data-task="${task}"]`);
+      if (!practice && number === 3 && clicked.trials[key].length === 0) {
+        // Trial 3's first choice by keyboard: Tab to the task (its blue focus ring), Enter.
+        let focused = null;
+        for (let tab = 0; tab < 12 && focused !== task; tab++) {
+          await page.keyboard.press('Tab');
+          focused = await page.evaluate(() => document.activeElement && document.activeElement.dataset.task);
+        }
+        check(focused === task, `Tab reaches the choosable task ${task} (focused: ${focused})`);
+        const ring = await page.$eval(`#board g.task[data-task="${task}"] circle.body`, (c) => getComputedStyle(c).stroke);
+        check(ring === 'rgb(37, 99, 235)', 'the focused task shows its ring: ' + ring);
+        await page.keyboard.press('Enter');
+      } else {
+        await page.click(`#board g.task[data-task="${task}"]`);
+      }
       clicked.trials[key].push(task);
       decisions++;
       // The next decision is due, or the trial is done (a fast animation may have passed "choosing" already).

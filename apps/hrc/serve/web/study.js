@@ -133,6 +133,11 @@
       else el('circle', { r: 0.08, class: 'dot' }, g);
       const title = el('title', {}, g); title.textContent = (t.joint ? 'joint task ' : 'one-agent task ') + t.id;
       g.addEventListener('click', () => choose(t.id));
+      // The keyboard too: Tab moves among the choosable tasks, Enter or Space chooses.
+      g.setAttribute('aria-label', title.textContent);
+      g.addEventListener('keydown', (e) => {
+        if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); choose(t.id); }
+      });
       tasks[t.id] = g;
     }
     // The robot: a body, a head, two eyes, in its colour.
@@ -154,8 +159,12 @@
   }
 
   function place(view, frame) {
-    view.human.setAttribute('transform', `translate(${frame[1]} ${frame[2]})`);
-    view.robot.setAttribute('transform', `translate(${frame[3]} ${frame[4]})`);
+    let hx = frame[1], rx = frame[3];
+    // Drawn side by side when they meet (a joint task), so that neither hides the other.
+    const d = Math.hypot(frame[1] - frame[3], frame[2] - frame[4]);
+    if (d < 0.7) { const push = (0.7 - d) / 2; if (hx <= rx) { hx -= push; rx += push; } else { hx += push; rx -= push; } }
+    view.human.setAttribute('transform', `translate(${hx} ${frame[2]})`);
+    view.robot.setAttribute('transform', `translate(${rx} ${frame[4]})`);
   }
   function setTimer(t) { $('timer').textContent = t.toFixed(1); }
 
@@ -181,8 +190,13 @@
   function setChoosing(on, remaining) {
     document.body.dataset.choosing = on ? 'yes' : 'no';
     if (on) trial.offeredAt = performance.now();  // the decision's response time starts here
-    for (const [id, g] of Object.entries(trial.view.tasks)) g.classList.toggle('choosable', on && remaining.includes(id));
-    $('prompt').textContent = on ? 'Click the task you want to do next. (The timer is paused.)' : '';
+    for (const [id, g] of Object.entries(trial.view.tasks)) {
+      const choosable = on && remaining.includes(id);
+      g.classList.toggle('choosable', choosable);
+      if (choosable) { g.setAttribute('tabindex', '0'); g.setAttribute('role', 'button'); }
+      else { g.removeAttribute('tabindex'); g.removeAttribute('role'); if (document.activeElement === g) g.blur(); }
+    }
+    $('prompt').textContent = on ? 'Click the task you want to do next (or Tab to it and press Enter). The timer is paused.' : '';
   }
 
   // Plays the motion segment in (simulated) time, then waits for a click or shows the result.
