@@ -78,13 +78,13 @@ void fit_population(const std::vector<ChoiceRecord>& records, const std::vector<
     // both: blind and sees-robot; all: and the mixture. Each model against blind
     // when both are fitted.
     const bool all = a.model == "all";
-    std::vector<RandomEffectsResult> models;
+    PopulationFitReport report{static_cast<int>(records.size()), {}, std::nullopt, std::nullopt};
+    std::vector<RandomEffectsResult>& models = report.models;
     if (a.model == "blind" || a.model == "both" || all)
         models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
     if (a.model == "sees-robot" || a.model == "both" || all)
         models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
     if (a.model == "mixture" || all) models.push_back(fit_random_effects(data, ChoiceModel::mixture, a.population));
-    PopulationFitReport report{static_cast<int>(records.size()), models, std::nullopt, std::nullopt};
     if (models.size() > 1 && models[0].model == ChoiceModel::blind) {
         for (std::size_t k = 1; k < models.size(); ++k)
             (models[k].model == ChoiceModel::sees_robot ? report.lr : report.lr_mixture) =

@@ -28,9 +28,10 @@ namespace {
 // Each file is built whole, then written by the io library's one file writer
 // (write_text_file: refuses to replace without --force, gives the OS's reason).
 
-/// One record of the export's own files: every cell through the io library's
+/// One record of the export's files: every cell through the io library's
 /// RFC 4180 quoting (csv_quote), the cells joined by commas.
-void write_record(std::ostream& out, std::initializer_list<std::string_view> cells) {
+template <class Cells>
+void write_cells(std::ostream& out, const Cells& cells) {
     bool first = true;
     for (const std::string_view cell : cells) {
         if (!first) out << ',';
@@ -39,23 +40,20 @@ void write_record(std::ostream& out, std::initializer_list<std::string_view> cel
     }
     out << '\n';
 }
+void write_record(std::ostream& out, std::initializer_list<std::string_view> cells) { write_cells(out, cells); }
 
-/// A trial's row as the current trial CSV has it. A database written by an
-/// older hrc holds rows with fewer fields: before avoid_penalty (docs/model.md
-/// §8.4), the eighth, one short; before error_rate_belief (§7.1) too, second
-/// to last, two short. The missing fields are left empty (not recorded).
-std::string current_trial_row(const std::string& row, std::size_t header_fields) {
+/// A trial's row's fields as the current trial CSV has them. A database
+/// written by an older hrc holds rows with fewer fields: before avoid_penalty
+/// (docs/model.md §8.4), the eighth, one short; before error_rate_belief
+/// (§7.1) too, second to last, two short. The missing fields are left empty
+/// (not recorded).
+std::vector<std::string> current_trial_fields(const std::string& row, std::size_t header_fields) {
     std::vector<std::string> fields = split_csv_record(row, "study trial row");
     const std::size_t missing = header_fields - std::min(header_fields, fields.size());
-    if (missing == 0 || missing > 2) return row;
+    if (missing == 0 || missing > 2) return fields;
     if (missing == 2) fields.insert(fields.end() - 1, std::string());  // error_rate_belief, before the status
     fields.insert(fields.begin() + 7, std::string());                   // avoid_penalty, after bezier_b
-    std::string current;
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-        if (i > 0) current += ',';
-        current += csv_quote(fields[i]);
-    }
-    return current;
+    return fields;
 }
 
 }  // namespace
@@ -85,8 +83,11 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
         "a.attempt = t.attempt) "
         "FROM trials t JOIN participants p ON p.id = t.participant WHERE t.practice = 0 ORDER BY p.number, t.seq",
         {}, [&](Statement& s) {
-            trials << current_trial_row(s.text(0), header_fields) << ',' << s.integer(1) << ','
-                   << csv_quote(s.text(2)) << ',' << (s.is_null(3) ? std::string() : number(s.real(3))) << '\n';
+            std::vector<std::string> fields = current_trial_fields(s.text(0), header_fields);
+            fields.push_back(std::to_string(s.integer(1)));
+            fields.push_back(s.text(2));
+            fields.push_back(s.is_null(3) ? std::string() : number(s.real(3)));
+            write_cells(trials, fields);
         });
     write_text_file(trials_path, trials.str(), force);
 
@@ -97,8 +98,8 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
     std::ostringstream header_line;
     write_choices_header(header_line);
     std::string choices_header = header_line.str();
-    choices_header.insert(choices_header.find_last_not_of('\n') + 1, ",response_ms");
-    choices << choices_header;
+    choices_header.pop_back();  // its line end
+    choices << choices_header << ',' << choices_response_column << '\n';
     store.query(
         "SELECT d.choice_row, d.response_ms FROM decisions d JOIN trials t ON t.participant = d.participant AND "
         "t.seq = d.seq AND t.attempt = d.attempt JOIN participants p ON p.id = d.participant "

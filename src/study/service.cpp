@@ -17,6 +17,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <utility>
@@ -40,6 +41,14 @@ std::int64_t int_field(const json& body, const char* name) {
     const json& v = field(body, name);
     if (!v.is_number_integer()) refuse(400, std::string("field \"") + name + "\" must be a whole number");
     return v.get<std::int64_t>();
+}
+/// An optional number field: nullopt when absent; `wrong` (a 400) unless a number in [lo, hi].
+std::optional<double> optional_number_field(const json& body, const char* name, double lo, double hi,
+                                            const std::string& wrong) {
+    const auto it = body.find(name);
+    if (it == body.end()) return std::nullopt;
+    if (!it->is_number() || !(it->get<double>() >= lo && it->get<double>() <= hi)) refuse(400, wrong);
+    return it->get<double>();
 }
 std::string string_field(const json& body, const char* name) {
     const json& v = field(body, name);
@@ -353,13 +362,9 @@ json StudyService::start_trial(Slot& s, const json& body) {
         said = string_field(body, "cause");
         if (said != "page" && said != "connection") refuse(400, "trial: field \"cause\" must be page or connection");
     }
-    double speed = 1;
-    if (body.contains("speed")) {
-        const json& v = body["speed"];
-        if (!v.is_number() || !(v.get<double>() >= 0.1 && v.get<double>() <= 1000))
-            refuse(400, "trial: field \"speed\" must be a number from 0.1 to 1000");
-        speed = v.get<double>();
-    }
+    const double speed =
+        optional_number_field(body, "speed", 0.1, 1000, "trial: field \"speed\" must be a number from 0.1 to 1000")
+            .value_or(1);
     if (speed != 1 && !pilot_)
         refuse(400, "trial: speed " + number(speed) +
                         ": only a pilot study (hrc serve --pilot) runs trials at another speed than real time");
@@ -432,13 +437,10 @@ json StudyService::decide(Slot& s, const json& body) {
     const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
     const std::string task = string_field(body, "task");
     // The page's measure of the decision: from the choice offered to the click [ms] (docs/study.md "Data").
-    Value response_ms;
-    if (body.contains("response_ms")) {
-        const json& v = body["response_ms"];
-        if (!v.is_number() || !(v.get<double>() >= 0 && v.get<double>() <= 1e8))
-            refuse(400, "decide: field \"response_ms\" must be a number of milliseconds from 0 to 1e8");
-        response_ms = v.get<double>();
-    }
+    Value response_ms;  // NULL: not said
+    if (const auto ms = optional_number_field(body, "response_ms", 0, 1e8,
+                                              "decide: field \"response_ms\" must be a number of milliseconds from 0 to 1e8"))
+        response_ms = *ms;
     ActiveTrial* a = s.active.get();
     if (!a || a->seq != seq || seq != r->trials_done)
         refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");

@@ -1205,7 +1205,7 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
         const double q0 = std::clamp(static_cast<double>(never) / static_cast<double>(seen.size()), 0.05, 0.95);
         detail::PopulationFit f =
             detail::population_optimise(groups, LambdaMode::mixture, {at_zero.m, blind_spread ? at_zero.s : 0.3, q0}, options);
-        r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};
+        r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};  // model and parameters are set above
         if (!f.collapsed) {
             from_fit(f, &r.avoiders);
         } else {
@@ -1214,9 +1214,6 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
             f = detail::population_optimise(groups, LambdaMode::mixture, {f.th.m, 1e-6, f.th.lambda}, options, true);
             from_fit(f, &r.avoiders, true);
         }
-        r.model = model;
-        r.parameters = 3;
-        r.lambda = {detail::fit_inf, std::nullopt, Bound::fixed};
         return done();
     }
     r.avoiders = {1, std::nullopt, Bound::fixed};
