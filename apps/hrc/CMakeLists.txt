@@ -34,12 +34,24 @@ add_custom_command(
   COMMENT "Embedding the hrc serve page"
   VERBATIM)
 
+# The live monitor's page (docs/study.md "The monitor"), embedded the same way.
+set(hrc_monitor_header ${CMAKE_CURRENT_BINARY_DIR}/generated/monitor_assets.hpp)
+add_custom_command(
+  OUTPUT ${hrc_monitor_header}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_monitor_header} -DNAMESPACE=hrc::cli::monitor_assets
+          -DHTML=${hrc_serve_web}/monitor.html -DCSS=${hrc_serve_web}/monitor.css -DJS=${hrc_serve_web}/monitor.js
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
+  DEPENDS ${hrc_serve_web}/monitor.html ${hrc_serve_web}/monitor.css ${hrc_serve_web}/monitor.js
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
+  COMMENT "Embedding the hrc serve monitor"
+  VERBATIM)
+
 # The study's HTTP client for the load and fuzz tests (tests/cli/serve.sh).
 add_executable(hrc_study_client ${hrc_serve_dir}/study_client.cpp)
 target_link_libraries(hrc_study_client PRIVATE PkgConfig::HRC_HTTPLIB nlohmann_json::nlohmann_json hrc_warnings)
 
 add_executable(hrc_cli ${hrc_cli_sources} ${hrc_replay_header} ${hrc_serve_dir}/study_server.cpp
-                       ${hrc_serve_dir}/serve_commands.cpp ${hrc_serve_header})
+                       ${hrc_serve_dir}/serve_commands.cpp ${hrc_serve_header} ${hrc_monitor_header})
 set_target_properties(hrc_cli PROPERTIES OUTPUT_NAME hrc)
 target_include_directories(hrc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hrc_cli PRIVATE hrc::hrc hrc::io hrc::study PkgConfig::HRC_HTTPLIB CLI11::CLI11

@@ -46,9 +46,9 @@ seed <- as.integer(opts$seed)
 # ---- the export's formats (docs/study-analysis.md) ------------------------------
 participants_header <- c("participant", "condition", "colours", "attention_colours_ok", "attention_final",
                          "completed", "bonus_cents", "completion_code", "created", "consented", "finished",
-                         "session_seconds")
-# An export of an hrc before the session's times (the same participants, fewer columns).
-participants_header_before_times <- participants_header[1:8]
+                         "session_seconds", "place", "ended", "end_reason", "platform_session")
+# Exports of earlier hrc versions: before the places and ends, and before the session's times.
+participants_headers_before <- list(participants_header[1:12], participants_header[1:8])
 preferences_header <- c("participant", "condition", "block", "trial", "robot", "colour", "chosen")
 survey_header <- c("participant", "condition", "robot", "colour", "scale", "item", "reversed", "response")
 scale_items <- c(fluency = 2, contribution = 3, trust = 2, capability = 2, perceptiveness = 2)
@@ -56,11 +56,11 @@ reversed_items <- c(contribution = "1", perceptiveness = "2")
 colour_names <- c("red", "blue", "yellow")
 blocks <- 1:5
 
-read_export <- function(name, header, also = NULL) {
+read_export <- function(name, header, also = list()) {
     path <- file.path(opts$study, name)
     if (!file.exists(path)) stopf("%s: no such file", path)
     first <- strsplit(readLines(path, n = 1, warn = FALSE), ",", fixed = TRUE)[[1]]
-    if (!identical(first, header) && !identical(first, also))
+    if (!identical(first, header) && !any(vapply(also, identical, logical(1), first)))
         stopf("%s: header is not %s", path, paste(header, collapse = ","))
     d <- utils::read.csv(path, colClasses = "character", na.strings = character())
     attr(d, "path") <- path
@@ -77,11 +77,13 @@ require_rows <- function(d, bad, what, column = NULL) {
 }
 whole <- function(x, lo, hi) grepl("^[0-9]+$", x) & suppressWarnings(as.numeric(x)) >= lo & suppressWarnings(as.numeric(x)) <= hi
 
-pa <- read_export("participants.csv", participants_header, participants_header_before_times)
+pa <- read_export("participants.csv", participants_header, participants_headers_before)
 require_rows(pa, duplicated(pa$participant), "a participant listed twice", "participant")
 require_rows(pa, !(pa$condition %in% c("oracle", "bayesian")), "condition must be oracle or bayesian", "condition")
-for (v in c("attention_colours_ok", "attention_final", "completed"))
-    require_rows(pa, !(pa[[v]] %in% c("0", "1")), sprintf("%s must be 0 or 1", v), v)
+# The attention answers are empty when not given (a participant who left before them).
+for (v in c("attention_colours_ok", "attention_final"))
+    require_rows(pa, !(pa[[v]] %in% c("0", "1", "")), sprintf("%s must be 0, 1 or empty", v), v)
+require_rows(pa, !(pa$completed %in% c("0", "1")), "completed must be 0 or 1", "completed")
 pa$included <- pa$attention_colours_ok == "1" & pa$attention_final == "1" & pa$completed == "1"
 condition_of <- stats::setNames(pa$condition, pa$participant)
 included <- pa$participant[pa$included]

@@ -149,24 +149,32 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
 
     const auto people_path = out / "participants.csv";
     std::ostringstream people;
-    // The session's times on the server's clock [unix s], and its length from consent to the last answer.
+    // The session's times on the server's clock [unix s], and its length from
+    // consent to the last answer; then its place in the design, how it ended
+    // if it did not finish, and the platform's session (what a platform pays by).
     write_record(people, {"participant", "condition", "colours", "attention_colours_ok", "attention_final", "completed",
-                          "bonus_cents", "completion_code", "created", "consented", "finished", "session_seconds"});
+                          "bonus_cents", "completion_code", "created", "consented", "finished", "session_seconds",
+                          "place", "ended", "end_reason", "platform_session"});
     store.query(
         "SELECT p.number, p.condition, p.colour_fixed, p.colour_reactive, p.colour_predictive, "
-        "p.attention_ok, coalesce(p.final_attention, ''), p.completion_code IS NOT NULL, "
+        "p.attention_ok, p.final_attention, p.completion_code IS NOT NULL, "
         "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
-        "coalesce(p.completion_code, ''), p.created, p.consented, p.finished FROM participants p ORDER BY p.number",
+        "coalesce(p.completion_code, ''), p.created, p.consented, p.finished, coalesce(p.slot, p.number), p.ended, "
+        "coalesce(p.end_reason, ''), coalesce(v.platform_session, '') "
+        "FROM participants p LEFT JOIN visitors v ON v.id = p.id ORDER BY p.number",
         {}, [&](Statement& s) {
             const std::string cond = s.text(1);
             const std::string colours = "fixed=" + s.text(2) + ";reactive=" + s.text(3) + ';' + cond + '=' + s.text(4);
             const auto time = [&](int column) { return s.is_null(column) ? std::string() : number(s.real(column)); };
             const std::string session =
                 s.is_null(11) || s.is_null(12) ? std::string() : number(s.real(12) - s.real(11));
+            // The final question's yes or no as 1 or 0, as the analysis reads it (empty: not answered).
+            const std::string final_answer = s.is_null(6) ? std::string() : s.text(6) == "yes" ? "1" : "0";
             write_record(people, {std::to_string(s.integer(0)), cond, colours,
-                                  s.is_null(5) ? std::string() : std::to_string(s.integer(5)), s.text(6),
+                                  s.is_null(5) ? std::string() : std::to_string(s.integer(5)), final_answer,
                                   std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9), time(10),
-                                  time(11), time(12), session});
+                                  time(11), time(12), session, std::to_string(s.integer(13)), time(14), s.text(15),
+                                  s.text(16)});
         });
     write_text_file(people_path, people.str(), force);
     snapshot.commit();

@@ -3,6 +3,8 @@
 
 #include "hrc/study/service.hpp"
 
+#include "hrc/study/keyed_hash.hpp"
+
 #include "hrc/io/choices.hpp"
 #include "hrc/io/csv.hpp"
 #include "hrc/io/layout_json.hpp"
@@ -27,8 +29,6 @@ namespace hrc::study {
 using nlohmann::json;
 
 namespace {
-
-double unix_now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 [[noreturn]] void refuse(int status, const std::string& message) { throw RequestError(status, message); }
 
@@ -65,10 +65,15 @@ double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only:
 
 }  // namespace
 
-/// What the database says about a participant.
+/// What the database says about a participant: a visitor before consent
+/// (`enrolled` false: only the visitors row), then the participant.
 struct Record {
     std::string id;
+    bool enrolled = false;  // has a participants row: a place (number, slot, condition, colours)
+    bool declined = false;
+    PlatformIds platform;   // the ids the page's exit needs (session, MTurk's host)
     int number = 0;
+    int slot = 0;           // the design's cell: condition, colours and Latin-square row
     std::uint64_t seed = 0;
     Condition condition = Condition::oracle;
     std::array<std::string, 3> colours;  // by role
@@ -80,37 +85,73 @@ struct Record {
     int preferences = 0;
     bool survey = false;
     int bonus_cents = 0;
+    bool ended = false;      // timed out or screened out (end_reason)
+    std::string end_reason;  // timed_out | attention
 };
 
 namespace {
 
+// The participants columns load_records reads, in its order.
+constexpr const char* record_columns =
+    "p.id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, consented IS NOT NULL, "
+    "attention_ok IS NOT NULL, final_attention IS NOT NULL, coalesce(completion_code, ''), "
+    "(SELECT count(*) FROM trials WHERE participant = p.id), "
+    "(SELECT count(*) FROM preferences WHERE participant = p.id), "
+    "(SELECT count(*) FROM survey WHERE participant = p.id), "
+    "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
+    "coalesce(slot, number), ended IS NOT NULL, coalesce(end_reason, ''), v.declined IS NOT NULL, "
+    "coalesce(v.platform_session, ''), coalesce(v.platform_return, '') "
+    "FROM participants p LEFT JOIN visitors v ON v.id = p.id";
+
+Record read_record(Statement& s) {
+    Record x;
+    x.id = s.text(0);
+    x.enrolled = true;
+    x.number = static_cast<int>(s.integer(1));
+    x.seed = static_cast<std::uint64_t>(s.integer(2));
+    x.condition = parse_condition(s.text(3));
+    x.colours = {s.text(4), s.text(5), s.text(6)};
+    x.consented = s.integer(7) != 0;
+    x.attention = s.integer(8) != 0;
+    x.final_attention = s.integer(9) != 0;
+    x.completion_code = s.text(10);
+    x.trials_done = static_cast<int>(s.integer(11));
+    x.preferences = static_cast<int>(s.integer(12));
+    x.survey = s.integer(13) > 0;
+    x.bonus_cents = static_cast<int>(s.integer(14));
+    x.slot = static_cast<int>(s.integer(15));
+    x.ended = s.integer(16) != 0;
+    x.end_reason = s.text(17);
+    x.declined = s.integer(18) != 0;
+    x.platform.session = s.text(19);
+    x.platform.return_to = s.text(20);
+    return x;
+}
+
+/// Every participant (enrolled), in number order.
+std::vector<Record> load_records(Store& store) {
+    std::vector<Record> out;
+    store.query(std::string("SELECT ") + record_columns + " ORDER BY number", {},
+                [&](Statement& s) { out.push_back(read_record(s)); });
+    return out;
+}
+
 std::optional<Record> load_record(Store& store, const std::string& id) {
     std::optional<Record> r;
-    store.query(
-        "SELECT number, seed, condition, colour_fixed, colour_reactive, colour_predictive, consented IS NOT NULL, "
-        "attention_ok IS NOT NULL, final_attention IS NOT NULL, coalesce(completion_code, ''), "
-        "(SELECT count(*) FROM trials WHERE participant = p.id), "
-        "(SELECT count(*) FROM preferences WHERE participant = p.id), "
-        "(SELECT count(*) FROM survey WHERE participant = p.id), "
-        "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id) "
-        "FROM participants p WHERE id = ?",
-        {id}, [&](Statement& s) {
-            Record x;
-            x.id = id;
-            x.number = static_cast<int>(s.integer(0));
-            x.seed = static_cast<std::uint64_t>(s.integer(1));
-            x.condition = parse_condition(s.text(2));
-            x.colours = {s.text(3), s.text(4), s.text(5)};
-            x.consented = s.integer(6) != 0;
-            x.attention = s.integer(7) != 0;
-            x.final_attention = s.integer(8) != 0;
-            x.completion_code = s.text(9);
-            x.trials_done = static_cast<int>(s.integer(10));
-            x.preferences = static_cast<int>(s.integer(11));
-            x.survey = s.integer(12) > 0;
-            x.bonus_cents = static_cast<int>(s.integer(13));
-            r = x;
-        });
+    store.query(std::string("SELECT ") + record_columns + " WHERE p.id = ?", {id},
+                [&](Statement& s) { r = read_record(s); });
+    if (r) return r;
+    // A visitor who has not consented (yet).
+    store.query("SELECT declined IS NOT NULL, coalesce(platform_session, ''), coalesce(platform_return, '') "
+                "FROM visitors WHERE id = ?",
+                {id}, [&](Statement& s) {
+                    Record x;
+                    x.id = id;
+                    x.declined = s.integer(0) != 0;
+                    x.platform.session = s.text(1);
+                    x.platform.return_to = s.text(2);
+                    r = x;
+                });
     return r;
 }
 
@@ -162,14 +203,29 @@ struct StudyService::Slot {
     std::mutex mutex;
     Record record;
     std::unique_ptr<ActiveTrial> active;
+    /// [unix s] the participant's last request (before the first since the
+    /// server started: the start), read without the mutex by enrol().
+    std::atomic<double> last_request{0};
 };
 
-StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot,
-                           CreationLimit creation)
-    : store_(store), stimuli_(stimuli), condition_(condition), pilot_(pilot),
-      creation_(creation.per_second, creation.burst) {
-    if (!(creation.per_second > 0) || !(creation.burst >= 1))
+double StudyService::system_now() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions options)
+    : store_(store), stimuli_(stimuli), options_(std::move(options)),
+      creation_(options_.creation.per_second, options_.creation.burst) {
+    if (!(options_.creation.per_second > 0) || !(options_.creation.burst >= 1))
         throw ParameterError("new participants: a rate > 0 per second and a burst >= 1");
+    if (options_.participants < 0) throw ParameterError("participants: at least 0 (0: no quota)");
+    if (options_.participants % 2 != 0 && !options_.condition)
+        throw ParameterError("participants " + std::to_string(options_.participants) +
+                             ": the two conditions get half each, so an even number (or --condition)");
+    if (!(options_.abandon_after > 0)) throw ParameterError("abandon after: a time > 0");
+    validate(options_.platform, options_.exits);
+    if (options_.platform != Platform::none && options_.platform_key.empty())
+        throw ParameterError("platform " + std::string(to_string(options_.platform)) + ": no key for its ids' hash");
+    started_ = now();
     upgrade_study_schema(store);
     // The stimuli are part of the data: a database started with one set
     // refuses another (the schedules and the trial seeds depend on it).
@@ -182,6 +238,29 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, std::optional<C
     else if (*have != names)
         throw InputError(store.path().string() + ": was started with the stimuli " + *have + "; --stimuli has " +
                          names + " (use the same folder, or a new --db)");
+    // The consent's duration: as given, else from the design at the pace of
+    // the decisions recorded so far (a pilot's), else at an assumed pace.
+    std::vector<double> response;
+    store.query("SELECT response_ms FROM decisions WHERE response_ms IS NOT NULL ORDER BY response_ms", {},
+                [&](Statement& s) { response.push_back(s.real(0)); });
+    constexpr std::size_t measured_from = 200;  // about one participant's decisions
+    double choice = 3.0;  // [s] assumed: twice the 1.5 s of a quick, practised click
+    if (response.size() >= measured_from) {
+        choice = response[response.size() / 2] / 1000;
+        consent_basis_ = "estimated from the design at " + number(std::round(choice * 10) / 10) +
+                         " s a choice, the median of the " + std::to_string(response.size()) + " decisions recorded";
+    } else {
+        consent_basis_ = "estimated from the design at an assumed " + number(choice) +
+                         " s a choice (a pilot's decisions replace it once " + std::to_string(measured_from) +
+                         " are recorded)";
+    }
+    if (options_.consent_minutes > 0) {
+        consent_minutes_ = options_.consent_minutes;
+        consent_basis_ = "as given (--minutes)";
+    } else {
+        // Rounded up to 5 minutes: "about 30 minutes" rather than a false precision.
+        consent_minutes_ = 5 * static_cast<int>(std::ceil(estimated_session_seconds(stimuli, choice) / 300));
+    }
 }
 
 StudyService::~StudyService() = default;
@@ -194,38 +273,57 @@ StudyService::Slot* StudyService::slot(const std::string& id) {
     if (!record) return nullptr;
     auto made = std::make_unique<Slot>();
     made->record = std::move(*record);
+    made->last_request = started_;
     return slots_.emplace(id, std::move(made)).first->second.get();
 }
 
-json StudyService::create_participant() {
-    {
-        // Bots and reloading scripts cannot use up the conditions' slots at once.
-        const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-        const std::lock_guard lock(creation_mutex_);
-        if (!creation_.take(now))
-            throw RequestError(429, "too many new participants at once: try again in a moment", creation_.wait(now));
+json StudyService::create_participant(const json& body) {
+    if (!body.is_object()) refuse(400, "the request body must be a JSON object");
+    PlatformIds ids;
+    try {
+        ids = read_platform_ids(options_.platform,
+                                body.contains("platform") ? body.at("platform") : json::object());
+    } catch (const InputError& e) {
+        refuse(400, e.what());
     }
-    Store::Transaction tx(store_);
-    const int number =
-        static_cast<int>(tx.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
-    const Condition condition = condition_ ? *condition_ : condition_for(number);
-    const auto colours = colours_for(number);
+    // An MTurk HIT's preview: no participant until the worker accepts it.
+    if (ids.preview) return {{"preview", true}};
+    std::string hashed;
+    if (options_.platform != Platform::none) {
+        hashed = hmac_sha256_hex(options_.platform_key, ids.participant);
+        std::optional<std::pair<std::string, std::string>> seen;  // their visitor id and session
+        store_.query("SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
+                     "ORDER BY created LIMIT 1",
+                     {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
+        if (seen) {
+            // The same session again (the link opened again, another browser): where they were.
+            if (seen->second == ids.session) return {{"participant", seen->first}};
+            refuse(409, "you have already taken part in this study (or started it) with this " +
+                            std::string(options_.platform == Platform::prolific ? "Prolific" : "MTurk") +
+                            " account: each person takes part once. Thank you!");
+        }
+    }
+    {
+        // Bots and reloading scripts cannot use up the server at once.
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+        const std::lock_guard lock(creation_mutex_);
+        if (!creation_.take(t))
+            throw RequestError(429, "too many new participants at once: try again in a moment", creation_.wait(t));
+    }
     const std::string id = random_hex(16);
-    tx.run(
-        "INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
-        "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-        {id, std::int64_t{number}, static_cast<std::int64_t>(random_seed()), std::string(to_string(condition)),
-         std::string(colour_names[static_cast<std::size_t>(colours[0])]),
-         std::string(colour_names[static_cast<std::size_t>(colours[1])]),
-         std::string(colour_names[static_cast<std::size_t>(colours[2])]), unix_now()});
-    tx.commit();
+    const auto text_or_null = [](const std::string& v) { return v.empty() ? Value{} : Value{v}; };
+    store_.commit_unit({{"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
+                         "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                         {id, now(), std::string(to_string(options_.platform)), text_or_null(hashed),
+                          text_or_null(ids.study), text_or_null(ids.session), text_or_null(ids.return_to)}}});
     return {{"participant", id}};
 }
 
 namespace {
 
 const char* phase_of(const Record& r, int main_trials) {
-    if (!r.consented) return "consent";
+    if (!r.consented) return r.declined ? "declined" : "consent";
+    if (r.ended) return r.end_reason == "attention" ? "screened_out" : "timed_out";
     if (!r.attention) return "attention";
     if (r.trials_done < practice_trials) return "practice";
     const int main_done = r.trials_done - practice_trials;
@@ -237,16 +335,118 @@ const char* phase_of(const Record& r, int main_trials) {
     return "done";
 }
 
+bool holds_place(const Record& r) { return r.enrolled && r.consented && !r.final_attention && !r.ended; }
+
 }  // namespace
+
+void StudyService::time_out_if_idle(Slot& s) {
+    Record& r = s.record;
+    if (!holds_place(r) || now() - s.last_request <= options_.abandon_after) return;
+    // Their running attempt, if any, is over too (the monitor counts running trials).
+    store_.commit_unit({{"UPDATE participants SET ended = ?, end_reason = 'timed_out' WHERE id = ?", {now(), r.id}},
+                        {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND status = 'running'",
+                         {r.id}}});
+    r.ended = true;
+    r.end_reason = "timed_out";
+    s.active.reset();
+}
 
 json StudyService::state(const std::string& id) {
     Slot* s = slot(id);
     if (!s) refuse(404, "no participant " + id);
     std::lock_guard lock(s->mutex);
+    time_out_if_idle(*s);
+    s->last_request = now();
     return state_of(s->record);
 }
 
-json StudyService::state_of(const Record& record) const {
+std::string StudyService::enrolment_status() {
+    std::optional<std::string> set;
+    store_.query("SELECT value FROM meta WHERE key = 'enrolment'", {}, [&](Statement& st) { set = st.text(0); });
+    if (set == std::string("closed")) return "closed";
+    if (options_.participants > 0) {
+        const auto finished = store_.integer("SELECT count(*) FROM participants WHERE final_attention IS NOT NULL");
+        if (finished.value_or(0) >= options_.participants) return "closed";
+        // Full while every place is held by someone still playing (a place comes free when its holder times out).
+        const auto occupied = store_.integer(
+            "SELECT count(DISTINCT coalesce(slot, number)) FROM participants WHERE coalesce(slot, number) < ? AND "
+            "consented IS NOT NULL AND (final_attention IS NOT NULL OR ended IS NULL)",
+            {std::int64_t{options_.participants}});
+        if (occupied.value_or(0) >= options_.participants) {
+            // Some of the holders may have left: their places are free.
+            bool idle = false;
+            for (const Record& r : load_records(store_)) {
+                if (!holds_place(r)) continue;
+                double last = started_;
+                {
+                    std::lock_guard lock(slots_mutex_);
+                    if (const auto it = slots_.find(r.id); it != slots_.end()) last = it->second->last_request;
+                }
+                if (now() - last > options_.abandon_after) idle = true;
+            }
+            if (!idle) return "full";
+        }
+    }
+    return "open";
+}
+
+void StudyService::set_enrolment(bool open) {
+    store_.run("INSERT INTO meta (key, value) VALUES ('enrolment', ?) ON CONFLICT(key) DO UPDATE SET value = "
+               "excluded.value",
+               {std::string(open ? "open" : "closed")});
+}
+
+void StudyService::enrol(Slot& s) {
+    const std::lock_guard lock(enrolment_mutex_);
+    const std::string status = enrolment_status();
+    if (status == "closed") refuse(409, "consent: the study is not taking new participants");
+    // The places in use: finished, and held by those still playing. A holder
+    // idle for longer than --abandon-after is timed out here, and the place is free.
+    std::vector<int> used;
+    for (const Record& r : load_records(store_)) {
+        if (r.id == s.record.id || !r.consented) continue;
+        if (holds_place(r)) {
+            Slot* other = slot(r.id);
+            const std::lock_guard other_lock(other->mutex);  // never an enrolling participant's: no cycle
+            time_out_if_idle(*other);
+            if (other->record.ended) continue;
+        } else if (!r.final_attention) {
+            continue;  // ended without finishing
+        }
+        used.push_back(r.slot);
+    }
+    std::sort(used.begin(), used.end());
+    int place = 0;
+    for (int u : used)
+        if (u == place) ++place;
+        else if (u > place) break;
+    if (options_.participants > 0 && place >= options_.participants)
+        refuse(409, "consent: every place in the study is taken at the moment");
+    Record& r = s.record;
+    const int number = static_cast<int>(
+        store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+    const Condition condition = options_.condition ? *options_.condition : condition_for(place);
+    const auto colours = colours_for(place);
+    const std::uint64_t seed = random_seed();
+    std::array<std::string, 3> names;
+    for (int role = 0; role < roles; ++role)
+        names[static_cast<std::size_t>(role)] = colour_names[static_cast<std::size_t>(colours[static_cast<std::size_t>(role)])];
+    const double t = now();
+    store_.commit_unit(
+        {{"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
+          "created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, (SELECT created FROM visitors WHERE id = ?), ?, ?)",
+          {r.id, std::int64_t{number}, static_cast<std::int64_t>(seed), std::string(to_string(condition)), names[0],
+           names[1], names[2], r.id, t, std::int64_t{place}}}});
+    r.enrolled = true;
+    r.consented = true;
+    r.number = number;
+    r.slot = place;
+    r.seed = seed;
+    r.condition = condition;
+    r.colours = names;
+}
+
+json StudyService::state_of(const Record& record) {
     const Record* r = &record;
     const std::string& id = r->id;
     const int main_trials = this->main_trials();
@@ -257,16 +457,31 @@ json StudyService::state_of(const Record& record) const {
              {"trials", main_trials},
              {"blocks", main_trials / trials_per_block},
              {"practice_trials", practice_trials},
-             {"pilot", pilot_}};
+             {"pilot", options_.pilot},
+             {"platform", std::string(to_string(options_.platform))}};
+    if (phase == "consent") {
+        out["enrolment"] = enrolment_status();
+        out["minutes"] = consent_minutes_;
+    }
     if (phase == "practice" || phase == "trial") out["seq"] = r->trials_done;
     if (phase == "trial" || phase == "preference" || phase == "survey") {
         out["trials_done"] = std::max(0, r->trials_done - practice_trials);
         out["bonus_cents"] = r->bonus_cents;  // earned so far: the page shows it
     }
     if (phase == "preference") out["block"] = r->preferences + 1;
+    // The ways out: a code to show, or where the page sends the participant.
+    std::string code;
     if (phase == "done") {
-        out["completion_code"] = r->completion_code;
+        code = r->completion_code;
         out["bonus_cents"] = r->bonus_cents;
+    } else if (phase == "declined" || phase == "screened_out") {
+        code = options_.exits.screen_out_code;
+    } else if (phase == "timed_out") {
+        code = options_.exits.time_out_code;
+    }
+    if (!code.empty()) {
+        out["completion_code"] = code;
+        out["redirect"] = exit_redirect(options_.platform, options_.exits, code, r->platform);
     }
     return out;
 }
@@ -314,6 +529,8 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     Slot* s = slot(id);
     if (!s) refuse(404, "no participant " + id);
     std::lock_guard lock(s->mutex);  // one request of a participant at a time
+    time_out_if_idle(*s);
+    s->last_request = now();
     const auto it = std::find_if(actions.begin(), actions.end(), [&](const Action& a) { return a.name == action; });
     if (it == actions.end()) refuse(404, "no action " + action.substr(0, 40));
     const std::string phase = phase_of(s->record, main_trials());
@@ -322,13 +539,27 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     return (this->*it->handler)(*s, body);
 }
 
-// The participant agrees to take part.
+// The participant agrees to take part, and gets a place in the design; or declines.
 json StudyService::consent(Slot& s, const json& body) {
     Record* const r = &s.record;
     const std::string& id = r->id;
-    if (field(body, "consent") != true) refuse(400, "consent: field \"consent\" must be true");
-    store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {unix_now(), id}}});
-    r->consented = true;
+    const json& agreed = field(body, "consent");
+    if (!agreed.is_boolean()) refuse(400, "consent: field \"consent\" must be true or false");
+    if (agreed == false) {
+        // Kept, so that the platform's screen-out code is given once and a repeat is recognised.
+        store_.commit_unit({{"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
+                             "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
+                             {id, now(), std::string(to_string(options_.platform)), now()}}});
+        r->declined = true;
+        return state_of(*r);
+    }
+    if (r->enrolled) {
+        // A participant of an earlier hrc, given a place when the page first loaded.
+        store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {now(), id}}});
+        r->consented = true;
+    } else {
+        enrol(s);
+    }
     return state_of(*r);
 }
 
@@ -339,10 +570,19 @@ json StudyService::attention(Slot& s, const json& body) {
     const std::string single = string_field(body, "single"), joint = string_field(body, "joint");
     if (single.size() > 20 || joint.size() > 20) refuse(400, "attention: an answer is a colour name");
     const bool ok = single == "orange" && joint == "cyan";
-    store_.commit_unit(
-        {{"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
-          {single, joint, std::int64_t{ok}, id}}});
+    // A failed check ends the session when the study screens out (hrc serve --attention-screen-out).
+    const bool screened_out = !ok && options_.attention_screen_out;
+    Store::Unit unit = {
+        {"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
+         {single, joint, std::int64_t{ok}, id}}};
+    if (screened_out)
+        unit.push_back({"UPDATE participants SET ended = ?, end_reason = 'attention' WHERE id = ?", {now(), id}});
+    store_.commit_unit(std::move(unit));
     r->attention = true;
+    if (screened_out) {
+        r->ended = true;
+        r->end_reason = "attention";
+    }
     return state_of(*r);
 }
 
@@ -365,7 +605,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
     const double speed =
         optional_number_field(body, "speed", 0.1, 1000, "trial: field \"speed\" must be a number from 0.1 to 1000")
             .value_or(1);
-    if (speed != 1 && !pilot_)
+    if (speed != 1 && !options_.pilot)
         refuse(400, "trial: speed " + number(speed) +
                         ": only a pilot study (hrc serve --pilot) runs trials at another speed than real time");
     auto a = std::make_unique<ActiveTrial>();
@@ -376,7 +616,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
         a->robot = RobotKind::reactive;  // the gray robot (docs/study.md)
         a->colour = "gray";
     } else {
-        const auto schedule = make_schedule(static_cast<int>(stimuli_.main.size()), r->number, r->seed);
+        const auto schedule = make_schedule(static_cast<int>(stimuli_.main.size()), r->slot, r->seed);
         const ScheduledTrial& st = schedule[static_cast<std::size_t>(a->seq - practice_trials)];
         a->block = st.block;
         a->layout_index = st.layout;
@@ -414,7 +654,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
           {id, std::int64_t{a->seq}}},
          {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
           "VALUES (?, ?, ?, 'running', ?, ?, ?)",
-          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, unix_now(), cause, speed}}});
+          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, now(), cause, speed}}});
     // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
     a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options, true);
     const bool more = a->trial->advance();
@@ -472,7 +712,7 @@ json StudyService::decide(Slot& s, const json& body) {
         {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at, response_ms) "
           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
           {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
-           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, unix_now(), response_ms}}});
+           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, now(), response_ms}}});
     a->chosen.push_back(task);
     ++a->step;
     const bool more = a->trial->advance();
@@ -494,7 +734,7 @@ json StudyService::decide(Slot& s, const json& body) {
                          {id, std::int64_t{a->seq}, std::int64_t{a->practice},
                           a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
                           a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
-                          result.completion_time, std::int64_t{bonus}, order, csv, unix_now()}},
+                          result.completion_time, std::int64_t{bonus}, order, csv, now()}},
                         {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
                          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
     ++r->trials_done;
@@ -520,7 +760,7 @@ json StudyService::preference(Slot& s, const json& body) {
     while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
     store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
                          {id, block, std::int64_t{r->trials_done - practice_trials},
-                          std::string(role_names[static_cast<std::size_t>(role)]), unix_now()}}});
+                          std::string(role_names[static_cast<std::size_t>(role)]), now()}}});
     ++r->preferences;
     return state_of(*r);
 }
@@ -573,13 +813,86 @@ json StudyService::final_answer(Slot& s, const json& body) {
     const std::string& id = r->id;
     const std::string answer = string_field(body, "answer");
     if (answer != "yes" && answer != "no") refuse(400, "final: \"answer\" must be yes or no");
-    std::string code = random_hex(5);
-    std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+    // The platform's code (Prolific's is the study's), else one of their own to paste back.
+    std::string code = options_.exits.completion_code;
+    if (code.empty()) {
+        code = random_hex(5);
+        std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+        code = "HRC-" + code;
+    }
     store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
-                         {answer, "HRC-" + code, unix_now(), id}}});
+                         {answer, code, now(), id}}});
     r->final_attention = true;
-    r->completion_code = "HRC-" + code;
+    r->completion_code = code;
     return state_of(*r);
+}
+
+json StudyService::monitor() {
+    const double t = now();
+    const int main_trials = this->main_trials();
+    json phases = json::object();  // phase -> condition -> participants
+    json by_condition = json::object();
+    std::map<std::string, int> arrangements;  // "condition: fixed,reactive,predictive colours" -> finished
+    std::vector<double> sessions;
+    int owed = 0, earning = 0, held = 0, finished = 0, timed_out = 0, screened_out = 0;
+    for (const Record& r : load_records(store_)) {
+        const std::string condition(to_string(r.condition));
+        const std::string phase = phase_of(r, main_trials);
+        phases[phase][condition] = phases[phase].value(condition, 0) + 1;
+        json& c = by_condition[condition];
+        c["enrolled"] = c.value("enrolled", 0) + 1;
+        if (phase == "done") {
+            ++finished;
+            c["finished"] = c.value("finished", 0) + 1;
+            owed += r.bonus_cents;
+            ++arrangements[condition + ": " + r.colours[0] + "," + r.colours[1] + "," + r.colours[2]];
+        } else if (holds_place(r)) {
+            ++held;
+            earning += r.bonus_cents;
+        }
+        timed_out += phase == "timed_out";
+        screened_out += phase == "screened_out";
+    }
+    store_.query("SELECT finished - consented FROM participants WHERE finished IS NOT NULL AND consented IS NOT NULL "
+                 "ORDER BY 1",
+                 {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
+    const auto count = [&](const char* sql) { return store_.integer(sql).value_or(0); };
+    // Visitors who have not consented: still reading the consent, or declined.
+    phases["consent"]["(no place yet)"] =
+        count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
+              "(SELECT 1 FROM participants p WHERE p.id = v.id)");
+    phases["declined"]["(no place)"] = count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL");
+    json colours = json::object();
+    for (const auto& [k, n] : arrangements) colours[k] = n;
+    json median = nullptr;
+    if (!sessions.empty()) median = sessions[sessions.size() / 2] / 60;
+    return {
+        {"time", t},
+        {"enrolment",
+         {{"status", enrolment_status()},
+          {"quota", options_.participants},
+          {"finished", finished},
+          {"playing", held},
+          {"timed_out", timed_out},
+          {"screened_out", screened_out},
+          {"abandon_after_minutes", options_.abandon_after / 60}}},
+        {"phases", phases},
+        {"conditions", by_condition},
+        {"colours", colours},
+        {"trials",
+         {{"running", count("SELECT count(*) FROM attempts a JOIN participants p ON p.id = a.participant "
+                            "WHERE a.status = 'running' AND p.ended IS NULL AND p.finished IS NULL")},
+          {"interrupted", count("SELECT count(*) FROM attempts WHERE status = 'interrupted'")},
+          {"restarted", count("SELECT count(*) FROM trials WHERE attempt > 1")},
+          {"finished", count("SELECT count(*) FROM trials WHERE practice = 0")}}},
+        {"attention",
+         {{"failed_check", count("SELECT count(*) FROM participants WHERE attention_ok = 0")},
+          {"final_no", count("SELECT count(*) FROM participants WHERE final_attention = 'no'")}}},
+        {"bonus_cents", {{"owed", owed}, {"earned_by_those_playing", earning}}},
+        {"session_minutes", {{"median", median}, {"finished", sessions.size()}, {"consent_says", consent_minutes_},
+                             {"consent_basis", consent_basis_}}},
+        {"platform", std::string(to_string(options_.platform))},
+    };
 }
 
 }  // namespace hrc::study

@@ -41,6 +41,7 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
     for (int l = 0; l < n; ++l)
         for (RobotKind r : all_robot_kinds) keys.emplace_back(l, r);
     std::vector<std::vector<double>> times(keys.size());
+    std::vector<TrialExpectation> expected(keys.size());
     DecisionTreeOptions options;
     options.motion = avatar_model().motion;
     parallel_for(
@@ -48,10 +49,38 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
         [&](std::unique_ptr<Allocator>& allocator, std::size_t i) {
             const auto tree = evaluate_decision_tree(s.main[static_cast<std::size_t>(keys[i].first)].layout,
                                                      keys[i].second, *allocator, options);
-            for (const DecisionLeaf& leaf : tree.leaves) times[i].push_back(leaf.completion_time);
+            for (const DecisionLeaf& leaf : tree.leaves) {
+                times[i].push_back(leaf.completion_time);
+                expected[i].decisions += leaf.probability * static_cast<double>(leaf.choices.size());
+            }
+            expected[i].time = tree.expected_time;
         });
-    for (std::size_t i = 0; i < keys.size(); ++i) s.achievable[keys[i]] = std::move(times[i]);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        s.achievable[keys[i]] = std::move(times[i]);
+        s.expected[keys[i]] = expected[i];
+    }
     return s;
+}
+
+double estimated_session_seconds(const Stimuli& stimuli, double choice_seconds) {
+    // The screens between the trials [s]: one person's pace through them in our own sessions.
+    constexpr double instructions = 90, attention = 15, result_screen = 3, preference = 10, survey = 150, final = 5;
+    const auto trial = [&](const TrialExpectation& e) { return e.time + e.decisions * choice_seconds + result_screen; };
+    double total = instructions + attention + survey + final;
+    TrialExpectation reactive;  // the practice's gray robot is the reactive one: the main trials' mean
+    for (std::size_t i = 0; i < stimuli.main.size(); ++i) {
+        const int l = static_cast<int>(i);
+        const auto& with = [&](RobotKind r) -> const TrialExpectation& { return stimuli.expected.at({l, r}); };
+        // The predictive robot is the oracle or the bayesian, by condition: their mean.
+        TrialExpectation predictive{(with(RobotKind::oracle).time + with(RobotKind::bayesian).time) / 2,
+                                    (with(RobotKind::oracle).decisions + with(RobotKind::bayesian).decisions) / 2};
+        total += trial(with(RobotKind::fixed)) + trial(with(RobotKind::reactive)) + trial(predictive);
+        reactive.time += with(RobotKind::reactive).time / static_cast<double>(stimuli.main.size());
+        reactive.decisions += with(RobotKind::reactive).decisions / static_cast<double>(stimuli.main.size());
+    }
+    total += static_cast<double>(stimuli.practice.size()) * trial(reactive);
+    total += preference * static_cast<double>(stimuli.main.size() * roles / trials_per_block);
+    return total;
 }
 
 }  // namespace hrc::study

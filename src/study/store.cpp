@@ -26,7 +26,7 @@ const char* const study_schema = R"sql(
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS participants (
   id TEXT PRIMARY KEY,              -- random, the participant's key in the URL
-  number INTEGER UNIQUE NOT NULL,   -- enrollment order: the exports' participant column
+  number INTEGER UNIQUE NOT NULL,   -- enrolment order (at consent): the exports' participant column
   seed INTEGER NOT NULL,            -- random; the schedule and every trial seed derive from it
   condition TEXT NOT NULL,          -- oracle | bayesian
   colour_fixed TEXT NOT NULL, colour_reactive TEXT NOT NULL, colour_predictive TEXT NOT NULL,
@@ -35,7 +35,20 @@ CREATE TABLE IF NOT EXISTS participants (
   attention_single TEXT, attention_joint TEXT, attention_ok INTEGER,
   final_attention TEXT,
   completion_code TEXT,
-  finished REAL);
+  finished REAL,
+  slot INTEGER,                     -- the design's cell (condition, colours, Latin-square row); NULL: = number
+  ended REAL,                       -- left without finishing: when the server ended the session
+  end_reason TEXT);                 -- timed_out (no request for --abandon-after) | attention (screened out)
+CREATE TABLE IF NOT EXISTS visitors (
+  id TEXT PRIMARY KEY,              -- the key in the URL from the first page load, before consent
+  created REAL NOT NULL,
+  platform TEXT NOT NULL,           -- none | prolific | mturk
+  platform_participant TEXT,        -- HMAC-SHA256 of PROLIFIC_PID or workerId under the key file (never the id)
+  platform_study TEXT,              -- STUDY_ID | hitId
+  platform_session TEXT,            -- SESSION_ID | assignmentId: what the platform pays by
+  platform_return TEXT,             -- mturk's turkSubmitTo
+  declined REAL);                   -- consent declined
+CREATE INDEX IF NOT EXISTS visitors_by_platform_participant ON visitors (platform_participant);
 CREATE TABLE IF NOT EXISTS attempts (
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
   status TEXT NOT NULL,             -- running | finished | interrupted
@@ -313,13 +326,18 @@ bool has_column(Store& store, const std::string& table, const std::string& colum
 
 void upgrade_study_schema(Store& store) {
     // Columns added after the first databases were written, in order.
-    static const std::array<std::array<const char*, 3>, 3> added = {{
+    static const std::array<std::array<const char*, 3>, 6> added = {{
         {"attempts", "cause", "TEXT"},
         {"attempts", "speed", "REAL"},
         {"decisions", "response_ms", "REAL"},
+        {"participants", "slot", "INTEGER"},
+        {"participants", "ended", "REAL"},
+        {"participants", "end_reason", "TEXT"},
     }};
     for (const auto& [table, column, type] : added)
-        if (!has_column(store, table, column))
+        if (store.integer("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", {std::string(table)})
+                .value_or(0) > 0 &&
+            !has_column(store, table, column))
             store.run(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " " + type, {});
 }
 

@@ -207,7 +207,7 @@ async function main() {
   check(people.length === 1, 'one participant');
   const me = people[0];
   check(me.completed === '1' && me.completion_code === clicked.code, 'participants.csv: ' + JSON.stringify(me));
-  check(me.attention_colours_ok === '1' && me.attention_final === 'yes', 'attention answers: ' + JSON.stringify(me));
+  check(me.attention_colours_ok === '1' && me.attention_final === '1', 'attention answers: ' + JSON.stringify(me));
   const colourOf = {};
   for (const kv of me.colours.split(';')) { const [robot, colour] = kv.split('='); colourOf[robot] = colour; }
   const trials = readCsv(path.join(out, 'trials.csv'));

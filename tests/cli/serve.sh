@@ -73,7 +73,7 @@ expect 404 GET "/study.js/../../etc/passwd"
 expect 404 GET "/index.html"
 expect 400 POST "$api/consent" '{"consent":'
 expect 400 POST "$api/consent" '[1,2]'
-expect 400 POST "$api/consent" '{"consent":false}'
+expect 400 POST "$api/consent" '{"consent":"yes"}'
 expect 404 POST "$api/nothing" '{}'
 head -c 40000 /dev/zero | tr '\0' 'x' >big.txt
 expect 413 POST "$api/consent" "$(cat big.txt)"
@@ -141,12 +141,14 @@ cd exp
     fail "choices.csv header: $(head -1 choices.csv)"
 [[ $(head -1 preferences.csv) == "participant,condition,block,trial,robot,colour,chosen" ]] || fail "preferences.csv header"
 [[ $(head -1 survey.csv) == "participant,condition,robot,colour,scale,item,reversed,response" ]] || fail "survey.csv header"
-[[ $(head -1 participants.csv) == "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,completion_code,created,consented,finished,session_seconds" ]] ||
+[[ $(head -1 participants.csv) == "participant,condition,colours,attention_colours_ok,attention_final,completed,bonus_cents,completion_code,created,consented,finished,session_seconds,place,ended,end_reason,platform_session" ]] ||
     fail "participants.csv header: $(head -1 participants.csv)"
-# 7 participants: those of the 4xx checks and the fuzz run (unfinished), 4 + 1 finished.
-[[ $(tail -n +2 participants.csv | wc -l) == 7 ]] || fail "participants.csv rows: $(cat participants.csv)"
+# Those who consented: the one of the 4xx checks (unfinished), 4 + 1 finished,
+# and any the fuzz run's random requests got to consent (visitors who did not
+# consent are not participants).
+[[ $(tail -n +2 participants.csv | wc -l) -ge 6 ]] || fail "participants.csv rows: $(cat participants.csv)"
 [[ $(awk -F, 'NR > 1 && $6 == 1' participants.csv | wc -l) == 5 ]] || fail "5 completed participants: $(cat participants.csv)"
-awk -F, 'NR > 1 && $6 == 1 && ($8 !~ /^HRC-[0-9A-F]+$/ || length($8) != 14 || $4 != 1 || $5 != "yes" || $7 < 0 || $7 > 135) {print "FAIL: participants.csv: " $0; bad = 1} END {exit bad}' participants.csv || failures=$((failures + 1))
+awk -F, 'NR > 1 && $6 == 1 && ($8 !~ /^HRC-[0-9A-F]+$/ || length($8) != 14 || $4 != 1 || $5 != 1 || $7 < 0 || $7 > 135) {print "FAIL: participants.csv: " $0; bad = 1} END {exit bad}' participants.csv || failures=$((failures + 1))
 awk -F, 'NR > 1 && $2 != "oracle" && $2 != "bayesian" {print "FAIL: condition " $0; bad = 1} END {exit bad}' participants.csv || failures=$((failures + 1))
 # trials.csv: 45 per finished participant, the practice trials not among them.
 awk -F, 'NR > 1 {n[$1]++} END {for (p in n) if (n[p] != 45) {print "FAIL: participant " p " has " n[p] " trials"; bad = 1} exit bad}' trials.csv ||

@@ -107,7 +107,7 @@ rejects survey.csv 'a forced-choice question needs 3 rows (one per robot) with e
 sed -i '2s/^0,oracle,/999,oracle,/' bad/preferences.csv
 rejects preferences.csv "preferences.csv: line 2: participant not in participants.csv, got participant '999'" "an unknown participant"
 awk -F, -v OFS=, 'NR == 2 {$4 = "yes"} 1' null/participants.csv >bad/participants.csv
-rejects participants.csv "attention_colours_ok must be 0 or 1, got attention_colours_ok 'yes'" "an attention check not 0/1"
+rejects participants.csv "attention_colours_ok must be 0, 1 or empty, got attention_colours_ok 'yes'" "an attention check not 0/1"
 awk -F, -v OFS=, 'NR > 1 && $6 == 0 {$6 = 1} 1' null/participants.csv >bad/participants.csv
 rejects participants.csv 'completed but answered the preference question of blocks 1,2' "an incomplete participant marked completed"
 ok "bad exports rejected"

@@ -289,7 +289,9 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "data/layouts/paper", 2);
     {
         Store store(dir / "s.sqlite", study_schema);
-        StudyService service(store, stimuli, Condition::bayesian);  // not a pilot
+        StudyOptions options;
+        options.condition = Condition::bayesian;  // not a pilot
+        StudyService service(store, stimuli, options);
         const std::string id = service.create_participant()["participant"];
         service.act(id, "consent", {{"consent", true}});
         service.act(id, "attention", {{"single", "orange"}, {"joint", "cyan"}});
@@ -314,7 +316,10 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     {
         // A pilot server: another speed is run and recorded.
         Store store(dir / "p.sqlite", study_schema);
-        StudyService service(store, stimuli, Condition::oracle, true);
+        StudyOptions options;
+        options.condition = Condition::oracle;
+        options.pilot = true;
+        StudyService service(store, stimuli, options);
         const std::string id = service.create_participant()["participant"];
         CHECK(service.state(id)["pilot"] == true);
         service.act(id, "consent", {{"consent", true}});
@@ -348,7 +353,7 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     // The session: created <= consented; not finished yet, so no length.
     const auto people = rows(dir / "s" / "participants.csv");
     REQUIRE(people.size() == 2);
-    CHECK(std::vector<std::string>(people[0].end() - 4, people[0].end()) ==
+    CHECK(std::vector<std::string>(people[0].begin() + 8, people[0].begin() + 12) ==
           std::vector<std::string>{"created", "consented", "finished", "session_seconds"});
     CHECK(std::stod(people[1][8]) <= std::stod(people[1][9]));
     CHECK(people[1][10].empty());

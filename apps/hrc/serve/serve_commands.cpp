@@ -6,6 +6,7 @@
 
 #include "hrc/study/design.hpp"
 #include "hrc/study/export.hpp"
+#include "hrc/study/platform.hpp"
 
 #include <memory>
 
@@ -34,17 +35,59 @@ void register_serve(CLI::App& app) {
                       "seconds a connection may stay idle between requests before it is closed (its thread freed)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
-    serve->add_option("--new-per-second", o->creation.per_second,
+    serve->add_option("--new-per-second", o->study.creation.per_second,
                       "new participants per second, after a burst of --new-burst (more get a 429 and their page "
                       "retries)")
         ->check(CLI::Range(0.001, 1e6))
         ->capture_default_str();
-    serve->add_option("--new-burst", o->creation.burst, "new participants at once")
+    serve->add_option("--new-burst", o->study.creation.burst, "new participants at once")
         ->check(CLI::Range(1.0, 1e6))
         ->capture_default_str();
-    serve->add_flag("--pilot", o->pilot,
+    serve->add_flag("--pilot", o->study.pilot,
                     "a pilot study: the page's ?speed=N runs the trials N times faster (recorded in the export); "
                     "without it ?speed is ignored and every trial runs in real time");
+    // Recruitment (docs/study.md "Running on Prolific", "Running on MTurk").
+    auto platform = std::make_shared<std::string>("none");
+    serve
+        ->add_option("--platform", *platform,
+                     "where participants come from: prolific or mturk (their ids are read from the URL, the "
+                     "participant's stored only as a keyed hash, a repeat participant refused, and the page returns "
+                     "them to the platform at the end), or none")
+        ->check(CLI::IsMember({"prolific", "mturk", "none"}))
+        ->capture_default_str();
+    serve->add_option("--key-file", o->key_file,
+                      "the key of the platform ids' hash (made if missing; default: the database's path + .key)");
+    serve->add_option("--completion-code", o->study.exits.completion_code,
+                      "the code of those who finish (Prolific: the study's completion code, required; default: "
+                      "each participant's own HRC-XXXXX)");
+    serve->add_option("--screen-out-code", o->study.exits.screen_out_code,
+                      "the code of those who decline the consent or fail the attention check (with "
+                      "--attention-screen-out); default: none");
+    serve->add_option("--time-out-code", o->study.exits.time_out_code,
+                      "the code of those whose session ended for inactivity (--abandon-after); default: none");
+    serve->add_option("--redirect-url", o->study.exits.redirect_url,
+                      "where the page sends a participant with a code, {code} replaced by it (default: Prolific's "
+                      "completion URL with --platform prolific; MTurk's submit with mturk; else the code is shown)");
+    serve->add_flag("--attention-screen-out", o->study.attention_screen_out,
+                    "a wrong answer to the attention check ends the session (with --screen-out-code)");
+    serve->add_option("--participants", o->study.participants,
+                      "enrolment closes when this many have finished, balanced over the conditions (the design's "
+                      "first N places; an even number); 0: no quota")
+        ->check(CLI::Range(0, 1000000))
+        ->capture_default_str();
+    auto abandon_minutes = std::make_shared<double>(30);
+    serve->add_option("--abandon-after", *abandon_minutes,
+                      "minutes without a request after which a participant's session ends (timed out) and their place "
+                      "goes back to the pool")
+        ->check(CLI::Range(0.1, 10080.0))
+        ->capture_default_str();
+    serve->add_option("--minutes", o->study.consent_minutes,
+                      "the duration the consent states (default: estimated from the design and the recorded pace, "
+                      "printed at start)")
+        ->check(CLI::Range(1, 600));
+    serve->add_flag("--monitor-remote", o->monitor_remote,
+                    "the monitor (/monitor) answers requests from other hosts too, not only loopback (it always "
+                    "needs the token printed at start)");
     auto sync = std::make_shared<std::string>("full");
     serve
         ->add_option("--sync", *sync,
@@ -52,11 +95,13 @@ void register_serve(CLI::App& app) {
                      "the OS's cache (survives a killed server)")
         ->check(CLI::IsMember({"full", "normal"}))
         ->capture_default_str();
-    serve->callback([o, condition, stimuli, sync] {
+    serve->callback([o, condition, stimuli, sync, platform, abandon_minutes] {
         o->sync_full = *sync == "full";
         o->stimuli = stimuli->empty() ? std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper"
                                       : std::filesystem::path(*stimuli);
-        if (*condition != "balanced") o->condition = study::parse_condition(*condition);
+        if (*condition != "balanced") o->study.condition = study::parse_condition(*condition);
+        o->study.platform = study::parse_platform(*platform);
+        o->study.abandon_after = *abandon_minutes * 60;
         const int rc = run_server(*o);
         if (rc != 0) throw Exit{rc};
     });

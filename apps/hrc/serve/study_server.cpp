@@ -2,7 +2,11 @@
 
 #include "study_server.hpp"
 
+#include "monitor_assets.hpp"
 #include "serve_assets.hpp"
+
+#include "hrc/study/design.hpp"
+#include "hrc/study/keyed_hash.hpp"
 
 #include "hrc/study/service.hpp"
 #include "hrc/study/stimuli.hpp"
@@ -57,14 +61,31 @@ void guarded(httplib::Response& res, F&& f) {
     }
 }
 
-void security_headers(httplib::Response& res) {
+/// `frame_ancestors`: who may show the page in a frame (MTurk shows a HIT's page in one; else nobody).
+void security_headers(httplib::Response& res, const std::string& frame_ancestors) {
     // The page loads nothing from elsewhere; the policy makes the browser refuse it too.
     res.set_header("Content-Security-Policy",
                    "default-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; "
-                   "connect-src 'self'; frame-ancestors 'none'");
+                   "connect-src 'self'; frame-ancestors " + frame_ancestors);
     res.set_header("X-Content-Type-Options", "nosniff");
     res.set_header("Cache-Control", "no-store");
     res.set_header("Referrer-Policy", "no-referrer");
+}
+
+/// The monitor's requests: from this machine (unless --monitor-remote) and
+/// with the token. A request through a reverse proxy (X-Forwarded-For or
+/// Forwarded) is not from this machine, even if the proxy is.
+bool monitor_allowed(const httplib::Request& req, bool remote, const std::string& token, bool need_token) {
+    const std::string& from = req.remote_addr;
+    const bool local = (from == "127.0.0.1" || from == "::1" || from == "::ffff:127.0.0.1") &&
+                       !req.has_header("X-Forwarded-For") && !req.has_header("Forwarded");
+    if (!local && !remote) return false;
+    if (!need_token) return true;
+    // Compared in constant time: the answer's timing tells nothing of the token.
+    const std::string given = req.get_header_value("X-Monitor-Token");
+    unsigned diff = given.size() == token.size() ? 0u : 1u;
+    for (std::size_t i = 0; i < token.size(); ++i) diff |= static_cast<unsigned>(token[i] ^ (i < given.size() ? given[i] : 0));
+    return diff == 0;
 }
 
 }  // namespace
@@ -117,7 +138,15 @@ int run_server(const ServeOptions& o) {
         study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     study::Store store(o.db, study::study_schema, o.sync_full);
     store.claim_single_writer();  // the service keeps participants' records in memory
-    study::StudyService service(store, stimuli, o.condition, o.pilot, o.creation);
+    study::StudyOptions options = o.study;
+    if (options.platform != study::Platform::none)
+        options.platform_key = study::load_or_make_key(o.key_file.empty() ? std::filesystem::path(o.db.string() + ".key")
+                                                                           : o.key_file);
+    study::StudyService service(store, stimuli, options);
+    const std::string frame_ancestors = options.platform == study::Platform::mturk
+                                            ? "https://www.mturk.com https://workersandbox.mturk.com"
+                                            : "'none'";
+    const std::string monitor_token = study::random_hex(16);
 
     httplib::Server server;
     server.new_task_queue = [n = o.threads] { return new httplib::ThreadPool(static_cast<std::size_t>(n)); };
@@ -127,10 +156,10 @@ int run_server(const ServeOptions& o) {
     // Idle and half-sent requests hold a worker thread: both are dropped within seconds.
     server.set_read_timeout(o.read_timeout, 0);
     server.set_keep_alive_timeout(o.keep_alive_timeout);
-    server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    server.set_error_handler([&](const httplib::Request&, httplib::Response& res) {
         if (!res.body.empty()) return;  // a handler's own JSON error
         // Once only: the pre-routing handler has set them when the request got that far.
-        if (!res.has_header("Content-Security-Policy")) security_headers(res);
+        if (!res.has_header("Content-Security-Policy")) security_headers(res, frame_ancestors);
         send_error(res, res.status,
                    res.status == 413   ? "request body too large (at most 16 KiB)"
                    : res.status == 404 ? "not found"
@@ -139,8 +168,8 @@ int run_server(const ServeOptions& o) {
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
     });
-    server.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-        security_headers(res);
+    server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+        security_headers(res, frame_ancestors);
         // Before the body is read (httplib reads it after this handler): a body
         // announced too large, or chunked (the page never sends one; its size is
         // not known in advance), is refused at once rather than read to its end
@@ -175,8 +204,13 @@ int run_server(const ServeOptions& o) {
     // Browsers ask for an icon on their own: no content rather than a 404 in the console.
     server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
 
-    server.Post("/api/participants", [&](const httplib::Request&, httplib::Response& res) {
-        guarded(res, [&] { return service.create_participant(); });
+    server.Post("/api/participants", [&](const httplib::Request& req, httplib::Response& res) {
+        guarded(res, [&] {
+            // An empty body is an empty object (the page of an earlier hrc sent {}).
+            const json body = req.body.empty() ? json::object() : json::parse(req.body, nullptr, false);
+            if (body.is_discarded()) throw RequestError(400, "the request body is not valid JSON");
+            return service.create_participant(body);
+        });
     });
     server.Get(R"(/api/participants/([0-9a-f]{32}))", [&](const httplib::Request& req, httplib::Response& res) {
         guarded(res, [&] { return service.state(req.matches[1]); });
@@ -189,6 +223,36 @@ int run_server(const ServeOptions& o) {
                         return service.act(req.matches[1], req.matches[2], body);
                     });
                 });
+
+    // The live monitor (docs/study.md "The monitor"): read-only but for the
+    // enrolment switch; a 404 to whom it does not answer, as for any unknown path.
+    const auto monitor_asset = [&](const char* path, const char* content, const char* type) {
+        server.Get(path, [&, content, type](const httplib::Request& req, httplib::Response& res) {
+            if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
+            res.set_content(content, type);
+        });
+    };
+    monitor_asset("/monitor", monitor_assets::html, "text/html; charset=utf-8");
+    monitor_asset("/monitor.js", monitor_assets::js, "text/javascript; charset=utf-8");
+    monitor_asset("/monitor.css", monitor_assets::css, "text/css; charset=utf-8");
+    server.Get("/api/monitor", [&](const httplib::Request& req, httplib::Response& res) {
+        if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
+        if (!monitor_allowed(req, o.monitor_remote, monitor_token, true))
+            return send_error(res, 403, "the monitor needs the token hrc serve printed at start");
+        guarded(res, [&] { return service.monitor(); });
+    });
+    server.Post("/api/monitor/enrolment", [&](const httplib::Request& req, httplib::Response& res) {
+        if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
+        if (!monitor_allowed(req, o.monitor_remote, monitor_token, true))
+            return send_error(res, 403, "the monitor needs the token hrc serve printed at start");
+        guarded(res, [&] {
+            const json body = json::parse(req.body, nullptr, false);
+            if (!body.is_object() || !body.contains("open") || !body["open"].is_boolean())
+                throw RequestError(400, "enrolment: send {\"open\": true or false}");
+            service.set_enrolment(body["open"].get<bool>());
+            return service.monitor();
+        });
+    });
 
     int port = o.port;
     if (port == 0) {
@@ -203,6 +267,11 @@ int run_server(const ServeOptions& o) {
     std::cout << "hrc serve: http://" << shown << ":" << port << "/ (" << stimuli.main.size() << " stimuli from "
               << o.stimuli.string() << ", database " << o.db.string() << "; ready in " << std::fixed
               << std::setprecision(1) << secs << " s)" << std::endl;
+    // Where the experimenter watches, and what the consent says (docs/study.md).
+    std::cout << "hrc serve: monitor: http://" << (o.host == "0.0.0.0" || o.host == "::" ? "127.0.0.1" : shown) << ":"
+              << port << "/monitor#" << monitor_token << std::endl;
+    std::cout << "hrc serve: the consent says about " << service.consent_minutes() << " minutes ("
+              << service.consent_basis() << ")" << std::endl;
 
     {
         const std::lock_guard<std::mutex> lock(stopping);

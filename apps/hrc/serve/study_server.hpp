@@ -16,15 +16,18 @@ struct ServeOptions {
     std::string host = "127.0.0.1";
     int port = 8080;  // 0: any free port
     std::filesystem::path stimuli;
-    std::optional<study::Condition> condition;
     int threads = 64;  // a keep-alive connection holds a thread while it lasts: at least one per participant at once
     bool sync_full = true;  // SQLite synchronous=FULL (else NORMAL)
     /// [s] a request's headers and body must arrive within this; a connection
     /// idle between requests this long is closed (docs/study.md).
     int read_timeout = 5;
     int keep_alive_timeout = 5;
-    bool pilot = false;  // trials may run at another speed (the page's ?speed)
-    study::CreationLimit creation;  // new participants: a burst, then a rate
+    /// The study: condition, pilot, creation limit, platform and exits,
+    /// quota, abandonment, consent minutes (its platform_key is read here
+    /// from `key_file`).
+    study::StudyOptions study;
+    std::filesystem::path key_file;  // the platform ids' hash key; "": beside the database (DB.key)
+    bool monitor_remote = false;     // the monitor answers other hosts than loopback too
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.

@@ -4,6 +4,7 @@
 // cpp-httplib.
 
 #include "hrc/study/design.hpp"
+#include "hrc/study/platform.hpp"
 #include "hrc/study/stimuli.hpp"
 #include "hrc/study/store.hpp"
 
@@ -12,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -64,29 +67,67 @@ struct CreationLimit {
     double burst = 30;
 };
 
+/// How the study runs (hrc serve's options; docs/study.md).
+struct StudyOptions {
+    std::optional<Condition> condition;  // every participant's (nullopt: balanced)
+    /// Trials may run at another animation speed than real time (the page's
+    /// ?speed; hrc serve --pilot).
+    bool pilot = false;
+    CreationLimit creation;
+    Platform platform = Platform::none;
+    std::string platform_key;  // the keyed hash's key (load_or_make_key); needed unless Platform::none
+    Exits exits;
+    bool attention_screen_out = false;  // a failed attention check ends the session (with the screen-out code)
+    /// Enrolment closes when this many have finished (0: it stays open); the
+    /// places are the design's first N cells, so those who finish are balanced.
+    int participants = 0;
+    /// [s] a consented participant with no request for this long is timed
+    /// out, and their place goes back to the pool.
+    double abandon_after = 1800;
+    int consent_minutes = 0;  // the consent's "about N minutes" (0: estimated, estimated_session_seconds)
+    std::function<double()> clock;  // [unix s]; empty: the system clock (tests pass their own)
+};
+
 struct Record;  // a participant, as the database has them (service.cpp)
 
 class StudyService {
 public:
-    /// `condition`: every new participant's condition (nullopt: balanced).
-    /// `pilot`: trials may run at another animation speed than real time (the
-    /// page's ?speed; hrc serve --pilot). Upgrades an older database's schema.
-    StudyService(Store& store, const Stimuli& stimuli, std::optional<Condition> condition, bool pilot = false,
-                 CreationLimit creation = {});
+    /// Upgrades an older database's schema. Throws ParameterError for options
+    /// that cannot work, InputError for a database started with other stimuli.
+    StudyService(Store& store, const Stimuli& stimuli, StudyOptions options);
     ~StudyService();
 
-    nlohmann::json create_participant();
+    /// POST /api/participants: `body` may hold "platform", the URL's
+    /// parameters; a participant of the platform seen before gets their id
+    /// again (same session) or a 409 (another session: they took part).
+    nlohmann::json create_participant(const nlohmann::json& body = nlohmann::json::object());
     nlohmann::json state(const std::string& id);
     /// POST /api/participants/ID/ACTION with a JSON object; throws RequestError.
     nlohmann::json act(const std::string& id, const std::string& action, const nlohmann::json& body);
 
+    /// The live monitor's figures (docs/study.md "The monitor"): read-only.
+    nlohmann::json monitor();
+    /// Opens or closes enrolment (the monitor's switch); kept in the database.
+    void set_enrolment(bool open);
+    /// The consent's "about N minutes", and what it rests on (for hrc serve's start-up line).
+    int consent_minutes() const { return consent_minutes_; }
+    const std::string& consent_basis() const { return consent_basis_; }
+
     struct Slot;  // one participant's record, running trial and mutex
 
 private:
+    double now() const { return options_.clock ? options_.clock() : system_now(); }
+    static double system_now();
     /// The participant's slot, made (from the database) on first use; nullptr: no such participant.
     Slot* slot(const std::string& id);
-    nlohmann::json state_of(const Record& record) const;
+    /// Ends, timed out, the session of a participant idle too long (with its slot locked).
+    void time_out_if_idle(Slot& s);
+    nlohmann::json state_of(const Record& record);
     int main_trials() const;
+    /// open, closed (the switch, or the quota met) or full (every place held now).
+    std::string enrolment_status();
+    /// Assigns the participant a place (number, slot, seed, condition, colours) and commits the consent.
+    void enrol(Slot& s);
 
     // The actions of act(), one each, dispatched by name: called with the
     // participant's slot locked and the phase checked. A handler changes the
@@ -101,10 +142,13 @@ private:
 
     Store& store_;
     const Stimuli& stimuli_;
-    std::optional<Condition> condition_;
-    bool pilot_ = false;
+    StudyOptions options_;
+    double started_ = 0;  // [unix s] the service's start: the last request of those not seen since
+    int consent_minutes_ = 0;
+    std::string consent_basis_;
     std::mutex creation_mutex_;
     RateLimit creation_;
+    std::mutex enrolment_mutex_;  // one place assigned at a time
     std::mutex slots_mutex_;
     std::map<std::string, std::unique_ptr<Slot>> slots_;
 };

@@ -12,12 +12,21 @@
   let recovering = false;  // the next trial start recovers a trial this page was running
   const colourFill = { red: '#dc2626', blue: '#2563eb', yellow: '#eab308', gray: '#9ca3af' };
   const svgNS = 'http://www.w3.org/2000/svg';
+  // The recruiting platform's ids in the address (docs/study.md "Running on
+  // Prolific", "Running on MTurk"); the server reads those of its platform.
+  const platformParams = {};
+  for (const k of ['PROLIFIC_PID', 'STUDY_ID', 'SESSION_ID', 'workerId', 'assignmentId', 'hitId', 'turkSubmitTo'])
+    if (params.get(k)) platformParams[k] = params.get(k);
+  // One stored participant per platform account, so that two people on one browser are two participants.
+  const storageKey = 'hrc-participant' + (platformParams.PROLIFIC_PID || platformParams.workerId
+    ? ':' + (platformParams.PROLIFIC_PID || platformParams.workerId) : '');
   let participant = params.get('p') || readStored();
   let current = null;  // the last state from the server
   let trial = null;    // the running trial
+  let fullRetry = null;  // the next look for a free place, while the study is full
 
-  function readStored() { try { return localStorage.getItem('hrc-participant'); } catch (e) { return null; } }
-  function store(id) { try { localStorage.setItem('hrc-participant', id); } catch (e) { /* private mode: the URL keeps it */ } }
+  function readStored() { try { return localStorage.getItem(storageKey); } catch (e) { return null; } }
+  function store(id) { try { localStorage.setItem(storageKey, id); } catch (e) { /* private mode: the URL keeps it */ } }
   const $ = (id) => document.getElementById(id);
 
   function show(name) {
@@ -62,7 +71,15 @@
 
   async function load() {
     if (!participant) {
-      const made = await api('POST', '', {});
+      let made;
+      try {
+        made = await api('POST', '', { platform: platformParams });
+      } catch (e) {
+        // Refused for good (a repeat participant, an address without the platform's ids): said, not retried.
+        if (e.code === 400 || e.code === 409) { $('refused-text').textContent = e.message; show('refused'); return; }
+        throw e;
+      }
+      if (made.preview) { show('preview'); return; }  // an MTurk HIT before it is accepted
       participant = made.participant;
     }
     store(participant);
@@ -77,24 +94,65 @@
     current = state;
     speed = state.pilot ? askedSpeed : 1;
     switch (state.phase) {
-      case 'consent': show('consent'); break;
+      case 'consent':
+        $('consent-minutes').textContent = String(state.minutes);
+        if (state.enrolment === 'closed') show('closed');
+        else if (state.enrolment === 'full') {
+          show('full');
+          clearTimeout(fullRetry);  // one retry pending at a time
+          fullRetry = setTimeout(() => load().catch(recover), 30000);
+        }
+        else show('consent');
+        break;
+      case 'declined': leave(state, 'declined'); break;
+      case 'screened_out': leave(state, 'screened-out'); break;
+      case 'timed_out': leave(state, 'timed-out'); break;
       case 'attention': show('instructions'); break;
       case 'practice': case 'trial': startTrial(state.seq).catch(recover); break;
       case 'preference': showPreference(state); break;
       case 'survey': showSurvey(state); break;
       case 'final': show('final'); break;
       case 'done':
-        $('code').textContent = state.completion_code;
         $('bonus').textContent = 'Your bonus: $' + (state.bonus_cents / 100).toFixed(2) + '.';
-        show('done');
+        leave(state, 'done');
         break;
       default: status('Unknown phase ' + state.phase);
     }
   }
 
+  // The end of a session (finished, declined, screened or timed out): its
+  // screen, with the code to paste back, or the way back to the platform,
+  // taken at once: the state is the server's answer after the last commit.
+  function leave(state, screen) {
+    const code = state.completion_code;
+    for (const e of document.querySelectorAll('#screen-' + screen + ' .code-box')) e.classList.toggle('hidden', !code);
+    for (const e of document.querySelectorAll('#screen-' + screen + ' .code')) e.textContent = code || '';
+    const r = state.redirect;
+    for (const e of document.querySelectorAll('#screen-' + screen + ' .returning')) e.classList.toggle('hidden', !r);
+    for (const e of document.querySelectorAll('#screen-' + screen + ' .paste')) e.classList.toggle('hidden', !!r);
+    show(screen);
+    if (!r) return;
+    document.body.dataset.redirect = r.url;  // for tests: where the page goes
+    if (r.method === 'POST') {
+      // MTurk: the assignment is submitted by a form, from the HIT's frame.
+      const form = document.createElement('form');
+      form.method = 'POST';
+      form.action = r.url;
+      for (const [k, v] of Object.entries(r.fields)) {
+        const input = document.createElement('input');
+        input.type = 'hidden'; input.name = k; input.value = v; form.appendChild(input);
+      }
+      document.body.appendChild(form);
+      setTimeout(() => form.submit(), 1500);
+    } else {
+      setTimeout(() => location.assign(r.url), 1500);
+    }
+  }
+
   // --- consent, instructions, attention -----------------------------------
   $('agree').addEventListener('click', guard(async () => render(await act('consent', { consent: true }))));
-  $('decline').addEventListener('click', () => show('declined'));
+  $('decline').addEventListener('click', guard(async () => render(await act('consent', { consent: false }))));
+  $('full-retry').addEventListener('click', guard(load));
   $('to-attention').addEventListener('click', () => show('attention'));
   for (const id of ['att-single', 'att-joint']) {
     const sel = $(id);
