@@ -259,7 +259,7 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
         consent_basis_ = "as given (--minutes)";
     } else {
         // Rounded up to 5 minutes: "about 30 minutes" rather than a false precision.
-        consent_minutes_ = 5 * static_cast<int>(std::ceil(estimated_session_seconds(stimuli, choice) / 300));
+        consent_minutes_ = 5 * static_cast<int>(std::ceil(estimate_session(stimuli, choice).total() / 300));
     }
 }
 
@@ -830,20 +830,20 @@ json StudyService::final_answer(Slot& s, const json& body) {
 json StudyService::monitor() {
     const double t = now();
     const int main_trials = this->main_trials();
-    json phases = json::object();  // phase -> condition -> participants
-    json by_condition = json::object();
+    std::map<std::string, std::map<std::string, int>> phases;        // phase -> condition -> participants
+    std::map<std::string, std::map<std::string, int>> by_condition;  // condition -> enrolled, finished
     std::map<std::string, int> arrangements;  // "condition: fixed,reactive,predictive colours" -> finished
     std::vector<double> sessions;
     int owed = 0, earning = 0, held = 0, finished = 0, timed_out = 0, screened_out = 0;
     for (const Record& r : load_records(store_)) {
         const std::string condition(to_string(r.condition));
         const std::string phase = phase_of(r, main_trials);
-        phases[phase][condition] = phases[phase].value(condition, 0) + 1;
-        json& c = by_condition[condition];
-        c["enrolled"] = c.value("enrolled", 0) + 1;
+        ++phases[phase][condition];
+        ++by_condition[condition]["enrolled"];
+        by_condition[condition]["finished"] += 0;  // listed even while none has
         if (phase == "done") {
             ++finished;
-            c["finished"] = c.value("finished", 0) + 1;
+            ++by_condition[condition]["finished"];
             owed += r.bonus_cents;
             ++arrangements[condition + ": " + r.colours[0] + "," + r.colours[1] + "," + r.colours[2]];
         } else if (holds_place(r)) {
@@ -858,10 +858,11 @@ json StudyService::monitor() {
                  {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
     const auto count = [&](const char* sql) { return store_.integer(sql).value_or(0); };
     // Visitors who have not consented: still reading the consent, or declined.
-    phases["consent"]["(no place yet)"] =
+    phases["consent"]["(no place yet)"] = static_cast<int>(
         count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
-              "(SELECT 1 FROM participants p WHERE p.id = v.id)");
-    phases["declined"]["(no place)"] = count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL");
+              "(SELECT 1 FROM participants p WHERE p.id = v.id)"));
+    phases["declined"]["(no place)"] =
+        static_cast<int>(count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL"));
     json colours = json::object();
     for (const auto& [k, n] : arrangements) colours[k] = n;
     json median = nullptr;

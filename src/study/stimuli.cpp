@@ -62,25 +62,30 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
     return s;
 }
 
-double estimated_session_seconds(const Stimuli& stimuli, double choice_seconds) {
+SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds) {
     // The screens between the trials [s]: one person's pace through them in our own sessions.
     constexpr double instructions = 90, attention = 15, result_screen = 3, preference = 10, survey = 150, final = 5;
-    const auto trial = [&](const TrialExpectation& e) { return e.time + e.decisions * choice_seconds + result_screen; };
-    double total = instructions + attention + survey + final;
+    SessionEstimate out;
+    const auto trial = [&](const TrialExpectation& e) {
+        out.trials += e.time + e.decisions * choice_seconds;
+        out.screens += result_screen;
+    };
     TrialExpectation reactive;  // the practice's gray robot is the reactive one: the main trials' mean
     for (std::size_t i = 0; i < stimuli.main.size(); ++i) {
         const int l = static_cast<int>(i);
         const auto& with = [&](RobotKind r) -> const TrialExpectation& { return stimuli.expected.at({l, r}); };
         // The predictive robot is the oracle or the bayesian, by condition: their mean.
-        TrialExpectation predictive{(with(RobotKind::oracle).time + with(RobotKind::bayesian).time) / 2,
-                                    (with(RobotKind::oracle).decisions + with(RobotKind::bayesian).decisions) / 2};
-        total += trial(with(RobotKind::fixed)) + trial(with(RobotKind::reactive)) + trial(predictive);
+        trial(with(RobotKind::fixed));
+        trial(with(RobotKind::reactive));
+        trial({(with(RobotKind::oracle).time + with(RobotKind::bayesian).time) / 2,
+               (with(RobotKind::oracle).decisions + with(RobotKind::bayesian).decisions) / 2});
         reactive.time += with(RobotKind::reactive).time / static_cast<double>(stimuli.main.size());
         reactive.decisions += with(RobotKind::reactive).decisions / static_cast<double>(stimuli.main.size());
     }
-    total += static_cast<double>(stimuli.practice.size()) * trial(reactive);
-    total += preference * static_cast<double>(stimuli.main.size() * roles / trials_per_block);
-    return total;
+    for (std::size_t k = 0; k < stimuli.practice.size(); ++k) trial(reactive);
+    out.screens += instructions + attention + survey + final +
+                   preference * static_cast<double>(stimuli.main.size() * roles / trials_per_block);
+    return out;
 }
 
 }  // namespace hrc::study

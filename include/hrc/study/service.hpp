@@ -84,7 +84,7 @@ struct StudyOptions {
     /// [s] a consented participant with no request for this long is timed
     /// out, and their place goes back to the pool.
     double abandon_after = 1800;
-    int consent_minutes = 0;  // the consent's "about N minutes" (0: estimated, estimated_session_seconds)
+    int consent_minutes = 0;  // the consent's "about N minutes" (0: estimated, estimate_session)
     std::function<double()> clock;  // [unix s]; empty: the system clock (tests pass their own)
 };
 

@@ -33,10 +33,15 @@ struct Stimuli {
 /// generates the four practice layouts, and walks the decision trees on `jobs` threads.
 Stimuli load_stimuli(const std::filesystem::path& dir, int jobs);
 
-/// A session's duration [s], estimated from the design (the consent's "about
-/// N minutes", docs/study.md "Consent"): every trial's expected completion
-/// time and the human's expected decisions at `choice_seconds` each
-/// (Stimuli::expected), and the screens between.
-double estimated_session_seconds(const Stimuli& stimuli, double choice_seconds);
+/// A session's duration, estimated from the design (the consent's "about N
+/// minutes", docs/study.md "Consent"): the trials (every trial's expected
+/// completion time and the human's expected decisions at `choice_seconds`
+/// each, Stimuli::expected) and the screens between them at a person's pace.
+struct SessionEstimate {
+    double trials = 0;   // [s]
+    double screens = 0;  // [s] instructions, results, preferences, survey
+    double total() const { return trials + screens; }
+};
+SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds);
 
 }  // namespace hrc::study
