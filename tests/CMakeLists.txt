@@ -48,6 +48,14 @@ if(HRC_BUILD_APPS)
     add_test(NAME browser.study COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
   endif()
   set_tests_properties(browser.study PROPERTIES TIMEOUT 300)
+  # The platforms' URL parameters, their exits and the monitor (docs/study.md).
+  if(HRC_NODE)
+    add_test(NAME browser.platform COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/platform.test.js
+                                           $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
+  else()
+    add_test(NAME browser.platform COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
+  endif()
+  set_tests_properties(browser.platform PROPERTIES TIMEOUT 300)
   set_tests_properties(cli.serve cli.serve_restart cli.serve_load PROPERTIES TIMEOUT 600)
 endif()
 

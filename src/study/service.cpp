@@ -298,9 +298,11 @@ json StudyService::create_participant(const json& body) {
         if (seen) {
             // The same session again (the link opened again, another browser): where they were.
             if (seen->second == ids.session) return {{"participant", seen->first}};
-            refuse(409, "you have already taken part in this study (or started it) with this " +
-                            std::string(options_.platform == Platform::prolific ? "Prolific" : "MTurk") +
-                            " account: each person takes part once. Thank you!");
+            refuse(409, options_.platform == Platform::prolific
+                            ? "You have already taken part in this study (or started it) with this Prolific account, "
+                              "and each person takes part once: please return the study on Prolific. Thank you!"
+                            : "You have already taken part in this study (or started it) as this MTurk worker, and "
+                              "each person takes part once: please return the HIT. Thank you!");
         }
     }
     {
@@ -858,10 +860,10 @@ json StudyService::monitor() {
                  {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
     const auto count = [&](const char* sql) { return store_.integer(sql).value_or(0); };
     // Visitors who have not consented: still reading the consent, or declined.
-    phases["consent"]["(no place yet)"] = static_cast<int>(
+    phases["consent"]["no place"] = static_cast<int>(
         count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
               "(SELECT 1 FROM participants p WHERE p.id = v.id)"));
-    phases["declined"]["(no place)"] =
+    phases["declined"]["no place"] =
         static_cast<int>(count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL"));
     json colours = json::object();
     for (const auto& [k, n] : arrangements) colours[k] = n;

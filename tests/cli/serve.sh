@@ -22,6 +22,16 @@ source "$src/tests/cli/serve_lib.bash"
 [[ $rc == 2 ]] || fail "hrc serve --condition both: exit $rc"
 "$hrc" study export --db missing.sqlite --out e >/dev/null 2>err.txt; rc=$?
 [[ $rc == 1 ]] && grep -q "missing.sqlite" err.txt || fail "export of a missing database: exit $rc, $(cat err.txt)"
+# Recruitment options that cannot work are refused before the server starts, with what is wrong.
+"$hrc" serve --db x.sqlite --platform prolific >/dev/null 2>err.txt; rc=$?
+[[ $rc != 0 ]] && grep -q -- "--completion-code" err.txt || fail "prolific without a completion code: exit $rc, $(cat err.txt)"
+"$hrc" serve --db x.sqlite --participants 3 >/dev/null 2>err.txt; rc=$?
+[[ $rc != 0 ]] && grep -q "even number" err.txt || fail "--participants 3: exit $rc, $(cat err.txt)"
+"$hrc" serve --db x.sqlite --redirect-url "https://lab.example.org/done" >/dev/null 2>err.txt; rc=$?
+[[ $rc != 0 ]] && grep -q "{code}" err.txt || fail "a redirect URL without {code}: exit $rc, $(cat err.txt)"
+echo "not a key" >bad.key
+"$hrc" serve --db x.sqlite --platform mturk --key-file bad.key >/dev/null 2>err.txt; rc=$?
+[[ $rc == 1 ]] && grep -q "bad.key: is not a key" err.txt || fail "a bad key file: exit $rc, $(cat err.txt)"
 ok "usage errors"
 
 # --- startup, the page -------------------------------------------------------
@@ -44,6 +54,20 @@ ok "the page: three embedded files, a CSP, no external URL"
     fail "a second server on the same database: exit $rc, $(cat err.txt)"
 curl -sS -o /dev/null -w '%{http_code}' "$url/" | grep -q 200 || fail "the first server stopped answering"
 ok "a second server on the same database is refused"
+
+# The monitor: its page only from this machine, its figures only with the token printed at start.
+token=$(grep -o 'monitor#[0-9a-f]*' server.out | cut -d'#' -f2)
+[[ ${#token} == 32 ]] || fail "no monitor token on stdout: $(cat server.out)"
+wrong=${token:0:31}$([[ ${token: -1} == 0 ]] && echo 1 || echo 0)
+[[ $(curl -sS -o /dev/null -w '%{http_code}' "$url/monitor") == 200 ]] || fail "GET /monitor"
+[[ $(curl -sS -o /dev/null -w '%{http_code}' "$url/api/monitor") == 403 ]] || fail "the monitor's figures without the token"
+[[ $(curl -sS -o /dev/null -w '%{http_code}' -H "X-Monitor-Token: $wrong" "$url/api/monitor") == 403 ]] ||
+    fail "the monitor's figures with a wrong token"
+[[ $(curl -sS -o /dev/null -w '%{http_code}' -H "X-Forwarded-For: 203.0.113.9" -H "X-Monitor-Token: $token" "$url/api/monitor") == 404 ]] ||
+    fail "the monitor answered a request through a proxy"
+curl -sS -H "X-Monitor-Token: $token" "$url/api/monitor" | jq -e '.enrolment.status == "open"' >/dev/null ||
+    fail "the monitor's figures with the token"
+ok "the monitor: loopback only, and its figures only with the token"
 
 # --- bad requests ------------------------------------------------------------
 # expect STATUS METHOD PATH [BODY]: the status, and a JSON error body for a 4xx.

@@ -189,7 +189,7 @@ TEST_CASE("enrolment: places at consent, a quota, an abandoned place back in the
     // Page loads are visitors: no place, no participant number yet.
     CHECK(study.phase(a) == "consent");
     CHECK(study.store->integer("SELECT count(*) FROM participants") == 0);
-    CHECK(study.service->monitor()["phases"]["consent"]["(no place yet)"] == 3);
+    CHECK(study.service->monitor()["phases"]["consent"]["no place"] == 3);
     // Places go in the order of consent, not of the page loads.
     study.service->act(b, "consent", {{"consent", true}});
     study.service->act(a, "consent", {{"consent", true}});
@@ -261,7 +261,7 @@ TEST_CASE("enrolment: the switch, a decline, and a failed attention check that s
     CHECK(declined["phase"] == "declined");
     CHECK(declined["completion_code"] == "SCREENED");
     CHECK(study.phase(c) == "declined");
-    CHECK(study.service->monitor()["phases"]["declined"]["(no place)"] == 1);
+    CHECK(study.service->monitor()["phases"]["declined"]["no place"] == 1);
     CHECK(study.service->monitor()["enrolment"]["screened_out"] == 1);
 }
 

@@ -5,9 +5,10 @@
 'use strict';
 
 (function () {
-  const token = location.hash.slice(1);
+  // Read at each request: a pasted address that changes only the fragment does not reload the page.
+  const token = () => location.hash.slice(1);
   const $ = (id) => document.getElementById(id);
-  const headers = { 'X-Monitor-Token': token };
+  const headers = () => ({ 'X-Monitor-Token': token() });
   let last = null;
 
   function rows(table, head, body) {
@@ -46,7 +47,7 @@
 
     const conditions = new Set();
     for (const p of Object.values(m.phases)) for (const c of Object.keys(p)) conditions.add(c);
-    const cs = [...conditions].sort();
+    const cs = [...conditions].sort((a, b) => (a === 'no place' ? -1 : b === 'no place' ? 1 : a.localeCompare(b)));
     const phases = Object.keys(m.phases).sort((a, b) => order.indexOf(a) - order.indexOf(b));
     rows($('phases'), ['screen', ...cs], phases.map((p) => [p, ...cs.map((c) => String(m.phases[p][c] || 0))]));
     rows($('conditions'), ['condition', 'enrolled', 'finished'],
@@ -73,13 +74,13 @@
 
   async function refresh() {
     try {
-      const res = await fetch('/api/monitor', { headers, cache: 'no-store' });
+      const res = await fetch('/api/monitor', { headers: headers(), cache: 'no-store' });
       const body = await res.json().catch(() => null);
       if (!res.ok) throw new Error((body && body.error) || res.statusText);
       error('');
       render(body);
     } catch (e) {
-      error(token ? 'The monitor cannot reach the study: ' + e.message
+      error(token() ? 'The monitor cannot reach the study: ' + e.message
         : 'Open the monitor with the address hrc serve printed at start (it ends with #TOKEN).');
     }
   }
@@ -88,13 +89,14 @@
     const open = $('enrolment-switch').dataset.open === 'true';
     if (!open && !confirm('Close enrolment? Nobody new can consent; those playing go on.')) return;
     const res = await fetch('/api/monitor/enrolment', {
-      method: 'POST', headers: { ...headers, 'Content-Type': 'application/json' }, body: JSON.stringify({ open }),
+      method: 'POST', headers: { ...headers(), 'Content-Type': 'application/json' }, body: JSON.stringify({ open }),
     });
     const body = await res.json().catch(() => null);
     if (!res.ok) { error((body && body.error) || res.statusText); return; }
     render(body);
   });
 
+  window.addEventListener('hashchange', refresh);
   refresh();
   setInterval(refresh, 2000);
 })();
