@@ -409,9 +409,12 @@ void StudyService::enrol(Slot& s) {
         if (r.id == s.record.id || !r.consented) continue;
         if (holds_place(r)) {
             Slot* other = slot(r.id);
-            const std::lock_guard other_lock(other->mutex);  // never an enrolling participant's: no cycle
-            time_out_if_idle(*other);
-            if (other->record.ended) continue;
+            if (now() - other->last_request > options_.abandon_after) {
+                // Locked only when it may be idle (so no request of theirs waits); never an enrolling one's: no cycle.
+                const std::lock_guard other_lock(other->mutex);
+                time_out_if_idle(*other);
+                if (other->record.ended) continue;
+            }
         } else if (!r.final_attention) {
             continue;  // ended without finishing
         }
