@@ -2,6 +2,7 @@
 
 #include "study_server.hpp"
 
+#include "refusing_thread_pool.hpp"
 #include "serve_assets.hpp"
 
 #include "hrc/study/service.hpp"
@@ -32,6 +33,14 @@ using nlohmann::json;
 namespace {
 
 constexpr std::size_t max_body = 16 * 1024;  // [bytes]: the survey, the largest request, is under 1 KiB
+// A connection that finds every worker busy waits this long for one, then is
+// refused (503): long enough that one freed by a page's ending keep-alive is
+// not missed, short enough that nobody waits unanswered.
+constexpr std::chrono::milliseconds capacity_grace{300};
+// The refusers: each answers a refused request as soon as its headers are in
+// (a slow sender holds one for up to the read timeout).
+constexpr std::size_t refuser_threads = 4;
+constexpr int full_retry_after = 2;  // [s] the 503's Retry-After
 
 void send_json(httplib::Response& res, int status, const json& body) {
     res.status = status;
@@ -55,6 +64,21 @@ void guarded(httplib::Response& res, F&& f) {
         std::cerr << "hrc serve: error: " << e.what() << "\n";
         send_error(res, 500, "internal error");
     }
+}
+
+/// The answer, then the connection's end. httplib 0.11 reads further requests
+/// on a connection whatever its answer's `Connection: close` says, but ends a
+/// connection whose answer's body failed: this body is written whole, then
+/// reported failed.
+void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
+    res.status = status;
+    res.set_header("Connection", "close");
+    const std::string body = json{{"error", message}}.dump();
+    res.set_content_provider(body.size(), "application/json",
+                             [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                                 sink.write(body.data() + offset, length);
+                                 return false;
+                             });
 }
 
 void security_headers(httplib::Response& res) {
@@ -120,7 +144,9 @@ int run_server(const ServeOptions& o) {
     study::StudyService service(store, stimuli, o.condition, o.pilot, o.creation);
 
     httplib::Server server;
-    server.new_task_queue = [n = o.threads] { return new httplib::ThreadPool(static_cast<std::size_t>(n)); };
+    server.new_task_queue = [n = o.threads] {
+        return new RefusingThreadPool(static_cast<std::size_t>(n), refuser_threads, capacity_grace);
+    };
     server.set_payload_max_length(max_body);
     server.set_tcp_nodelay(true);  // small JSON answers: no Nagle delay waiting for an ACK
     server.set_keep_alive_max_count(1000);
@@ -128,7 +154,7 @@ int run_server(const ServeOptions& o) {
     server.set_read_timeout(o.read_timeout, 0);
     server.set_keep_alive_timeout(o.keep_alive_timeout);
     server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-        if (!res.body.empty()) return;  // a handler's own JSON error
+        if (!res.body.empty() || refusing_for_capacity()) return;  // a handler's own JSON error
         // Once only: the pre-routing handler has set them when the request got that far.
         if (!res.has_header("Content-Security-Policy")) security_headers(res);
         send_error(res, res.status,
@@ -139,8 +165,17 @@ int run_server(const ServeOptions& o) {
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
     });
-    server.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    server.set_pre_routing_handler([threads = o.threads](const httplib::Request& req, httplib::Response& res) {
         security_headers(res);
+        if (refusing_for_capacity()) {
+            // Closed after the answer: on a kept connection the retry would be
+            // refused again by this thread, never served by a worker.
+            res.set_header("Retry-After", std::to_string(full_retry_after));
+            send_error_and_close(res, 503,
+                       "the study is full at the moment: every one of the server's " + std::to_string(threads) +
+                           " connections is in use; try again in a few seconds");
+            return httplib::Server::HandlerResponse::Handled;
+        }
         // Before the body is read (httplib reads it after this handler): a body
         // announced too large, or chunked (the page never sends one; its size is
         // not known in advance), is refused at once rather than read to its end
