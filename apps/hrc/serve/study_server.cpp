@@ -154,13 +154,19 @@ int run_server(const ServeOptions& o) {
     server.set_read_timeout(o.read_timeout, 0);
     server.set_keep_alive_timeout(o.keep_alive_timeout);
     server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-        if (!res.body.empty() || refusing_for_capacity()) return;  // a handler's own JSON error
+        // A handler's own JSON error, or the 503 (its body is written by a content provider).
+        if (!res.body.empty() || (refusing_for_capacity() && res.status == 503)) return;
         // Once only: the pre-routing handler has set them when the request got that far.
         if (!res.has_header("Content-Security-Policy")) security_headers(res);
-        send_error(res, res.status,
-                   res.status == 413   ? "request body too large (at most 16 KiB)"
-                   : res.status == 404 ? "not found"
-                                       : "bad request");
+        const std::string message = res.status == 413   ? "request body too large (at most 16 KiB)"
+                                    : res.status == 404 ? "not found"
+                                                        : "bad request";
+        // A refuser answers once (a half-sent request's 400 too): kept, the
+        // connection would hold it for the keep-alive timeout as well.
+        if (refusing_for_capacity())
+            send_error_and_close(res, res.status, message);
+        else
+            send_error(res, res.status, message);
     });
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
