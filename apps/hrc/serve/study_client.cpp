@@ -5,6 +5,10 @@
 //                                                  prints the p50/p99 latency of the decide requests
 //   hrc_study_client load URL --participants N --log   also prints "participant ID" when one is created and
 //                                                  "finished ID SEQ" when the server acknowledged a finished trial
+//   hrc_study_client load URL ... [--silent N] [--slow-headers N] [--tricklers N] [--trickle-for S]
+//                    [--read-timeout S] [--bound-ms B]   the same beside slow clients (run_slow), paced by the
+//                                                  server's read timeout S; every request must be answered or
+//                                                  refused within B ms. A 503 is always waited out and sent again
 //   hrc_study_client finish URL ID...              goes on with existing participants (after a restart) to the
 //                                                  end; prints "resume ID SEQ", SEQ the trial they resume at
 //   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
@@ -12,6 +16,10 @@
 // Exit 0 when every check holds, 1 otherwise.
 
 #include <httplib.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -19,6 +27,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <random>
 #include <string>
@@ -51,17 +60,49 @@ void fail(const std::string& what) {
     std::cout << "FAIL: " << what << std::endl;
 }
 
+// Every request's answer or refusal: how many, the 503s, the slowest [ms], and
+// (when --bound-ms is given) each must come within the bound.
+std::atomic<long> requests_sent{0}, full_refusals{0};
+std::atomic<double> slowest_ms{0};
+double bound_ms = 0;  // 0: no bound
+
+void note_latency(const std::string& what, double ms) {
+    ++requests_sent;
+    for (double seen = slowest_ms; ms > seen && !slowest_ms.compare_exchange_weak(seen, ms);) {
+    }
+    if (bound_ms > 0 && ms > bound_ms) fail(what + " took " + std::to_string(ms) + " ms, over the bound");
+}
+
+/// One request; a 503 (the server is full: refused before it was looked at)
+/// is waited out for its Retry-After and sent again, as the page does.
 json call(httplib::Client& c, const std::string& method, const std::string& path, const json& body, int* status,
           double* ms = nullptr) {
-    const auto t0 = std::chrono::steady_clock::now();
-    httplib::Result r = method == "GET" ? c.Get(path.c_str()) : c.Post(path.c_str(), body.dump(), "application/json");
-    if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!r) {
-        *status = 0;
-        return {};
+    for (;;) {
+        const auto t0 = std::chrono::steady_clock::now();
+        httplib::Result r =
+            method == "GET" ? c.Get(path.c_str()) : c.Post(path.c_str(), body.dump(), "application/json");
+        const double took = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (ms) *ms = took;
+        note_latency(method + " " + path, took);
+        if (!r) {
+            *status = 0;
+            return {};
+        }
+        *status = r->status;
+        json answer = json::parse(r->body, nullptr, false);
+        if (r->status != 503) return answer;
+        ++full_refusals;
+        if (!answer.is_object() || !answer.contains("error") || r->get_header_value("Connection") != "close") {
+            fail(path + " -> 503 without a JSON error and Connection: close");
+            return answer;
+        }
+        const int after = std::atoi(r->get_header_value("Retry-After").c_str());
+        if (after < 1 || after > 60) {
+            fail(path + " -> 503 with Retry-After \"" + r->get_header_value("Retry-After") + "\"");
+            return answer;
+        }
+        std::this_thread::sleep_for(std::chrono::seconds(after));
     }
-    *status = r->status;
-    return json::parse(r->body, nullptr, false);
 }
 
 bool log_events = false;
@@ -149,7 +190,107 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
     return false;
 }
 
-int load(const Url& url, int participants) {
+// Slow clients (docs/study.md, "Security and robustness"), each on a raw socket:
+// `silent` sends half a request and then nothing; `slow_headers` sends one
+// header line every read timeout + 1 s; `trickle` sends a byte every half read
+// timeout for `trickle_for`, then the request's end. The first two start over
+// until the participants are done; a trickler runs once. Each runs at least once.
+enum class Slowness { silent, slow_headers, trickle };
+
+struct SlowLoad {
+    int silent = 0, slow_headers = 0, tricklers = 0;
+    double read_timeout = 5;  // [s] the server's --read-timeout: the slow clients' pace
+    double trickle_for = 10;  // [s]
+};
+
+struct SlowReport {
+    std::mutex mutex;
+    long connections = 0;
+    double longest_held = 0;  // [s] from a slow client's last byte to the server's answer or close
+    std::map<std::string, long> trickle_answers;  // status: count
+    double longest_trickle = 0;                  // [s] from a trickler's first byte to its answer
+};
+
+int connect_to(const Url& url) {
+    addrinfo hints{};
+    hints.ai_socktype = SOCK_STREAM;
+    addrinfo* found = nullptr;
+    if (getaddrinfo(url.host.c_str(), std::to_string(url.port).c_str(), &hints, &found) != 0) return -1;
+    const int fd = socket(found->ai_family, found->ai_socktype, found->ai_protocol);
+    if (fd >= 0 && connect(fd, found->ai_addr, found->ai_addrlen) != 0) {
+        close(fd);
+        freeaddrinfo(found);
+        return -1;
+    }
+    freeaddrinfo(found);
+    return fd;
+}
+
+/// Waits up to `seconds` for the server to answer or close; true when it did.
+bool server_ended(int fd, double seconds) {
+    pollfd p{fd, POLLIN, 0};
+    return poll(&p, 1, static_cast<int>(seconds * 1000)) > 0;
+}
+
+bool send_all(int fd, const std::string& text) {
+    return send(fd, text.data(), text.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(text.size());
+}
+
+void run_slow(const Url& url, Slowness kind, const SlowLoad& load, const std::atomic<bool>& done,
+              SlowReport& report) {
+    using clock = std::chrono::steady_clock;
+    const std::string start = "GET /favicon.ico HTTP/1.1\r\nHost: " + url.host + "\r\n";
+    const auto seconds_since = [](clock::time_point t) {
+        return std::chrono::duration<double>(clock::now() - t).count();
+    };
+    do {
+        const int fd = connect_to(url);
+        if (fd < 0) {
+            fail("a slow client cannot connect");
+            return;
+        }
+        const auto first = clock::now();
+        auto last = first;
+        bool ended = false;
+        send_all(fd, start);
+        if (kind == Slowness::silent) {
+            ended = server_ended(fd, 120);
+        } else if (kind == Slowness::slow_headers) {
+            while (!ended && send_all(fd, "X-Slow: 1\r\n")) {
+                last = clock::now();
+                ended = server_ended(fd, load.read_timeout + 1);
+            }
+        } else {
+            send_all(fd, "X-Trickle: ");
+            while (!ended && seconds_since(first) < load.trickle_for && send_all(fd, "x")) {
+                last = clock::now();
+                ended = server_ended(fd, load.read_timeout / 2);
+            }
+            if (!ended && send_all(fd, "\r\n\r\n")) {
+                last = clock::now();
+                // Its answer: a 204 from a worker, or a 503 from a refuser, each held for the whole trickle.
+                char answer[13] = {};
+                if (server_ended(fd, 120) && recv(fd, answer, sizeof answer - 1, 0) > 0) {
+                    const std::lock_guard<std::mutex> lock(report.mutex);
+                    ++report.trickle_answers[std::string(answer).substr(9, 3)];
+                    report.longest_trickle = std::max(report.longest_trickle, seconds_since(first));
+                }
+                ended = true;
+            }
+        }
+        const double held = seconds_since(last);
+        close(fd);
+        if (!ended) fail("a slow client was neither answered nor closed");
+        {
+            const std::lock_guard<std::mutex> lock(report.mutex);
+            ++report.connections;
+            if (kind != Slowness::trickle) report.longest_held = std::max(report.longest_held, held);
+        }
+        if (kind == Slowness::trickle) return;
+    } while (!done);
+}
+
+int load(const Url& url, int participants, const SlowLoad& slow) {
     std::vector<std::vector<double>> ms(static_cast<std::size_t>(participants));
     std::atomic<int> finished{0};
     const auto t0 = std::chrono::steady_clock::now();
@@ -160,8 +301,20 @@ int load(const Url& url, int participants) {
             std::this_thread::sleep_for(std::chrono::milliseconds(10 * p));
             if (run_participant(url, static_cast<unsigned>(p) + 1, ms[static_cast<std::size_t>(p)])) ++finished;
         });
+    std::atomic<bool> participants_done{false};
+    SlowReport slow_report;
+    std::vector<std::thread> slow_threads;
+    const auto add_slow = [&](int n, Slowness kind) {
+        for (int i = 0; i < n; ++i)
+            slow_threads.emplace_back([&, kind] { run_slow(url, kind, slow, participants_done, slow_report); });
+    };
+    add_slow(slow.silent, Slowness::silent);
+    add_slow(slow.slow_headers, Slowness::slow_headers);
+    add_slow(slow.tricklers, Slowness::trickle);
     for (auto& t : threads) t.join();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    participants_done = true;
+    for (auto& t : slow_threads) t.join();
     std::vector<double> all;
     for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
     std::sort(all.begin(), all.end());
@@ -172,6 +325,22 @@ int load(const Url& url, int participants) {
         "load: %d of %d participants finished in %.1f s; %zu decide requests: p50 %.2f ms, p99 %.2f ms, "
         "max %.2f ms\n",
         finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+    std::printf("load: %ld requests, %ld refused as full (503) and sent again, slowest answer or refusal %.0f ms",
+                requests_sent.load(), full_refusals.load(), slowest_ms.load());
+    if (bound_ms > 0) std::printf(" (bound %.0f ms)", bound_ms);
+    std::printf("\n");
+    if (!slow_threads.empty()) {
+        std::string trickled;
+        for (const auto& [code, n] : slow_report.trickle_answers)
+            trickled += (trickled.empty() ? "" : ", ") + std::to_string(n) + " got " + code;
+        std::printf(
+            "load: slow clients (%d silent, %d one header per %.0f s, %d trickling for %.0f s): %ld connections; "
+            "every silent and slow-header one answered or closed within %.1f s of its last byte; the tricklers "
+            "held a thread up to %.1f s each (%s)\n",
+            slow.silent, slow.slow_headers, slow.read_timeout + 1, slow.tricklers, slow.trickle_for,
+            slow_report.connections, slow_report.longest_held, slow_report.longest_trickle,
+            trickled.empty() ? "none answered" : trickled.c_str());
+    }
     if (finished.load() != participants) fail("not every participant finished");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -322,6 +491,7 @@ int main(int argc, char** argv) {
     const Url url = parse_url(argv[2]);
     int participants = 50, requests = 2000;
     unsigned seed = 1;
+    SlowLoad slow;
     if (mode == "finish") return finish(url, std::vector<std::string>(argv + 3, argv + argc));
     for (int i = 3; i < argc; i += 2) {
         const std::string opt = argv[i];
@@ -340,12 +510,24 @@ int main(int argc, char** argv) {
             requests = std::stoi(argv[i + 1]);
         else if (opt == "--seed")
             seed = static_cast<unsigned>(std::stoul(argv[i + 1]));
+        else if (opt == "--silent")
+            slow.silent = std::stoi(argv[i + 1]);
+        else if (opt == "--slow-headers")
+            slow.slow_headers = std::stoi(argv[i + 1]);
+        else if (opt == "--tricklers")
+            slow.tricklers = std::stoi(argv[i + 1]);
+        else if (opt == "--trickle-for")
+            slow.trickle_for = std::stod(argv[i + 1]);
+        else if (opt == "--read-timeout")
+            slow.read_timeout = std::stod(argv[i + 1]);
+        else if (opt == "--bound-ms")
+            bound_ms = std::stod(argv[i + 1]);
         else {
             std::fprintf(stderr, "unknown option %s\n", opt.c_str());
             return 2;
         }
     }
-    if (mode == "load") return load(url, participants);
+    if (mode == "load") return load(url, participants, slow);
     if (mode == "fuzz") return fuzz(url, requests, seed);
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;

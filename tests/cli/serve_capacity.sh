@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# `hrc serve` beyond its capacity (docs/study.md "Security and robustness",
+# docs/performance.md): a connection that finds every worker thread busy is
+# refused within the grace (a JSON 503 with Retry-After, then closed), never
+# left waiting in silence; and under load, with more participants than
+# threads and slow clients beside them, every participant's request is
+# answered or refused within a bound, the participants retry their 503s and
+# all finish, and the export has all their trials.
+# Usage: bash serve_capacity.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.serve_capacity)
+set -uo pipefail
+
+hrc=$(realpath "$1")
+src=$(realpath "$2")
+source "$src/tests/cli/serve_lib.bash"
+
+# One worker, held by a kept connection: what comes next is refused.
+start_server one.sqlite --threads 1 --read-timeout 1 --keep-alive-timeout 3
+cat >probe.py <<'EOF'
+import json, socket, sys, time
+
+port = int(sys.argv[1])
+failures = 0
+
+def fail(what):
+    global failures
+    failures += 1
+    print("FAIL: " + what)
+
+def connect():
+    s = socket.create_connection(("127.0.0.1", port))
+    s.settimeout(10)
+    return s
+
+def answer(s):
+    """Reads one answer: (seconds, status, headers, body), status 0 when the server closed first."""
+    start, data = time.monotonic(), b""
+    while True:
+        try:
+            b = s.recv(65536)
+        except (ConnectionResetError, socket.timeout):
+            b = b""
+        if not b:
+            return time.monotonic() - start, 0, {}, b""
+        data += b
+        if b"\r\n\r\n" in data:
+            head, rest = data.split(b"\r\n\r\n", 1)
+            lines = head.decode().split("\r\n")
+            headers = {l.split(":", 1)[0].lower(): l.split(":", 1)[1].strip() for l in lines[1:]}
+            if len(rest) >= int(headers.get("content-length", "0")):
+                return time.monotonic() - start, int(lines[0].split()[1]), headers, rest
+
+get = b"GET /favicon.ico HTTP/1.1\r\nHost: x\r\n\r\n"
+held = connect()
+held.sendall(get)
+if answer(held)[1] != 204:
+    fail("the first connection is not served")
+
+# A second connection waits the grace (0.3 s), then is refused and closed.
+s = connect()
+s.sendall(b"POST /api/participants HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{}")
+secs, status, headers, body = answer(s)
+error = json.loads(body or b"{}").get("error", "")
+if status != 503 or not error.startswith("the study is full at the moment"):
+    fail(f"beyond capacity: {status} {body!r}")
+if not 0.25 < secs < 1.5:
+    fail(f"the 503 came after {secs:.2f} s, not after the grace")
+if not headers.get("retry-after", "").isdigit() or headers.get("connection") != "close":
+    fail(f"the 503's headers: {headers}")
+s.sendall(get)  # the same connection again: closed, not a second 503
+if answer(s)[1] != 0:
+    fail("the refused connection stayed open")
+print(f"ok: 503 after {secs:.2f} s, Retry-After {headers.get('retry-after')}, then closed")
+
+# A half-sent request that reaches a refuser: its 400 at the read timeout, then closed.
+s = connect()
+s.sendall(b"GET /favicon.ico HTTP/1.1\r\nHost: x\r\n")
+secs, status, headers, body = answer(s)
+if status != 400 or "error" not in json.loads(body or b"{}") or not 1 < secs < 2.5:
+    fail(f"a half-sent request beyond capacity: {status} {body!r} after {secs:.2f} s")
+if answer(s)[1] != 0:
+    fail("the half-sent request's connection stayed open after its 400")
+
+# Once the worker is free, a new connection is served.
+held.close()
+time.sleep(0.2)
+s = connect()
+s.sendall(get)
+secs, status, _, _ = answer(s)
+if status != 204 or secs > 0.25:
+    fail(f"after the worker was freed: {status} after {secs:.2f} s")
+sys.exit(1 if failures else 0)
+EOF
+python3 probe.py "${url##*:}" || fail "the refusal beyond capacity"
+stop_server
+ok "one worker held: the next connection refused (503) after the grace, then closed"
+
+# 20 participants on 8 threads, on keep-alive connections, beside 10 slow
+# clients: 6 that send half a request and then nothing, 2 that send a header
+# line every read timeout + 1 s (both dropped at the read timeout, again and
+# again until the participants finish), and 2 that trickle a byte every 1 s
+# for 8 s (each holds a thread that long: docs/study.md says why). Every
+# request of a participant must be answered or refused within the read
+# timeout (2 s) + the grace (0.3 s) + 1 s.
+n=20
+start_server s.sqlite --threads 8 --read-timeout 2 --keep-alive-timeout 2
+"$client" load "$url" --participants $n --silent 6 --slow-headers 2 --tricklers 2 --trickle-for 8 \
+    --read-timeout 2 --bound-ms 3300 | tee load.out || fail "the load run beyond capacity failed"
+refused=$(sed -n 's/.* requests, \([0-9]*\) refused as full.*/\1/p' load.out)
+((${refused:-0} > 0)) || fail "no participant's request was refused: the run did not go beyond capacity"
+stop_server
+"$hrc" study export --db s.sqlite --out exp || fail "export"
+[[ $(awk -F, 'NR > 1 && $6 == 1' exp/participants.csv | wc -l) == "$n" ]] || fail "not all $n participants finished"
+[[ $(tail -n +2 exp/trials.csv | wc -l) == $((n * 45)) ]] || fail "trials.csv has $(tail -n +2 exp/trials.csv | wc -l) rows"
+ok "$n participants on 8 threads beside 10 slow clients: all finished, each request answered or refused within 3.3 s"
+if ((failures > 0)); then
+    echo "$failures failure(s)"
+    exit 1
+fi
