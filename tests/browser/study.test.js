@@ -63,7 +63,11 @@ async function main() {
   try {
     const page = await context.newPage();
     const problems = [];
-    page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push('console ' + m.type() + ': ' + m.text()); });
+    let expected503 = 0;  // Chromium logs every 503 as an error, the test's own too
+    page.on('console', (m) => {
+      if (expected503 > 0 && /status of 503/.test(m.text())) { expected503--; return; }
+      if (m.type() === 'error' || m.type() === 'warning') problems.push('console ' + m.type() + ': ' + m.text());
+    });
     page.on('pageerror', (e) => problems.push('page error: ' + e.message));
     page.on('request', (r) => { if (!r.url().startsWith(url + '/')) problems.push('request to ' + r.url()); });
     const shot = async (name) => { if (shots) await page.screenshot({ path: path.join(shots, name + '.png'), fullPage: true }); };
@@ -133,6 +137,18 @@ async function main() {
       }
       const task = choosable[Math.floor(rng() * choosable.length)];
       const before = await page.evaluate(() => document.body.dataset.step);
+      // Trial 4's first click meets a full server (a 503 with Retry-After: 1, made here; cli.serve_capacity
+      // checks the server's own): the page says so, waits, and sends the same decision again, and the
+      // trial goes on (the export below has it in one attempt).
+      const refuse = !practice && number === 4 && clicked.trials[key].length === 0;
+      let decideRequests = 0;
+      if (refuse) {
+        expected503 = 1;
+        await page.route('**/decide', (route) => (decideRequests++ === 0
+          ? route.fulfill({ status: 503, headers: { 'Retry-After': '1' }, contentType: 'application/json',
+            body: JSON.stringify({ error: 'the study is full at the moment: (the browser test)' }) })
+          : route.continue()));
+      }
       if (!practice && number === 3 && clicked.trials[key].length === 0) {
         // Trial 3's first choice by keyboard: Tab to the task (its blue focus ring), Enter.
         let focused = null;
@@ -149,9 +165,21 @@ async function main() {
       }
       clicked.trials[key].push(task);
       decisions++;
+      if (refuse) {
+        await page.waitForFunction(() => /^The study is full at the moment; this page tries again by itself/
+          .test(document.getElementById('status').textContent), null, { timeout: 5000 });
+        await shot('8-full');
+      }
       // The next decision is due, or the trial is done (a fast animation may have passed "choosing" already).
       await page.waitForFunction((b) => document.body.dataset.step !== b || document.body.dataset.trialDone !== undefined,
         before, { timeout: 30000 });
+      if (refuse) {
+        await page.unroute('**/decide');
+        check(decideRequests === 2, `the refused decision was sent again once (${decideRequests} decide requests)`);
+        check(expected503 === 0, 'the browser saw the 503');
+        const said = await page.textContent('#status');
+        check(!/full|starts again/.test(said), 'after the retry the status is cleared: "' + said + '"');
+      }
     }
     check(trialsDone === 49, `${trialsDone} trials finished in the page, expected 4 + 45`);
     check(reloaded, 'the reload happened');

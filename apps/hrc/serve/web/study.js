@@ -28,18 +28,31 @@
   function status(text) { const s = $('status'); s.textContent = text || ''; s.classList.toggle('hidden', !text); }
 
   class HttpError extends Error { constructor(code, message) { super(message); this.code = code; } }
+  const fullText = 'The study is full at the moment; this page tries again by itself in a few seconds (or try again in a minute).';
   async function api(method, path, body) {
-    let res;
-    try {
-      res = await fetch('/api/participants' + path, {
-        method, headers: body ? { 'Content-Type': 'application/json' } : {},
-        body: body ? JSON.stringify(body) : undefined, cache: 'no-store',
-      });
-    } catch (e) { throw new HttpError(0, 'connection lost'); }
-    let json = null;
-    try { json = await res.json(); } catch (e) { /* handled below */ }
-    if (!res.ok) throw new HttpError(res.status, (json && json.error) || res.statusText);
-    return json;
+    for (let waited = false; ; waited = true) {
+      let res;
+      try {
+        res = await fetch('/api/participants' + path, {
+          method, headers: body ? { 'Content-Type': 'application/json' } : {},
+          body: body ? JSON.stringify(body) : undefined, cache: 'no-store',
+        });
+      } catch (e) { throw new HttpError(0, 'connection lost'); }
+      let json = null;
+      try { json = await res.json(); } catch (e) { /* handled below */ }
+      // A 503 (every connection of the server in use) is refused before the
+      // request is looked at: nothing happened, so the same request goes again
+      // after its Retry-After, and a trial goes on where it was.
+      if (res.status === 503) {
+        status(fullText);
+        const after = Number(res.headers.get('Retry-After'));
+        await new Promise((r) => setTimeout(r, 1000 * (after > 0 ? Math.min(after, 60) : 3)));
+        continue;
+      }
+      if (waited && $('status').textContent === fullText) status('');
+      if (!res.ok) throw new HttpError(res.status, (json && json.error) || res.statusText);
+      return json;
+    }
   }
   const act = (action, body) => api('POST', '/' + participant + '/' + action, body);
 
