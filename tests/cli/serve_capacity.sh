@@ -5,7 +5,8 @@
 # left waiting in silence; and under load, with more participants than
 # threads and slow clients beside them, every participant's request is
 # answered or refused within a bound, the participants retry their 503s and
-# all finish, and the export has all their trials.
+# all finish, and the export has all their trials; and a stop is not held up
+# by clients trickling their requests.
 # Usage: bash serve_capacity.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.serve_capacity)
 set -uo pipefail
 
@@ -69,7 +70,8 @@ if not headers.get("retry-after", "").isdigit() or headers.get("connection") != 
 s.sendall(get)  # the same connection again: closed, not a second 503
 if answer(s)[1] != 0:
     fail("the refused connection stayed open")
-print(f"ok: 503 after {secs:.2f} s, Retry-After {headers.get('retry-after')}, then closed")
+if failures == 0:
+    print(f"ok: 503 after {secs:.2f} s, Retry-After {headers.get('retry-after')}, then closed")
 
 # A half-sent request that reaches a refuser: its 400 at the read timeout, then closed.
 s = connect()
@@ -90,9 +92,12 @@ if status != 204 or secs > 0.25:
     fail(f"after the worker was freed: {status} after {secs:.2f} s")
 sys.exit(1 if failures else 0)
 EOF
-python3 probe.py "${url##*:}" || fail "the refusal beyond capacity"
+if python3 probe.py "${url##*:}"; then
+    ok "one worker held: the next connection refused (503) after the grace, then closed"
+else
+    fail "the refusal beyond capacity"
+fi
 stop_server
-ok "one worker held: the next connection refused (503) after the grace, then closed"
 
 # 20 participants on 8 threads, on keep-alive connections, beside 10 slow
 # clients: 6 that send half a request and then nothing, 2 that send a header
@@ -102,6 +107,7 @@ ok "one worker held: the next connection refused (503) after the grace, then clo
 # request of a participant must be answered or refused within the read
 # timeout (2 s) + the grace (0.3 s) + 1 s.
 n=20
+before=$failures
 start_server s.sqlite --threads 8 --read-timeout 2 --keep-alive-timeout 2
 "$client" load "$url" --participants $n --silent 6 --slow-headers 2 --tricklers 2 --trickle-for 8 \
     --read-timeout 2 --bound-ms 3300 | tee load.out || fail "the load run beyond capacity failed"
@@ -111,7 +117,24 @@ stop_server
 "$hrc" study export --db s.sqlite --out exp || fail "export"
 [[ $(awk -F, 'NR > 1 && $6 == 1' exp/participants.csv | wc -l) == "$n" ]] || fail "not all $n participants finished"
 [[ $(tail -n +2 exp/trials.csv | wc -l) == $((n * 45)) ]] || fail "trials.csv has $(tail -n +2 exp/trials.csv | wc -l) rows"
-ok "$n participants on 8 threads beside 10 slow clients: all finished, each request answered or refused within 3.3 s"
+((failures == before)) &&
+    ok "$n participants on 8 threads beside 10 slow clients: all finished, each request answered or refused within 3.3 s"
+# A stop while clients trickle their requests (a byte per half read timeout:
+# never timed out, docs/study.md): requests in progress get 2 s, then those
+# connections are cut, and the server exits within 4 s (it waited for the
+# trickle's end, 30 s here, before).
+start_server t.sqlite --read-timeout 2
+"$client" load "$url" --participants 0 --tricklers 2 --trickle-for 30 --read-timeout 2 >trickle.out &
+client_pid=$!
+sleep 2
+stop_start=$(date +%s%N)
+stop_server
+stop_ms=$((($(date +%s%N) - stop_start) / 1000000))
+((stop_ms < 4000)) || fail "with 2 trickling clients the stop took $stop_ms ms"
+grep -q "hrc serve: stopped" server.err || fail "the server did not say it stopped"
+gone_within_10s $client_pid || fail "the trickling clients were not cut off"
+client_pid=""
+ok "a stop beside 2 trickling clients took $stop_ms ms"
 if ((failures > 0)); then
     echo "$failures failure(s)"
     exit 1

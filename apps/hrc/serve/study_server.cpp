@@ -41,6 +41,9 @@ constexpr std::chrono::milliseconds capacity_grace{300};
 // (a slow sender holds one for up to the read timeout).
 constexpr std::size_t refuser_threads = 4;
 constexpr int full_retry_after = 2;  // [s] the 503's Retry-After
+// At a stop, requests in progress get this long to finish; connections still
+// held then (a client trickling its request) are cut.
+constexpr std::chrono::milliseconds stop_drain{2000};
 
 void send_json(httplib::Response& res, int status, const json& body) {
     res.status = status;
@@ -144,8 +147,10 @@ int run_server(const ServeOptions& o) {
     study::StudyService service(store, stimuli, o.condition, o.pilot, o.creation);
 
     httplib::Server server;
-    server.new_task_queue = [n = o.threads] {
-        return new RefusingThreadPool(static_cast<std::size_t>(n), refuser_threads, capacity_grace);
+    int port = o.port;  // the bound one, known before httplib asks for its task queue
+    server.new_task_queue = [n = o.threads, &port] {
+        return new RefusingThreadPool(static_cast<std::size_t>(n), refuser_threads, capacity_grace, stop_drain,
+                                      [&port] { shut_down_connections_on_port(port); });
     };
     server.set_payload_max_length(max_body);
     server.set_tcp_nodelay(true);  // small JSON answers: no Nagle delay waiting for an ACK
@@ -231,7 +236,6 @@ int run_server(const ServeOptions& o) {
                     });
                 });
 
-    int port = o.port;
     if (port == 0) {
         port = server.bind_to_any_port(o.host);
         if (port < 0) throw InputError("hrc serve: cannot listen on " + o.host);
