@@ -25,7 +25,11 @@ void register_serve(CLI::App& app) {
     serve->add_option("--condition", *condition, "every new participant's condition, or balanced (alternating)")
         ->check(CLI::IsMember({"oracle", "bayesian", "balanced"}))
         ->capture_default_str();
-    serve->add_option("--threads", o->threads, "HTTP worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+    serve->add_option("--threads", o->threads,
+                      "HTTP worker threads; a connection holds one while it lasts, and one that finds none free "
+                      "within 0.3 s gets a 503 (its page waits and tries again)")
+        ->check(CLI::Range(1, 256))
+        ->capture_default_str();
     serve->add_option("--read-timeout", o->read_timeout,
                       "seconds a request's headers and body may take to arrive (a half-sent request is dropped)")
         ->check(CLI::Range(1, 3600))

@@ -18,6 +18,7 @@ struct ServeOptions {
     std::filesystem::path stimuli;
     std::optional<study::Condition> condition;
     int threads = 64;  // a keep-alive connection holds a thread while it lasts: at least one per participant at once
+                       // (a connection that finds none free within a grace is refused with a 503)
     bool sync_full = true;  // SQLite synchronous=FULL (else NORMAL)
     /// [s] a request's headers and body must arrive within this; a connection
     /// idle between requests this long is closed (docs/study.md).
