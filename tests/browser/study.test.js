@@ -3,7 +3,8 @@
 // /usr/bin/chromium, driven by playwright-core; both from scripts/setup),
 // done by clicking in the page: consent, instructions, the attention check,
 // the four practice trials, 45 trials (one interrupted by a reload, which
-// restarts it), the five preference questions, the survey, the final
+// restarts it; one decision refused once with a 503, waited out and sent
+// again), the five preference questions, the survey, the final
 // question, the completion code. Then the exported data must hold exactly
 // what was clicked: every chosen task in order, the preferences, every
 // survey answer, the attention answers and the code. Also: no console

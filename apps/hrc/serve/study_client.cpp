@@ -206,9 +206,9 @@ struct SlowLoad {
 struct SlowReport {
     std::mutex mutex;
     long connections = 0;
-    double longest_held = 0;  // [s] from a slow client's last byte to the server's answer or close
+    double longest_held = 0;                      // [s] from a slow client's last byte to the server's answer or close
     std::map<std::string, long> trickle_answers;  // status: count
-    double longest_trickle = 0;                  // [s] from a trickler's first byte to its answer
+    double longest_trickle = 0;                   // [s] from a trickler's first byte to its answer
 };
 
 int connect_to(const Url& url) {
@@ -236,8 +236,7 @@ bool send_all(int fd, const std::string& text) {
     return send(fd, text.data(), text.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(text.size());
 }
 
-void run_slow(const Url& url, Slowness kind, const SlowLoad& load, const std::atomic<bool>& done,
-              SlowReport& report) {
+void run_slow(const Url& url, Slowness kind, const SlowLoad& load, const std::atomic<bool>& done, SlowReport& report) {
     using clock = std::chrono::steady_clock;
     const std::string start = "GET /favicon.ico HTTP/1.1\r\nHost: " + url.host + "\r\n";
     const auto seconds_since = [](clock::time_point t) {

@@ -183,8 +183,8 @@ int run_server(const ServeOptions& o) {
             // refused again by this thread, never served by a worker.
             res.set_header("Retry-After", std::to_string(full_retry_after));
             send_error_and_close(res, 503,
-                       "the study is full at the moment: every one of the server's " + std::to_string(threads) +
-                           " connections is in use; try again in a few seconds");
+                                 "the study is full at the moment: every one of the server's " +
+                                     std::to_string(threads) + " connections is in use; try again in a few seconds");
             return httplib::Server::HandlerResponse::Handled;
         }
         // Before the body is read (httplib reads it after this handler): a body
