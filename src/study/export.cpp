@@ -170,11 +170,11 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
                 s.is_null(11) || s.is_null(12) ? std::string() : number(s.real(12) - s.real(11));
             // The final question's yes or no as 1 or 0, as the analysis reads it (empty: not answered).
             const std::string final_answer = s.is_null(6) ? std::string() : s.text(6) == "yes" ? "1" : "0";
-            write_record(people, {std::to_string(s.integer(0)), cond, colours,
-                                  s.is_null(5) ? std::string() : std::to_string(s.integer(5)), final_answer,
-                                  std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9), time(10),
-                                  time(11), time(12), session, std::to_string(s.integer(13)), time(14), s.text(15),
-                                  s.text(16)});
+            write_record(people,
+                         {std::to_string(s.integer(0)), cond, colours,
+                          s.is_null(5) ? std::string() : std::to_string(s.integer(5)), final_answer,
+                          std::to_string(s.integer(7)), std::to_string(s.integer(8)), s.text(9), time(10), time(11),
+                          time(12), session, std::to_string(s.integer(13)), time(14), s.text(15), s.text(16)});
         });
     write_text_file(people_path, people.str(), force);
     snapshot.commit();

@@ -42,8 +42,8 @@ void compress(std::array<std::uint32_t, 8>& h, const std::uint8_t* block) {
     }
     auto [a, b, c, d, e, f, g, k] = h;
     for (int i = 0; i < 64; ++i) {
-        const std::uint32_t t1 = k + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) +
-                                 round_constants[i] + w[i];
+        const std::uint32_t t1 =
+            k + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + round_constants[i] + w[i];
         const std::uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
         k = g;
         g = f;
@@ -128,8 +128,7 @@ std::string load_or_make_key(const std::filesystem::path& path) {
         ::close(fd);
         if (!written) throw bad("cannot be written");
     }
-    if (text.size() != 64 || text.find_first_not_of("0123456789abcdef") != std::string::npos)
-        throw bad("is not a key");
+    if (text.size() != 64 || text.find_first_not_of("0123456789abcdef") != std::string::npos) throw bad("is not a key");
     std::string key;
     for (std::size_t i = 0; i < 64; i += 2) key += static_cast<char>(std::stoi(text.substr(i, 2), nullptr, 16));
     return key;

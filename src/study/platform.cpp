@@ -15,8 +15,9 @@ namespace {
 // A platform's id: letters, digits, '_' and '-' (Prolific's are 24 hex
 // digits, MTurk's upper-case letters and digits); anything else is refused.
 bool is_id(const std::string& s) {
-    return !s.empty() && s.size() <= 64 &&
-           std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
+    return !s.empty() && s.size() <= 64 && std::all_of(s.begin(), s.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
 }
 
 std::string parameter(const json& params, const char* name, bool required) {
@@ -101,15 +102,17 @@ PlatformIds read_platform_ids(Platform platform, const json& params) {
 }
 
 void validate(Platform platform, const Exits& exits) {
-    for (const auto& [name, code] : {std::pair<const char*, const std::string&>{"--completion-code", exits.completion_code},
-                                     {"--screen-out-code", exits.screen_out_code},
-                                     {"--time-out-code", exits.time_out_code}})
+    for (const auto& [name, code] :
+         {std::pair<const char*, const std::string&>{"--completion-code", exits.completion_code},
+          {"--screen-out-code", exits.screen_out_code},
+          {"--time-out-code", exits.time_out_code}})
         if (!code.empty() && !is_id(code))
             throw ParameterError(std::string(name) + " \"" + code +
                                  "\": a code is 1 to 64 letters, digits, '_' or '-'");
     if (platform == Platform::prolific && exits.completion_code.empty())
-        throw ParameterError("--platform prolific needs --completion-code (the code in the Prolific study's "
-                             "\"completion paths\")");
+        throw ParameterError(
+            "--platform prolific needs --completion-code (the code in the Prolific study's "
+            "\"completion paths\")");
     const std::string& url = exits.redirect_url;
     if (!url.empty()) {
         if (url.rfind("https://", 0) != 0 && url.rfind("http://", 0) != 0)

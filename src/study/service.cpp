@@ -71,9 +71,9 @@ struct Record {
     std::string id;
     bool enrolled = false;  // has a participants row: a place (number, slot, condition, colours)
     bool declined = false;
-    PlatformIds platform;   // the ids the page's exit needs (session, MTurk's host)
+    PlatformIds platform;  // the ids the page's exit needs (session, MTurk's host)
     int number = 0;
-    int slot = 0;           // the design's cell: condition, colours and Latin-square row
+    int slot = 0;  // the design's cell: condition, colours and Latin-square row
     std::uint64_t seed = 0;
     Condition condition = Condition::oracle;
     std::array<std::string, 3> colours;  // by role
@@ -142,16 +142,17 @@ std::optional<Record> load_record(Store& store, const std::string& id) {
                 [&](Statement& s) { r = read_record(s); });
     if (r) return r;
     // A visitor who has not consented (yet).
-    store.query("SELECT declined IS NOT NULL, coalesce(platform_session, ''), coalesce(platform_return, '') "
-                "FROM visitors WHERE id = ?",
-                {id}, [&](Statement& s) {
-                    Record x;
-                    x.id = id;
-                    x.declined = s.integer(0) != 0;
-                    x.platform.session = s.text(1);
-                    x.platform.return_to = s.text(2);
-                    r = x;
-                });
+    store.query(
+        "SELECT declined IS NOT NULL, coalesce(platform_session, ''), coalesce(platform_return, '') "
+        "FROM visitors WHERE id = ?",
+        {id}, [&](Statement& s) {
+            Record x;
+            x.id = id;
+            x.declined = s.integer(0) != 0;
+            x.platform.session = s.text(1);
+            x.platform.return_to = s.text(2);
+            r = x;
+        });
     return r;
 }
 
@@ -213,7 +214,9 @@ double StudyService::system_now() {
 }
 
 StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions options)
-    : store_(store), stimuli_(stimuli), options_(std::move(options)),
+    : store_(store),
+      stimuli_(stimuli),
+      options_(std::move(options)),
       creation_(options_.creation.per_second, options_.creation.burst) {
     if (!(options_.creation.per_second > 0) || !(options_.creation.burst >= 1))
         throw ParameterError("new participants: a rate > 0 per second and a burst >= 1");
@@ -244,7 +247,7 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
     store.query("SELECT response_ms FROM decisions WHERE response_ms IS NOT NULL ORDER BY response_ms", {},
                 [&](Statement& s) { response.push_back(s.real(0)); });
     constexpr std::size_t measured_from = 200;  // about one participant's decisions
-    double choice = 3.0;  // [s] assumed: twice the 1.5 s of a quick, practised click
+    double choice = 3.0;                        // [s] assumed: twice the 1.5 s of a quick, practised click
     if (response.size() >= measured_from) {
         choice = response[response.size() / 2] / 1000;
         consent_basis_ = "estimated from the design at " + number(std::round(choice * 10) / 10) +
@@ -281,8 +284,7 @@ json StudyService::create_participant(const json& body) {
     if (!body.is_object()) refuse(400, "the request body must be a JSON object");
     PlatformIds ids;
     try {
-        ids = read_platform_ids(options_.platform,
-                                body.contains("platform") ? body.at("platform") : json::object());
+        ids = read_platform_ids(options_.platform, body.contains("platform") ? body.at("platform") : json::object());
     } catch (const InputError& e) {
         refuse(400, e.what());
     }
@@ -292,9 +294,10 @@ json StudyService::create_participant(const json& body) {
     if (options_.platform != Platform::none) {
         hashed = hmac_sha256_hex(options_.platform_key, ids.participant);
         std::optional<std::pair<std::string, std::string>> seen;  // their visitor id and session
-        store_.query("SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
-                     "ORDER BY created LIMIT 1",
-                     {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
+        store_.query(
+            "SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
+            "ORDER BY created LIMIT 1",
+            {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
         if (seen) {
             // The same session again (the link opened again, another browser): where they were.
             if (seen->second == ids.session) return {{"participant", seen->first}};
@@ -314,10 +317,11 @@ json StudyService::create_participant(const json& body) {
     }
     const std::string id = random_hex(16);
     const auto text_or_null = [](const std::string& v) { return v.empty() ? Value{} : Value{v}; };
-    store_.commit_unit({{"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
-                         "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                         {id, now(), std::string(to_string(options_.platform)), text_or_null(hashed),
-                          text_or_null(ids.study), text_or_null(ids.session), text_or_null(ids.return_to)}}});
+    store_.commit_unit(
+        {{"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
+          "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
+          {id, now(), std::string(to_string(options_.platform)), text_or_null(hashed), text_or_null(ids.study),
+           text_or_null(ids.session), text_or_null(ids.return_to)}}});
     return {{"participant", id}};
 }
 
@@ -345,9 +349,9 @@ void StudyService::time_out_if_idle(Slot& s) {
     Record& r = s.record;
     if (!holds_place(r) || now() - s.last_request <= options_.abandon_after) return;
     // Their running attempt, if any, is over too (the monitor counts running trials).
-    store_.commit_unit({{"UPDATE participants SET ended = ?, end_reason = 'timed_out' WHERE id = ?", {now(), r.id}},
-                        {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND status = 'running'",
-                         {r.id}}});
+    store_.commit_unit(
+        {{"UPDATE participants SET ended = ?, end_reason = 'timed_out' WHERE id = ?", {now(), r.id}},
+         {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND status = 'running'", {r.id}}});
     r.ended = true;
     r.end_reason = "timed_out";
     s.active.reset();
@@ -362,6 +366,50 @@ json StudyService::state(const std::string& id) {
     return state_of(s->record);
 }
 
+std::vector<int> StudyService::places_in_use(const std::string& except, bool time_out) {
+    std::vector<int> used;
+    for (const Record& r : load_records(store_)) {
+        if (r.id == except || !r.consented) continue;
+        if (holds_place(r)) {
+            double last = started_;  // not seen since the server started
+            Slot* other = nullptr;
+            {
+                std::lock_guard lock(slots_mutex_);
+                if (const auto it = slots_.find(r.id); it != slots_.end()) other = it->second.get();
+            }
+            if (other) last = other->last_request;
+            if (now() - last > options_.abandon_after) {
+                if (!time_out) continue;  // free for the asking
+                if (!other) other = slot(r.id);
+                // Locked only when it may be idle (so no request of theirs waits); never an enrolling one's: no cycle.
+                const std::lock_guard other_lock(other->mutex);
+                time_out_if_idle(*other);
+                if (other->record.ended) continue;
+            }
+        } else if (!r.final_attention) {
+            continue;  // ended without finishing: the place is free
+        }
+        used.push_back(r.slot);
+    }
+    std::sort(used.begin(), used.end());
+    return used;
+}
+
+namespace {
+
+/// The lowest place not in `used` (sorted).
+int lowest_free(const std::vector<int>& used) {
+    int place = 0;
+    for (int u : used)
+        if (u == place)
+            ++place;
+        else if (u > place)
+            break;
+    return place;
+}
+
+}  // namespace
+
 std::string StudyService::enrolment_status() {
     std::optional<std::string> set;
     store_.query("SELECT value FROM meta WHERE key = 'enrolment'", {}, [&](Statement& st) { set = st.text(0); });
@@ -369,73 +417,37 @@ std::string StudyService::enrolment_status() {
     if (options_.participants > 0) {
         const auto finished = store_.integer("SELECT count(*) FROM participants WHERE final_attention IS NOT NULL");
         if (finished.value_or(0) >= options_.participants) return "closed";
-        // Full while every place is held by someone still playing (a place comes free when its holder times out).
-        const auto occupied = store_.integer(
-            "SELECT count(DISTINCT coalesce(slot, number)) FROM participants WHERE coalesce(slot, number) < ? AND "
-            "consented IS NOT NULL AND (final_attention IS NOT NULL OR ended IS NULL)",
-            {std::int64_t{options_.participants}});
-        if (occupied.value_or(0) >= options_.participants) {
-            // Some of the holders may have left: their places are free.
-            bool idle = false;
-            for (const Record& r : load_records(store_)) {
-                if (!holds_place(r)) continue;
-                double last = started_;
-                {
-                    std::lock_guard lock(slots_mutex_);
-                    if (const auto it = slots_.find(r.id); it != slots_.end()) last = it->second->last_request;
-                }
-                if (now() - last > options_.abandon_after) idle = true;
-            }
-            if (!idle) return "full";
-        }
+        // Full while every place is finished or held by someone still playing.
+        if (lowest_free(places_in_use("", false)) >= options_.participants) return "full";
     }
     return "open";
 }
 
 void StudyService::set_enrolment(bool open) {
-    store_.run("INSERT INTO meta (key, value) VALUES ('enrolment', ?) ON CONFLICT(key) DO UPDATE SET value = "
-               "excluded.value",
-               {std::string(open ? "open" : "closed")});
+    store_.run(
+        "INSERT INTO meta (key, value) VALUES ('enrolment', ?) ON CONFLICT(key) DO UPDATE SET value = "
+        "excluded.value",
+        {std::string(open ? "open" : "closed")});
 }
 
 void StudyService::enrol(Slot& s) {
     const std::lock_guard lock(enrolment_mutex_);
-    const std::string status = enrolment_status();
-    if (status == "closed") refuse(409, "consent: the study is not taking new participants");
-    // The places in use: finished, and held by those still playing. A holder
-    // idle for longer than --abandon-after is timed out here, and the place is free.
-    std::vector<int> used;
-    for (const Record& r : load_records(store_)) {
-        if (r.id == s.record.id || !r.consented) continue;
-        if (holds_place(r)) {
-            Slot* other = slot(r.id);
-            if (now() - other->last_request > options_.abandon_after) {
-                // Locked only when it may be idle (so no request of theirs waits); never an enrolling one's: no cycle.
-                const std::lock_guard other_lock(other->mutex);
-                time_out_if_idle(*other);
-                if (other->record.ended) continue;
-            }
-        } else if (!r.final_attention) {
-            continue;  // ended without finishing
-        }
-        used.push_back(r.slot);
-    }
-    std::sort(used.begin(), used.end());
-    int place = 0;
-    for (int u : used)
-        if (u == place) ++place;
-        else if (u > place) break;
+    if (enrolment_status() == "closed") refuse(409, "consent: the study is not taking new participants");
+    // The lowest place neither finished nor held by those still playing: a
+    // holder idle for longer than --abandon-after is timed out here, and their place is free.
+    const int place = lowest_free(places_in_use(s.record.id, true));
     if (options_.participants > 0 && place >= options_.participants)
         refuse(409, "consent: every place in the study is taken at the moment");
     Record& r = s.record;
-    const int number = static_cast<int>(
-        store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+    const int number =
+        static_cast<int>(store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
     const Condition condition = options_.condition ? *options_.condition : condition_for(place);
     const auto colours = colours_for(place);
     const std::uint64_t seed = random_seed();
     std::array<std::string, 3> names;
     for (int role = 0; role < roles; ++role)
-        names[static_cast<std::size_t>(role)] = colour_names[static_cast<std::size_t>(colours[static_cast<std::size_t>(role)])];
+        names[static_cast<std::size_t>(role)] =
+            colour_names[static_cast<std::size_t>(colours[static_cast<std::size_t>(role)])];
     const double t = now();
     store_.commit_unit(
         {{"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
@@ -552,9 +564,10 @@ json StudyService::consent(Slot& s, const json& body) {
     if (!agreed.is_boolean()) refuse(400, "consent: field \"consent\" must be true or false");
     if (agreed == false) {
         // Kept, so that the platform's screen-out code is given once and a repeat is recognised.
-        store_.commit_unit({{"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
-                             "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
-                             {id, now(), std::string(to_string(options_.platform)), now()}}});
+        store_.commit_unit(
+            {{"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
+              "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
+              {id, now(), std::string(to_string(options_.platform)), now()}}});
         r->declined = true;
         return state_of(*r);
     }
@@ -822,7 +835,8 @@ json StudyService::final_answer(Slot& s, const json& body) {
     std::string code = options_.exits.completion_code;
     if (code.empty()) {
         code = random_hex(5);
-        std::transform(code.begin(), code.end(), code.begin(), [](char c) { return static_cast<char>(std::toupper(c)); });
+        std::transform(code.begin(), code.end(), code.begin(),
+                       [](char c) { return static_cast<char>(std::toupper(c)); });
         code = "HRC-" + code;
     }
     store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
@@ -858,14 +872,15 @@ json StudyService::monitor() {
         timed_out += phase == "timed_out";
         screened_out += phase == "screened_out";
     }
-    store_.query("SELECT finished - consented FROM participants WHERE finished IS NOT NULL AND consented IS NOT NULL "
-                 "ORDER BY 1",
-                 {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
+    store_.query(
+        "SELECT finished - consented FROM participants WHERE finished IS NOT NULL AND consented IS NOT NULL "
+        "ORDER BY 1",
+        {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
     const auto count = [&](const char* sql) { return store_.integer(sql).value_or(0); };
     // Visitors who have not consented: still reading the consent, or declined.
-    phases["consent"]["no place"] = static_cast<int>(
-        count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
-              "(SELECT 1 FROM participants p WHERE p.id = v.id)"));
+    phases["consent"]["no place"] =
+        static_cast<int>(count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
+                               "(SELECT 1 FROM participants p WHERE p.id = v.id)"));
     phases["declined"]["no place"] =
         static_cast<int>(count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL"));
     json colours = json::object();
@@ -895,8 +910,11 @@ json StudyService::monitor() {
          {{"failed_check", count("SELECT count(*) FROM participants WHERE attention_ok = 0")},
           {"final_no", count("SELECT count(*) FROM participants WHERE final_attention = 'no'")}}},
         {"bonus_cents", {{"owed", owed}, {"earned_by_those_playing", earning}}},
-        {"session_minutes", {{"median", median}, {"finished", sessions.size()}, {"consent_says", consent_minutes_},
-                             {"consent_basis", consent_basis_}}},
+        {"session_minutes",
+         {{"median", median},
+          {"finished", sessions.size()},
+          {"consent_says", consent_minutes_},
+          {"consent_basis", consent_basis_}}},
         {"platform", std::string(to_string(options_.platform))},
     };
 }

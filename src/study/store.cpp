@@ -336,7 +336,7 @@ void upgrade_study_schema(Store& store) {
     }};
     for (const auto& [table, column, type] : added)
         if (store.integer("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", {std::string(table)})
-                .value_or(0) > 0 &&
+                    .value_or(0) > 0 &&
             !has_column(store, table, column))
             store.run(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " " + type, {});
 }

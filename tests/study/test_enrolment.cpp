@@ -73,10 +73,11 @@ TEST_CASE("platform: the ids a platform passes, and the exits", "[study]") {
     CHECK_THROWS_WITH(read_platform_ids(Platform::prolific, json::object()), Catch::Contains("PROLIFIC_PID"));
     CHECK_THROWS_WITH(read_platform_ids(Platform::prolific, {{"PROLIFIC_PID", "a b"}}),
                       Catch::Contains("PROLIFIC_PID is not a platform id"));
-    const auto p = read_platform_ids(Platform::prolific,
-                                     {{"PROLIFIC_PID", "5f1a2b3c"}, {"STUDY_ID", "st"}, {"SESSION_ID", "se"}});
+    const auto p =
+        read_platform_ids(Platform::prolific, {{"PROLIFIC_PID", "5f1a2b3c"}, {"STUDY_ID", "st"}, {"SESSION_ID", "se"}});
     CHECK((p.participant == "5f1a2b3c" && p.study == "st" && p.session == "se"));
-    CHECK(read_platform_ids(Platform::mturk, {{"assignmentId", "ASSIGNMENT_ID_NOT_AVAILABLE"}, {"hitId", "H"}}).preview);
+    CHECK(
+        read_platform_ids(Platform::mturk, {{"assignmentId", "ASSIGNMENT_ID_NOT_AVAILABLE"}, {"hitId", "H"}}).preview);
     const json worker = {{"workerId", "W1"}, {"assignmentId", "A1"}, {"hitId", "H1"}};
     CHECK_THROWS_WITH(read_platform_ids(Platform::mturk, worker), Catch::Contains("turkSubmitTo"));
     json evil = worker;
@@ -115,6 +116,13 @@ const Stimuli& paper_stimuli() {
     static const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "data/layouts/paper", 2);
     return stimuli;
 }
+/// Nine layouts of three tasks (hrc layouts generate --count 9 --seed 24 --tasks 3 --single 2): the
+/// study's logic without the paper's decision trees (which take most of a minute under the sanitizers).
+const Stimuli& small_stimuli() {
+    static const Stimuli stimuli =
+        load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "tests/fixtures/study-small", 2);
+    return stimuli;
+}
 
 /// A study in a fresh folder, on a clock the test sets.
 struct Study {
@@ -127,7 +135,7 @@ struct Study {
         store = std::make_unique<Store>(dir / "s.sqlite", study_schema, false);
         options.clock = [this] { return clock; };
         options.creation.burst = 1000;
-        service = std::make_unique<StudyService>(*store, paper_stimuli(), std::move(options));
+        service = std::make_unique<StudyService>(*store, small_stimuli(), std::move(options));
     }
     ~Study() {
         service.reset();
@@ -152,7 +160,8 @@ struct Study {
                 json segment = service->act(id, "trial", {{"seq", st["seq"]}})["segment"];
                 while (segment["pending"].get<bool>())
                     segment = service->act(
-                        id, "decide", {{"seq", segment["seq"]}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
+                        id, "decide",
+                        {{"seq", segment["seq"]}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
             } else if (ph == "preference") {
                 service->act(id, "preference", {{"block", st["block"]}, {"colour", "red"}});
             } else if (ph == "survey") {
@@ -234,7 +243,7 @@ TEST_CASE("enrolment: places at consent, a quota, an abandoned place back in the
     CHECK(m["conditions"]["oracle"]["finished"] == 1);
     CHECK(m["conditions"]["bayesian"]["finished"] == 1);
     CHECK(m["bonus_cents"]["owed"] == done_b["bonus_cents"].get<int>() + done_c["bonus_cents"].get<int>());
-    CHECK(m["trials"]["finished"] == 90);
+    CHECK(m["trials"]["finished"] == 2 * 27);  // 9 stimuli x 3 robots each
     CHECK(m["trials"]["running"] == 0);
     CHECK(m.at("phases").at("timed_out").at("bayesian") == 1);  // a held place 1
 }
@@ -319,6 +328,7 @@ TEST_CASE("platform: an MTurk HIT's preview makes no participant", "[study]") {
     CHECK(study.phase(id) == "consent");
 }
 
+// The paper's stimuli (their decision trees: most of a minute under the sanitizers, where scripts/test leaves it out).
 TEST_CASE("consent: the session's estimated length against a measured session", "[study]") {
     // The issue's measurement: a whole scripted session at speed 1 with quick
     // 1.2 s choices took 27.2 minutes. At that pace the estimate's trials
@@ -326,7 +336,8 @@ TEST_CASE("consent: the session's estimated length against a measured session", 
     const SessionEstimate quick = estimate_session(paper_stimuli(), 1.2);
     CHECK(quick.trials / 60 < 27.2);
     CHECK(quick.total() / 60 > 27.2);
-    CHECK(quick.trials / 60 > 27.2 * 0.75);  // and not far off: the screens took the script minutes, not half the session
+    CHECK(quick.trials / 60 >
+          27.2 * 0.75);  // and not far off: the screens took the script minutes, not half the session
     // Slower choices, a longer session: 45 + 4 trials of several decisions each.
     CHECK(estimate_session(paper_stimuli(), 3.0).trials > quick.trials + 49 * 1.8 * 2);
 }

@@ -286,7 +286,8 @@ nlohmann::json play_trial(StudyService& service, const std::string& id, nlohmann
 TEST_CASE("study: every attempt, its cause and speed, and the session's times are in the export", "[study]") {
     const auto dir = std::filesystem::temp_directory_path() / ("hrc-study-test-" + random_hex(4));
     std::filesystem::create_directories(dir);
-    const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "data/layouts/paper", 2);
+    // Small stimuli (tests/study/test_enrolment.cpp): the paper's decision trees take most of a minute under ASan.
+    const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "tests/fixtures/study-small", 2);
     {
         Store store(dir / "s.sqlite", study_schema);
         StudyOptions options;

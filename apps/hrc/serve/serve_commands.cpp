@@ -26,9 +26,10 @@ void register_serve(CLI::App& app) {
     serve->add_option("--condition", *condition, "every new participant's condition, or balanced (alternating)")
         ->check(CLI::IsMember({"oracle", "bayesian", "balanced"}))
         ->capture_default_str();
-    serve->add_option("--threads", o->threads,
-                      "HTTP worker threads; a connection holds one while it lasts, and one that finds none free "
-                      "within 0.3 s gets a 503 (its page waits and tries again)")
+    serve
+        ->add_option("--threads", o->threads,
+                     "HTTP worker threads; a connection holds one while it lasts, and one that finds none free "
+                     "within 0.3 s gets a 503 (its page waits and tries again)")
         ->check(CLI::Range(1, 256))
         ->capture_default_str();
     serve->add_option("--read-timeout", o->read_timeout,
@@ -39,9 +40,10 @@ void register_serve(CLI::App& app) {
                       "seconds a connection may stay idle between requests before it is closed (its thread freed)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
-    serve->add_option("--new-per-second", o->study.creation.per_second,
-                      "new participants per second, after a burst of --new-burst (more get a 429 and their page "
-                      "retries)")
+    serve
+        ->add_option("--new-per-second", o->study.creation.per_second,
+                     "new participants per second, after a burst of --new-burst (more get a 429 and their page "
+                     "retries)")
         ->check(CLI::Range(0.001, 1e6))
         ->capture_default_str();
     serve->add_option("--new-burst", o->study.creation.burst, "new participants at once")
@@ -74,20 +76,23 @@ void register_serve(CLI::App& app) {
                       "completion URL with --platform prolific; MTurk's submit with mturk; else the code is shown)");
     serve->add_flag("--attention-screen-out", o->study.attention_screen_out,
                     "a wrong answer to the attention check ends the session (with --screen-out-code)");
-    serve->add_option("--participants", o->study.participants,
-                      "enrolment closes when this many have finished, balanced over the conditions (the design's "
-                      "first N places; an even number); 0: no quota")
+    serve
+        ->add_option("--participants", o->study.participants,
+                     "enrolment closes when this many have finished, balanced over the conditions (the design's "
+                     "first N places; an even number); 0: no quota")
         ->check(CLI::Range(0, 1000000))
         ->capture_default_str();
     auto abandon_minutes = std::make_shared<double>(30);
-    serve->add_option("--abandon-after", *abandon_minutes,
-                      "minutes without a request after which a participant's session ends (timed out) and their place "
-                      "goes back to the pool")
+    serve
+        ->add_option("--abandon-after", *abandon_minutes,
+                     "minutes without a request after which a participant's session ends (timed out) and their place "
+                     "goes back to the pool")
         ->check(CLI::Range(0.1, 10080.0))
         ->capture_default_str();
-    serve->add_option("--minutes", o->study.consent_minutes,
-                      "the duration the consent states (default: estimated from the design and the recorded pace, "
-                      "printed at start)")
+    serve
+        ->add_option("--minutes", o->study.consent_minutes,
+                     "the duration the consent states (default: estimated from the design and the recorded pace, "
+                     "printed at start)")
         ->check(CLI::Range(1, 600));
     serve->add_flag("--monitor-remote", o->monitor_remote,
                     "the monitor (/monitor) answers requests from other hosts too, not only loopback (it always "

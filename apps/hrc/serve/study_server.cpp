@@ -93,7 +93,8 @@ void security_headers(httplib::Response& res, const std::string& frame_ancestors
     // The page loads nothing from elsewhere; the policy makes the browser refuse it too.
     res.set_header("Content-Security-Policy",
                    "default-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; "
-                   "connect-src 'self'; frame-ancestors " + frame_ancestors);
+                   "connect-src 'self'; frame-ancestors " +
+                       frame_ancestors);
     res.set_header("X-Content-Type-Options", "nosniff");
     res.set_header("Cache-Control", "no-store");
     res.set_header("Referrer-Policy", "no-referrer");
@@ -111,7 +112,8 @@ bool monitor_allowed(const httplib::Request& req, bool remote, const std::string
     // Compared in constant time: the answer's timing tells nothing of the token.
     const std::string given = req.get_header_value("X-Monitor-Token");
     unsigned diff = given.size() == token.size() ? 0u : 1u;
-    for (std::size_t i = 0; i < token.size(); ++i) diff |= static_cast<unsigned>(token[i] ^ (i < given.size() ? given[i] : 0));
+    for (std::size_t i = 0; i < token.size(); ++i)
+        diff |= static_cast<unsigned>(token[i] ^ (i < given.size() ? given[i] : 0));
     return diff == 0;
 }
 
@@ -167,12 +169,11 @@ int run_server(const ServeOptions& o) {
     store.claim_single_writer();  // the service keeps participants' records in memory
     study::StudyOptions options = o.study;
     if (options.platform != study::Platform::none)
-        options.platform_key = study::load_or_make_key(o.key_file.empty() ? std::filesystem::path(o.db.string() + ".key")
-                                                                           : o.key_file);
+        options.platform_key =
+            study::load_or_make_key(o.key_file.empty() ? std::filesystem::path(o.db.string() + ".key") : o.key_file);
     study::StudyService service(store, stimuli, options);
-    const std::string frame_ancestors = options.platform == study::Platform::mturk
-                                            ? "https://www.mturk.com https://workersandbox.mturk.com"
-                                            : "'none'";
+    const std::string frame_ancestors =
+        options.platform == study::Platform::mturk ? "https://www.mturk.com https://workersandbox.mturk.com" : "'none'";
     const std::string monitor_token = study::random_hex(16);
 
     httplib::Server server;

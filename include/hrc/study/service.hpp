@@ -20,6 +20,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace hrc::study {
 
@@ -84,7 +85,7 @@ struct StudyOptions {
     /// [s] a consented participant with no request for this long is timed
     /// out, and their place goes back to the pool.
     double abandon_after = 1800;
-    int consent_minutes = 0;  // the consent's "about N minutes" (0: estimated, estimate_session)
+    int consent_minutes = 0;        // the consent's "about N minutes" (0: estimated, estimate_session)
     std::function<double()> clock;  // [unix s]; empty: the system clock (tests pass their own)
 };
 
@@ -126,6 +127,10 @@ private:
     int main_trials() const;
     /// open, closed (the switch, or the quota met) or full (every place held now).
     std::string enrolment_status();
+    /// The places (sorted) of those who finished and of those holding one but
+    /// `except`. A holder idle longer than --abandon-after is left out: timed
+    /// out (`time_out`), or only counted free.
+    std::vector<int> places_in_use(const std::string& except, bool time_out);
     /// Assigns the participant a place (number, slot, seed, condition, colours) and commits the consent.
     void enrol(Slot& s);
 
