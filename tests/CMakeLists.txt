@@ -17,8 +17,11 @@ target_link_libraries(hrc_tests PRIVATE hrc::study)
 if(HRC_SANITIZE)
   # Under AddressSanitizer and UBSan (scripts/test's second build) the tests
   # look for memory errors and undefined behaviour, which 100 random cases per
-  # property test reach as well as the Release build's 500, at a fifth of the time.
-  catch_discover_tests(hrc_tests EXTRA_ARGS --property-cases 100)
+  # property test reach as well as the Release build's 500, at a fifth of the
+  # time. The [large] tests (a statistical check on a large sample, or the
+  # paper's 60 decision trees: 40 to 60 s each here) are left to the Release
+  # build: the code they run, the sanitized build runs in smaller tests.
+  catch_discover_tests(hrc_tests TEST_SPEC "~[large]" EXTRA_ARGS --property-cases 100)
 else()
   catch_discover_tests(hrc_tests)
 endif()

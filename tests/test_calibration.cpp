@@ -90,7 +90,7 @@ TEST_CASE("calibration: the estimator's crossing is bracketed, deterministic, an
     CHECK(again.fit.beta.value == r.fit.beta.value);
 }
 
-TEST_CASE("calibration: humans who see the robot and differ need a higher median", "[calibration]") {
+TEST_CASE("calibration: humans who see the robot and differ need a higher median", "[calibration][large]") {
     // The sees-robot human avoids the robot's visible target: its choices look
     // less distance-driven to the blind model, and a spread of betas pooled
     // reads lower than their median (docs/model.md §8.4).

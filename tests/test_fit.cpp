@@ -740,7 +740,7 @@ Coverage check_population_recovery(std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("fit: the population model's median and spread are recovered", "[fit][population][recovery]") {
+TEST_CASE("fit: the population model's median and spread are recovered", "[fit][population][recovery][large]") {
     int median = 0, spread = 0;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
         const Coverage c = check_population_recovery(test::property_seed * 100 + seed);
@@ -823,7 +823,7 @@ TEST_CASE("fit: the population model with the sees-robot human and at spread 0",
 
 // ---- The mixture of avoiders and racers (docs/fitting.md "Avoiders and racers").
 
-TEST_CASE("fit: the mixture's likelihood against brute-force integration", "[fit][population][mixture]") {
+TEST_CASE("fit: the mixture's likelihood against brute-force integration", "[fit][population][mixture][large]") {
     constexpr double inf = std::numeric_limits<double>::infinity();
     const ChoiceData data = population_data(test::property_seed + 21, 8, 10, 1.3, 0.3, inf, 0.5);
     for (const PopulationParams& params :
@@ -858,7 +858,7 @@ TEST_CASE("fit: the mixture's likelihood against brute-force integration", "[fit
     CHECK(to_string(ChoiceModel::mixture) == "mixture");
 }
 
-TEST_CASE("fit: the mixture's fraction, median and spread are recovered", "[fit][population][mixture][recovery]") {
+TEST_CASE("fit: the mixture's fraction, median and spread are recovered", "[fit][population][mixture][recovery][large]") {
     constexpr double inf = std::numeric_limits<double>::infinity();
     // 196 participants x 45 trials, half of them avoiders (drawn: the
     // estimate is of the population's fraction, the SE counts the draw).

@@ -328,8 +328,8 @@ TEST_CASE("platform: an MTurk HIT's preview makes no participant", "[study]") {
     CHECK(study.phase(id) == "consent");
 }
 
-// The paper's stimuli (their decision trees: most of a minute under the sanitizers, where scripts/test leaves it out).
-TEST_CASE("consent: the session's estimated length against a measured session", "[study]") {
+// The paper's stimuli (their decision trees: most of a minute under the sanitizers, so [large]).
+TEST_CASE("consent: the session's estimated length against a measured session", "[study][large]") {
     // The measurement: a whole scripted session at speed 1 with quick
     // 1.2 s choices took 27.2 minutes. At that pace the estimate's trials
     // alone must take less, and with the screens at a person's pace more.
