@@ -367,8 +367,22 @@ json StudyService::state(const std::string& id) {
 }
 
 std::vector<int> StudyService::places_in_use(const std::string& except, bool time_out) {
+    // Only what a place needs of each participant (not load_records' counts of their trials and answers).
+    std::vector<Record> people;
+    store_.query("SELECT id, coalesce(slot, number), consented IS NOT NULL, final_attention IS NOT NULL, "
+                 "ended IS NOT NULL FROM participants",
+                 {}, [&](Statement& st) {
+                     Record x;
+                     x.id = st.text(0);
+                     x.enrolled = true;
+                     x.slot = static_cast<int>(st.integer(1));
+                     x.consented = st.integer(2) != 0;
+                     x.final_attention = st.integer(3) != 0;
+                     x.ended = st.integer(4) != 0;
+                     people.push_back(std::move(x));
+                 });
     std::vector<int> used;
-    for (const Record& r : load_records(store_)) {
+    for (const Record& r : people) {
         if (r.id == except || !r.consented) continue;
         if (holds_place(r)) {
             double last = started_;  // not seen since the server started
