@@ -34,31 +34,21 @@ if(HRC_BUILD_APPS)
     add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
   endforeach()
 
-  # The replay page in headless Chromium (node, playwright-core and chromium from scripts/setup).
+  # Pages in headless Chromium (node, playwright-core and chromium from scripts/setup):
+  # tests/browser/NAME.test.js HRC_BINARY SOURCE_DIR as ctest browser.NAME.
   find_program(HRC_NODE node)
-  if(HRC_NODE)
-    add_test(NAME browser.replay COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/replay.test.js
-                                         $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
-  else()
-    add_test(NAME browser.replay COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
-  endif()
-  set_tests_properties(browser.replay PROPERTIES TIMEOUT 300)
-  # A whole participant session of hrc serve, by clicking (docs/study.md).
-  if(HRC_NODE)
-    add_test(NAME browser.study COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/study.test.js
-                                        $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
-  else()
-    add_test(NAME browser.study COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
-  endif()
-  set_tests_properties(browser.study PROPERTIES TIMEOUT 300)
-  # The platforms' URL parameters, their exits and the monitor (docs/study.md).
-  if(HRC_NODE)
-    add_test(NAME browser.platform COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/platform.test.js
-                                           $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
-  else()
-    add_test(NAME browser.platform COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
-  endif()
-  set_tests_properties(browser.platform PROPERTIES TIMEOUT 300)
+  function(hrc_browser_test name)
+    if(HRC_NODE)
+      add_test(NAME browser.${name} COMMAND ${HRC_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/${name}.test.js
+                                            $<TARGET_FILE:hrc_cli> ${PROJECT_SOURCE_DIR})
+    else()
+      add_test(NAME browser.${name} COMMAND bash -c "echo 'FAIL: node is not installed: run scripts/setup'; exit 1")
+    endif()
+    set_tests_properties(browser.${name} PROPERTIES TIMEOUT 300)
+  endfunction()
+  hrc_browser_test(replay)    # hrc replay's pages against their traces
+  hrc_browser_test(study)     # a whole participant session of hrc serve, by clicking (docs/study.md)
+  hrc_browser_test(platform)  # the platforms' URL parameters, their exits and the monitor (docs/study.md)
   set_tests_properties(cli.serve cli.serve_restart cli.serve_load cli.serve_capacity PROPERTIES TIMEOUT 600)
 endif()
 

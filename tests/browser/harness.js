@@ -48,6 +48,18 @@ async function launch(playwright, viewport) {
   };
 }
 
+// The command line of a test that may save screenshots: HRC_BINARY SOURCE_DIR
+// [--screenshots DIR]. Exits 2 with `usage` when the first two are missing.
+function screenshotArgs(usage) {
+  const [hrcArg, srcArg, ...rest] = process.argv.slice(2);
+  if (!hrcArg || !srcArg) {
+    console.error('usage: ' + usage);
+    process.exit(2);
+  }
+  const at = rest.indexOf('--screenshots');
+  return { hrc: path.resolve(hrcArg), src: path.resolve(srcArg), shots: at >= 0 ? path.resolve(rest[at + 1]) : null };
+}
+
 // The checks' tally.
 function tally() {
   const t = { failures: 0, passes: 0 };
@@ -57,4 +69,4 @@ function tally() {
   return t;
 }
 
-module.exports = { requireBrowser, launch, tally };
+module.exports = { requireBrowser, launch, tally, screenshotArgs };

@@ -20,16 +20,8 @@ const fs = require('fs');
 const os = require('os');
 const path = require('path');
 
-const [hrcArg, srcArg, ...rest] = process.argv.slice(2);
-if (!hrcArg || !srcArg) {
-  console.error('usage: node platform.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]');
-  process.exit(2);
-}
-const hrc = path.resolve(hrcArg);
-const shotIndex = rest.indexOf('--screenshots');
-const shots = shotIndex >= 0 ? path.resolve(rest[shotIndex + 1]) : null;
-
 const harness = require('./harness');
+const { hrc, shots } = harness.screenshotArgs('node platform.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]');
 const playwright = harness.requireBrowser();
 const results = harness.tally();
 const { fail, ok, check } = results;
