@@ -21,7 +21,8 @@ if(HRC_SANITIZE)
   # time. The [large] tests (a statistical check on a large sample, or the
   # paper's 60 decision trees: 40 to 60 s each here) are left to the Release
   # build: the code they run, the sanitized build runs in smaller tests.
-  catch_discover_tests(hrc_tests TEST_SPEC "~[large]" EXTRA_ARGS --property-cases 100)
+  # (Any spec also matches the hidden [.] tests, which must stay out too.)
+  catch_discover_tests(hrc_tests TEST_SPEC "~[large]~[.]" EXTRA_ARGS --property-cases 100)
 else()
   catch_discover_tests(hrc_tests)
 endif()

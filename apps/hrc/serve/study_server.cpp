@@ -310,14 +310,17 @@ int run_server(const ServeOptions& o) {
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string shown = o.host.find(':') != std::string::npos ? "[" + o.host + "]" : o.host;
-    std::cout << "hrc serve: http://" << shown << ":" << port << "/ (" << stimuli.main.size() << " stimuli from "
-              << o.stimuli.string() << ", database " << o.db.string() << "; ready in " << std::fixed
-              << std::setprecision(1) << secs << " s)" << std::endl;
-    // Where the experimenter watches, and what the consent says (docs/study.md).
-    std::cout << "hrc serve: monitor: http://" << (o.host == "0.0.0.0" || o.host == "::" ? "127.0.0.1" : shown) << ":"
-              << port << "/monitor#" << monitor_token << std::endl;
-    std::cout << "hrc serve: the consent says about " << service.consent_minutes() << " minutes ("
-              << service.consent_basis() << ")" << std::endl;
+    // Ready, unless a stop was asked during start-up (then it never listens: below).
+    if (!stop_requested) {
+        std::cout << "hrc serve: http://" << shown << ":" << port << "/ (" << stimuli.main.size() << " stimuli from "
+                  << o.stimuli.string() << ", database " << o.db.string() << "; ready in " << std::fixed
+                  << std::setprecision(1) << secs << " s)" << std::endl;
+        // Where the experimenter watches, and what the consent says (docs/study.md).
+        std::cout << "hrc serve: monitor: http://" << (o.host == "0.0.0.0" || o.host == "::" ? "127.0.0.1" : shown)
+                  << ":" << port << "/monitor#" << monitor_token << std::endl;
+        std::cout << "hrc serve: the consent says about " << service.consent_minutes() << " minutes ("
+                  << service.consent_basis() << ")" << std::endl;
+    }
 
     {
         const std::lock_guard<std::mutex> lock(stopping);
