@@ -453,21 +453,34 @@ void StudyService::enrol(Slot& s) {
     if (options_.participants > 0 && place >= options_.participants)
         refuse(409, "consent: every place in the study is taken at the moment");
     Record& r = s.record;
+    // A page load of an earlier hrc has a participants row and number already
+    // (places were given at page load then): it keeps its number and seed and
+    // gets its place, condition and colours now, like everyone else.
     const int number =
-        static_cast<int>(store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+        r.enrolled
+            ? r.number
+            : static_cast<int>(store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
     const Condition condition = options_.condition ? *options_.condition : condition_for(place);
     const auto colours = colours_for(place);
-    const std::uint64_t seed = random_seed();
+    const std::uint64_t seed = r.enrolled ? r.seed : random_seed();
     std::array<std::string, 3> names;
     for (int role = 0; role < roles; ++role)
         names[static_cast<std::size_t>(role)] =
             colour_names[static_cast<std::size_t>(colours[static_cast<std::size_t>(role)])];
     const double t = now();
-    store_.commit_unit(
-        {{"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, "
-          "created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, (SELECT created FROM visitors WHERE id = ?), ?, ?)",
-          {r.id, std::int64_t{number}, static_cast<std::int64_t>(seed), std::string(to_string(condition)), names[0],
-           names[1], names[2], r.id, t, std::int64_t{place}}}});
+    if (r.enrolled)
+        store_.commit_unit(
+            {{"UPDATE participants SET condition = ?, colour_fixed = ?, colour_reactive = ?, "
+              "colour_predictive = ?, consented = ?, slot = ? WHERE id = ?",
+              {std::string(to_string(condition)), names[0], names[1], names[2], t, std::int64_t{place}, r.id}}});
+    else
+        store_.commit_unit(
+            {{"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
+              "colour_predictive, "
+              "created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, (SELECT created FROM visitors WHERE id = ?), ?, "
+              "?)",
+              {r.id, std::int64_t{number}, static_cast<std::int64_t>(seed), std::string(to_string(condition)), names[0],
+               names[1], names[2], r.id, t, std::int64_t{place}}}});
     r.enrolled = true;
     r.consented = true;
     r.number = number;
@@ -585,13 +598,7 @@ json StudyService::consent(Slot& s, const json& body) {
         r->declined = true;
         return state_of(*r);
     }
-    if (r->enrolled) {
-        // A participant of an earlier hrc, given a place when the page first loaded.
-        store_.commit_unit({{"UPDATE participants SET consented = ? WHERE id = ?", {now(), id}}});
-        r->consented = true;
-    } else {
-        enrol(s);
-    }
+    enrol(s);
     return state_of(*r);
 }
 

@@ -274,6 +274,31 @@ TEST_CASE("enrolment: the switch, a decline, and a failed attention check that s
     CHECK(study.service->monitor()["enrolment"]["screened_out"] == 1);
 }
 
+TEST_CASE("enrolment: a page load of an earlier hrc gets its place at consent, keeping its number", "[study]") {
+    Study study(StudyOptions{});
+    // As an earlier hrc made it: a participants row at page load, number 0, not consented.
+    const std::string old = "0123456789abcdef0123456789abcdef";
+    study.store->run(
+        "INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
+        "colour_predictive, created) VALUES (?, 0, 7, 'oracle', 'red', 'blue', 'yellow', 1)",
+        {old});
+    CHECK(study.phase(old) == "consent");
+    // A newcomer consents first: place 0 is free (an unconsented page load holds none), their number is 1.
+    const std::string newcomer = study.create();
+    study.service->act(newcomer, "consent", {{"consent", true}});
+    CHECK(study.column(newcomer, "slot") == 0);
+    CHECK(study.column(newcomer, "number") == 1);
+    // The old page load consents: the next place (bayesian), its number and seed kept.
+    CHECK(study.service->act(old, "consent", {{"consent", true}})["phase"] == "attention");
+    CHECK(study.column(old, "slot") == 1);
+    CHECK(study.column(old, "number") == 0);
+    CHECK(study.column(old, "seed") == 7);
+    std::string condition;
+    study.store->query("SELECT condition FROM participants WHERE id = ?", {old},
+                       [&](Statement& st) { condition = st.text(0); });
+    CHECK(condition == "bayesian");
+}
+
 TEST_CASE("platform: Prolific's ids, a repeat refused, and no platform identity in the database", "[study]") {
     StudyOptions options;
     options.platform = Platform::prolific;
