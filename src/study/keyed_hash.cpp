@@ -11,7 +11,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -122,7 +121,7 @@ std::string load_or_make_key(const std::filesystem::path& path) {
         text = random_hex(32);
         // Only the owner may read it: with it, a list of platform ids can be matched to the database.
         const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, S_IRUSR | S_IWUSR);
-        if (fd < 0) throw bad(std::string("cannot be created: ") + std::strerror(errno));
+        if (fd < 0) throw bad("cannot be created: " + os_reason(errno));
         const std::string line = text + "\n";
         const bool written = ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size());
         ::close(fd);

@@ -345,6 +345,11 @@ bool holds_place(const Record& r) { return r.enrolled && r.consented && !r.final
 
 }  // namespace
 
+void StudyService::note_request(Slot& s) {
+    time_out_if_idle(s);  // their silence until now, if it was too long
+    s.last_request = now();
+}
+
 void StudyService::time_out_if_idle(Slot& s) {
     Record& r = s.record;
     if (!holds_place(r) || now() - s.last_request <= options_.abandon_after) return;
@@ -361,8 +366,7 @@ json StudyService::state(const std::string& id) {
     Slot* s = slot(id);
     if (!s) refuse(404, "no participant " + id);
     std::lock_guard lock(s->mutex);
-    time_out_if_idle(*s);
-    s->last_request = now();
+    note_request(*s);
     return state_of(s->record);
 }
 
@@ -573,8 +577,7 @@ json StudyService::act(const std::string& id, const std::string& action, const j
     Slot* s = slot(id);
     if (!s) refuse(404, "no participant " + id);
     std::lock_guard lock(s->mutex);  // one request of a participant at a time
-    time_out_if_idle(*s);
-    s->last_request = now();
+    note_request(*s);
     const auto it = std::find_if(actions.begin(), actions.end(), [&](const Action& a) { return a.name == action; });
     if (it == actions.end()) refuse(404, "no action " + action.substr(0, 40));
     const std::string phase = phase_of(s->record, main_trials());

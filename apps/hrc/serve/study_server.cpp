@@ -100,21 +100,29 @@ void security_headers(httplib::Response& res, const std::string& frame_ancestors
     res.set_header("Referrer-Policy", "no-referrer");
 }
 
-/// The monitor's requests: from this machine (unless --monitor-remote) and
-/// with the token. A request through a reverse proxy (X-Forwarded-For or
-/// Forwarded) is not from this machine, even if the proxy is.
-bool monitor_allowed(const httplib::Request& req, bool remote, const std::string& token, bool need_token) {
+/// Whether the monitor refuses `req`, and if so its answer sent: a 404 (as
+/// for any unknown path) unless from this machine (or --monitor-remote); for
+/// its figures and switch (`need_token`), a 403 without the token. A request
+/// through a reverse proxy (X-Forwarded-For or Forwarded) is not from this
+/// machine, even if the proxy is.
+bool monitor_refused(const httplib::Request& req, httplib::Response& res, bool remote, const std::string& token,
+                     bool need_token) {
     const std::string& from = req.remote_addr;
     const bool local = (from == "127.0.0.1" || from == "::1" || from == "::ffff:127.0.0.1") &&
                        !req.has_header("X-Forwarded-For") && !req.has_header("Forwarded");
-    if (!local && !remote) return false;
-    if (!need_token) return true;
+    if (!local && !remote) {
+        send_error(res, 404, "not found");
+        return true;
+    }
+    if (!need_token) return false;
     // Compared in constant time: the answer's timing tells nothing of the token.
     const std::string given = req.get_header_value("X-Monitor-Token");
     unsigned diff = given.size() == token.size() ? 0u : 1u;
     for (std::size_t i = 0; i < token.size(); ++i)
         diff |= static_cast<unsigned>(token[i] ^ (i < given.size() ? given[i] : 0));
-    return diff == 0;
+    if (diff == 0) return false;
+    send_error(res, 403, "the monitor needs the token hrc serve printed at start");
+    return true;
 }
 
 }  // namespace
@@ -275,7 +283,7 @@ int run_server(const ServeOptions& o) {
     // enrolment switch; a 404 to whom it does not answer, as for any unknown path.
     const auto monitor_asset = [&](const char* path, const char* content, const char* type) {
         server.Get(path, [&, content, type](const httplib::Request& req, httplib::Response& res) {
-            if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
+            if (monitor_refused(req, res, o.monitor_remote, monitor_token, false)) return;
             res.set_content(content, type);
         });
     };
@@ -283,15 +291,11 @@ int run_server(const ServeOptions& o) {
     monitor_asset("/monitor.js", monitor_assets::js, "text/javascript; charset=utf-8");
     monitor_asset("/monitor.css", monitor_assets::css, "text/css; charset=utf-8");
     server.Get("/api/monitor", [&](const httplib::Request& req, httplib::Response& res) {
-        if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
-        if (!monitor_allowed(req, o.monitor_remote, monitor_token, true))
-            return send_error(res, 403, "the monitor needs the token hrc serve printed at start");
+        if (monitor_refused(req, res, o.monitor_remote, monitor_token, true)) return;
         guarded(res, [&] { return service.monitor(); });
     });
     server.Post("/api/monitor/enrolment", [&](const httplib::Request& req, httplib::Response& res) {
-        if (!monitor_allowed(req, o.monitor_remote, monitor_token, false)) return send_error(res, 404, "not found");
-        if (!monitor_allowed(req, o.monitor_remote, monitor_token, true))
-            return send_error(res, 403, "the monitor needs the token hrc serve printed at start");
+        if (monitor_refused(req, res, o.monitor_remote, monitor_token, true)) return;
         guarded(res, [&] {
             const json body = json::parse(req.body, nullptr, false);
             if (!body.is_object() || !body.contains("open") || !body["open"].is_boolean())

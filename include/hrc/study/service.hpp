@@ -123,6 +123,8 @@ private:
     Slot* slot(const std::string& id);
     /// Ends, timed out, the session of a participant idle too long (with its slot locked).
     void time_out_if_idle(Slot& s);
+    /// A request of the participant's (slot locked): times them out if their silence was too long, then notes it.
+    void note_request(Slot& s);
     nlohmann::json state_of(const Record& record);
     int main_trials() const;
     /// open, closed (the switch, or the quota met) or full (every place held now).
