@@ -1,19 +1,23 @@
 find_package(CLI11 REQUIRED)
 file(GLOB hrc_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 
-# The replay page's template (HTML, CSS, JS under replay/) becomes a header of
-# raw string literals at build time: edits to those files rebuild the CLI.
-set(hrc_replay_dir ${CMAKE_CURRENT_SOURCE_DIR}/replay)
-set(hrc_replay_header ${CMAKE_CURRENT_BINARY_DIR}/generated/replay_assets.hpp)
-add_custom_command(
-  OUTPUT ${hrc_replay_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_replay_header} -DNAMESPACE=hrc::cli::replay_assets
-          -DHTML=${hrc_replay_dir}/replay.html -DCSS=${hrc_replay_dir}/replay.css -DJS=${hrc_replay_dir}/replay.js
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  DEPENDS ${hrc_replay_dir}/replay.html ${hrc_replay_dir}/replay.css ${hrc_replay_dir}/replay.js
-          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  COMMENT "Embedding the hrc replay page template"
-  VERBATIM)
+# A web page's three files (HTML, CSS, JS) become a header of raw string
+# literals at build time, generated/NAME_assets.hpp in NAME_assets
+# (embed_page.cmake): edits to those files rebuild the CLI.
+function(hrc_embed_page name dir html css js comment)
+  set(header ${CMAKE_CURRENT_BINARY_DIR}/generated/${name}_assets.hpp)
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${header} -DNAMESPACE=hrc::cli::${name}_assets -DHTML=${dir}/${html}
+            -DCSS=${dir}/${css} -DJS=${dir}/${js} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
+    DEPENDS ${dir}/${html} ${dir}/${css} ${dir}/${js} ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
+    COMMENT "Embedding ${comment}"
+    VERBATIM)
+  set(hrc_${name}_header ${header} PARENT_SCOPE)
+endfunction()
+
+# The replay page's template (under replay/).
+hrc_embed_page(replay ${CMAKE_CURRENT_SOURCE_DIR}/replay replay.html replay.css replay.js "the hrc replay page template")
 
 # hrc serve (apps/hrc/serve/, docs/study.md): the study library hrc::study
 # (src/study/) behind cpp-httplib (Debian's libcpp-httplib-dev, through
@@ -23,28 +27,9 @@ pkg_check_modules(HRC_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 set(hrc_serve_dir ${CMAKE_CURRENT_SOURCE_DIR}/serve)
 
 set(hrc_serve_web ${hrc_serve_dir}/web)
-set(hrc_serve_header ${CMAKE_CURRENT_BINARY_DIR}/generated/serve_assets.hpp)
-add_custom_command(
-  OUTPUT ${hrc_serve_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_serve_header} -DNAMESPACE=hrc::cli::serve_assets
-          -DHTML=${hrc_serve_web}/index.html -DCSS=${hrc_serve_web}/study.css -DJS=${hrc_serve_web}/study.js
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  DEPENDS ${hrc_serve_web}/index.html ${hrc_serve_web}/study.css ${hrc_serve_web}/study.js
-          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  COMMENT "Embedding the hrc serve page"
-  VERBATIM)
-
-# The live monitor's page (docs/study.md "The monitor"), embedded the same way.
-set(hrc_monitor_header ${CMAKE_CURRENT_BINARY_DIR}/generated/monitor_assets.hpp)
-add_custom_command(
-  OUTPUT ${hrc_monitor_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${hrc_monitor_header} -DNAMESPACE=hrc::cli::monitor_assets
-          -DHTML=${hrc_serve_web}/monitor.html -DCSS=${hrc_serve_web}/monitor.css -DJS=${hrc_serve_web}/monitor.js
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  DEPENDS ${hrc_serve_web}/monitor.html ${hrc_serve_web}/monitor.css ${hrc_serve_web}/monitor.js
-          ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
-  COMMENT "Embedding the hrc serve monitor"
-  VERBATIM)
+hrc_embed_page(serve ${hrc_serve_web} index.html study.css study.js "the hrc serve page")
+# The live monitor's page (docs/study.md "The monitor").
+hrc_embed_page(monitor ${hrc_serve_web} monitor.html monitor.css monitor.js "the hrc serve monitor")
 
 # The study's HTTP client for the load and fuzz tests (tests/cli/serve.sh).
 add_executable(hrc_study_client ${hrc_serve_dir}/study_client.cpp)
