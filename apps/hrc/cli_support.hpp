@@ -40,6 +40,8 @@ inline constexpr OptionName model_option_names[] = {
     {"dt", "--dt"},                          {"time limit", "--trial-time-limit"},
     {"allocator time limit", "--allocator-time-limit"}, {"order", "--order"},
     {"replan latency", "--replan-latency"},  {"avoiders", "--avoiders"},
+    {"reach radius", "--reach-radius"},      {"step beta", "--step-beta"},
+    {"change rate", "--change-rate"},
 };
 
 /// The message of `e`, with the option of `names` that sets its parameter in

@@ -53,19 +53,43 @@ struct ModelSettings {
 struct ModelArgs {
     std::string human = std::string(to_string(HumanModel{}.kind));
     std::string order;
+    std::string trajectory;  // hrc simulate --human trajectory: the recorded motion
     bool straight = false;
     std::string allocator = std::string(to_string(TrialSettings{}.allocator));
     // The options, to tell which were given (options that do nothing are refused).
     CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr, *avoid_penalty_opt = nullptr;
+    CLI::Option *trajectory_opt = nullptr, *reach_radius_opt = nullptr, *step_beta_opt = nullptr,
+                *change_rate_opt = nullptr, *bezier_a_opt = nullptr, *bezier_b_opt = nullptr, *straight_opt = nullptr;
     std::vector<CLI::Option*> inference_opts;
 };
 
-void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
+/// `trajectory`: hrc simulate, which can run a recorded trajectory (--human trajectory).
+void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s, bool trajectory = false) {
+    std::vector<std::string> humans = {"sees-robot", "boltzmann", "optimal", "epsilon", "scripted", "steering"};
+    if (trajectory) humans.push_back("trajectory");
     cmd.add_option("--human", m.human,
-                   "human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is visibly "
-                   "moving to; boltzmann is the same chooser blind to the robot")
-        ->check(CLI::IsMember({"sees-robot", "boltzmann", "optimal", "epsilon", "scripted"}))
+                   std::string("human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is "
+                               "visibly moving to; boltzmann is the same chooser blind to the robot; steering "
+                               "chooses as sees-robot and steers toward its choice by noisy steps (§3.11)") +
+                       (trajectory ? "; trajectory replays --trajectory FILE, open loop: the recorded person does "
+                                     "not react to this robot (§3.10)"
+                                   : ""))
+        ->check(CLI::IsMember(humans))
         ->capture_default_str();
+    if (trajectory)
+        m.trajectory_opt = cmd.add_option("--trajectory", m.trajectory,
+                                          "trajectory human: CSV with columns t,x,y (as hrc trajectory writes), from "
+                                          "t = 0 at the layout's human start, the path linear between rows");
+    m.reach_radius_opt = cmd.add_option("--reach-radius", s.human.reach_radius,
+                                        "steering and trajectory humans: a task is reached on entering this disc "
+                                        "around it [units] (the study page's task marker)")
+                             ->capture_default_str();
+    m.step_beta_opt = cmd.add_option("--step-beta", s.human.steering.beta,
+                                     "steering human: rationality of its steps (0: a random walk)")
+                          ->capture_default_str();
+    m.change_rate_opt = cmd.add_option("--change-rate", s.human.steering.change_rate,
+                                       "steering human: rate of picking anew while moving [1/s]")
+                            ->capture_default_str();
     m.avoid_penalty_opt =
         cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
                        "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
@@ -76,11 +100,12 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s) {
                       ->capture_default_str();
     m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]; in hrc experiment the participants' median (docs/model.md §8.4)")
                             ->capture_default_str();
-    cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
-        ->capture_default_str();
+    m.bezier_a_opt = cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
+                         ->capture_default_str();
     CLI::Option* b = cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")
                          ->capture_default_str();
-    cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
+    m.bezier_b_opt = b;
+    m.straight_opt = cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
     cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
     CLI::Option* limit =
         cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
@@ -125,12 +150,40 @@ void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* la
     if (given(m.alpha_opt) && h.kind != HumanKind::epsilon)
         throw UsageError("--alpha: only the epsilon human has alpha (--human is " + std::string(kind) +
                          "; add --human epsilon)");
-    if (given(m.beta_choice_opt) && h.kind != HumanKind::boltzmann && h.kind != HumanKind::sees_robot)
-        throw UsageError("--beta-choice: only the sees-robot and boltzmann humans have beta_choice (--human is " +
+    const bool chooses = h.kind == HumanKind::boltzmann || h.kind == HumanKind::sees_robot || h.kind == HumanKind::steering;
+    if (given(m.beta_choice_opt) && !chooses)
+        throw UsageError("--beta-choice: only the sees-robot, boltzmann and steering humans have beta_choice (--human is " +
                          std::string(kind) + ")");
-    if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot)
-        throw UsageError("--avoid-penalty: only the sees-robot human avoids the robot's target (--human is " +
+    if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot && h.kind != HumanKind::steering)
+        throw UsageError("--avoid-penalty: only the sees-robot and steering humans avoid the robot's target (--human is " +
                          std::string(kind) + "; add --human sees-robot)");
+    for (const CLI::Option* o : {m.step_beta_opt, m.change_rate_opt})
+        if (given(o) && h.kind != HumanKind::steering)
+            throw UsageError(o->get_name() + ": only the steering human steps (--human is " + std::string(kind) +
+                             "; add --human steering)");
+    if (given(m.reach_radius_opt) && !moves_by_samples(h.kind))
+        throw UsageError("--reach-radius: only the steering and trajectory humans reach tasks by a disc (--human is " +
+                         std::string(kind) + ")");
+    if (moves_by_samples(h.kind))
+        for (const CLI::Option* o : {m.bezier_a_opt, m.bezier_b_opt, m.straight_opt})
+            if (given(o))
+                throw UsageError(o->get_name() + ": the " + std::string(kind) +
+                                 " human does not move on Bezier paths (docs/model.md §3.10)");
+    if (given(m.trajectory_opt) && h.kind != HumanKind::trajectory)
+        throw UsageError("--trajectory: only the trajectory human replays one (--human is " + std::string(kind) +
+                         "; add --human trajectory)");
+    if (h.kind == HumanKind::trajectory) {
+        if (m.trajectory.empty()) throw UsageError("--human trajectory needs --trajectory FILE.csv (t,x,y)");
+        h.trajectory = read_trajectory_csv(m.trajectory);
+        try {
+            (void)given_motion(*layout, h.trajectory, h.reach_radius);
+        } catch (const ParameterError& e) {
+            if (e.parameter() == "reach radius") throw UsageError(in_option_terms(e, model_option_names));
+            // "trajectory: sample 3 (t = ...): ..." -> "FILE: sample 3 (t = ...): ..."
+            const std::string what = e.what();
+            throw InputError(m.trajectory + what.substr(what.find(':')));
+        }
+    }
     if (m.straight) h.motion.b = 0;
     if (h.kind == HumanKind::scripted) {
         if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
@@ -482,7 +535,7 @@ void register_simulation(CLI::App& app) {
     sim->add_option("--choices", sim_args->choices,
                     "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
     sim->add_flag("--force", sim_args->force, "replace an existing --trace or --choices file");
-    add_model_options(*sim, sim_args->model, sim_args->model_settings());
+    add_model_options(*sim, sim_args->model, sim_args->model_settings(), true);
     sim->callback([sim_args] { simulate(*sim_args); });
 
     auto ex_args = std::make_shared<ExperimentArgs>();

@@ -5,6 +5,7 @@
 
 #include "hrc/config.hpp"
 #include "hrc/error.hpp"
+#include "hrc/given_motion.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
 #include "hrc/random.hpp"
@@ -22,9 +23,22 @@ enum class HumanKind {
     optimal,     ///< the human's first task of the team-optimal plan from the current state
     epsilon,     ///< optimal with probability alpha, else a uniformly random remaining task
     scripted,    ///< the first task of `script` still to do
+    steering,    ///< picks as sees_robot, moves by noisy Boltzmann steps toward its pick (docs/model.md §3.11)
+    trajectory,  ///< given by its motion: a recorded or live trajectory (docs/model.md §3.10)
 };
 std::string_view to_string(HumanKind kind);          // "sees-robot" for sees_robot
 HumanKind parse_human_kind(std::string_view text);  // throws ParameterError
+
+/// The steering human's motion (docs/model.md §3.11): at every observation step
+/// it takes one step of length speed * dt in one of `headings` directions
+/// (the first straight at its target), drawn with probability proportional to
+/// exp(beta * V(end of the step)), V the value of goal inference (§4.1, default
+/// gamma, utility and cost).
+struct SteeringParams {
+    double beta = 100;        // [1/units of value]: how straight it walks; 0: a random walk
+    double change_rate = 0;   // [1/s]: a moving human picks anew with probability 1 - exp(-rate dt) per step
+    int headings = 32;        // in [3, 65536]
+};
 
 /// The settings of a built-in human model: what the CLI, the batch runner and
 /// a trace's header record.
@@ -37,7 +51,21 @@ struct HumanModel {
     double alpha = 0.9;             // epsilon human: probability of the optimal choice
     std::vector<TaskIndex> script;  // scripted human: task order (layout indices)
     MotionParams motion;            // Bezier deviation; motion.b = 0 gives straight lines
+    SteeringParams steering;        // steering human: its steps and changes of mind
+    /// trajectory human: its samples, from (0, the layout's human start), as
+    /// given_motion() takes them.
+    Trajectory trajectory;
+    /// trajectory human: more samples will come (Trial::add_human_samples), as
+    /// from a live participant; the oracle robot cannot run against it.
+    bool trajectory_open = false;
+    /// steering and trajectory humans: a task is reached on entering this disc
+    /// around it (docs/model.md §3.10) [units].
+    double reach_radius = default_reach_radius;
 };
+
+/// Whether the human is given by its motion (docs/model.md §3.10): it reaches
+/// tasks by entering their discs, and its target is known in hindsight.
+inline bool moves_by_samples(HumanKind kind) { return kind == HumanKind::steering || kind == HumanKind::trajectory; }
 
 /// Throws ParameterError when a setting is out of range (beta_choice,
 /// avoid_penalty, alpha, the motion); the message starts with the setting's

@@ -7,6 +7,7 @@
 #include "hrc/config.hpp"
 #include "hrc/allocation.hpp"
 #include "hrc/error.hpp"
+#include "hrc/given_motion.hpp"
 #include "hrc/humans.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
@@ -105,6 +106,19 @@ public:
     /// only) or the trial has ended (false; result() is final).
     bool advance();
     bool pending() const;
+    /// The trial has ended: result() is final. advance() stops short of it only
+    /// for a trajectory human whose samples are open (HumanModel::trajectory_open)
+    /// and do not reach that far yet.
+    bool finished() const;
+    /// A trajectory human with open samples: appends these, all or none (throws
+    /// ParameterError naming the first bad one; docs/model.md §3.10); advance()
+    /// then runs the trial on as far as they reach.
+    void add_human_samples(std::span<const TrajectoryPoint> samples);
+    /// No more samples: the human stands at its last one from now on.
+    void close_human_samples();
+    /// A human given by its motion: its samples so far, from (0, its start); a
+    /// steering human's reach one step past the present. Empty for the others.
+    std::span<const TrajectoryPoint> human_samples() const;
     /// The pending pick: the human heads for `target` (a remaining task), its
     /// path first veering to `side` (docs/model.md §2.4).
     void decide(TaskIndex target, Side side);

@@ -25,6 +25,15 @@ inline nlohmann::ordered_json human_model_json(const HumanModel& h) {
     j["script"] = h.script;  // layout task indices
     j["a"] = h.motion.a;
     j["b"] = h.motion.b;
+    // docs/model.md §3.10-§3.11, written only for these humans so that the
+    // files of runs with the others stay as they were (and resume).
+    if (moves_by_samples(h.kind)) j["reach_radius"] = h.reach_radius;
+    if (h.kind == HumanKind::steering) {
+        j["step_beta"] = h.steering.beta;
+        j["change_rate"] = h.steering.change_rate;
+        j["step_headings"] = h.steering.headings;
+    }
+    if (h.kind == HumanKind::trajectory) j["trajectory_samples"] = h.trajectory.size();
     return j;
 }
 

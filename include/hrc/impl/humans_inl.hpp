@@ -53,16 +53,22 @@ HRC_INLINE std::unique_ptr<HumanPolicy> make_human(const HumanModel& model) {
         case HumanKind::optimal: return std::make_unique<OptimalHuman>();
         case HumanKind::epsilon: return std::make_unique<EpsilonHuman>(model.alpha);
         case HumanKind::scripted: return std::make_unique<ScriptedHuman>(model.script);
+        // docs/model.md §3.11: the steering human picks as the sees-robot one.
+        case HumanKind::steering: return std::make_unique<BoltzmannHuman>(model.beta_choice, true, model.avoid_penalty);
+        case HumanKind::trajectory:
+            throw ParameterError("human model \"trajectory\" does not pick: its motion is given (docs/model.md §3.10)");
     }
     throw LogicError("make_human: unknown human kind");
 }
 
 namespace detail {
-inline constexpr std::array<EnumName<HumanKind>, 5> human_kind_names = {{{HumanKind::boltzmann, "boltzmann"},
+inline constexpr std::array<EnumName<HumanKind>, 7> human_kind_names = {{{HumanKind::boltzmann, "boltzmann"},
                                                                          {HumanKind::sees_robot, "sees-robot"},
                                                                          {HumanKind::optimal, "optimal"},
                                                                          {HumanKind::epsilon, "epsilon"},
-                                                                         {HumanKind::scripted, "scripted"}}};
+                                                                         {HumanKind::scripted, "scripted"},
+                                                                         {HumanKind::steering, "steering"},
+                                                                         {HumanKind::trajectory, "trajectory"}}};
 }  // namespace detail
 
 HRC_INLINE std::string_view to_string(HumanKind kind) { return detail::enum_name(detail::human_kind_names, kind); }
@@ -82,6 +88,13 @@ HRC_INLINE void validate(const HumanModel& human) {
     if (!(human.alpha >= 0 && human.alpha <= 1))
         throw ParameterError("alpha", "alpha " + number(human.alpha) + " must be in [0, 1]");
     validate(human.motion);
+    const SteeringParams& s = human.steering;
+    if (!(std::isfinite(s.beta) && s.beta >= 0))
+        throw ParameterError("step beta", "step beta " + number(s.beta) + " must be finite and >= 0");
+    if (!(std::isfinite(s.change_rate) && s.change_rate >= 0))
+        throw ParameterError("change rate", "change rate " + number(s.change_rate) + " must be a finite rate >= 0 per second");
+    if (s.headings < 3 || s.headings > 65536)
+        throw ParameterError("step headings", "step headings " + std::to_string(s.headings) + " must be in [3, 65536]");
 }
 
 HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
@@ -96,6 +109,8 @@ HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
     }
     if (human.kind == HumanKind::scripted && human.script.empty())
         throw ParameterError("scripted human: the task order is empty");
+    if (moves_by_samples(human.kind)) validate_reach_radius(layout, human.reach_radius);
+    if (human.kind == HumanKind::trajectory) (void)given_motion(layout, human.trajectory, human.reach_radius);
 }
 
 HRC_INLINE std::vector<TaskIndex> parse_task_order(const Layout& layout, std::string_view ids,

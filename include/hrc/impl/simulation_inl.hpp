@@ -27,11 +27,48 @@ inline constexpr double same_instant = 1e-9;  // docs/model.md §2.6: arrivals t
 inline constexpr int max_events_per_step = 100000;  // a guard against an engine bug: report, never hang
 
 // What the trial's options say of its robot's re-planner (the rest is the policy's).
-inline ReplannerOptions replanner_options(const TrialOptions& trial) {
+// A human given by its motion completes a task from anywhere in its reach disc
+// (docs/model.md §3.10), so that is where the re-planner looks for its arrival.
+inline ReplannerOptions replanner_options(const TrialOptions& trial, const HumanModel* sampled) {
     ReplannerOptions options;
     options.replan_latency = trial.replan_latency;
+    if (sampled) options.arrival_radius = sampled->reach_radius * (1 + 1e-9) + 1e-12;
     return options;
 }
+
+// docs/model.md §3.10-§3.11: the state of a human given by its motion (a
+// trajectory or the steering human), and what the measures need of the trial
+// to judge it in hindsight when it ends.
+struct SampledHuman {
+    explicit SampledHuman(GivenMotion given) : motion(std::move(given)) {}
+    GivenMotion motion;
+    bool open = false;                 // a live trajectory: more samples will come
+    bool steers = false;               // the steering human: the engine makes its samples
+    SteeringParams steering;
+    TaskIndex pick = -1;               // the steering human's current pick
+    double change_probability = 0;     // per step: 1 - exp(-change_rate dt)
+    std::vector<double> rot_cos, rot_sin, weights;  // the steering headings, relative to the target
+    std::size_t next_crossing = 0;     // the first crossing not processed (nor passed over)
+
+    // A moment to judge later: the crossings still ahead then, and how many tasks were done.
+    struct Moment {
+        std::size_t next_crossing = 0;
+        int completed = 0;
+    };
+    struct Step {  // an observation while the human did not wait
+        Moment at;
+        TaskIndex map_goal = -1;
+        std::vector<double> belief;  // empty: the policy keeps none
+    };
+    struct RobotSingle {  // a single task the robot completed while the human did not wait
+        Moment at;
+        TaskIndex task = -1;
+    };
+    std::vector<Step> steps;
+    std::vector<RobotSingle> robot_singles;
+    std::vector<int> completion_index;  // per task: its place in the order of completions (-1: not done)
+    int completed = 0;
+};
 
 }  // namespace detail
 
@@ -39,13 +76,15 @@ inline ReplannerOptions replanner_options(const TrialOptions& trial) {
 // copies the whole trial, the robot's and the human's state included.
 class Trial::Engine final : private HumanContext, private ReplanObserver {
 public:
+    /// `sampled`: a human given by its motion (steering or trajectory; `human`
+    /// is then the steering human's picker, or null); null: one moving on paths.
     Engine(const Layout& layout, const ReplanPolicy& robot, std::unique_ptr<HumanPolicy> human,
            const MotionParams& motion, std::uint64_t seed, Allocator* allocator, const TrialOptions& options,
-           bool external)
+           bool external, const HumanModel* sampled = nullptr)
         : layout_(&layout), human_(std::move(human)), motion_(motion), rng_(seed),
           owned_allocator_(allocator ? nullptr : std::shared_ptr<Allocator>(make_search_allocator())),
           allocator_(allocator ? allocator : owned_allocator_.get()),
-          replanner_(layout, robot, *allocator_, detail::replanner_options(options)),
+          replanner_(layout, robot, *allocator_, detail::replanner_options(options, sampled)),
           options_(options), external_(external),
           done_(layout_->tasks.size(), 0), left_(static_cast<int>(layout_->tasks.size())) {
         for (const Task& t : layout_->tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
@@ -53,23 +92,31 @@ public:
         robot_pos_ = layout_->robot;
         robot_from_ = robot_pos_;
         replanner_.set_observer(this);
+        if (sampled) init_sampled(*sampled);
     }
 
     Engine(const Engine& o)
-        : layout_(o.layout_), human_(o.human_->clone()), motion_(o.motion_), rng_(o.rng_),
+        : layout_(o.layout_), human_(o.human_ ? o.human_->clone() : nullptr), motion_(o.motion_), rng_(o.rng_),
           owned_allocator_(o.owned_allocator_), allocator_(o.allocator_),
           replanner_(o.replanner_), options_(o.options_), external_(o.external_), pending_(o.pending_),
           started_(o.started_), step_(o.step_), done_(o.done_), left_(o.left_), now_(o.now_),
           last_completion_(o.last_completion_), human_pos_(o.human_pos_), human_target_(o.human_target_),
           human_waiting_(o.human_waiting_), human_path_(o.human_path_), human_t0_(o.human_t0_),
           robot_pos_(o.robot_pos_), robot_target_(o.robot_target_), robot_waiting_(o.robot_waiting_),
-          robot_from_(o.robot_from_), robot_t0_(o.robot_t0_), input_(o.input_), result_(o.result_) {
+          robot_from_(o.robot_from_), robot_t0_(o.robot_t0_), sampled_(o.sampled_), finished_(o.finished_),
+          input_(o.input_), result_(o.result_) {
         replanner_.set_observer(this);
     }
     Engine& operator=(const Engine&) = delete;
 
     bool advance();
     bool pending() const { return pending_; }
+    bool finished() const { return finished_; }
+    void add_human_samples(std::span<const TrajectoryPoint> samples);
+    void close_human_samples();
+    std::span<const TrajectoryPoint> human_samples() const {
+        return sampled_ ? std::span<const TrajectoryPoint>(sampled_->motion.samples()) : std::span<const TrajectoryPoint>();
+    }
     void decide(TaskIndex target, Side side);
     const TrialResult& result() const { return result_; }
     const Layout& layout() const override { return *layout_; }
@@ -114,6 +161,7 @@ private:
     bool human_moving() const { return human_target_ >= 0 && !human_waiting_; }
     bool robot_moving() const { return robot_target_ >= 0 && !robot_waiting_; }
     Vec2 human_at(double t) const {
+        if (sampled_) return sampled_->motion.position_at(t);
         if (!human_moving()) return human_pos_;
         return position_at(human_path_, layout_->speed * (t - human_t0_));
     }
@@ -155,11 +203,13 @@ private:
         input_.time = now_;
         input_.human = human_at(now_);
         input_.robot = robot_at(now_);
-        input_.human_activity = human_waiting_       ? HumanActivity::waiting
-                                : human_target_ >= 0 ? HumanActivity::moving
-                                                     : HumanActivity::idle;
+        // A human given by its motion is never idle: it moves (maybe standing) or waits.
+        input_.human_activity = human_waiting_                   ? HumanActivity::waiting
+                                : human_target_ >= 0 || sampled_ ? HumanActivity::moving
+                                                                 : HumanActivity::idle;
         input_.robot_waiting = robot_waiting_;
-        input_.human_goal = human_target_ >= 0 ? std::optional<TaskIndex>(human_target_) : std::nullopt;
+        const TaskIndex goal = sampled_ ? sampled_goal() : human_target_;
+        input_.human_goal = goal >= 0 ? std::optional<TaskIndex>(goal) : std::nullopt;
         input_.observation = observation;
         if (options_.observer) options_.observer->on_replanner_input(input_);
         replanner_.update(input_, output_);
@@ -170,6 +220,10 @@ private:
     // --- the human --------------------------------------------------------
     // The human picks now, or (external decisions) leaves the pick to the caller.
     void human_picks() {
+        if (sampled_) {  // docs/model.md §3.10-§3.11: its picks are made at step boundaries, or by a person
+            if (sampled_->steers) steer(1);
+            return;
+        }
         if (external_ && left_ > 0) {
             human_pos_ = human_at(now_), human_target_ = -1, human_waiting_ = false;
             pending_ = true;
@@ -194,12 +248,47 @@ private:
 
     // --- events -----------------------------------------------------------
     void complete(TaskIndex t) {
+        if (sampled_) sampled_->completion_index[static_cast<std::size_t>(t)] = sampled_->completed++;
         done_[static_cast<std::size_t>(t)] = 1;
         --left_;
         last_completion_ = now_;
         input_.done.push_back(t);
     }
     void process_instant(bool human_arrives, bool robot_arrives);
+
+    // --- a human given by its motion (docs/model.md §3.10, §3.11) ----------
+    void init_sampled(const HumanModel& model);
+    /// The time of the next crossing that matters now (entering a task not
+    /// done, leaving the joint task waited on), passing over the others.
+    double human_event_time() {
+        if (!sampled_) return human_arrival();
+        const auto& crossings = sampled_->motion.crossings();
+        for (std::size_t& i = sampled_->next_crossing; i < crossings.size(); ++i) {
+            const DiscCrossing& c = crossings[i];
+            if (c.enters ? !done(c.task) : human_waiting_ && human_target_ == c.task) return c.t;
+        }
+        return detail::engine_inf;
+    }
+    /// The goal the oracle is told of: the steering human's pick; the next task
+    /// a whole trajectory enters (the waited one while it waits); none while a
+    /// live trajectory's samples are open.
+    TaskIndex sampled_goal() const {
+        const detail::SampledHuman& h = *sampled_;
+        if (h.steers) return h.pick >= 0 && !done(h.pick) ? h.pick : -1;
+        if (h.open) return -1;
+        if (human_waiting_) return human_target_;
+        const auto& crossings = h.motion.crossings();
+        for (std::size_t i = h.next_crossing; i < crossings.size(); ++i)
+            if (crossings[i].enters && !done(crossings[i].task)) return crossings[i].task;
+        return -1;
+    }
+    void steer(long next_step);
+    void steer_pick();
+    void judge_in_hindsight();
+    void finish() {
+        finished_ = true;
+        if (sampled_) judge_in_hindsight();
+    }
 
     // --- trace ------------------------------------------------------------
     void trace_event(TrialEventKind kind, TaskIndex task, Actor by = Actor::none) {
@@ -244,6 +333,9 @@ private:
     Vec2 robot_from_ = Vec2::Zero();
     double robot_t0_ = 0;
 
+    std::optional<detail::SampledHuman> sampled_;  // a human given by its motion (docs/model.md §3.10)
+    bool finished_ = false;
+
     ReplanInput input_;    // kept between updates: `done` grows as tasks are completed
     ReplanOutput output_;  // reused: its vectors keep their capacity
     AllocationProblem problem_;  // for the optimal human's plans
@@ -273,7 +365,20 @@ HRC_INLINE TaskIndex Trial::Engine::team_optimal_first() {
 // docs/model.md §2.7: completions, targets gone, the robot's plan and hooks, the
 // human's pick, the deadlock rule, in this order.
 HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_arrives) {
-    const TaskIndex gh = human_arrives ? human_target_ : -1;
+    // docs/model.md §3.10: a human given by its motion arrives by entering a
+    // task's disc, and may leave the disc of the joint task it waits on.
+    const std::size_t crossing_now = sampled_ ? sampled_->next_crossing : 0;
+    const int completed_before = sampled_ ? sampled_->completed : 0;
+    TaskIndex gh = human_arrives ? human_target_ : -1;
+    if (sampled_ && human_arrives) {
+        const DiscCrossing c = sampled_->motion.crossings()[sampled_->next_crossing++];
+        gh = c.enters ? c.task : -1;
+        if (!c.enters) {  // it left the joint task it waited on: it moves again
+            human_waiting_ = false;
+            human_target_ = sampled_->steers ? sampled_->pick : -1;
+            human_arrives = false;
+        }
+    }
     const TaskIndex gr = robot_arrives ? robot_target_ : -1;
     bool any_completed = false;
     auto finish = [&](TaskIndex t, Actor by) {
@@ -281,7 +386,7 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
         complete(t);
         any_completed = true;
     };
-    if (human_arrives) {  // it stands on the task now, whatever it does next
+    if (human_arrives && !sampled_) {  // it stands on the task now, whatever it does next
         human_pos_ = task_pos(gh);
         human_path_ = straight_path(human_pos_, human_pos_);
         human_t0_ = now_;
@@ -307,13 +412,21 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
                 finish(gh, Actor::both);
             } else {
                 human_waiting_ = true;
+                human_target_ = gh;
                 trace_event(TrialEventKind::wait, gh, Actor::human);
             }
         }
         if (gr >= 0) {
             if (single(gr)) {
                 ++result_.robot_single;
-                if (human_moving() && human_target_ == gr) ++result_.contested, ++result_.robot_contested;
+                if (sampled_) {
+                    // docs/model.md §3.10: contested if the next task the human
+                    // reaches from now is this one, known when the trial ends.
+                    if (!human_waiting_)
+                        sampled_->robot_singles.push_back({{crossing_now, completed_before}, gr});
+                } else if (human_moving() && human_target_ == gr) {
+                    ++result_.contested, ++result_.robot_contested;
+                }
                 finish(gr, Actor::robot);
             } else if (human_waiting_ && human_target_ == gr) {
                 finish(gr, Actor::both);
@@ -341,11 +454,12 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
     // docs/model.md §3.1: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
-    if (human_target_gone || (human_idle_before && any_completed)) human_picks();
+    if (!sampled_ && (human_target_gone || (human_idle_before && any_completed))) human_picks();
 }
 
 HRC_INLINE bool Trial::Engine::advance() {
     if (pending_) throw Error("trial: advance() called while a human decision is pending (call decide)");
+    if (finished_) return false;
     if (!started_) {
         started_ = true;
         now_ = 0;
@@ -357,17 +471,22 @@ HRC_INLINE bool Trial::Engine::advance() {
     const bool observes = replanner_.policy().observes();
     const bool estimates = replanner_.policy().estimates_goal();
     const bool believes = estimates && !replanner_.belief().empty();  // a policy may estimate without a belief
+    // A live trajectory runs only as far as its samples reach: an instant is
+    // processed once every crossing that could join it (within 1e-9 s) is known.
+    const double known = sampled_ && sampled_->open ? sampled_->motion.end_time() : detail::engine_inf;
     while (left_ > 0) {
         const double boundary = static_cast<double>(step_ + 1) * options_.dt;
         // docs/model.md §2.6: events inside (t_k, t_k+1], in time order, simultaneous ones
         // together; §6.10: a pending re-plan taking effect is an event of its own.
         for (int events = 0; left_ > 0; ++events) {
-            const double th = human_arrival(), tr = robot_arrival(), tp = output_.replan_ready_at;
+            const double th = human_event_time(), tr = robot_arrival(), tp = output_.replan_ready_at;
             const double te = std::min({th, tr, tp});
             if (te > boundary || te > options_.time_limit) break;
+            if (te + detail::same_instant > known) return false;  // wait for more samples
             if (events > detail::max_events_per_step) {
                 result_.status = TrialStatus::failed;
                 result_.completion_time = now_;
+                finish();
                 return false;
             }
             now_ = std::max(now_, te);
@@ -382,22 +501,31 @@ HRC_INLINE bool Trial::Engine::advance() {
         if (boundary > options_.time_limit) {
             result_.status = TrialStatus::failed;
             result_.completion_time = options_.time_limit;
+            finish();
             return false;
         }
+        if (boundary > known) return false;  // wait for more samples
         now_ = boundary;
         if (observes) update_robot(true);
         // docs/model.md §7.1: the two readings of the error rate, from the policy's
-        // goal estimate and from its belief in the target, while the human moves.
-        if (estimates && human_moving()) {
+        // goal estimate and from its belief in the target, while the human moves;
+        // §3.10: for a human given by its motion, judged when the trial ends.
+        if (estimates && sampled_) {
+            if (!human_waiting_)
+                sampled_->steps.push_back({{sampled_->next_crossing, sampled_->completed}, output_.map_goal,
+                                           believes ? output_.belief : std::vector<double>{}});
+        } else if (estimates && human_moving()) {
             ++result_.inference_steps;
             result_.inference_errors += output_.map_goal != human_target_ ? 1 : 0;
             if (believes)
                 result_.inference_belief_errors += output_.belief[static_cast<std::size_t>(human_target_)] < 0.5 ? 1 : 0;
         }
         trace_step();
+        if (sampled_ && sampled_->steers && left_ > 0) steer(step_ + 2);
         ++step_;
     }
     result_.completion_time = last_completion_;
+    finish();
     if (estimates) {
         const auto rate = [&](int errors) {
             return result_.inference_steps > 0 ? static_cast<double>(errors) / result_.inference_steps : 0.0;
@@ -406,6 +534,118 @@ HRC_INLINE bool Trial::Engine::advance() {
         if (believes) result_.error_rate_belief = rate(result_.inference_belief_errors);
     }
     return false;
+}
+
+HRC_INLINE void Trial::Engine::init_sampled(const HumanModel& model) {
+    if (external_) throw ParameterError("trial: a human given by its motion makes no decisions for the caller");
+    const bool steers = model.kind == HumanKind::steering;
+    sampled_.emplace(steers ? GivenMotion(*layout_, model.reach_radius)
+                            : given_motion(*layout_, model.trajectory, model.reach_radius));
+    detail::SampledHuman& h = *sampled_;
+    h.open = !steers && model.trajectory_open;
+    h.steers = steers;
+    h.steering = model.steering;
+    h.change_probability = -std::expm1(-model.steering.change_rate * options_.dt);
+    const int k = model.steering.headings;
+    for (int i = 0; i < k; ++i) {  // docs/model.md §3.11: heading 0 is straight at the target, exactly
+        const double angle = 2 * 3.141592653589793 * i / k;
+        h.rot_cos.push_back(i == 0 ? 1.0 : std::cos(angle));
+        h.rot_sin.push_back(i == 0 ? 0.0 : std::sin(angle));
+    }
+    h.completion_index.assign(layout_->tasks.size(), -1);
+}
+
+// docs/model.md §3.11: at the boundary now_, the steering human picks if it has
+// nothing to do, may change its mind while it moves, then takes its step to
+// the next boundary (standing while it waits on its own pick).
+HRC_INLINE void Trial::Engine::steer(long next_step) {
+    detail::SampledHuman& h = *sampled_;
+    const double t_next = static_cast<double>(next_step) * options_.dt;
+    const auto stands = [&] { return human_waiting_ && human_target_ == h.pick; };
+    bool pick = h.pick < 0 || done(h.pick);
+    if (!pick && !stands()) pick = uniform01(rng_) < h.change_probability;
+    if (pick) steer_pick();
+    const Vec2 from = h.motion.samples().back().pos;
+    Vec2 to = from;
+    if (h.pick >= 0 && !done(h.pick) && !stands()) {
+        const Vec2 goal = task_pos(h.pick);
+        const Vec2 d = goal - from;
+        const double distance = d.norm(), r = layout_->speed * (t_next - now_);
+        if (distance <= r) {
+            to = goal;  // within one step: onto the task, no draw
+        } else {
+            // P(heading i) proportional to exp(beta V_g(from + r e_i)), V_g of §4.1 with
+            // the inference's default gamma, utility and cost; relative to the largest.
+            const InferenceParams value;
+            const double scale = h.steering.beta * (value.utility + value.cost / (1 - value.gamma));
+            const double log_gamma = std::log(value.gamma);
+            const Vec2 e0 = d / distance;
+            const std::size_t k = h.rot_cos.size();
+            h.weights.resize(k);
+            double largest = -detail::engine_inf;
+            for (std::size_t i = 0; i < k; ++i) {
+                const Vec2 e(e0.x() * h.rot_cos[i] - e0.y() * h.rot_sin[i], e0.x() * h.rot_sin[i] + e0.y() * h.rot_cos[i]);
+                h.weights[i] = scale * std::exp((goal - (from + r * e)).norm() * log_gamma);
+                largest = std::max(largest, h.weights[i]);
+            }
+            for (double& w : h.weights) w = std::exp(w - largest);
+            const std::size_t i = static_cast<std::size_t>(categorical(rng_, h.weights));
+            to = from + r * Vec2(e0.x() * h.rot_cos[i] - e0.y() * h.rot_sin[i], e0.x() * h.rot_sin[i] + e0.y() * h.rot_cos[i]);
+        }
+    }
+    h.motion.append({t_next, to});
+}
+
+HRC_INLINE void Trial::Engine::steer_pick() {
+    detail::SampledHuman& h = *sampled_;
+    const TaskIndex t = human_->pick(*this, rng_);
+    if (t >= 0 && (t >= static_cast<TaskIndex>(done_.size()) || done(t)))
+        throw Error("human model \"steering\" picked task " + std::to_string(t) + ", which is not a remaining task");
+    if (t >= 0 && options_.record_decisions)
+        result_.decisions.push_back({now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, t});
+    h.pick = t;
+    if (!human_waiting_) human_target_ = t;
+    if (t < 0) return;
+    trace_event(TrialEventKind::human_target, t);
+    update_robot(false);  // the goal is announced: the oracle re-plans
+}
+
+// docs/model.md §3.10: the human's target at a moment is the first task, not
+// done then, whose disc its path enters after that moment and by the trial's end.
+HRC_INLINE void Trial::Engine::judge_in_hindsight() {
+    const detail::SampledHuman& h = *sampled_;
+    const auto& crossings = h.motion.crossings();
+    const double end = result_.completion_time;
+    const auto target = [&](const detail::SampledHuman::Moment& m) -> TaskIndex {
+        for (std::size_t i = m.next_crossing; i < crossings.size() && crossings[i].t <= end; ++i) {
+            const int done_at = h.completion_index[static_cast<std::size_t>(crossings[i].task)];
+            if (crossings[i].enters && !(done_at >= 0 && done_at < m.completed)) return crossings[i].task;
+        }
+        return -1;
+    };
+    for (const auto& single : h.robot_singles)
+        if (target(single.at) == single.task) ++result_.contested, ++result_.robot_contested;
+    for (const auto& step : h.steps) {
+        const TaskIndex g = target(step.at);
+        if (g < 0) continue;  // it reached nothing more: no target to judge against
+        ++result_.inference_steps;
+        result_.inference_errors += step.map_goal != g ? 1 : 0;
+        if (!step.belief.empty()) result_.inference_belief_errors += step.belief[static_cast<std::size_t>(g)] < 0.5 ? 1 : 0;
+    }
+}
+
+HRC_INLINE void Trial::Engine::add_human_samples(std::span<const TrajectoryPoint> samples) {
+    if (!sampled_ || !sampled_->open)
+        throw ParameterError("trial: add_human_samples(): only a trajectory human whose samples are open takes samples");
+    if (finished_) throw ParameterError("trial: add_human_samples(): the trial has ended");
+    sampled_->motion.check(samples);  // all or none
+    for (const TrajectoryPoint& p : samples) sampled_->motion.append(p);
+}
+
+HRC_INLINE void Trial::Engine::close_human_samples() {
+    if (!sampled_ || sampled_->steers)
+        throw ParameterError("trial: close_human_samples(): the human is not a trajectory human");
+    sampled_->open = false;
 }
 
 HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
@@ -453,6 +693,10 @@ HRC_INLINE void validate(const TrialOptions& options) {
 
 HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {
     validate(settings.human, layout);
+    if (settings.robot == RobotKind::oracle && settings.human.kind == HumanKind::trajectory &&
+        settings.human.trajectory_open)
+        throw ParameterError("robot", "robot oracle: it knows each next task the human reaches, which a trajectory "
+                                      "still being recorded cannot tell (docs/model.md §3.10)");
     validate(settings.inference);
     validate(settings.trial);
     validate(settings.allocator_options);
@@ -466,6 +710,12 @@ HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, co
 HRC_INLINE Trial::Trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                         Allocator* allocator, const TrialOptions& options, bool external_decisions) {
     validate_trial(layout, human, options);
+    if (moves_by_samples(human.kind)) {
+        engine_ = std::make_unique<Engine>(layout, robot,
+                                           human.kind == HumanKind::steering ? make_human(human) : nullptr,
+                                           human.motion, seed, allocator, options, external_decisions, &human);
+        return;
+    }
     engine_ = std::make_unique<Engine>(layout, robot, make_human(human), human.motion, seed, allocator, options,
                                        external_decisions);
 }
@@ -488,6 +738,10 @@ HRC_INLINE Trial::~Trial() = default;
 
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
+HRC_INLINE bool Trial::finished() const { return engine_->finished(); }
+HRC_INLINE void Trial::add_human_samples(std::span<const TrajectoryPoint> samples) { engine_->add_human_samples(samples); }
+HRC_INLINE void Trial::close_human_samples() { engine_->close_human_samples(); }
+HRC_INLINE std::span<const TrajectoryPoint> Trial::human_samples() const { return engine_->human_samples(); }
 HRC_INLINE void Trial::decide(TaskIndex target, Side side) { engine_->decide(target, side); }
 HRC_INLINE Vec2 Trial::human_position() const { return engine_->human_position(); }
 HRC_INLINE std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
