@@ -202,6 +202,7 @@ struct SimulateArgs {
     std::string trace;
     bool force = false;
     std::string choices;
+    std::string samples;     // the steering or trajectory human's samples, as CSV
     TrialSettings settings;  // --seed and the model options
     ModelArgs model;
     ModelSettings model_settings() {
@@ -228,6 +229,10 @@ void simulate(SimulateArgs& a) {
     const bool trace_stdout = a.trace == "-";
     if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
     if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);
+    if (!a.samples.empty() && !moves_by_samples(settings.human.kind))
+        throw UsageError("--samples: only the steering and trajectory humans move by samples (--human is " +
+                         std::string(to_string(settings.human.kind)) + ")");
+    if (!a.samples.empty()) refuse_overwrite(a.samples, a.force);
     std::ofstream trace_file;
     std::ostream* trace = nullptr;
     if (trace_stdout) {
@@ -250,7 +255,11 @@ void simulate(SimulateArgs& a) {
         *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
         settings.trial.observer = &trace_writer.emplace(*trace, layout);
     }
-    const TrialResult r = run_trial(layout, settings, *allocator);
+    const auto robot = make_robot(settings.robot, layout, settings.inference);
+    Trial trial(layout, *robot, settings.human, settings.seed, allocator.get(), settings.trial);
+    while (trial.advance()) {
+    }
+    const TrialResult& r = trial.result();
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.
     const std::string layout_id = std::filesystem::path(a.layout).stem().string();
     const std::string result = trial_result_json(layout, settings, r, layout_id);
@@ -266,6 +275,13 @@ void simulate(SimulateArgs& a) {
         write_choices_header(choices);
         for (const ChoiceRecord& c : choice_records(layout, spec, layout_id, r.decisions)) write_choice_row(choices, c);
         if (!choices.flush()) throw InputError(a.choices + ": write error (" + os_reason() + ")");
+    }
+    if (!a.samples.empty()) {
+        errno = 0;
+        std::ofstream out(a.samples, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(a.samples + ": cannot open the samples file for writing (" + os_reason() + ")");
+        write_trajectory_csv(out, Trajectory(trial.human_samples().begin(), trial.human_samples().end()));
+        if (!out.flush()) throw InputError(a.samples + ": write error (" + os_reason() + ")");
     }
     (trace_stdout ? std::cerr : std::cout) << result << "\n";
 }
@@ -331,9 +347,12 @@ int experiment(ExperimentArgs& a) {
     complete_model(a.model, a.model_settings(), nullptr);
     as_usage([&] { validate(settings); }, model_option_names);
     if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
-        settings.human.kind != HumanKind::boltzmann)
-        throw UsageError("--beta-choice-spread: only the sees-robot and boltzmann humans have beta_choice (--human is " +
-                         std::string(to_string(settings.human.kind)) + ")");
+        settings.human.kind != HumanKind::boltzmann && settings.human.kind != HumanKind::steering)
+        throw UsageError("--beta-choice-spread: only the sees-robot, boltzmann and steering humans have beta_choice "
+                         "(--human is " + std::string(to_string(settings.human.kind)) + ")");
+    if (given(a.bezier_b_spread_opt) && moves_by_samples(settings.human.kind))
+        throw UsageError("--bezier-b-spread: the " + std::string(to_string(settings.human.kind)) +
+                         " human does not move on Bezier paths (docs/model.md §3.10)");
     if (given(a.bezier_b_spread_opt) && a.model.straight)
         throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
     Shard shard;
@@ -534,7 +553,11 @@ void register_simulation(CLI::App& app) {
                     "JSON then goes to stderr)");
     sim->add_option("--choices", sim_args->choices,
                     "write every decision of the human to this CSV (the format hrc fit reads; docs/model.md §7.8)");
-    sim->add_flag("--force", sim_args->force, "replace an existing --trace or --choices file");
+    sim->add_option("--samples", sim_args->samples,
+                    "steering and trajectory humans: write the human's samples to this CSV (t,x,y; the steering "
+                    "human's reach one step past the end), which --human trajectory --trajectory replays exactly "
+                    "and hrc infer reads");
+    sim->add_flag("--force", sim_args->force, "replace an existing --trace, --choices or --samples file");
     add_model_options(*sim, sim_args->model, sim_args->model_settings(), true);
     sim->callback([sim_args] { simulate(*sim_args); });
 

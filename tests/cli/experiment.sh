@@ -321,13 +321,13 @@ expect_error 2 "--order: task \"s1\" is listed twice" simulate "$layouts/scatter
 expect_error 2 "--order: hrc experiment runs many layouts" experiment --layouts "$layouts" --human scripted --order s1
 expect_error 2 "--alpha: only the epsilon human" simulate "$layouts/scatter5.json" --robot fixed --alpha 0.5
 expect_error 2 "--alpha: only the epsilon human" experiment --layouts "$layouts" --alpha 0.5
-expect_error 2 "--beta-choice: only the sees-robot and boltzmann humans" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2
+expect_error 2 "--beta-choice: only the sees-robot, boltzmann and steering humans" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2
 timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --beta-choice 2 >/dev/null || fail "--beta-choice with the default (sees-robot) human"
 timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --human boltzmann --beta-choice 2 >/dev/null || fail "--beta-choice with the boltzmann human"
 timeout 20 "$hrc" simulate "$layouts/scatter5.json" --robot fixed --avoid-penalty 2 >/dev/null || fail "--avoid-penalty with the default human"
-expect_error 2 "--avoid-penalty: only the sees-robot human" simulate "$layouts/scatter5.json" --robot fixed --human boltzmann --avoid-penalty 2
-expect_error 2 "--avoid-penalty: only the sees-robot human" experiment --layouts "$layouts" --human optimal --avoid-penalty 2
-expect_error 2 "--beta-choice-spread: only the sees-robot and boltzmann humans" experiment --layouts "$layouts" --human epsilon --beta-choice-spread 0.5
+expect_error 2 "--avoid-penalty: only the sees-robot and steering humans" simulate "$layouts/scatter5.json" --robot fixed --human boltzmann --avoid-penalty 2
+expect_error 2 "--avoid-penalty: only the sees-robot and steering humans" experiment --layouts "$layouts" --human optimal --avoid-penalty 2
+expect_error 2 "--beta-choice-spread: only the sees-robot, boltzmann and steering humans" experiment --layouts "$layouts" --human epsilon --beta-choice-spread 0.5
 expect_error 2 "--bezier-b-spread: --straight" experiment --layouts "$layouts" --straight --bezier-b-spread 0.5
 expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --beta-choice-spread 0.5
 expect_error 2 "" simulate "$layouts/scatter5.json" --robot fixed --common-random-numbers

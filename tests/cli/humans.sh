@@ -109,7 +109,7 @@ done
 if timeout 20 "$hrc" experiment --layouts "$layouts" --participants 2 --human boltzmann --avoiders 0.5 >/dev/null 2>err.txt; then
     fail "--avoiders with the blind human accepted"
 fi
-grep -q -- "--avoiders 0.5: only the sees-robot human" err.txt || fail "--avoiders, blind human: $(cat err.txt)"
+grep -q -- "--avoiders 0.5: only the sees-robot and steering humans" err.txt || fail "--avoiders, blind human: $(cat err.txt)"
 ok "avoiders and racers"
 
 # --- common random numbers --------------------------------------------------------
