@@ -13,6 +13,8 @@
 #include "hrc/io/trial_csv.hpp"
 #include "hrc/text.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <initializer_list>
 #include <ostream>
@@ -108,6 +110,27 @@ void export_study(const std::filesystem::path& db, const std::filesystem::path& 
             choices << s.text(0) << ',' << (s.is_null(1) ? std::string() : number(s.real(1))) << '\n';
         });
     write_text_file(choices_path, choices.str(), force);
+
+    // --control keys: the participants' avatars, every sample of each finished
+    // main trial's own attempt (docs/study.md "The keys study"), from the start at t = 0.
+    const auto trajectories_path = out / "trajectories.csv";
+    std::ostringstream trajectories;
+    write_record(trajectories, {"participant", "trial", "layout", "robot", "seed", "t", "x", "y"});
+    store.query(
+        "SELECT p.number, t.seq, t.layout, t.robot, t.seed, s.samples FROM samples s JOIN trials t ON "
+        "t.participant = s.participant AND t.seq = s.seq AND t.attempt = s.attempt JOIN participants p ON "
+        "p.id = s.participant WHERE t.practice = 0 ORDER BY p.number, t.seq, s.batch",
+        {}, [&](Statement& s) {
+            const nlohmann::json batch = nlohmann::json::parse(s.text(5));
+            const std::string participant = std::to_string(s.integer(0));
+            const std::string trial = std::to_string(s.integer(1) - practice_trials + 1);
+            const std::string seed = std::to_string(s.integer(4));
+            const std::string layout = s.text(2), robot = s.text(3);
+            for (const auto& sample : batch)
+                write_record(trajectories, {participant, trial, layout, robot, seed, number(sample[0].get<double>()),
+                                            number(sample[1].get<double>()), number(sample[2].get<double>())});
+        });
+    write_text_file(trajectories_path, trajectories.str(), force);
 
     const auto robot_column = [](const std::string& role, const std::string& condition) {
         return role == "predictive" ? condition : role;

@@ -175,8 +175,13 @@ struct SegmentRecorder final : TrialObserver {
     }
 };
 
-// A participant's running trial: hrc's engine with external decisions.
+// A participant's running trial: hrc's engine with external decisions, or
+// (--control keys) with the participant's samples as the human.
 struct ActiveTrial {
+    bool keys = false;
+    double started_at = 0;  // [unix s] the server's clock at the start
+    double speed = 1;       // the page's animation speed
+    int batches = 0;        // sample batches taken
     int seq = 0;
     int attempt = 0;
     int step = 0;  // decisions made
@@ -188,7 +193,7 @@ struct ActiveTrial {
     int layout_index = -1;  // into Stimuli::main (-1: practice)
     std::uint64_t seed = 0;
     SplitMix64 sides{0};
-    HumanModel human = avatar_model();
+    HumanModel human = avatar_model();  // (keys: the open trajectory)
     std::unique_ptr<Allocator> allocator;
     std::unique_ptr<ReplanPolicy> policy;
     SegmentRecorder segment;  // what the browser animates between two decisions
@@ -209,6 +214,14 @@ struct StudyService::Slot {
     std::atomic<double> last_request{0};
 };
 
+std::string_view to_string(Control control) { return control == Control::keys ? "keys" : "choices"; }
+
+Control parse_control(std::string_view text) {
+    if (text == "choices") return Control::choices;
+    if (text == "keys") return Control::keys;
+    throw ParameterError("control \"" + std::string(text) + "\" is not one of choices, keys");
+}
+
 double StudyService::system_now() {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -221,6 +234,14 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
     if (!(options_.creation.per_second > 0) || !(options_.creation.burst >= 1))
         throw ParameterError("new participants: a rate > 0 per second and a burst >= 1");
     if (options_.participants < 0) throw ParameterError("participants: at least 0 (0: no quota)");
+    if (options_.control == Control::keys) {
+        // The paper's future design: fixed, reactive and bayesian; the oracle
+        // needs to know the goal, which a person steering does not announce.
+        if (options_.condition == Condition::oracle)
+            throw ParameterError("condition oracle: the keys study has the fixed, reactive and bayesian robots "
+                                 "(the oracle cannot know a steering person's goal)");
+        options_.condition = Condition::bayesian;
+    }
     if (options_.participants % 2 != 0 && !options_.condition)
         throw ParameterError("participants " + std::to_string(options_.participants) +
                              ": the two conditions get half each, so an even number (or --condition)");
@@ -241,14 +262,25 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
     else if (*have != names)
         throw InputError(store.path().string() + ": was started with the stimuli " + *have + "; --stimuli has " +
                          names + " (use the same folder, or a new --db)");
+    // So is the control: a database holds one study (one from before the keys study is a choices study).
+    const std::string control(to_string(options_.control));
+    std::optional<std::string> had;
+    store.query("SELECT value FROM meta WHERE key = 'control'", {}, [&](Statement& s) { had = s.text(0); });
+    if (!had && have) had = "choices";
+    if (had && *had != control)
+        throw InputError(store.path().string() + ": holds a study with --control " + *had + ", not " + control +
+                         " (use a new --db)");
+    if (!had) store.run("INSERT INTO meta (key, value) VALUES ('control', ?)", {control});
     // The consent's duration: as given, else from the design at the pace of
     // the decisions recorded so far (a pilot's), else at an assumed pace.
     std::vector<double> response;
     store.query("SELECT response_ms FROM decisions WHERE response_ms IS NOT NULL ORDER BY response_ms", {},
                 [&](Statement& s) { response.push_back(s.real(0)); });
     constexpr std::size_t measured_from = 200;  // about one participant's decisions
-    double choice = 3.0;                        // [s] assumed: twice the 1.5 s of a quick, practised click
-    if (response.size() >= measured_from) {
+    double choice = options_.control == Control::keys ? 0.0 : 3.0;  // [s] assumed: twice the 1.5 s of a quick, practised click
+    if (options_.control == Control::keys) {
+        consent_basis_ = "estimated from the design's motion (with the keys there is no pause to choose)";
+    } else if (response.size() >= measured_from) {
         choice = response[response.size() / 2] / 1000;
         consent_basis_ = "estimated from the design at " + number(std::round(choice * 10) / 10) +
                          " s a choice, the median of the " + std::to_string(response.size()) + " decisions recorded";
@@ -506,6 +538,7 @@ json StudyService::state_of(const Record& record) {
              {"blocks", main_trials / trials_per_block},
              {"practice_trials", practice_trials},
              {"pilot", options_.pilot},
+             {"control", std::string(to_string(options_.control))},
              {"platform", std::string(to_string(options_.platform))}};
     if (phase == "consent") {
         out["enrolment"] = enrolment_status();
@@ -544,10 +577,23 @@ json take_segment(ActiveTrial& a, bool more) {
     json remaining = json::array();
     for (TaskIndex t : a.trial->remaining())
         remaining.push_back(a.layout->layout.tasks[static_cast<std::size_t>(t)].id);
+    if (a.keys) more = !a.trial->finished();
     return {{"seq", a.seq},          {"step", a.step},
             {"pending", more},       {"time", more ? a.trial->time() : a.trial->result().completion_time},
             {"frames", frames},      {"completed", completed},
             {"remaining", remaining}};
+}
+
+// The trial as the experiment CSV's and the choices CSV's rows name it.
+TrialSpec spec_of(const Record& r, const ActiveTrial& a) {
+    TrialSpec spec;
+    spec.participant = r.number;
+    spec.condition = a.practice ? "practice" : to_string(r.condition);
+    spec.robot = a.robot;
+    spec.layout = a.layout_index;
+    spec.seed = a.seed;
+    spec.human = {a.human.beta_choice, a.human.motion.b, a.human.avoid_penalty};
+    return spec;
 }
 
 // The page's layout object, the replay page's without its name (hrc::io).
@@ -564,11 +610,12 @@ json StudyService::act(const std::string& id, const std::string& action, const j
         std::array<std::string_view, 2> phases;
         json (StudyService::*handler)(Slot&, const json&);
     };
-    static constexpr std::array<Action, 7> actions = {{
+    static constexpr std::array<Action, 8> actions = {{
         {"consent", {"consent"}, &StudyService::consent},
         {"attention", {"attention"}, &StudyService::attention},
         {"trial", {"practice", "trial"}, &StudyService::start_trial},
         {"decide", {"practice", "trial"}, &StudyService::decide},
+        {"samples", {"practice", "trial"}, &StudyService::samples},
         {"preference", {"preference"}, &StudyService::preference},
         {"survey", {"survey"}, &StudyService::survey},
         {"final", {"final"}, &StudyService::final_answer},
@@ -691,14 +738,34 @@ json StudyService::start_trial(Slot& s, const json& body) {
         cause = std::string("start");
     else if (!said.empty())
         cause = std::string(said == "connection" ? "connection" : "reload");
-    store_.commit_unit(
-        {{"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
-          {id, std::int64_t{a->seq}}},
-         {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
-          "VALUES (?, ?, ?, 'running', ?, ?, ?)",
-          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, now(), cause, speed}}});
+    Store::Unit unit = {
+        {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
+         {id, std::int64_t{a->seq}}},
+        {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
+         "VALUES (?, ?, ?, 'running', ?, ?, ?)",
+         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, now(), cause, speed}}};
+    if (options_.control == Control::keys) {
+        // The trajectory's first sample, the start at t = 0 (the page's batches follow as batch 0, 1, ...).
+        const Vec2 start = a->layout->layout.human;
+        unit.push_back({"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, -1, ?, ?)",
+                        {id, std::int64_t{a->seq}, std::int64_t{a->attempt},
+                         json::array({json::array({0.0, start.x(), start.y()})}).dump(), now()}});
+    }
+    store_.commit_unit(std::move(unit));
     // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
-    a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options, true);
+    a->keys = options_.control == Control::keys;
+    a->started_at = now();
+    a->speed = speed;
+    if (a->keys) {
+        // docs/model.md §3.10: the participant's samples are the human, from the start at t = 0.
+        a->human = HumanModel{};
+        a->human.kind = HumanKind::trajectory;
+        a->human.trajectory = {{0.0, a->layout->layout.human}};
+        a->human.trajectory_open = true;
+        a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options);
+    } else {
+        a->trial.emplace(a->layout->layout, *a->policy, a->human, a->seed, a->allocator.get(), options, true);
+    }
     const bool more = a->trial->advance();
     json out{{"seq", a->seq},
              {"attempt", a->attempt},
@@ -708,6 +775,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
              {"colour", a->colour},
              {"layout", layout_json(a->layout->layout)},
              {"segment", take_segment(*a, more)}};
+    if (a->keys) out["reach_radius"] = a->human.reach_radius;
     s.active = std::move(a);
     return out;
 }
@@ -726,6 +794,7 @@ json StudyService::decide(Slot& s, const json& body) {
     ActiveTrial* a = s.active.get();
     if (!a || a->seq != seq || seq != r->trials_done)
         refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
+    if (a->keys) refuse(409, "decide: in this study the participant steers (POST samples)");
     if (step != a->step)
         refuse(409, "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
     const TaskIndex t = find_task(a->layout->layout, task);
@@ -738,13 +807,7 @@ json StudyService::decide(Slot& s, const json& body) {
     // uniform per pick, as the engine draws it for a simulated human.
     const Side side = uniform01(a->sides) < 0.5 ? Side::left : Side::right;
     a->trial->decide(t, side);
-    TrialSpec spec;
-    spec.participant = r->number;
-    spec.condition = a->practice ? "practice" : to_string(r->condition);
-    spec.robot = a->robot;
-    spec.layout = a->layout_index;
-    spec.seed = a->seed;
-    spec.human = {a->human.beta_choice, a->human.motion.b, a->human.avoid_penalty};
+    const TrialSpec spec = spec_of(*r, *a);
     const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
     std::ostringstream row;
     write_choice_row(row, records.back());
@@ -760,8 +823,86 @@ json StudyService::decide(Slot& s, const json& body) {
     const bool more = a->trial->advance();
     json out = take_segment(*a, more);
     if (more) return out;
+    finish_trial(s, {}, out);
+    return out;
+}
+
+// --control keys: a batch of the participant's samples (docs/study.md "The keys
+// study"). Checked, committed, then the trial runs on as far as they reach;
+// the answer is the motion since the last batch (the robot's, to animate).
+json StudyService::samples(Slot& s, const json& body) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    const std::int64_t seq = int_field(body, "seq"), batch = int_field(body, "batch");
+    ActiveTrial* a = s.active.get();
+    if (!a || a->seq != seq || seq != r->trials_done)
+        refuse(409, "samples: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
+    if (!a->keys) refuse(409, "samples: in this study the participant chooses tasks (POST decide)");
+    if (batch != a->batches)
+        refuse(409, "samples: batch " + std::to_string(batch) + " is not the next one (" + std::to_string(a->batches) +
+                        ")");
+    const json& list = field(body, "samples");
+    if (!list.is_array() || list.empty() || list.size() > 500)
+        refuse(400, "samples: field \"samples\" must be an array of 1 to 500 [t, x, y] samples");
+    Trajectory batch_samples;
+    batch_samples.reserve(list.size());
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const json& p = list[i];
+        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+            refuse(400, "samples: sample " + std::to_string(i) + " of batch " + std::to_string(batch) +
+                            " must be [t, x, y], three numbers");
+        batch_samples.push_back({p[0].get<double>(), Vec2(p[1].get<double>(), p[2].get<double>())});
+    }
+    // The page's clock may not run ahead of the server's: a trial's time is at
+    // most the time since it started (at the page's speed), with 1 s for the
+    // network and the page's own start.
+    const double latest = (now() - a->started_at) * a->speed + 1.0;
+    if (batch_samples.back().t > latest)
+        refuse(400, "samples: batch " + std::to_string(batch) + " reaches t = " + number(batch_samples.back().t) +
+                        " s, ahead of the trial's clock (" + number(latest - 1.0) + " s since it started)");
+    try {
+        a->trial->add_human_samples(batch_samples);  // all or none; the engine's checks (docs/model.md §3.10)
+    } catch (const ParameterError& e) {
+        refuse(400, std::string("samples: batch ") + std::to_string(batch) + ": " + e.what());
+    }
+    // Stored as the page sent them (the numbers read back bit for bit), before the answer.
+    Store::Unit unit = {{"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, ?, ?, ?)",
+                         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, batch, list.dump(), now()}}};
+    ++a->batches;
+    a->trial->advance();
+    json out = take_segment(*a, false);
+    if (!a->trial->finished()) {
+        store_.commit_unit(std::move(unit));
+        return out;
+    }
+    finish_trial(s, std::move(unit), out);
+    return out;
+}
+
+void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
+    Record* const r = &s.record;
+    const std::string& id = r->id;
+    ActiveTrial* a = s.active.get();
     // The trial is over: its row, its bonus, committed together.
     const TrialResult& result = a->trial->result();
+    const TrialSpec spec = spec_of(*r, *a);
+    if (a->keys) {
+        // docs/model.md §3.10: the choices of a participant who steers, known now:
+        // each next task reached, from the state when the one before was done.
+        const auto records = choice_records(a->layout->layout, spec, a->layout->name, result.decisions);
+        for (std::size_t i = 0; i < records.size(); ++i) {
+            std::ostringstream row;
+            write_choice_row(row, records[i]);
+            std::string row_text = row.str();
+            if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
+            const std::string task = a->layout->layout.tasks[static_cast<std::size_t>(result.decisions[i].chosen)].id;
+            a->chosen.push_back(task);
+            unit.push_back({"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+                            "VALUES (?, ?, ?, ?, ?, 0, ?, ?, ?)",
+                            {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, static_cast<std::int64_t>(i), task,
+                             result.decisions[i].t, row_text, now()}});
+        }
+    }
     int bonus = 0;
     if (!a->practice && result.status == TrialStatus::ok)
         bonus = bonus_cents(stimuli_.achievable.at({a->layout_index, a->robot}), result.completion_time);
@@ -770,22 +911,22 @@ json StudyService::decide(Slot& s, const json& body) {
     for (const Task& task_ : a->layout->layout.tasks)
         if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
     const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
-    store_.commit_unit({{"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
-                         "completion_time, bonus_cents, task_order, csv_row, finished) "
-                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                         {id, std::int64_t{a->seq}, std::int64_t{a->practice},
-                          a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
-                          a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
-                          result.completion_time, std::int64_t{bonus}, order, csv, now()}},
-                        {"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
-                         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}}});
+    unit.push_back({"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
+                    "completion_time, bonus_cents, task_order, csv_row, finished) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    {id, std::int64_t{a->seq}, std::int64_t{a->practice},
+                     a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
+                     a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
+                     result.completion_time, std::int64_t{bonus}, order, csv, now()}});
+    unit.push_back({"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
+                    {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}});
+    store_.commit_unit(std::move(unit));
     ++r->trials_done;
     r->bonus_cents += bonus;
     out["finished"] = {{"completion_time", result.completion_time},
                        {"status", std::string(to_string(result.status))},
                        {"bonus_cents", bonus}};
     s.active.reset();
-    return out;
 }
 
 // After a block: the robot the participant would rather work with.

@@ -64,6 +64,12 @@ CREATE TABLE IF NOT EXISTS decisions (
   response_ms REAL,                 -- the page's: from the choice offered to the click (NULL: not said)
   PRIMARY KEY (participant, seq, attempt, step),
   FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
+CREATE TABLE IF NOT EXISTS samples (  -- hrc serve --control keys: the participant's avatar (docs/model.md §3.10)
+  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, batch INTEGER NOT NULL,
+  samples TEXT NOT NULL,            -- JSON [[t, x, y], ...]: trial time [s], position [units]
+  at REAL NOT NULL,
+  PRIMARY KEY (participant, seq, attempt, batch),
+  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
 CREATE TABLE IF NOT EXISTS trials (
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
   practice INTEGER NOT NULL, block INTEGER, robot TEXT NOT NULL, colour TEXT NOT NULL,

@@ -49,6 +49,14 @@ void register_serve(CLI::App& app) {
     serve->add_option("--new-burst", o->study.creation.burst, "new participants at once")
         ->check(CLI::Range(1.0, 1e6))
         ->capture_default_str();
+    auto control = std::make_shared<std::string>("choices");
+    serve
+        ->add_option("--control", *control,
+                     "choices: participants click each next task and their avatar moves there (the paper's study); "
+                     "keys: they steer it with the arrow keys or WASD, the timer never pauses, and the robots are "
+                     "fixed, reactive and bayesian (the paper's future study; docs/study.md \"The keys study\")")
+        ->check(CLI::IsMember({"choices", "keys"}))
+        ->capture_default_str();
     serve->add_flag("--pilot", o->study.pilot,
                     "a pilot study: the page's ?speed=N runs the trials N times faster (recorded in the export); "
                     "without it ?speed is ignored and every trial runs in real time");
@@ -104,12 +112,13 @@ void register_serve(CLI::App& app) {
                      "the OS's cache (survives a killed server)")
         ->check(CLI::IsMember({"full", "normal"}))
         ->capture_default_str();
-    serve->callback([o, condition, stimuli, sync, platform, abandon_minutes] {
+    serve->callback([o, condition, stimuli, sync, platform, abandon_minutes, control] {
         o->sync_full = *sync == "full";
         o->stimuli = stimuli->empty() ? std::filesystem::path(HRC_DATA_DIR) / "layouts" / "paper"
                                       : std::filesystem::path(*stimuli);
         if (*condition != "balanced") o->study.condition = study::parse_condition(*condition);
         o->study.platform = study::parse_platform(*platform);
+        o->study.control = study::parse_control(*control);
         o->study.abandon_after = *abandon_minutes * 60;
         const int rc = run_server(*o);
         if (rc != 0) throw Exit{rc};

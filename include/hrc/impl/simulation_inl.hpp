@@ -68,6 +68,9 @@ struct SampledHuman {
     std::vector<RobotSingle> robot_singles;
     std::vector<int> completion_index;  // per task: its place in the order of completions (-1: not done)
     int completed = 0;
+    /// A trajectory's choices, judged when the trial ends (docs/model.md §3.10):
+    /// the state at the start and at each task it reached; the choice is the next task it reaches.
+    std::vector<std::pair<Moment, HumanDecision>> reach_decisions;
 };
 
 }  // namespace detail
@@ -222,6 +225,7 @@ private:
     void human_picks() {
         if (sampled_) {  // docs/model.md §3.10-§3.11: its picks are made at step boundaries, or by a person
             if (sampled_->steers) steer(1);
+            note_reach_decision();
             return;
         }
         if (external_ && left_ > 0) {
@@ -281,6 +285,14 @@ private:
         for (std::size_t i = h.next_crossing; i < crossings.size(); ++i)
             if (crossings[i].enters && !done(crossings[i].task)) return crossings[i].task;
         return -1;
+    }
+    /// A trajectory human with decisions recorded: the state now (the start, or
+    /// the task it reached just done), its choice to be judged at the end.
+    void note_reach_decision() {
+        if (!options_.record_decisions || sampled_->steers) return;
+        sampled_->reach_decisions.push_back({{sampled_->next_crossing, sampled_->completed},
+                                             {now_, human_at(now_), remaining(), robot_target_,
+                                              robot_visible_target() >= 0, -1}});
     }
     void steer(long next_step);
     void steer_pick();
@@ -369,6 +381,7 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
     // task's disc, and may leave the disc of the joint task it waits on.
     const std::size_t crossing_now = sampled_ ? sampled_->next_crossing : 0;
     const int completed_before = sampled_ ? sampled_->completed : 0;
+    const TaskIndex waited_before = human_waiting_ ? human_target_ : -1;
     TaskIndex gh = human_arrives ? human_target_ : -1;
     if (sampled_ && human_arrives) {
         const DiscCrossing c = sampled_->motion.crossings()[sampled_->next_crossing++];
@@ -455,6 +468,8 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
     if (!sampled_ && (human_target_gone || (human_idle_before && any_completed))) human_picks();
+    // A trajectory's next choice starts when the task it reached is done (a joint one: when the robot came).
+    if (sampled_ && ((gh >= 0 && done(gh)) || (waited_before >= 0 && done(waited_before)))) note_reach_decision();
 }
 
 HRC_INLINE bool Trial::Engine::advance() {
@@ -623,6 +638,12 @@ HRC_INLINE void Trial::Engine::judge_in_hindsight() {
         }
         return -1;
     };
+    for (const auto& [moment, decision] : h.reach_decisions) {
+        const TaskIndex g = target(moment);
+        if (g < 0) continue;
+        result_.decisions.push_back(decision);
+        result_.decisions.back().chosen = g;
+    }
     for (const auto& single : h.robot_singles)
         if (target(single.at) == single.task) ++result_.contested, ++result_.robot_contested;
     for (const auto& step : h.steps) {

@@ -68,8 +68,16 @@ struct CreationLimit {
     double burst = 30;
 };
 
+/// How participants move their avatar (hrc serve --control; docs/study.md):
+/// by clicking the next task (the paper's study), or by steering it with the
+/// arrow keys (the paper's future study: its samples are the human, docs/model.md §3.10).
+enum class Control { choices, keys };
+std::string_view to_string(Control control);
+Control parse_control(std::string_view text);  // throws ParameterError
+
 /// How the study runs (hrc serve's options; docs/study.md).
 struct StudyOptions {
+    Control control = Control::choices;
     std::optional<Condition> condition;  // every participant's (nullopt: balanced)
     /// Trials may run at another animation speed than real time (the page's
     /// ?speed; hrc serve --pilot).
@@ -143,6 +151,10 @@ private:
     nlohmann::json attention(Slot& s, const nlohmann::json& body);
     nlohmann::json start_trial(Slot& s, const nlohmann::json& body);
     nlohmann::json decide(Slot& s, const nlohmann::json& body);
+    nlohmann::json samples(Slot& s, const nlohmann::json& body);
+    /// The running trial has ended: commits its row and bonus with `unit`
+    /// (the statements that ended it) and adds them to `out`.
+    void finish_trial(Slot& s, Store::Unit unit, nlohmann::json& out);
     nlohmann::json preference(Slot& s, const nlohmann::json& body);
     nlohmann::json survey(Slot& s, const nlohmann::json& body);
     nlohmann::json final_answer(Slot& s, const nlohmann::json& body);
