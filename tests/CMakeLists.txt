@@ -51,6 +51,7 @@ if(HRC_BUILD_APPS)
   hrc_browser_test(replay)    # hrc replay's pages against their traces
   hrc_browser_test(study)     # a whole participant session of hrc serve, by clicking (docs/study.md)
   hrc_browser_test(platform)  # the platforms' URL parameters, their exits and the monitor (docs/study.md)
+  hrc_browser_test(keys)      # the keys study of hrc serve --control keys, steered by key presses (docs/study.md)
   set_tests_properties(cli.serve cli.serve_restart cli.serve_load cli.serve_capacity PROPERTIES TIMEOUT 600)
 endif()
 

@@ -106,6 +106,7 @@
   function render(state) {
     current = state;
     speed = state.pilot ? askedSpeed : 1;
+    document.body.dataset.control = state.control || 'choices';
     switch (state.phase) {
       case 'consent':
         $('consent-minutes').textContent = String(state.minutes);
@@ -196,6 +197,7 @@
     const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
     const lo = Math.min(0, ...xs, ...ys) - 1, hi = Math.max(10, ...xs, ...ys) + 1;
     board.setAttribute('viewBox', `${lo} ${lo} ${hi - lo} ${hi - lo}`);
+    const bounds = [lo + 0.3, hi - 0.3];  // where a steered avatar may go: inside the board
     const tasks = {};
     for (const t of layout.tasks) {
       const g = el('g', { class: 'task', 'data-task': t.id, transform: `translate(${t.pos[0]} ${t.pos[1]})` }, board);
@@ -226,7 +228,7 @@
     el('circle', { cx: 0.25, cy: 0.4, r: 0.08, fill: '#222' }, human);
     el('rect', { x: -0.14, y: -0.22, width: 0.24, height: 0.42, rx: 0.08, fill: '#16a34a' }, human);
     el('circle', { cx: -0.02, cy: -0.38, r: 0.15, fill: '#f5c89a', stroke: '#222', 'stroke-width': 0.03 }, human);
-    return { tasks, robot, human };
+    return { tasks, robot, human, bounds };
   }
 
   function place(view, frame) {
@@ -243,6 +245,7 @@
     const cause = recovering && trial && trial.seq === seq ? 'connection' : 'page';
     recovering = false;
     const data = await act('trial', { seq, cause, speed });
+    if (trial) trial.over = true;  // the trial this page ran before stops its loops
     trial = { seq, data, step: 0, busy: false, view: drawBoard(data.layout, data.colour), t: 0 };
     const bonus = current && current.bonus_cents !== undefined ? current.bonus_cents : 0;
     $('trial-title').textContent = data.practice
@@ -255,7 +258,110 @@
     place(trial.view, [0, l.human[0], l.human[1], l.robot[0], l.robot[1]]);
     setTimer(0);
     show('trial');
+    if (current && current.control === 'keys') { steer(data); return; }
     await play(data.segment);
+  }
+
+  // --- the keys study (hrc serve --control keys): the participant steers -----
+  // The page moves the avatar at the layout's speed while a key is held and
+  // sends its samples [t, x, y] every 75 ms; the server runs the trial on to
+  // the latest and answers with the robot's motion, which the page draws
+  // 0.15 s behind (so that it always has the frames to draw between).
+  const keyDirections = {
+    ArrowUp: [0, -1], ArrowDown: [0, 1], ArrowLeft: [-1, 0], ArrowRight: [1, 0],
+    w: [0, -1], s: [0, 1], a: [-1, 0], d: [1, 0],
+  };
+  const held = new Set();
+  function keyOf(e) { return e.key.length === 1 ? e.key.toLowerCase() : e.key; }
+  document.addEventListener('keydown', (e) => {
+    if (!trial || !trial.keys || trial.over) return;
+    const k = keyOf(e);
+    if (keyDirections[k]) { held.add(k); e.preventDefault(); }
+  });
+  document.addEventListener('keyup', (e) => held.delete(keyOf(e)));
+  window.addEventListener('blur', () => held.clear());
+  const robotDelay = 0.15;  // [s]
+  const batchEvery = 75;    // [ms]
+
+  function steer(data) {
+    const l = data.layout;
+    Object.assign(trial, {
+      keys: true, over: false, x: l.human[0], y: l.human[1], lastT: 0, pending: [], batch: 0, sending: false,
+      frames: data.segment.frames.length ? data.segment.frames : [[0, l.human[0], l.human[1], l.robot[0], l.robot[1]]],
+      wall0: performance.now(),
+    });
+    held.clear();
+    for (const c of data.segment.completed) { const g = trial.view.tasks[c[1]]; if (g) g.classList.add('done'); }
+    document.body.dataset.batches = '0';
+    $('prompt').textContent = 'Steer with the arrow keys (or W A S D). Walk onto a task to do it; stay on a joint ' +
+      'task until the robot comes. The timer runs all the time.';
+    const mine = trial;
+    requestAnimationFrame((now) => steerFrame(mine, now));
+    sendLoop(mine).catch(recover);
+  }
+
+  function robotAt(frames, t) {
+    let i = frames.length - 1;
+    while (i > 0 && frames[i][0] > t) i--;
+    const a = frames[i], b = frames[Math.min(i + 1, frames.length - 1)];
+    const u = b[0] > a[0] ? Math.max(0, Math.min(1, (t - a[0]) / (b[0] - a[0]))) : 1;
+    return [a[3] + (b[3] - a[3]) * u, a[4] + (b[4] - a[4]) * u];
+  }
+
+  function steerFrame(mine, now) {
+    if (mine !== trial || mine.over) return;
+    const t = ((now - mine.wall0) / 1000) * speed;
+    if (t > mine.lastT) {
+      let dx = 0, dy = 0;
+      for (const k of held) { dx += keyDirections[k][0]; dy += keyDirections[k][1]; }
+      const n = Math.hypot(dx, dy);
+      if (n > 0) {
+        // At most the layout's speed: a diagonal is as fast as a straight line.
+        const step = mine.data.layout.speed * (t - mine.lastT);
+        const [lo, hi] = mine.view.bounds;
+        mine.x = Math.max(lo, Math.min(hi, mine.x + (dx / n) * step));
+        mine.y = Math.max(lo, Math.min(hi, mine.y + (dy / n) * step));
+      }
+      mine.pending.push([t, mine.x, mine.y]);
+      mine.lastT = t;
+    }
+    const [rx, ry] = robotAt(mine.frames, t - robotDelay);
+    place(mine.view, [t, mine.x, mine.y, rx, ry]);
+    setTimer(t);
+    requestAnimationFrame((n) => steerFrame(mine, n));
+  }
+
+  async function sendLoop(mine) {
+    while (mine === trial && !mine.over) {
+      await new Promise((r) => setTimeout(r, batchEvery));
+      if (mine !== trial || mine.over || !mine.pending.length) continue;
+      const samples = mine.pending.splice(0, 500);
+      let segment;
+      try {
+        segment = await act('samples', { seq: mine.seq, batch: mine.batch, samples });
+      } catch (e) {
+        mine.over = true;  // the trial starts again from its beginning (a new attempt)
+        if (e.code === 409 || e.code === 400) status('The trial could not go on and starts again from its beginning.');
+        throw e;
+      }
+      mine.batch++;
+      document.body.dataset.batches = String(mine.batch);  // for tests: batches acknowledged
+      for (const f of segment.frames) mine.frames.push(f);
+      for (const c of segment.completed) { const g = mine.view.tasks[c[1]]; if (g) g.classList.add('done'); }
+      if (segment.finished) { mine.over = true; endSteering(mine, segment); }
+    }
+  }
+
+  function endSteering(mine, segment) {
+    const f = segment.finished;
+    const last = mine.frames[mine.frames.length - 1];
+    place(mine.view, [f.completion_time, mine.x, mine.y, last[3], last[4]]);
+    setTimer(f.completion_time);
+    $('prompt').textContent = '';
+    $('trial-result').textContent = `All tasks done in ${f.completion_time.toFixed(1)} s.` +
+      (mine.data.practice ? '' : f.bonus_cents > 0 ? ` Bonus for this trial: ${f.bonus_cents} cent${f.bonus_cents > 1 ? 's' : ''}.` : '');
+    $('trial-done').classList.remove('hidden');
+    document.body.dataset.trialDone = String(mine.seq);
   }
 
   function setChoosing(on, remaining) {
