@@ -1,9 +1,11 @@
 // Trial benchmarks (docs/model.md §2, §3, §6): trial/<robot>/<allocator>, one whole
 // trial on the shipped 6-task example layout with the default (sees-robot)
 // human, a new seed per iteration so the figure is a typical trial;
-// trial/<robot>/search/blind the same with the blind Boltzmann human; and
-// experiment/<human>: the paper design on the shipped stimuli, 10 participants
-// (450 trials) on one thread, what `hrc experiment` spends per trial.
+// trial/<robot>/search/blind the same with the blind Boltzmann human,
+// trial/<robot>/search/steering with the steering human (docs/model.md §3.11);
+// and experiment/<human>: the paper design on the shipped stimuli, 10
+// participants (450 trials) on one thread, what `hrc experiment` spends per
+// trial, for the sees-robot, blind and steering humans.
 // docs/performance.md has the command and the figures.
 
 #include "hrc/experiment.hpp"
@@ -69,7 +71,7 @@ void experiment(benchmark::State& state, hrc::HumanKind human) {
 }
 
 void register_all() {
-    for (hrc::HumanKind human : {hrc::HumanKind::sees_robot, hrc::HumanKind::boltzmann})
+    for (hrc::HumanKind human : {hrc::HumanKind::sees_robot, hrc::HumanKind::boltzmann, hrc::HumanKind::steering})
         benchmark::RegisterBenchmark(("experiment/" + std::string(hrc::to_string(human))).c_str(),
                                      [human](benchmark::State& s) { experiment(s, human); })
             ->Unit(benchmark::kMillisecond)
@@ -81,6 +83,9 @@ void register_all() {
         })->Unit(benchmark::kMicrosecond);
         benchmark::RegisterBenchmark((name + "/search/blind").c_str(), [kind](benchmark::State& s) {
             trial(s, kind, false, hrc::HumanKind::boltzmann);
+        })->Unit(benchmark::kMicrosecond);
+        benchmark::RegisterBenchmark((name + "/search/steering").c_str(), [kind](benchmark::State& s) {
+            trial(s, kind, false, hrc::HumanKind::steering);
         })->Unit(benchmark::kMicrosecond);
 #if HRC_HAS_GLPK
         benchmark::RegisterBenchmark((name + "/milp").c_str(), [kind](benchmark::State& s) { trial(s, kind, true); })

@@ -11,6 +11,11 @@
 //                                                  refused within B ms. A 503 is always waited out and sent again
 //   hrc_study_client finish URL ID...              goes on with existing participants (after a restart) to the
 //                                                  end; prints "resume ID SEQ", SEQ the trial they resume at
+//   hrc_study_client steer URL [--participants N] [--trials K] [--rate R] [--speed S]   against hrc serve
+//                                                  --control keys: N participants at once steer through K
+//                                                  trials each, sending R batches of samples a second (60
+//                                                  samples a second of trial time; S: the trial's speed, a
+//                                                  pilot server's); prints the batches' p50/p99 round trip
 //   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
 //                                                  2xx or 4xx with a JSON body, never 5xx, and the server must live
 // Exit 0 when every check holds, 1 otherwise.
@@ -25,6 +30,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -188,6 +194,104 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
         }
     }
     return false;
+}
+
+/// One participant of the keys study (hrc serve --control keys): consent, then
+/// `trials` trials steered to the nearest remaining task at the layout's speed
+/// (standing on a joint task until it is done), a batch every 1/rate s of
+/// wall time; each batch's round trip goes to `batch_ms`.
+bool steer_participant(const Url& url, int trials, double rate, double speed, std::vector<double>& batch_ms) {
+    using clock = std::chrono::steady_clock;
+    httplib::Client c(url.host, url.port);
+    c.set_keep_alive(true);
+    c.set_tcp_nodelay(true);
+    c.set_read_timeout(60, 0);
+    int status = 0;
+    const auto post = [&](const std::string& path, const json& body, double* ms = nullptr) {
+        json j = call(c, "POST", path, body, &status, ms);
+        if (status != 200) fail(path + " -> " + std::to_string(status) + " " + j.dump());
+        return j;
+    };
+    json made = call(c, "POST", "/api/participants", json::object(), &status);
+    for (int tries = 0; status == 429 && tries < 600; ++tries) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        made = call(c, "POST", "/api/participants", json::object(), &status);
+    }
+    if (status != 200) {
+        fail("/api/participants -> " + std::to_string(status));
+        return false;
+    }
+    const std::string base = "/api/participants/" + made["participant"].get<std::string>();
+    post(base + "/consent", {{"consent", true}});
+    json state = post(base + "/attention", {{"single", "orange"}, {"joint", "cyan"}});
+    for (int k = 0; k < trials && status == 200; ++k) {
+        const std::string phase = state.value("phase", "");
+        if (phase != "practice" && phase != "trial") {
+            fail("steer: phase " + phase + " where a trial was due");
+            return false;
+        }
+        const int seq = state["seq"];
+        const json started = post(base + "/trial", {{"seq", seq}, {"speed", speed}});
+        if (status != 200) return false;
+        const json& layout = started["layout"];
+        const double v = layout["speed"];
+        std::map<std::string, std::pair<double, double>> where;
+        for (const auto& task : layout["tasks"]) where[task["id"]] = {task["pos"][0], task["pos"][1]};
+        double x = layout["human"][0], y = layout["human"][1], t = 0;
+        json seg = started["segment"];
+        const auto t0 = clock::now();
+        auto next = t0;
+        for (int batch = 0; seg["pending"].get<bool>(); ++batch) {
+            next += std::chrono::microseconds(static_cast<long>(1e6 / rate));
+            std::this_thread::sleep_until(next);
+            const double now_t = std::chrono::duration<double>(clock::now() - t0).count() * speed;
+            double gx = x, gy = y, best = 1e300;
+            for (const auto& id : seg["remaining"]) {
+                const auto [tx, ty] = where[id.get<std::string>()];
+                const double d = std::hypot(tx - x, ty - y);
+                if (d < best) best = d, gx = tx, gy = ty;
+            }
+            json samples = json::array();
+            while (t + 1.0 / 60 <= now_t || samples.empty()) {
+                t += 1.0 / 60;
+                const double d = std::hypot(gx - x, gy - y), step = v / 60;
+                if (d > 0.2) x += (gx - x) / d * step, y += (gy - y) / d * step;
+                samples.push_back({t, x, y});
+            }
+            double ms = 0;
+            seg = post(base + "/samples", {{"seq", seq}, {"batch", batch}, {"samples", samples}}, &ms);
+            if (status != 200) return false;
+            batch_ms.push_back(ms);
+        }
+        state = call(c, "GET", base, {}, &status);
+    }
+    return status == 200;
+}
+
+int steer(const Url& url, int participants, int trials, double rate, double speed) {
+    std::vector<std::vector<double>> ms(static_cast<std::size_t>(participants));
+    std::atomic<int> finished{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> threads;
+    for (int p = 0; p < participants; ++p)
+        threads.emplace_back([&, p] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10 * p));
+            if (steer_participant(url, trials, rate, speed, ms[static_cast<std::size_t>(p)])) ++finished;
+        });
+    for (auto& t : threads) t.join();
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> all;
+    for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
+    std::sort(all.begin(), all.end());
+    const auto q = [&](double p) {
+        return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
+    };
+    std::printf("steer: %d of %d participants steered %d trials each in %.1f s at %.0f batches/s; %zu batches: "
+                "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+                finished.load(), participants, trials, secs, rate, all.size(), q(0.50), q(0.99),
+                all.empty() ? 0.0 : all.back());
+    if (finished.load() != participants) fail("not every participant steered through their trials");
+    return failures.load() == 0 ? 0 : 1;
 }
 
 // Slow clients (docs/study.md, "Security and robustness"), each on a raw socket:
@@ -377,7 +481,7 @@ int fuzz(const Url& url, int requests, unsigned seed) {
     call(c, "POST", base + "/trial", {{"seq", 0}}, &status);
     if (status != 200) fail("cannot start the fuzzed participant's first trial");
     const std::vector<std::string> actions = {"consent", "attention", "trial", "decide", "preference",
-                                              "survey",  "final",     "nope",  "x"};
+                                              "survey",  "final",     "nope",  "x",     "samples"};
     const std::vector<json> values = {nullptr,
                                       true,
                                       false,
@@ -407,7 +511,8 @@ int fuzz(const Url& url, int requests, unsigned seed) {
                                       json::array({1, 2, 3}),
                                       "\xff\xfe"};
     const std::vector<std::string> keys = {"consent", "single", "joint", "seq",   "step",   "task", "block",
-                                           "colour",  "likert", "most",  "least", "answer", "zzz"};
+                                           "colour",  "likert", "most",  "least", "answer", "zzz",  "batch",
+                                           "samples"};
     const std::vector<std::string> raw = {"",
                                           "{",
                                           "}",
@@ -483,12 +588,13 @@ int fuzz(const Url& url, int requests, unsigned seed) {
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::fprintf(stderr, "usage: hrc_study_client load|fuzz URL [--participants N] [--requests N] [--seed S]\n");
+        std::fprintf(stderr, "usage: hrc_study_client load|steer|fuzz|finish URL [options] (see the file's head)\n");
         return 2;
     }
     const std::string mode = argv[1];
     const Url url = parse_url(argv[2]);
-    int participants = 50, requests = 2000;
+    int participants = 50, requests = 2000, trials = 4;
+    double rate = 15, speed = 1;
     unsigned seed = 1;
     SlowLoad slow;
     if (mode == "finish") return finish(url, std::vector<std::string>(argv + 3, argv + argc));
@@ -505,6 +611,12 @@ int main(int argc, char** argv) {
         }
         if (opt == "--participants")
             participants = std::stoi(argv[i + 1]);
+        else if (opt == "--trials")
+            trials = std::stoi(argv[i + 1]);
+        else if (opt == "--rate")
+            rate = std::stod(argv[i + 1]);
+        else if (opt == "--speed")
+            speed = std::stod(argv[i + 1]);
         else if (opt == "--requests")
             requests = std::stoi(argv[i + 1]);
         else if (opt == "--seed")
@@ -528,6 +640,7 @@ int main(int argc, char** argv) {
     }
     if (mode == "load") return load(url, participants, slow);
     if (mode == "fuzz") return fuzz(url, requests, seed);
+    if (mode == "steer") return steer(url, participants, trials, rate, speed);
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;
 }
