@@ -11,11 +11,13 @@
 //                                                  refused within B ms. A 503 is always waited out and sent again
 //   hrc_study_client finish URL ID...              goes on with existing participants (after a restart) to the
 //                                                  end; prints "resume ID SEQ", SEQ the trial they resume at
-//   hrc_study_client steer URL [--participants N] [--trials K] [--rate R] [--speed S]   against hrc serve
-//                                                  --control keys: N participants at once steer through K
-//                                                  trials each, sending R batches of samples a second (60
-//                                                  samples a second of trial time; S: the trial's speed, a
-//                                                  pilot server's); prints the batches' p50/p99 round trip
+//   hrc_study_client steer URL [--participants N] [--trials K] [--rate R] [--speed S] [--complete]
+//                                                  against hrc serve --control keys: N participants at once
+//                                                  steer through K trials each, sending R batches of samples a
+//                                                  second (60 samples a second of trial time; S: the trial's
+//                                                  speed, a pilot server's); prints the batches' p50/p99 round
+//                                                  trip. --complete: every trial and the questions after them,
+//                                                  to the completion code (a whole keys study's data)
 //   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
 //                                                  2xx or 4xx with a JSON body, never 5xx, and the server must live
 // Exit 0 when every check holds, 1 otherwise.
@@ -197,10 +199,12 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
 }
 
 /// One participant of the keys study (hrc serve --control keys): consent, then
-/// `trials` trials steered to the nearest remaining task at the layout's speed
-/// (standing on a joint task until it is done), a batch every 1/rate s of
-/// wall time; each batch's round trip goes to `batch_ms`.
-bool steer_participant(const Url& url, int trials, double rate, double speed, std::vector<double>& batch_ms) {
+/// `trials` trials steered to the nearest remaining task (or, a third of the
+/// time, another) at the layout's speed (standing on a joint task until it is
+/// done), a batch every 1/rate s of wall time; each batch's round trip goes to
+/// `batch_ms`.
+bool steer_participant(const Url& url, int trials, double rate, double speed, bool complete, unsigned seed,
+                       std::vector<double>& batch_ms) {
     using clock = std::chrono::steady_clock;
     httplib::Client c(url.host, url.port);
     c.set_keep_alive(true);
@@ -224,12 +228,33 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, st
     const std::string base = "/api/participants/" + made["participant"].get<std::string>();
     post(base + "/consent", {{"consent", true}});
     json state = post(base + "/attention", {{"single", "orange"}, {"joint", "cyan"}});
-    for (int k = 0; k < trials && status == 200; ++k) {
+    std::mt19937 rng(seed);
+    for (int k = 0; (complete || k < trials) && status == 200;) {
         const std::string phase = state.value("phase", "");
+        if (complete && phase == "done") return true;
+        if (complete && phase == "preference") {
+            state = post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
+            continue;
+        }
+        if (complete && phase == "survey") {
+            json likert;
+            for (const auto& colour : state["colours"]) {
+                json a = json::array();
+                for (int i = 0; i < 11; ++i) a.push_back(1 + static_cast<int>(rng() % 7));
+                likert[colour.get<std::string>()] = a;
+            }
+            state = post(base + "/survey", {{"likert", likert}, {"most", "red"}, {"least", "blue"}});
+            continue;
+        }
+        if (complete && phase == "final") {
+            state = post(base + "/final", {{"answer", "yes"}});
+            continue;
+        }
         if (phase != "practice" && phase != "trial") {
             fail("steer: phase " + phase + " where a trial was due");
             return false;
         }
+        ++k;
         const int seq = state["seq"];
         const json started = post(base + "/trial", {{"seq", seq}, {"speed", speed}});
         if (status != 200) return false;
@@ -239,18 +264,26 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, st
         for (const auto& task : layout["tasks"]) where[task["id"]] = {task["pos"][0], task["pos"][1]};
         double x = layout["human"][0], y = layout["human"][1], t = 0;
         json seg = started["segment"];
+        std::string goal;
         const auto t0 = clock::now();
         auto next = t0;
         for (int batch = 0; seg["pending"].get<bool>(); ++batch) {
             next += std::chrono::microseconds(static_cast<long>(1e6 / rate));
             std::this_thread::sleep_until(next);
             const double now_t = std::chrono::duration<double>(clock::now() - t0).count() * speed;
-            double gx = x, gy = y, best = 1e300;
-            for (const auto& id : seg["remaining"]) {
-                const auto [tx, ty] = where[id.get<std::string>()];
-                const double d = std::hypot(tx - x, ty - y);
-                if (d < best) best = d, gx = tx, gy = ty;
+            // The nearest remaining task, or (a third of the time, for participants
+            // who differ) another at random; kept until it is done.
+            const auto& remaining = seg["remaining"];
+            if (std::find(remaining.begin(), remaining.end(), goal) == remaining.end() && !remaining.empty()) {
+                double best = 1e300;
+                for (const auto& id : remaining) {
+                    const auto [tx, ty] = where[id.get<std::string>()];
+                    const double d = std::hypot(tx - x, ty - y);
+                    if (d < best) best = d, goal = id.get<std::string>();
+                }
+                if (rng() % 3 == 0) goal = remaining[rng() % remaining.size()].get<std::string>();
             }
+            const auto [gx, gy] = where.count(goal) ? where[goal] : std::make_pair(x, y);
             json samples = json::array();
             while (t + 1.0 / 60 <= now_t || samples.empty()) {
                 t += 1.0 / 60;
@@ -268,7 +301,7 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, st
     return status == 200;
 }
 
-int steer(const Url& url, int participants, int trials, double rate, double speed) {
+int steer(const Url& url, int participants, int trials, double rate, double speed, bool complete) {
     std::vector<std::vector<double>> ms(static_cast<std::size_t>(participants));
     std::atomic<int> finished{0};
     const auto t0 = std::chrono::steady_clock::now();
@@ -276,7 +309,9 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
     for (int p = 0; p < participants; ++p)
         threads.emplace_back([&, p] {
             std::this_thread::sleep_for(std::chrono::milliseconds(10 * p));
-            if (steer_participant(url, trials, rate, speed, ms[static_cast<std::size_t>(p)])) ++finished;
+            if (steer_participant(url, trials, rate, speed, complete, static_cast<unsigned>(p) + 1,
+                                  ms[static_cast<std::size_t>(p)]))
+                ++finished;
         });
     for (auto& t : threads) t.join();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -286,10 +321,11 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
     const auto q = [&](double p) {
         return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
     };
-    std::printf("steer: %d of %d participants steered %d trials each in %.1f s at %.0f batches/s; %zu batches: "
+    std::printf("steer: %d of %d participants steered %s in %.1f s at %.0f batches/s; %zu batches: "
                 "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
-                finished.load(), participants, trials, secs, rate, all.size(), q(0.50), q(0.99),
-                all.empty() ? 0.0 : all.back());
+                finished.load(), participants,
+                complete ? "the whole study" : (std::to_string(trials) + " trials each").c_str(), secs, rate,
+                all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
     if (finished.load() != participants) fail("not every participant steered through their trials");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -595,13 +631,14 @@ int main(int argc, char** argv) {
     const Url url = parse_url(argv[2]);
     int participants = 50, requests = 2000, trials = 4;
     double rate = 15, speed = 1;
+    bool complete = false;
     unsigned seed = 1;
     SlowLoad slow;
     if (mode == "finish") return finish(url, std::vector<std::string>(argv + 3, argv + argc));
     for (int i = 3; i < argc; i += 2) {
         const std::string opt = argv[i];
-        if (opt == "--log") {
-            log_events = true;
+        if (opt == "--log" || opt == "--complete") {
+            (opt == "--log" ? log_events : complete) = true;
             --i;
             continue;
         }
@@ -640,7 +677,7 @@ int main(int argc, char** argv) {
     }
     if (mode == "load") return load(url, participants, slow);
     if (mode == "fuzz") return fuzz(url, requests, seed);
-    if (mode == "steer") return steer(url, participants, trials, rate, speed);
+    if (mode == "steer") return steer(url, participants, trials, rate, speed, complete);
     std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
     return 2;
 }
