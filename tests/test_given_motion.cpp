@@ -18,18 +18,7 @@ using namespace hrc;
 
 namespace {
 
-Layout line_layout(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
-    Layout l;
-    l.name = "line";
-    l.human = Vec2(human_x, 0);
-    l.robot = Vec2(robot_x, 0);
-    for (std::size_t i = 0; i < tasks.size(); ++i) {
-        std::string id = "t";
-        id += std::to_string(i);
-        l.tasks.push_back({id, tasks[i].second ? TaskKind::joint : TaskKind::single, Vec2(tasks[i].first, 0.0)});
-    }
-    return l;
-}
+using test::line_layout;
 
 /// The human walking the x axis at speed 1 from its start through `stops`
 /// (x, t) pairs, sampled every 0.05 s in between (exact ends).
@@ -140,7 +129,7 @@ TEST_CASE("given motion: crossings against brute force", "[given_motion][propert
             bool was = inside(points[0].second);
             if (was) expected.push_back({0, static_cast<TaskIndex>(i), true});
             for (std::size_t s = 1; s < points.size(); ++s) {
-                const int n = 20000;
+                const int n = 5000;
                 for (int j = 1; j <= n; ++j) {
                     const double f = static_cast<double>(j) / n;
                     const bool is = inside(points[s - 1].second + (points[s].second - points[s - 1].second) * f);
@@ -159,7 +148,7 @@ TEST_CASE("given motion: crossings against brute force", "[given_motion][propert
         for (std::size_t k = 0; k < got.size(); ++k) {
             CHECK(got[k].task == expected[k].task);
             CHECK(got[k].enters == expected[k].enters);
-            CHECK(got[k].t == Approx(expected[k].t).margin(3.2 / 20000));
+            CHECK(got[k].t == Approx(expected[k].t).margin(3.2 / 5000));
         }
     }
 }

@@ -17,16 +17,7 @@ using namespace hrc;
 namespace {
 
 Layout line(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
-    Layout l;
-    l.name = "line";
-    l.human = Vec2(human_x, 0);
-    l.robot = Vec2(robot_x, 0);
-    for (std::size_t i = 0; i < tasks.size(); ++i) {
-        std::string id = "t";
-        id += std::to_string(i);
-        l.tasks.push_back({id, tasks[i].second ? TaskKind::joint : TaskKind::single, Vec2(tasks[i].first, 0.0)});
-    }
-    return l;
+    return test::line_layout(std::move(tasks), human_x, robot_x);
 }
 
 ReplanInput at(double t, Vec2 human, Vec2 robot, std::vector<TaskIndex> done = {},

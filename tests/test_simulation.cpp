@@ -13,22 +13,7 @@ using namespace hrc;
 
 namespace {
 
-std::string task_id(std::size_t i) {
-    std::string id = "t";
-    id += std::to_string(i);  // not "t" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
-    return id;
-}
-
-Layout line_layout(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
-    Layout l;
-    l.name = "line";
-    l.human = Vec2(human_x, 0);
-    l.robot = Vec2(robot_x, 0);
-    for (std::size_t i = 0; i < tasks.size(); ++i)
-        l.tasks.push_back({task_id(i), tasks[i].second ? TaskKind::joint : TaskKind::single,
-                           Vec2(tasks[i].first, 0.0)});
-    return l;
-}
+using test::line_layout;
 
 HumanModel straight_scripted(std::vector<TaskIndex> order) {
     HumanModel h;

@@ -126,6 +126,21 @@ inline void check_against_brute_force(const AllocationProblem& problem, const Pl
     check_plan_valid(problem, plan);
 }
 
+/// Tasks on the x axis (position, joint?), named "t0", "t1", ..., the human
+/// and the robot on it too: a layout whose trials can be worked out by hand.
+inline Layout line_layout(std::vector<std::pair<double, bool>> tasks, double human_x, double robot_x) {
+    Layout l;
+    l.name = "line";
+    l.human = Vec2(human_x, 0);
+    l.robot = Vec2(robot_x, 0);
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+        std::string id = "t";
+        id += std::to_string(i);  // not "t" + ...: GCC 12 warns falsely there (-Wrestrict, bug 105329)
+        l.tasks.push_back({id, tasks[i].second ? TaskKind::joint : TaskKind::single, Vec2(tasks[i].first, 0.0)});
+    }
+    return l;
+}
+
 /// random_problem as a layout, named "random", tasks "t0", "t1", ...
 inline Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
     const AllocationProblem p = random_problem(rng, n, p_joint);

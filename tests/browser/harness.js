@@ -69,4 +69,30 @@ function tally() {
   return t;
 }
 
-module.exports = { requireBrowser, launch, tally, screenshotArgs };
+// `hrc serve --db DB --port 0 ARGS...`; resolves with { proc, url, token, out }
+// once it has printed its start-up lines: the URL (without the final /), the
+// monitor's with its token, and the consent's minutes (the last).
+function startServer(hrc, db, args) {
+  const { spawn } = require('child_process');
+  return new Promise((resolve, reject) => {
+    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '', err = '';
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/(http:\/\/[^ ]+)\/monitor#([0-9a-f]{32})/);
+      if (m && /the consent says .*\n/.test(out)) resolve({ proc, url: m[1], token: m[2], out });
+    });
+    proc.stderr.on('data', (d) => { err += d; });
+    proc.on('exit', (code) => reject(new Error('hrc serve exited ' + code + ': ' + err)));
+  });
+}
+
+// A CSV file of the export as objects by column; these files have no quoted
+// fields with commas (ids, colours, numbers; "remaining" uses ';').
+function readCsv(file) {
+  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+  const header = lines[0].split(',');
+  return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
+}
+
+module.exports = { requireBrowser, launch, tally, screenshotArgs, startServer, readCsv };

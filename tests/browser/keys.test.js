@@ -10,7 +10,7 @@
 // Usage: node keys.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.keys)
 'use strict';
 
-const { spawn, execFileSync } = require('child_process');
+const { execFileSync } = require('child_process');
 const fs = require('fs');
 const os = require('os');
 const path = require('path');
@@ -25,28 +25,6 @@ const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-keys-browser-'));
 const db = path.join(tmp, 'keys.sqlite');
 const stimuli = path.join(src, 'data', 'layouts', 'paper');
 const mainTrials = 3;
-
-function startServer() {
-  return new Promise((resolve, reject) => {
-    // --pilot: the page's ?speed runs the trials faster than real time (and the server's clock check with it).
-    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0', '--pilot', '--control', 'keys'],
-      { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '', err = '';
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/http:\/\/[^ ]+\//);
-      if (m) resolve({ proc, url: m[0].replace(/\/$/, '') });
-    });
-    proc.stderr.on('data', (d) => { err += d; });
-    proc.on('exit', (code) => reject(new Error('hrc serve exited ' + code + ': ' + err)));
-  });
-}
-
-function readCsv(file) {
-  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const header = lines[0].split(',');
-  return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
-}
 
 // Where the page draws things: the avatar's and each remaining task's position (board units).
 async function board(page) {
@@ -69,7 +47,8 @@ async function steerToward(page, held, from, to) {
 }
 
 async function main() {
-  const { proc, url } = await startServer();
+  // --pilot: the page's ?speed runs the trials faster (and the server's clock check with it).
+  const { proc, url } = await harness.startServer(hrc, db, ['--pilot', '--control', 'keys']);
   const browser = await harness.launch(playwright, { width: 1100, height: 900 });
   try {
     const page = await browser.context.newPage();
@@ -153,10 +132,10 @@ async function main() {
   // The export, and every main trial replayed from its trajectory.
   const out = path.join(tmp, 'export');
   execFileSync(hrc, ['study', 'export', '--db', db, '--out', out]);
-  const trials = readCsv(path.join(out, 'trials.csv'));
-  const samples = readCsv(path.join(out, 'trajectories.csv'));
+  const trials = harness.readCsv(path.join(out, 'trials.csv'));
+  const samples = harness.readCsv(path.join(out, 'trajectories.csv'));
   check(trials.length === mainTrials, `trials.csv has the ${mainTrials} main trials: ${trials.length}`);
-  const attempts = readCsv(path.join(out, 'trials.csv')).map((t) => t.attempts);
+  const attempts = harness.readCsv(path.join(out, 'trials.csv')).map((t) => t.attempts);
   check(attempts.includes('2'), 'the reloaded trial took two attempts: ' + attempts.join(','));
   for (let i = 0; i < trials.length; i++) {
     const row = trials[i];
@@ -171,7 +150,7 @@ async function main() {
         `trial ${i + 1} (${row.robot}) replayed: ${k} ${result[k]}, the study's ${row[k]}`);
   }
   ok('the exported trajectories replay exactly');
-  const choices = readCsv(path.join(out, 'choices.csv'));
+  const choices = harness.readCsv(path.join(out, 'choices.csv'));
   check(choices.length >= mainTrials, 'choices.csv holds the steering participant\'s choices: ' + choices.length);
 }
 

@@ -15,7 +15,7 @@
 // Usage: node platform.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.platform)
 'use strict';
 
-const { spawn, execFileSync } = require('child_process');
+const { execFileSync } = require('child_process');
 const fs = require('fs');
 const os = require('os');
 const path = require('path');
@@ -28,28 +28,7 @@ const { fail, ok, check } = results;
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-platform-browser-'));
 
-// hrc serve with `args`; resolves with its URL and the monitor's token once it prints them.
-function startServer(db, args) {
-  return new Promise((resolve, reject) => {
-    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0', ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '', err = '';
-    proc.stdout.on('data', (d) => {
-      out += d;
-      // Its start-up lines: the URL, the monitor's with the token, and the consent's minutes (the last).
-      const m = out.match(/(http:\/\/[^ ]+)\/monitor#([0-9a-f]{32})/);
-      if (m && /the consent says .*\n/.test(out)) resolve({ proc, url: m[1], token: m[2], out });
-    });
-    proc.stderr.on('data', (d) => { err += d; });
-    proc.on('exit', (code) => reject(new Error('hrc serve exited ' + code + ': ' + err)));
-  });
-}
 async function stop(proc) { proc.kill('SIGTERM'); await new Promise((r) => proc.on('exit', r)); }
-
-function readCsv(file) {
-  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const header = lines[0].split(',');
-  return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
-}
 
 // Plays a participant through the API from where they are to the final
 // question (the page then answers it): each decision the first remaining task.
@@ -81,7 +60,7 @@ async function playToFinal(url, id) {
 
 async function prolific(browser) {
   const db = path.join(tmp, 'prolific.sqlite');
-  const { proc, url, token, out } = await startServer(db, ['--platform', 'prolific', '--completion-code', 'C0MPLETE',
+  const { proc, url, token, out } = await harness.startServer(hrc, db, ['--platform', 'prolific', '--completion-code', 'C0MPLETE',
     '--screen-out-code', 'SCREENOUT', '--attention-screen-out', '--participants', '2']);
   check(/the consent says about \d+ minutes \(estimated from the design/.test(out), 'the start-up line says the consent\'s minutes: ' + out);
   const context = browser.context;
@@ -160,7 +139,7 @@ async function prolific(browser) {
     // The redirect came from the answer to the final question, which is committed before it is sent.
     const exported = path.join(tmp, 'prolific-export');
     execFileSync(hrc, ['study', 'export', '--db', db, '--out', exported]);
-    const people = readCsv(path.join(exported, 'participants.csv'));
+    const people = harness.readCsv(path.join(exported, 'participants.csv'));
     const done = people.filter((p) => p.completed === '1');
     check(done.length === 1 && done[0].completion_code === 'C0MPLETE' && done[0].platform_session === 'sf',
       'the finisher in participants.csv: ' + JSON.stringify(done));
@@ -218,7 +197,7 @@ async function prolific(browser) {
 
 async function mturk(browser) {
   const db = path.join(tmp, 'mturk.sqlite');
-  const { proc, url } = await startServer(db, ['--platform', 'mturk', '--screen-out-code', 'DECLINED']);
+  const { proc, url } = await harness.startServer(hrc, db, ['--platform', 'mturk', '--screen-out-code', 'DECLINED']);
   const context = browser.context;
   const submitted = [];
   await context.route('https://workersandbox.mturk.com/**', (route) => {
@@ -246,7 +225,7 @@ async function mturk(browser) {
   }
   const out = path.join(tmp, 'mturk-export');
   execFileSync(hrc, ['study', 'export', '--db', db, '--out', out]);
-  check(readCsv(path.join(out, 'participants.csv')).length === 0, 'MTurk: the decline and the preview are no participants');
+  check(harness.readCsv(path.join(out, 'participants.csv')).length === 0, 'MTurk: the decline and the preview are no participants');
 }
 
 async function main() {

@@ -12,7 +12,7 @@
 // Usage: node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.study)
 'use strict';
 
-const { spawn, execFileSync } = require('child_process');
+const { execFileSync } = require('child_process');
 const fs = require('fs');
 const os = require('os');
 const path = require('path');
@@ -26,30 +26,9 @@ const { fail, ok, check } = results;
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hrc-study-browser-'));
 const db = path.join(tmp, 'study.sqlite');
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    // --pilot: the page's ?speed is honoured (a real study's server runs every trial in real time).
-    const proc = spawn(hrc, ['serve', '--db', db, '--port', '0', '--pilot'], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '', err = '';
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/http:\/\/[^ ]+\//);
-      if (m) resolve({ proc, url: m[0].replace(/\/$/, '') });
-    });
-    proc.stderr.on('data', (d) => { err += d; });
-    proc.on('exit', (code) => reject(new Error('hrc serve exited ' + code + ': ' + err)));
-  });
-}
-
-function readCsv(file) {
-  const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const header = lines[0].split(',');
-  // These files have no quoted fields with commas (ids, colours, numbers; "remaining" uses ';').
-  return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
-}
-
 async function main() {
-  const { proc, url } = await startServer();
+  // --pilot: the page's ?speed is honoured (a real study's server runs every trial in real time).
+  const { proc, url } = await harness.startServer(hrc, db, ['--pilot']);
   const browser = await harness.launch(playwright, { width: 1100, height: 900 });
   const context = browser.context;
   const clicked = { trials: {}, prefs: [], survey: {}, most: null, least: null, code: null };
@@ -224,16 +203,16 @@ async function main() {
   // What the database holds is what was clicked.
   const out = path.join(tmp, 'export');
   execFileSync(hrc, ['study', 'export', '--db', db, '--out', out]);
-  const people = readCsv(path.join(out, 'participants.csv'));
+  const people = harness.readCsv(path.join(out, 'participants.csv'));
   check(people.length === 1, 'one participant');
   const me = people[0];
   check(me.completed === '1' && me.completion_code === clicked.code, 'participants.csv: ' + JSON.stringify(me));
   check(me.attention_colours_ok === '1' && me.attention_final === '1', 'attention answers: ' + JSON.stringify(me));
   const colourOf = {};
   for (const kv of me.colours.split(';')) { const [robot, colour] = kv.split('='); colourOf[robot] = colour; }
-  const trials = readCsv(path.join(out, 'trials.csv'));
+  const trials = harness.readCsv(path.join(out, 'trials.csv'));
   check(trials.length === 45, trials.length + ' trials exported');
-  const choices = readCsv(path.join(out, 'choices.csv'));
+  const choices = harness.readCsv(path.join(out, 'choices.csv'));
   // Trials in order: trial k's decisions are the clicks of "t" + k.
   let k = 0, mismatches = 0;
   for (const t of trials) {
@@ -259,7 +238,7 @@ async function main() {
   }
   check(Number(me.session_seconds) > 0 && Number(me.finished) - Number(me.consented) === Number(me.session_seconds),
     'the session\'s times: ' + JSON.stringify(me));
-  const prefs = readCsv(path.join(out, 'preferences.csv'));
+  const prefs = harness.readCsv(path.join(out, 'preferences.csv'));
   for (const p of clicked.prefs) {
     const rows = prefs.filter((r) => Number(r.block) === p.block);
     const chosen = rows.filter((r) => r.chosen === '1');
@@ -267,7 +246,7 @@ async function main() {
       `preference ${p.block}: clicked ${p.colour}, database ${JSON.stringify(chosen)}`);
   }
   check(prefs.length === 15, prefs.length + ' preference rows');
-  const survey = readCsv(path.join(out, 'survey.csv'));
+  const survey = harness.readCsv(path.join(out, 'survey.csv'));
   const order = [['fluency', 1], ['fluency', 2], ['contribution', 1], ['contribution', 2], ['contribution', 3], ['trust', 1],
     ['trust', 2], ['capability', 1], ['capability', 2], ['perceptiveness', 1], ['perceptiveness', 2]];
   for (const c of ['red', 'blue', 'yellow']) {

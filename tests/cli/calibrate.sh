@@ -47,7 +47,7 @@ expect 1 'is not between them' calibrate "${small[@]}" --lower 5 --upper 6
 expect 0 '"avoiders":0.5' calibrate "${small[@]}" --pilot-robot fixed --avoiders 0.5
 # (the coarse bisection may land on the same median: the pilot's estimates there differ)
 [[ $(jq .estimate <<<"$out") != $(head -1 <<<"$first" | jq .estimate) ]] || fail "--avoiders 0.5 left the pilot as it was"
-expect 2 '--avoiders 0.5: only the sees-robot human' calibrate --human boltzmann --avoiders 0.5
+expect 2 '--avoiders 0.5: only the sees-robot and steering humans' calibrate --human boltzmann --avoiders 0.5
 expect 0 'pilot' calibrate --help
 
 finish

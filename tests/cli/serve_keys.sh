@@ -55,6 +55,11 @@ done
 ((checked == trials / 9)) || fail "replayed $checked trials"
 ok "$checked trials replayed exactly from trajectories.csv"
 
+# The choices of people who steer (each next task reached), fitted as clicks are.
+"$hrc" fit exp/choices.csv --layouts "$stimuli" >fit.json || fail "hrc fit on the keys study's choices.csv"
+jq -e '.records > 8 * 27 and (.models[0].beta | . > 0)' fit.json >/dev/null || fail "hrc fit: $(head -c 300 fit.json)"
+ok "hrc fit reads the steering participants' choices"
+
 "$src/scripts/reproduce" --study exp --out analysis --hrc "$hrc" --layouts "$stimuli" >analysis.log 2>&1 ||
     { fail "scripts/reproduce --study on a keys study: $(tail -5 analysis.log)"; }
 jq -e '(.h1.means | keys) == ["bayesian", "fixed", "reactive"] and (.h1.contrasts | length) == 3 and

@@ -37,6 +37,13 @@ for id in "${ids[@]}"; do
     last=$(grep "^finished $id " run1.txt | tail -1 | cut -d' ' -f3)
     resume=$(grep "^resume $id " run2.txt | cut -d' ' -f3)
     [[ -n $resume ]] || { fail "$id did not resume"; continue; }
+    # At a preference question (no trial to resume): the last trial done, heard
+    # or committed unheard, ended a block of nine main trials (after 4 practice).
+    if [[ $resume == -1 && $(grep "^resume $id " run2.txt | cut -d' ' -f4) == preference ]]; then
+        (((last + 1 - 4) % 9 == 0 || (last + 2 - 4) % 9 == 0)) ||
+            fail "$id resumes at a preference question, but trial $last does not end a block"
+        continue
+    fi
     if ((resume < last + 1)); then fail "$id resumes at trial $resume but trial $last was acknowledged finished"; fi
     if ((resume > last + 2)); then fail "$id resumes at trial $resume, after its last acknowledged $last + 1"; fi
 done

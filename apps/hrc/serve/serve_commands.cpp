@@ -131,8 +131,9 @@ void register_serve(CLI::App& app) {
     auto force = std::make_shared<bool>(false);
     CLI::App* ex = st->add_subcommand(
         "export",
-        "write trials.csv (hrc experiment's format), choices.csv (hrc fit's), preferences.csv, survey.csv "
-        "and participants.csv");
+        "write trials.csv (hrc experiment's format), choices.csv (hrc fit's), preferences.csv, survey.csv, "
+        "participants.csv and trajectories.csv (a keys study's samples, which hrc simulate --human trajectory "
+        "replays exactly)");
     ex->add_option("--db", *db, "the study's SQLite database")->required();
     ex->add_option("--out", *out, "folder to write the CSV files into (created)")->required();
     ex->add_flag("--force", *force, "replace existing CSV files in --out");

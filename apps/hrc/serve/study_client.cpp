@@ -37,6 +37,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -120,6 +121,27 @@ void log_line(const std::string& line) {
     std::cout << line << std::endl;
 }
 
+/// The questions between and after the trials (the preference, the survey,
+/// the final question), answered at random from `rng`: the state after the
+/// answer, or nullopt when `state` is not at one of them.
+template <class Post>
+std::optional<json> answer_question(Post& post, const std::string& base, const json& state, std::mt19937& rng) {
+    const std::string phase = state.value("phase", "");
+    if (phase == "preference")
+        return post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
+    if (phase == "survey") {
+        json likert;
+        for (const auto& colour : state["colours"]) {
+            json a = json::array();
+            for (int i = 0; i < 11; ++i) a.push_back(1 + static_cast<int>(rng() % 7));
+            likert[colour.get<std::string>()] = a;
+        }
+        return post(base + "/survey", {{"likert", likert}, {"most", "red"}, {"least", "blue"}});
+    }
+    if (phase == "final") return post(base + "/final", {{"answer", "yes"}});
+    return std::nullopt;
+}
+
 /// One participant from consent to completion code, answering at random from
 /// `seed`; or, with `existing`, that participant from where it is.
 bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_ms, const std::string& existing = "") {
@@ -175,18 +197,8 @@ bool run_participant(const Url& url, unsigned seed, std::vector<double>& decide_
             }
             log_line("finished " + id + " " + std::to_string(seq));
             state = call(c, "GET", base, {}, &status);
-        } else if (phase == "preference") {
-            state = post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
-        } else if (phase == "survey") {
-            json likert;
-            for (const auto& colour : state["colours"]) {
-                json a = json::array();
-                for (int i = 0; i < 11; ++i) a.push_back(1 + static_cast<int>(rng() % 7));
-                likert[colour.get<std::string>()] = a;
-            }
-            state = post(base + "/survey", {{"likert", likert}, {"most", "red"}, {"least", "blue"}});
-        } else if (phase == "final") {
-            state = post(base + "/final", {{"answer", "yes"}});
+        } else if (auto answered = answer_question(post, base, state, rng)) {
+            state = std::move(*answered);
         } else if (phase == "done") {
             if (state.value("completion_code", "").empty()) fail("done without a completion code");
             return true;
@@ -232,23 +244,11 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, bo
     for (int k = 0; (complete || k < trials) && status == 200;) {
         const std::string phase = state.value("phase", "");
         if (complete && phase == "done") return true;
-        if (complete && phase == "preference") {
-            state = post(base + "/preference", {{"block", state["block"]}, {"colour", state["colours"][rng() % 3]}});
-            continue;
-        }
-        if (complete && phase == "survey") {
-            json likert;
-            for (const auto& colour : state["colours"]) {
-                json a = json::array();
-                for (int i = 0; i < 11; ++i) a.push_back(1 + static_cast<int>(rng() % 7));
-                likert[colour.get<std::string>()] = a;
+        if (complete) {
+            if (auto answered = answer_question(post, base, state, rng)) {
+                state = std::move(*answered);
+                continue;
             }
-            state = post(base + "/survey", {{"likert", likert}, {"most", "red"}, {"least", "blue"}});
-            continue;
-        }
-        if (complete && phase == "final") {
-            state = post(base + "/final", {{"answer", "yes"}});
-            continue;
         }
         if (phase != "practice" && phase != "trial") {
             fail("steer: phase " + phase + " where a trial was due");

@@ -595,17 +595,18 @@ HRC_INLINE void Trial::Engine::steer(long next_step) {
             const double scale = h.steering.beta * (value.utility + value.cost / (1 - value.gamma));
             const double log_gamma = std::log(value.gamma);
             const Vec2 e0 = d / distance;
-            const std::size_t k = h.rot_cos.size();
-            h.weights.resize(k);
+            const auto step_to = [&](std::size_t i) {  // heading i: e0 turned by 2 pi i / K
+                return Vec2(from + r * Vec2(e0.x() * h.rot_cos[i] - e0.y() * h.rot_sin[i],
+                                            e0.x() * h.rot_sin[i] + e0.y() * h.rot_cos[i]));
+            };
+            h.weights.resize(h.rot_cos.size());
             double largest = -detail::engine_inf;
-            for (std::size_t i = 0; i < k; ++i) {
-                const Vec2 e(e0.x() * h.rot_cos[i] - e0.y() * h.rot_sin[i], e0.x() * h.rot_sin[i] + e0.y() * h.rot_cos[i]);
-                h.weights[i] = scale * std::exp((goal - (from + r * e)).norm() * log_gamma);
+            for (std::size_t i = 0; i < h.weights.size(); ++i) {
+                h.weights[i] = scale * std::exp((goal - step_to(i)).norm() * log_gamma);
                 largest = std::max(largest, h.weights[i]);
             }
             for (double& w : h.weights) w = std::exp(w - largest);
-            const std::size_t i = static_cast<std::size_t>(categorical(rng_, h.weights));
-            to = from + r * Vec2(e0.x() * h.rot_cos[i] - e0.y() * h.rot_sin[i], e0.x() * h.rot_sin[i] + e0.y() * h.rot_cos[i]);
+            to = step_to(static_cast<std::size_t>(categorical(rng_, h.weights)));
         }
     }
     h.motion.append({t_next, to});
