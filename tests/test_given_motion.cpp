@@ -106,7 +106,9 @@ TEST_CASE("given motion: crossings against brute force", "[given_motion][propert
         Layout l;
         l.human = Vec2(coord(rng), coord(rng));
         l.robot = Vec2(0, 0);
-        l.tasks = {{"a", TaskKind::single, Vec2(2, 5)}, {"b", TaskKind::joint, Vec2(7, 3)}, {"c", TaskKind::single, Vec2(5, 8)}};
+        l.tasks = {{"a", TaskKind::single, Vec2(2, 5)},
+                   {"b", TaskKind::joint, Vec2(7, 3)},
+                   {"c", TaskKind::single, Vec2(5, 8)}};
         const double radius = 0.3 + 1.5 * unit(rng);
         GivenMotion m(l, radius);
         double t = 0;

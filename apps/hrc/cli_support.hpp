@@ -36,12 +36,14 @@ struct OptionName {
 
 /// The options of hrc simulate and hrc experiment that set a library parameter.
 inline constexpr OptionName model_option_names[] = {
+    // clang-format off: two a line
     {"beta_choice", "--beta-choice"},        {"alpha", "--alpha"},
     {"dt", "--dt"},                          {"time limit", "--trial-time-limit"},
     {"allocator time limit", "--allocator-time-limit"}, {"order", "--order"},
     {"replan latency", "--replan-latency"},  {"avoiders", "--avoiders"},
     {"reach radius", "--reach-radius"},      {"step beta", "--step-beta"},
     {"change rate", "--change-rate"},
+    // clang-format on
 };
 
 /// The message of `e`, with the option of `names` that sets its parameter in

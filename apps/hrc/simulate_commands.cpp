@@ -105,7 +105,8 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s, bool
     CLI::Option* b = cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")
                          ->capture_default_str();
     m.bezier_b_opt = b;
-    m.straight_opt = cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
+    m.straight_opt =
+        cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
     cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
     CLI::Option* limit =
         cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
@@ -150,13 +151,16 @@ void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* la
     if (given(m.alpha_opt) && h.kind != HumanKind::epsilon)
         throw UsageError("--alpha: only the epsilon human has alpha (--human is " + std::string(kind) +
                          "; add --human epsilon)");
-    const bool chooses = h.kind == HumanKind::boltzmann || h.kind == HumanKind::sees_robot || h.kind == HumanKind::steering;
+    const bool chooses =
+        h.kind == HumanKind::boltzmann || h.kind == HumanKind::sees_robot || h.kind == HumanKind::steering;
     if (given(m.beta_choice_opt) && !chooses)
-        throw UsageError("--beta-choice: only the sees-robot, boltzmann and steering humans have beta_choice (--human is " +
-                         std::string(kind) + ")");
+        throw UsageError(
+            "--beta-choice: only the sees-robot, boltzmann and steering humans have beta_choice (--human is " +
+            std::string(kind) + ")");
     if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot && h.kind != HumanKind::steering)
-        throw UsageError("--avoid-penalty: only the sees-robot and steering humans avoid the robot's target (--human is " +
-                         std::string(kind) + "; add --human sees-robot)");
+        throw UsageError(
+            "--avoid-penalty: only the sees-robot and steering humans avoid the robot's target (--human is " +
+            std::string(kind) + "; add --human sees-robot)");
     for (const CLI::Option* o : {m.step_beta_opt, m.change_rate_opt})
         if (given(o) && h.kind != HumanKind::steering)
             throw UsageError(o->get_name() + ": only the steering human steps (--human is " + std::string(kind) +
@@ -348,8 +352,10 @@ int experiment(ExperimentArgs& a) {
     as_usage([&] { validate(settings); }, model_option_names);
     if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
         settings.human.kind != HumanKind::boltzmann && settings.human.kind != HumanKind::steering)
-        throw UsageError("--beta-choice-spread: only the sees-robot, boltzmann and steering humans have beta_choice "
-                         "(--human is " + std::string(to_string(settings.human.kind)) + ")");
+        throw UsageError(
+            "--beta-choice-spread: only the sees-robot, boltzmann and steering humans have beta_choice "
+            "(--human is " +
+            std::string(to_string(settings.human.kind)) + ")");
     if (given(a.bezier_b_spread_opt) && moves_by_samples(settings.human.kind))
         throw UsageError("--bezier-b-spread: the " + std::string(to_string(settings.human.kind)) +
                          " human does not move on Bezier paths (docs/model.md §3.10)");

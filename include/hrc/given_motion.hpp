@@ -25,9 +25,9 @@ inline constexpr double default_reach_radius = 0.45;
 
 /// The human's path enters (or leaves) a task's reach disc at an instant.
 struct DiscCrossing {
-    double t = 0;         // [s]
+    double t = 0;  // [s]
     TaskIndex task = -1;
-    bool enters = true;   // false: it leaves the disc
+    bool enters = true;  // false: it leaves the disc
 };
 
 /// Throws ParameterError ("reach radius") unless the radius is finite, > 0 and

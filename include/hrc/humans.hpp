@@ -35,9 +35,9 @@ HumanKind parse_human_kind(std::string_view text);  // throws ParameterError
 /// exp(beta * V(end of the step)), V the value of goal inference (§4.1, default
 /// gamma, utility and cost).
 struct SteeringParams {
-    double beta = 80;         // how straight it walks (docs/model.md §3.11); 0: a random walk
-    double change_rate = 0;   // [1/s]: a moving human picks anew with probability 1 - exp(-rate dt) per step
-    int headings = 32;        // in [3, 65536]
+    double beta = 80;        // how straight it walks (docs/model.md §3.11); 0: a random walk
+    double change_rate = 0;  // [1/s]: a moving human picks anew with probability 1 - exp(-rate dt) per step
+    int headings = 32;       // in [3, 65536]
 };
 
 /// The settings of a built-in human model: what the CLI, the batch runner and

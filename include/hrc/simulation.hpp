@@ -4,8 +4,8 @@
 // human's position is observed at step boundaries only. The robot is a
 // Replanner (hrc/replanner.hpp), exactly what a robot's own code links.
 
-#include "hrc/config.hpp"
 #include "hrc/allocation.hpp"
+#include "hrc/config.hpp"
 #include "hrc/error.hpp"
 #include "hrc/given_motion.hpp"
 #include "hrc/humans.hpp"

@@ -238,8 +238,9 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
         // The paper's future design: fixed, reactive and bayesian; the oracle
         // needs to know the goal, which a person steering does not announce.
         if (options_.condition == Condition::oracle)
-            throw ParameterError("condition oracle: the keys study has the fixed, reactive and bayesian robots "
-                                 "(the oracle cannot know a steering person's goal)");
+            throw ParameterError(
+                "condition oracle: the keys study has the fixed, reactive and bayesian robots "
+                "(the oracle cannot know a steering person's goal)");
         options_.condition = Condition::bayesian;
     }
     if (options_.participants % 2 != 0 && !options_.condition)
@@ -277,7 +278,8 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
     store.query("SELECT response_ms FROM decisions WHERE response_ms IS NOT NULL ORDER BY response_ms", {},
                 [&](Statement& s) { response.push_back(s.real(0)); });
     constexpr std::size_t measured_from = 200;  // about one participant's decisions
-    double choice = options_.control == Control::keys ? 0.0 : 3.0;  // [s] assumed: twice the 1.5 s of a quick, practised click
+    // [s] a choice: none with the keys (no pause to choose); else assumed, twice the 1.5 s of a quick, practised click.
+    double choice = options_.control == Control::keys ? 0.0 : 3.0;
     if (options_.control == Control::keys) {
         consent_basis_ = "estimated from the design's motion (with the keys there is no pause to choose)";
     } else if (response.size() >= measured_from) {
@@ -747,9 +749,10 @@ json StudyService::start_trial(Slot& s, const json& body) {
     if (options_.control == Control::keys) {
         // The trajectory's first sample, the start at t = 0 (the page's batches follow as batch 0, 1, ...).
         const Vec2 start = a->layout->layout.human;
-        unit.push_back({"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, -1, ?, ?)",
-                        {id, std::int64_t{a->seq}, std::int64_t{a->attempt},
-                         json::array({json::array({0.0, start.x(), start.y()})}).dump(), now()}});
+        unit.push_back(
+            {"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, -1, ?, ?)",
+             {id, std::int64_t{a->seq}, std::int64_t{a->attempt},
+              json::array({json::array({0.0, start.x(), start.y()})}).dump(), now()}});
     }
     store_.commit_unit(std::move(unit));
     // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
@@ -839,8 +842,8 @@ json StudyService::samples(Slot& s, const json& body) {
         refuse(409, "samples: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
     if (!a->keys) refuse(409, "samples: in this study the participant chooses tasks (POST decide)");
     if (batch != a->batches)
-        refuse(409, "samples: batch " + std::to_string(batch) + " is not the next one (" + std::to_string(a->batches) +
-                        ")");
+        refuse(409,
+               "samples: batch " + std::to_string(batch) + " is not the next one (" + std::to_string(a->batches) + ")");
     const json& list = field(body, "samples");
     if (!list.is_array() || list.empty() || list.size() > 500)
         refuse(400, "samples: field \"samples\" must be an array of 1 to 500 [t, x, y] samples");
@@ -866,8 +869,9 @@ json StudyService::samples(Slot& s, const json& body) {
         refuse(400, std::string("samples: batch ") + std::to_string(batch) + ": " + e.what());
     }
     // Stored as the page sent them (the numbers read back bit for bit), before the answer.
-    Store::Unit unit = {{"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, ?, ?, ?)",
-                         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, batch, list.dump(), now()}}};
+    Store::Unit unit = {
+        {"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, ?, ?, ?)",
+         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, batch, list.dump(), now()}}};
     ++a->batches;
     a->trial->advance();
     json out = take_segment(*a, false);
@@ -897,10 +901,11 @@ void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
             if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
             const std::string task = a->layout->layout.tasks[static_cast<std::size_t>(result.decisions[i].chosen)].id;
             a->chosen.push_back(task);
-            unit.push_back({"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-                            "VALUES (?, ?, ?, ?, ?, 0, ?, ?, ?)",
-                            {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, static_cast<std::int64_t>(i), task,
-                             result.decisions[i].t, row_text, now()}});
+            unit.push_back(
+                {"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
+                 "VALUES (?, ?, ?, ?, ?, 0, ?, ?, ?)",
+                 {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, static_cast<std::int64_t>(i), task,
+                  result.decisions[i].t, row_text, now()}});
         }
     }
     int bonus = 0;
@@ -911,13 +916,14 @@ void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
     for (const Task& task_ : a->layout->layout.tasks)
         if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
     const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
-    unit.push_back({"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
-                    "completion_time, bonus_cents, task_order, csv_row, finished) "
-                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                    {id, std::int64_t{a->seq}, std::int64_t{a->practice},
-                     a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)),
-                     a->colour, a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt},
-                     result.completion_time, std::int64_t{bonus}, order, csv, now()}});
+    unit.push_back(
+        {"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
+         "completion_time, bonus_cents, task_order, csv_row, finished) "
+         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+         {id, std::int64_t{a->seq}, std::int64_t{a->practice},
+          a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)), a->colour,
+          a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt}, result.completion_time,
+          std::int64_t{bonus}, order, csv, now()}});
     unit.push_back({"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
                     {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}});
     store_.commit_unit(std::move(unit));

@@ -107,14 +107,22 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
         CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 1}, {"samples", one}}),
                           Catch::Contains("batch 1 is not the next one (0)"));
         clock += 0.1;
-        CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.0, hx, hy})})}}),
-                          Catch::Contains("sample 1 (t = 0)"));
-        CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.05, hx + 1, hy})})}}),
-                          Catch::Contains("faster than the layout's speed"));
-        CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({5.0, hx, hy})})}}),
-                          Catch::Contains("ahead of the trial's clock"));
-        CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.05, "x", hy})})}}),
-                          Catch::Contains("three numbers"));
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.0, hx, hy})})}}),
+            Catch::Contains("sample 1 (t = 0)"));
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.05, hx + 1, hy})})}}),
+            Catch::Contains("faster than the layout's speed"));
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({5.0, hx, hy})})}}),
+            Catch::Contains("ahead of the trial's clock"));
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({0.05, "x", hy})})}}),
+            Catch::Contains("three numbers"));
         CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array()}}),
                           Catch::Contains("1 to 500"));
         // The good batch is still batch 0; then the trial is played again (a reload: a new attempt).

@@ -321,11 +321,11 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
     const auto q = [&](double p) {
         return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
     };
-    std::printf("steer: %d of %d participants steered %s in %.1f s at %.0f batches/s; %zu batches: "
-                "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
-                finished.load(), participants,
-                complete ? "the whole study" : (std::to_string(trials) + " trials each").c_str(), secs, rate,
-                all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+    std::printf(
+        "steer: %d of %d participants steered %s in %.1f s at %.0f batches/s; %zu batches: "
+        "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+        finished.load(), participants, complete ? "the whole study" : (std::to_string(trials) + " trials each").c_str(),
+        secs, rate, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
     if (finished.load() != participants) fail("not every participant steered through their trials");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -517,7 +517,7 @@ int fuzz(const Url& url, int requests, unsigned seed) {
     call(c, "POST", base + "/trial", {{"seq", 0}}, &status);
     if (status != 200) fail("cannot start the fuzzed participant's first trial");
     const std::vector<std::string> actions = {"consent", "attention", "trial", "decide", "preference",
-                                              "survey",  "final",     "nope",  "x",     "samples"};
+                                              "survey",  "final",     "nope",  "x",      "samples"};
     const std::vector<json> values = {nullptr,
                                       true,
                                       false,
@@ -546,9 +546,8 @@ int fuzz(const Url& url, int requests, unsigned seed) {
                                       json::object(),
                                       json::array({1, 2, 3}),
                                       "\xff\xfe"};
-    const std::vector<std::string> keys = {"consent", "single", "joint", "seq",   "step",   "task", "block",
-                                           "colour",  "likert", "most",  "least", "answer", "zzz",  "batch",
-                                           "samples"};
+    const std::vector<std::string> keys = {"consent", "single", "joint", "seq",    "step", "task",  "block",  "colour",
+                                           "likert",  "most",   "least", "answer", "zzz",  "batch", "samples"};
     const std::vector<std::string> raw = {"",
                                           "{",
                                           "}",

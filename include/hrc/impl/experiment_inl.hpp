@@ -77,12 +77,14 @@ HRC_INLINE void validate(const ExperimentSettings& settings) {
         throw ParameterError("avoiders", "avoiders " + number(settings.spread.avoiders) + " must be a fraction in [0, 1]");
     if (settings.spread.avoiders != 1 && settings.human.kind != HumanKind::sees_robot &&
         settings.human.kind != HumanKind::steering)
-        throw ParameterError("avoiders", "avoiders " + number(settings.spread.avoiders) +
-                             ": only the sees-robot and steering humans avoid the robot's target (the human is " +
-                             std::string(to_string(settings.human.kind)) + ")");
+        throw ParameterError("avoiders",
+                             "avoiders " + number(settings.spread.avoiders) +
+                                 ": only the sees-robot and steering humans avoid the robot's target (the human is " +
+                                 std::string(to_string(settings.human.kind)) + ")");
     if (settings.human.kind == HumanKind::trajectory)
-        throw ParameterError("human", "human trajectory: an experiment draws its humans; a recorded trajectory "
-                                      "is one trial's (hrc simulate --human trajectory)");
+        throw ParameterError("human",
+                             "human trajectory: an experiment draws its humans; a recorded trajectory "
+                             "is one trial's (hrc simulate --human trajectory)");
     validate(settings.human);
     validate(settings.inference);
     validate(settings.trial);

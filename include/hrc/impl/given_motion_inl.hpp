@@ -20,15 +20,16 @@ inline std::string sample_name(std::size_t index, double t) {
 
 HRC_INLINE void validate_reach_radius(const Layout& layout, double radius) {
     if (!(std::isfinite(radius) && radius > 0))
-        throw ParameterError("reach radius", "reach radius " + number(radius) + " must be a finite number of units > 0");
+        throw ParameterError("reach radius",
+                             "reach radius " + number(radius) + " must be a finite number of units > 0");
     for (std::size_t i = 0; i < layout.tasks.size(); ++i)
         for (std::size_t j = i + 1; j < layout.tasks.size(); ++j) {
             const double d = (layout.tasks[i].pos - layout.tasks[j].pos).norm();
             if (!(2 * radius < d))
                 throw ParameterError("reach radius", "reach radius " + number(radius) + " must be less than half the " +
                                                          "distance between tasks " + double_quoted(layout.tasks[i].id) +
-                                                         " and " + double_quoted(layout.tasks[j].id) + " (" + number(d) +
-                                                         "), so that their reach discs do not overlap");
+                                                         " and " + double_quoted(layout.tasks[j].id) + " (" +
+                                                         number(d) + "), so that their reach discs do not overlap");
         }
 }
 
@@ -53,8 +54,8 @@ HRC_INLINE void GivenMotion::check_step(std::size_t index, const TrajectoryPoint
     const double distance = (sample.pos - a.pos).norm();
     const double speed = distance / (sample.t - a.t);
     if (speed > layout_->speed * (1 + given_speed_tolerance))
-        throw ParameterError("sample", detail::sample_name(index, sample.t) + ": the human moved " +
-                                           number(distance) + " units in " + number(sample.t - a.t) +
+        throw ParameterError("sample", detail::sample_name(index, sample.t) + ": the human moved " + number(distance) +
+                                           " units in " + number(sample.t - a.t) +
                                            " s since the previous sample, speed " + number(speed) +
                                            ", faster than the layout's speed " + number(layout_->speed) +
                                            " by more than " + number(100 * given_speed_tolerance) + "%");
@@ -128,11 +129,12 @@ HRC_INLINE Vec2 GivenMotion::position_at(double t) const {
 
 HRC_INLINE GivenMotion given_motion(const Layout& layout, const Trajectory& trajectory, double reach_radius) {
     GivenMotion motion(layout, reach_radius);
-    if (trajectory.empty()) throw ParameterError("trajectory", "trajectory: no samples (the first must be t = 0 at the human's start)");
+    if (trajectory.empty())
+        throw ParameterError("trajectory", "trajectory: no samples (the first must be t = 0 at the human's start)");
     const TrajectoryPoint& first = trajectory.front();
     if (!(first.t == 0))
-        throw ParameterError("trajectory", "trajectory: " + detail::sample_name(0, first.t) +
-                                               ": the first sample must be at t = 0");
+        throw ParameterError("trajectory",
+                             "trajectory: " + detail::sample_name(0, first.t) + ": the first sample must be at t = 0");
     if (!((first.pos - layout.human).norm() <= 1e-6))
         throw ParameterError("trajectory", "trajectory: " + detail::sample_name(0, first.t) + ": the first sample (" +
                                                number(first.pos.x()) + ", " + number(first.pos.y()) +

@@ -92,7 +92,8 @@ HRC_INLINE void validate(const HumanModel& human) {
     if (!(std::isfinite(s.beta) && s.beta >= 0))
         throw ParameterError("step beta", "step beta " + number(s.beta) + " must be finite and >= 0");
     if (!(std::isfinite(s.change_rate) && s.change_rate >= 0))
-        throw ParameterError("change rate", "change rate " + number(s.change_rate) + " must be a finite rate >= 0 per second");
+        throw ParameterError("change rate",
+                             "change rate " + number(s.change_rate) + " must be a finite rate >= 0 per second");
     if (s.headings < 3 || s.headings > 65536)
         throw ParameterError("step headings", "step headings " + std::to_string(s.headings) + " must be in [3, 65536]");
 }

@@ -42,13 +42,13 @@ inline ReplannerOptions replanner_options(const TrialOptions& trial, const Human
 struct SampledHuman {
     explicit SampledHuman(GivenMotion given) : motion(std::move(given)) {}
     GivenMotion motion;
-    bool open = false;                 // a live trajectory: more samples will come
-    bool steers = false;               // the steering human: the engine makes its samples
+    bool open = false;    // a live trajectory: more samples will come
+    bool steers = false;  // the steering human: the engine makes its samples
     SteeringParams steering;
-    TaskIndex pick = -1;               // the steering human's current pick
-    double change_probability = 0;     // per step: 1 - exp(-change_rate dt)
+    TaskIndex pick = -1;                            // the steering human's current pick
+    double change_probability = 0;                  // per step: 1 - exp(-change_rate dt)
     std::vector<double> rot_cos, rot_sin, weights;  // the steering headings, relative to the target
-    std::size_t next_crossing = 0;     // the first crossing not processed (nor passed over)
+    std::size_t next_crossing = 0;                  // the first crossing not processed (nor passed over)
 
     // A moment to judge later: the crossings still ahead then, and how many tasks were done.
     struct Moment {
@@ -84,12 +84,17 @@ public:
     Engine(const Layout& layout, const ReplanPolicy& robot, std::unique_ptr<HumanPolicy> human,
            const MotionParams& motion, std::uint64_t seed, Allocator* allocator, const TrialOptions& options,
            bool external, const HumanModel* sampled = nullptr)
-        : layout_(&layout), human_(std::move(human)), motion_(motion), rng_(seed),
+        : layout_(&layout),
+          human_(std::move(human)),
+          motion_(motion),
+          rng_(seed),
           owned_allocator_(allocator ? nullptr : std::shared_ptr<Allocator>(make_search_allocator())),
           allocator_(allocator ? allocator : owned_allocator_.get()),
           replanner_(layout, robot, *allocator_, detail::replanner_options(options, sampled)),
-          options_(options), external_(external),
-          done_(layout_->tasks.size(), 0), left_(static_cast<int>(layout_->tasks.size())) {
+          options_(options),
+          external_(external),
+          done_(layout_->tasks.size(), 0),
+          left_(static_cast<int>(layout_->tasks.size())) {
         for (const Task& t : layout_->tasks) result_.single_tasks += is_joint(t) ? 0 : 1;
         human_pos_ = layout_->human;
         robot_pos_ = layout_->robot;
@@ -99,15 +104,36 @@ public:
     }
 
     Engine(const Engine& o)
-        : layout_(o.layout_), human_(o.human_ ? o.human_->clone() : nullptr), motion_(o.motion_), rng_(o.rng_),
-          owned_allocator_(o.owned_allocator_), allocator_(o.allocator_),
-          replanner_(o.replanner_), options_(o.options_), external_(o.external_), pending_(o.pending_),
-          started_(o.started_), step_(o.step_), done_(o.done_), left_(o.left_), now_(o.now_),
-          last_completion_(o.last_completion_), human_pos_(o.human_pos_), human_target_(o.human_target_),
-          human_waiting_(o.human_waiting_), human_path_(o.human_path_), human_t0_(o.human_t0_),
-          robot_pos_(o.robot_pos_), robot_target_(o.robot_target_), robot_waiting_(o.robot_waiting_),
-          robot_from_(o.robot_from_), robot_t0_(o.robot_t0_), sampled_(o.sampled_), finished_(o.finished_),
-          input_(o.input_), result_(o.result_) {
+        : layout_(o.layout_),
+          human_(o.human_ ? o.human_->clone() : nullptr),
+          motion_(o.motion_),
+          rng_(o.rng_),
+          owned_allocator_(o.owned_allocator_),
+          allocator_(o.allocator_),
+          replanner_(o.replanner_),
+          options_(o.options_),
+          external_(o.external_),
+          pending_(o.pending_),
+          started_(o.started_),
+          step_(o.step_),
+          done_(o.done_),
+          left_(o.left_),
+          now_(o.now_),
+          last_completion_(o.last_completion_),
+          human_pos_(o.human_pos_),
+          human_target_(o.human_target_),
+          human_waiting_(o.human_waiting_),
+          human_path_(o.human_path_),
+          human_t0_(o.human_t0_),
+          robot_pos_(o.robot_pos_),
+          robot_target_(o.robot_target_),
+          robot_waiting_(o.robot_waiting_),
+          robot_from_(o.robot_from_),
+          robot_t0_(o.robot_t0_),
+          sampled_(o.sampled_),
+          finished_(o.finished_),
+          input_(o.input_),
+          result_(o.result_) {
         replanner_.set_observer(this);
     }
     Engine& operator=(const Engine&) = delete;
@@ -118,7 +144,8 @@ public:
     void add_human_samples(std::span<const TrajectoryPoint> samples);
     void close_human_samples();
     std::span<const TrajectoryPoint> human_samples() const {
-        return sampled_ ? std::span<const TrajectoryPoint>(sampled_->motion.samples()) : std::span<const TrajectoryPoint>();
+        return sampled_ ? std::span<const TrajectoryPoint>(sampled_->motion.samples())
+                        : std::span<const TrajectoryPoint>();
     }
     void decide(TaskIndex target, Side side);
     const TrialResult& result() const { return result_; }
@@ -290,9 +317,9 @@ private:
     /// the task it reached just done), its choice to be judged at the end.
     void note_reach_decision() {
         if (!options_.record_decisions || sampled_->steers) return;
-        sampled_->reach_decisions.push_back({{sampled_->next_crossing, sampled_->completed},
-                                             {now_, human_at(now_), remaining(), robot_target_,
-                                              robot_visible_target() >= 0, -1}});
+        sampled_->reach_decisions.push_back(
+            {{sampled_->next_crossing, sampled_->completed},
+             {now_, human_at(now_), remaining(), robot_target_, robot_visible_target() >= 0, -1}});
     }
     void steer(long next_step);
     void steer_pick();
@@ -435,8 +462,7 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
                 if (sampled_) {
                     // docs/model.md §3.10: contested if the next task the human
                     // reaches from now is this one, known when the trial ends.
-                    if (!human_waiting_)
-                        sampled_->robot_singles.push_back({{crossing_now, completed_before}, gr});
+                    if (!human_waiting_) sampled_->robot_singles.push_back({{crossing_now, completed_before}, gr});
                 } else if (human_moving() && human_target_ == gr) {
                     ++result_.contested, ++result_.robot_contested;
                 }
@@ -527,7 +553,8 @@ HRC_INLINE bool Trial::Engine::advance() {
         // §3.10: for a human given by its motion, judged when the trial ends.
         if (estimates && sampled_) {
             if (!human_waiting_)
-                sampled_->steps.push_back({{sampled_->next_crossing, sampled_->completed}, output_.map_goal,
+                sampled_->steps.push_back({{sampled_->next_crossing, sampled_->completed},
+                                           output_.map_goal,
                                            believes ? output_.belief : std::vector<double>{}});
         } else if (estimates && human_moving()) {
             ++result_.inference_steps;
@@ -652,13 +679,15 @@ HRC_INLINE void Trial::Engine::judge_in_hindsight() {
         if (g < 0) continue;  // it reached nothing more: no target to judge against
         ++result_.inference_steps;
         result_.inference_errors += step.map_goal != g ? 1 : 0;
-        if (!step.belief.empty()) result_.inference_belief_errors += step.belief[static_cast<std::size_t>(g)] < 0.5 ? 1 : 0;
+        if (!step.belief.empty())
+            result_.inference_belief_errors += step.belief[static_cast<std::size_t>(g)] < 0.5 ? 1 : 0;
     }
 }
 
 HRC_INLINE void Trial::Engine::add_human_samples(std::span<const TrajectoryPoint> samples) {
     if (!sampled_ || !sampled_->open)
-        throw ParameterError("trial: add_human_samples(): only a trajectory human whose samples are open takes samples");
+        throw ParameterError(
+            "trial: add_human_samples(): only a trajectory human whose samples are open takes samples");
     if (finished_) throw ParameterError("trial: add_human_samples(): the trial has ended");
     sampled_->motion.check(samples);  // all or none
     for (const TrajectoryPoint& p : samples) sampled_->motion.append(p);
@@ -717,8 +746,9 @@ HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {
     validate(settings.human, layout);
     if (settings.robot == RobotKind::oracle && settings.human.kind == HumanKind::trajectory &&
         settings.human.trajectory_open)
-        throw ParameterError("robot", "robot oracle: it knows each next task the human reaches, which a trajectory "
-                                      "still being recorded cannot tell (docs/model.md §3.10)");
+        throw ParameterError("robot",
+                             "robot oracle: it knows each next task the human reaches, which a trajectory "
+                             "still being recorded cannot tell (docs/model.md §3.10)");
     validate(settings.inference);
     validate(settings.trial);
     validate(settings.allocator_options);
@@ -733,9 +763,9 @@ HRC_INLINE Trial::Trial(const Layout& layout, const ReplanPolicy& robot, const H
                         Allocator* allocator, const TrialOptions& options, bool external_decisions) {
     validate_trial(layout, human, options);
     if (moves_by_samples(human.kind)) {
-        engine_ = std::make_unique<Engine>(layout, robot,
-                                           human.kind == HumanKind::steering ? make_human(human) : nullptr,
-                                           human.motion, seed, allocator, options, external_decisions, &human);
+        engine_ =
+            std::make_unique<Engine>(layout, robot, human.kind == HumanKind::steering ? make_human(human) : nullptr,
+                                     human.motion, seed, allocator, options, external_decisions, &human);
         return;
     }
     engine_ = std::make_unique<Engine>(layout, robot, make_human(human), human.motion, seed, allocator, options,
@@ -761,7 +791,9 @@ HRC_INLINE Trial::~Trial() = default;
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
 HRC_INLINE bool Trial::finished() const { return engine_->finished(); }
-HRC_INLINE void Trial::add_human_samples(std::span<const TrajectoryPoint> samples) { engine_->add_human_samples(samples); }
+HRC_INLINE void Trial::add_human_samples(std::span<const TrajectoryPoint> samples) {
+    engine_->add_human_samples(samples);
+}
 HRC_INLINE void Trial::close_human_samples() { engine_->close_human_samples(); }
 HRC_INLINE std::span<const TrajectoryPoint> Trial::human_samples() const { return engine_->human_samples(); }
 HRC_INLINE void Trial::decide(TaskIndex target, Side side) { engine_->decide(target, side); }
