@@ -63,6 +63,18 @@ if [[ $shared == --shared ]]; then
         echo "the installed CLI runs on the installed shared libraries"
     fi
 fi
+# The Python module (-DHRC_PYTHON=ON, docs/python.md): `import hrc` from the
+# prefix, the shipped stimuli found there (not in the source tree).
+if [[ $(sed -n 's/^HRC_PYTHON:[A-Z]*=//p' "$bin/CMakeCache.txt") == ON ]]; then
+    python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$bin/CMakeCache.txt")
+    site=$tmp/prefix/$(sed -n 's/^HRC_PYTHON_INSTALL_DIR:[A-Z]*=//p' "$bin/CMakeCache.txt")
+    (cd "$tmp" && env -u HRC_DATA_DIR PYTHONPATH="$site" "$python" -c "
+import hrc, os
+assert hrc.stimuli_dir().startswith(os.path.realpath('$tmp/prefix')), hrc.stimuli_dir()
+r = hrc.simulate(hrc.stimulus('candidate-011'), 'bayesian', seed=7)
+print('python: import hrc from', os.path.dirname(hrc.__file__), '->', r['status'], r['completion_time'])
+") || { echo "FAIL: import hrc from the installed prefix"; exit 1; }
+fi
 cmake -S "$here" -B "$tmp/a" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE="${build_type:-Release}" >"$tmp/a.log" ||
     { cat "$tmp/a.log"; exit 1; }
 cmake --build "$tmp/a" -j"$jobs"

@@ -1,0 +1,50 @@
+# hrc's Python module (docs/python.md): -DHRC_PYTHON=ON. The package is
+# assembled in the build tree (build/python/hrc: the compiled _hrc and the
+# Python files), where the tests import it, and `cmake --install` puts it in
+# <prefix>/${HRC_PYTHON_INSTALL_DIR}/hrc.
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG REQUIRED)
+
+# The static libraries go into the module, a shared object.
+set_target_properties(hrc hrc_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(HRC_WITH_GLPK)
+  set_target_properties(hrc_glpk PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
+pybind11_add_module(hrc_python MODULE src/module.cpp)
+set_target_properties(hrc_python PROPERTIES OUTPUT_NAME _hrc LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hrc)
+target_link_libraries(hrc_python PRIVATE hrc::hrc hrc::io nlohmann_json::nlohmann_json)
+if(HRC_WITH_GLPK)
+  target_link_libraries(hrc_python PRIVATE hrc::glpk)
+endif()
+target_compile_definitions(hrc_python PRIVATE HRC_VERSION="${PROJECT_VERSION}")
+
+# The shipped layouts (hrc.stimulus): the source tree's data/ from the build
+# tree, <prefix>/share/hrc from an installed package (found relative to it).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                "import sysconfig; print(sysconfig.get_path('platlib', 'posix_prefix', {'base': '', 'platbase': ''}).lstrip('/'))"
+                OUTPUT_VARIABLE hrc_python_default_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(HRC_PYTHON_INSTALL_DIR ${hrc_python_default_dir} CACHE STRING
+    "where cmake --install puts the Python package hrc, relative to the prefix")
+file(RELATIVE_PATH hrc_python_to_data ${CMAKE_INSTALL_PREFIX}/${HRC_PYTHON_INSTALL_DIR}/hrc
+     ${CMAKE_INSTALL_PREFIX}/${HRC_INSTALL_DATADIR})
+target_compile_definitions(hrc_python PRIVATE HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                              HRC_INSTALLED_DATA="${hrc_python_to_data}")
+
+set(hrc_python_files __init__.py __init__.pyi py.typed)
+foreach(f IN LISTS hrc_python_files)
+  configure_file(hrc/${f} ${CMAKE_CURRENT_BINARY_DIR}/hrc/${f} COPYONLY)
+endforeach()
+list(TRANSFORM hrc_python_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/hrc/)
+install(TARGETS hrc_python LIBRARY DESTINATION ${HRC_PYTHON_INSTALL_DIR}/hrc)
+install(FILES ${hrc_python_files} DESTINATION ${HRC_PYTHON_INSTALL_DIR}/hrc)
+
+if(HRC_BUILD_TESTS AND TARGET hrc_cli)
+  # pytest with the interpreter the module was built for (Debian's /usr/bin/python3
+  # has pytest, numpy and pandas: scripts/setup); the CLI to compare with.
+  add_test(NAME python.pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};HRC_BINARY=$<TARGET_FILE:hrc_cli>;HRC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

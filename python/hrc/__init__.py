@@ -1,0 +1,165 @@
+"""hrc from Python: human-robot collaboration with Boltzmann goal inference and
+the exact optimal task allocation (docs/python.md).
+
+The C++ core does the work (the compiled module ``hrc._hrc``); results are
+what the command line writes, bit for bit: ``simulate`` returns the JSON
+object of ``hrc simulate``, ``experiment`` the rows of ``hrc experiment``
+(a pandas DataFrame with exactly its columns when pandas is installed).
+Errors are ``hrc.Error`` and its subclasses, with the C++ library's messages.
+"""
+
+import csv
+import io
+import json
+import os
+
+from . import _hrc
+from ._hrc import (  # noqa: F401  (the public names)
+    Error,
+    GoalInference,
+    InputError,
+    Layout,
+    LogicError,
+    ParameterError,
+    ProblemError,
+    ReplanContext,
+    Replanner,
+    ReplanOutput,
+    SolverError,
+    Task,
+    allocate,
+    infer,
+    load_layout,
+    parse_layout,
+)
+
+__version__ = _hrc.__version__
+
+__all__ = [
+    "Error", "InputError", "ParameterError", "ProblemError", "SolverError", "LogicError",
+    "Layout", "Task", "load_layout", "parse_layout", "layout_from_dict", "stimuli", "stimulus", "stimuli_dir",
+    "allocate", "GoalInference", "infer", "Replanner", "ReplanOutput", "ReplanContext",
+    "simulate", "experiment", "EXPERIMENT_COLUMNS",
+]
+
+
+def stimuli_dir():
+    """The folder of the shipped paper stimuli (the installed share/hrc/layouts/paper, or the source tree's)."""
+    here = os.path.dirname(os.path.realpath(_hrc.__file__))
+    for base in (os.environ.get("HRC_DATA_DIR"), os.path.join(here, _hrc._installed_data), _hrc.data_dir):
+        if base and os.path.isdir(os.path.join(base, "layouts", "paper")):
+            return os.path.realpath(os.path.join(base, "layouts", "paper"))
+    raise InputError("the shipped stimuli are not found (set HRC_DATA_DIR to hrc's data/ or share/hrc folder)")
+
+
+def stimuli():
+    """The names of the shipped paper stimuli (docs/model.md §9), sorted."""
+    d = stimuli_dir()
+    return sorted(f[:-5] for f in os.listdir(d) if f.endswith(".json") and f not in ("selection.json", "generation.json"))
+
+
+def stimulus(name):
+    """A shipped paper stimulus by name, e.g. ``stimulus("candidate-011")``."""
+    if name not in stimuli():
+        raise InputError('stimulus "%s" is not one of %s' % (name, ", ".join(stimuli())))
+    return load_layout(os.path.join(stimuli_dir(), name + ".json"))
+
+
+def layout_from_dict(d, source="layout"):
+    """A layout from a dict in the file format (docs/model.md §1.2), validated."""
+    return parse_layout(json.dumps(d), source)
+
+
+_HUMAN_OPTIONS = ("beta_choice", "avoid_penalty", "alpha", "bezier_a", "bezier_b", "reach_radius", "step_beta",
+                  "change_rate")
+_INFERENCE_OPTIONS = ("beta", "gamma", "utility", "cost", "headings")
+
+
+def _split(options, names, what):
+    unknown = sorted(set(options) - set(names))
+    if unknown:
+        raise ParameterError("%s: unknown option %s (known: %s)" % (what, ", ".join(unknown), ", ".join(names)))
+    return {k: v for k, v in options.items() if k in names}
+
+
+def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05, time_limit=1000.0,
+             replan_latency=0.0, allocator="search", allocator_time_limit=10.0, layout_id=None, **options):
+    """One trial, as ``hrc simulate``: returns its JSON object (a dict, the same numbers).
+
+    ``layout``: a Layout or a layout file's path. ``robot``: "fixed", "reactive", "oracle", "bayesian", or a
+    Python robot policy (an object with some of the hooks on_start, on_tasks_completed, on_human_arrived,
+    on_goal_announced, on_observation; docs/python.md). ``human``: a model of docs/model.md §3, with its options
+    as keywords (beta_choice, avoid_penalty, alpha, bezier_a, bezier_b, reach_radius, step_beta, change_rate);
+    "trajectory" with ``trajectory`` an array of rows (t, x, y). The inference's options (beta, gamma, utility,
+    cost, headings) are keywords too.
+    """
+    if isinstance(layout, (str, os.PathLike)):
+        if layout_id is None:
+            layout_id = os.path.splitext(os.path.basename(os.fspath(layout)))[0]
+        layout = load_layout(os.fspath(layout))
+    if layout_id is None:
+        layout_id = layout.name
+    human_options = _split({k: v for k, v in options.items() if k not in _INFERENCE_OPTIONS}, _HUMAN_OPTIONS,
+                           "simulate")
+    inference = {k: v for k, v in options.items() if k in _INFERENCE_OPTIONS}
+    return _hrc._simulate(layout, layout_id, robot, human, human_options, seed, inference, dt, time_limit,
+                          replan_latency, allocator, allocator_time_limit, trajectory)
+
+
+def _cell(column, text):
+    if column in ("condition", "robot", "layout", "status"):
+        return text
+    if text == "":
+        return None
+    if column in ("participant", "seed") or column.endswith("_single") or column.endswith("_uncontested") \
+            or column in ("single_tasks", "contested", "replans"):
+        return int(text)
+    return float(text)  # "inf" too
+
+
+#: hrc experiment's columns, in its order (docs/model.md §7.3).
+EXPERIMENT_COLUMNS = tuple(next(csv.reader([_hrc._experiment_header])))
+
+
+def experiment(layouts=None, participants=196, seed=1, design="paper", human="sees-robot", beta_choice_spread=0.3,
+               bezier_b_spread=0.0, avoiders=1.0, common_random_numbers=False, dt=0.05, time_limit=1000.0,
+               replan_latency=0.0, allocator="search", allocator_time_limit=10.0, jobs=0, policy=None,
+               dataframe=None, **options):
+    """A batch of trials, as ``hrc experiment`` with the same settings and seed: its rows, in trial order.
+
+    Returns a pandas DataFrame with exactly hrc experiment's columns when pandas is installed (``dataframe``:
+    True requires it, False returns a list of dicts). ``layouts``: a folder of layouts (default: the shipped
+    paper stimuli). ``policy``: a Python robot in every slot, a callable ``policy(robot_name)`` returning one
+    per trial (None there: hrc's own robot), or None. The options of ``simulate`` are keywords; the human's
+    beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does.
+    """
+    layouts = stimuli_dir() if layouts is None else os.fspath(layouts)
+    human_options = _split({k: v for k, v in options.items() if k not in _INFERENCE_OPTIONS}, _HUMAN_OPTIONS,
+                           "experiment")
+    inference = {k: v for k, v in options.items() if k in _INFERENCE_OPTIONS}
+    factory = None
+    if policy is not None:
+        if callable(policy) and not any(hasattr(policy, h) for h in
+                                        ("on_start", "on_tasks_completed", "on_human_arrived", "on_goal_announced",
+                                         "on_observation")):
+            factory = policy
+        else:
+            import copy
+            factory = lambda _robot: copy.deepcopy(policy)  # noqa: E731
+    header, rows = _hrc._experiment(layouts, participants, seed, design, human, human_options, beta_choice_spread,
+                                    bezier_b_spread, avoiders, common_random_numbers, inference, dt, time_limit,
+                                    replan_latency, allocator, allocator_time_limit, jobs, factory)
+    columns = next(csv.reader([header]))
+    if dataframe is not False:
+        try:
+            import pandas
+        except ImportError:
+            if dataframe:
+                raise
+        else:
+            # The CSV hrc experiment writes, read by pandas' C parser with exact
+            # floats (its default parser may be an ulp off).
+            text = io.StringIO(header + "\n" + "\n".join(rows) + "\n")
+            return pandas.read_csv(text, float_precision="round_trip",
+                                   dtype={c: str for c in ("condition", "robot", "layout", "status")})
+    return [dict((c, _cell(c, v)) for c, v in zip(columns, next(csv.reader([row])))) for row in rows]

@@ -1,0 +1,93 @@
+# Type hints of the package hrc (docs/python.md). The compiled parts are hrc._hrc.
+from typing import Any, Callable, Iterable, Optional, Sequence, Union
+import os
+
+import numpy
+import numpy.typing
+
+__version__: str
+EXPERIMENT_COLUMNS: tuple[str, ...]
+
+class Error(RuntimeError): ...
+class InputError(Error): ...
+class ParameterError(Error): ...
+class ProblemError(Error): ...
+class SolverError(Error): ...
+class LogicError(Error): ...
+
+class Task:
+    id: str
+    joint: bool
+    pos: tuple[float, float]
+
+class Layout:
+    name: str
+    speed: float
+    human: tuple[float, float]
+    robot: tuple[float, float]
+    tasks: list[Task]
+    def task_index(self, id: str) -> int: ...
+    def to_json(self) -> str: ...
+
+def load_layout(path: str) -> Layout: ...
+def parse_layout(text: str, source: str = ...) -> Layout: ...
+def layout_from_dict(d: dict[str, Any], source: str = ...) -> Layout: ...
+def stimuli_dir() -> str: ...
+def stimuli() -> list[str]: ...
+def stimulus(name: str) -> Layout: ...
+
+def allocate(layout: Layout, allocator: str = ..., time_limit: float = ..., done: Sequence[str] = ...,
+             human_first: Optional[str] = ..., robot_first: Optional[str] = ...,
+             human_pos: Optional[Sequence[float]] = ..., robot_pos: Optional[Sequence[float]] = ...) -> dict[str, Any]: ...
+
+class GoalInference:
+    def __init__(self, layout: Layout, params: dict[str, float] = ...) -> None: ...
+    def observe(self, from_: Sequence[float], to: Sequence[float]) -> None: ...
+    def remove(self, goal: int) -> None: ...
+    def restart(self) -> None: ...
+    @property
+    def posterior(self) -> numpy.ndarray: ...
+    @property
+    def map_goal(self) -> int: ...
+
+def infer(layout: Layout, trajectory: numpy.typing.ArrayLike, params: dict[str, float] = ...) -> numpy.ndarray: ...
+
+class ReplanOutput:
+    status: str
+    reason: str
+    replans: int
+    robot_target: int
+    robot_sequence: list[int]
+    human_sequence: list[int]
+    makespan: float
+    belief: list[float]
+    map_goal: int
+    replan_ready_at: float
+
+class Replanner:
+    def __init__(self, layout: Layout, robot: str, inference: dict[str, float] = ...,
+                 replan_latency: float = ...) -> None: ...
+    def update(self, time: float, human: Sequence[float], robot: Sequence[float], done: Sequence[int] = ...,
+               human_activity: str = ..., robot_waiting: bool = ..., human_goal: Optional[int] = ...,
+               observation: bool = ...) -> ReplanOutput: ...
+
+class ReplanContext:
+    time: float
+    tasks_left: int
+    human_position: tuple[float, float]
+    human_activity: str
+    planned_human_first: int
+    robot_sequence: list[int]
+    def done(self, task: int) -> bool: ...
+    def replan(self, human_first: int = ...) -> bool: ...
+
+def simulate(layout: Union[Layout, str, os.PathLike[str]], robot: Any, human: str = ..., seed: int = ...,
+             trajectory: Optional[numpy.typing.ArrayLike] = ..., dt: float = ..., time_limit: float = ...,
+             replan_latency: float = ..., allocator: str = ..., allocator_time_limit: float = ...,
+             layout_id: Optional[str] = ..., **options: float) -> dict[str, Any]: ...
+
+def experiment(layouts: Optional[Union[str, os.PathLike[str]]] = ..., participants: int = ..., seed: int = ...,
+               design: str = ..., human: str = ..., beta_choice_spread: float = ..., bezier_b_spread: float = ...,
+               avoiders: float = ..., common_random_numbers: bool = ..., dt: float = ..., time_limit: float = ...,
+               replan_latency: float = ..., allocator: str = ..., allocator_time_limit: float = ..., jobs: int = ...,
+               policy: Any = ..., dataframe: Optional[bool] = ..., **options: float) -> Any: ...
