@@ -284,11 +284,15 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, bo
                 if (rng() % 3 == 0) goal = remaining[rng() % remaining.size()].get<std::string>();
             }
             const auto [gx, gy] = where.count(goal) ? where[goal] : std::make_pair(x, y);
+            // 60 samples a second of wall time, as a page draws frames (at a pilot's
+            // speed each covers more trial time); at most 100 a batch (the server
+            // takes 16 KiB a request), the rest in the next.
+            const double every = speed / 60;
             json samples = json::array();
-            while (t + 1.0 / 60 <= now_t || samples.empty()) {
-                t += 1.0 / 60;
-                const double d = std::hypot(gx - x, gy - y), step = v / 60;
-                if (d > 0.2) x += (gx - x) / d * step, y += (gy - y) / d * step;
+            while ((t + every <= now_t || samples.empty()) && samples.size() < 100) {
+                t += every;
+                const double d = std::hypot(gx - x, gy - y), step = std::min(v * every, d);  // onto it, not past
+                if (d > 1e-9) x += (gx - x) / d * step, y += (gy - y) / d * step;
                 samples.push_back({t, x, y});
             }
             double ms = 0;

@@ -335,7 +335,8 @@
     while (mine === trial && !mine.over) {
       await new Promise((r) => setTimeout(r, batchEvery));
       if (mine !== trial || mine.over || !mine.pending.length) continue;
-      const samples = mine.pending.splice(0, 500);
+      // At most 200 a batch (about 10 KB: the server takes 16 KiB a request); the rest go next.
+      const samples = mine.pending.splice(0, 200);
       let segment;
       try {
         segment = await act('samples', { seq: mine.seq, batch: mine.batch, samples });
