@@ -86,6 +86,15 @@ InferenceParams inference_params(const py::dict& options) {
     return p;
 }
 
+// The options of a trial that simulate and experiment both take.
+TrialOptions trial_options(double dt, double time_limit, double replan_latency) {
+    TrialOptions options;
+    options.dt = dt;
+    options.time_limit = time_limit;
+    options.replan_latency = replan_latency;
+    return options;
+}
+
 Trajectory trajectory_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
     if (a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 2))
         throw ParameterError("trajectory: an array of rows (t, x, y), or (x, y), shape (n, 3) or (n, 2)");
@@ -267,9 +276,7 @@ PYBIND11_MODULE(_hrc, m) {
             settings.human = human_model(human, human_options);
             if (trajectory) settings.human.trajectory = trajectory_of(*trajectory);
             settings.inference = inference_params(inference);
-            settings.trial.dt = dt;
-            settings.trial.time_limit = time_limit;
-            settings.trial.replan_latency = replan_latency;
+            settings.trial = trial_options(dt, time_limit, replan_latency);
             settings.allocator = parse_allocator_kind(allocator);
             settings.allocator_options.time_limit = allocator_time_limit;
             std::unique_ptr<ReplanPolicy> policy;
@@ -312,9 +319,7 @@ PYBIND11_MODULE(_hrc, m) {
             s.spread.avoiders = avoiders;
             s.common_random_numbers = common_random_numbers;
             s.inference = inference_params(inference);
-            s.trial.dt = dt;
-            s.trial.time_limit = time_limit;
-            s.trial.replan_latency = replan_latency;
+            s.trial = trial_options(dt, time_limit, replan_latency);
             s.allocator = parse_allocator_kind(allocator);
             s.allocator_options.time_limit = allocator_time_limit;
             const auto layouts = load_layout_dir(layouts_dir);

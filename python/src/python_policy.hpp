@@ -25,6 +25,13 @@ namespace hrc {
 /// a Python type of its own.)
 struct PythonContext {
     ReplanContext* context;
+    /// The layout's task (a layout index); ParameterError when there is none.
+    const Task& task(TaskIndex index) const {
+        const auto& tasks = context->layout().tasks;
+        if (index < 0 || index >= static_cast<TaskIndex>(tasks.size()))
+            throw ParameterError("task " + std::to_string(index) + " is not in the layout");
+        return tasks[static_cast<std::size_t>(index)];
+    }
 };
 
 /// The GIL for a call into Python from any thread. On a thread Python has not
@@ -132,21 +139,13 @@ inline void bind_python_policy(pybind11::module_& m) {
         .def(
             "task_position",
             [](const PythonContext& c, TaskIndex task) {
-                const auto& tasks = c.context->layout().tasks;
-                if (task < 0 || task >= static_cast<TaskIndex>(tasks.size()))
-                    throw ParameterError("task " + std::to_string(task) + " is not in the layout");
-                const Vec2 p = tasks[static_cast<std::size_t>(task)].pos;
+                const Vec2 p = c.task(task).pos;
                 return py::make_tuple(p.x(), p.y());
             },
             py::arg("task"), "the task's position (a layout index)")
         .def(
             "task_joint",
-            [](const PythonContext& c, TaskIndex task) {
-                const auto& tasks = c.context->layout().tasks;
-                if (task < 0 || task >= static_cast<TaskIndex>(tasks.size()))
-                    throw ParameterError("task " + std::to_string(task) + " is not in the layout");
-                return is_joint(tasks[static_cast<std::size_t>(task)]);
-            },
+            [](const PythonContext& c, TaskIndex task) { return is_joint(c.task(task)); },
             py::arg("task"), "whether the task (a layout index) is joint")
         .def_property_readonly("human_position",
                                [](const PythonContext& c) {

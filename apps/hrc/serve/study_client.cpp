@@ -114,6 +114,20 @@ json call(httplib::Client& c, const std::string& method, const std::string& path
     }
 }
 
+/// The participants' request times [ms] together: how many, p50, p99, the largest.
+struct Latencies {
+    std::size_t count = 0;
+    double p50 = 0, p99 = 0, max = 0;
+};
+Latencies latencies(const std::vector<std::vector<double>>& per_participant) {
+    std::vector<double> all;
+    for (const auto& v : per_participant) all.insert(all.end(), v.begin(), v.end());
+    std::sort(all.begin(), all.end());
+    if (all.empty()) return {};
+    const auto q = [&](double p) { return all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))]; };
+    return {all.size(), q(0.50), q(0.99), all.back()};
+}
+
 bool log_events = false;
 void log_line(const std::string& line) {
     if (!log_events) return;
@@ -319,17 +333,12 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
         });
     for (auto& t : threads) t.join();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> all;
-    for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
-    std::sort(all.begin(), all.end());
-    const auto q = [&](double p) {
-        return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
-    };
+    const Latencies lat = latencies(ms);
     std::printf(
         "steer: %d of %d participants steered %s in %.1f s at %.0f batches/s; %zu batches: "
         "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
         finished.load(), participants, complete ? "the whole study" : (std::to_string(trials) + " trials each").c_str(),
-        secs, rate, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+        secs, rate, lat.count, lat.p50, lat.p99, lat.max);
     if (finished.load() != participants) fail("not every participant steered through their trials");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -458,16 +467,11 @@ int load(const Url& url, int participants, const SlowLoad& slow) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     participants_done = true;
     for (auto& t : slow_threads) t.join();
-    std::vector<double> all;
-    for (const auto& v : ms) all.insert(all.end(), v.begin(), v.end());
-    std::sort(all.begin(), all.end());
-    const auto q = [&](double p) {
-        return all.empty() ? 0.0 : all[std::min(all.size() - 1, static_cast<std::size_t>(p * all.size()))];
-    };
+    const Latencies lat = latencies(ms);
     std::printf(
         "load: %d of %d participants finished in %.1f s; %zu decide requests: p50 %.2f ms, p99 %.2f ms, "
         "max %.2f ms\n",
-        finished.load(), participants, secs, all.size(), q(0.50), q(0.99), all.empty() ? 0.0 : all.back());
+        finished.load(), participants, secs, lat.count, lat.p50, lat.p99, lat.max);
     std::printf("load: %ld requests, %ld refused as full (503) and sent again, slowest answer or refusal %.0f ms",
                 requests_sent.load(), full_refusals.load(), slowest_ms.load());
     if (bound_ms > 0) std::printf(" (bound %.0f ms)", bound_ms);
