@@ -980,3 +980,43 @@ TEST_CASE("fit: the mixture's boundaries are decided exactly", "[fit][population
         }
     }
 }
+
+TEST_CASE("fit: hrc fit's selections of models, whole and by participant", "[fit]") {
+    CHECK(parse_choice_models("both") == std::vector<ChoiceModel>{ChoiceModel::blind, ChoiceModel::sees_robot});
+    CHECK(parse_choice_models("all").size() == 3);
+    CHECK(parse_choice_models("sees-robot") == std::vector<ChoiceModel>{ChoiceModel::sees_robot});
+    CHECK_THROWS_AS(parse_choice_models("blnd"), ParameterError);
+
+    std::vector<ChoiceRecord> log = tiny_log();
+    for (ChoiceRecord r : tiny_log()) {  // a second participant: the same decisions, the other choice at D0
+        r.participant = 7;
+        if (r.decision == 0 && r.chosen == "a") r.chosen = "b";
+        log.push_back(r);
+    }
+    const std::vector<Layout> layouts = {tiny_layout()};
+    const ChoiceData data = prepare_choices(log, layouts, "log");
+    const FitReport both = fit_choices(log, layouts, "log", parse_choice_models("both"));
+    CHECK(both.records == static_cast<int>(log.size()));
+    REQUIRE(both.models.size() == 2);
+    CHECK(both.models[0].beta.value == fit_choice_model(data, ChoiceModel::blind).beta.value);
+    CHECK(both.models[1].log_likelihood == fit_choice_model(data, ChoiceModel::sees_robot).log_likelihood);
+    REQUIRE(both.lr);
+    CHECK(both.lr->statistic == likelihood_ratio_test(both.models[0], both.models[1]).statistic);
+    CHECK(!fit_choices(log, layouts, "log", parse_choice_models("blind")).lr);
+    CHECK_THROWS_AS(fit_choices(log, layouts, "log", parse_choice_models("all")), ParameterError);
+
+    const auto by = fit_choices_by_participant(log, layouts, "log", parse_choice_models("blind"));
+    REQUIRE(by.size() == 2);
+    CHECK(by[0].first == 0);
+    CHECK(by[1].first == 7);
+    const std::vector<ChoiceRecord> seventh(log.begin() + static_cast<std::ptrdiff_t>(tiny_log().size()), log.end());
+    CHECK(by[1].second.models[0].beta.value ==
+          fit_choice_model(prepare_choices(seventh, layouts, "log"), ChoiceModel::blind).beta.value);
+    CHECK(by[1].second.records == static_cast<int>(seventh.size()));
+
+    const PopulationFitReport population = fit_population(log, layouts, "log", parse_choice_models("all"));
+    REQUIRE(population.models.size() == 3);
+    CHECK(population.lr);
+    CHECK(population.lr_mixture);
+    CHECK(population.models[2].model == ChoiceModel::mixture);
+}

@@ -449,3 +449,120 @@ TEST_CASE("simulation: with a re-plan latency one re-plan is computed at a time,
         }
     }
 }
+
+TEST_CASE("simulation: an external robot goes where the caller says", "[simulation]") {
+    // Singles at 3 and -3, the scripted human (straight) at 0 does 3 then -3; the robot at 10.
+    const Layout l = line_layout({{3, false}, {-3, false}}, 0, 10);
+    auto allocator = make_search_allocator();
+    const auto robot = make_robot(RobotKind::fixed, l);
+    TrialOptions options;
+    options.external_robot = true;
+    Trial trial(l, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(trial.advance());
+    REQUIRE(trial.robot_pending());
+    CHECK(trial.time() == 0);
+    CHECK_THROWS_AS(trial.advance(), Error);
+    CHECK_THROWS_AS(trial.decide_robot(7), ParameterError);
+    trial.decide_robot(0);  // toward 3, arriving at 7; the human takes it at 3
+    REQUIRE(trial.advance());
+    CHECK(trial.time() == Approx(3.0).margin(1e-12));
+    CHECK(trial.robot_position().x() == Approx(7.0).margin(1e-12));
+    trial.decide_robot(1);  // from 7 to -3, 10 units; the human gets there first, at 9
+    CHECK(!trial.advance());
+    CHECK(trial.result().completion_time == Approx(9.0).margin(1e-12));
+    CHECK(trial.result().human_single == 2);
+    CHECK(trial.belief().empty());  // the fixed robot has none
+
+    // Told to stand, the robot is asked again when the human next arrives at a task.
+    Trial stands(l, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(stands.advance());
+    CHECK_THROWS_AS(stands.decide_robot(-2), ParameterError);
+    stands.decide_robot(-1);
+    REQUIRE(stands.advance());
+    CHECK(stands.time() == Approx(3.0).margin(1e-12));
+    CHECK(stands.robot_position().x() == 10.0);
+    stands.decide_robot(-1);
+    CHECK(!stands.advance());
+    CHECK(stands.result().completion_time == Approx(9.0).margin(1e-12));
+
+    // The policy watches (a bayesian one keeps its belief) but does not move the robot.
+    const auto bayesian = make_robot(RobotKind::bayesian, l);
+    Trial watched(l, *bayesian, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(watched.advance());
+    watched.decide_robot(0);
+    REQUIRE(watched.advance());
+    CHECK(watched.time() == Approx(3.0).margin(1e-12));
+    CHECK(watched.robot_position().x() == Approx(7.0).margin(1e-12));
+    CHECK(watched.robot_target() == -1);
+    REQUIRE(watched.belief().size() == 2);
+    CHECK(watched.belief()[0] == 0.0);  // task 0 is done
+    CHECK(watched.belief()[1] == Approx(1.0));
+    watched.decide_robot(1);
+    CHECK(!watched.advance());
+    CHECK(watched.result().completion_time == Approx(9.0).margin(1e-12));
+
+    // Joint tasks at 2 and 7: the human waits on 2 from t = 2, the robot (sent to 7) from 3: a
+    // deadlock, the caller's to answer; staying is answered once, then the robot is sent to 2.
+    const Layout j = line_layout({{2, true}, {7, true}}, 0, 10);
+    Trial both(j, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(both.advance());
+    both.decide_robot(1);
+    REQUIRE(both.advance());
+    CHECK(both.time() == Approx(3.0).margin(1e-12));
+    CHECK(both.robot_waits_on() == 1);
+    CHECK(both.human_waits_on() == 0);
+    Trial leaves = both;   // a copy at the decision point
+    both.decide_robot(1);  // stays: the human never leaves either, so the trial runs to its time limit
+    CHECK(!both.advance());
+    CHECK(both.result().status == TrialStatus::failed);
+    leaves.decide_robot(0);  // to 2 (at 8, J1 done), then, asked again, to 7 with the human (13)
+    REQUIRE(leaves.advance());
+    CHECK(leaves.time() == Approx(8.0).margin(1e-12));
+    leaves.decide_robot(1);
+    CHECK(!leaves.advance());
+    CHECK(leaves.result().completion_time == Approx(13.0).margin(1e-12));
+}
+
+TEST_CASE("simulation: the watching robot's belief is the bayesian robot's, and it never re-plans", "[simulation]") {
+    // Both watch an external robot moved the same way, so their trials are the same;
+    // the bayesian one re-plans (ignored), the watching one must not.
+    struct Beliefs final : TrialObserver {
+        std::vector<std::vector<double>> at_steps;
+        void on_step(const TrialStep& s) override { at_steps.emplace_back(s.belief.begin(), s.belief.end()); }
+    };
+    std::mt19937_64 rng(test::property_seed + 41);
+    auto allocator = make_search_allocator();
+    HumanModel human;  // sees-robot, the paper's
+    int decisions = 0, bayesian_replans = 0;
+    for (int c = 0; c < 20; ++c) {
+        const Layout l = test::random_layout(rng, 5, 0.4);
+        const auto bayesian = make_robot(RobotKind::bayesian, l);
+        const auto watching = make_watching_robot(l, true);
+        Beliefs seen_b, seen_w;
+        TrialOptions ob, ow;
+        ob.external_robot = ow.external_robot = true;
+        ob.observer = &seen_b, ow.observer = &seen_w;
+        Trial tb(l, *bayesian, human, 100 + c, allocator.get(), ob);
+        Trial tw(l, *watching, human, 100 + c, allocator.get(), ow);
+        while (true) {
+            const bool more_b = tb.advance(), more_w = tw.advance();
+            REQUIRE(more_b == more_w);
+            const auto bb = tb.belief(), bw = tw.belief();
+            REQUIRE(std::vector<double>(bb.begin(), bb.end()) == std::vector<double>(bw.begin(), bw.end()));
+            if (!more_b) break;
+            REQUIRE(tb.robot_pending());
+            const auto left = tb.remaining();
+            const TaskIndex pick = left[static_cast<std::size_t>(decisions++) % left.size()];
+            tb.decide_robot(pick), tw.decide_robot(pick);
+        }
+        CHECK(seen_b.at_steps == seen_w.at_steps);
+        CHECK(tb.result().completion_time == tw.result().completion_time);
+        CHECK(tw.result().replans == 0);  // the initial plan is not counted
+        bayesian_replans += tb.result().replans;
+    }
+    CHECK(decisions > 40);
+    CHECK(bayesian_replans > 20);
+    const auto blind = make_watching_robot(test::random_layout(rng, 4, 0.3), false);
+    CHECK(blind->belief().empty());
+    CHECK(!blind->observes());
+}

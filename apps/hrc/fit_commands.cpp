@@ -4,19 +4,16 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 
-#include "hrc/io/choices.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/io/fit_json.hpp"
-#include "hrc/io/layout_json.hpp"
 #include "hrc/io/trajectory_csv.hpp"
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -43,17 +40,6 @@ std::string text(double v) {
 }
 std::string text(const std::optional<double>& v) { return v ? text(*v) : ""; }
 
-FitReport fit_all(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
-                  const std::string& source, const std::string& which) {
-    FitReport f;
-    f.records = static_cast<int>(records.size());
-    const ChoiceData data = prepare_choices(records, layouts, source);
-    if (which != "sees-robot") f.models.push_back(fit_choice_model(data, ChoiceModel::blind));
-    if (which != "blind") f.models.push_back(fit_choice_model(data, ChoiceModel::sees_robot));
-    if (f.models.size() == 2) f.lr = likelihood_ratio_test(f.models[0], f.models[1]);
-    return f;
-}
-
 constexpr const char* csv_header =
     "participant,model,decisions,skipped,beta,beta_se,beta_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,"
     "converged,lr_statistic,lr_p_value,beta_se_clustered,lambda_se_clustered";
@@ -72,24 +58,8 @@ void write_csv(std::ostream& out, const std::string& participant, const FitRepor
 
 // --random-effects: the population model (docs/fitting.md "Participants who differ").
 
-void fit_population(const std::vector<ChoiceRecord>& records, const std::vector<Layout>& layouts,
-                    const std::string& source, const FitArgs& a) {
-    const ChoiceData data = prepare_choices(records, layouts, source);
-    // both: blind and sees-robot; all: and the mixture. Each model against blind
-    // when both are fitted.
-    const bool all = a.model == "all";
-    PopulationFitReport report{static_cast<int>(records.size()), {}, std::nullopt, std::nullopt};
-    std::vector<RandomEffectsResult>& models = report.models;
-    if (a.model == "blind" || a.model == "both" || all)
-        models.push_back(fit_random_effects(data, ChoiceModel::blind, a.population));
-    if (a.model == "sees-robot" || a.model == "both" || all)
-        models.push_back(fit_random_effects(data, ChoiceModel::sees_robot, a.population));
-    if (a.model == "mixture" || all) models.push_back(fit_random_effects(data, ChoiceModel::mixture, a.population));
-    if (models.size() > 1 && models[0].model == ChoiceModel::blind) {
-        for (std::size_t k = 1; k < models.size(); ++k)
-            (models[k].model == ChoiceModel::sees_robot ? report.lr : report.lr_mixture) =
-                likelihood_ratio_test(models[0], models[k]);
-    }
+void write_population(const PopulationFitReport& report, const std::string& source, const FitArgs& a) {
+    const std::vector<RandomEffectsResult>& models = report.models;
     if (a.format == "csv") {
         std::cout << "model,participants,decisions,skipped,beta_median,beta_median_se,beta_median_bound,beta_spread,"
                      "beta_spread_se,beta_spread_bound,lambda,lambda_se,lambda_bound,log_likelihood,aic,converged,"
@@ -119,29 +89,22 @@ void fit(const FitArgs& a) {
     if (a.choices == "-") {
         source = "stdin";
         records = read_choices(std::cin, source);
+        if (records.empty()) throw InputError(source + ": no decisions after the header");
     } else {
-        std::ifstream in(a.choices, std::ios::binary);
-        if (!in || std::filesystem::is_directory(a.choices))
-            throw InputError(a.choices + ": cannot open the choices file");
-        records = read_choices(in, source);
+        records = read_choices_file(a.choices);
     }
-    if (records.empty()) throw InputError(source + ": no decisions after the header");
-    std::vector<Layout> layouts;
-    // The choices CSV names a layout by its file stem (docs/model.md §7.8), as
-    // the experiment CSV does; the "name" inside the file is only a label.
-    const std::filesystem::path dir = a.layouts.empty() ? default_stimuli("fit") : std::filesystem::path(a.layouts);
-    for (auto& named : load_layout_dir(dir)) {
-        named.layout.name = named.name;
-        layouts.push_back(std::move(named.layout));
-    }
+    const std::vector<Layout> layouts =
+        load_choice_layouts(a.layouts.empty() ? default_stimuli("fit") : std::filesystem::path(a.layouts));
 
-    if (a.random_effects) return fit_population(records, layouts, source, a);
+    const std::vector<ChoiceModel> models = parse_choice_models(a.model);
+    if (a.random_effects)
+        return write_population(fit_population(records, layouts, source, models, a.population), source, a);
     if (a.model == "mixture" || a.model == "all")
         throw UsageError("--model " + a.model +
                          ": the mixture is a model of participants (each an avoider or a racer for all their "
                          "decisions); fit it with --random-effects");
     if (a.by.empty()) {
-        const FitReport f = fit_all(records, layouts, source, a.model);
+        const FitReport f = fit_choices(records, layouts, source, models);
         if (a.format == "csv") {
             std::cout << csv_header << '\n';
             write_csv(std::cout, "", f);
@@ -151,11 +114,8 @@ void fit(const FitArgs& a) {
         return;
     }
     // --by participant: each participant's decisions fitted on their own, in participant order.
-    std::map<int, std::vector<ChoiceRecord>> by;
-    for (auto& r : records) by[r.participant].push_back(std::move(r));
     if (a.format == "csv") std::cout << csv_header << '\n';
-    for (const auto& [participant, rs] : by) {
-        const FitReport f = fit_all(rs, layouts, source, a.model);
+    for (const auto& [participant, f] : fit_choices_by_participant(records, layouts, source, models)) {
         if (a.format == "csv") {
             write_csv(std::cout, std::to_string(participant), f);
         } else {

@@ -17,6 +17,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace hrc {
@@ -190,6 +191,48 @@ struct LikelihoodRatioTest {
 LikelihoodRatioTest likelihood_ratio_test(const FitResult& blind, const FitResult& sees);
 /// The same test between two population models: blind, and sees-robot or the mixture.
 LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& blind, const RandomEffectsResult& sees);
+
+// --- what `hrc fit` fits (docs/fitting.md), for the CLI and the Python module alike
+
+/// The models `hrc fit --model` names: blind, sees-robot, mixture, both (blind
+/// and sees-robot) or all (the three), in that order. Throws ParameterError.
+std::vector<ChoiceModel> parse_choice_models(std::string_view text);
+
+/// The fits of one set of choices: its number of records, the models fitted
+/// (blind, sees-robot or both, in that order) and, when both were, the
+/// likelihood-ratio test between them.
+struct FitReport {
+    int records = 0;
+    std::vector<FitResult> models;
+    std::optional<LikelihoodRatioTest> lr;
+};
+
+/// Each of `models` (blind and/or sees-robot) fitted to the records' decisions
+/// (prepare_choices), with the test when both are. Throws ParameterError for the
+/// mixture, a model of participants (fit_population), and InputError as
+/// prepare_choices does.
+FitReport fit_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+                      const std::string& source_name, std::span<const ChoiceModel> models);
+
+/// fit_choices for each participant's records on their own, in participant order.
+std::vector<std::pair<int, FitReport>> fit_choices_by_participant(std::span<const ChoiceRecord> records,
+                                                                  std::span<const Layout> layouts,
+                                                                  const std::string& source_name,
+                                                                  std::span<const ChoiceModel> models);
+
+/// The population fits of one set of choices (`hrc fit --random-effects`).
+struct PopulationFitReport {
+    int records = 0;
+    std::vector<RandomEffectsResult> models;
+    std::optional<LikelihoodRatioTest> lr;          ///< blind against sees-robot
+    std::optional<LikelihoodRatioTest> lr_mixture;  ///< blind against the mixture
+};
+
+/// Each of `models` fitted as a population (fit_random_effects), each against
+/// blind when blind is fitted too.
+PopulationFitReport fit_population(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+                                   const std::string& source_name, std::span<const ChoiceModel> models,
+                                   const RandomEffectsOptions& options = {});
 
 }  // namespace hrc
 

@@ -172,6 +172,11 @@ RobotKind parse_robot_kind(std::string_view text);  // throws ParameterError
 
 /// One of the four robots' policies, for this layout (the bayesian one infers over its tasks).
 std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout& layout, const InferenceParams& inference = {});
+/// A policy that never re-plans: a robot moved from outside (TrialOptions::external_robot)
+/// that watches the human. With `belief`, it holds the bayesian robot's belief, updated
+/// as that robot updates it (docs/model.md §4, §6.5); without, it holds none.
+std::unique_ptr<ReplanPolicy> make_watching_robot(const Layout& layout, bool belief,
+                                                  const InferenceParams& inference = {});
 
 struct ReplannerOptions {
     InferenceParams inference;   // the bayesian robot's (RobotKind constructors only)

@@ -36,6 +36,13 @@ struct TrialOptions {
     double replan_latency = 0;   // docs/model.md §6.10: a re-plan takes effect this long after its state [s]
     TrialObserver* observer = nullptr;  // told of every event, step and plan (a trace: TraceWriter)
     bool record_decisions = false;  // fill TrialResult::decisions
+    /// The caller decides the robot's every next task (Trial::decide_robot):
+    /// the trial stops whenever the robot has none (and was not told to stand
+    /// since the human's last arrival at a task), or both agents wait on
+    /// different joint tasks. The robot policy still sees what the robot sees
+    /// (a belief can be read from it), but its targets are ignored. For
+    /// learning agents (hrc.env in Python, docs/python.md).
+    bool external_robot = false;
 };
 
 /// One pick of the human (docs/model.md §3.1): what it saw and what it chose.
@@ -122,7 +129,18 @@ public:
     /// The pending pick: the human heads for `target` (a remaining task), its
     /// path first veering to `side` (docs/model.md §2.4).
     void decide(TaskIndex target, Side side);
+    /// With TrialOptions::external_robot: whether advance() stopped for the
+    /// robot's next task, and that task: a remaining one (the one it waits on
+    /// to keep waiting there, which answers that deadlock), or -1 to stand
+    /// where it is until the human next arrives at a task.
+    bool robot_pending() const;
+    void decide_robot(TaskIndex target);
     Vec2 human_position() const;
+    Vec2 robot_position() const;
+    TaskIndex human_waits_on() const;  // the joint task it waits at for the other agent (-1: none)
+    TaskIndex robot_waits_on() const;
+    TaskIndex robot_target() const;            // -1: none
+    std::span<const double> belief() const;    // the robot policy's, over the layout's tasks (empty: none)
     std::vector<TaskIndex> remaining() const;  // tasks not done, in layout order
     double time() const;                       // [s]
     const TrialResult& result() const;

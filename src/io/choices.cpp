@@ -2,15 +2,17 @@
 
 #include "hrc/io/choices.hpp"
 
-#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
-#include "hrc/text.hpp"
+#include "hrc/io/csv.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/io/trajectory_csv.hpp"
+#include "hrc/text.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <istream>
 #include <iterator>
 #include <limits>
@@ -244,6 +246,24 @@ std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& sour
     }
     if (!have_header) throw InputError(source_name + ": empty: expected the header " + expected);
     return out;
+}
+
+std::vector<ChoiceRecord> read_choices_file(const std::filesystem::path& path) {
+    const std::string source = path.string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in || std::filesystem::is_directory(path)) throw InputError(source + ": cannot open the choices file");
+    std::vector<ChoiceRecord> records = read_choices(in, source);
+    if (records.empty()) throw InputError(source + ": no decisions after the header");
+    return records;
+}
+
+std::vector<Layout> load_choice_layouts(const std::filesystem::path& dir) {
+    std::vector<Layout> layouts;
+    for (auto& named : load_layout_dir(dir)) {
+        named.layout.name = named.name;
+        layouts.push_back(std::move(named.layout));
+    }
+    return layouts;
 }
 
 }  // namespace hrc

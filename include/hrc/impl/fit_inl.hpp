@@ -1258,4 +1258,67 @@ HRC_INLINE LikelihoodRatioTest likelihood_ratio_test(const RandomEffectsResult& 
     return detail::likelihood_ratio(blind, sees);
 }
 
+// ---------------------------------------------------------------------------
+// What `hrc fit` fits.
+
+HRC_INLINE std::vector<ChoiceModel> parse_choice_models(std::string_view text) {
+    if (text == "both") return {ChoiceModel::blind, ChoiceModel::sees_robot};
+    if (text == "all") return {ChoiceModel::blind, ChoiceModel::sees_robot, ChoiceModel::mixture};
+    try {
+        return {parse_choice_model(text)};
+    } catch (const ParameterError&) {
+        throw ParameterError("model \"" + std::string(text) + "\" is not one of blind, sees-robot, mixture, both, all");
+    }
+}
+
+namespace detail {
+inline bool fits(std::span<const ChoiceModel> models, ChoiceModel model) {
+    return std::find(models.begin(), models.end(), model) != models.end();
+}
+}  // namespace detail
+
+HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+                                 const std::string& source_name, std::span<const ChoiceModel> models) {
+    if (detail::fits(models, ChoiceModel::mixture))
+        throw ParameterError(
+            "model mixture: the mixture is a model of participants (each an avoider or a racer for "
+            "all their decisions); fit it as a population (random effects)");
+    FitReport f;
+    f.records = static_cast<int>(records.size());
+    const ChoiceData data = prepare_choices(records, layouts, source_name);
+    for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot})
+        if (detail::fits(models, m)) f.models.push_back(fit_choice_model(data, m));
+    if (f.models.size() == 2) f.lr = likelihood_ratio_test(f.models[0], f.models[1]);
+    return f;
+}
+
+HRC_INLINE std::vector<std::pair<int, FitReport>> fit_choices_by_participant(std::span<const ChoiceRecord> records,
+                                                                             std::span<const Layout> layouts,
+                                                                             const std::string& source_name,
+                                                                             std::span<const ChoiceModel> models) {
+    std::map<int, std::vector<ChoiceRecord>> by;
+    for (const ChoiceRecord& r : records) by[r.participant].push_back(r);
+    std::vector<std::pair<int, FitReport>> out;
+    for (const auto& [participant, rs] : by)
+        out.emplace_back(participant, fit_choices(rs, layouts, source_name, models));
+    return out;
+}
+
+HRC_INLINE PopulationFitReport fit_population(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
+                                              const std::string& source_name, std::span<const ChoiceModel> models,
+                                              const RandomEffectsOptions& options) {
+    const ChoiceData data = prepare_choices(records, layouts, source_name);
+    PopulationFitReport report;
+    report.records = static_cast<int>(records.size());
+    for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot, ChoiceModel::mixture})
+        if (detail::fits(models, m)) report.models.push_back(fit_random_effects(data, m, options));
+    // Each model against blind, when blind is fitted too.
+    if (report.models.size() > 1 && report.models[0].model == ChoiceModel::blind) {
+        for (std::size_t k = 1; k < report.models.size(); ++k)
+            (report.models[k].model == ChoiceModel::sees_robot ? report.lr : report.lr_mixture) =
+                likelihood_ratio_test(report.models[0], report.models[k]);
+    }
+    return report;
+}
+
 }  // namespace hrc

@@ -39,35 +39,18 @@ public:
     void on_goal_announced(ReplanContext& c, TaskIndex goal) override { c.replan(goal); }
 };
 
-// Infers the human's goal from its motion (docs/model.md §4, §6.5) and re-plans when the
-// MAP goal is strictly more probable than the plan's first task for the human.
-class BayesianRobot final : public ReplanPolicy {
+// The bayesian robot's belief over the human's goal (docs/model.md §4, §6.5): a
+// completed task leaves it, the human's arrival at a task restarts it, and every
+// observation step updates it.
+class GoalBelief {
 public:
-    BayesianRobot(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
-    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::BayesianRobot>(*this); }
-    std::string_view name() const override { return "bayesian"; }
-    bool observes() const override { return true; }
-    bool estimates_goal() const override { return true; }
-    std::span<const double> belief() const override { return inference_.posterior(); }
-    TaskIndex goal_estimate() const override { return inference_.map_goal(); }
-
-    void on_tasks_completed(ReplanContext&, const std::vector<TaskIndex>& tasks) override {
+    GoalBelief(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
+    const GoalInference& inference() const { return inference_; }
+    void tasks_completed(const std::vector<TaskIndex>& tasks) {
         for (TaskIndex t : tasks) inference_.remove(t);
     }
-    void on_human_arrived(ReplanContext& c, TaskIndex) override {
-        inference_.restart();
-        c.replan();
-    }
-    void on_observation(ReplanContext& c, Vec2 previous, Vec2 current) override {
-        inference_.observe(previous, current);
-        if (c.human_activity() != HumanActivity::moving) return;
-        const int map = inference_.map_goal();
-        if (map < 0) return;
-        const auto& p = inference_.posterior();
-        const TaskIndex planned = c.planned_human_first();
-        const double p_planned = planned >= 0 ? p[static_cast<std::size_t>(planned)] : 0.0;
-        if (p[static_cast<std::size_t>(map)] > p_planned) c.replan(map);
-    }
+    void human_arrived() { inference_.restart(); }
+    void observe(Vec2 previous, Vec2 current) { inference_.observe(previous, current); }
 
 private:
     static std::vector<Vec2> goals(const Layout& layout) {
@@ -78,6 +61,65 @@ private:
     GoalInference inference_;
 };
 
+// Infers the human's goal from its motion (docs/model.md §4, §6.5) and re-plans when the
+// MAP goal is strictly more probable than the plan's first task for the human.
+class BayesianRobot final : public ReplanPolicy {
+public:
+    BayesianRobot(const Layout& layout, const InferenceParams& params) : belief_(layout, params) {}
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::BayesianRobot>(*this); }
+    std::string_view name() const override { return "bayesian"; }
+    bool observes() const override { return true; }
+    bool estimates_goal() const override { return true; }
+    std::span<const double> belief() const override { return belief_.inference().posterior(); }
+    TaskIndex goal_estimate() const override { return belief_.inference().map_goal(); }
+
+    void on_tasks_completed(ReplanContext&, const std::vector<TaskIndex>& tasks) override {
+        belief_.tasks_completed(tasks);
+    }
+    void on_human_arrived(ReplanContext& c, TaskIndex) override {
+        belief_.human_arrived();
+        c.replan();
+    }
+    void on_observation(ReplanContext& c, Vec2 previous, Vec2 current) override {
+        belief_.observe(previous, current);
+        if (c.human_activity() != HumanActivity::moving) return;
+        const int map = belief_.inference().map_goal();
+        if (map < 0) return;
+        const auto& p = belief_.inference().posterior();
+        const TaskIndex planned = c.planned_human_first();
+        const double p_planned = planned >= 0 ? p[static_cast<std::size_t>(planned)] : 0.0;
+        if (p[static_cast<std::size_t>(map)] > p_planned) c.replan(map);
+    }
+
+private:
+    GoalBelief belief_;
+};
+
+// Never re-plans; with a belief, keeps the bayesian robot's (make_watching_robot).
+class WatchingRobot final : public ReplanPolicy {
+public:
+    WatchingRobot(const Layout& layout, bool belief, const InferenceParams& params) {
+        if (belief) belief_.emplace(layout, params);
+    }
+    std::unique_ptr<ReplanPolicy> clone() const override { return std::make_unique<detail::WatchingRobot>(*this); }
+    std::string_view name() const override { return "watching"; }
+    bool observes() const override { return belief_.has_value(); }
+    std::span<const double> belief() const override {
+        return belief_ ? belief_->inference().posterior() : std::span<const double>{};
+    }
+    void on_tasks_completed(ReplanContext&, const std::vector<TaskIndex>& tasks) override {
+        if (belief_) belief_->tasks_completed(tasks);
+    }
+    void on_human_arrived(ReplanContext&, TaskIndex) override {
+        if (belief_) belief_->human_arrived();
+    }
+    void on_observation(ReplanContext&, Vec2 previous, Vec2 current) override {
+        if (belief_) belief_->observe(previous, current);
+    }
+
+private:
+    std::optional<GoalBelief> belief_;
+};
 
 }  // namespace detail
 
@@ -89,6 +131,11 @@ HRC_INLINE std::unique_ptr<ReplanPolicy> make_robot(RobotKind kind, const Layout
         case RobotKind::bayesian: return std::make_unique<detail::BayesianRobot>(layout, inference);
     }
     throw LogicError("make_robot: unknown robot kind");
+}
+
+HRC_INLINE std::unique_ptr<ReplanPolicy> make_watching_robot(const Layout& layout, bool belief,
+                                                             const InferenceParams& inference) {
+    return std::make_unique<detail::WatchingRobot>(layout, belief, inference);
 }
 
 namespace detail {

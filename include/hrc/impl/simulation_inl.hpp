@@ -130,6 +130,9 @@ public:
           robot_waiting_(o.robot_waiting_),
           robot_from_(o.robot_from_),
           robot_t0_(o.robot_t0_),
+          robot_pending_(o.robot_pending_),
+          answered_deadlock_(o.answered_deadlock_),
+          robot_idle_answered_(o.robot_idle_answered_),
           sampled_(o.sampled_),
           finished_(o.finished_),
           input_(o.input_),
@@ -141,6 +144,13 @@ public:
     bool advance();
     bool pending() const { return pending_; }
     bool finished() const { return finished_; }
+    bool robot_pending() const { return robot_pending_; }
+    void decide_robot(TaskIndex target);
+    Vec2 robot_position() const { return robot_at(now_); }
+    TaskIndex human_waits_on() const { return human_waiting_ ? human_target_ : -1; }
+    TaskIndex robot_waits_on() const { return robot_waiting_ ? robot_target_ : -1; }
+    TaskIndex robot_target_now() const { return robot_target_; }
+    std::span<const double> belief() const { return replanner_.belief(); }
     void add_human_samples(std::span<const TrajectoryPoint> samples);
     void close_human_samples();
     std::span<const TrajectoryPoint> human_samples() const {
@@ -174,6 +184,7 @@ private:
 
     // --- ReplanObserver: the robot does what the Replanner says, at once ----
     void on_robot_target(double, TaskIndex target) override {
+        if (options_.external_robot) return;  // the caller moves the robot (decide_robot)
         if (target != robot_target_) set_robot_target(target);
     }
     void on_deadlock(double, TaskIndex human_task) override {
@@ -228,7 +239,7 @@ private:
 
     // --- the robot --------------------------------------------------------
     /// Tells the Replanner what the robot sees now; it moves the robot through
-    /// on_robot_target as it decides.
+    /// on_robot_target as it decides (with an external robot it only watches).
     void update_robot(bool observation) {
         input_.time = now_;
         input_.human = human_at(now_);
@@ -237,7 +248,7 @@ private:
         input_.human_activity = human_waiting_                   ? HumanActivity::waiting
                                 : human_target_ >= 0 || sampled_ ? HumanActivity::moving
                                                                  : HumanActivity::idle;
-        input_.robot_waiting = robot_waiting_;
+        input_.robot_waiting = robot_waiting_ && !options_.external_robot;  // a deadlock is the caller's
         const TaskIndex goal = sampled_ ? sampled_goal() : human_target_;
         input_.human_goal = goal >= 0 ? std::optional<TaskIndex>(goal) : std::nullopt;
         input_.observation = observation;
@@ -372,6 +383,21 @@ private:
     Vec2 robot_from_ = Vec2::Zero();
     double robot_t0_ = 0;
 
+    // TrialOptions::external_robot: the caller's decision is due; the deadlock it
+    // answered last (the human's task, the robot's).
+    bool robot_pending_ = false;
+    std::pair<TaskIndex, TaskIndex> answered_deadlock_{-1, -1};
+    bool robot_idle_answered_ = false;  // told to stand (decide_robot(-1)) since the human's last arrival
+    /// With an external robot: whether the caller must decide now (the robot
+    /// has no task, or both wait on different joint tasks, not yet answered).
+    bool robot_decision_due() {
+        if (!options_.external_robot || left_ == 0) return false;
+        const bool deadlock = robot_waiting_ && human_waiting_ && human_target_ != robot_target_ &&
+                              answered_deadlock_ != std::pair<TaskIndex, TaskIndex>{human_target_, robot_target_};
+        robot_pending_ = (robot_target_ < 0 && !robot_idle_answered_) || deadlock;
+        return robot_pending_;
+    }
+
     std::optional<detail::SampledHuman> sampled_;  // a human given by its motion (docs/model.md §3.10)
     bool finished_ = false;
 
@@ -410,6 +436,7 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
     const int completed_before = sampled_ ? sampled_->completed : 0;
     const TaskIndex waited_before = human_waiting_ ? human_target_ : -1;
     TaskIndex gh = human_arrives ? human_target_ : -1;
+    if (human_arrives) robot_idle_answered_ = false;  // an idle external robot is asked again
     if (sampled_ && human_arrives) {
         const DiscCrossing c = sampled_->motion.crossings()[sampled_->next_crossing++];
         gh = c.enters ? c.task : -1;
@@ -500,6 +527,8 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
 
 HRC_INLINE bool Trial::Engine::advance() {
     if (pending_) throw Error("trial: advance() called while a human decision is pending (call decide)");
+    if (robot_pending_)
+        throw Error("trial: advance() called while the robot's decision is pending (call decide_robot)");
     if (finished_) return false;
     if (!started_) {
         started_ = true;
@@ -508,6 +537,7 @@ HRC_INLINE bool Trial::Engine::advance() {
         human_picks();
         if (pending_) return true;
         trace_step();
+        if (robot_decision_due()) return true;
     }
     const bool observes = replanner_.policy().observes();
     const bool estimates = replanner_.policy().estimates_goal();
@@ -536,7 +566,7 @@ HRC_INLINE bool Trial::Engine::advance() {
                 process_instant(human_arrives, robot_arrives);  // takes a plan due by now too
             else
                 update_robot(false);  // only a plan taking effect
-            if (pending_) return true;
+            if (pending_ || robot_decision_due()) return true;
         }
         if (left_ == 0) break;
         if (boundary > options_.time_limit) {
@@ -699,6 +729,24 @@ HRC_INLINE void Trial::Engine::close_human_samples() {
     sampled_->open = false;
 }
 
+HRC_INLINE void Trial::Engine::decide_robot(TaskIndex target) {
+    if (!robot_pending_) throw Error("trial: decide_robot() called with no robot decision pending");
+    if (target < -1 || target >= static_cast<TaskIndex>(done_.size()) || (target >= 0 && done(target)))
+        throw ParameterError("trial: decide_robot(): task " + std::to_string(target) +
+                             " is not a remaining task (nor -1, to stand)");
+    robot_pending_ = false;
+    if (target < 0) {  // stands where it is until the human next arrives at a task
+        robot_idle_answered_ = true;
+        if (robot_target_ >= 0) set_robot_target(-1);
+        return;
+    }
+    if (robot_waiting_ && target == robot_target_) {  // it keeps waiting where it is
+        answered_deadlock_ = {human_target_, robot_target_};
+        return;
+    }
+    set_robot_target(target);
+}
+
 HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
     if (!pending_) throw Error("trial: decide() called with no human decision pending");
     if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
@@ -791,6 +839,13 @@ HRC_INLINE Trial::~Trial() = default;
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
 HRC_INLINE bool Trial::finished() const { return engine_->finished(); }
+HRC_INLINE bool Trial::robot_pending() const { return engine_->robot_pending(); }
+HRC_INLINE void Trial::decide_robot(TaskIndex target) { engine_->decide_robot(target); }
+HRC_INLINE Vec2 Trial::robot_position() const { return engine_->robot_position(); }
+HRC_INLINE TaskIndex Trial::human_waits_on() const { return engine_->human_waits_on(); }
+HRC_INLINE TaskIndex Trial::robot_waits_on() const { return engine_->robot_waits_on(); }
+HRC_INLINE TaskIndex Trial::robot_target() const { return engine_->robot_target_now(); }
+HRC_INLINE std::span<const double> Trial::belief() const { return engine_->belief(); }
 HRC_INLINE void Trial::add_human_samples(std::span<const TrajectoryPoint> samples) {
     engine_->add_human_samples(samples);
 }

@@ -5,9 +5,11 @@
 // where the human stood, which tasks were left, where the robot was visibly
 // going, and which task the human chose.
 
-#include "hrc/error.hpp"
 #include "hrc/choice_record.hpp"
+#include "hrc/error.hpp"
+#include "hrc/layout.hpp"
 
+#include <filesystem>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -29,5 +31,14 @@ void write_choice_row(std::ostream& out, const ChoiceRecord& record);
 /// InputError "SOURCE:LINE: column N (NAME): ..." naming the line and the
 /// column (1-based field number and header name). Records keep their line in `line`.
 std::vector<ChoiceRecord> read_choices(std::istream& in, const std::string& source_name);
+
+/// read_choices of a file, named by its path in errors ("PATH: cannot open the
+/// choices file"), which must hold at least one decision.
+std::vector<ChoiceRecord> read_choices_file(const std::filesystem::path& path);
+
+/// The layouts of a folder, each named by its file stem: a choices CSV names a
+/// layout so (docs/model.md §7.8), as the experiment CSV does; the "name" in
+/// the file is only a label.
+std::vector<Layout> load_choice_layouts(const std::filesystem::path& dir);
 
 }  // namespace hrc

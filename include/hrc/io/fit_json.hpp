@@ -13,15 +13,6 @@
 
 namespace hrc {
 
-/// The fits of one set of choices: its number of records, the models fitted
-/// (blind, sees-robot or both, in that order) and, when both were, the
-/// likelihood-ratio test between them.
-struct FitReport {
-    int records = 0;
-    std::vector<FitResult> models;
-    std::optional<LikelihoodRatioTest> lr;
-};
-
 /// {"choices": SOURCE, "records": N, "models": [...], "lr_test": {...}} on one
 /// line (no "lr_test" without a test). JSON has no infinity: +inf is the
 /// string "inf", NaN (no value) is null.
@@ -30,14 +21,6 @@ std::string fit_json(const FitReport& report, std::string_view choices);
 /// The same with {"participant": N, ...} first instead of "choices": one line
 /// of `hrc fit --by participant`.
 std::string participant_fit_json(const FitReport& report, int participant);
-
-/// The population fits of one set of choices (`hrc fit --random-effects`).
-struct PopulationFitReport {
-    int records = 0;
-    std::vector<RandomEffectsResult> models;
-    std::optional<LikelihoodRatioTest> lr;          ///< blind against sees-robot
-    std::optional<LikelihoodRatioTest> lr_mixture;  ///< blind against the mixture
-};
 
 /// {"choices": SOURCE, "records": N, "random_effects": true, "models": [...],
 /// "lr_test": {...}, "lr_test_mixture": {...}} on one line (each test only
