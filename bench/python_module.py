@@ -3,6 +3,7 @@ by side in one run: hrc.experiment against the CLI's hrc experiment (the same
 settings), and a Python robot policy against hrc's own robot on the same
 trials (the time per trial, and per hook call).
 Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python_module.py HRC_BINARY [PARTICIPANTS] [REPEATS]
+(hrc.env plays 2 x PARTICIPANTS episodes.)
 """
 
 import statistics
@@ -74,3 +75,69 @@ rows = hrc.experiment(participants=participants, jobs=1, dataframe=False)
 observed = sum(r["completion_time"] for r in rows if r["robot"] == "reactive") / 0.05
 extra = statistics.median(per["Python reactive + a no-op on_observation"]) - statistics.median(per["Python reactive"])
 print("  a no-op on_observation: %.0f observations, %.2f us each" % (observed, extra / observed * 1e6))
+
+# hrc.env: episodes whose agent moves the robot as hrc's fixed robot does (python/tests/test_env.py
+# checks that these are hrc.simulate's fixed-robot trials), against those trials run by
+# hrc.simulate (and the bayesian robot's, on the same layouts and seeds); env.step timed on its own.
+import numpy  # noqa: E402
+
+import hrc.env  # noqa: E402
+
+
+def fixed_agent(env, layout):
+    index = {t.id: i for i, t in enumerate(layout.tasks)}
+    todo = []
+
+    def choose(obs, info):
+        if list(obs["waiting"]) == [1, 1]:
+            hw = layout.tasks[int(numpy.argmin(numpy.linalg.norm(obs["tasks"] - obs["human"], axis=1)))].id
+            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
+            plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
+                                robot_pos=obs["robot"])
+            todo[:] = [index[t] for t in plan["robot"]]
+        while todo and not info["action_mask"][todo[0]]:
+            todo.pop(0)
+        if not todo:
+            todo[:] = info["optimal_robot"]
+        return todo[0] if todo else env.stand
+    return choose
+
+
+episodes = participants * 2
+for belief in (False, True):
+    env = hrc.env.Collaboration(seed=5, belief=belief)
+    played = []
+    runs = {"hrc.simulate, fixed": [], "hrc.simulate, bayesian": [], "env episodes": [], "env.step alone": [],
+            "env.reset alone": []}
+    steps = 0
+    for r in range(repeats):
+        env.reset(seed=5)
+        step_time = reset_time = 0.0
+        t0 = time.perf_counter()
+        steps = 0
+        for e in range(episodes):
+            t = time.perf_counter()
+            obs, info = env.reset()
+            reset_time += time.perf_counter() - t
+            if r == 0:
+                played.append((env.layout, info["seed"]))
+            choose = fixed_agent(env, env.layout)
+            while True:
+                a = choose(obs, info)
+                t = time.perf_counter()
+                obs, reward, terminated, truncated, info = env.step(a)
+                step_time += time.perf_counter() - t
+                steps += 1
+                if terminated or truncated:
+                    break
+        runs["env episodes"].append(time.perf_counter() - t0)
+        runs["env.step alone"].append(step_time)
+        runs["env.reset alone"].append(reset_time)
+        for robot in ("fixed", "bayesian"):
+            runs["hrc.simulate, " + robot].append(timed(lambda: [hrc.simulate(l, robot, seed=s) for l, s in played]))
+    print("hrc.env%s: %d episodes (%d steps) of the paper's stimuli, the fixed robot's moves:"
+          % (" with belief" if belief else "", episodes, steps))
+    for k, t in runs.items():
+        m = statistics.median(t)
+        print("  %-22s median %.3f s: %.1f us per episode, %.1f us per step" % (k, m, m / episodes * 1e6,
+                                                                            m / steps * 1e6))

@@ -32,7 +32,7 @@ file(RELATIVE_PATH hrc_python_to_data ${CMAKE_INSTALL_PREFIX}/${HRC_PYTHON_INSTA
 target_compile_definitions(hrc_python PRIVATE HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                               HRC_INSTALLED_DATA="${hrc_python_to_data}")
 
-set(hrc_python_files __init__.py __init__.pyi py.typed)
+set(hrc_python_files __init__.py __init__.pyi env.py env.pyi py.typed)
 foreach(f IN LISTS hrc_python_files)
   configure_file(hrc/${f} ${CMAKE_CURRENT_BINARY_DIR}/hrc/${f} COPYONLY)
 endforeach()

@@ -39,7 +39,7 @@ __all__ = [
     "Error", "InputError", "ParameterError", "ProblemError", "SolverError", "LogicError",
     "Layout", "Task", "load_layout", "parse_layout", "layout_from_dict", "stimuli", "stimulus", "stimuli_dir",
     "allocate", "GoalInference", "infer", "Replanner", "ReplanOutput", "ReplanContext",
-    "simulate", "experiment", "EXPERIMENT_COLUMNS",
+    "simulate", "experiment", "EXPERIMENT_COLUMNS", "fit",
 ]
 
 
@@ -71,7 +71,7 @@ def layout_from_dict(d, source="layout"):
 
 
 _HUMAN_OPTIONS = ("beta_choice", "avoid_penalty", "alpha", "bezier_a", "bezier_b", "reach_radius", "step_beta",
-                  "change_rate")
+                  "change_rate", "order")
 _INFERENCE_OPTIONS = ("beta", "gamma", "utility", "cost", "headings")
 
 
@@ -89,8 +89,8 @@ def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05
     ``layout``: a Layout or a layout file's path. ``robot``: "fixed", "reactive", "oracle", "bayesian", or a
     Python robot policy (an object with some of the hooks on_start, on_tasks_completed, on_human_arrived,
     on_goal_announced, on_observation; docs/python.md). ``human``: a model of docs/model.md §3, with its options
-    as keywords (beta_choice, avoid_penalty, alpha, bezier_a, bezier_b, reach_radius, step_beta, change_rate);
-    "trajectory" with ``trajectory`` an array of rows (t, x, y). The inference's options (beta, gamma, utility,
+    as keywords (beta_choice, avoid_penalty, alpha, bezier_a, bezier_b, reach_radius, step_beta, change_rate; the
+    scripted human's ``order``, a list of task ids); "trajectory" with ``trajectory`` an array of rows (t, x, y). The inference's options (beta, gamma, utility,
     cost, headings) are keywords too.
     """
     if isinstance(layout, (str, os.PathLike)):
@@ -163,3 +163,23 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
             return pandas.read_csv(text, float_precision="round_trip",
                                    dtype={c: str for c in ("condition", "robot", "layout", "status")})
     return [dict((c, _cell(c, v)) for c, v in zip(columns, next(csv.reader([row])))) for row in rows]
+
+
+def fit(choices, layouts=None, model="both", by=None, random_effects=False, quadrature_nodes=16):
+    """The human's choice model fitted to a choices table, as ``hrc fit`` (docs/fitting.md): its JSON object (a
+    dict), or with ``by="participant"`` one per participant (a list, in participant order).
+
+    ``choices``: a choices CSV's path, or a pandas DataFrame with its columns (as ``pandas.read_csv`` reads the
+    file). ``layouts``: the folder of the layouts it names by file stem (default: the paper stimuli).
+    ``model``: blind, sees-robot or both; with ``random_effects`` (the population model) also mixture and all.
+    """
+    if by not in (None, "participant"):
+        raise ParameterError("fit: by %r is not one of None, \"participant\"" % (by,))
+    layouts = stimuli_dir() if layouts is None else os.fspath(layouts)
+    if hasattr(choices, "to_csv"):  # a DataFrame: its CSV, numbers at full precision
+        text, is_text, source = choices.to_csv(index=False, lineterminator="\n"), True, "DataFrame"
+    else:
+        text = source = os.fspath(choices)
+        is_text = False
+    out = _hrc._fit(text, is_text, source, layouts, model, by == "participant", random_effects, quadrature_nodes)
+    return json.loads(out) if by is None else [json.loads(line) for line in out.splitlines()]

@@ -84,10 +84,13 @@ class ReplanContext:
 def simulate(layout: Union[Layout, str, os.PathLike[str]], robot: Any, human: str = ..., seed: int = ...,
              trajectory: Optional[numpy.typing.ArrayLike] = ..., dt: float = ..., time_limit: float = ...,
              replan_latency: float = ..., allocator: str = ..., allocator_time_limit: float = ...,
-             layout_id: Optional[str] = ..., **options: float) -> dict[str, Any]: ...
+             layout_id: Optional[str] = ..., **options: Any) -> dict[str, Any]: ...
 
 def experiment(layouts: Optional[Union[str, os.PathLike[str]]] = ..., participants: int = ..., seed: int = ...,
                design: str = ..., human: str = ..., beta_choice_spread: float = ..., bezier_b_spread: float = ...,
                avoiders: float = ..., common_random_numbers: bool = ..., dt: float = ..., time_limit: float = ...,
                replan_latency: float = ..., allocator: str = ..., allocator_time_limit: float = ..., jobs: int = ...,
                policy: Any = ..., dataframe: Optional[bool] = ..., **options: float) -> Any: ...
+
+def fit(choices: Any, layouts: Optional[Union[str, os.PathLike[str]]] = ..., model: str = ...,
+        by: Optional[str] = ..., random_effects: bool = ..., quadrature_nodes: int = ...) -> Any: ...

@@ -22,8 +22,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <deque>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -51,12 +53,22 @@ std::unique_ptr<Allocator> named_allocator(const std::string& name, double time_
     throw ParameterError("allocator \"" + name + "\" is not one of search, milp");
 }
 
-// The human model from keyword arguments, as hrc simulate's options set it.
-HumanModel human_model(const std::string& kind, const py::dict& options) {
+// The human model from keyword arguments, as hrc simulate's options set it;
+// `layout` null: many layouts (an experiment), where a scripted order means nothing.
+HumanModel human_model(const std::string& kind, const py::dict& options, const Layout* layout) {
     HumanModel h;
     h.kind = parse_human_kind(kind);
     for (const auto& [key, value] : options) {
         const std::string k = key.cast<std::string>();
+        if (k == "order") {
+            if (!layout) throw ParameterError("order: an experiment runs many layouts; a scripted human is for one");
+            if (h.kind != HumanKind::scripted)
+                throw ParameterError("order: only the scripted human follows an order (human is \"" + kind + "\")");
+            std::string ids;
+            for (const auto& id : value.cast<std::vector<std::string>>()) ids += (ids.empty() ? "" : ",") + id;
+            h.script = parse_task_order(*layout, ids, "order");
+            continue;
+        }
         if (k == "beta_choice") h.beta_choice = value.cast<double>();
         else if (k == "avoid_penalty") h.avoid_penalty = value.cast<double>();
         else if (k == "alpha") h.alpha = value.cast<double>();
@@ -66,7 +78,7 @@ HumanModel human_model(const std::string& kind, const py::dict& options) {
         else if (k == "step_beta") h.steering.beta = value.cast<double>();
         else if (k == "change_rate") h.steering.change_rate = value.cast<double>();
         else throw ParameterError("human option \"" + k + "\" is not one of beta_choice, avoid_penalty, alpha, "
-                                  "bezier_a, bezier_b, reach_radius, step_beta, change_rate");
+                                  "bezier_a, bezier_b, reach_radius, step_beta, change_rate, order");
     }
     return h;
 }
@@ -105,6 +117,25 @@ Trajectory trajectory_of(const py::array_t<double, py::array::c_style | py::arra
         t.push_back({timed ? r(i, 0) : static_cast<double>(i), Vec2(r(i, timed ? 1 : 0), r(i, timed ? 2 : 1))});
     return t;
 }
+
+// --- hrc.env's trial: the robot is the caller's (TrialOptions::external_robot)
+
+// The human's positions at the last `keep` step boundaries.
+struct StepHistory final : TrialObserver {
+    std::size_t keep = 10;
+    std::deque<std::pair<double, Vec2>> human;
+    void on_step(const TrialStep& s) override {
+        human.emplace_back(s.t, s.human);
+        if (human.size() > keep) human.pop_front();
+    }
+};
+
+struct EnvTrial {
+    Layout layout;
+    StepHistory history;
+    std::unique_ptr<Allocator> allocator = make_search_allocator();
+    std::optional<Trial> trial;
+};
 
 }  // namespace
 
@@ -263,6 +294,124 @@ PYBIND11_MODULE(_hrc, m) {
             py::arg("human_activity") = "moving", py::arg("robot_waiting") = false, py::arg("human_goal") = py::none(),
             py::arg("observation") = true, "what the robot knows now -> what it should do (ReplanOutput)");
 
+    // --- one trial whose robot the caller moves (hrc.env, docs/python.md "The environment")
+    py::class_<EnvTrial>(m, "_EnvTrial")
+        .def(py::init([](const Layout& layout, const std::string& human, const py::dict& human_options,
+                         std::uint64_t seed, double dt, double time_limit, int history, bool belief,
+                         const py::dict& inference) {
+            auto e = std::make_unique<EnvTrial>();
+            e->layout = layout;
+            e->history.keep = static_cast<std::size_t>(std::max(1, history));
+            const HumanModel h = human_model(human, human_options, &e->layout);
+            validate(h, e->layout);
+            TrialOptions options;
+            options.dt = dt;
+            options.time_limit = time_limit;
+            options.external_robot = true;
+            options.observer = &e->history;
+            validate(options);
+            const auto watching = make_watching_robot(e->layout, belief, inference_params(inference));
+            e->trial.emplace(e->layout, *watching, h, seed, e->allocator.get(), options);
+            return e;
+        }))
+        .def("advance",
+             [](EnvTrial& e) {
+                 py::gil_scoped_release release;
+                 while (e.trial->advance())
+                     if (e.trial->robot_pending()) return true;
+                 return false;
+             })
+        .def("decide_robot", [](EnvTrial& e, TaskIndex task) { e.trial->decide_robot(task); })
+        .def_property_readonly("robot_pending", [](const EnvTrial& e) { return e.trial->robot_pending(); })
+        .def_property_readonly("finished", [](const EnvTrial& e) { return e.trial->finished(); })
+        .def_property_readonly("time", [](const EnvTrial& e) { return e.trial->time(); })
+        .def_property_readonly("human", [](const EnvTrial& e) { return point(e.trial->human_position()); })
+        .def_property_readonly("robot", [](const EnvTrial& e) { return point(e.trial->robot_position()); })
+        .def_property_readonly("remaining", [](const EnvTrial& e) { return e.trial->remaining(); })
+        .def_property_readonly("human_waits_on", [](const EnvTrial& e) { return e.trial->human_waits_on(); })
+        .def_property_readonly("robot_waits_on", [](const EnvTrial& e) { return e.trial->robot_waits_on(); })
+        .def_property_readonly("robot_target", [](const EnvTrial& e) { return e.trial->robot_target(); })
+        .def_property_readonly("belief",
+                               [](const EnvTrial& e) {
+                                   const auto b = e.trial->belief();
+                                   return std::vector<double>(b.begin(), b.end());
+                               })
+        .def(
+            "optimum",
+            [](EnvTrial& e) {
+                // The team-optimal plan from now (docs/model.md §5.1, §5.5): the tasks done, both positions,
+                // the waiting human's task forced first (hrc's humans never leave it); the robot's waiting is
+                // not forced (the agent may leave).
+                LayoutState state;
+                const auto left = e.trial->remaining();
+                for (TaskIndex t = 0; t < static_cast<TaskIndex>(e.layout.tasks.size()); ++t)
+                    if (std::find(left.begin(), left.end(), t) == left.end()) state.done.push_back(t);
+                if (e.trial->human_waits_on() >= 0) state.first[0] = e.trial->human_waits_on();
+                state.position[0] = e.trial->human_position();
+                state.position[1] = e.trial->robot_position();
+                Plan plan;
+                {
+                    py::gil_scoped_release release;
+                    plan = e.allocator->solve(make_problem(e.layout, state));
+                }
+                if (plan.status == SolveStatus::infeasible) throw LogicError("env: no plan from the current state");
+                return py::make_tuple(plan.makespan, plan.of(Agent::robot));
+            },
+            "(makespan, the robot's task indices) of the team-optimal plan from now")
+        .def_property_readonly("history",
+                               [](const EnvTrial& e) {
+                                   py::list out;
+                                   for (const auto& [t, p] : e.history.human)
+                                       out.append(py::make_tuple(t, p.x(), p.y()));
+                                   return out;
+                               })
+        .def_property_readonly("result", [](const EnvTrial& e) {
+            const TrialResult& r = e.trial->result();
+            py::dict d;
+            d["status"] = std::string(to_string(r.status));
+            d["completion_time"] = r.completion_time;
+            d["robot_single"] = r.robot_single;
+            d["human_single"] = r.human_single;
+            d["both_single"] = r.both_single;
+            d["contested"] = r.contested;
+            return d;
+        });
+
+    // --- fitting the choice model (hrc fit)
+    m.def(
+        "_fit",
+        [](const std::string& choices, bool is_text, const std::string& source, const std::string& layouts_dir,
+           const std::string& model, bool by_participant, bool random_effects, int quadrature_nodes) {
+            std::vector<ChoiceRecord> records;
+            if (is_text) {
+                std::istringstream in(choices);
+                records = read_choices(in, source);
+                if (records.empty()) throw InputError(source + ": no decisions after the header");
+            } else {
+                records = read_choices_file(choices);
+            }
+            const std::vector<Layout> layouts = load_choice_layouts(layouts_dir);
+            const std::vector<ChoiceModel> models = parse_choice_models(model);
+            if (random_effects && by_participant)
+                throw ParameterError("fit: random effects fit the population, not each participant (by)");
+            if (quadrature_nodes < 1 || quadrature_nodes > 200)
+                throw ParameterError("fit: quadrature_nodes " + std::to_string(quadrature_nodes) +
+                                     " is not in [1, 200]");
+            py::gil_scoped_release release;
+            if (random_effects) {
+                RandomEffectsOptions options;
+                options.quadrature_nodes = quadrature_nodes;
+                return population_fit_json(fit_population(records, layouts, source, models, options), source);
+            }
+            if (!by_participant) return fit_json(fit_choices(records, layouts, source, models), source);
+            std::string lines;
+            for (const auto& [participant, f] : fit_choices_by_participant(records, layouts, source, models))
+                lines += participant_fit_json(f, participant) + "\n";
+            return lines;
+        },
+        py::arg("choices"), py::arg("is_text"), py::arg("source"), py::arg("layouts"), py::arg("model"),
+        py::arg("by_participant"), py::arg("random_effects"), py::arg("quadrature_nodes"));
+
     // --- trials and experiments
     bind_python_policy(m);
     m.def(
@@ -273,7 +422,7 @@ PYBIND11_MODULE(_hrc, m) {
            std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> trajectory) {
             TrialSettings settings;
             settings.seed = seed;
-            settings.human = human_model(human, human_options);
+            settings.human = human_model(human, human_options, &layout);
             if (trajectory) settings.human.trajectory = trajectory_of(*trajectory);
             settings.inference = inference_params(inference);
             settings.trial = trial_options(dt, time_limit, replan_latency);
@@ -311,7 +460,7 @@ PYBIND11_MODULE(_hrc, m) {
             s.participants = participants;
             s.seed = seed;
             s.design = parse_design(design);
-            HumanModel h = human_model(human, human_options);
+            HumanModel h = human_model(human, human_options, nullptr);
             if (!human_options.contains("beta_choice")) h.beta_choice = population_human().beta_choice;
             s.human = h;
             s.spread.beta_choice = beta_choice_spread;

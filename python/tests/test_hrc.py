@@ -216,6 +216,38 @@ def test_experiment_is_hrc_experiment_and_deterministic():
     assert records[0]["avoid_penalty"] == float("inf")
 
 
+def test_fit_is_hrc_fit(tmp_path):
+    choices = str(tmp_path / "choices.csv")
+    cli("experiment", "--participants", "8", "--seed", "3", "--choices", choices)
+    assert hrc.fit(choices) == json.loads(cli("fit", choices))
+    assert hrc.fit(choices, model="blind") == json.loads(cli("fit", choices, "--model", "blind"))
+    by = hrc.fit(choices, by="participant")
+    assert by == [json.loads(line) for line in cli("fit", choices, "--by", "participant").splitlines()]
+    assert [p["participant"] for p in by] == list(range(8))
+    population = hrc.fit(choices, model="all", random_effects=True, quadrature_nodes=8)
+    assert population == json.loads(cli("fit", choices, "--model", "all", "--random-effects",
+                                         "--quadrature-nodes", "8"))
+    assert [m["model"] for m in population["models"]] == ["blind", "sees-robot", "mixture"]
+    # A DataFrame of the file: the same fit (read exactly, as docs/python.md says).
+    pandas = pytest.importorskip("pandas")
+    df = pandas.read_csv(choices, float_precision="round_trip", keep_default_na=False)
+    assert without(hrc.fit(df), "choices") == without(hrc.fit(choices), "choices")
+    assert hrc.fit(df)["choices"] == "DataFrame"
+    # Errors: the CLI's messages.
+    missing = str(tmp_path / "missing.csv")
+    with pytest.raises(hrc.InputError) as e:
+        hrc.fit(missing)
+    assert cli_error("fit", missing) == "hrc: " + str(e.value)
+    with pytest.raises(hrc.ParameterError, match="mixture"):
+        hrc.fit(choices, model="mixture")
+    with pytest.raises(hrc.ParameterError, match="not one of"):
+        hrc.fit(choices, model="nobody")
+    with pytest.raises(hrc.ParameterError):
+        hrc.fit(choices, by="layout")
+    with pytest.raises(hrc.InputError):
+        hrc.fit(choices, layouts=EXAMPLES)  # the paper's layouts are not there
+
+
 def test_replanner_by_hand():
     # One single task at 3 on a line, the human at 0 and the robot at 10: the
     # initial plan gives it to the human; once the human has done it, finished.

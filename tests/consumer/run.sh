@@ -69,10 +69,12 @@ if [[ $(sed -n 's/^HRC_PYTHON:[A-Z]*=//p' "$bin/CMakeCache.txt") == ON ]]; then
     python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$bin/CMakeCache.txt")
     site=$tmp/prefix/$(sed -n 's/^HRC_PYTHON_INSTALL_DIR:[A-Z]*=//p' "$bin/CMakeCache.txt")
     (cd "$tmp" && env -u HRC_DATA_DIR PYTHONPATH="$site" "$python" -c "
-import hrc, os
+import hrc, hrc.env, os
 assert hrc.stimuli_dir().startswith(os.path.realpath('$tmp/prefix')), hrc.stimuli_dir()
 r = hrc.simulate(hrc.stimulus('candidate-011'), 'bayesian', seed=7)
-print('python: import hrc from', os.path.dirname(hrc.__file__), '->', r['status'], r['completion_time'])
+obs, info = hrc.env.Collaboration(seed=1).reset()
+print('python: import hrc from', os.path.dirname(hrc.__file__), '->', r['status'], r['completion_time'],
+      '; env:', info['layout'], round(info['optimal_makespan'], 3))
 ") || { echo "FAIL: import hrc from the installed prefix"; exit 1; }
 fi
 cmake -S "$here" -B "$tmp/a" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_BUILD_TYPE="${build_type:-Release}" >"$tmp/a.log" ||

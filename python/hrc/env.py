@@ -1,0 +1,228 @@
+"""An environment in the Gymnasium shape (docs/python.md "The environment").
+
+The agent is the robot, choosing its next task; the human is one of hrc's
+simulated people; the reward is minus the time that passes; ``info`` carries
+the exact optimum from the current state, a bound no policy can beat.
+
+Gymnasium is not a dependency (Debian 12 does not package it): the spaces are
+described in plain Python, and ``hrc.env.as_gymnasium(env)`` wraps the
+environment as a ``gymnasium.Env`` where Gymnasium is installed.
+"""
+
+import os
+import random
+
+import numpy
+
+import hrc
+from . import _hrc
+
+__all__ = ["Collaboration", "as_gymnasium"]
+
+
+class Collaboration:
+    """One trial an episode, on a layout drawn from ``layouts``, against hrc's human model ``human``.
+
+    ``layouts``: a Layout, a list of them, or a folder of layout files (default: the paper's stimuli).
+    ``human``: ``sees-robot`` (default), ``boltzmann``, ``optimal``, ``epsilon``, ``scripted`` (with
+    ``order=[ids]``) or ``steering``, with its options as keywords, as in ``hrc.simulate``
+    (docs/model.md §3). ``seed``: the episodes' stream (layouts and trial seeds). ``belief``: add the
+    bayesian robot's belief to the observation. ``history``: how many of the human's last observed
+    positions the observation holds. ``dt``, ``time_limit``: the trial's (docs/model.md §2.6).
+    ``inference``: the belief's options (``beta``, ``gamma``, ...; docs/model.md §4).
+
+    The agent decides whenever the robot has no task (at the start; when its task was completed, by
+    either agent) and when both agents wait on different joint tasks (it may stay, once, or leave).
+    Otherwise the robot goes straight to its task and, at a joint one, waits for the human.
+
+    Action: a task's index in the layout, the robot's next task, or ``stand`` (= ``n``, the last
+    action): stand where it is, leaving any task, until the human next arrives at a task, when the
+    agent is asked again. The tasks not done and ``stand`` are valid (``action_mask()``,
+    ``info["action_mask"]``); any other raises ValueError.
+
+    Observation (a dict of numpy arrays; ``n`` is the most tasks of any layout, a smaller layout's
+    rows past its own are zero): ``human``, ``robot`` (x, y); ``tasks`` (n, 2) the task positions;
+    ``joint`` (n,) 1 for a joint task; ``remaining`` (n,) 1 for a task not done; ``history``
+    (history, 2) the human's positions at the last step boundaries, oldest first (the first repeated
+    until there are enough); ``waiting`` (2,) whether the human and the robot wait at a joint task;
+    ``time`` (1,) the trial's time [s]; with ``belief=True``, ``belief`` (n,) the bayesian robot's
+    posterior over the tasks, as hrc's bayesian robot would hold it in this trial.
+
+    Reward: minus the simulated seconds from one decision to the next (to the last completion at the
+    end), so an episode's return is minus its completion time. ``terminated``: every task done.
+    ``truncated``: the trial reached ``time_limit`` (as when the agent stays in a deadlock).
+
+    ``info``: ``action_mask``, ``time``, ``layout`` (its name), ``seed`` (the trial's: with hrc's own
+    robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human), and
+    while tasks remain
+    ``optimal_makespan``, the team-optimal plan's makespan from the current state (positions and tasks
+    done; docs/model.md §5), with ``optimal_robot`` its robot's task sequence (indices) and
+    ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``.
+    """
+
+    def __init__(self, layouts=None, human="sees-robot", seed=None, belief=False, history=10, dt=0.05,
+                 time_limit=1000.0, inference=None, **human_options):
+        if layouts is None:
+            layouts = [hrc.stimulus(n) for n in hrc.stimuli()]
+        elif isinstance(layouts, hrc.Layout):
+            layouts = [layouts]
+        elif isinstance(layouts, (str, bytes)) or hasattr(layouts, "__fspath__"):
+            folder = os.fsdecode(layouts)
+            if not os.path.isdir(folder):
+                raise hrc.InputError("%s: not a folder of layouts" % folder)
+            layouts = [hrc.load_layout(os.path.join(folder, f)) for f in sorted(os.listdir(folder))
+                       if f.endswith(".json") and f not in ("selection.json", "generation.json")]
+        self.layouts = list(layouts)
+        if not self.layouts:
+            raise hrc.ParameterError("Collaboration: no layouts")
+        if human == "trajectory":
+            raise hrc.ParameterError("Collaboration: a trajectory human does not respond to the robot; "
+                                     "replay it with hrc.simulate(..., human=\"trajectory\")")
+        if int(history) < 1:
+            raise hrc.ParameterError("Collaboration: history %r must be at least 1" % (history,))
+        self.human = human
+        self.human_options = dict(human_options)
+        self.belief = bool(belief)
+        self.history = int(history)
+        self.dt = float(dt)
+        self.time_limit = float(time_limit)
+        self.inference = dict(inference or {})
+        n = max(len(l.tasks) for l in self.layouts)
+        self.stand = n  # the action after the tasks': stand where it is
+        self.action_space = {"type": "discrete", "n": n + 1}
+        self.observation_space = {
+            "human": {"shape": (2,), "dtype": "float64"},
+            "robot": {"shape": (2,), "dtype": "float64"},
+            "tasks": {"shape": (n, 2), "dtype": "float64"},
+            "joint": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
+            "remaining": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
+            "history": {"shape": (self.history, 2), "dtype": "float64"},
+            "waiting": {"shape": (2,), "dtype": "int8", "low": 0, "high": 1},
+            "time": {"shape": (1,), "dtype": "float64", "low": 0.0},
+        }
+        if self.belief:
+            self.observation_space["belief"] = {"shape": (n,), "dtype": "float64", "low": 0.0, "high": 1.0}
+        self._rng = random.Random(seed)
+        self._trial = None
+        self._layout = None
+        # Check the settings now, not at the first reset.
+        _hrc._EnvTrial(self.layouts[0], self.human, self.human_options, 1, self.dt, self.time_limit,
+                       self.history, self.belief, self.inference)
+
+    # --- the Gymnasium contract -------------------------------------------------------
+    def reset(self, seed=None, options=None):
+        """A new episode -> (observation, info). ``seed`` restarts the stream; ``options={"layout": L}``
+        plays the Layout L (or the index of one of ``layouts``) instead of a drawn one."""
+        if seed is not None:
+            self._rng = random.Random(seed)
+        layout = (options or {}).get("layout")
+        drawn = self._rng.randrange(len(self.layouts))  # drawn always, so the stream does not depend on options
+        if layout is None:
+            layout = self.layouts[drawn]
+        elif isinstance(layout, int):
+            layout = self.layouts[layout]
+        self._layout = layout
+        n = self.stand
+        self._tasks = numpy.zeros((n, 2))
+        self._joint = numpy.zeros(n, dtype=numpy.int8)
+        self._ids = [t.id for t in layout.tasks]
+        for i, t in enumerate(layout.tasks):
+            self._tasks[i] = t.pos
+            self._joint[i] = t.joint
+        self._seed = self._rng.getrandbits(63)
+        self._trial = _hrc._EnvTrial(layout, self.human, self.human_options, self._seed, self.dt,
+                                     self.time_limit, self.history, self.belief, self.inference)
+        self._trial.advance()
+        return self._observation(), self._info()
+
+    def step(self, action):
+        """The robot heads for task ``action`` -> (observation, reward, terminated, truncated, info)."""
+        if self._trial is None:
+            raise hrc.LogicError("step() before reset()")
+        if self._trial.finished:
+            raise hrc.LogicError("step() after the episode ended: call reset()")
+        task = int(action)
+        if task != action or (task != self.stand and task not in self._trial.remaining):
+            raise ValueError("action %r is neither a remaining task of %s nor %d, stand (see action_mask())"
+                             % (action, self._layout.name, self.stand))
+        before = self._trial.time
+        self._trial.decide_robot(-1 if task == self.stand else task)
+        self._trial.advance()
+        result = self._trial.result if self._trial.finished else None
+        after = result["completion_time"] if result else self._trial.time
+        terminated = result is not None and result["status"] == "ok"
+        truncated = result is not None and not terminated
+        return self._observation(), -(after - before), terminated, truncated, self._info()
+
+    def action_mask(self):
+        """1 for each valid action (a task not done, and stand), as int8."""
+        mask = numpy.zeros(self.action_space["n"], dtype=numpy.int8)
+        if self._trial is not None and not self._trial.finished:
+            mask[self._trial.remaining] = 1
+            mask[self.stand] = 1
+        return mask
+
+    @property
+    def layout(self):
+        """The episode's layout."""
+        return self._layout
+
+    # --- inside ---------------------------------------------------------------------------
+    def _observation(self):
+        n = self.stand
+        trial = self._trial
+        remaining = numpy.zeros(n, dtype=numpy.int8)
+        remaining[trial.remaining] = 1
+        history = [(x, y) for _, x, y in trial.history] or [trial.human]
+        history = [history[0]] * (self.history - len(history)) + history
+        obs = {"human": numpy.array(trial.human), "robot": numpy.array(trial.robot), "tasks": self._tasks.copy(),
+               "joint": self._joint.copy(), "remaining": remaining, "history": numpy.array(history),
+               "waiting": numpy.array([trial.human_waits_on >= 0, trial.robot_waits_on >= 0], dtype=numpy.int8),
+               "time": numpy.array([trial.time])}
+        if self.belief:
+            belief = numpy.zeros(n)
+            belief[:len(self._ids)] = trial.belief
+            obs["belief"] = belief
+        return obs
+
+    def _info(self):
+        trial, layout = self._trial, self._layout
+        info = {"action_mask": self.action_mask(), "time": trial.time, "layout": layout.name, "seed": self._seed}
+        if trial.finished:
+            info["result"] = trial.result
+            return info
+        makespan, robot = trial.optimum()  # the waiting human's task forced first, the robot's not
+        info["optimal_makespan"] = makespan
+        info["optimal_completion"] = trial.time + makespan
+        info["optimal_robot"] = robot
+        return info
+
+
+def as_gymnasium(env):
+    """``env`` as a ``gymnasium.Env`` (Gymnasium installed): spaces.Discrete and spaces.Dict of Boxes."""
+    import gymnasium
+    from gymnasium import spaces
+
+    def box(v):
+        dtype = numpy.dtype(v["dtype"])
+        return spaces.Box(v.get("low", -numpy.inf), v.get("high", numpy.inf), shape=v["shape"], dtype=dtype)
+
+    class Wrapped(gymnasium.Env):
+        metadata = {"render_modes": []}
+
+        def __init__(self):
+            self.action_space = spaces.Discrete(env.action_space["n"])
+            self.observation_space = spaces.Dict({k: box(v) for k, v in env.observation_space.items()})
+            self.unwrapped_env = env
+
+        def reset(self, seed=None, options=None):
+            super().reset(seed=seed)
+            return env.reset(seed=seed, options=options)
+
+        def step(self, action):
+            return env.step(action)
+
+        def action_masks(self):  # the name sb3-contrib's MaskablePPO asks for
+            return env.action_mask().astype(bool)
+
+    return Wrapped()
