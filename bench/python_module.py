@@ -1,7 +1,8 @@
 """The Python module's overhead (docs/performance.md "Python"), measured side
 by side in one run: hrc.experiment against the CLI's hrc experiment (the same
-settings), and a Python robot policy against hrc's own robot on the same
-trials (the time per trial, and per hook call).
+settings), a Python robot policy against hrc's own robot on the same
+trials (the time per trial, and per hook call), and hrc.env's step beside
+hrc.simulate's trials on the same episodes.
 Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python_module.py HRC_BINARY [PARTICIPANTS] [REPEATS]
 (hrc.env plays 2 x PARTICIPANTS episodes.)
 """
