@@ -127,6 +127,18 @@ def test_simulate_is_hrc_simulate(robot, human):
     assert without(got, "allocator_ms") == without(want, "allocator_ms")
 
 
+def test_a_scripted_human_is_hrc_simulate_s():
+    path = os.path.join(PAPER, "candidate-011.json")
+    order = ["j2", "s1", "j1", "s2", "j3"]
+    want = json.loads(cli("simulate", path, "--robot", "reactive", "--human", "scripted", "--order", ",".join(order)))
+    got = hrc.simulate(path, "reactive", human="scripted", order=order)
+    assert without(got, "allocator_ms") == without(want, "allocator_ms")
+    with pytest.raises(hrc.ParameterError, match="only the scripted human"):
+        hrc.simulate(path, "reactive", order=order)
+    with pytest.raises(hrc.ParameterError, match="many layouts"):
+        hrc.experiment(participants=1, human="scripted", order=order)
+
+
 def test_a_recorded_trajectory_is_hrc_simulate_human_trajectory(tmp_path):
     path = os.path.join(PAPER, "candidate-011.json")
     cli("simulate", path, "--robot", "reactive", "--human", "steering", "--samples", str(tmp_path / "s.csv"))

@@ -1272,14 +1272,14 @@ HRC_INLINE std::vector<ChoiceModel> parse_choice_models(std::string_view text) {
 }
 
 namespace detail {
-inline bool fits(std::span<const ChoiceModel> models, ChoiceModel model) {
+inline bool has_model(std::span<const ChoiceModel> models, ChoiceModel model) {
     return std::find(models.begin(), models.end(), model) != models.end();
 }
 }  // namespace detail
 
 HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
                                  const std::string& source_name, std::span<const ChoiceModel> models) {
-    if (detail::fits(models, ChoiceModel::mixture))
+    if (detail::has_model(models, ChoiceModel::mixture))
         throw ParameterError(
             "model mixture: the mixture is a model of participants (each an avoider or a racer for "
             "all their decisions); fit it as a population (random effects)");
@@ -1287,7 +1287,7 @@ HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::spa
     f.records = static_cast<int>(records.size());
     const ChoiceData data = prepare_choices(records, layouts, source_name);
     for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot})
-        if (detail::fits(models, m)) f.models.push_back(fit_choice_model(data, m));
+        if (detail::has_model(models, m)) f.models.push_back(fit_choice_model(data, m));
     if (f.models.size() == 2) f.lr = likelihood_ratio_test(f.models[0], f.models[1]);
     return f;
 }
@@ -1311,7 +1311,7 @@ HRC_INLINE PopulationFitReport fit_population(std::span<const ChoiceRecord> reco
     PopulationFitReport report;
     report.records = static_cast<int>(records.size());
     for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot, ChoiceModel::mixture})
-        if (detail::fits(models, m)) report.models.push_back(fit_random_effects(data, m, options));
+        if (detail::has_model(models, m)) report.models.push_back(fit_random_effects(data, m, options));
     // Each model against blind, when blind is fitted too.
     if (report.models.size() > 1 && report.models[0].model == ChoiceModel::blind) {
         for (std::size_t k = 1; k < report.models.size(); ++k)
