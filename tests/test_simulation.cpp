@@ -566,3 +566,42 @@ TEST_CASE("simulation: the watching robot's belief is the bayesian robot's, and 
     CHECK(blind->belief().empty());
     CHECK(!blind->observes());
 }
+
+TEST_CASE("simulation: an external robot asked at the human's arrivals and at every step", "[simulation]") {
+    const Layout l = line_layout({{3, false}, {-3, false}}, 0, 10);
+    auto allocator = make_search_allocator();
+    const auto robot = make_watching_robot(l, false);
+    TrialOptions options;
+    options.external_robot = true;
+    options.robot_decisions = RobotDecisions::at_human_arrivals;
+    Trial trial(l, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(trial.advance());
+    CHECK(trial.robot_asked() == RobotAsked::idle);
+    trial.decide_robot(1);  // from 10 toward -3
+    REQUIRE(trial.advance());
+    CHECK(trial.robot_asked() == RobotAsked::human_arrived);  // the human completed task 0 at 3
+    CHECK(trial.time() == Approx(3.0).margin(1e-12));
+    CHECK(trial.robot_position().x() == Approx(7.0).margin(1e-12));
+    CHECK(trial.robot_target() == 1);
+    trial.decide_robot(1);  // keeps going: the human gets there first, at 9
+    CHECK(!trial.advance());
+    CHECK(trial.result().completion_time == Approx(9.0).margin(1e-12));
+    CHECK(trial.result().human_single == 2);
+
+    // Every step: asked each dt; keeping the target while waiting is not an answer to a later deadlock.
+    options.robot_decisions = RobotDecisions::every_step;
+    const Layout j = line_layout({{2, true}, {7, true}}, 0, 8);
+    Trial steps(j, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(steps.advance());
+    steps.decide_robot(1);  // 7, reached at 1
+    int asked = 0;
+    while (steps.advance() && steps.robot_asked() == RobotAsked::step) {
+        ++asked;
+        CHECK(steps.time() == Approx(0.05 * asked).margin(1e-12));
+        steps.decide_robot(steps.robot_target());
+    }
+    CHECK(steps.robot_asked() == RobotAsked::deadlock);  // the human waits on 2 from t = 2
+    CHECK(steps.time() == Approx(2.0).margin(1e-12));
+    CHECK(asked == 39);  // 0.05 to 1.95
+    CHECK(to_string(steps.robot_asked()) == "deadlock");
+}

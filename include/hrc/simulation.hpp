@@ -30,6 +30,17 @@ namespace hrc {
 // ---------------------------------------------------------------------------
 // Trials.
 
+/// With an external robot (TrialOptions::external_robot), when the caller is
+/// asked for the robot's next task, beyond when it has none or is deadlocked.
+enum class RobotDecisions {
+    when_idle,          ///< only then
+    at_human_arrivals,  ///< also whenever the human arrives at a task (completing it or starting to wait)
+    every_step,         ///< and at every observation step (docs/model.md §2.6)
+};
+/// Why the caller is asked now (the first that holds, in this order).
+enum class RobotAsked { none, deadlock, human_arrived, idle, step };
+std::string_view to_string(RobotAsked asked);  // "deadlock", "human_arrived", "idle", "step"; "" for none
+
 struct TrialOptions {
     double dt = 0.05;            // observation step [s]
     double time_limit = 1000.0;  // simulated time after which a trial fails [s]
@@ -38,11 +49,12 @@ struct TrialOptions {
     bool record_decisions = false;  // fill TrialResult::decisions
     /// The caller decides the robot's every next task (Trial::decide_robot):
     /// the trial stops whenever the robot has none (and was not told to stand
-    /// since the human's last arrival at a task), or both agents wait on
-    /// different joint tasks. The robot policy still sees what the robot sees
-    /// (a belief can be read from it), but its targets are ignored. For
-    /// learning agents (hrc.env in Python, docs/python.md).
+    /// since the human's last arrival at a task), when both agents wait on
+    /// different joint tasks, and as `robot_decisions` says. The robot policy
+    /// still sees what the robot sees (a belief can be read from it), but its
+    /// targets are ignored. For learning agents (hrc.env in Python, docs/python.md).
     bool external_robot = false;
+    RobotDecisions robot_decisions = RobotDecisions::when_idle;
 };
 
 /// One pick of the human (docs/model.md §3.1): what it saw and what it chose.
@@ -130,10 +142,11 @@ public:
     /// path first veering to `side` (docs/model.md §2.4).
     void decide(TaskIndex target, Side side);
     /// With TrialOptions::external_robot: whether advance() stopped for the
-    /// robot's next task, and that task: a remaining one (the one it waits on
-    /// to keep waiting there, which answers that deadlock), or -1 to stand
+    /// robot's next task, why, and that task: a remaining one (its own target
+    /// keeps it going, or waiting, which answers a deadlock), or -1 to stand
     /// where it is until the human next arrives at a task.
     bool robot_pending() const;
+    RobotAsked robot_asked() const;
     void decide_robot(TaskIndex target);
     Vec2 human_position() const;
     Vec2 robot_position() const;

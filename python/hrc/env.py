@@ -32,10 +32,14 @@ class Collaboration:
     ``inference``: the belief's options (``beta``, ``gamma``, ...; docs/model.md §4).
 
     The agent decides whenever the robot has no task (at the start; when its task was completed, by
-    either agent) and when both agents wait on different joint tasks (it may stay, once, or leave).
-    Otherwise the robot goes straight to its task and, at a joint one, waits for the human.
+    either agent) and when both agents wait on different joint tasks (it may stay, once, or leave);
+    with ``decisions="arrivals"`` also whenever the human arrives at a task, and with ``"steps"`` at
+    every observation step too (every ``dt``). Otherwise the robot goes straight to its task and, at a
+    joint one, waits for the human. At an instant the robot decides first, then the human picks (as
+    with hrc's own robots).
 
-    Action: a task's index in the layout, the robot's next task, or ``stand`` (= ``n``, the last
+    Action: a task's index in the layout, the robot's next task (its current one keeps it going, or
+    waiting), or ``stand`` (= ``n``, the last
     action): stand where it is, leaving any task, until the human next arrives at a task, when the
     agent is asked again. The tasks not done and ``stand`` are valid (``action_mask()``,
     ``info["action_mask"]``); any other raises ValueError.
@@ -54,14 +58,15 @@ class Collaboration:
 
     ``info``: ``action_mask``, ``time``, ``layout`` (its name), ``seed`` (the trial's: with hrc's own
     robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human), and
-    while tasks remain
+    while tasks remain ``asked`` (why: ``deadlock``, ``human_arrived``, ``idle`` or ``step``),
+    ``robot_target`` (the robot's task now, -1 for none; choosing it keeps the robot going),
     ``optimal_makespan``, the team-optimal plan's makespan from the current state (positions and tasks
     done; docs/model.md §5), with ``optimal_robot`` its robot's task sequence (indices) and
     ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``.
     """
 
     def __init__(self, layouts=None, human="sees-robot", seed=None, belief=False, history=10, dt=0.05,
-                 time_limit=1000.0, inference=None, **human_options):
+                 time_limit=1000.0, inference=None, decisions="idle", **human_options):
         if layouts is None:
             layouts = [hrc.stimulus(n) for n in hrc.stimuli()]
         elif isinstance(layouts, hrc.Layout):
@@ -87,6 +92,7 @@ class Collaboration:
         self.dt = float(dt)
         self.time_limit = float(time_limit)
         self.inference = dict(inference or {})
+        self.decisions = decisions
         n = max(len(l.tasks) for l in self.layouts)
         self.stand = n  # the action after the tasks': stand where it is
         self.action_space = {"type": "discrete", "n": n + 1}
@@ -107,7 +113,7 @@ class Collaboration:
         self._layout = None
         # Check the settings now, not at the first reset.
         _hrc._EnvTrial(self.layouts[0], self.human, self.human_options, 1, self.dt, self.time_limit,
-                       self.history, self.belief, self.inference)
+                       self.history, self.belief, self.inference, self.decisions)
 
     # --- the Gymnasium contract -------------------------------------------------------
     def reset(self, seed=None, options=None):
@@ -131,7 +137,7 @@ class Collaboration:
             self._joint[i] = t.joint
         self._seed = self._rng.getrandbits(63)
         self._trial = _hrc._EnvTrial(layout, self.human, self.human_options, self._seed, self.dt,
-                                     self.time_limit, self.history, self.belief, self.inference)
+                                     self.time_limit, self.history, self.belief, self.inference, self.decisions)
         self._trial.advance()
         return self._observation(), self._info()
 
@@ -191,6 +197,8 @@ class Collaboration:
         if trial.finished:
             info["result"] = trial.result
             return info
+        info["asked"] = trial.asked
+        info["robot_target"] = trial.robot_target
         makespan, robot = trial.optimum()  # the waiting human's task forced first, the robot's not
         info["optimal_makespan"] = makespan
         info["optimal_completion"] = trial.time + makespan

@@ -298,7 +298,7 @@ PYBIND11_MODULE(_hrc, m) {
     py::class_<EnvTrial>(m, "_EnvTrial")
         .def(py::init([](const Layout& layout, const std::string& human, const py::dict& human_options,
                          std::uint64_t seed, double dt, double time_limit, int history, bool belief,
-                         const py::dict& inference) {
+                         const py::dict& inference, const std::string& decisions) {
             auto e = std::make_unique<EnvTrial>();
             e->layout = layout;
             e->history.keep = static_cast<std::size_t>(std::max(1, history));
@@ -308,6 +308,10 @@ PYBIND11_MODULE(_hrc, m) {
             options.dt = dt;
             options.time_limit = time_limit;
             options.external_robot = true;
+            if (decisions == "idle") options.robot_decisions = RobotDecisions::when_idle;
+            else if (decisions == "arrivals") options.robot_decisions = RobotDecisions::at_human_arrivals;
+            else if (decisions == "steps") options.robot_decisions = RobotDecisions::every_step;
+            else throw ParameterError("decisions \"" + decisions + "\" is not one of idle, arrivals, steps");
             options.observer = &e->history;
             validate(options);
             const auto watching = make_watching_robot(e->layout, belief, inference_params(inference));
@@ -323,6 +327,8 @@ PYBIND11_MODULE(_hrc, m) {
              })
         .def("decide_robot", [](EnvTrial& e, TaskIndex task) { e.trial->decide_robot(task); })
         .def_property_readonly("robot_pending", [](const EnvTrial& e) { return e.trial->robot_pending(); })
+        .def_property_readonly("asked",
+                               [](const EnvTrial& e) { return std::string(to_string(e.trial->robot_asked())); })
         .def_property_readonly("finished", [](const EnvTrial& e) { return e.trial->finished(); })
         .def_property_readonly("time", [](const EnvTrial& e) { return e.trial->time(); })
         .def_property_readonly("human", [](const EnvTrial& e) { return point(e.trial->human_position()); })

@@ -224,6 +224,85 @@ def test_an_agent_moving_as_the_fixed_robot_meets_hrc_simulate_s_trial(name):
             assert result[key] == cli[key], (key, e)
 
 
+def waiting_task(layout, obs, who):
+    """The joint task an agent waiting at it stands at (obs["waiting"] says it waits)."""
+    return layout.tasks[int(numpy.argmin(numpy.linalg.norm(obs["tasks"] - obs[who], axis=1)))].id
+
+
+@pytest.mark.parametrize("decisions", ["idle", "arrivals", "steps"])
+def test_keeping_the_target_when_asked_more_often_changes_nothing(decisions):
+    # The fixed robot's moves, asked also at the human's arrivals and at every step, where the
+    # agent keeps its target: hrc.simulate's fixed-robot trial still.
+    layout = hrc.stimulus("candidate-020")
+    env = hrc.env.Collaboration(layout, seed=8, decisions=decisions)
+    index = {t.id: i for i, t in enumerate(layout.tasks)}
+    asked = set()
+    for e in range(4):
+        todo = []
+
+        def fixed(obs, info):
+            asked.add(info["asked"])
+            if info["asked"] == "deadlock":
+                hw = waiting_task(layout, obs, "human")
+                done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
+                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
+                                    robot_pos=obs["robot"])
+                todo[:] = [index[t] for t in plan["robot"]]
+            elif info["robot_target"] >= 0:
+                return info["robot_target"]  # keeps going (or waiting)
+            while todo and not info["action_mask"][todo[0]]:
+                todo.pop(0)
+            if not todo:
+                todo[:] = info["optimal_robot"]
+            return todo[0] if todo else env.stand
+
+        steps, first = play(env, fixed)
+        cli = hrc.simulate(layout, "fixed", seed=first["seed"])
+        result = steps[-1][4]["result"]
+        for key in ("completion_time", "robot_single", "human_single", "contested"):
+            assert result[key] == cli[key], (decisions, key, e)
+        if decisions == "steps":  # asked at every step boundary, dt apart
+            times = [0.0] + [info["time"] for *_, info in steps[:-1]]
+            assert all(b - a <= 0.05 + 1e-9 for a, b in zip(times, times[1:]))
+    assert ("human_arrived" in asked) == (decisions != "idle") and ("step" in asked) == (decisions == "steps")
+
+
+@pytest.mark.parametrize("name", hrc.stimuli())
+def test_an_agent_asked_at_arrivals_moving_as_the_reactive_robot_meets_its_trial(name):
+    # hrc's reactive robot (docs/model.md §6.3): a new plan from the current state whenever the
+    # human arrives at a task (waiting agents' joint tasks forced first, §5.5), the deadlock rule
+    # (§6.6), and otherwise its plan's robot part in order; standing when that is empty.
+    layout = hrc.stimulus(name)
+    env = hrc.env.Collaboration(layout, seed=len(name) + 1, decisions="arrivals")
+    index = {t.id: i for i, t in enumerate(layout.tasks)}
+    for e in range(4):
+        todo = []
+
+        def reactive(obs, info):
+            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
+            hw = waiting_task(layout, obs, "human") if obs["waiting"][0] else None
+            if info["asked"] == "deadlock":
+                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
+                                    robot_pos=obs["robot"])
+                todo[:] = [index[t] for t in plan["robot"]]
+            elif info["asked"] == "human_arrived":
+                rw = waiting_task(layout, obs, "robot") if obs["waiting"][1] else None
+                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=rw, human_pos=obs["human"],
+                                    robot_pos=obs["robot"])
+                todo[:] = [index[t] for t in plan["robot"]]
+            elif info["time"] == 0:
+                todo[:] = info["optimal_robot"]
+            while todo and not info["action_mask"][todo[0]]:
+                todo.pop(0)
+            return todo[0] if todo else env.stand
+
+        steps, first = play(env, reactive)
+        result = steps[-1][4]["result"]
+        cli = hrc.simulate(layout, "reactive", seed=first["seed"])
+        for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
+            assert result[key] == cli[key], (key, e)
+
+
 def test_bad_settings_are_refused():
     with pytest.raises(hrc.ParameterError, match="human option"):
         hrc.env.Collaboration(speed=2)
@@ -235,6 +314,8 @@ def test_bad_settings_are_refused():
         hrc.env.Collaboration([])
     with pytest.raises(hrc.ParameterError, match="history"):
         hrc.env.Collaboration(history=0)
+    with pytest.raises(hrc.ParameterError, match="decisions"):
+        hrc.env.Collaboration(decisions="always")
     with pytest.raises(hrc.ParameterError, match="order"):
         hrc.env.Collaboration(order=["s1"])
     with pytest.raises(hrc.ParameterError, match="nope"):

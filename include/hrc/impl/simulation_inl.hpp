@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace hrc {
 namespace detail {
@@ -133,6 +134,10 @@ public:
           robot_pending_(o.robot_pending_),
           answered_deadlock_(o.answered_deadlock_),
           robot_idle_answered_(o.robot_idle_answered_),
+          robot_asked_(o.robot_asked_),
+          human_after_robot_(o.human_after_robot_),
+          ask_arrival_(o.ask_arrival_),
+          ask_step_(o.ask_step_),
           sampled_(o.sampled_),
           finished_(o.finished_),
           input_(o.input_),
@@ -145,6 +150,7 @@ public:
     bool pending() const { return pending_; }
     bool finished() const { return finished_; }
     bool robot_pending() const { return robot_pending_; }
+    RobotAsked robot_asked() const { return robot_asked_; }
     void decide_robot(TaskIndex target);
     Vec2 robot_position() const { return robot_at(now_); }
     TaskIndex human_waits_on() const { return human_waiting_ ? human_target_ : -1; }
@@ -388,13 +394,26 @@ private:
     bool robot_pending_ = false;
     std::pair<TaskIndex, TaskIndex> answered_deadlock_{-1, -1};
     bool robot_idle_answered_ = false;  // told to stand (decide_robot(-1)) since the human's last arrival
-    /// With an external robot: whether the caller must decide now (the robot
-    /// has no task, or both wait on different joint tasks, not yet answered).
+    RobotAsked robot_asked_ = RobotAsked::none;
+    // What the human does at an instant once the robot has decided (finish_instant).
+    struct HumanAfterRobot {
+        bool picks = false, notes = false;  // human_picks(), note_reach_decision()
+    } human_after_robot_;
+    void finish_instant();
+    bool ask_arrival_ = false, ask_step_ = false;  // RobotDecisions: the human arrived; a step boundary
+    /// With an external robot: whether the caller must decide now (both wait
+    /// on different joint tasks, not yet answered; the robot has no task; or
+    /// as TrialOptions::robot_decisions asks).
     bool robot_decision_due() {
         if (!options_.external_robot || left_ == 0) return false;
         const bool deadlock = robot_waiting_ && human_waiting_ && human_target_ != robot_target_ &&
                               answered_deadlock_ != std::pair<TaskIndex, TaskIndex>{human_target_, robot_target_};
-        robot_pending_ = (robot_target_ < 0 && !robot_idle_answered_) || deadlock;
+        robot_asked_ = deadlock                                      ? RobotAsked::deadlock
+                       : ask_arrival_                                ? RobotAsked::human_arrived
+                       : robot_target_ < 0 && !robot_idle_answered_ ? RobotAsked::idle
+                       : ask_step_                                   ? RobotAsked::step
+                                                                     : RobotAsked::none;
+        robot_pending_ = robot_asked_ != RobotAsked::none;
         return robot_pending_;
     }
 
@@ -446,6 +465,7 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
             human_arrives = false;
         }
     }
+    if (gh >= 0 && options_.robot_decisions != RobotDecisions::when_idle) ask_arrival_ = true;
     const TaskIndex gr = robot_arrives ? robot_target_ : -1;
     bool any_completed = false;
     auto finish = [&](TaskIndex t, Actor by) {
@@ -520,9 +540,18 @@ HRC_INLINE void Trial::Engine::process_instant(bool human_arrives, bool robot_ar
     // docs/model.md §3.1: the human picks when it completed a task or its target
     // vanished; an idle human (an optimal or scripted one with nothing to do)
     // looks again whenever a task is completed.
-    if (!sampled_ && (human_target_gone || (human_idle_before && any_completed))) human_picks();
+    human_after_robot_.picks = !sampled_ && (human_target_gone || (human_idle_before && any_completed));
     // A trajectory's next choice starts when the task it reached is done (a joint one: when the robot came).
-    if (sampled_ && ((gh >= 0 && done(gh)) || (waited_before >= 0 && done(waited_before)))) note_reach_decision();
+    human_after_robot_.notes = sampled_ && ((gh >= 0 && done(gh)) || (waited_before >= 0 && done(waited_before)));
+    // The robot decides first at an instant, the human then (§2.7): a robot of the
+    // caller's decides in decide_robot, which finishes the instant.
+    if (!robot_decision_due()) finish_instant();
+}
+
+HRC_INLINE void Trial::Engine::finish_instant() {
+    const HumanAfterRobot h = std::exchange(human_after_robot_, {});
+    if (h.picks) human_picks();
+    if (h.notes) note_reach_decision();
 }
 
 HRC_INLINE bool Trial::Engine::advance() {
@@ -595,6 +624,10 @@ HRC_INLINE bool Trial::Engine::advance() {
         trace_step();
         if (sampled_ && sampled_->steers && left_ > 0) steer(step_ + 2);
         ++step_;
+        if (options_.robot_decisions == RobotDecisions::every_step) {
+            ask_step_ = true;
+            if (robot_decision_due()) return true;
+        }
     }
     result_.completion_time = last_completion_;
     finish();
@@ -735,16 +768,17 @@ HRC_INLINE void Trial::Engine::decide_robot(TaskIndex target) {
         throw ParameterError("trial: decide_robot(): task " + std::to_string(target) +
                              " is not a remaining task (nor -1, to stand)");
     robot_pending_ = false;
+    const RobotAsked asked = std::exchange(robot_asked_, RobotAsked::none);
+    ask_arrival_ = ask_step_ = false;
     if (target < 0) {  // stands where it is until the human next arrives at a task
         robot_idle_answered_ = true;
         if (robot_target_ >= 0) set_robot_target(-1);
-        return;
+    } else if (target == robot_target_) {  // it keeps going, or waiting where it is
+        if (asked == RobotAsked::deadlock) answered_deadlock_ = {human_target_, robot_target_};
+    } else {
+        set_robot_target(target);
     }
-    if (robot_waiting_ && target == robot_target_) {  // it keeps waiting where it is
-        answered_deadlock_ = {human_target_, robot_target_};
-        return;
-    }
-    set_robot_target(target);
+    finish_instant();
 }
 
 HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
@@ -836,10 +870,22 @@ HRC_INLINE Trial::Trial(Trial&&) noexcept = default;
 HRC_INLINE Trial& Trial::operator=(Trial&&) noexcept = default;
 HRC_INLINE Trial::~Trial() = default;
 
+HRC_INLINE std::string_view to_string(RobotAsked asked) {
+    switch (asked) {
+        case RobotAsked::none: return "";
+        case RobotAsked::deadlock: return "deadlock";
+        case RobotAsked::human_arrived: return "human_arrived";
+        case RobotAsked::idle: return "idle";
+        case RobotAsked::step: return "step";
+    }
+    return "";
+}
+
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }
 HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
 HRC_INLINE bool Trial::finished() const { return engine_->finished(); }
 HRC_INLINE bool Trial::robot_pending() const { return engine_->robot_pending(); }
+HRC_INLINE RobotAsked Trial::robot_asked() const { return engine_->robot_asked(); }
 HRC_INLINE void Trial::decide_robot(TaskIndex target) { engine_->decide_robot(target); }
 HRC_INLINE Vec2 Trial::robot_position() const { return engine_->robot_position(); }
 HRC_INLINE TaskIndex Trial::human_waits_on() const { return engine_->human_waits_on(); }
