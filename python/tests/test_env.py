@@ -1,8 +1,8 @@
 """hrc.env.Collaboration (docs/python.md "The environment"): its contract
 (spaces, seeding, termination, masking), the exact optimum it reports (the
-optimal plan played out is its makespan; no episode beats the bound), and an
-agent moving the robot as hrc's fixed robot would meeting the same trial as
-hrc.simulate's fixed robot."""
+optimal plan played out is its makespan; no episode beats the bound), and
+agents moving the robot as hrc's fixed, reactive and bayesian robots would
+meeting the trials hrc.simulate runs with those robots."""
 
 import os
 import subprocess
@@ -299,6 +299,53 @@ def test_an_agent_asked_at_arrivals_moving_as_the_reactive_robot_meets_its_trial
         steps, first = play(env, reactive)
         result = steps[-1][4]["result"]
         cli = hrc.simulate(layout, "reactive", seed=first["seed"])
+        for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
+            assert result[key] == cli[key], (key, e)
+
+
+@pytest.mark.parametrize("name", hrc.stimuli())
+def test_an_agent_asked_every_step_moving_as_the_bayesian_robot_meets_its_trial(name):
+    # hrc's bayesian robot (docs/model.md §6.5) from the observation's belief: at every step, while
+    # the human moves, a new plan with the MAP goal forced first for the human when that goal is
+    # more probable than its plan's first task; a new plan at each of the human's arrivals; the
+    # deadlock rule (§6.6); otherwise its plan's robot part in order, standing when that is empty.
+    layout = hrc.stimulus(name)
+    env = hrc.env.Collaboration(layout, seed=len(name) + 2, decisions="steps", belief=True)
+    index = {t.id: i for i, t in enumerate(layout.tasks)}
+    for e in range(3):
+        plan_of = {"robot": [], "human": []}
+
+        def replan(obs, info, human_first=None, robot_first=None):
+            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
+            plan = hrc.allocate(layout, done=done, human_first=human_first, robot_first=robot_first,
+                                human_pos=obs["human"], robot_pos=obs["robot"])
+            if plan["status"] == "infeasible":
+                return  # the plan is kept
+            for agent in ("robot", "human"):
+                plan_of[agent] = [index[t] for t in plan[agent]]
+
+        def bayesian(obs, info):
+            hw = waiting_task(layout, obs, "human") if obs["waiting"][0] else None
+            rw = waiting_task(layout, obs, "robot") if obs["waiting"][1] else None
+            if info["time"] == 0:
+                replan(obs, info)
+            elif info["asked"] == "deadlock":
+                replan(obs, info, hw, hw)
+            elif info["asked"] == "human_arrived":
+                replan(obs, info, hw, rw)
+            elif info["asked"] == "step" and hw is None:
+                belief = numpy.where(obs["remaining"] == 1, obs["belief"], -1.0)
+                goal = int(numpy.argmax(belief))
+                human = [t for t in plan_of["human"] if info["action_mask"][t]]
+                if belief[goal] > (belief[human[0]] if human else 0.0):
+                    replan(obs, info, layout.tasks[goal].id, rw)
+            for agent in ("robot", "human"):
+                plan_of[agent] = [t for t in plan_of[agent] if info["action_mask"][t]]
+            return plan_of["robot"][0] if plan_of["robot"] else env.stand
+
+        steps, first = play(env, bayesian)
+        result = steps[-1][4]["result"]
+        cli = hrc.simulate(layout, "bayesian", seed=first["seed"])
         for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
             assert result[key] == cli[key], (key, e)
 
