@@ -142,3 +142,26 @@ for belief in (False, True):
         m = statistics.median(t)
         print("  %-22s median %.3f s: %.1f us per episode, %.1f us per step" % (k, m, m / episodes * 1e6,
                                                                             m / steps * 1e6))
+
+# decisions="steps": asked at every observation step; the agent keeps the fixed robot's moves
+# (the same trials again), so this is env.step's cost per step boundary.
+env = hrc.env.Collaboration(seed=5, decisions="steps", belief=True)
+per_step = []
+for r in range(repeats):
+    env.reset(seed=5)
+    step_time, steps = 0.0, 0
+    for e in range(episodes):
+        obs, info = env.reset()
+        choose = fixed_agent(env, env.layout)
+        while True:
+            keep = info["robot_target"] if info["robot_target"] >= 0 else env.stand
+            a = keep if info.get("asked") == "step" else choose(obs, info)
+            t = time.perf_counter()
+            obs, reward, terminated, truncated, info = env.step(a)
+            step_time += time.perf_counter() - t
+            steps += 1
+            if terminated or truncated:
+                break
+    per_step.append(step_time / steps)
+print("hrc.env, decisions=\"steps\", belief: %d steps in %d episodes: env.step median %.1f us"
+      % (steps, episodes, statistics.median(per_step) * 1e6))
