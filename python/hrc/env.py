@@ -59,7 +59,7 @@ class Collaboration:
     ``info``: ``action_mask``, ``time``, ``layout`` (its name), ``seed`` (the trial's: with hrc's own
     robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human), and
     while tasks remain ``asked`` (why: ``deadlock``, ``human_arrived``, ``idle`` or ``step``),
-    ``robot_target`` (the robot's task now, -1 for none; choosing it keeps the robot going),
+    ``robot_target`` (the robot's task now, choosing which keeps it going; -1 for none),
     ``optimal_makespan``, the team-optimal plan's makespan from the current state (positions and tasks
     done; docs/model.md §5), with ``optimal_robot`` its robot's task sequence (indices) and
     ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``.
