@@ -177,6 +177,13 @@ TEST_CASE("given motion: bad samples and radii are refused by name", "[given_mot
     CHECK_THROWS_WITH(given_motion(l, {{0, Vec2(1, 0)}}, 0.4), Catch::Contains("human start (0, 0)"));
     CHECK_THROWS_WITH(given_motion(l, {}, 0.4), Catch::Contains("no samples"));
     CHECK_THROWS_WITH(given_motion(l, {{0, Vec2(0, 0)}, {1, Vec2(5, 0)}}, 0.4), Catch::Contains("sample 1"));
+
+    // A trial checks its trajectory once, as it builds the motion: the same errors.
+    const auto robot = make_robot(RobotKind::fixed, l);
+    const HumanModel too_fast = trajectory_human({{0, Vec2(0, 0)}, {1, Vec2(5, 0)}}, 0.4);
+    CHECK_THROWS_WITH(Trial(l, *robot, too_fast, 1), Catch::Contains("sample 1") && Catch::Contains("faster"));
+    CHECK_THROWS_WITH(validate(too_fast, l), Catch::Contains("sample 1") && Catch::Contains("faster"));
+    CHECK_THROWS_WITH(Trial(l, *robot, trajectory_human({}, 0.4), 1), Catch::Contains("no samples"));
 }
 
 TEST_CASE("given motion: trials by hand", "[given_motion][simulation]") {

@@ -73,6 +73,11 @@ inline bool moves_by_samples(HumanKind kind) { return kind == HumanKind::steerin
 void validate(const HumanModel& human);
 /// The same, and the script must name tasks of `layout`, none twice.
 void validate(const HumanModel& human, const Layout& layout);
+namespace detail {
+/// validate(human, layout) but for a trajectory's samples, which a trial checks
+/// as it builds their motion (given_motion), once.
+void validate_but_samples(const HumanModel& human, const Layout& layout);
+}  // namespace detail
 
 /// The scripted human's order from its text: task ids separated by commas,
 /// every task of `layout` exactly once (a human whose order runs out would

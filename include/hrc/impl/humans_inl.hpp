@@ -98,7 +98,8 @@ HRC_INLINE void validate(const HumanModel& human) {
         throw ParameterError("step headings", "step headings " + std::to_string(s.headings) + " must be in [3, 65536]");
 }
 
-HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
+namespace detail {
+HRC_INLINE void validate_but_samples(const HumanModel& human, const Layout& layout) {
     validate(human);
     std::vector<char> seen(layout.tasks.size(), 0);
     for (TaskIndex t : human.script) {
@@ -111,6 +112,11 @@ HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
     if (human.kind == HumanKind::scripted && human.script.empty())
         throw ParameterError("scripted human: the task order is empty");
     if (moves_by_samples(human.kind)) validate_reach_radius(layout, human.reach_radius);
+}
+}  // namespace detail
+
+HRC_INLINE void validate(const HumanModel& human, const Layout& layout) {
+    detail::validate_but_samples(human, layout);
     if (human.kind == HumanKind::trajectory) (void)given_motion(layout, human.trajectory, human.reach_radius);
 }
 

@@ -843,7 +843,8 @@ HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, co
 
 HRC_INLINE Trial::Trial(const Layout& layout, const ReplanPolicy& robot, const HumanModel& human, std::uint64_t seed,
                         Allocator* allocator, const TrialOptions& options, bool external_decisions) {
-    validate_trial(layout, human, options);
+    validate(options);
+    detail::validate_but_samples(human, layout);  // a trajectory's: as the engine builds its motion (init_sampled)
     if (moves_by_samples(human.kind)) {
         engine_ =
             std::make_unique<Engine>(layout, robot, human.kind == HumanKind::steering ? make_human(human) : nullptr,
