@@ -77,37 +77,17 @@ observed = sum(r["completion_time"] for r in rows if r["robot"] == "reactive") /
 extra = statistics.median(per["Python reactive + a no-op on_observation"]) - statistics.median(per["Python reactive"])
 print("  a no-op on_observation: %.0f observations, %.2f us each" % (observed, extra / observed * 1e6))
 
-# hrc.env: episodes whose agent moves the robot as hrc's fixed robot does (python/tests/test_env.py
-# checks that these are hrc.simulate's fixed-robot trials), against those trials run by
+# hrc.env: episodes whose agent moves the robot as hrc's fixed robot does (hrc.env.HrcRobot;
+# python/tests/test_env.py checks these are hrc.simulate's fixed-robot trials), against those run by
 # hrc.simulate (and the bayesian robot's, on the same layouts and seeds); env.step timed on its own.
-import numpy  # noqa: E402
-
 import hrc.env  # noqa: E402
-
-
-def fixed_agent(env, layout):
-    index = {t.id: i for i, t in enumerate(layout.tasks)}
-    todo = []
-
-    def choose(obs, info):
-        if list(obs["waiting"]) == [1, 1]:
-            hw = layout.tasks[int(numpy.argmin(numpy.linalg.norm(obs["tasks"] - obs["human"], axis=1)))].id
-            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-            plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
-                                robot_pos=obs["robot"])
-            todo[:] = [index[t] for t in plan["robot"]]
-        while todo and not info["action_mask"][todo[0]]:
-            todo.pop(0)
-        if not todo:
-            todo[:] = info["optimal_robot"]
-        return todo[0] if todo else env.stand
-    return choose
 
 
 episodes = participants * 2
 for belief in (False, True):
     env = hrc.env.Collaboration(seed=5, belief=belief)
     played = []
+    choose = hrc.env.HrcRobot(env, "fixed")
     runs = {"hrc.simulate, fixed": [], "hrc.simulate, bayesian": [], "env episodes": [], "env.step alone": [],
             "env.reset alone": []}
     steps = 0
@@ -122,7 +102,6 @@ for belief in (False, True):
             reset_time += time.perf_counter() - t
             if r == 0:
                 played.append((env.layout, info["seed"]))
-            choose = fixed_agent(env, env.layout)
             while True:
                 a = choose(obs, info)
                 t = time.perf_counter()
@@ -143,19 +122,18 @@ for belief in (False, True):
         print("  %-22s median %.3f s: %.1f us per episode, %.1f us per step" % (k, m, m / episodes * 1e6,
                                                                             m / steps * 1e6))
 
-# decisions="steps": asked at every observation step; the agent keeps the fixed robot's moves
-# (the same trials again), so this is env.step's cost per step boundary.
+# decisions="steps": asked at every observation step; the fixed robot's moves again (the same
+# trials), so this is env.step's cost per step boundary.
 env = hrc.env.Collaboration(seed=5, decisions="steps", belief=True)
+choose = hrc.env.HrcRobot(env, "fixed")
 per_step = []
 for r in range(repeats):
     env.reset(seed=5)
     step_time, steps = 0.0, 0
     for e in range(episodes):
         obs, info = env.reset()
-        choose = fixed_agent(env, env.layout)
         while True:
-            keep = info["robot_target"] if info["robot_target"] >= 0 else env.stand
-            a = keep if info.get("asked") == "step" else choose(obs, info)
+            a = choose(obs, info)
             t = time.perf_counter()
             obs, reward, terminated, truncated, info = env.step(a)
             step_time += time.perf_counter() - t

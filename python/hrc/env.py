@@ -17,7 +17,7 @@ import numpy
 import hrc
 from . import _hrc
 
-__all__ = ["Collaboration", "as_gymnasium"]
+__all__ = ["Collaboration", "HrcRobot", "as_gymnasium"]
 
 
 class Collaboration:
@@ -204,6 +204,77 @@ class Collaboration:
         info["optimal_completion"] = trial.time + makespan
         info["optimal_robot"] = robot
         return info
+
+
+class HrcRobot:
+    """A policy for ``env`` that moves the robot as hrc's own robot ``kind`` does (docs/model.md §6):
+    a baseline beside a learner in the environment's own episodes. Call it as ``policy(observation,
+    info) -> action``; it notices a new episode by itself.
+
+    ``fixed`` (any ``decisions``) plays its plan's robot part, skipping what is done, and plans anew
+    when that is empty and a task was completed; ``reactive`` (``decisions="arrivals"`` or
+    ``"steps"``) also plans anew whenever the human arrives at a task; ``bayesian``
+    (``decisions="steps"``, ``belief=True``) also, at every step while the human moves, plans with
+    the belief's MAP goal first for the human when it is more probable than the plan's (§6.5). Every
+    plan is made from the current state, waiting agents' joint tasks first (§5.5), and a deadlock
+    gets a plan with the human's task first for both (§6.6). In the same episode it meets the trial
+    ``hrc.simulate(env.layout, kind, seed=info["seed"])`` runs (python.pytest checks it).
+    """
+
+    def __init__(self, env, kind):
+        needs = {"fixed": ("idle", "arrivals", "steps"), "reactive": ("arrivals", "steps"), "bayesian": ("steps",)}
+        if kind not in needs:
+            raise hrc.ParameterError("HrcRobot: robot \"%s\" is not one of fixed, reactive, bayesian" % kind)
+        if env.decisions not in needs[kind]:
+            raise hrc.ParameterError("HrcRobot: the %s robot needs decisions=%s (the environment's is \"%s\")"
+                                     % (kind, " or ".join('"%s"' % d for d in needs[kind]), env.decisions))
+        if kind == "bayesian" and not env.belief:
+            raise hrc.ParameterError("HrcRobot: the bayesian robot needs the environment's belief=True")
+        self.env, self.kind = env, kind
+        self._episode = None
+
+    def __call__(self, observation, info):
+        layout = self.env.layout
+        mask = info["action_mask"]
+        waits = [self._waiting_task(observation, who) if observation["waiting"][k] else None
+                 for k, who in enumerate(("human", "robot"))]
+        new_episode = (info["seed"], info["layout"]) != self._episode or info["time"] < self._time
+        self._episode, self._time = (info["seed"], info["layout"]), info["time"]
+        left = int(observation["remaining"].sum())
+        if new_episode:
+            self._plan = {"robot": [], "human": []}
+            self._replan(observation, info)
+        elif info["asked"] == "deadlock":
+            self._replan(observation, info, waits[0], waits[0])
+        elif info["asked"] == "human_arrived" and self.kind != "fixed":
+            self._replan(observation, info, waits[0], waits[1])
+        elif info["asked"] == "step" and self.kind == "bayesian" and waits[0] is None:
+            belief = numpy.where(observation["remaining"] == 1, observation["belief"], -1.0)
+            goal = int(numpy.argmax(belief))
+            human = [t for t in self._plan["human"] if mask[t]]
+            if belief[goal] > (belief[human[0]] if human else 0.0):
+                self._replan(observation, info, layout.tasks[goal].id, waits[1])
+        for agent in ("robot", "human"):
+            self._plan[agent] = [t for t in self._plan[agent] if mask[t]]
+        if self.kind == "fixed" and not self._plan["robot"] and not new_episode and left < self._left:
+            self._replan(observation, info, waits[0], None)
+        self._left = left
+        return self._plan["robot"][0] if self._plan["robot"] else self.env.stand
+
+    def _waiting_task(self, observation, who):
+        """The joint task a waiting agent stands at."""
+        near = numpy.linalg.norm(observation["tasks"] - observation[who], axis=1)
+        return self.env.layout.tasks[int(numpy.argmin(near))].id
+
+    def _replan(self, observation, info, human_first=None, robot_first=None):
+        layout = self.env.layout
+        done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
+        plan = hrc.allocate(layout, done=done, human_first=human_first, robot_first=robot_first,
+                            human_pos=observation["human"], robot_pos=observation["robot"])
+        if plan["status"] == "infeasible":
+            return  # the plan is kept, as hrc's re-planner keeps it
+        index = {t.id: i for i, t in enumerate(layout.tasks)}
+        self._plan = {agent: [index[t] for t in plan[agent]] for agent in ("robot", "human")}
 
 
 def as_gymnasium(env):

@@ -193,161 +193,59 @@ def test_no_episode_beats_the_optimum_and_the_bound_only_rises():
             assert all(a <= b + 1e-9 for a, b in zip(bounds, bounds[1:])), (human, e)
 
 
-@pytest.mark.parametrize("name", hrc.stimuli())
-def test_an_agent_moving_as_the_fixed_robot_meets_hrc_simulate_s_trial(name):
-    # hrc's fixed robot (docs/model.md §6.2): its plan's robot part in order, skipping what is
-    # done; a new plan from the current state when that runs out; in a deadlock (§6.6) a plan with
-    # the human's task first for both. The same seed, the same human: the same trial.
-    layout = hrc.stimulus(name)
-    env = hrc.env.Collaboration(layout, seed=len(name))
-    index = {t.id: i for i, t in enumerate(layout.tasks)}
-    for e in range(4):
-        todo = []
-
-        def fixed(obs, info):
-            if list(obs["waiting"]) == [1, 1]:  # a deadlock: the human waits on the joint task it stands at
-                hw = layout.tasks[int(numpy.argmin(numpy.linalg.norm(obs["tasks"] - obs["human"], axis=1)))].id
-                done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
-                                    robot_pos=obs["robot"])
-                todo[:] = [index[t] for t in plan["robot"]]
-            while todo and not info["action_mask"][todo[0]]:
-                todo.pop(0)
-            if not todo:
-                todo[:] = info["optimal_robot"]
-            return todo[0] if todo else env.stand
-
-        steps, first = play(env, fixed)
-        result = steps[-1][4]["result"]
-        cli = hrc.simulate(layout, "fixed", seed=first["seed"])
-        for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
-            assert result[key] == cli[key], (key, e)
-
-
-def waiting_task(layout, obs, who):
-    """The joint task an agent waiting at it stands at (obs["waiting"] says it waits)."""
-    return layout.tasks[int(numpy.argmin(numpy.linalg.norm(obs["tasks"] - obs[who], axis=1)))].id
-
-
-@pytest.mark.parametrize("decisions", ["idle", "arrivals", "steps"])
-def test_keeping_the_target_when_asked_more_often_changes_nothing(decisions):
-    # The fixed robot's moves, asked also at the human's arrivals and at every step, where the
-    # agent keeps its target: hrc.simulate's fixed-robot trial still.
-    layout = hrc.stimulus("candidate-020")
-    env = hrc.env.Collaboration(layout, seed=8, decisions=decisions)
-    index = {t.id: i for i, t in enumerate(layout.tasks)}
-    asked = set()
-    for e in range(4):
-        todo = []
-
-        def fixed(obs, info):
-            asked.add(info["asked"])
-            if info["asked"] == "deadlock":
-                hw = waiting_task(layout, obs, "human")
-                done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
-                                    robot_pos=obs["robot"])
-                todo[:] = [index[t] for t in plan["robot"]]
-            elif info["robot_target"] >= 0:
-                return info["robot_target"]  # keeps going (or waiting)
-            while todo and not info["action_mask"][todo[0]]:
-                todo.pop(0)
-            if not todo:
-                todo[:] = info["optimal_robot"]
-            return todo[0] if todo else env.stand
-
-        steps, first = play(env, fixed)
-        cli = hrc.simulate(layout, "fixed", seed=first["seed"])
-        result = steps[-1][4]["result"]
-        for key in ("completion_time", "robot_single", "human_single", "contested"):
-            assert result[key] == cli[key], (decisions, key, e)
-        if decisions == "steps":  # asked at every step boundary, dt apart
-            times = [0.0] + [info["time"] for *_, info in steps[:-1]]
-            assert all(b - a <= 0.05 + 1e-9 for a, b in zip(times, times[1:]))
-    assert ("human_arrived" in asked) == (decisions != "idle") and ("step" in asked) == (decisions == "steps")
+ROBOTS = [("fixed", "idle"), ("fixed", "arrivals"), ("fixed", "steps"), ("reactive", "arrivals"),
+          ("reactive", "steps"), ("bayesian", "steps")]
 
 
 @pytest.mark.parametrize("name", hrc.stimuli())
-def test_an_agent_asked_at_arrivals_moving_as_the_reactive_robot_meets_its_trial(name):
-    # hrc's reactive robot (docs/model.md §6.3): a new plan from the current state whenever the
-    # human arrives at a task (waiting agents' joint tasks forced first, §5.5), the deadlock rule
-    # (§6.6), and otherwise its plan's robot part in order; standing when that is empty.
+@pytest.mark.parametrize("robot,decisions", ROBOTS)
+def test_hrc_s_robots_in_the_environment_meet_hrc_simulate_s_trials(name, robot, decisions):
+    # HrcRobot moves the robot from the observation (the belief for the bayesian robot) through the
+    # external-robot engine; hrc.simulate runs hrc's own robot through its re-planner. The same
+    # episode, the same seed: the same trial.
     layout = hrc.stimulus(name)
-    env = hrc.env.Collaboration(layout, seed=len(name) + 1, decisions="arrivals")
-    index = {t.id: i for i, t in enumerate(layout.tasks)}
-    for e in range(4):
-        todo = []
-
-        def reactive(obs, info):
-            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-            hw = waiting_task(layout, obs, "human") if obs["waiting"][0] else None
-            if info["asked"] == "deadlock":
-                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=hw, human_pos=obs["human"],
-                                    robot_pos=obs["robot"])
-                todo[:] = [index[t] for t in plan["robot"]]
-            elif info["asked"] == "human_arrived":
-                rw = waiting_task(layout, obs, "robot") if obs["waiting"][1] else None
-                plan = hrc.allocate(layout, done=done, human_first=hw, robot_first=rw, human_pos=obs["human"],
-                                    robot_pos=obs["robot"])
-                todo[:] = [index[t] for t in plan["robot"]]
-            elif info["time"] == 0:
-                todo[:] = info["optimal_robot"]
-            while todo and not info["action_mask"][todo[0]]:
-                todo.pop(0)
-            return todo[0] if todo else env.stand
-
-        steps, first = play(env, reactive)
-        result = steps[-1][4]["result"]
-        cli = hrc.simulate(layout, "reactive", seed=first["seed"])
-        for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
-            assert result[key] == cli[key], (key, e)
-
-
-@pytest.mark.parametrize("name", hrc.stimuli())
-def test_an_agent_asked_every_step_moving_as_the_bayesian_robot_meets_its_trial(name):
-    # hrc's bayesian robot (docs/model.md §6.5) from the observation's belief: at every step, while
-    # the human moves, a new plan with the MAP goal forced first for the human when that goal is
-    # more probable than its plan's first task; a new plan at each of the human's arrivals; the
-    # deadlock rule (§6.6); otherwise its plan's robot part in order, standing when that is empty.
-    layout = hrc.stimulus(name)
-    env = hrc.env.Collaboration(layout, seed=len(name) + 2, decisions="steps", belief=True)
-    index = {t.id: i for i, t in enumerate(layout.tasks)}
+    env = hrc.env.Collaboration(layout, seed=len(name), decisions=decisions, belief=robot == "bayesian")
+    policy = hrc.env.HrcRobot(env, robot)
     for e in range(3):
-        plan_of = {"robot": [], "human": []}
-
-        def replan(obs, info, human_first=None, robot_first=None):
-            done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-            plan = hrc.allocate(layout, done=done, human_first=human_first, robot_first=robot_first,
-                                human_pos=obs["human"], robot_pos=obs["robot"])
-            if plan["status"] == "infeasible":
-                return  # the plan is kept
-            for agent in ("robot", "human"):
-                plan_of[agent] = [index[t] for t in plan[agent]]
-
-        def bayesian(obs, info):
-            hw = waiting_task(layout, obs, "human") if obs["waiting"][0] else None
-            rw = waiting_task(layout, obs, "robot") if obs["waiting"][1] else None
-            if info["time"] == 0:
-                replan(obs, info)
-            elif info["asked"] == "deadlock":
-                replan(obs, info, hw, hw)
-            elif info["asked"] == "human_arrived":
-                replan(obs, info, hw, rw)
-            elif info["asked"] == "step" and hw is None:
-                belief = numpy.where(obs["remaining"] == 1, obs["belief"], -1.0)
-                goal = int(numpy.argmax(belief))
-                human = [t for t in plan_of["human"] if info["action_mask"][t]]
-                if belief[goal] > (belief[human[0]] if human else 0.0):
-                    replan(obs, info, layout.tasks[goal].id, rw)
-            for agent in ("robot", "human"):
-                plan_of[agent] = [t for t in plan_of[agent] if info["action_mask"][t]]
-            return plan_of["robot"][0] if plan_of["robot"] else env.stand
-
-        steps, first = play(env, bayesian)
+        steps, first = play(env, policy)
         result = steps[-1][4]["result"]
-        cli = hrc.simulate(layout, "bayesian", seed=first["seed"])
+        cli = hrc.simulate(layout, robot, seed=first["seed"])
         for key in ("status", "completion_time", "robot_single", "human_single", "both_single", "contested"):
             assert result[key] == cli[key], (key, e)
+
+
+def test_the_decision_modes_ask_when_they_say():
+    layout = hrc.stimulus("candidate-020")
+    for decisions in ("idle", "arrivals", "steps"):
+        env = hrc.env.Collaboration(layout, seed=8, decisions=decisions)
+        policy = hrc.env.HrcRobot(env, "fixed")
+        asked = []
+        for e in range(4):
+            steps, first = play(env, lambda obs, info: (asked.append(info["asked"]), policy(obs, info))[1])
+            if decisions == "steps":  # at every step boundary, dt apart
+                times = [0.0] + [info["time"] for *_, info in steps[:-1]]
+                assert all(b - a <= 0.05 + 1e-9 for a, b in zip(times, times[1:]))
+        assert ("human_arrived" in asked) == (decisions != "idle"), decisions
+        assert ("step" in asked) == (decisions == "steps"), decisions
+        assert "idle" in asked
+
+
+def test_a_bayesian_agent_with_another_belief_meets_other_trials():
+    # The check above can fail: an agent whose inference differs from the trial robot's (beta 2)
+    # meets other trials on most stimuli.
+    differ = 0
+    for name in hrc.stimuli():
+        layout = hrc.stimulus(name)
+        env = hrc.env.Collaboration(layout, seed=len(name), decisions="steps", belief=True,
+                                    inference={"beta": 2.0})
+        policy = hrc.env.HrcRobot(env, "bayesian")
+        times = []
+        for e in range(3):
+            steps, first = play(env, policy)
+            cli = hrc.simulate(layout, "bayesian", seed=first["seed"])
+            times.append(steps[-1][4]["result"]["completion_time"] != cli["completion_time"])
+        differ += any(times)
+    assert differ >= 5
 
 
 def test_bad_settings_are_refused():
@@ -363,6 +261,12 @@ def test_bad_settings_are_refused():
         hrc.env.Collaboration(history=0)
     with pytest.raises(hrc.ParameterError, match="decisions"):
         hrc.env.Collaboration(decisions="always")
+    with pytest.raises(hrc.ParameterError, match="arrivals"):
+        hrc.env.HrcRobot(hrc.env.Collaboration(), "reactive")
+    with pytest.raises(hrc.ParameterError, match="belief"):
+        hrc.env.HrcRobot(hrc.env.Collaboration(decisions="steps"), "bayesian")
+    with pytest.raises(hrc.ParameterError, match="oracle"):
+        hrc.env.HrcRobot(hrc.env.Collaboration(), "oracle")
     with pytest.raises(hrc.ParameterError, match="order"):
         hrc.env.Collaboration(order=["s1"])
     with pytest.raises(hrc.ParameterError, match="nope"):
