@@ -90,8 +90,8 @@ def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05
     Python robot policy (an object with some of the hooks on_start, on_tasks_completed, on_human_arrived,
     on_goal_announced, on_observation; docs/python.md). ``human``: a model of docs/model.md §3, with its options
     as keywords (beta_choice, avoid_penalty, alpha, bezier_a, bezier_b, reach_radius, step_beta, change_rate; the
-    scripted human's ``order``, a list of task ids); "trajectory" with ``trajectory`` an array of rows (t, x, y). The inference's options (beta, gamma, utility,
-    cost, headings) are keywords too.
+    scripted human's ``order``, a list of task ids); "trajectory" with ``trajectory`` an array of rows (t, x, y).
+    The inference's options (beta, gamma, utility, cost, headings) are keywords too.
     """
     if isinstance(layout, (str, os.PathLike)):
         if layout_id is None:
