@@ -83,6 +83,29 @@ print("  a no-op on_observation: %.0f observations, %.2f us each" % (observed, e
 import hrc.env  # noqa: E402
 
 
+def play_timed(env, choose, episodes, after_reset=None):
+    """Plays `episodes` from the env's seed 5 -> (steps, seconds in all, in env.step, in env.reset);
+    after_reset(info) is told each episode's first info."""
+    env.reset(seed=5)
+    t0 = time.perf_counter()
+    steps, step_time, reset_time = 0, 0.0, 0.0
+    for e in range(episodes):
+        t = time.perf_counter()
+        obs, info = env.reset()
+        reset_time += time.perf_counter() - t
+        if after_reset:
+            after_reset(info)
+        while True:
+            a = choose(obs, info)
+            t = time.perf_counter()
+            obs, reward, terminated, truncated, info = env.step(a)
+            step_time += time.perf_counter() - t
+            steps += 1
+            if terminated or truncated:
+                break
+    return steps, time.perf_counter() - t0, step_time, reset_time
+
+
 episodes = participants * 2
 for belief in (False, True):
     env = hrc.env.Collaboration(seed=5, belief=belief)
@@ -90,27 +113,10 @@ for belief in (False, True):
     choose = hrc.env.HrcRobot(env, "fixed")
     runs = {"hrc.simulate, fixed": [], "hrc.simulate, bayesian": [], "env episodes": [], "env.step alone": [],
             "env.reset alone": []}
-    steps = 0
     for r in range(repeats):
-        env.reset(seed=5)
-        step_time = reset_time = 0.0
-        t0 = time.perf_counter()
-        steps = 0
-        for e in range(episodes):
-            t = time.perf_counter()
-            obs, info = env.reset()
-            reset_time += time.perf_counter() - t
-            if r == 0:
-                played.append((env.layout, info["seed"]))
-            while True:
-                a = choose(obs, info)
-                t = time.perf_counter()
-                obs, reward, terminated, truncated, info = env.step(a)
-                step_time += time.perf_counter() - t
-                steps += 1
-                if terminated or truncated:
-                    break
-        runs["env episodes"].append(time.perf_counter() - t0)
+        keep = (lambda info: played.append((env.layout, info["seed"]))) if r == 0 else None
+        steps, total, step_time, reset_time = play_timed(env, choose, episodes, keep)
+        runs["env episodes"].append(total)
         runs["env.step alone"].append(step_time)
         runs["env.reset alone"].append(reset_time)
         for robot in ("fixed", "bayesian"):
@@ -128,18 +134,7 @@ env = hrc.env.Collaboration(seed=5, decisions="steps", belief=True)
 choose = hrc.env.HrcRobot(env, "fixed")
 per_step = []
 for r in range(repeats):
-    env.reset(seed=5)
-    step_time, steps = 0.0, 0
-    for e in range(episodes):
-        obs, info = env.reset()
-        while True:
-            a = choose(obs, info)
-            t = time.perf_counter()
-            obs, reward, terminated, truncated, info = env.step(a)
-            step_time += time.perf_counter() - t
-            steps += 1
-            if terminated or truncated:
-                break
+    steps, _, step_time, _ = play_timed(env, choose, episodes)
     per_step.append(step_time / steps)
 print("hrc.env, decisions=\"steps\", belief: %d steps in %d episodes: env.step median %.1f us"
       % (steps, episodes, statistics.median(per_step) * 1e6))
