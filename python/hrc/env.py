@@ -62,7 +62,8 @@ class Collaboration:
     ``robot_target`` (the robot's task now, choosing which keeps it going; -1 for none),
     ``optimal_makespan``, the team-optimal plan's makespan from the current state (positions and tasks
     done; docs/model.md §5), with ``optimal_robot`` its robot's task sequence (indices) and
-    ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``.
+    ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``: the trial's
+    record as ``hrc.simulate`` returns it (its ``robot`` "agent").
     """
 
     def __init__(self, layouts=None, human="sees-robot", seed=None, belief=False, history=10, dt=0.05,
@@ -234,12 +235,13 @@ class HrcRobot:
         self._episode = None
 
     def __call__(self, observation, info):
-        layout = self.env.layout
         mask = info["action_mask"]
-        waits = [self._waiting_task(observation, who) if observation["waiting"][k] else None
-                 for k, who in enumerate(("human", "robot"))]
         new_episode = (info["seed"], info["layout"]) != self._episode or info["time"] < self._time
         self._episode, self._time = (info["seed"], info["layout"]), info["time"]
+        if new_episode:
+            self._ids = [t.id for t in self.env.layout.tasks]  # layout.tasks is a new list at every access
+        waits = [self._waiting_task(observation, who) if observation["waiting"][k] else None
+                 for k, who in enumerate(("human", "robot"))]
         left = int(observation["remaining"].sum())
         if new_episode:
             self._plan = {"robot": [], "human": []}
@@ -253,7 +255,7 @@ class HrcRobot:
             goal = int(numpy.argmax(belief))
             human = [t for t in self._plan["human"] if mask[t]]
             if belief[goal] > (belief[human[0]] if human else 0.0):
-                self._replan(observation, info, layout.tasks[goal].id, waits[1])
+                self._replan(observation, info, self._ids[goal], waits[1])
         for agent in ("robot", "human"):
             self._plan[agent] = [t for t in self._plan[agent] if mask[t]]
         if self.kind == "fixed" and not self._plan["robot"] and not new_episode and left < self._left:
@@ -263,17 +265,16 @@ class HrcRobot:
 
     def _waiting_task(self, observation, who):
         """The joint task a waiting agent stands at."""
-        near = numpy.linalg.norm(observation["tasks"] - observation[who], axis=1)
-        return self.env.layout.tasks[int(numpy.argmin(near))].id
+        near = numpy.linalg.norm(observation["tasks"][:len(self._ids)] - observation[who], axis=1)  # not the padding
+        return self._ids[int(numpy.argmin(near))]
 
     def _replan(self, observation, info, human_first=None, robot_first=None):
-        layout = self.env.layout
-        done = [t.id for i, t in enumerate(layout.tasks) if not info["action_mask"][i]]
-        plan = hrc.allocate(layout, done=done, human_first=human_first, robot_first=robot_first,
+        done = [t for i, t in enumerate(self._ids) if not info["action_mask"][i]]
+        plan = hrc.allocate(self.env.layout, done=done, human_first=human_first, robot_first=robot_first,
                             human_pos=observation["human"], robot_pos=observation["robot"])
         if plan["status"] == "infeasible":
             return  # the plan is kept, as hrc's re-planner keeps it
-        index = {t.id: i for i, t in enumerate(layout.tasks)}
+        index = {t: i for i, t in enumerate(self._ids)}
         self._plan = {agent: [index[t] for t in plan[agent]] for agent in ("robot", "human")}
 
 

@@ -132,6 +132,7 @@ struct StepHistory final : TrialObserver {
 
 struct EnvTrial {
     Layout layout;
+    TrialSettings settings;  // what the result record names (its robot: the agent)
     StepHistory history;
     std::unique_ptr<Allocator> allocator = make_search_allocator();
     std::optional<Trial> trial;
@@ -303,7 +304,6 @@ PYBIND11_MODULE(_hrc, m) {
             e->layout = layout;
             e->history.keep = static_cast<std::size_t>(std::max(1, history));
             const HumanModel h = human_model(human, human_options, &e->layout);
-            validate(h, e->layout);
             TrialOptions options;
             options.dt = dt;
             options.time_limit = time_limit;
@@ -313,9 +313,12 @@ PYBIND11_MODULE(_hrc, m) {
             else if (decisions == "steps") options.robot_decisions = RobotDecisions::every_step;
             else throw ParameterError("decisions \"" + decisions + "\" is not one of idle, arrivals, steps");
             options.observer = &e->history;
-            validate(options);
-            const auto watching = make_watching_robot(e->layout, belief, inference_params(inference));
-            e->trial.emplace(e->layout, *watching, h, seed, e->allocator.get(), options);
+            e->settings.seed = seed;
+            e->settings.human = h;
+            e->settings.inference = inference_params(inference);
+            e->settings.trial = options;
+            const auto watching = make_watching_robot(e->layout, belief, e->settings.inference);
+            e->trial.emplace(e->layout, *watching, h, seed, e->allocator.get(), options);  // validates them
             return e;
         }))
         .def("advance",
@@ -372,15 +375,10 @@ PYBIND11_MODULE(_hrc, m) {
                                    return out;
                                })
         .def_property_readonly("result", [](const EnvTrial& e) {
-            const TrialResult& r = e.trial->result();
-            py::dict d;
-            d["status"] = std::string(to_string(r.status));
-            d["completion_time"] = r.completion_time;
-            d["robot_single"] = r.robot_single;
-            d["human_single"] = r.human_single;
-            d["both_single"] = r.both_single;
-            d["contested"] = r.contested;
-            return d;
+            // hrc simulate's record (as hrc.simulate returns it), the robot the agent's.
+            py::object out = json_loads(trial_result_json(e.layout, e.settings, e.trial->result(), e.layout.name));
+            out["robot"] = "agent";
+            return out;
         });
 
     // --- fitting the choice model (hrc fit)
