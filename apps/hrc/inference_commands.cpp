@@ -45,10 +45,9 @@ void run_infer(const InferOptions& o) {
     const Layout layout = load_layout(o.layout);
     const Trajectory trajectory =
         o.trajectory == "-" ? parse_trajectory_csv(std::cin, "<stdin>") : read_trajectory_csv(o.trajectory);
-    std::vector<Vec2> goals, positions;
-    for (const auto& task : layout.tasks) goals.push_back(task.pos);
+    std::vector<Vec2> positions;
     for (const auto& p : trajectory) positions.push_back(p.pos);
-    const BeliefTrace trace = infer_trajectory(std::move(goals), positions, o.params);
+    const BeliefTrace trace = infer_trajectory(task_positions(layout), positions, o.params);
     write_belief_csv(std::cout, layout, trajectory, trace);
 }
 

@@ -62,6 +62,14 @@ TaskIndex task_index(const Layout& layout, std::string_view id);
 
 inline bool is_joint(const Task& task) { return task.kind == TaskKind::joint; }
 
+/// The tasks' positions, in layout order: the goals of goal inference (docs/model.md §4).
+inline std::vector<Vec2> task_positions(const Layout& layout) {
+    std::vector<Vec2> positions;
+    positions.reserve(layout.tasks.size());
+    for (const Task& t : layout.tasks) positions.push_back(t.pos);
+    return positions;
+}
+
 }  // namespace hrc
 
 #ifndef HRC_COMPILED

@@ -210,9 +210,7 @@ PYBIND11_MODULE(_hrc, m) {
     // --- goal inference
     py::class_<GoalInference>(m, "GoalInference", "Boltzmann goal inference over goals (docs/model.md §4)")
         .def(py::init([](const Layout& layout, const py::dict& params) {
-                 std::vector<Vec2> goals;
-                 for (const Task& t : layout.tasks) goals.push_back(t.pos);
-                 return GoalInference(goals, inference_params(params));
+                 return GoalInference(task_positions(layout), inference_params(params));
              }),
              py::arg("layout"), py::arg("params") = py::dict(), "every task of the layout a goal, uniform")
         .def("observe", [](GoalInference& g, py::sequence from, py::sequence to) { g.observe(vec2(from), vec2(to)); },
@@ -231,8 +229,7 @@ PYBIND11_MODULE(_hrc, m) {
            const py::dict& params) {
             std::vector<Vec2> positions;
             for (const TrajectoryPoint& p : trajectory_of(trajectory)) positions.push_back(p.pos);
-            std::vector<Vec2> goals;
-            for (const Task& task : layout.tasks) goals.push_back(task.pos);
+            const std::vector<Vec2> goals = task_positions(layout);
             const InferenceParams p = inference_params(params);
             BeliefTrace trace;
             {

@@ -44,7 +44,7 @@ public:
 // observation step updates it.
 class GoalBelief {
 public:
-    GoalBelief(const Layout& layout, const InferenceParams& params) : inference_(goals(layout), params) {}
+    GoalBelief(const Layout& layout, const InferenceParams& params) : inference_(task_positions(layout), params) {}
     const GoalInference& inference() const { return inference_; }
     void tasks_completed(const std::vector<TaskIndex>& tasks) {
         for (TaskIndex t : tasks) inference_.remove(t);
@@ -53,11 +53,6 @@ public:
     void observe(Vec2 previous, Vec2 current) { inference_.observe(previous, current); }
 
 private:
-    static std::vector<Vec2> goals(const Layout& layout) {
-        std::vector<Vec2> g;
-        for (const Task& t : layout.tasks) g.push_back(t.pos);
-        return g;
-    }
     GoalInference inference_;
 };
 
