@@ -155,11 +155,11 @@ class Collaboration:
         before = self._trial.time
         self._trial.decide_robot(-1 if task == self.stand else task)
         self._trial.advance()
-        result = self._trial.result if self._trial.finished else None
+        result = self._trial.result if self._trial.finished else None  # one record, made once
         after = result["completion_time"] if result else self._trial.time
         terminated = result is not None and result["status"] == "ok"
         truncated = result is not None and not terminated
-        return self._observation(), -(after - before), terminated, truncated, self._info()
+        return self._observation(), -(after - before), terminated, truncated, self._info(result)
 
     def action_mask(self):
         """1 for each valid action (a task not done, and stand), as int8."""
@@ -192,11 +192,11 @@ class Collaboration:
             obs["belief"] = belief
         return obs
 
-    def _info(self):
+    def _info(self, result=None):  # result: the finished trial's record, made once by step
         trial, layout = self._trial, self._layout
         info = {"action_mask": self.action_mask(), "time": trial.time, "layout": layout.name, "seed": self._seed}
         if trial.finished:
-            info["result"] = trial.result
+            info["result"] = result
             return info
         info["asked"] = trial.asked
         info["robot_target"] = trial.robot_target
