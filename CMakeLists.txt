@@ -97,6 +97,11 @@ if(HRC_BUILD_APPS OR HRC_BUILD_TESTS)
   add_library(hrc::study ALIAS hrc_study)
   target_link_libraries(hrc_study PUBLIC hrc hrc_io nlohmann_json::nlohmann_json
                                   PRIVATE SQLite::SQLite3 hrc_warnings)
+  # Its trials are set up through hrc/trial_setup.hpp, whose allocator factory
+  # must see the same HRC_HAS_GLPK as the CLI's that links it.
+  if(HRC_WITH_GLPK)
+    target_link_libraries(hrc_study PUBLIC hrc_glpk)
+  endif()
 endif()
 
 # Installation: find_package(hrc CONFIG) gives hrc::hrc, hrc::io and (when

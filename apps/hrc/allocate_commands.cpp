@@ -42,8 +42,14 @@ constexpr OptionName allocate_option_names[] = {
 };
 
 void run_allocate(const AllocateArgs& args) {
-    as_usage([&] { validate(args.options); }, allocate_option_names);
-    auto allocator = make_named_allocator(args.allocator, args.options, "--allocator");
+    AllocatorKind kind = AllocatorKind::search;
+    as_usage(
+        [&] {
+            kind = parse_allocator_kind(args.allocator);
+            validate(args.options);
+        },
+        allocate_option_names);
+    const auto allocator = allocator_factory(kind, args.options)();
     const Layout layout = load_layout(args.layout);
     // A task id given on the command line that the layout lacks is a usage error.
     const auto option_task = [&](const std::string& id, const char* option) {

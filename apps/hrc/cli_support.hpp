@@ -2,17 +2,17 @@
 // Small pieces the CLI's subcommands share.
 
 #include "hrc/allocation.hpp"
+#include "hrc/allocator_factory.hpp"
 #include "hrc/error.hpp"
 #include "hrc/random.hpp"
-#if HRC_HAS_GLPK
-#include "hrc/milp_allocator.hpp"
-#endif
+#include "hrc/trial_setup.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <span>
@@ -29,31 +29,21 @@ public:
     using Error::Error;
 };
 
-/// A library parameter (Error::parameter) and the option that sets it.
+/// A library parameter (Error::parameter) and the option that sets it, for
+/// the commands' own parameters; the trial's are hrc/trial_setup.hpp's table.
 struct OptionName {
     std::string_view parameter, option;
 };
 
-/// The options of hrc simulate and hrc experiment that set a library parameter.
-inline constexpr OptionName model_option_names[] = {
-    // clang-format off: two a line
-    {"beta_choice", "--beta-choice"},        {"alpha", "--alpha"},
-    {"dt", "--dt"},                          {"time limit", "--trial-time-limit"},
-    {"allocator time limit", "--allocator-time-limit"}, {"order", "--order"},
-    {"replan latency", "--replan-latency"},  {"avoiders", "--avoiders"},
-    {"reach radius", "--reach-radius"},      {"step beta", "--step-beta"},
-    {"change rate", "--change-rate"},
-    // clang-format on
-};
-
-/// The message of `e`, with the option of `names` that sets its parameter in
-/// the parameter's place ("beta_choice -1 must be ..." -> "--beta-choice -1 must be ...").
-inline std::string in_option_terms(const Error& e, std::span<const OptionName> names) {
-    std::string message = e.what();
+/// The message of `e`, with the option that sets its parameter in the
+/// parameter's place ("beta_choice -1 must be ..." -> "--beta-choice -1 must be
+/// ..."): one of `names`, else the trial's table's option.
+inline std::string in_option_terms(const Error& e, std::span<const OptionName> names = {}) {
+    const std::string message = e.what();
     for (const OptionName& n : names)
         if (e.parameter() == n.parameter && message.starts_with(n.parameter))
             return std::string(n.option) + message.substr(n.parameter.size());
-    return message;
+    return spelled_message(e, Spelling::cli);
 }
 
 /// Runs `f` (the library's validation of what the options set) and turns its
@@ -152,18 +142,17 @@ inline Vec2 parse_point(const std::string& text, const std::string& option) {
 /// Was the option given on the command line?
 inline bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 
-/// The allocator named on the command line ("search" or "milp"); `option`
-/// names the flag in the error for a milp request in a build without GLPK.
-inline std::unique_ptr<Allocator> make_named_allocator(std::string_view name, AllocatorOptions options,
-                                                       std::string_view option) {
-    if (name == "search") return make_search_allocator(options);
-#if HRC_HAS_GLPK
-    if (name == "milp") return make_milp_allocator(options);
-#endif
-    if (name == "milp")
-        throw InputError(std::string(option) +
-                         " milp: this hrc was built without GLPK (HRC_WITH_GLPK=OFF); use search");
-    throw UsageError(std::string(option) + ": unknown allocator \"" + std::string(name) + "\"");
+/// The allocators of `kind` for a batch's workers (make_allocator), one made
+/// here first so that a kind this build lacks is refused before any work.
+inline std::function<std::unique_ptr<Allocator>()> allocator_factory(AllocatorKind kind, AllocatorOptions options) {
+    try {
+        (void)make_allocator(kind, options);
+    } catch (const ParameterError& e) {
+        throw UsageError(in_option_terms(e));
+    } catch (const InputError& e) {
+        throw InputError(in_option_terms(e));
+    }
+    return [kind, options] { return make_allocator(kind, options); };
 }
 
 }  // namespace hrc::cli

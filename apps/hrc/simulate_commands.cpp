@@ -5,21 +5,22 @@
 #include "commands.hpp"
 
 #include "hrc/calibration.hpp"
-#include "hrc/io/choices.hpp"
-#include "hrc/io/fit_json.hpp"
-#include "hrc/io/csv.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/io/choices.hpp"
+#include "hrc/io/csv.hpp"
+#include "hrc/io/fit_json.hpp"
 #include "hrc/io/layout_json.hpp"
-#include "hrc/problem_builder.hpp"
 #include "hrc/io/merge.hpp"
 #include "hrc/io/settings_file.hpp"
 #include "hrc/io/summary.hpp"
-#include "hrc/io/trial_files.hpp"
-#include "hrc/simulation.hpp"
-#include "hrc/io/trajectory_csv.hpp"
 #include "hrc/io/trace.hpp"
+#include "hrc/io/trajectory_csv.hpp"
 #include "hrc/io/trial_csv.hpp"
+#include "hrc/io/trial_files.hpp"
+#include "hrc/problem_builder.hpp"
+#include "hrc/simulation.hpp"
+#include "hrc/trial_setup.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -48,153 +49,87 @@ struct ModelSettings {
     AllocatorOptions& allocator;  // per solve time limit
 };
 
-/// The human model and inference options shared by simulate and experiment
-/// that are not a field of a library struct.
+/// The options of the trial's parameters (hrc/trial_setup.hpp's table: their
+/// names, help and which human or robot takes each), and the kinds, the
+/// scripted order and the trajectory, which are bound as text.
 struct ModelArgs {
     std::string human = std::string(to_string(HumanModel{}.kind));
     std::string order;
     std::string trajectory;  // hrc simulate --human trajectory: the recorded motion
     bool straight = false;
     std::string allocator = std::string(to_string(TrialSettings{}.allocator));
-    // The options, to tell which were given (options that do nothing are refused).
-    CLI::Option *order_opt = nullptr, *alpha_opt = nullptr, *beta_choice_opt = nullptr, *avoid_penalty_opt = nullptr;
-    CLI::Option *trajectory_opt = nullptr, *reach_radius_opt = nullptr, *step_beta_opt = nullptr,
-                *change_rate_opt = nullptr, *bezier_a_opt = nullptr, *bezier_b_opt = nullptr, *straight_opt = nullptr;
-    std::vector<CLI::Option*> inference_opts;
+    /// Every option bound to a parameter of the table, by the parameter's library name.
+    std::vector<std::pair<std::string_view, CLI::Option*>> options;
+    /// The parameters given on the command line (library names), for check_parameters_apply.
+    std::vector<std::string_view> given() const {
+        std::vector<std::string_view> out;
+        for (const auto& [name, option] : options)
+            if (cli::given(option)) out.push_back(name);
+        return out;
+    }
+    bool given(std::string_view name) const {
+        for (const auto& [n, option] : options)
+            if (n == name) return cli::given(option);
+        return false;
+    }
 };
+
+/// Adds the option of the table's parameter `name`, bound to `variable`, with
+/// the table's help for this command.
+template <class T>
+CLI::Option* add_parameter(CLI::App& cmd, ModelArgs& m, std::string_view name, T& variable, bool experiment,
+                           bool show_default = true) {
+    const TrialParameter& p = trial_parameter(name);
+    const std::string_view help = experiment && !p.experiment_help.empty() ? p.experiment_help : p.help;
+    CLI::Option* o = cmd.add_option(std::string(p.option), variable, std::string(help));
+    if (show_default) o->capture_default_str();
+    m.options.emplace_back(p.name, o);
+    return o;
+}
 
 /// `trajectory`: hrc simulate, which can run a recorded trajectory (--human trajectory).
 void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s, bool trajectory = false) {
+    const bool experiment = !trajectory;
     std::vector<std::string> humans = {"sees-robot", "boltzmann", "optimal", "epsilon", "scripted", "steering"};
     if (trajectory) humans.push_back("trajectory");
-    cmd.add_option("--human", m.human,
-                   std::string("human model (docs/model.md §3): sees-robot avoids the one-agent task the robot is "
-                               "visibly moving to; boltzmann is the same chooser blind to the robot; steering "
-                               "chooses as sees-robot and steers toward its choice by noisy steps (§3.11)") +
-                       (trajectory ? "; trajectory replays --trajectory FILE, open loop: the recorded person does "
-                                     "not react to this robot (§3.10)"
-                                   : ""))
-        ->check(CLI::IsMember(humans))
-        ->capture_default_str();
-    if (trajectory)
-        m.trajectory_opt = cmd.add_option("--trajectory", m.trajectory,
-                                          "trajectory human: CSV with columns t,x,y (as hrc trajectory writes), from "
-                                          "t = 0 at the layout's human start, the path linear between rows");
-    m.reach_radius_opt = cmd.add_option("--reach-radius", s.human.reach_radius,
-                                        "steering and trajectory humans: a task is reached on entering this disc "
-                                        "around it [units] (the study page's task marker)")
-                             ->capture_default_str();
-    m.step_beta_opt = cmd.add_option("--step-beta", s.human.steering.beta,
-                                     "steering human: rationality of its steps (0: a random walk)")
-                          ->capture_default_str();
-    m.change_rate_opt = cmd.add_option("--change-rate", s.human.steering.change_rate,
-                                       "steering human: rate of picking anew while moving [1/s]")
-                            ->capture_default_str();
-    m.avoid_penalty_opt =
-        cmd.add_option("--avoid-penalty", s.human.avoid_penalty,
-                       "sees-robot human: distance added to the robot's visible one-agent target [units]; inf: never "
-                       "chosen while another task remains")
-            ->capture_default_str();
-    m.order_opt = cmd.add_option("--order", m.order, "scripted human: every task id once, in order: ID,ID,...");
-    m.alpha_opt = cmd.add_option("--alpha", s.human.alpha, "epsilon human: probability of the optimal choice")
-                      ->capture_default_str();
-    m.beta_choice_opt = cmd.add_option("--beta-choice", s.human.beta_choice, "Boltzmann human: beta_choice [1/units]; in hrc experiment the participants' median (docs/model.md §8.4)")
-                            ->capture_default_str();
-    m.bezier_a_opt = cmd.add_option("--bezier-a", s.human.motion.a, "human motion: control point along the track")
-                         ->capture_default_str();
-    CLI::Option* b = cmd.add_option("--bezier-b", s.human.motion.b, "human motion: sideways deviation (0 = straight)")
-                         ->capture_default_str();
-    m.bezier_b_opt = b;
-    m.straight_opt =
-        cmd.add_flag("--straight", m.straight, "straight-line human motion (same as --bezier-b 0)")->excludes(b);
-    cmd.add_option("--dt", s.trial.dt, "observation time step [s]")->capture_default_str();
-    CLI::Option* limit =
-        cmd.add_option("--trial-time-limit", s.trial.time_limit, "simulated seconds before a trial fails")
-            ->type_name("SECONDS")
-            ->capture_default_str();
+    add_parameter(cmd, m, "human", m.human, experiment)->check(CLI::IsMember(humans));
+    if (trajectory) add_parameter(cmd, m, "trajectory", m.trajectory, experiment, false);
+    add_parameter(cmd, m, "reach radius", s.human.reach_radius, experiment);
+    add_parameter(cmd, m, "step beta", s.human.steering.beta, experiment);
+    add_parameter(cmd, m, "change rate", s.human.steering.change_rate, experiment);
+    add_parameter(cmd, m, "avoidance penalty", s.human.avoid_penalty, experiment);
+    add_parameter(cmd, m, "order", m.order, experiment, false);
+    add_parameter(cmd, m, "alpha", s.human.alpha, experiment);
+    add_parameter(cmd, m, "beta_choice", s.human.beta_choice, experiment);
+    add_parameter(cmd, m, "bezier a", s.human.motion.a, experiment);
+    CLI::Option* b = add_parameter(cmd, m, "bezier b", s.human.motion.b, experiment);
+    const TrialParameter& straight = trial_parameter("straight");
+    m.options.emplace_back(
+        straight.name, cmd.add_flag(std::string(straight.option), m.straight, std::string(straight.help))->excludes(b));
+    add_parameter(cmd, m, "dt", s.trial.dt, experiment);
+    CLI::Option* limit = add_parameter(cmd, m, "time limit", s.trial.time_limit, experiment)->type_name("SECONDS");
     deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
-    cmd.add_option("--replan-latency", s.trial.replan_latency,
-                   "simulated seconds from the state a re-plan is computed from to its taking effect; the robot "
-                   "follows its old plan meanwhile (docs/model.md §6.10)")
-        ->type_name("SECONDS")
-        ->capture_default_str();
-    cmd.add_option("--allocator", m.allocator, "task allocator")
-        ->check(CLI::IsMember({"search", "milp"}))
-        ->capture_default_str();
-    cmd.add_option("--allocator-time-limit", s.allocator.time_limit,
-                   "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found")
-        ->type_name("SECONDS")
-        ->capture_default_str();
-    m.inference_opts = {
-        cmd.add_option("--beta", s.inference.beta, "inference: rationality beta")->capture_default_str(),
-        cmd.add_option("--gamma", s.inference.gamma, "inference: discount gamma")->capture_default_str(),
-        cmd.add_option("--utility", s.inference.utility, "inference: goal reward U")->capture_default_str(),
-        cmd.add_option("--cost", s.inference.cost, "inference: running cost c")->capture_default_str(),
-        cmd.add_option("--headings", s.inference.headings, "inference: headings K")
-            ->check(integer_value)
-            ->capture_default_str(),
-    };
+    add_parameter(cmd, m, "replan latency", s.trial.replan_latency, experiment)->type_name("SECONDS");
+    add_parameter(cmd, m, "allocator", m.allocator, experiment)->check(CLI::IsMember({"search", "milp"}));
+    add_parameter(cmd, m, "allocator time limit", s.allocator.time_limit, experiment)->type_name("SECONDS");
+    add_parameter(cmd, m, "beta", s.inference.beta, experiment);
+    add_parameter(cmd, m, "gamma", s.inference.gamma, experiment);
+    add_parameter(cmd, m, "utility", s.inference.utility, experiment);
+    add_parameter(cmd, m, "cost", s.inference.cost, experiment);
+    add_parameter(cmd, m, "headings", s.inference.headings, experiment)->check(integer_value);
 }
 
-/// Completes the human model the options were bound to (its kind, --straight,
-/// a scripted order) and refuses options that the chosen model would ignore;
-/// the values themselves are the library's to validate. `layout`: the single
-/// layout of hrc simulate (nullptr: hrc experiment).
+/// Completes the human model the options were bound to (--straight, a
+/// scripted order, a recorded trajectory), once check_parameters_apply has
+/// refused what the chosen model would ignore; the values themselves are the
+/// library's to validate. `layout`: the single layout of hrc simulate.
 void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* layout,
                     const std::string& layout_file = "") {
     HumanModel& h = s.human;
-    as_usage([&] { h.kind = parse_human_kind(m.human); });
-    const std::string_view kind = to_string(h.kind);
-    if (given(m.order_opt) && h.kind != HumanKind::scripted)
-        throw UsageError("--order: only the scripted human follows an order (--human is " + std::string(kind) +
-                         "; add --human scripted)");
-    if (given(m.alpha_opt) && h.kind != HumanKind::epsilon)
-        throw UsageError("--alpha: only the epsilon human has alpha (--human is " + std::string(kind) +
-                         "; add --human epsilon)");
-    const bool chooses =
-        h.kind == HumanKind::boltzmann || h.kind == HumanKind::sees_robot || h.kind == HumanKind::steering;
-    if (given(m.beta_choice_opt) && !chooses)
-        throw UsageError(
-            "--beta-choice: only the sees-robot, boltzmann and steering humans have beta_choice (--human is " +
-            std::string(kind) + ")");
-    if (given(m.avoid_penalty_opt) && h.kind != HumanKind::sees_robot && h.kind != HumanKind::steering)
-        throw UsageError(
-            "--avoid-penalty: only the sees-robot and steering humans avoid the robot's target (--human is " +
-            std::string(kind) + "; add --human sees-robot)");
-    for (const CLI::Option* o : {m.step_beta_opt, m.change_rate_opt})
-        if (given(o) && h.kind != HumanKind::steering)
-            throw UsageError(o->get_name() + ": only the steering human steps (--human is " + std::string(kind) +
-                             "; add --human steering)");
-    if (given(m.reach_radius_opt) && !moves_by_samples(h.kind))
-        throw UsageError("--reach-radius: only the steering and trajectory humans reach tasks by a disc (--human is " +
-                         std::string(kind) + ")");
-    if (moves_by_samples(h.kind))
-        for (const CLI::Option* o : {m.bezier_a_opt, m.bezier_b_opt, m.straight_opt})
-            if (given(o))
-                throw UsageError(o->get_name() + ": the " + std::string(kind) +
-                                 " human does not move on Bezier paths (docs/model.md §3.10)");
-    if (given(m.trajectory_opt) && h.kind != HumanKind::trajectory)
-        throw UsageError("--trajectory: only the trajectory human replays one (--human is " + std::string(kind) +
-                         "; add --human trajectory)");
-    if (h.kind == HumanKind::trajectory) {
-        if (m.trajectory.empty()) throw UsageError("--human trajectory needs --trajectory FILE.csv (t,x,y)");
-        h.trajectory = read_trajectory_csv(m.trajectory);
-        try {
-            (void)given_motion(*layout, h.trajectory, h.reach_radius);
-        } catch (const ParameterError& e) {
-            if (e.parameter() == "reach radius") throw UsageError(in_option_terms(e, model_option_names));
-            // "trajectory: sample 3 (t = ...): ..." -> "FILE: sample 3 (t = ...): ..."
-            const std::string what = e.what();
-            throw InputError(m.trajectory + what.substr(what.find(':')));
-        }
-    }
     if (m.straight) h.motion.b = 0;
-    if (h.kind == HumanKind::scripted) {
-        if (m.order.empty()) throw UsageError("--human scripted needs --order ID,ID,... (every task id once)");
-        if (!layout)
-            throw UsageError("--order: hrc experiment runs many layouts; a scripted human is for hrc simulate LAYOUT");
-        as_usage([&] { h.script = parse_task_order(*layout, m.order, layout_file); }, model_option_names);
-    }
+    if (!layout) return;
+    if (h.kind == HumanKind::trajectory) h.trajectory = read_trajectory_csv(m.trajectory);
+    if (h.kind == HumanKind::scripted) as_usage([&] { h.script = parse_task_order(*layout, m.order, layout_file); });
 }
 
 // ---------------------------------------------------------------------------
@@ -214,59 +149,63 @@ struct SimulateArgs {
     }
 };
 
+/// The library's trial setup of hrc simulate's settings, its errors in the
+/// options' terms (a trajectory's sample errors name the file).
+TrialSetup set_up_trial(const Layout& layout, const TrialSettings& settings, const ModelArgs& m) {
+    try {
+        return TrialSetup(layout, settings);
+    } catch (const ParameterError& e) {
+        if (e.parameter() == "trajectory") {
+            // "trajectory: sample 3 (t = ...): ..." -> "FILE: sample 3 (t = ...): ..."
+            const std::string what = e.what();
+            throw InputError(m.trajectory + what.substr(what.find(':')));
+        }
+        throw UsageError(spelled_message(e, Spelling::cli));
+    } catch (const InputError& e) {
+        throw InputError(spelled_message(e, Spelling::cli));  // the MILP in a build without GLPK
+    }
+}
+
 void simulate(SimulateArgs& a) {
     const Layout layout = load_layout(a.layout);
     TrialSettings& settings = a.settings;
     as_usage([&] {
         settings.robot = parse_robot_kind(a.robot);
         settings.allocator = parse_allocator_kind(a.model.allocator);
+        settings.human.kind = parse_human_kind(a.model.human);
+        check_parameters_apply(settings, a.model.given(), Spelling::cli);
     });
     complete_model(a.model, a.model_settings(), &layout, a.layout);
-    as_usage([&] { validate(settings, layout); }, model_option_names);  // before a file is created
-    if (settings.robot != RobotKind::bayesian)
-        for (const CLI::Option* o : a.model.inference_opts)
-            if (given(o))
-                throw UsageError(o->get_name() + ": only the bayesian robot infers goals (--robot is " +
-                                 std::string(to_string(settings.robot)) + ")");
-    auto allocator = make_named_allocator(a.model.allocator, settings.allocator_options, "--allocator");
-    // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
-    const bool trace_stdout = a.trace == "-";
-    if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
-    if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);
     if (!a.samples.empty() && !moves_by_samples(settings.human.kind))
         throw UsageError("--samples: only the steering and trajectory humans move by samples (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
+    // --trace -: the trace is stdout, so the result goes to stderr (docs/trace.md).
+    const bool trace_stdout = a.trace == "-";
+    std::ofstream trace_file;  // opened once the setup has accepted the settings, before the trial runs
+    std::ostream* trace = trace_stdout ? &std::cout : !a.trace.empty() ? &trace_file : nullptr;
+    settings.trial.record_decisions = !a.choices.empty();
+    std::optional<TraceWriter> trace_writer;
+    if (trace) settings.trial.observer = &trace_writer.emplace(*trace, layout);
+    TrialSetup setup = set_up_trial(layout, settings, a.model);  // before a file is created
+    if (!a.trace.empty() && !trace_stdout) refuse_overwrite(a.trace, a.force);
+    if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);
     if (!a.samples.empty()) refuse_overwrite(a.samples, a.force);
-    std::ofstream trace_file;
-    std::ostream* trace = nullptr;
-    if (trace_stdout) {
-        trace = &std::cout;
-    } else if (!a.trace.empty()) {
+    if (trace == &trace_file) {
         errno = 0;
         trace_file.open(a.trace, std::ios::binary | std::ios::trunc);
         if (!trace_file) throw InputError(a.trace + ": cannot open the trace file for writing (" + os_reason() + ")");
-        trace = &trace_file;
     }
-    settings.trial.record_decisions = !a.choices.empty();
     std::ofstream choices;
     if (!a.choices.empty()) {
         errno = 0;
         choices.open(a.choices, std::ios::binary | std::ios::trunc);
         if (!choices) throw InputError(a.choices + ": cannot open the choices file for writing (" + os_reason() + ")");
     }
-    std::optional<TraceWriter> trace_writer;
-    if (trace) {
-        *trace << trace_header_record(layout, settings, HRC_VERSION) << '\n';
-        settings.trial.observer = &trace_writer.emplace(*trace, layout);
-    }
-    const auto robot = make_robot(settings.robot, layout, settings.inference);
-    Trial trial(layout, *robot, settings.human, settings.seed, allocator.get(), settings.trial);
-    while (trial.advance()) {
-    }
-    const TrialResult& r = trial.result();
+    if (trace) *trace << trace_header_record(layout, setup.settings(), HRC_VERSION) << '\n';
+    const TrialResult& r = setup.run();
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.
     const std::string layout_id = std::filesystem::path(a.layout).stem().string();
-    const std::string result = trial_result_json(layout, settings, r, layout_id);
+    const std::string result = trial_result_json(layout, setup.settings(), r, layout_id);
     if (trace) {
         *trace << trace_result_record(result) << '\n';
         if (!trace->flush())
@@ -284,7 +223,8 @@ void simulate(SimulateArgs& a) {
         errno = 0;
         std::ofstream out(a.samples, std::ios::binary | std::ios::trunc);
         if (!out) throw InputError(a.samples + ": cannot open the samples file for writing (" + os_reason() + ")");
-        write_trajectory_csv(out, Trajectory(trial.human_samples().begin(), trial.human_samples().end()));
+        const auto samples = setup.trial().human_samples();
+        write_trajectory_csv(out, Trajectory(samples.begin(), samples.end()));
         if (!out.flush()) throw InputError(a.samples + ": write error (" + os_reason() + ")");
     }
     (trace_stdout ? std::cerr : std::cout) << result << "\n";
@@ -312,7 +252,6 @@ struct ExperimentArgs {
     ModelSettings model_settings() {
         return {settings.human, settings.inference, settings.trial, settings.allocator_options};
     }
-    CLI::Option *beta_choice_spread_opt = nullptr, *bezier_b_spread_opt = nullptr;
 };
 
 class Progress {
@@ -347,19 +286,12 @@ int experiment(ExperimentArgs& a) {
     as_usage([&] {
         settings.design = parse_design(a.design);
         settings.allocator = parse_allocator_kind(a.model.allocator);
+        settings.human.kind = parse_human_kind(a.model.human);
+        check_parameters_apply(settings, a.model.given(), Spelling::cli);
     });
     complete_model(a.model, a.model_settings(), nullptr);
-    as_usage([&] { validate(settings); }, model_option_names);
-    if (given(a.beta_choice_spread_opt) && settings.human.kind != HumanKind::sees_robot &&
-        settings.human.kind != HumanKind::boltzmann && settings.human.kind != HumanKind::steering)
-        throw UsageError(
-            "--beta-choice-spread: only the sees-robot, boltzmann and steering humans have beta_choice "
-            "(--human is " +
-            std::string(to_string(settings.human.kind)) + ")");
-    if (given(a.bezier_b_spread_opt) && moves_by_samples(settings.human.kind))
-        throw UsageError("--bezier-b-spread: the " + std::string(to_string(settings.human.kind)) +
-                         " human does not move on Bezier paths (docs/model.md §3.10)");
-    if (given(a.bezier_b_spread_opt) && a.model.straight)
+    as_usage([&] { validate(settings); });
+    if (a.model.given("bezier_b spread") && a.model.straight)
         throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
     Shard shard;
     as_usage([&] { shard = parse_shard(a.shard); });
@@ -378,10 +310,7 @@ int experiment(ExperimentArgs& a) {
         plan = plan_run(settings, layouts, shard, a.timings);
         for (const auto& l : layouts) validate_trial(l.layout, settings.human, settings.trial);
     });
-    const std::string allocator_name = a.model.allocator;
-    const AllocatorFactory make_allocator = [&] {
-        return make_named_allocator(allocator_name, settings.allocator_options, "--allocator");
-    };
+    const AllocatorFactory make_allocator = allocator_factory(settings.allocator, settings.allocator_options);
 
     if (!a.choices.empty()) refuse_overwrite(a.choices, a.force);  // before --out is created
     std::optional<RunFileWriter> file;
@@ -494,15 +423,19 @@ constexpr OptionName calibration_option_names[] = {
 
 void calibrate(CalibrateArgs& a) {
     ExperimentSettings& settings = a.settings;
-    as_usage([&] { settings.allocator = parse_allocator_kind(a.model.allocator); });
-    if (given(a.model.beta_choice_opt))
+    if (a.model.given("beta_choice"))
         throw UsageError("--beta-choice: hrc calibrate finds the median beta_choice; give the estimate to reach "
                          "with --target");
+    as_usage([&] {
+        settings.allocator = parse_allocator_kind(a.model.allocator);
+        settings.human.kind = parse_human_kind(a.model.human);
+        check_parameters_apply(settings, a.model.given(), Spelling::cli);
+    });
     complete_model(a.model, a.model_settings(), nullptr);
     if (settings.human.kind != HumanKind::sees_robot && settings.human.kind != HumanKind::boltzmann)
         throw UsageError("--human: only the sees-robot and boltzmann humans have a beta_choice to calibrate (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
-    as_usage([&] { validate(settings); }, model_option_names);
+    as_usage([&] { validate(settings); });
     std::vector<std::optional<RobotKind>> robots;
     std::stringstream list(a.robots);
     for (std::string name; std::getline(list, name, ',');) {
@@ -517,10 +450,7 @@ void calibrate(CalibrateArgs& a) {
     const auto layouts =
         load_layout_dir(a.layouts.empty() ? default_stimuli("calibrate") : std::filesystem::path(a.layouts));
     for (const auto& l : layouts) as_usage([&] { validate_trial(l.layout, settings.human, settings.trial); });
-    const std::string allocator_name = a.model.allocator;
-    const AllocatorFactory make_allocator = [&] {
-        return make_named_allocator(allocator_name, settings.allocator_options, "--allocator");
-    };
+    const AllocatorFactory make_allocator = allocator_factory(settings.allocator, settings.allocator_options);
     const bool progress = a.progress || isatty(STDERR_FILENO);
     for (const auto& robot : robots) {
         const PilotDesign pilot{robot, settings};
@@ -547,13 +477,10 @@ void register_simulation(CLI::App& app) {
     auto sim_args = std::make_shared<SimulateArgs>();
     CLI::App* sim = app.add_subcommand("simulate", "run one trial and print its result as JSON");
     sim->add_option("LAYOUT", sim_args->layout, "layout file (JSON)")->required();
-    sim->add_option("--robot", sim_args->robot, "robot policy")
+    add_parameter(*sim, sim_args->model, "robot", sim_args->robot, false, false)
         ->required()
         ->check(CLI::IsMember({"fixed", "reactive", "oracle", "bayesian"}));
-    sim->add_option("--seed", sim_args->settings.seed,
-                    "seed of the trial's random stream, 0 .. 2^53-1 (the CSV's seed column)")
-        ->check(seed_value)
-        ->capture_default_str();
+    add_parameter(*sim, sim_args->model, "seed", sim_args->settings.seed, false)->check(seed_value);
     sim->add_option("--trace", sim_args->trace,
                     "write the trial's JSON Lines trace (docs/trace.md) to this file; - is stdout (the result "
                     "JSON then goes to stderr)");
@@ -577,9 +504,7 @@ void register_simulation(CLI::App& app) {
         ->check(integer_value)
         ->check(CLI::Range(1, 10000000))
         ->capture_default_str();
-    ex->add_option("--seed", ex_args->settings.seed, "experiment seed, 0 .. 2^53-1")
-        ->check(seed_value)
-        ->capture_default_str();
+    add_parameter(*ex, ex_args->model, "seed", ex_args->settings.seed, true)->check(seed_value);
     ex->add_option("--jobs", ex_args->jobs, "worker threads (default: the CPUs this process may use)")
         ->check(integer_value)
         ->check(CLI::Range(1, 4096));
@@ -592,22 +517,12 @@ void register_simulation(CLI::App& app) {
                    "reads; docs/model.md §7.8)");
     ex->add_flag("--timings", ex_args->timings, "add the allocator_ms column (not deterministic)");
     ex->add_flag("--progress", ex_args->progress, "show progress on stderr even when it is not a terminal");
-    ex_args->beta_choice_spread_opt =
-        ex->add_option("--beta-choice-spread", ex_args->settings.spread.beta_choice,
-                       "participants differ: SD of ln(beta_choice) across participants, around --beta-choice "
-                       "(docs/model.md §8.4; 0: all alike)")
-            ->check(CLI::NonNegativeNumber)
-            ->capture_default_str();
-    ex_args->bezier_b_spread_opt =
-        ex->add_option("--bezier-b-spread", ex_args->settings.spread.bezier_b,
-                       "participants differ: SD of ln(b) across participants, around --bezier-b (0: all alike)")
-            ->check(CLI::NonNegativeNumber)
-            ->capture_default_str();
-    ex->add_option("--avoiders", ex_args->settings.spread.avoiders,
-                   "sees-robot human: the fraction of participants who avoid the robot's visible target (with "
-                   "--avoid-penalty); the others race it, choosing as the blind human (docs/model.md §8.4)")
-        ->check(CLI::Range(0.0, 1.0))
-        ->capture_default_str();
+    add_parameter(*ex, ex_args->model, "beta_choice spread", ex_args->settings.spread.beta_choice, true)
+        ->check(CLI::NonNegativeNumber);
+    add_parameter(*ex, ex_args->model, "bezier_b spread", ex_args->settings.spread.bezier_b, true)
+        ->check(CLI::NonNegativeNumber);
+    add_parameter(*ex, ex_args->model, "avoiders", ex_args->settings.spread.avoiders, true)
+        ->check(CLI::Range(0.0, 1.0));
     ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
     add_model_options(*ex, ex_args->model, ex_args->model_settings());
@@ -633,15 +548,18 @@ void register_simulation(CLI::App& app) {
     cal->add_option("--seed", cal_args->settings.seed, "pilot seed, 0 .. 2^53-1 (the same for every run)")
         ->check(seed_value)
         ->capture_default_str();
-    cal->add_option("--beta-choice-spread", cal_args->settings.spread.beta_choice,
-                    "SD of ln(beta_choice) across pilot participants (docs/model.md §8.4)")
-        ->check(CLI::NonNegativeNumber)
-        ->capture_default_str();
-    cal->add_option("--avoiders", cal_args->settings.spread.avoiders,
-                    "sees-robot human: the fraction of pilot participants who avoid the robot's visible target "
-                    "(docs/model.md §8.4)")
-        ->check(CLI::Range(0.0, 1.0))
-        ->capture_default_str();
+    // The pilot's own help: they describe the pilot participants.
+    cal_args->model.options.emplace_back(
+        "beta_choice spread", cal->add_option("--beta-choice-spread", cal_args->settings.spread.beta_choice,
+                                              "SD of ln(beta_choice) across pilot participants (docs/model.md §8.4)")
+                                  ->check(CLI::NonNegativeNumber)
+                                  ->capture_default_str());
+    cal_args->model.options.emplace_back(
+        "avoiders", cal->add_option("--avoiders", cal_args->settings.spread.avoiders,
+                                    "sees-robot human: the fraction of pilot participants who avoid the robot's "
+                                    "visible target (docs/model.md §8.4)")
+                        ->check(CLI::Range(0.0, 1.0))
+                        ->capture_default_str());
     cal->add_option("--target", cal_args->options.target, "the estimate to reach (the paper's fitted beta)")
         ->capture_default_str();
     cal->add_option("--lower", cal_args->options.lower, "the smallest median searched")->capture_default_str();

@@ -151,7 +151,8 @@ struct RunCallbacks {
 
 /// The robot's policy for one trial. The default runs the spec's robot
 /// (make_robot); a caller's own factory can run its own policies in any slot
-/// of a design, e.g. in place of RobotKind::bayesian.
+/// of a design, e.g. in place of RobotKind::bayesian; where it returns null,
+/// the slot runs the spec's robot.
 using PolicyFactory = std::function<std::unique_ptr<ReplanPolicy>(const TrialSpec&, const Layout&)>;
 
 /// Runs the given trials on `jobs` threads, each with its own allocator from `make_allocator`.

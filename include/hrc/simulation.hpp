@@ -193,13 +193,21 @@ struct TrialSettings {
 TrialResult run_trial(const Layout& layout, const TrialSettings& settings, Allocator& allocator);
 
 /// Throws ParameterError when dt, the time limit or the re-plan latency is out
-/// of range (parameter "dt", "time limit" or "replan latency").
+/// of range (parameter "dt", "time limit" or "replan latency"; the latency is
+/// 0 or at least the engine's instant, 1e-9 s: a smaller one would not move
+/// a re-plan past the instant it was asked at, docs/model.md §6.10).
 void validate(const TrialOptions& options);
 /// Throws ParameterError naming the first setting out of range: the human
 /// model (for this layout), the inference, the trial and the allocator options.
 void validate(const TrialSettings& settings, const Layout& layout);
 /// Throws ParameterError when the options or the human model are invalid for this layout.
 void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options);
+namespace detail {
+/// validate(settings, layout) but for what the Trial constructor checks itself
+/// (the trial options and the human model): TrialSetup's part, so that each
+/// check runs once.
+void validate_beyond_trial(const TrialSettings& settings);
+}  // namespace detail
 
 }  // namespace hrc
 

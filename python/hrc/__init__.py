@@ -70,18 +70,6 @@ def layout_from_dict(d, source="layout"):
     return parse_layout(json.dumps(d), source)
 
 
-_HUMAN_OPTIONS = ("beta_choice", "avoid_penalty", "alpha", "bezier_a", "bezier_b", "reach_radius", "step_beta",
-                  "change_rate", "order")
-_INFERENCE_OPTIONS = ("beta", "gamma", "utility", "cost", "headings")
-
-
-def _split(options, names, what):
-    unknown = sorted(set(options) - set(names))
-    if unknown:
-        raise ParameterError("%s: unknown option %s (known: %s)" % (what, ", ".join(unknown), ", ".join(names)))
-    return {k: v for k, v in options.items() if k in names}
-
-
 def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05, time_limit=1000.0,
              replan_latency=0.0, allocator="search", allocator_time_limit=10.0, layout_id=None, **options):
     """One trial, as ``hrc simulate``: returns its JSON object (a dict, the same numbers).
@@ -99,11 +87,9 @@ def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05
         layout = load_layout(os.fspath(layout))
     if layout_id is None:
         layout_id = layout.name
-    human_options = _split({k: v for k, v in options.items() if k not in _INFERENCE_OPTIONS}, _HUMAN_OPTIONS,
-                           "simulate")
-    inference = {k: v for k, v in options.items() if k in _INFERENCE_OPTIONS}
-    return _hrc._simulate(layout, layout_id, robot, human, human_options, seed, inference, dt, time_limit,
-                          replan_latency, allocator, allocator_time_limit, trajectory)
+    # The keywords go to the library's one trial setup, which refuses exactly what hrc simulate refuses.
+    return _hrc._simulate(layout, layout_id, robot, human, options, seed, dt, time_limit, replan_latency, allocator,
+                          allocator_time_limit, trajectory)
 
 
 def _cell(column, text):
@@ -121,8 +107,8 @@ def _cell(column, text):
 EXPERIMENT_COLUMNS = tuple(next(csv.reader([_hrc._experiment_header])))
 
 
-def experiment(layouts=None, participants=196, seed=1, design="paper", human="sees-robot", beta_choice_spread=0.3,
-               bezier_b_spread=0.0, avoiders=1.0, common_random_numbers=False, dt=0.05, time_limit=1000.0,
+def experiment(layouts=None, participants=196, seed=1, design="paper", human="sees-robot", beta_choice_spread=None,
+               bezier_b_spread=None, avoiders=None, common_random_numbers=False, dt=0.05, time_limit=1000.0,
                replan_latency=0.0, allocator="search", allocator_time_limit=10.0, jobs=0, policy=None,
                dataframe=None, **options):
     """A batch of trials, as ``hrc experiment`` with the same settings and seed: its rows, in trial order.
@@ -131,12 +117,10 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
     True requires it, False returns a list of dicts). ``layouts``: a folder of layouts (default: the shipped
     paper stimuli). ``policy``: a Python robot in every slot, a callable ``policy(robot_name)`` returning one
     per trial (None there: hrc's own robot), or None. The options of ``simulate`` are keywords; the human's
-    beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does.
+    beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does, and so do the
+    spreads (None: hrc experiment's defaults, 0.3, 0 and 1; one given is refused for a human that lacks it).
     """
     layouts = stimuli_dir() if layouts is None else os.fspath(layouts)
-    human_options = _split({k: v for k, v in options.items() if k not in _INFERENCE_OPTIONS}, _HUMAN_OPTIONS,
-                           "experiment")
-    inference = {k: v for k, v in options.items() if k in _INFERENCE_OPTIONS}
     factory = None
     if policy is not None:
         if callable(policy) and not any(hasattr(policy, h) for h in
@@ -146,9 +130,9 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
         else:
             import copy
             factory = lambda _robot: copy.deepcopy(policy)  # noqa: E731
-    header, rows = _hrc._experiment(layouts, participants, seed, design, human, human_options, beta_choice_spread,
-                                    bezier_b_spread, avoiders, common_random_numbers, inference, dt, time_limit,
-                                    replan_latency, allocator, allocator_time_limit, jobs, factory)
+    header, rows = _hrc._experiment(layouts, participants, seed, design, human, options, beta_choice_spread,
+                                    bezier_b_spread, avoiders, common_random_numbers, dt, time_limit, replan_latency,
+                                    allocator, allocator_time_limit, jobs, factory)
     columns = next(csv.reader([header]))
     if dataframe is not False:
         try:

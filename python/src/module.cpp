@@ -4,17 +4,16 @@
 // the GIL released around long C++ work. The Python package (python/hrc/)
 // wraps this module, _hrc, with the conveniences (DataFrames, the env).
 
+#include "hrc/allocator_factory.hpp"
 #include "hrc/hrc.hpp"
-#include "hrc/io/fit_json.hpp"
 #include "hrc/io/choices.hpp"
+#include "hrc/io/fit_json.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/io/plan_json.hpp"
 #include "hrc/io/trace.hpp"
 #include "hrc/io/trial_csv.hpp"
 #include "hrc/text.hpp"
-#if HRC_HAS_GLPK
-#include "hrc/milp_allocator.hpp"
-#endif
+#include "hrc/trial_setup.hpp"
 
 #include "python_policy.hpp"
 
@@ -41,70 +40,113 @@ Vec2 vec2(const py::sequence& s) {
 }
 py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
+// A Python number as a double; ParameterError naming the keyword otherwise
+// (a bool is not a number here: True as 1.0 would hide a mistake).
+double number_argument(const py::handle& value, std::string_view keyword) {
+    if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)))
+        throw ParameterError(std::string(keyword),
+                             std::string(keyword) + ": " + py::repr(value).cast<std::string>() + " is not a number");
+    return value.cast<double>();
+}
+
+// The library's error in the module's terms: the parameter it names spelled as Python's keyword.
+[[noreturn]] void rethrow_spelled(const ParameterError& e) {
+    throw ParameterError(e.parameter(), spelled_message(e, Spelling::python));
+}
+
+// The keywords of the table's parameters that `which` selects, comma-separated.
+std::string keywords_where(bool (*which)(const TrialParameter&)) {
+    std::string out;
+    for (const TrialParameter& q : trial_parameters()) {
+        if (!which(q)) continue;
+        if (!out.empty()) out += ", ";
+        out += q.keyword;
+    }
+    return out;
+}
+
+// A numeric parameter set from a Python value.
+void set_number(const TrialParameter& p, TrialSettings& settings, const py::handle& value) {
+    const double v = number_argument(value, p.keyword);
+    if (p.name == "headings" && !(v == std::floor(v) && std::abs(v) < 1e9))
+        throw ParameterError("headings", "headings: " + number(v) + " is not a whole number");
+    p.set(settings, v);
+}
+
+// The trial parameters given as keywords (hrc.simulate's, hrc.experiment's and
+// hrc.env's **options), set through the library's table: each keyword its
+// parameter (an unknown one refused with the known ones), a scripted order's
+// task ids on `layout` (null: an experiment, which check_parameters_apply
+// refuses an order). Returns the parameters given, for check_parameters_apply.
+std::vector<std::string_view> set_parameters(TrialSettings& settings, const py::dict& options, const Layout* layout,
+                                             bool experiment) {
+    std::vector<std::string_view> given;
+    for (const auto& [key, value] : options) {
+        const std::string k = py::str(key);
+        const TrialParameter* p = find_trial_parameter(k, Spelling::python);
+        const bool keyword = p && (p->set || p->name == "order") && (experiment || !p->experiment);
+        if (!keyword) {
+            const std::string known =
+                keywords_where([](const TrialParameter& q) { return (q.set && !q.bayesian) || q.name == "order"; });
+            const std::string inference = keywords_where([](const TrialParameter& q) { return q.bayesian; });
+            throw ParameterError(k, "unknown keyword \"" + k + "\" (the human's and the trial's: " + known +
+                                        "; the inference's: " + inference + ")");
+        }
+        given.push_back(p->name);
+        if (p->name == "order") {
+            if (!layout || settings.human.kind != HumanKind::scripted) continue;  // refused by check_parameters_apply
+            if (py::isinstance<py::str>(value) || !py::isinstance<py::sequence>(value))
+                throw ParameterError("order", "order: a list of task ids, not " + py::repr(value).cast<std::string>());
+            std::string ids;
+            for (const auto& id : value.cast<py::sequence>()) {
+                if (!py::isinstance<py::str>(id))
+                    throw ParameterError("order",
+                                         "order: task id " + py::repr(id).cast<std::string>() + " is not a string");
+                ids += (ids.empty() ? "" : ",") + id.cast<std::string>();
+            }
+            settings.human.script = parse_task_order(*layout, ids, "order");
+            continue;
+        }
+        set_number(*p, settings, value);
+    }
+    return given;
+}
+
+// The inference's parameters from keywords (GoalInference, infer, Replanner).
+InferenceParams inference_params(const py::dict& options) {
+    TrialSettings settings;
+    for (const auto& [key, value] : options) {
+        const std::string k = py::str(key);
+        const TrialParameter* p = find_trial_parameter(k, Spelling::python);
+        if (!p || !p->bayesian) {
+            throw ParameterError(k, "inference option \"" + k + "\" is not one of " +
+                                        keywords_where([](const TrialParameter& q) { return q.bayesian; }));
+        }
+        set_number(*p, settings, value);
+    }
+    validate(settings.inference);
+    return settings.inference;
+}
+
 std::unique_ptr<Allocator> named_allocator(const std::string& name, double time_limit) {
     AllocatorOptions options;
     options.time_limit = time_limit;
-    validate(options);
-    if (name == "search") return make_search_allocator(options);
-#if HRC_HAS_GLPK
-    if (name == "milp") return make_milp_allocator(options);
-#endif
-    if (name == "milp") throw InputError("allocator milp: this hrc was built without GLPK; use search");
-    throw ParameterError("allocator \"" + name + "\" is not one of search, milp");
-}
-
-// The human model from keyword arguments, as hrc simulate's options set it;
-// `layout` null: many layouts (an experiment), where a scripted order means nothing.
-HumanModel human_model(const std::string& kind, const py::dict& options, const Layout* layout) {
-    HumanModel h;
-    h.kind = parse_human_kind(kind);
-    for (const auto& [key, value] : options) {
-        const std::string k = key.cast<std::string>();
-        if (k == "order") {
-            if (!layout) throw ParameterError("order: an experiment runs many layouts; a scripted human is for one");
-            if (h.kind != HumanKind::scripted)
-                throw ParameterError("order: only the scripted human follows an order (human is \"" + kind + "\")");
-            std::string ids;
-            for (const auto& id : value.cast<std::vector<std::string>>()) ids += (ids.empty() ? "" : ",") + id;
-            h.script = parse_task_order(*layout, ids, "order");
-            continue;
-        }
-        if (k == "beta_choice") h.beta_choice = value.cast<double>();
-        else if (k == "avoid_penalty") h.avoid_penalty = value.cast<double>();
-        else if (k == "alpha") h.alpha = value.cast<double>();
-        else if (k == "bezier_a") h.motion.a = value.cast<double>();
-        else if (k == "bezier_b") h.motion.b = value.cast<double>();
-        else if (k == "reach_radius") h.reach_radius = value.cast<double>();
-        else if (k == "step_beta") h.steering.beta = value.cast<double>();
-        else if (k == "change_rate") h.steering.change_rate = value.cast<double>();
-        else throw ParameterError("human option \"" + k + "\" is not one of beta_choice, avoid_penalty, alpha, "
-                                  "bezier_a, bezier_b, reach_radius, step_beta, change_rate, order");
+    try {
+        return make_allocator(parse_allocator_kind(name), options);
+    } catch (const Error& e) {
+        if (const auto* p = dynamic_cast<const ParameterError*>(&e)) rethrow_spelled(*p);
+        throw InputError(e.parameter(), spelled_message(e, Spelling::python));
     }
-    return h;
 }
 
-InferenceParams inference_params(const py::dict& options) {
-    InferenceParams p;
-    for (const auto& [key, value] : options) {
-        const std::string k = key.cast<std::string>();
-        if (k == "beta") p.beta = value.cast<double>();
-        else if (k == "gamma") p.gamma = value.cast<double>();
-        else if (k == "utility") p.utility = value.cast<double>();
-        else if (k == "cost") p.cost = value.cast<double>();
-        else if (k == "headings") p.headings = value.cast<int>();
-        else throw ParameterError("inference option \"" + k + "\" is not one of beta, gamma, utility, cost, headings");
+// A keyword argument naming one of a kind's values ("fixed", "search", ...).
+template <class F>
+auto parse_kind(F&& parse, const std::string& text) {
+    try {
+        return parse(text);
+    } catch (const ParameterError& e) {
+        rethrow_spelled(e);
     }
-    validate(p);
-    return p;
-}
-
-// The options of a trial that simulate and experiment both take.
-TrialOptions trial_options(double dt, double time_limit, double replan_latency) {
-    TrialOptions options;
-    options.dt = dt;
-    options.time_limit = time_limit;
-    options.replan_latency = replan_latency;
-    return options;
 }
 
 Trajectory trajectory_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
@@ -131,11 +173,11 @@ struct StepHistory final : TrialObserver {
 };
 
 struct EnvTrial {
-    Layout layout;
-    TrialSettings settings;  // what the result record names (its robot: the agent)
+    Layout layout;  // the setup borrows it (EnvTrial lives on the heap, so it stays put)
     StepHistory history;
-    std::unique_ptr<Allocator> allocator = make_search_allocator();
-    std::optional<Trial> trial;
+    std::optional<TrialSetup> setup;  // its settings are what the result record names (its robot: the agent)
+    Trial& trial() { return setup->trial(); }
+    const Trial& trial() const { return setup->trial(); }
 };
 
 }  // namespace
@@ -146,6 +188,14 @@ PYBIND11_MODULE(_hrc, m) {
     m.attr("data_dir") = HRC_DATA_DIR;                // the source tree's data/ (a build tree's module)
     m.attr("_installed_data") = HRC_INSTALLED_DATA;   // share/hrc, relative to an installed module
     m.attr("_experiment_header") = csv_header(false);
+    // The trial's parameters (hrc/trial_setup.hpp's table): (library name, CLI option, keyword), for the
+    // tests that hold the module's refusals against the CLI's.
+    {
+        py::list parameters;
+        for (const TrialParameter& p : trial_parameters())
+            parameters.append(py::make_tuple(std::string(p.name), std::string(p.option), std::string(p.keyword)));
+        m.attr("_trial_parameters") = parameters;
+    }
 
     // --- errors: hrc::Error's family, the base registered first so the derived are tried first
     auto error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
@@ -300,46 +350,58 @@ PYBIND11_MODULE(_hrc, m) {
             auto e = std::make_unique<EnvTrial>();
             e->layout = layout;
             e->history.keep = static_cast<std::size_t>(std::max(1, history));
-            const HumanModel h = human_model(human, human_options, &e->layout);
-            TrialOptions options;
-            options.dt = dt;
-            options.time_limit = time_limit;
-            options.external_robot = true;
-            if (decisions == "idle") options.robot_decisions = RobotDecisions::when_idle;
-            else if (decisions == "arrivals") options.robot_decisions = RobotDecisions::at_human_arrivals;
-            else if (decisions == "steps") options.robot_decisions = RobotDecisions::every_step;
-            else throw ParameterError("decisions \"" + decisions + "\" is not one of idle, arrivals, steps");
-            options.observer = &e->history;
-            e->settings.seed = seed;
-            e->settings.human = h;
-            e->settings.inference = inference_params(inference);
-            e->settings.trial = options;
-            const auto watching = make_watching_robot(e->layout, belief, e->settings.inference);
-            e->trial.emplace(e->layout, *watching, h, seed, e->allocator.get(), options);  // validates them
+            TrialSettings settings;
+            settings.seed = seed;
+            settings.human.kind = parse_kind(parse_human_kind, human);
+            py::dict options = human_options;
+            for (const auto& [key, value] : inference) options[key] = value;
+            const auto given = set_parameters(settings, options, &e->layout, false);
+            settings.trial.dt = dt;
+            settings.trial.time_limit = time_limit;
+            settings.trial.external_robot = true;
+            if (decisions == "idle")
+                settings.trial.robot_decisions = RobotDecisions::when_idle;
+            else if (decisions == "arrivals")
+                settings.trial.robot_decisions = RobotDecisions::at_human_arrivals;
+            else if (decisions == "steps")
+                settings.trial.robot_decisions = RobotDecisions::every_step;
+            else
+                throw ParameterError("decisions",
+                                     "decisions \"" + decisions + "\" is not one of idle, arrivals, steps");
+            settings.trial.observer = &e->history;
+            try {
+                check_parameters_apply(settings, given, Spelling::python, {"the agent", belief});
+                const auto watching = make_watching_robot(e->layout, belief, settings.inference);
+                TrialParts parts;
+                parts.robot = watching.get();
+                e->setup.emplace(e->layout, settings, parts);
+            } catch (const ParameterError& err) {
+                rethrow_spelled(err);
+            }
             return e;
         }))
         .def("advance",
              [](EnvTrial& e) {
                  py::gil_scoped_release release;
-                 while (e.trial->advance())
-                     if (e.trial->robot_pending()) return true;
+                 while (e.trial().advance())
+                     if (e.trial().robot_pending()) return true;
                  return false;
              })
-        .def("decide_robot", [](EnvTrial& e, TaskIndex task) { e.trial->decide_robot(task); })
-        .def_property_readonly("robot_pending", [](const EnvTrial& e) { return e.trial->robot_pending(); })
+        .def("decide_robot", [](EnvTrial& e, TaskIndex task) { e.trial().decide_robot(task); })
+        .def_property_readonly("robot_pending", [](const EnvTrial& e) { return e.trial().robot_pending(); })
         .def_property_readonly("asked",
-                               [](const EnvTrial& e) { return std::string(to_string(e.trial->robot_asked())); })
-        .def_property_readonly("finished", [](const EnvTrial& e) { return e.trial->finished(); })
-        .def_property_readonly("time", [](const EnvTrial& e) { return e.trial->time(); })
-        .def_property_readonly("human", [](const EnvTrial& e) { return point(e.trial->human_position()); })
-        .def_property_readonly("robot", [](const EnvTrial& e) { return point(e.trial->robot_position()); })
-        .def_property_readonly("remaining", [](const EnvTrial& e) { return e.trial->remaining(); })
-        .def_property_readonly("human_waits_on", [](const EnvTrial& e) { return e.trial->human_waits_on(); })
-        .def_property_readonly("robot_waits_on", [](const EnvTrial& e) { return e.trial->robot_waits_on(); })
-        .def_property_readonly("robot_target", [](const EnvTrial& e) { return e.trial->robot_target(); })
+                               [](const EnvTrial& e) { return std::string(to_string(e.trial().robot_asked())); })
+        .def_property_readonly("finished", [](const EnvTrial& e) { return e.trial().finished(); })
+        .def_property_readonly("time", [](const EnvTrial& e) { return e.trial().time(); })
+        .def_property_readonly("human", [](const EnvTrial& e) { return point(e.trial().human_position()); })
+        .def_property_readonly("robot", [](const EnvTrial& e) { return point(e.trial().robot_position()); })
+        .def_property_readonly("remaining", [](const EnvTrial& e) { return e.trial().remaining(); })
+        .def_property_readonly("human_waits_on", [](const EnvTrial& e) { return e.trial().human_waits_on(); })
+        .def_property_readonly("robot_waits_on", [](const EnvTrial& e) { return e.trial().robot_waits_on(); })
+        .def_property_readonly("robot_target", [](const EnvTrial& e) { return e.trial().robot_target(); })
         .def_property_readonly("belief",
                                [](const EnvTrial& e) {
-                                   const auto b = e.trial->belief();
+                                   const auto b = e.trial().belief();
                                    return std::vector<double>(b.begin(), b.end());
                                })
         .def(
@@ -349,16 +411,16 @@ PYBIND11_MODULE(_hrc, m) {
                 // the waiting human's task forced first (hrc's humans never leave it); the robot's waiting is
                 // not forced (the agent may leave).
                 LayoutState state;
-                const auto left = e.trial->remaining();
+                const auto left = e.trial().remaining();
                 for (TaskIndex t = 0; t < static_cast<TaskIndex>(e.layout.tasks.size()); ++t)
                     if (std::find(left.begin(), left.end(), t) == left.end()) state.done.push_back(t);
-                if (e.trial->human_waits_on() >= 0) state.first[0] = e.trial->human_waits_on();
-                state.position[0] = e.trial->human_position();
-                state.position[1] = e.trial->robot_position();
+                if (e.trial().human_waits_on() >= 0) state.first[0] = e.trial().human_waits_on();
+                state.position[0] = e.trial().human_position();
+                state.position[1] = e.trial().robot_position();
                 Plan plan;
                 {
                     py::gil_scoped_release release;
-                    plan = e.allocator->solve(make_problem(e.layout, state));
+                    plan = e.setup->allocator().solve(make_problem(e.layout, state));
                 }
                 if (plan.status == SolveStatus::infeasible) throw LogicError("env: no plan from the current state");
                 return py::make_tuple(plan.makespan, plan.of(Agent::robot));
@@ -373,7 +435,8 @@ PYBIND11_MODULE(_hrc, m) {
                                })
         .def_property_readonly("result", [](const EnvTrial& e) {
             // hrc simulate's record (as hrc.simulate returns it), the robot the agent's.
-            py::object out = json_loads(trial_result_json(e.layout, e.settings, e.trial->result(), e.layout.name));
+            py::object out =
+                json_loads(trial_result_json(e.layout, e.setup->settings(), e.trial().result(), e.layout.name));
             out["robot"] = "agent";
             return out;
         });
@@ -418,72 +481,104 @@ PYBIND11_MODULE(_hrc, m) {
     m.def(
         "_simulate",
         [](const Layout& layout, const std::string& layout_id, const py::object& robot, const std::string& human,
-           const py::dict& human_options, std::uint64_t seed, const py::dict& inference, double dt,
-           double time_limit, double replan_latency, const std::string& allocator, double allocator_time_limit,
+           const py::dict& options, std::uint64_t seed, double dt, double time_limit, double replan_latency,
+           const std::string& allocator, double allocator_time_limit,
            std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> trajectory) {
             TrialSettings settings;
             settings.seed = seed;
-            settings.human = human_model(human, human_options, &layout);
+            settings.human.kind = parse_kind(parse_human_kind, human);
+            settings.allocator = parse_kind(parse_allocator_kind, allocator);
+            std::optional<PythonPolicy> policy;
+            if (py::isinstance<py::str>(robot))
+                settings.robot = parse_kind(parse_robot_kind, robot.cast<std::string>());
+            else
+                policy.emplace(robot);
+            const auto given = set_parameters(settings, options, &layout, false);
             if (trajectory) settings.human.trajectory = trajectory_of(*trajectory);
-            settings.inference = inference_params(inference);
-            settings.trial = trial_options(dt, time_limit, replan_latency);
-            settings.allocator = parse_allocator_kind(allocator);
+            settings.trial.dt = dt;
+            settings.trial.time_limit = time_limit;
+            settings.trial.replan_latency = replan_latency;
             settings.allocator_options.time_limit = allocator_time_limit;
-            std::unique_ptr<ReplanPolicy> policy;
-            if (py::isinstance<py::str>(robot)) {
-                settings.robot = parse_robot_kind(robot.cast<std::string>());
-                policy = make_robot(settings.robot, layout, settings.inference);
-            } else {
-                policy = std::make_unique<PythonPolicy>(robot);
+            std::vector<std::string_view> all_given = given;
+            if (trajectory) all_given.push_back("trajectory");
+            std::optional<TrialSetup> setup;
+            try {
+                check_parameters_apply(settings, all_given, Spelling::python, {policy ? "a Python policy" : "", false});
+                TrialParts parts;
+                if (policy) parts.robot = &*policy;
+                setup.emplace(layout, settings, parts);
+            } catch (const ParameterError& e) {
+                rethrow_spelled(e);
+            } catch (const InputError& e) {
+                throw InputError(e.parameter(), spelled_message(e, Spelling::python));
             }
-            validate(settings, layout);
-            auto solver = named_allocator(allocator, allocator_time_limit);
-            TrialResult r;
             {
                 py::gil_scoped_release release;  // a Python policy takes it back in its hooks
-                r = run_trial(layout, *policy, settings.human, seed, *solver, settings.trial);
+                setup->run();
             }
-            py::object out = json_loads(trial_result_json(layout, settings, r, layout_id));
-            if (!py::isinstance<py::str>(robot)) out["robot"] = std::string(policy->name());
+            py::object out =
+                json_loads(trial_result_json(layout, setup->settings(), setup->trial().result(), layout_id));
+            if (policy) out["robot"] = setup->robot_name();
             return out;
         },
-        py::arg("layout"), py::arg("layout_id"), py::arg("robot"), py::arg("human"), py::arg("human_options"),
-        py::arg("seed"), py::arg("inference"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"),
-        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("trajectory") = py::none());
+        py::arg("layout"), py::arg("layout_id"), py::arg("robot"), py::arg("human"), py::arg("options"),
+        py::arg("seed"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"), py::arg("allocator"),
+        py::arg("allocator_time_limit"), py::arg("trajectory") = py::none());
     m.def(
         "_experiment",
         [](const std::string& layouts_dir, int participants, std::uint64_t seed, const std::string& design,
-           const std::string& human, const py::dict& human_options, double beta_choice_spread, double bezier_b_spread,
-           double avoiders, bool common_random_numbers, const py::dict& inference, double dt, double time_limit,
-           double replan_latency, const std::string& allocator, double allocator_time_limit, int jobs,
-           const py::object& policy_factory) {
+           const std::string& human, const py::dict& options, std::optional<double> beta_choice_spread,
+           std::optional<double> bezier_b_spread, std::optional<double> avoiders, bool common_random_numbers, double dt,
+           double time_limit, double replan_latency, const std::string& allocator, double allocator_time_limit,
+           int jobs, const py::object& policy_factory) {
             ExperimentSettings s;
             s.participants = participants;
             s.seed = seed;
-            s.design = parse_design(design);
-            HumanModel h = human_model(human, human_options, nullptr);
-            if (!human_options.contains("beta_choice")) h.beta_choice = population_human().beta_choice;
-            s.human = h;
-            s.spread.beta_choice = beta_choice_spread;
-            s.spread.bezier_b = bezier_b_spread;
-            s.spread.avoiders = avoiders;
+            s.design = parse_kind(parse_design, design);
+            s.allocator = parse_kind(parse_allocator_kind, allocator);
+            // The trial's parameters through the table, onto the experiment's defaults (the population's human).
+            TrialSettings t;
+            t.human = s.human;
+            t.human.kind = parse_kind(parse_human_kind, human);
+            t.inference = s.inference;
+            std::vector<std::string_view> given = set_parameters(t, options, nullptr, true);
+            t.trial.dt = dt;
+            t.trial.time_limit = time_limit;
+            t.trial.replan_latency = replan_latency;
+            t.allocator_options.time_limit = allocator_time_limit;
+            s.human = t.human;
+            s.inference = t.inference;
+            s.trial = t.trial;
+            s.allocator_options = t.allocator_options;
+            // The spreads as hrc experiment's options: a default not given is not refused.
+            const auto spread = [&](std::optional<double> value, double& field, std::string_view name) {
+                if (!value) return;
+                field = *value;
+                given.push_back(name);
+            };
+            spread(beta_choice_spread, s.spread.beta_choice, "beta_choice spread");
+            spread(bezier_b_spread, s.spread.bezier_b, "bezier_b spread");
+            spread(avoiders, s.spread.avoiders, "avoiders");
             s.common_random_numbers = common_random_numbers;
-            s.inference = inference_params(inference);
-            s.trial = trial_options(dt, time_limit, replan_latency);
-            s.allocator = parse_allocator_kind(allocator);
-            s.allocator_options.time_limit = allocator_time_limit;
-            const auto layouts = load_layout_dir(layouts_dir);
-            const auto trials = make_trials(s, layouts);
-            (void)named_allocator(allocator, allocator_time_limit);  // checks the name before any work
+            std::vector<NamedLayout> layouts;
+            std::vector<TrialSpec> trials;
+            try {
+                check_parameters_apply(s, given, Spelling::python);
+                validate(s);
+                layouts = load_layout_dir(layouts_dir);
+                trials = make_trials(s, layouts);
+            } catch (const ParameterError& e) {
+                rethrow_spelled(e);
+            }
+            (void)named_allocator(allocator, allocator_time_limit);  // checks the kind before any work
             const AllocatorFactory make_allocator = [&] { return named_allocator(allocator, allocator_time_limit); };
             // A Python factory: called with the slot's robot name; None keeps hrc's own robot there.
             PolicyFactory make_policy;
             if (!policy_factory.is_none()) {
-                make_policy = [&policy_factory, &s](const TrialSpec& spec,
-                                                    const Layout& layout) -> std::unique_ptr<ReplanPolicy> {
+                make_policy = [&policy_factory](const TrialSpec& spec, const Layout&) -> std::unique_ptr<ReplanPolicy> {
                     PythonCall acquire;
                     py::object made = policy_factory(std::string(to_string(spec.robot)));
-                    if (made.is_none()) return make_robot(spec.robot, layout, s.inference);
+                    if (made.is_none()) return nullptr;
                     return std::make_unique<PythonPolicy>(made);
                 };
             }
@@ -502,8 +597,7 @@ PYBIND11_MODULE(_hrc, m) {
             return py::make_tuple(csv_header(false), rows);
         },
         py::arg("layouts"), py::arg("participants"), py::arg("seed"), py::arg("design"), py::arg("human"),
-        py::arg("human_options"), py::arg("beta_choice_spread"), py::arg("bezier_b_spread"), py::arg("avoiders"),
-        py::arg("common_random_numbers"), py::arg("inference"), py::arg("dt"), py::arg("time_limit"),
-        py::arg("replan_latency"), py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"),
-        py::arg("policy_factory"));
+        py::arg("options"), py::arg("beta_choice_spread"), py::arg("bezier_b_spread"), py::arg("avoiders"),
+        py::arg("common_random_numbers"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"),
+        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"), py::arg("policy_factory"));
 }

@@ -249,7 +249,7 @@ def test_a_bayesian_agent_with_another_belief_meets_other_trials():
 
 
 def test_bad_settings_are_refused():
-    with pytest.raises(hrc.ParameterError, match="human option"):
+    with pytest.raises(hrc.ParameterError, match="unknown keyword \"speed\""):
         hrc.env.Collaboration(speed=2)
     with pytest.raises(hrc.ParameterError, match="trajectory"):
         hrc.env.Collaboration(human="trajectory")

@@ -67,7 +67,7 @@ def test_errors_are_hrc_errors_with_the_cli_messages(tmp_path):
         hrc.simulate(hrc.stimulus("candidate-011"), "fixed", human="nobody")
     with pytest.raises(hrc.ParameterError, match="gamma"):
         hrc.simulate(hrc.stimulus("candidate-011"), "bayesian", gamma=2)
-    with pytest.raises(hrc.ParameterError, match="unknown option"):
+    with pytest.raises(hrc.ParameterError, match="unknown keyword \"colour\""):
         hrc.simulate(hrc.stimulus("candidate-011"), "fixed", colour="red")
     with pytest.raises(hrc.InputError, match="stimulus"):
         hrc.stimulus("nothing")

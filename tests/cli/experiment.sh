@@ -318,7 +318,7 @@ expect_error 2 "--order.*nope" simulate "$layouts/scatter5.json" --robot fixed -
 expect_error 2 "--order: only the scripted human" simulate "$layouts/scatter5.json" --robot fixed --order s1
 expect_error 2 "--order: .* are not in it" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order s1
 expect_error 2 "--order: task \"s1\" is listed twice" simulate "$layouts/scatter5.json" --robot fixed --human scripted --order s1,s1
-expect_error 2 "--order: hrc experiment runs many layouts" experiment --layouts "$layouts" --human scripted --order s1
+expect_error 2 "--order: an experiment runs many layouts" experiment --layouts "$layouts" --human scripted --order s1
 expect_error 2 "--alpha: only the epsilon human" simulate "$layouts/scatter5.json" --robot fixed --alpha 0.5
 expect_error 2 "--alpha: only the epsilon human" experiment --layouts "$layouts" --alpha 0.5
 expect_error 2 "--beta-choice: only the sees-robot, boltzmann and steering humans" simulate "$layouts/scatter5.json" --robot fixed --human optimal --beta-choice 2

@@ -212,8 +212,8 @@ HRC_INLINE std::size_t run_trials(const ExperimentSettings& settings, const std:
         [&](Worker& w, std::size_t i) {
             const TrialSpec& spec = trials[i];
             const Layout& layout = layouts[static_cast<std::size_t>(spec.layout)].layout;
-            auto robot = make_policy ? make_policy(spec, layout) : make_robot(spec.robot, layout, settings.inference);
-            if (!robot) throw ParameterError("run_trials: the policy factory made no policy");
+            std::unique_ptr<ReplanPolicy> robot = make_policy ? make_policy(spec, layout) : nullptr;
+            if (!robot) robot = make_robot(spec.robot, layout, settings.inference);
             const HumanModel human = participant_human(settings.human, spec.human);
             TrialRow row{spec, layouts[static_cast<std::size_t>(spec.layout)].name,
                          run_trial(layout, *robot, human, spec.seed, *w.allocator, w.options),

@@ -822,18 +822,27 @@ HRC_INLINE void validate(const TrialOptions& options) {
     if (!(std::isfinite(options.replan_latency) && options.replan_latency >= 0))
         throw ParameterError("replan latency", "replan latency " + number(options.replan_latency) +
                                                    " must be a finite number of seconds >= 0");
+    // t + L == t for L below about 1e-13 s at the paper's times: such a re-plan
+    // would be due at the instant it was asked at, and ask again (docs/model.md §6.10).
+    if (options.replan_latency > 0 && options.replan_latency < detail::same_instant)
+        throw ParameterError("replan latency", "replan latency " + number(options.replan_latency) +
+                                                   " must be 0 or at least 1e-9 seconds (the engine's instant)");
 }
 
-HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {
-    validate(settings.human, layout);
+HRC_INLINE void detail::validate_beyond_trial(const TrialSettings& settings) {
     if (settings.robot == RobotKind::oracle && settings.human.kind == HumanKind::trajectory &&
         settings.human.trajectory_open)
         throw ParameterError("robot",
                              "robot oracle: it knows each next task the human reaches, which a trajectory "
                              "still being recorded cannot tell (docs/model.md §3.10)");
     validate(settings.inference);
-    validate(settings.trial);
     validate(settings.allocator_options);
+}
+
+HRC_INLINE void validate(const TrialSettings& settings, const Layout& layout) {
+    validate(settings.human, layout);
+    validate(settings.trial);
+    detail::validate_beyond_trial(settings);
 }
 
 HRC_INLINE void validate_trial(const Layout& layout, const HumanModel& human, const TrialOptions& options) {
