@@ -12,7 +12,8 @@ if(HRC_WITH_GLPK)
   set_target_properties(hrc_glpk PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
-pybind11_add_module(hrc_python MODULE src/module.cpp)
+pybind11_add_module(hrc_python MODULE src/module.cpp src/layouts.cpp src/allocation.cpp src/inference.cpp src/replanner.cpp
+                    src/env.cpp src/fit.cpp src/simulation.cpp)
 set_target_properties(hrc_python PROPERTIES OUTPUT_NAME _hrc LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hrc)
 target_link_libraries(hrc_python PRIVATE hrc::hrc hrc::io nlohmann_json::nlohmann_json)
 if(HRC_WITH_GLPK)

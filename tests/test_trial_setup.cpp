@@ -15,10 +15,6 @@ using hrc::test::random_layout;
 
 namespace {
 
-constexpr HumanKind all_human_kinds[] = {HumanKind::boltzmann, HumanKind::sees_robot, HumanKind::optimal,
-                                         HumanKind::epsilon,   HumanKind::scripted,   HumanKind::steering,
-                                         HumanKind::trajectory};
-
 // Which humans take a parameter, written out by hand from docs/model.md §3 (not from the table).
 bool takes_by_hand(std::string_view p, HumanKind k) {
     const bool chooser = k == HumanKind::boltzmann || k == HumanKind::sees_robot || k == HumanKind::steering;
@@ -240,4 +236,32 @@ TEST_CASE("trial setup: bad settings are refused before anything runs", "[trial_
     s.allocator = AllocatorKind::milp;
     CHECK_THROWS_AS(TrialSetup(l, s), InputError);
 #endif
+}
+
+TEST_CASE("trial setup: the planning state of a running trial", "[trial_setup]") {
+    // Human at 0, robot at 10, a single task at 3 and a joint one at 6 on a line.
+    const Layout l = hrc::test::line_layout({{3.0, false}, {6.0, true}}, 0, 10);
+    TrialSettings s;
+    s.human.kind = HumanKind::scripted;
+    s.human.script = {0, 1};
+    s.human.motion.b = 0;
+    TrialParts parts;
+    parts.external_decisions = true;
+    TrialSetup setup(l, s, parts);
+    Trial& trial = setup.trial();
+    REQUIRE(trial.advance());  // the human's first pick, at t = 0
+    LayoutState at_start = planning_state(trial);
+    CHECK(at_start.done.empty());
+    CHECK(*at_start.position[0] == l.human);
+    CHECK(*at_start.position[1] == l.robot);
+    CHECK(!at_start.first[0]);
+    trial.decide(0, Side::left);
+    REQUIRE(trial.advance());  // at the single task (t = 3), which is done: the next pick
+    const LayoutState later = planning_state(trial);
+    CHECK(later.done == std::vector<TaskIndex>{0});
+    CHECK(later.position[0]->x() == Approx(3));
+    trial.decide(1, Side::left);
+    while (trial.advance()) {
+    }
+    CHECK(planning_state(trial).done.size() == 2);
 }

@@ -40,19 +40,14 @@
 namespace hrc::cli {
 namespace {
 
-/// What simulate and experiment run: the library's structs, which the options
-/// bind to (their defaults are the library's).
-struct ModelSettings {
-    HumanModel& human;
-    InferenceParams& inference;
-    TrialOptions& trial;
-    AllocatorOptions& allocator;  // per solve time limit
-};
-
-/// The options of the trial's parameters (hrc/trial_setup.hpp's table: their
-/// names, help and which human or robot takes each), and the kinds, the
-/// scripted order and the trajectory, which are bound as text.
+/// The options of the trial's parameters, from hrc/trial_setup.hpp's table
+/// (their names, help, and which human or robot takes each): the numeric
+/// ones bound to `bound` through the table's set (so a parameter added to the
+/// table is an option here with nothing else to write), the kinds, the
+/// scripted order and the trajectory as text.
 struct ModelArgs {
+    explicit ModelArgs(TrialSettings& to) : bound(&to) {}
+    TrialSettings* bound;  // what the numeric options set (hrc experiment's: copied into its settings)
     std::string human = std::string(to_string(HumanModel{}.kind));
     std::string order;
     std::string trajectory;  // hrc simulate --human trajectory: the recorded motion
@@ -74,58 +69,77 @@ struct ModelArgs {
     }
 };
 
-/// Adds the option of the table's parameter `name`, bound to `variable`, with
-/// the table's help for this command.
+/// The table's help for this command.
+std::string help_of(const TrialParameter& p, bool experiment) {
+    return std::string(experiment && !p.experiment_help.empty() ? p.experiment_help : p.help);
+}
+
+/// Adds the option of the table's parameter `name`, bound to `variable`.
 template <class T>
 CLI::Option* add_parameter(CLI::App& cmd, ModelArgs& m, std::string_view name, T& variable, bool experiment,
                            bool show_default = true) {
     const TrialParameter& p = trial_parameter(name);
-    const std::string_view help = experiment && !p.experiment_help.empty() ? p.experiment_help : p.help;
-    CLI::Option* o = cmd.add_option(std::string(p.option), variable, std::string(help));
+    CLI::Option* o = cmd.add_option(std::string(p.option), variable, help_of(p, experiment));
     if (show_default) o->capture_default_str();
     m.options.emplace_back(p.name, o);
     return o;
 }
 
-/// `trajectory`: hrc simulate, which can run a recorded trajectory (--human trajectory).
-void add_model_options(CLI::App& cmd, ModelArgs& m, const ModelSettings& s, bool trajectory = false) {
+/// Adds the option of a numeric parameter of the table: set through the table, its default shown as CLI11 shows
+/// a bound variable's.
+CLI::Option* add_numeric_parameter(CLI::App& cmd, ModelArgs& m, const TrialParameter& p, bool experiment) {
+    TrialSettings& bound = *m.bound;
+    CLI::Option* o =
+        p.integer ? cmd.add_option_function<int>(std::string(p.option), [&bound, &p](int v) { p.set(bound, v); },
+                                                 help_of(p, experiment))
+                        ->check(integer_value)
+                        ->default_str(CLI::detail::to_string(static_cast<int>(p.get(bound))))
+                  : cmd.add_option_function<double>(std::string(p.option),
+                                                    [&bound, &p](double v) { p.set(bound, v); }, help_of(p, experiment))
+                        ->default_str(CLI::detail::to_string(p.get(bound)));
+    if (!p.cli_type.empty()) o->type_name(std::string(p.cli_type));
+    m.options.emplace_back(p.name, o);
+    return o;
+}
+
+/// Every option of the table's trial parameters but the robot and the seed
+/// (each command's own), in the table's order; `trajectory`: hrc simulate,
+/// which can run a recorded trajectory (--human trajectory).
+void add_model_options(CLI::App& cmd, ModelArgs& m, bool trajectory = false) {
     const bool experiment = !trajectory;
-    std::vector<std::string> humans = {"sees-robot", "boltzmann", "optimal", "epsilon", "scripted", "steering"};
-    if (trajectory) humans.push_back("trajectory");
-    add_parameter(cmd, m, "human", m.human, experiment)->check(CLI::IsMember(humans));
-    if (trajectory) add_parameter(cmd, m, "trajectory", m.trajectory, experiment, false);
-    add_parameter(cmd, m, "reach radius", s.human.reach_radius, experiment);
-    add_parameter(cmd, m, "step beta", s.human.steering.beta, experiment);
-    add_parameter(cmd, m, "change rate", s.human.steering.change_rate, experiment);
-    add_parameter(cmd, m, "avoidance penalty", s.human.avoid_penalty, experiment);
-    add_parameter(cmd, m, "order", m.order, experiment, false);
-    add_parameter(cmd, m, "alpha", s.human.alpha, experiment);
-    add_parameter(cmd, m, "beta_choice", s.human.beta_choice, experiment);
-    add_parameter(cmd, m, "bezier a", s.human.motion.a, experiment);
-    CLI::Option* b = add_parameter(cmd, m, "bezier b", s.human.motion.b, experiment);
-    const TrialParameter& straight = trial_parameter("straight");
-    m.options.emplace_back(
-        straight.name, cmd.add_flag(std::string(straight.option), m.straight, std::string(straight.help))->excludes(b));
-    add_parameter(cmd, m, "dt", s.trial.dt, experiment);
-    CLI::Option* limit = add_parameter(cmd, m, "time limit", s.trial.time_limit, experiment)->type_name("SECONDS");
-    deprecated_alias(cmd, "--time-limit", limit, s.trial.time_limit);
-    add_parameter(cmd, m, "replan latency", s.trial.replan_latency, experiment)->type_name("SECONDS");
-    add_parameter(cmd, m, "allocator", m.allocator, experiment)->check(CLI::IsMember({"search", "milp"}));
-    add_parameter(cmd, m, "allocator time limit", s.allocator.time_limit, experiment)->type_name("SECONDS");
-    add_parameter(cmd, m, "beta", s.inference.beta, experiment);
-    add_parameter(cmd, m, "gamma", s.inference.gamma, experiment);
-    add_parameter(cmd, m, "utility", s.inference.utility, experiment);
-    add_parameter(cmd, m, "cost", s.inference.cost, experiment);
-    add_parameter(cmd, m, "headings", s.inference.headings, experiment)->check(integer_value);
+    std::vector<std::string> humans;
+    for (HumanKind k : all_human_kinds)
+        if (trajectory || k != HumanKind::trajectory) humans.emplace_back(to_string(k));
+    CLI::Option* bezier_b = nullptr;
+    for (const TrialParameter& p : trial_parameters()) {
+        if (p.experiment || p.name == "robot" || p.name == "seed") continue;
+        if (p.set) {
+            CLI::Option* o = add_numeric_parameter(cmd, m, p, experiment);
+            if (p.name == "bezier b") bezier_b = o;
+            if (p.name == "time limit")
+                deprecated_alias(cmd, "--time-limit", o, m.bound->trial.time_limit);  // checked against o
+        } else if (p.name == "human") {
+            add_parameter(cmd, m, p.name, m.human, experiment)->check(CLI::IsMember(humans));
+        } else if (p.name == "trajectory") {
+            if (trajectory) add_parameter(cmd, m, p.name, m.trajectory, experiment, false);
+        } else if (p.name == "order") {
+            add_parameter(cmd, m, p.name, m.order, experiment, false);
+        } else if (p.name == "straight") {
+            m.options.emplace_back(p.name,
+                                   cmd.add_flag(std::string(p.option), m.straight, std::string(p.help))->excludes(bezier_b));
+        } else if (p.name == "allocator") {
+            add_parameter(cmd, m, p.name, m.allocator, experiment)->check(CLI::IsMember({"search", "milp"}));
+        } else {
+            throw LogicError("hrc: the CLI binds no option for the trial parameter \"" + std::string(p.name) + "\"");
+        }
+    }
 }
 
 /// Completes the human model the options were bound to (--straight, a
 /// scripted order, a recorded trajectory), once check_parameters_apply has
 /// refused what the chosen model would ignore; the values themselves are the
 /// library's to validate. `layout`: the single layout of hrc simulate.
-void complete_model(const ModelArgs& m, const ModelSettings& s, const Layout* layout,
-                    const std::string& layout_file = "") {
-    HumanModel& h = s.human;
+void complete_model(const ModelArgs& m, HumanModel& h, const Layout* layout, const std::string& layout_file = "") {
     if (m.straight) h.motion.b = 0;
     if (!layout) return;
     if (h.kind == HumanKind::trajectory) h.trajectory = read_trajectory_csv(m.trajectory);
@@ -143,10 +157,7 @@ struct SimulateArgs {
     std::string choices;
     std::string samples;     // the steering or trajectory human's samples, as CSV
     TrialSettings settings;  // --seed and the model options
-    ModelArgs model;
-    ModelSettings model_settings() {
-        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
-    }
+    ModelArgs model{settings};
 };
 
 /// The library's trial setup of hrc simulate's settings, its errors in the
@@ -175,7 +186,7 @@ void simulate(SimulateArgs& a) {
         settings.human.kind = parse_human_kind(a.model.human);
         check_parameters_apply(settings, a.model.given(), Spelling::cli);
     });
-    complete_model(a.model, a.model_settings(), &layout, a.layout);
+    complete_model(a.model, settings.human, &layout, a.layout);
     if (!a.samples.empty() && !moves_by_samples(settings.human.kind))
         throw UsageError("--samples: only the steering and trajectory humans move by samples (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
@@ -239,7 +250,8 @@ extern "C" void on_signal(int) { interrupted.store(true); }
 struct ExperimentArgs {
     std::string layouts;
     std::string design = std::string(to_string(ExperimentSettings{}.design));
-    ExperimentSettings settings;  // --participants, --seed, the spreads and the model options
+    ExperimentSettings settings;  // --participants, --seed, the spreads
+    TrialSettings trial = trial_settings_of(settings);  // the model options, onto the experiment's defaults
     int jobs = 0;
     std::string shard = std::to_string(Shard{}.index) + "/" + std::to_string(Shard{}.count);  // all trials
     std::string out;
@@ -248,10 +260,7 @@ struct ExperimentArgs {
     bool force = false;
     bool timings = false;
     bool progress = false;
-    ModelArgs model;
-    ModelSettings model_settings() {
-        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
-    }
+    ModelArgs model{trial};
 };
 
 class Progress {
@@ -283,13 +292,15 @@ private:
 
 int experiment(ExperimentArgs& a) {
     ExperimentSettings& settings = a.settings;
+    a.trial.seed = settings.seed;  // --seed is the experiment's own
+    set_trial_settings(settings, a.trial);
     as_usage([&] {
         settings.design = parse_design(a.design);
         settings.allocator = parse_allocator_kind(a.model.allocator);
         settings.human.kind = parse_human_kind(a.model.human);
         check_parameters_apply(settings, a.model.given(), Spelling::cli);
     });
-    complete_model(a.model, a.model_settings(), nullptr);
+    complete_model(a.model, settings.human, nullptr);
     as_usage([&] { validate(settings); });
     if (a.model.given("bezier_b spread") && a.model.straight)
         throw UsageError("--bezier-b-spread: --straight paths have no sideways deviation to spread");
@@ -408,14 +419,12 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
 struct CalibrateArgs {
     std::string layouts;
     std::string robots = "all";
-    ExperimentSettings settings;  // --participants, --seed, --beta-choice-spread and the model options
+    ExperimentSettings settings;  // --participants, --seed, --beta-choice-spread
+    TrialSettings trial = trial_settings_of(settings);  // the model options, onto the experiment's defaults
     CalibrationOptions options;
     int jobs = 0;
     bool progress = false;
-    ModelArgs model;
-    ModelSettings model_settings() {
-        return {settings.human, settings.inference, settings.trial, settings.allocator_options};
-    }
+    ModelArgs model{trial};
 };
 
 constexpr OptionName calibration_option_names[] = {
@@ -423,6 +432,8 @@ constexpr OptionName calibration_option_names[] = {
 
 void calibrate(CalibrateArgs& a) {
     ExperimentSettings& settings = a.settings;
+    a.trial.seed = settings.seed;  // --seed is the pilot's own
+    set_trial_settings(settings, a.trial);
     if (a.model.given("beta_choice"))
         throw UsageError("--beta-choice: hrc calibrate finds the median beta_choice; give the estimate to reach "
                          "with --target");
@@ -431,7 +442,7 @@ void calibrate(CalibrateArgs& a) {
         settings.human.kind = parse_human_kind(a.model.human);
         check_parameters_apply(settings, a.model.given(), Spelling::cli);
     });
-    complete_model(a.model, a.model_settings(), nullptr);
+    complete_model(a.model, settings.human, nullptr);
     if (settings.human.kind != HumanKind::sees_robot && settings.human.kind != HumanKind::boltzmann)
         throw UsageError("--human: only the sees-robot and boltzmann humans have a beta_choice to calibrate (--human is " +
                          std::string(to_string(settings.human.kind)) + ")");
@@ -491,7 +502,7 @@ void register_simulation(CLI::App& app) {
                     "human's reach one step past the end), which --human trajectory --trajectory replays exactly "
                     "and hrc infer reads");
     sim->add_flag("--force", sim_args->force, "replace an existing --trace, --choices or --samples file");
-    add_model_options(*sim, sim_args->model, sim_args->model_settings(), true);
+    add_model_options(*sim, sim_args->model, true);
     sim->callback([sim_args] { simulate(*sim_args); });
 
     auto ex_args = std::make_shared<ExperimentArgs>();
@@ -525,7 +536,7 @@ void register_simulation(CLI::App& app) {
         ->check(CLI::Range(0.0, 1.0));
     ex->add_flag("--common-random-numbers", ex_args->settings.common_random_numbers,
                  "a participant's random stream for a layout is the same with every robot (docs/model.md §8.5)");
-    add_model_options(*ex, ex_args->model, ex_args->model_settings());
+    add_model_options(*ex, ex_args->model);
     ex->callback([ex_args] {
         const int rc = experiment(*ex_args);
         if (rc != 0) throw Exit{rc};
@@ -570,7 +581,7 @@ void register_simulation(CLI::App& app) {
         ->check(integer_value)
         ->check(CLI::Range(1, 4096));
     cal->add_flag("--progress", cal_args->progress, "show each pilot run on stderr even when it is not a terminal");
-    add_model_options(*cal, cal_args->model, cal_args->model_settings());
+    add_model_options(*cal, cal_args->model);
     cal->callback([cal_args] { calibrate(*cal_args); });
 
     auto merge_files = std::make_shared<std::vector<std::string>>();

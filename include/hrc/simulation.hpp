@@ -12,6 +12,7 @@
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
+#include "hrc/problem_builder.hpp"
 #include "hrc/replanner.hpp"
 #include "hrc/trial_observer.hpp"
 
@@ -164,6 +165,13 @@ public:
 private:
     std::unique_ptr<Engine> engine_;
 };
+
+/// The state a running trial's team would plan from now (docs/model.md §5.1,
+/// §5.5): the tasks done, both agents' positions, and the joint task the human
+/// waits on forced as its first (hrc's humans never leave one); the robot's
+/// waiting is not forced (a robot moved from outside may leave). For the
+/// team-optimal plan from the present (hrc.env's bound).
+LayoutState planning_state(const Trial& trial);
 
 /// Runs one trial to its end. `seed` drives the human's choices and movement
 /// sides. `allocator` is used for every plan (and by optimal/epsilon humans).

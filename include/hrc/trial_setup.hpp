@@ -61,6 +61,8 @@ struct TrialParameter {
     std::string_view experiment_help{};  ///< hrc experiment's and calibrate's text, where it differs ("" the same)
     double (*get)(const TrialSettings&) = nullptr;  ///< numeric parameters of a trial: read ...
     void (*set)(TrialSettings&, double) = nullptr;  ///< ... and write
+    bool integer = false;         ///< a whole number (set takes it as a double)
+    std::string_view cli_type{};  ///< the CLI's type name in --help ("" its own: FLOAT, INT)
 };
 
 /// Every parameter, in the order --help lists them.
@@ -96,6 +98,13 @@ void check_parameters_apply(const TrialSettings& settings, std::span<const std::
 /// spreads, and the parameters that only one layout can take (the order).
 void check_parameters_apply(const ExperimentSettings& settings, std::span<const std::string_view> given,
                             Spelling spelling);
+
+/// An experiment's trial settings, the table's parameters among them (the
+/// human, the inference, the trial options, the allocator), so that a front-end
+/// sets an experiment's parameters as a trial's ...
+TrialSettings trial_settings_of(const ExperimentSettings& experiment);
+/// ... and puts them back.
+void set_trial_settings(ExperimentSettings& experiment, const TrialSettings& trial);
 
 /// What a trial takes beyond its settings, all optional.
 struct TrialParts {

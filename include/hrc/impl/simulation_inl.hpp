@@ -814,6 +814,17 @@ HRC_INLINE std::string_view to_string(Actor actor) {
     return "";
 }
 
+HRC_INLINE LayoutState planning_state(const Trial& trial) {
+    LayoutState state;
+    const auto left = trial.remaining();
+    for (TaskIndex t = 0; t < static_cast<TaskIndex>(trial.layout().tasks.size()); ++t)
+        if (std::find(left.begin(), left.end(), t) == left.end()) state.done.push_back(t);
+    if (trial.human_waits_on() >= 0) state.first[index(Agent::human)] = trial.human_waits_on();
+    state.position[index(Agent::human)] = trial.human_position();
+    state.position[index(Agent::robot)] = trial.robot_position();
+    return state;
+}
+
 HRC_INLINE void validate(const TrialOptions& options) {
     if (!(std::isfinite(options.dt) && options.dt > 0))
         throw ParameterError("dt", "dt " + number(options.dt) + " must be a finite number of seconds > 0");

@@ -136,21 +136,24 @@ inline const TrialParameter trial_parameter_table[] = {
      .keyword = "time_limit",
      .help = "simulated seconds before a trial fails",
      .get = [](const TrialSettings& s) { return s.trial.time_limit; },
-     .set = [](TrialSettings& s, double v) { s.trial.time_limit = v; }},
+     .set = [](TrialSettings& s, double v) { s.trial.time_limit = v; },
+     .cli_type = "SECONDS"},
     {.name = "replan latency",
      .option = "--replan-latency",
      .keyword = "replan_latency",
      .help = "simulated seconds from the state a re-plan is computed from to its taking effect, 0 or at least "
              "1e-9 (the engine's instant); the robot follows its old plan meanwhile (docs/model.md §6.10)",
      .get = [](const TrialSettings& s) { return s.trial.replan_latency; },
-     .set = [](TrialSettings& s, double v) { s.trial.replan_latency = v; }},
+     .set = [](TrialSettings& s, double v) { s.trial.replan_latency = v; },
+     .cli_type = "SECONDS"},
     {.name = "allocator", .option = "--allocator", .keyword = "allocator", .help = "task allocator"},
     {.name = "allocator time limit",
      .option = "--allocator-time-limit",
      .keyword = "allocator_time_limit",
      .help = "per allocator solve [s], in (0, 86400]; when it runs out, the best plan found",
      .get = [](const TrialSettings& s) { return s.allocator_options.time_limit; },
-     .set = [](TrialSettings& s, double v) { s.allocator_options.time_limit = v; }},
+     .set = [](TrialSettings& s, double v) { s.allocator_options.time_limit = v; },
+     .cli_type = "SECONDS"},
     {.name = "beta",
      .option = "--beta",
      .keyword = "beta",
@@ -190,7 +193,8 @@ inline const TrialParameter trial_parameter_table[] = {
      .only = infers_only,
      .help = "inference: headings K",
      .get = [](const TrialSettings& s) { return static_cast<double>(s.inference.headings); },
-     .set = [](TrialSettings& s, double v) { s.inference.headings = static_cast<int>(v); }},
+     .set = [](TrialSettings& s, double v) { s.inference.headings = static_cast<int>(v); },
+     .integer = true},
     // An experiment's.
     {.name = "beta_choice spread",
      .option = "--beta-choice-spread",
@@ -312,6 +316,26 @@ HRC_INLINE void check_parameters_apply(const TrialSettings& settings, std::span<
     needs(HumanKind::trajectory, "trajectory", "the samples t,x,y from t = 0 at the layout's human start");
 }
 
+HRC_INLINE TrialSettings trial_settings_of(const ExperimentSettings& experiment) {
+    TrialSettings t;
+    t.seed = experiment.seed;
+    t.allocator = experiment.allocator;
+    t.allocator_options = experiment.allocator_options;
+    t.human = experiment.human;
+    t.inference = experiment.inference;
+    t.trial = experiment.trial;
+    return t;
+}
+
+HRC_INLINE void set_trial_settings(ExperimentSettings& experiment, const TrialSettings& trial) {
+    experiment.seed = trial.seed;
+    experiment.allocator = trial.allocator;
+    experiment.allocator_options = trial.allocator_options;
+    experiment.human = trial.human;
+    experiment.inference = trial.inference;
+    experiment.trial = trial.trial;
+}
+
 HRC_INLINE void check_parameters_apply(const ExperimentSettings& settings, std::span<const std::string_view> given,
                                        Spelling spelling) {
     if (detail::given_name(given, "order"))
@@ -323,9 +347,8 @@ HRC_INLINE void check_parameters_apply(const ExperimentSettings& settings, std::
                                                ": an experiment runs many layouts; a trajectory is for a single "
                                                "trial (simulate)");
     detail::check_human_takes(settings.human, given, spelling);
-    TrialSettings trial;
+    TrialSettings trial = trial_settings_of(settings);
     trial.robot = RobotKind::bayesian;  // an experiment's design runs the bayesian robot: it takes the inference
-    trial.human = settings.human;
     std::vector<std::string_view> trial_given;
     for (std::string_view name : given)
         if (!trial_parameter(name).experiment) trial_given.push_back(name);

@@ -1,0 +1,165 @@
+#pragma once
+// What the module's bindings share (docs/python.md): Python values to and
+// from the library's, the trial parameters from keywords through the
+// library's table (hrc/trial_setup.hpp), and the library's errors in
+// Python's terms. One binder per concept (bind_X in X.cpp) registers its
+// names on the module; module.cpp calls them in order.
+
+#include "hrc/allocator_factory.hpp"
+#include "hrc/error.hpp"
+#include "hrc/layout.hpp"
+#include "hrc/motion.hpp"
+#include "hrc/text.hpp"
+#include "hrc/trial_setup.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hrc::python {
+
+namespace py = pybind11;
+
+inline py::tuple point(const Vec2& p) { return py::make_tuple(p.x(), p.y()); }
+inline Vec2 vec2(const py::sequence& s) {
+    if (py::len(s) != 2) throw ParameterError("a point is two numbers (x, y)");
+    return Vec2(s[0].cast<double>(), s[1].cast<double>());
+}
+inline py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+// A Python number as a double; ParameterError naming the keyword otherwise
+// (a bool is not a number here: True as 1.0 would hide a mistake).
+inline double number_argument(const py::handle& value, std::string_view keyword) {
+    if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)))
+        throw ParameterError(std::string(keyword),
+                             std::string(keyword) + ": " + py::repr(value).cast<std::string>() + " is not a number");
+    return value.cast<double>();
+}
+
+// The library's error in the module's terms: the parameter it names spelled as Python's keyword.
+[[noreturn]] inline void rethrow_spelled(const ParameterError& e) {
+    throw ParameterError(e.parameter(), spelled_message(e, Spelling::python));
+}
+
+// The keywords of the table's parameters that `which` selects, comma-separated.
+inline std::string keywords_where(bool (*which)(const TrialParameter&)) {
+    std::string out;
+    for (const TrialParameter& q : trial_parameters()) {
+        if (!which(q)) continue;
+        if (!out.empty()) out += ", ";
+        out += q.keyword;
+    }
+    return out;
+}
+
+// A numeric parameter set from a Python value.
+inline void set_number(const TrialParameter& p, TrialSettings& settings, const py::handle& value) {
+    const double v = number_argument(value, p.keyword);
+    if (p.integer && !(v == std::floor(v) && std::abs(v) < 1e9))
+        throw ParameterError(std::string(p.name), std::string(p.keyword) + ": " + number(v) + " is not a whole number");
+    p.set(settings, v);
+}
+
+// The trial parameters given as keywords (hrc.simulate's, hrc.experiment's and
+// hrc.env's **options), set through the library's table: each keyword its
+// parameter (an unknown one refused with the known ones), a scripted order's
+// task ids on `layout` (null: an experiment, which check_parameters_apply
+// refuses an order). Returns the parameters given, for check_parameters_apply.
+inline std::vector<std::string_view> set_parameters(TrialSettings& settings, const py::dict& options,
+                                                    const Layout* layout, bool experiment) {
+    std::vector<std::string_view> given;
+    for (const auto& [key, value] : options) {
+        const std::string k = py::str(key);
+        const TrialParameter* p = find_trial_parameter(k, Spelling::python);
+        const bool keyword = p && (p->set || p->name == "order") && (experiment || !p->experiment);
+        if (!keyword) {
+            const std::string known =
+                keywords_where([](const TrialParameter& q) { return (q.set && !q.bayesian) || q.name == "order"; });
+            const std::string inference = keywords_where([](const TrialParameter& q) { return q.bayesian; });
+            throw ParameterError(k, "unknown keyword \"" + k + "\" (the human's and the trial's: " + known +
+                                        "; the inference's: " + inference + ")");
+        }
+        given.push_back(p->name);
+        if (p->name == "order") {
+            if (!layout || settings.human.kind != HumanKind::scripted) continue;  // refused by check_parameters_apply
+            if (py::isinstance<py::str>(value) || !py::isinstance<py::sequence>(value))
+                throw ParameterError("order", "order: a list of task ids, not " + py::repr(value).cast<std::string>());
+            std::string ids;
+            for (const auto& id : value.cast<py::sequence>()) {
+                if (!py::isinstance<py::str>(id))
+                    throw ParameterError("order",
+                                         "order: task id " + py::repr(id).cast<std::string>() + " is not a string");
+                ids += (ids.empty() ? "" : ",") + id.cast<std::string>();
+            }
+            settings.human.script = parse_task_order(*layout, ids, "order");
+            continue;
+        }
+        set_number(*p, settings, value);
+    }
+    return given;
+}
+
+// The inference's parameters from keywords (GoalInference, infer, Replanner).
+inline InferenceParams inference_params(const py::dict& options) {
+    TrialSettings settings;
+    for (const auto& [key, value] : options) {
+        const std::string k = py::str(key);
+        const TrialParameter* p = find_trial_parameter(k, Spelling::python);
+        if (!p || !p->bayesian) {
+            throw ParameterError(k, "inference option \"" + k + "\" is not one of " +
+                                        keywords_where([](const TrialParameter& q) { return q.bayesian; }));
+        }
+        set_number(*p, settings, value);
+    }
+    validate(settings.inference);
+    return settings.inference;
+}
+
+inline std::unique_ptr<Allocator> named_allocator(const std::string& name, double time_limit) {
+    AllocatorOptions options;
+    options.time_limit = time_limit;
+    try {
+        return make_allocator(parse_allocator_kind(name), options);
+    } catch (const Error& e) {
+        if (const auto* p = dynamic_cast<const ParameterError*>(&e)) rethrow_spelled(*p);
+        throw InputError(e.parameter(), spelled_message(e, Spelling::python));
+    }
+}
+
+// A keyword argument naming one of a kind's values ("fixed", "search", ...).
+template <class F>
+inline auto parse_kind(F&& parse, const std::string& text) {
+    try {
+        return parse(text);
+    } catch (const ParameterError& e) {
+        rethrow_spelled(e);
+    }
+}
+
+inline Trajectory trajectory_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+    if (a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 2))
+        throw ParameterError("trajectory: an array of rows (t, x, y), or (x, y), shape (n, 3) or (n, 2)");
+    const auto r = a.unchecked<2>();
+    Trajectory t;
+    const bool timed = a.shape(1) == 3;
+    for (py::ssize_t i = 0; i < a.shape(0); ++i)
+        t.push_back({timed ? r(i, 0) : static_cast<double>(i), Vec2(r(i, timed ? 1 : 0), r(i, timed ? 2 : 1))});
+    return t;
+}
+
+// The binders, in the order module.cpp calls them.
+void bind_layouts(py::module_& m);
+void bind_allocation(py::module_& m);
+void bind_inference(py::module_& m);
+void bind_replanner(py::module_& m);
+void bind_env(py::module_& m);
+void bind_fit(py::module_& m);
+void bind_simulation(py::module_& m);
+
+}  // namespace hrc::python

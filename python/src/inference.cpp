@@ -1,0 +1,47 @@
+// Goal inference (docs/model.md §4): a belief updated by hand, and hrc infer.
+
+#include "bindings.hpp"
+
+#include "hrc/inference.hpp"
+
+namespace hrc::python {
+
+void bind_inference(py::module_& m) {
+    py::class_<GoalInference>(m, "GoalInference", "Boltzmann goal inference over goals (docs/model.md §4)")
+        .def(py::init([](const Layout& layout, const py::dict& params) {
+                 return GoalInference(task_positions(layout), inference_params(params));
+             }),
+             py::arg("layout"), py::arg("params") = py::dict(), "every task of the layout a goal, uniform")
+        .def(
+            "observe", [](GoalInference& g, py::sequence from, py::sequence to) { g.observe(vec2(from), vec2(to)); },
+            py::arg("from_"), py::arg("to"), "one observed step (docs/model.md §4.2, §4.3)")
+        .def("remove", &GoalInference::remove, py::arg("goal"), "a completed task leaves the belief (§4.4)")
+        .def("restart", &GoalInference::restart, "uniform over the goals still active (§4.4)")
+        .def_property_readonly("posterior",
+                               [](const GoalInference& g) {
+                                   const auto p = g.posterior();
+                                   return py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.data());
+                               })
+        .def_property_readonly("map_goal", &GoalInference::map_goal);
+    m.def(
+        "infer",
+        [](const Layout& layout, const py::array_t<double, py::array::c_style | py::array::forcecast>& trajectory,
+           const py::dict& params) {
+            std::vector<Vec2> positions;
+            for (const TrajectoryPoint& p : trajectory_of(trajectory)) positions.push_back(p.pos);
+            const std::vector<Vec2> goals = task_positions(layout);
+            const InferenceParams p = inference_params(params);
+            BeliefTrace trace;
+            {
+                py::gil_scoped_release release;
+                trace = infer_trajectory(goals, positions, p);
+            }
+            py::array_t<double> out({static_cast<py::ssize_t>(trace.steps()), static_cast<py::ssize_t>(goals.size())});
+            std::copy(trace.posterior.begin(), trace.posterior.end(), out.mutable_data());
+            return out;
+        },
+        py::arg("layout"), py::arg("trajectory"), py::arg("params") = py::dict(),
+        "the posterior after every point of a trajectory, as hrc infer (rows: points, columns: the layout's tasks)");
+}
+
+}  // namespace hrc::python

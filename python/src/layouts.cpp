@@ -1,0 +1,39 @@
+// Layouts and their tasks, from a file or JSON text (docs/model.md §1).
+
+#include "bindings.hpp"
+
+#include "hrc/io/layout_json.hpp"
+
+namespace hrc::python {
+
+void bind_layouts(py::module_& m) {
+    py::class_<Task>(m, "Task", "a task of a layout: its id, whether it is joint, its position")
+        .def_readonly("id", &Task::id)
+        .def_property_readonly("joint", [](const Task& t) { return is_joint(t); })
+        .def_property_readonly("pos", [](const Task& t) { return point(t.pos); })
+        .def("__repr__", [](const Task& t) {
+            return "Task(" + t.id + ", " + (is_joint(t) ? "joint" : "single") + ", (" + number(t.pos.x()) + ", " +
+                   number(t.pos.y()) + "))";
+        });
+    py::class_<Layout>(m, "Layout", "a planar layout (docs/model.md §1): load_layout, parse_layout, stimulus")
+        .def_readonly("name", &Layout::name)
+        .def_readonly("speed", &Layout::speed)
+        .def_property_readonly("human", [](const Layout& l) { return point(l.human); })
+        .def_property_readonly("robot", [](const Layout& l) { return point(l.robot); })
+        .def_readonly("tasks", &Layout::tasks)
+        .def(
+            "task_index", [](const Layout& l, const std::string& id) { return task_index(l, id); },
+            "the layout index of the task with this id (InputError when there is none)")
+        .def(
+            "to_json", [](const Layout& l) { return layout_to_json(l); }, "the layout in its file format")
+        .def("__repr__",
+             [](const Layout& l) { return "Layout(" + l.name + ", " + std::to_string(l.tasks.size()) + " tasks)"; });
+    m.def(
+        "load_layout", [](const std::string& path) { return load_layout(path); }, py::arg("path"),
+        "a layout file (JSON, docs/model.md §1.2), validated; InputError names the file and what is wrong");
+    m.def(
+        "parse_layout", [](const std::string& text, const std::string& source) { return parse_layout(text, source); },
+        py::arg("text"), py::arg("source") = "layout", "a layout from its JSON text, validated");
+}
+
+}  // namespace hrc::python
