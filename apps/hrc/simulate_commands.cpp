@@ -90,12 +90,12 @@ CLI::Option* add_parameter(CLI::App& cmd, ModelArgs& m, std::string_view name, T
 CLI::Option* add_numeric_parameter(CLI::App& cmd, ModelArgs& m, const TrialParameter& p, bool experiment) {
     TrialSettings& bound = *m.bound;
     CLI::Option* o =
-        p.integer ? cmd.add_option_function<int>(std::string(p.option), [&bound, &p](int v) { p.set(bound, v); },
-                                                 help_of(p, experiment))
+        p.integer ? cmd.add_option_function<int>(
+                           std::string(p.option), [&bound, &p](int v) { p.set(bound, v); }, help_of(p, experiment))
                         ->check(integer_value)
                         ->default_str(CLI::detail::to_string(static_cast<int>(p.get(bound))))
-                  : cmd.add_option_function<double>(std::string(p.option),
-                                                    [&bound, &p](double v) { p.set(bound, v); }, help_of(p, experiment))
+                  : cmd.add_option_function<double>(
+                           std::string(p.option), [&bound, &p](double v) { p.set(bound, v); }, help_of(p, experiment))
                         ->default_str(CLI::detail::to_string(p.get(bound)));
     if (!p.cli_type.empty()) o->type_name(std::string(p.cli_type));
     m.options.emplace_back(p.name, o);
@@ -125,8 +125,8 @@ void add_model_options(CLI::App& cmd, ModelArgs& m, bool trajectory = false) {
         } else if (p.name == "order") {
             add_parameter(cmd, m, p.name, m.order, experiment, false);
         } else if (p.name == "straight") {
-            m.options.emplace_back(p.name,
-                                   cmd.add_flag(std::string(p.option), m.straight, std::string(p.help))->excludes(bezier_b));
+            m.options.emplace_back(
+                p.name, cmd.add_flag(std::string(p.option), m.straight, std::string(p.help))->excludes(bezier_b));
         } else if (p.name == "allocator") {
             add_parameter(cmd, m, p.name, m.allocator, experiment)->check(CLI::IsMember({"search", "milp"}));
         } else {
@@ -250,7 +250,7 @@ extern "C" void on_signal(int) { interrupted.store(true); }
 struct ExperimentArgs {
     std::string layouts;
     std::string design = std::string(to_string(ExperimentSettings{}.design));
-    ExperimentSettings settings;  // --participants, --seed, the spreads
+    ExperimentSettings settings;                        // --participants, --seed, the spreads
     TrialSettings trial = trial_settings_of(settings);  // the model options, onto the experiment's defaults
     int jobs = 0;
     std::string shard = std::to_string(Shard{}.index) + "/" + std::to_string(Shard{}.count);  // all trials
@@ -419,7 +419,7 @@ void merge(const std::vector<std::string>& files, const std::string& out_path, b
 struct CalibrateArgs {
     std::string layouts;
     std::string robots = "all";
-    ExperimentSettings settings;  // --participants, --seed, --beta-choice-spread
+    ExperimentSettings settings;                        // --participants, --seed, --beta-choice-spread
     TrialSettings trial = trial_settings_of(settings);  // the model options, onto the experiment's defaults
     CalibrationOptions options;
     int jobs = 0;

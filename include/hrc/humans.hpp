@@ -28,10 +28,9 @@ enum class HumanKind {
     trajectory,  ///< given by its motion: a recorded or live trajectory (docs/model.md §3.10)
 };
 /// Every kind, the default first (the order the CLI's --help lists them).
-inline constexpr std::array<HumanKind, 7> all_human_kinds = {HumanKind::sees_robot, HumanKind::boltzmann,
-                                                             HumanKind::optimal,    HumanKind::epsilon,
-                                                             HumanKind::scripted,   HumanKind::steering,
-                                                             HumanKind::trajectory};
+inline constexpr std::array<HumanKind, 7> all_human_kinds = {
+    HumanKind::sees_robot, HumanKind::boltzmann, HumanKind::optimal,   HumanKind::epsilon,
+    HumanKind::scripted,   HumanKind::steering,  HumanKind::trajectory};
 std::string_view to_string(HumanKind kind);          // "sees-robot" for sees_robot
 HumanKind parse_human_kind(std::string_view text);  // throws ParameterError
 

@@ -61,8 +61,8 @@ struct TrialParameter {
     std::string_view experiment_help{};  ///< hrc experiment's and calibrate's text, where it differs ("" the same)
     double (*get)(const TrialSettings&) = nullptr;  ///< numeric parameters of a trial: read ...
     void (*set)(TrialSettings&, double) = nullptr;  ///< ... and write
-    bool integer = false;         ///< a whole number (set takes it as a double)
-    std::string_view cli_type{};  ///< the CLI's type name in --help ("" its own: FLOAT, INT)
+    bool integer = false;                           ///< a whole number (set takes it as a double)
+    std::string_view cli_type{};                    ///< the CLI's type name in --help ("" its own: FLOAT, INT)
 };
 
 /// Every parameter, in the order --help lists them.
