@@ -13,7 +13,8 @@ target_compile_definitions(hrc_tests PRIVATE HRC_SOURCE_DIR="${PROJECT_SOURCE_DI
 # The study library (src/study/, built with the tests).
 target_sources(hrc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/test_study.cpp
                                  ${CMAKE_CURRENT_SOURCE_DIR}/study/test_enrolment.cpp
-                                 ${CMAKE_CURRENT_SOURCE_DIR}/study/test_keys.cpp)
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/study/test_keys.cpp
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/study/test_migration.cpp)
 target_link_libraries(hrc_tests PRIVATE hrc::study)
 if(HRC_SANITIZE)
   # Under AddressSanitizer and UBSan (scripts/test's second build) the tests

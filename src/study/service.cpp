@@ -65,98 +65,7 @@ double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only:
 
 }  // namespace
 
-/// What the database says about a participant: a visitor before consent
-/// (`enrolled` false: only the visitors row), then the participant.
-struct Record {
-    std::string id;
-    bool enrolled = false;  // has a participants row: a place (number, slot, condition, colours)
-    bool declined = false;
-    PlatformIds platform;  // the ids the page's exit needs (session, MTurk's host)
-    int number = 0;
-    int slot = 0;  // the design's cell: condition, colours and Latin-square row
-    std::uint64_t seed = 0;
-    Condition condition = Condition::oracle;
-    std::array<std::string, 3> colours;  // by role
-    bool consented = false;
-    bool attention = false;
-    bool final_attention = false;
-    std::string completion_code;
-    int trials_done = 0;  // rows in trials (practice included): the next trial's seq
-    int preferences = 0;
-    bool survey = false;
-    int bonus_cents = 0;
-    bool ended = false;      // timed out or screened out (end_reason)
-    std::string end_reason;  // timed_out | attention
-};
-
-namespace {
-
-// The participants columns load_records reads, in its order.
-constexpr const char* record_columns =
-    "p.id, number, seed, condition, colour_fixed, colour_reactive, colour_predictive, consented IS NOT NULL, "
-    "attention_ok IS NOT NULL, final_attention IS NOT NULL, coalesce(completion_code, ''), "
-    "(SELECT count(*) FROM trials WHERE participant = p.id), "
-    "(SELECT count(*) FROM preferences WHERE participant = p.id), "
-    "(SELECT count(*) FROM survey WHERE participant = p.id), "
-    "(SELECT coalesce(sum(bonus_cents), 0) FROM trials WHERE participant = p.id), "
-    "coalesce(slot, number), ended IS NOT NULL, coalesce(end_reason, ''), v.declined IS NOT NULL, "
-    "coalesce(v.platform_session, ''), coalesce(v.platform_return, '') "
-    "FROM participants p LEFT JOIN visitors v ON v.id = p.id";
-
-Record read_record(Statement& s) {
-    Record x;
-    x.id = s.text(0);
-    x.enrolled = true;
-    x.number = static_cast<int>(s.integer(1));
-    x.seed = static_cast<std::uint64_t>(s.integer(2));
-    x.condition = parse_condition(s.text(3));
-    x.colours = {s.text(4), s.text(5), s.text(6)};
-    x.consented = s.integer(7) != 0;
-    x.attention = s.integer(8) != 0;
-    x.final_attention = s.integer(9) != 0;
-    x.completion_code = s.text(10);
-    x.trials_done = static_cast<int>(s.integer(11));
-    x.preferences = static_cast<int>(s.integer(12));
-    x.survey = s.integer(13) > 0;
-    x.bonus_cents = static_cast<int>(s.integer(14));
-    x.slot = static_cast<int>(s.integer(15));
-    x.ended = s.integer(16) != 0;
-    x.end_reason = s.text(17);
-    x.declined = s.integer(18) != 0;
-    x.platform.session = s.text(19);
-    x.platform.return_to = s.text(20);
-    return x;
-}
-
-/// Every participant (enrolled), in number order.
-std::vector<Record> load_records(Store& store) {
-    std::vector<Record> out;
-    store.query(std::string("SELECT ") + record_columns + " ORDER BY number", {},
-                [&](Statement& s) { out.push_back(read_record(s)); });
-    return out;
-}
-
-std::optional<Record> load_record(Store& store, const std::string& id) {
-    std::optional<Record> r;
-    store.query(std::string("SELECT ") + record_columns + " WHERE p.id = ?", {id},
-                [&](Statement& s) { r = read_record(s); });
-    if (r) return r;
-    // A visitor who has not consented (yet).
-    store.query(
-        "SELECT declined IS NOT NULL, coalesce(platform_session, ''), coalesce(platform_return, '') "
-        "FROM visitors WHERE id = ?",
-        {id}, [&](Statement& s) {
-            Record x;
-            x.id = id;
-            x.declined = s.integer(0) != 0;
-            x.platform.session = s.text(1);
-            x.platform.return_to = s.text(2);
-            r = x;
-        });
-    return r;
-}
-
-}  // namespace
+using Record = ParticipantRecord;
 
 // The motion between two decisions, as the engine reports it: both avatars'
 // positions at every step boundary and event, and the completions.
@@ -226,7 +135,7 @@ double StudyService::system_now() {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions options)
+StudyService::StudyService(StudyStore& store, const Stimuli& stimuli, StudyOptions options)
     : store_(store),
       stimuli_(stimuli),
       options_(std::move(options)),
@@ -251,32 +160,27 @@ StudyService::StudyService(Store& store, const Stimuli& stimuli, StudyOptions op
     if (options_.platform != Platform::none && options_.platform_key.empty())
         throw ParameterError("platform " + std::string(to_string(options_.platform)) + ": no key for its ids' hash");
     started_ = now();
-    upgrade_study_schema(store);
     // The stimuli are part of the data: a database started with one set
     // refuses another (the schedules and the trial seeds depend on it).
     std::string names;
     for (const auto& l : stimuli.main) names += (names.empty() ? "" : ",") + l.name;
-    std::optional<std::string> have;
-    store.query("SELECT value FROM meta WHERE key = 'stimuli'", {}, [&](Statement& s) { have = s.text(0); });
+    const std::optional<std::string> have = store.setting("stimuli");
     if (!have)
-        store.run("INSERT INTO meta (key, value) VALUES ('stimuli', ?)", {names});
+        store.set_setting("stimuli", names);
     else if (*have != names)
         throw InputError(store.path().string() + ": was started with the stimuli " + *have + "; --stimuli has " +
                          names + " (use the same folder, or a new --db)");
     // So is the control: a database holds one study (one from before the keys study is a choices study).
     const std::string control(to_string(options_.control));
-    std::optional<std::string> had;
-    store.query("SELECT value FROM meta WHERE key = 'control'", {}, [&](Statement& s) { had = s.text(0); });
+    std::optional<std::string> had = store.setting("control");
     if (!had && have) had = "choices";
     if (had && *had != control)
         throw InputError(store.path().string() + ": holds a study with --control " + *had + ", not " + control +
                          " (use a new --db)");
-    if (!had) store.run("INSERT INTO meta (key, value) VALUES ('control', ?)", {control});
+    if (!had) store.set_setting("control", control);
     // The consent's duration: as given, else from the design at the pace of
     // the decisions recorded so far (a pilot's), else at an assumed pace.
-    std::vector<double> response;
-    store.query("SELECT response_ms FROM decisions WHERE response_ms IS NOT NULL ORDER BY response_ms", {},
-                [&](Statement& s) { response.push_back(s.real(0)); });
+    const std::vector<double> response = store.response_times();
     constexpr std::size_t measured_from = 200;  // about one participant's decisions
     // [s] a choice: none with the keys (no pause to choose); else assumed, twice the 1.5 s of a quick, practised click.
     double choice = options_.control == Control::keys ? 0.0 : 3.0;
@@ -306,7 +210,7 @@ StudyService::Slot* StudyService::slot(const std::string& id) {
     std::lock_guard lock(slots_mutex_);
     if (const auto it = slots_.find(id); it != slots_.end()) return it->second.get();
     // An unknown id gets no slot: made-up ids cannot grow the server's memory.
-    auto record = load_record(store_, id);
+    auto record = store_.participant(id);
     if (!record) return nullptr;
     auto made = std::make_unique<Slot>();
     made->record = std::move(*record);
@@ -327,12 +231,7 @@ json StudyService::create_participant(const json& body) {
     std::string hashed;
     if (options_.platform != Platform::none) {
         hashed = hmac_sha256_hex(options_.platform_key, ids.participant);
-        std::optional<std::pair<std::string, std::string>> seen;  // their visitor id and session
-        store_.query(
-            "SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
-            "ORDER BY created LIMIT 1",
-            {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
-        if (seen) {
+        if (const auto seen = store_.visitor_of_platform(hashed)) {  // their visitor id and session
             // The same session again (the link opened again, another browser): where they were.
             if (seen->second == ids.session) return {{"participant", seen->first}};
             refuse(409, options_.platform == Platform::prolific
@@ -350,12 +249,9 @@ json StudyService::create_participant(const json& body) {
             throw RequestError(429, "too many new participants at once: try again in a moment", creation_.wait(t));
     }
     const std::string id = random_hex(16);
-    const auto text_or_null = [](const std::string& v) { return v.empty() ? Value{} : Value{v}; };
-    store_.commit_unit(
-        {{"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
-          "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
-          {id, now(), std::string(to_string(options_.platform)), text_or_null(hashed), text_or_null(ids.study),
-           text_or_null(ids.session), text_or_null(ids.return_to)}}});
+    StudyWrites writes;
+    writes.add_visitor({id, now(), options_.platform, hashed, ids});
+    store_.commit(std::move(writes));
     return {{"participant", id}};
 }
 
@@ -388,9 +284,10 @@ void StudyService::time_out_if_idle(Slot& s) {
     Record& r = s.record;
     if (!holds_place(r) || now() - s.last_request <= options_.abandon_after) return;
     // Their running attempt, if any, is over too (the monitor counts running trials).
-    store_.commit_unit(
-        {{"UPDATE participants SET ended = ?, end_reason = 'timed_out' WHERE id = ?", {now(), r.id}},
-         {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND status = 'running'", {r.id}}});
+    StudyWrites writes;
+    writes.end_session(r.id, now(), "timed_out");
+    writes.interrupt_attempts(r.id);
+    store_.commit(std::move(writes));
     r.ended = true;
     r.end_reason = "timed_out";
     s.active.reset();
@@ -406,21 +303,15 @@ json StudyService::state(const std::string& id) {
 
 std::vector<int> StudyService::places_in_use(const std::string& except, bool time_out) {
     // Only what a place needs of each participant (not load_records' counts of their trials and answers).
-    std::vector<Record> people;
-    store_.query("SELECT id, coalesce(slot, number), consented IS NOT NULL, final_attention IS NOT NULL, "
-                 "ended IS NOT NULL FROM participants",
-                 {}, [&](Statement& st) {
-                     Record x;
-                     x.id = st.text(0);
-                     x.enrolled = true;
-                     x.slot = static_cast<int>(st.integer(1));
-                     x.consented = st.integer(2) != 0;
-                     x.final_attention = st.integer(3) != 0;
-                     x.ended = st.integer(4) != 0;
-                     people.push_back(std::move(x));
-                 });
     std::vector<int> used;
-    for (const Record& r : people) {
+    for (const PlaceHolder& p : store_.places()) {
+        Record r;
+        r.id = p.id;
+        r.enrolled = true;
+        r.slot = p.slot;
+        r.consented = p.consented;
+        r.final_attention = p.finished;
+        r.ended = p.ended;
         if (r.id == except || !r.consented) continue;
         if (holds_place(r)) {
             double last = started_;  // not seen since the server started
@@ -463,12 +354,9 @@ int lowest_free(const std::vector<int>& used) {
 }  // namespace
 
 std::string StudyService::enrolment_status() {
-    std::optional<std::string> set;
-    store_.query("SELECT value FROM meta WHERE key = 'enrolment'", {}, [&](Statement& st) { set = st.text(0); });
-    if (set == std::string("closed")) return "closed";
+    if (store_.setting("enrolment") == std::string("closed")) return "closed";
     if (options_.participants > 0) {
-        const auto finished = store_.integer("SELECT count(*) FROM participants WHERE final_attention IS NOT NULL");
-        if (finished.value_or(0) >= options_.participants) return "closed";
+        if (store_.finished_count() >= options_.participants) return "closed";
         // Full while every place is finished or held by someone still playing.
         if (lowest_free(places_in_use("", false)) >= options_.participants) return "full";
     }
@@ -476,10 +364,7 @@ std::string StudyService::enrolment_status() {
 }
 
 void StudyService::set_enrolment(bool open) {
-    store_.run(
-        "INSERT INTO meta (key, value) VALUES ('enrolment', ?) ON CONFLICT(key) DO UPDATE SET value = "
-        "excluded.value",
-        {std::string(open ? "open" : "closed")});
+    store_.set_setting("enrolment", open ? "open" : "closed");
 }
 
 void StudyService::enrol(Slot& s) {
@@ -494,10 +379,7 @@ void StudyService::enrol(Slot& s) {
     // A page load of an earlier hrc has a participants row and number already
     // (places were given at page load then): it keeps its number and seed and
     // gets its place, condition and colours now, like everyone else.
-    const int number =
-        r.enrolled
-            ? r.number
-            : static_cast<int>(store_.integer("SELECT coalesce(max(number) + 1, 0) FROM participants").value_or(0));
+    const int number = r.enrolled ? r.number : store_.next_number();
     const Condition condition = options_.condition ? *options_.condition : condition_for(place);
     const auto colours = colours_for(place);
     const std::uint64_t seed = r.enrolled ? r.seed : random_seed();
@@ -505,20 +387,9 @@ void StudyService::enrol(Slot& s) {
     for (int role = 0; role < roles; ++role)
         names[static_cast<std::size_t>(role)] =
             colour_names[static_cast<std::size_t>(colours[static_cast<std::size_t>(role)])];
-    const double t = now();
-    if (r.enrolled)
-        store_.commit_unit(
-            {{"UPDATE participants SET condition = ?, colour_fixed = ?, colour_reactive = ?, "
-              "colour_predictive = ?, consented = ?, slot = ? WHERE id = ?",
-              {std::string(to_string(condition)), names[0], names[1], names[2], t, std::int64_t{place}, r.id}}});
-    else
-        store_.commit_unit(
-            {{"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
-              "colour_predictive, "
-              "created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, (SELECT created FROM visitors WHERE id = ?), ?, "
-              "?)",
-              {r.id, std::int64_t{number}, static_cast<std::int64_t>(seed), std::string(to_string(condition)), names[0],
-               names[1], names[2], r.id, t, std::int64_t{place}}}});
+    StudyWrites writes;
+    writes.enrol({r.id, r.enrolled, number, seed, condition, names, now(), place});
+    store_.commit(std::move(writes));
     r.enrolled = true;
     r.consented = true;
     r.number = number;
@@ -643,10 +514,9 @@ json StudyService::consent(Slot& s, const json& body) {
     if (!agreed.is_boolean()) refuse(400, "consent: field \"consent\" must be true or false");
     if (agreed == false) {
         // Kept, so that the platform's screen-out code is given once and a repeat is recognised.
-        store_.commit_unit(
-            {{"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
-              "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
-              {id, now(), std::string(to_string(options_.platform)), now()}}});
+        StudyWrites writes;
+        writes.decline(id, options_.platform, now());
+        store_.commit(std::move(writes));
         r->declined = true;
         return state_of(*r);
     }
@@ -663,12 +533,10 @@ json StudyService::attention(Slot& s, const json& body) {
     const bool ok = single == "orange" && joint == "cyan";
     // A failed check ends the session when the study screens out (hrc serve --attention-screen-out).
     const bool screened_out = !ok && options_.attention_screen_out;
-    Store::Unit unit = {
-        {"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
-         {single, joint, std::int64_t{ok}, id}}};
-    if (screened_out)
-        unit.push_back({"UPDATE participants SET ended = ?, end_reason = 'attention' WHERE id = ?", {now(), id}});
-    store_.commit_unit(std::move(unit));
+    StudyWrites writes;
+    writes.attention(id, single, joint, ok);
+    if (screened_out) writes.end_session(id, now(), "attention");
+    store_.commit(std::move(writes));
     r->attention = true;
     if (screened_out) {
         r->ended = true;
@@ -727,34 +595,25 @@ json StudyService::start_trial(Slot& s, const json& body) {
     // A trial started again (a reload, a lost connection, a restarted
     // server) starts from its beginning; the earlier attempt stays, marked.
     // (Read outside the commit: only this request writes this participant's attempts.)
-    a->attempt = static_cast<int>(
-        store_
-            .integer("SELECT coalesce(max(attempt) + 1, 1) FROM attempts WHERE participant = ? AND seq = ?",
-                     {id, std::int64_t{a->seq}})
-            .value_or(1));
+    a->attempt = store_.next_attempt(id, a->seq);
     // A first attempt starts; a later one restarts the trial, whose earlier
     // attempt never finished: after a reload (or the page opened again), or
     // after a lost connection; NULL when the client did not say.
-    Value cause;
+    std::optional<std::string> cause;
     if (a->attempt == 1)
-        cause = std::string("start");
+        cause = "start";
     else if (!said.empty())
-        cause = std::string(said == "connection" ? "connection" : "reload");
-    Store::Unit unit = {
-        {"UPDATE attempts SET status = 'interrupted' WHERE participant = ? AND seq = ? AND status = 'running'",
-         {id, std::int64_t{a->seq}}},
-        {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
-         "VALUES (?, ?, ?, 'running', ?, ?, ?)",
-         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, now(), cause, speed}}};
+        cause = said == "connection" ? "connection" : "reload";
+    StudyWrites writes;
+    writes.interrupt_attempts(id, a->seq);
+    writes.start_attempt({id, a->seq, a->attempt, now(), cause, speed});
     if (options_.control == Control::keys) {
         // The trajectory's first sample, the start at t = 0 (the page's batches follow as batch 0, 1, ...).
         const Vec2 start = a->layout->layout.human;
-        unit.push_back(
-            {"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, -1, ?, ?)",
-             {id, std::int64_t{a->seq}, std::int64_t{a->attempt},
-              json::array({json::array({0.0, start.x(), start.y()})}).dump(), now()}});
+        writes.add_samples(id, a->seq, a->attempt, -1, json::array({json::array({0.0, start.x(), start.y()})}).dump(),
+                           now());
     }
-    store_.commit_unit(std::move(unit));
+    store_.commit(std::move(writes));
     // The trial borrows the stimulus's layout (the service's for its lifetime) and this attempt's allocator.
     a->keys = options_.control == Control::keys;
     a->started_at = now();
@@ -790,10 +649,8 @@ json StudyService::decide(Slot& s, const json& body) {
     const std::int64_t seq = int_field(body, "seq"), step = int_field(body, "step");
     const std::string task = string_field(body, "task");
     // The page's measure of the decision: from the choice offered to the click [ms] (docs/study.md "Data").
-    Value response_ms;  // NULL: not said
-    if (const auto ms = optional_number_field(body, "response_ms", 0, 1e8,
-                                              "decide: field \"response_ms\" must be a number of milliseconds from 0 to 1e8"))
-        response_ms = *ms;
+    const std::optional<double> response_ms = optional_number_field(  // nullopt: not said
+        body, "response_ms", 0, 1e8, "decide: field \"response_ms\" must be a number of milliseconds from 0 to 1e8");
     ActiveTrial* a = s.active.get();
     if (!a || a->seq != seq || seq != r->trials_done)
         refuse(409, "decide: trial " + std::to_string(seq) + " is not running (start it with POST trial)");
@@ -812,15 +669,9 @@ json StudyService::decide(Slot& s, const json& body) {
     a->trial->decide(t, side);
     const TrialSpec spec = spec_of(*r, *a);
     const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
-    std::ostringstream row;
-    write_choice_row(row, records.back());
-    std::string row_text = row.str();
-    if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
-    store_.commit_unit(
-        {{"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at, response_ms) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-          {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, std::int64_t{a->step}, task,
-           std::int64_t{static_cast<int>(side)}, a->trial->time(), row_text, now(), response_ms}}});
+    StudyWrites writes;
+    writes.add_decision({id, a->seq, a->attempt, static_cast<int>(side), records.back(), now(), response_ms});
+    store_.commit(std::move(writes));
     a->chosen.push_back(task);
     ++a->step;
     const bool more = a->trial->advance();
@@ -869,21 +720,20 @@ json StudyService::samples(Slot& s, const json& body) {
         refuse(400, std::string("samples: batch ") + std::to_string(batch) + ": " + e.what());
     }
     // Stored as the page sent them (the numbers read back bit for bit), before the answer.
-    Store::Unit unit = {
-        {"INSERT INTO samples (participant, seq, attempt, batch, samples, at) VALUES (?, ?, ?, ?, ?, ?)",
-         {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, batch, list.dump(), now()}}};
+    StudyWrites writes;
+    writes.add_samples(id, a->seq, a->attempt, static_cast<int>(batch), list.dump(), now());
     ++a->batches;
     a->trial->advance();
     json out = take_segment(*a, false);
     if (!a->trial->finished()) {
-        store_.commit_unit(std::move(unit));
+        store_.commit(std::move(writes));
         return out;
     }
-    finish_trial(s, std::move(unit), out);
+    finish_trial(s, std::move(writes), out);
     return out;
 }
 
-void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
+void StudyService::finish_trial(Slot& s, StudyWrites writes, json& out) {
     Record* const r = &s.record;
     const std::string& id = r->id;
     ActiveTrial* a = s.active.get();
@@ -894,18 +744,9 @@ void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
         // docs/model.md §3.10: the choices of a participant who steers, known now:
         // each next task reached, from the state when the one before was done.
         const auto records = choice_records(a->layout->layout, spec, a->layout->name, result.decisions);
-        for (std::size_t i = 0; i < records.size(); ++i) {
-            std::ostringstream row;
-            write_choice_row(row, records[i]);
-            std::string row_text = row.str();
-            if (!row_text.empty() && row_text.back() == '\n') row_text.pop_back();
-            const std::string task = a->layout->layout.tasks[static_cast<std::size_t>(result.decisions[i].chosen)].id;
-            a->chosen.push_back(task);
-            unit.push_back(
-                {"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, choice_row, at) "
-                 "VALUES (?, ?, ?, ?, ?, 0, ?, ?, ?)",
-                 {id, std::int64_t{a->seq}, std::int64_t{a->attempt}, static_cast<std::int64_t>(i), task,
-                  result.decisions[i].t, row_text, now()}});
+        for (const ChoiceRecord& record : records) {
+            a->chosen.push_back(record.chosen);
+            writes.add_decision({id, a->seq, a->attempt, 0, record, now(), std::nullopt});
         }
     }
     int bonus = 0;
@@ -915,18 +756,24 @@ void StudyService::finish_trial(Slot& s, Store::Unit unit, json& out) {
     for (const auto& c : a->chosen) order += (order.empty() ? "" : ",") + c;
     for (const Task& task_ : a->layout->layout.tasks)
         if (std::find(a->chosen.begin(), a->chosen.end(), task_.id) == a->chosen.end()) order += "," + task_.id;
-    const std::string csv = csv_row({spec, a->layout->name, result, std::string(to_string(a->robot))}, false);
-    unit.push_back(
-        {"INSERT INTO trials (participant, seq, practice, block, robot, colour, layout, seed, attempt, "
-         "completion_time, bonus_cents, task_order, csv_row, finished) "
-         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-         {id, std::int64_t{a->seq}, std::int64_t{a->practice},
-          a->practice ? Value{} : Value{std::int64_t{a->block + 1}}, std::string(to_string(a->robot)), a->colour,
-          a->layout->name, static_cast<std::int64_t>(a->seed), std::int64_t{a->attempt}, result.completion_time,
-          std::int64_t{bonus}, order, csv, now()}});
-    unit.push_back({"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
-                    {id, std::int64_t{a->seq}, std::int64_t{a->attempt}}});
-    store_.commit_unit(std::move(unit));
+    StoredTrial row;
+    row.participant = id;
+    row.seq = a->seq;
+    row.practice = a->practice;
+    row.block = a->block + 1;
+    row.robot = to_string(a->robot);
+    row.colour = a->colour;
+    row.layout = a->layout->name;
+    row.seed = a->seed;
+    row.attempt = a->attempt;
+    row.bonus_cents = bonus;
+    row.task_order = order;
+    row.finished = now();
+    row.human = spec.human;
+    row.result = result;
+    row.result.decisions.clear();  // kept as the decisions' rows
+    writes.add_trial(row);
+    store_.commit(std::move(writes));
     ++r->trials_done;
     r->bonus_cents += bonus;
     out["finished"] = {{"completion_time", result.completion_time},
@@ -947,9 +794,10 @@ json StudyService::preference(Slot& s, const json& body) {
     if (c < 0) refuse(400, "preference: \"colour\" must be one of red, blue, yellow");
     int role = 0;
     while (r->colours[static_cast<std::size_t>(role)] != colour_names[static_cast<std::size_t>(c)]) ++role;
-    store_.commit_unit({{"INSERT INTO preferences (participant, block, trials, role, at) VALUES (?, ?, ?, ?, ?)",
-                         {id, block, std::int64_t{r->trials_done - practice_trials},
-                          std::string(role_names[static_cast<std::size_t>(role)]), now()}}});
+    StudyWrites writes;
+    writes.add_preference(id, static_cast<int>(block), r->trials_done - practice_trials,
+                          role_names[static_cast<std::size_t>(role)], now());
+    store_.commit(std::move(writes));
     ++r->preferences;
     return state_of(*r);
 }
@@ -960,7 +808,7 @@ json StudyService::survey(Slot& s, const json& body) {
     const std::string& id = r->id;
     const json& likert = field(body, "likert");
     if (!likert.is_object()) refuse(400, "survey: \"likert\" must be an object of colour: [11 answers]");
-    Store::Unit unit;  // validated first, then committed at once
+    StudyWrites writes;  // validated first, then committed at once
     for (int role = 0; role < roles; ++role) {
         const std::string& colour = r->colours[static_cast<std::size_t>(role)];
         const auto it = likert.find(colour);
@@ -971,12 +819,9 @@ json StudyService::survey(Slot& s, const json& body) {
             const json& v = (*it)[i];
             if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
                 refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
-            unit.push_back(
-                {"INSERT INTO survey (participant, role, scale, item, reversed, response) "
-                 "VALUES (?, ?, ?, ?, ?, ?)",
-                 {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string(likert_items[i].scale),
-                  std::to_string(likert_items[i].item), std::int64_t{likert_items[i].reversed},
-                  v.get<std::int64_t>()}});
+            writes.add_survey_answer(id, role_names[static_cast<std::size_t>(role)],
+                                     std::string(likert_items[i].scale), std::to_string(likert_items[i].item),
+                                     likert_items[i].reversed, static_cast<int>(v.get<std::int64_t>()));
         }
     }
     const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
@@ -984,14 +829,10 @@ json StudyService::survey(Slot& s, const json& body) {
     if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
     for (int role = 0; role < roles; ++role)
         for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
-            unit.push_back(
-                {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, 0, "
-                 "?)",
-                 {id, std::string(role_names[static_cast<std::size_t>(role)]), std::string("forced_choice"),
-                  std::string(item),
-                  std::int64_t{r->colours[static_cast<std::size_t>(role)] ==
-                               colour_names[static_cast<std::size_t>(c)]}}});
-    store_.commit_unit(std::move(unit));
+            writes.add_survey_answer(id, role_names[static_cast<std::size_t>(role)], "forced_choice", item, false,
+                                     r->colours[static_cast<std::size_t>(role)] ==
+                                         colour_names[static_cast<std::size_t>(c)]);
+    store_.commit(std::move(writes));
     r->survey = true;
     return state_of(*r);
 }
@@ -1010,8 +851,9 @@ json StudyService::final_answer(Slot& s, const json& body) {
                        [](char c) { return static_cast<char>(std::toupper(c)); });
         code = "HRC-" + code;
     }
-    store_.commit_unit({{"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
-                         {answer, code, now(), id}}});
+    StudyWrites writes;
+    writes.finish_session(id, answer, code, now());
+    store_.commit(std::move(writes));
     r->final_attention = true;
     r->completion_code = code;
     return state_of(*r);
@@ -1023,9 +865,8 @@ json StudyService::monitor() {
     std::map<std::string, std::map<std::string, int>> phases;        // phase -> condition -> participants
     std::map<std::string, std::map<std::string, int>> by_condition;  // condition -> enrolled, finished
     std::map<std::string, int> arrangements;  // "condition: fixed,reactive,predictive colours" -> finished
-    std::vector<double> sessions;
     int owed = 0, earning = 0, held = 0, finished = 0, timed_out = 0, screened_out = 0;
-    for (const Record& r : load_records(store_)) {
+    for (const Record& r : store_.participants()) {
         const std::string condition(to_string(r.condition));
         const std::string phase = phase_of(r, main_trials);
         ++phases[phase][condition];
@@ -1043,17 +884,11 @@ json StudyService::monitor() {
         timed_out += phase == "timed_out";
         screened_out += phase == "screened_out";
     }
-    store_.query(
-        "SELECT finished - consented FROM participants WHERE finished IS NOT NULL AND consented IS NOT NULL "
-        "ORDER BY 1",
-        {}, [&](Statement& s) { sessions.push_back(s.real(0)); });
-    const auto count = [&](const char* sql) { return store_.integer(sql).value_or(0); };
+    const MonitorCounts counts = store_.monitor_counts();
+    const std::vector<double>& sessions = counts.session_seconds;
     // Visitors who have not consented: still reading the consent, or declined.
-    phases["consent"]["no place"] =
-        static_cast<int>(count("SELECT count(*) FROM visitors v WHERE declined IS NULL AND NOT EXISTS "
-                               "(SELECT 1 FROM participants p WHERE p.id = v.id)"));
-    phases["declined"]["no place"] =
-        static_cast<int>(count("SELECT count(*) FROM visitors WHERE declined IS NOT NULL"));
+    phases["consent"]["no place"] = static_cast<int>(counts.reading_consent);
+    phases["declined"]["no place"] = static_cast<int>(counts.declined);
     json colours = json::object();
     for (const auto& [k, n] : arrangements) colours[k] = n;
     json median = nullptr;
@@ -1072,14 +907,11 @@ json StudyService::monitor() {
         {"conditions", by_condition},
         {"colours", colours},
         {"trials",
-         {{"running", count("SELECT count(*) FROM attempts a JOIN participants p ON p.id = a.participant "
-                            "WHERE a.status = 'running' AND p.ended IS NULL AND p.finished IS NULL")},
-          {"interrupted", count("SELECT count(*) FROM attempts WHERE status = 'interrupted'")},
-          {"restarted", count("SELECT count(*) FROM trials WHERE attempt > 1")},
-          {"finished", count("SELECT count(*) FROM trials WHERE practice = 0")}}},
-        {"attention",
-         {{"failed_check", count("SELECT count(*) FROM participants WHERE attention_ok = 0")},
-          {"final_no", count("SELECT count(*) FROM participants WHERE final_attention = 'no'")}}},
+         {{"running", counts.running},
+          {"interrupted", counts.interrupted},
+          {"restarted", counts.restarted},
+          {"finished", counts.main_finished}}},
+        {"attention", {{"failed_check", counts.failed_check}, {"final_no", counts.final_no}}},
         {"bonus_cents", {{"owed", owed}, {"earned_by_those_playing", earning}}},
         {"session_minutes",
          {{"median", median},

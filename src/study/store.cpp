@@ -2,8 +2,6 @@
 
 #include "hrc/study/store.hpp"
 
-#include <array>
-
 #include <sqlite3.h>
 
 #include <fcntl.h>
@@ -21,73 +19,6 @@ namespace {
 std::string reason(sqlite3* db) { return db ? sqlite3_errmsg(db) : "out of memory"; }
 
 }  // namespace
-
-const char* const study_schema = R"sql(
-CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE IF NOT EXISTS participants (
-  id TEXT PRIMARY KEY,              -- random, the participant's key in the URL
-  number INTEGER UNIQUE NOT NULL,   -- enrolment order (at consent): the exports' participant column
-  seed INTEGER NOT NULL,            -- random; the schedule and every trial seed derive from it
-  condition TEXT NOT NULL,          -- oracle | bayesian
-  colour_fixed TEXT NOT NULL, colour_reactive TEXT NOT NULL, colour_predictive TEXT NOT NULL,
-  created REAL NOT NULL,            -- server clock [unix s]
-  consented REAL,
-  attention_single TEXT, attention_joint TEXT, attention_ok INTEGER,
-  final_attention TEXT,
-  completion_code TEXT,
-  finished REAL,
-  slot INTEGER,                     -- the design's cell (condition, colours, Latin-square row); NULL: = number
-  ended REAL,                       -- left without finishing: when the server ended the session
-  end_reason TEXT);                 -- timed_out (no request for --abandon-after) | attention (screened out)
-CREATE TABLE IF NOT EXISTS visitors (
-  id TEXT PRIMARY KEY,              -- the key in the URL from the first page load, before consent
-  created REAL NOT NULL,
-  platform TEXT NOT NULL,           -- none | prolific | mturk
-  platform_participant TEXT,        -- HMAC-SHA256 of PROLIFIC_PID or workerId under the key file (never the id)
-  platform_study TEXT,              -- STUDY_ID | hitId
-  platform_session TEXT,            -- SESSION_ID | assignmentId: what the platform pays by
-  platform_return TEXT,             -- mturk's turkSubmitTo
-  declined REAL);                   -- consent declined
-CREATE INDEX IF NOT EXISTS visitors_by_platform_participant ON visitors (platform_participant);
-CREATE TABLE IF NOT EXISTS attempts (
-  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
-  status TEXT NOT NULL,             -- running | finished | interrupted
-  started REAL NOT NULL,
-  cause TEXT,                       -- start | reload | connection (a restart's; NULL: not said)
-  speed REAL,                       -- the page's animation speed (1: real time; NULL: not said)
-  PRIMARY KEY (participant, seq, attempt));
-CREATE TABLE IF NOT EXISTS decisions (
-  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, step INTEGER NOT NULL,
-  task TEXT NOT NULL, side INTEGER NOT NULL, t REAL NOT NULL,
-  choice_row TEXT NOT NULL,         -- the choices-CSV row (include/hrc/io/choices.hpp)
-  at REAL NOT NULL,
-  response_ms REAL,                 -- the page's: from the choice offered to the click (NULL: not said)
-  PRIMARY KEY (participant, seq, attempt, step),
-  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
-CREATE TABLE IF NOT EXISTS samples (  -- hrc serve --control keys: the participant's avatar (docs/model.md §3.10)
-  participant TEXT NOT NULL, seq INTEGER NOT NULL, attempt INTEGER NOT NULL, batch INTEGER NOT NULL,
-  samples TEXT NOT NULL,            -- JSON [[t, x, y], ...]: trial time [s], position [units]
-  at REAL NOT NULL,
-  PRIMARY KEY (participant, seq, attempt, batch),
-  FOREIGN KEY (participant, seq, attempt) REFERENCES attempts(participant, seq, attempt));
-CREATE TABLE IF NOT EXISTS trials (
-  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
-  practice INTEGER NOT NULL, block INTEGER, robot TEXT NOT NULL, colour TEXT NOT NULL,
-  layout TEXT NOT NULL, seed INTEGER NOT NULL, attempt INTEGER NOT NULL,
-  completion_time REAL NOT NULL, bonus_cents INTEGER NOT NULL,
-  task_order TEXT NOT NULL,         -- the chosen task ids, then the rest: hrc simulate --order
-  csv_row TEXT NOT NULL,            -- the trials-CSV row (csv_row, include/hrc/experiment.hpp)
-  finished REAL NOT NULL,
-  PRIMARY KEY (participant, seq));
-CREATE TABLE IF NOT EXISTS preferences (
-  participant TEXT NOT NULL REFERENCES participants(id), block INTEGER NOT NULL, trials INTEGER NOT NULL,
-  role TEXT NOT NULL, at REAL NOT NULL,
-  PRIMARY KEY (participant, block));
-CREATE TABLE IF NOT EXISTS survey (
-  participant TEXT NOT NULL REFERENCES participants(id), role TEXT NOT NULL, scale TEXT NOT NULL,
-  item TEXT NOT NULL, reversed INTEGER NOT NULL, response INTEGER NOT NULL,
-  PRIMARY KEY (participant, role, scale, item));
-)sql";
 
 Statement::Statement(sqlite3* db, std::string_view sql) : db_(db) {
     if (sqlite3_prepare_v2(db, sql.data(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK)
@@ -328,23 +259,6 @@ bool has_column(Store& store, const std::string& table, const std::string& colum
     store.query("SELECT 1 FROM pragma_table_info(?) WHERE name = ?", {table, column},
                 [&](Statement&) { found = true; });
     return found;
-}
-
-void upgrade_study_schema(Store& store) {
-    // Columns added after the first databases were written, in order.
-    static const std::array<std::array<const char*, 3>, 6> added = {{
-        {"attempts", "cause", "TEXT"},
-        {"attempts", "speed", "REAL"},
-        {"decisions", "response_ms", "REAL"},
-        {"participants", "slot", "INTEGER"},
-        {"participants", "ended", "REAL"},
-        {"participants", "end_reason", "TEXT"},
-    }};
-    for (const auto& [table, column, type] : added)
-        if (store.integer("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", {std::string(table)})
-                    .value_or(0) > 0 &&
-            !has_column(store, table, column))
-            store.run(std::string("ALTER TABLE ") + table + " ADD COLUMN " + column + " " + type, {});
 }
 
 }  // namespace hrc::study

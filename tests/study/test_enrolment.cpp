@@ -8,6 +8,7 @@
 #include "hrc/study/service.hpp"
 #include "hrc/study/stimuli.hpp"
 #include "hrc/study/store.hpp"
+#include "hrc/study/study_store.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -128,24 +129,27 @@ const Stimuli& small_stimuli() {
 struct Study {
     std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hrc-enrol-test-" + random_hex(4));
     double clock = 1.8e9;
-    std::unique_ptr<Store> store;
+    std::unique_ptr<StudyStore> store;
+    std::unique_ptr<Store> db;  // a second connection, to see the rows themselves
     std::unique_ptr<StudyService> service;
     explicit Study(StudyOptions options) {
         std::filesystem::create_directories(dir);
-        store = std::make_unique<Store>(dir / "s.sqlite", study_schema, false);
+        store = std::make_unique<StudyStore>(dir / "s.sqlite", false);
+        db = std::make_unique<Store>(dir / "s.sqlite", "", false);
         options.clock = [this] { return clock; };
         options.creation.burst = 1000;
         service = std::make_unique<StudyService>(*store, small_stimuli(), std::move(options));
     }
     ~Study() {
         service.reset();
+        db.reset();
         store.reset();
         std::filesystem::remove_all(dir);
     }
     std::string create(const json& body = json::object()) { return service->create_participant(body)["participant"]; }
     std::string phase(const std::string& id) { return service->state(id)["phase"]; }
     std::optional<std::int64_t> column(const std::string& id, const std::string& name) {
-        return store->integer("SELECT " + name + " FROM participants WHERE id = ?", {id});
+        return db->integer("SELECT " + name + " FROM participants WHERE id = ?", {id});
     }
     /// Plays a participant from where they are to the end, choosing the first remaining task each time.
     json finish(const std::string& id) {
@@ -197,7 +201,7 @@ TEST_CASE("enrolment: places at consent, a quota, an abandoned place back in the
     const std::string a = study.create(), b = study.create(), c = study.create();
     // Page loads are visitors: no place, no participant number yet.
     CHECK(study.phase(a) == "consent");
-    CHECK(study.store->integer("SELECT count(*) FROM participants") == 0);
+    CHECK(study.db->integer("SELECT count(*) FROM participants") == 0);
     CHECK(study.service->monitor()["phases"]["consent"]["no place"] == 3);
     // Places go in the order of consent, not of the page loads.
     study.service->act(b, "consent", {{"consent", true}});
@@ -223,7 +227,7 @@ TEST_CASE("enrolment: places at consent, a quota, an abandoned place back in the
     CHECK(status_of([&] { study.service->act(a, "attention", {{"single", "orange"}, {"joint", "cyan"}}); }) == 409);
     // The conditions follow the place: 0 oracle, 1 bayesian.
     std::string condition_b, condition_c;
-    study.store->query("SELECT id, condition FROM participants", {}, [&](Statement& s) {
+    study.db->query("SELECT id, condition FROM participants", {}, [&](Statement& s) {
         if (s.text(0) == b) condition_b = s.text(1);
         if (s.text(0) == c) condition_c = s.text(1);
     });
@@ -278,7 +282,7 @@ TEST_CASE("enrolment: a page load of an earlier hrc gets its place at consent, k
     Study study(StudyOptions{});
     // As an earlier hrc made it: a participants row at page load, number 0, not consented.
     const std::string old = "0123456789abcdef0123456789abcdef";
-    study.store->run(
+    study.db->run(
         "INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
         "colour_predictive, created) VALUES (?, 0, 7, 'oracle', 'red', 'blue', 'yellow', 1)",
         {old});
@@ -294,7 +298,7 @@ TEST_CASE("enrolment: a page load of an earlier hrc gets its place at consent, k
     CHECK(study.column(old, "number") == 0);
     CHECK(study.column(old, "seed") == 7);
     std::string condition;
-    study.store->query("SELECT condition FROM participants WHERE id = ?", {old},
+    study.db->query("SELECT condition FROM participants WHERE id = ?", {old},
                        [&](Statement& st) { condition = st.text(0); });
     CHECK(condition == "bayesian");
 }
@@ -322,7 +326,7 @@ TEST_CASE("platform: Prolific's ids, a repeat refused, and no platform identity 
         CHECK(e.status == 409);
         CHECK_THAT(e.what(), Catch::Contains("already taken part"));
     }
-    CHECK(study.store->integer("SELECT count(*) FROM visitors WHERE platform_participant = ?",
+    CHECK(study.db->integer("SELECT count(*) FROM visitors WHERE platform_participant = ?",
                                {hmac_sha256_hex("the study's key", pid)}) == 1);
     // Declining sends them back to Prolific with the screen-out code.
     const json declined = study.service->act(id, "consent", {{"consent", false}});
@@ -344,7 +348,7 @@ TEST_CASE("platform: an MTurk HIT's preview makes no participant", "[study]") {
     Study study(options);
     CHECK(study.service->create_participant({{"platform", {{"assignmentId", "ASSIGNMENT_ID_NOT_AVAILABLE"}}}}) ==
           json{{"preview", true}});
-    CHECK(study.store->integer("SELECT count(*) FROM visitors") == 0);
+    CHECK(study.db->integer("SELECT count(*) FROM visitors") == 0);
     const std::string id = study.create({{"platform",
                                           {{"workerId", "A1B2C3"},
                                            {"assignmentId", "3XYZ"},

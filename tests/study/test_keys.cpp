@@ -6,7 +6,7 @@
 #include "hrc/study/export.hpp"
 #include "hrc/study/service.hpp"
 #include "hrc/study/stimuli.hpp"
-#include "hrc/study/store.hpp"
+#include "hrc/study/study_store.hpp"
 
 #include "hrc/io/csv.hpp"
 #include "hrc/io/trial_csv.hpp"
@@ -83,7 +83,7 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
     const Stimuli stimuli = load_stimuli(stimuli_dir, 2);
     double clock = 1.7e9;
     {
-        Store store(dir / "k.sqlite", study_schema);
+        StudyStore store(dir / "k.sqlite");
         StudyOptions options;
         options.control = Control::keys;
         options.clock = [&] { return clock; };
@@ -170,7 +170,7 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
     CHECK(choices.size() > 3);
     // One study per database: a keys database is not a choices study.
     {
-        Store store(dir / "k.sqlite", study_schema);
+        StudyStore store(dir / "k.sqlite");
         CHECK_THROWS_WITH(StudyService(store, stimuli, StudyOptions{}), Catch::Contains("--control keys"));
         StudyOptions oracle;
         oracle.control = Control::keys;

@@ -5,6 +5,7 @@
 #include "hrc/study/service.hpp"
 #include "hrc/study/stimuli.hpp"
 #include "hrc/study/store.hpp"
+#include "hrc/study/study_store.hpp"
 
 #include "hrc/io/csv.hpp"
 #include "hrc/io/trial_csv.hpp"
@@ -20,6 +21,7 @@
 #include <numeric>
 #include <set>
 #include <thread>
+#include <tuple>
 
 using namespace hrc::study;
 using hrc::csv_header;
@@ -236,19 +238,25 @@ TEST_CASE("study: the export writes the trial rows of older hrcs with their miss
     std::filesystem::create_directories(dir);
     const auto path = dir / "s.sqlite";
     // Three bayesian trials: as this hrc writes its row, as an hrc before
-    // avoid_penalty did, and as one before error_rate_belief too.
+    // avoid_penalty did, and as one before error_rate_belief too; in a
+    // database of version 0 (the fixture's tables, emptied), migrated when opened.
     const std::string now = "0,bayesian,bayesian,\"a,b\",7,1.05,0.35,inf,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
     const std::string no_penalty = "0,bayesian,bayesian,\"a,b\",9,1.05,0.35,12.5,4,2,2,0,2,2,0,3,0.25,0.375,ok";
     const std::string before = "0,bayesian,bayesian,\"a,b\",8,1.05,0.35,11,4,1,3,0,1,3,0,2,0.5,failed";
+    std::filesystem::copy_file(std::filesystem::path(HRC_SOURCE_DIR) / "tests/fixtures/study/choices.sqlite", path);
     {
-        Store store(path, study_schema);
+        Store store(path, "");
+        for (const char* table : {"decisions", "samples", "trials", "preferences", "survey", "attempts",
+                                  "participants", "visitors"})
+            store.run(std::string("DELETE FROM ") + table);
         store.run("INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
                   "colour_predictive, created) VALUES ('p', 0, 1, 'bayesian', 'red', 'green', 'blue', 0)");
-        for (const auto& [seq, row] : {std::pair{1, now}, std::pair{2, no_penalty}, std::pair{3, before}})
+        for (const auto& [seq, seed, time, row] : {std::tuple{1, 7, 12.5, now}, std::tuple{2, 9, 12.5, no_penalty},
+                                                   std::tuple{3, 8, 11.0, before}})
             store.run("INSERT INTO trials (participant, seq, practice, robot, colour, layout, seed, attempt, "
                       "completion_time, bonus_cents, task_order, csv_row, finished) "
-                      "VALUES ('p', ?, 0, 'bayesian', 'blue', 'a,b', 7, 0, 12.5, 0, '', ?, 0)",
-                      {std::int64_t{seq}, row});
+                      "VALUES ('p', ?, 0, 'bayesian', 'blue', 'a,b', ?, 0, ?, 0, '', ?, 0)",
+                      {std::int64_t{seq}, std::int64_t{seed}, time, row});
     }
     export_study(path, dir / "out", false);
     std::ifstream in(dir / "out" / "trials.csv");
@@ -289,7 +297,7 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     // Small stimuli (tests/study/test_enrolment.cpp): the paper's decision trees take most of a minute under ASan.
     const Stimuli stimuli = load_stimuli(std::filesystem::path(HRC_SOURCE_DIR) / "tests/fixtures/study-small", 2);
     {
-        Store store(dir / "s.sqlite", study_schema);
+        StudyStore store(dir / "s.sqlite");
         StudyOptions options;
         options.condition = Condition::bayesian;  // not a pilot
         StudyService service(store, stimuli, options);
@@ -316,7 +324,7 @@ TEST_CASE("study: every attempt, its cause and speed, and the session's times ar
     }
     {
         // A pilot server: another speed is run and recorded.
-        Store store(dir / "p.sqlite", study_schema);
+        StudyStore store(dir / "p.sqlite");
         StudyOptions options;
         options.condition = Condition::oracle;
         options.pilot = true;
@@ -379,12 +387,14 @@ TEST_CASE("study: a database of an earlier hrc gains the newer columns", "[study
         store.run("INSERT INTO attempts VALUES ('p', 4, 1, 'interrupted', 0), ('p', 4, 2, 'finished', 1)");
         CHECK_FALSE(has_column(store, "attempts", "cause"));
     }
-    Store store(dir / "old.sqlite", study_schema);
-    upgrade_study_schema(store);
-    upgrade_study_schema(store);  // twice: nothing more to add
+    { StudyStore migrated(dir / "old.sqlite"); }
+    { StudyStore again(dir / "old.sqlite"); }  // twice: nothing more to do
+    Store store(dir / "old.sqlite", "");
     CHECK(has_column(store, "attempts", "cause"));
     CHECK(has_column(store, "attempts", "speed"));
+    CHECK(has_column(store, "trials", "error_rate"));  // the tables it lacked, made
     CHECK(store.integer("SELECT count(*) FROM attempts WHERE cause IS NULL AND speed IS NULL") == 2);
+    CHECK(store.integer("PRAGMA user_version") == study_schema_version);
     std::filesystem::remove_all(dir);
 }
 

@@ -11,7 +11,7 @@
 
 #include "hrc/study/service.hpp"
 #include "hrc/study/stimuli.hpp"
-#include "hrc/study/store.hpp"
+#include "hrc/study/study_store.hpp"
 
 #include <httplib.h>
 #include <pthread.h>
@@ -173,7 +173,7 @@ int run_server(const ServeOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const study::Stimuli stimuli =
         study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    study::Store store(o.db, study::study_schema, o.sync_full);
+    study::StudyStore store(o.db, o.sync_full, &std::cerr);  // a database of an earlier hrc: migrated, after a backup
     store.claim_single_writer();  // the service keeps participants' records in memory
     study::StudyOptions options = o.study;
     if (options.platform != study::Platform::none)

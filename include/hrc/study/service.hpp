@@ -6,7 +6,7 @@
 #include "hrc/study/design.hpp"
 #include "hrc/study/platform.hpp"
 #include "hrc/study/stimuli.hpp"
-#include "hrc/study/store.hpp"
+#include "hrc/study/study_store.hpp"
 
 #include "hrc/error.hpp"
 
@@ -97,13 +97,11 @@ struct StudyOptions {
     std::function<double()> clock;  // [unix s]; empty: the system clock (tests pass their own)
 };
 
-struct Record;  // a participant, as the database has them (service.cpp)
-
 class StudyService {
 public:
-    /// Upgrades an older database's schema. Throws ParameterError for options
-    /// that cannot work, InputError for a database started with other stimuli.
-    StudyService(Store& store, const Stimuli& stimuli, StudyOptions options);
+    /// Throws ParameterError for options that cannot work, InputError for a
+    /// database started with other stimuli or another control.
+    StudyService(StudyStore& store, const Stimuli& stimuli, StudyOptions options);
     ~StudyService();
 
     /// POST /api/participants: `body` may hold "platform", the URL's
@@ -133,7 +131,7 @@ private:
     void time_out_if_idle(Slot& s);
     /// A request of the participant's (slot locked): times them out if their silence was too long, then notes it.
     void note_request(Slot& s);
-    nlohmann::json state_of(const Record& record);
+    nlohmann::json state_of(const ParticipantRecord& record);
     int main_trials() const;
     /// open, closed (the switch, or the quota met) or full (every place held now).
     std::string enrolment_status();
@@ -152,14 +150,14 @@ private:
     nlohmann::json start_trial(Slot& s, const nlohmann::json& body);
     nlohmann::json decide(Slot& s, const nlohmann::json& body);
     nlohmann::json samples(Slot& s, const nlohmann::json& body);
-    /// The running trial has ended: commits its row and bonus with `unit`
-    /// (the statements that ended it) and adds them to `out`.
-    void finish_trial(Slot& s, Store::Unit unit, nlohmann::json& out);
+    /// The running trial has ended: commits its row and bonus with `writes`
+    /// (those that ended it) and adds them to `out`.
+    void finish_trial(Slot& s, StudyWrites writes, nlohmann::json& out);
     nlohmann::json preference(Slot& s, const nlohmann::json& body);
     nlohmann::json survey(Slot& s, const nlohmann::json& body);
     nlohmann::json final_answer(Slot& s, const nlohmann::json& body);
 
-    Store& store_;
+    StudyStore& store_;
     const Stimuli& stimuli_;
     StudyOptions options_;
     double started_ = 0;  // [unix s] the service's start: the last request of those not seen since

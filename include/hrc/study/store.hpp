@@ -1,6 +1,7 @@
 #pragma once
 // SQLite behind a small RAII class (the C API stays in src/study/store.cpp): one
-// connection, WAL journal; synchronous=FULL (the default) so that a committed
+// connection, WAL journal; the study's own schema and statements are the
+// StudyStore's (study_store.hpp); synchronous=FULL (the default) so that a committed
 // answer or decision survives a killed server and a power cut, or NORMAL,
 // which survives a killed server (docs/study.md "Data").
 
@@ -149,14 +150,6 @@ private:
     bool committing_ = false;
 };
 
-/// The study's tables (docs/study.md "Data"): `hrc serve` opens its Store with
-/// them, `hrc study export` reads them.
-extern const char* const study_schema;
-
-/// Adds to a database of an earlier hrc the columns added since (study_schema
-/// has them for a new one): hrc serve and hrc study export call it after
-/// opening. Older rows hold NULL there (not recorded).
-void upgrade_study_schema(Store& store);
 /// Whether `table` has `column` (PRAGMA table_info).
 bool has_column(Store& store, const std::string& table, const std::string& column);
 
