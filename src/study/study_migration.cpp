@@ -191,7 +191,11 @@ std::filesystem::path open_study_schema(Store& store, std::ostream* log) {
         tx.commit();
         return {};
     }
-    // Version 0. The copy first (VACUUM INTO: the whole database, what its
+    // Version 0. Not under a running server's feet (it would go on writing the
+    // old rows): the migration takes the file's writer lock, which an hrc
+    // serve of any version holds while it runs (StoreError naming it if one does).
+    store.claim_single_writer();
+    // The copy first (VACUUM INTO: the whole database, what its
     // write-ahead log holds too, as one file), so the data is safe whatever follows.
     const std::filesystem::path backup = free_backup_path(store.path(), version);
     store.run("VACUUM INTO ?", {backup.string()});

@@ -173,3 +173,15 @@ TEST_CASE("study store: a row that does not read back as it was stops the migrat
     CHECK_FALSE(has_column(raw, "trials", "beta_choice"));
     CHECK(std::filesystem::exists(copy.db.string() + ".v0.bak"));
 }
+
+TEST_CASE("study store: a database a server is using is not migrated under its feet", "[study]") {
+    Copy copy("choices");
+    {
+        Store server(copy.db, "");
+        server.claim_single_writer();  // as an hrc serve of the release holds it while it runs
+        CHECK_THROWS_WITH(StudyStore(copy.db), Catch::Contains("another hrc serve is using this database"));
+        CHECK(user_version(copy.db) == 0);
+    }
+    StudyStore store(copy.db);  // once it has stopped
+    CHECK(user_version(copy.db) == study_schema_version);
+}
