@@ -135,9 +135,7 @@ std::string StudyService::enrolment_status() {
     return "open";
 }
 
-void StudyService::set_enrolment(bool open) {
-    store_.set_setting("enrolment", open ? "open" : "closed");
-}
+void StudyService::set_enrolment(bool open) { store_.set_setting("enrolment", open ? "open" : "closed"); }
 
 void StudyService::enrol(Slot& s) {
     const std::lock_guard lock(enrolment_mutex_);

@@ -42,7 +42,9 @@ inline const char* phase_of(const Record& r, int main_trials) {
 /// Consented and neither finished nor ended: their place in the design is theirs.
 inline bool holds_place(const Record& r) { return r.enrolled && r.consented && !r.final_attention && !r.ended; }
 
-inline double rounded(double x) { return std::round(x * 1e4) / 1e4; }  // display only: a tenth of a thousandth of a unit
+inline double rounded(double x) {
+    return std::round(x * 1e4) / 1e4;
+}  // display only: a tenth of a thousandth of a unit
 
 // The motion between two decisions, as the engine reports it: both avatars'
 // positions at every step boundary and event, and the completions.

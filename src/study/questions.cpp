@@ -52,9 +52,9 @@ json StudyService::survey(Slot& s, const json& body) {
             const json& v = (*it)[i];
             if (!v.is_number_integer() || v.get<std::int64_t>() < 1 || v.get<std::int64_t>() > 7)
                 refuse(400, "survey: \"likert\"." + colour + "[" + std::to_string(i) + "] must be 1 to 7");
-            writes.add_survey_answer(id, role_names[static_cast<std::size_t>(role)],
-                                     std::string(likert_items[i].scale), std::to_string(likert_items[i].item),
-                                     likert_items[i].reversed, static_cast<int>(v.get<std::int64_t>()));
+            writes.add_survey_answer(id, role_names[static_cast<std::size_t>(role)], std::string(likert_items[i].scale),
+                                     std::to_string(likert_items[i].item), likert_items[i].reversed,
+                                     static_cast<int>(v.get<std::int64_t>()));
         }
     }
     const int most = colour_index(string_field(body, "most")), least = colour_index(string_field(body, "least"));
@@ -62,9 +62,9 @@ json StudyService::survey(Slot& s, const json& body) {
     if (most == least) refuse(400, "survey: the most and the least preferred robot must differ");
     for (int role = 0; role < roles; ++role)
         for (const auto& [item, c] : {std::pair<const char*, int>{"most", most}, {"least", least}})
-            writes.add_survey_answer(id, role_names[static_cast<std::size_t>(role)], "forced_choice", item, false,
-                                     r->colours[static_cast<std::size_t>(role)] ==
-                                         colour_names[static_cast<std::size_t>(c)]);
+            writes.add_survey_answer(
+                id, role_names[static_cast<std::size_t>(role)], "forced_choice", item, false,
+                r->colours[static_cast<std::size_t>(role)] == colour_names[static_cast<std::size_t>(c)]);
     store_.commit(std::move(writes));
     r->survey = true;
     return state_of(*r);

@@ -26,8 +26,8 @@ inline std::int64_t int_field(const nlohmann::json& body, const char* name) {
     return v.get<std::int64_t>();
 }
 /// An optional number field: nullopt when absent; `wrong` (a 400) unless a number in [lo, hi].
-inline std::optional<double> optional_number_field(const nlohmann::json& body, const char* name, double lo,
-                                                   double hi, const std::string& wrong) {
+inline std::optional<double> optional_number_field(const nlohmann::json& body, const char* name, double lo, double hi,
+                                                   const std::string& wrong) {
     const auto it = body.find(name);
     if (it == body.end()) return std::nullopt;
     if (!it->is_number() || !(it->get<double>() >= lo && it->get<double>() <= hi)) refuse(400, wrong);

@@ -94,8 +94,8 @@ ConsentEstimate estimate_consent(const Stimuli& stimuli, Control control, int gi
         basis = "estimated from the design's motion (with the keys there is no pause to choose)";
     } else if (response.size() >= measured_from) {
         choice = response[response.size() / 2] / 1000;
-        basis = "estimated from the design at " + number(std::round(choice * 10) / 10) + " s a choice, the median of the " +
-                std::to_string(response.size()) + " decisions recorded";
+        basis = "estimated from the design at " + number(std::round(choice * 10) / 10) +
+                " s a choice, the median of the " + std::to_string(response.size()) + " decisions recorded";
     } else {
         basis = "estimated from the design at an assumed " + number(choice) +
                 " s a choice (a pilot's decisions replace it once " + std::to_string(measured_from) + " are recorded)";
@@ -113,8 +113,8 @@ StudyService::StudyService(StudyStore& store, const Stimuli& stimuli, StudyOptio
       creation_(options_.creation.per_second, options_.creation.burst) {
     started_ = now();
     claim_study(store, stimuli, options_.control);
-    ConsentEstimate consent = estimate_consent(stimuli, options_.control, options_.consent_minutes,
-                                               store.response_times());
+    ConsentEstimate consent =
+        estimate_consent(stimuli, options_.control, options_.consent_minutes, store.response_times());
     consent_minutes_ = consent.minutes;
     consent_basis_ = std::move(consent.basis);
 }

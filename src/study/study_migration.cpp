@@ -21,8 +21,8 @@ namespace hrc::study {
 namespace {
 
 bool has_table(Store& store, const std::string& table) {
-    return store.integer("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", {table})
-               .value_or(0) > 0;
+    return store.integer("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?", {table}).value_or(0) >
+           0;
 }
 
 /// A migration that cannot be done: the database stays as it was.
@@ -73,7 +73,7 @@ std::vector<std::string> current_trial_fields(const std::string& row, std::size_
     const std::size_t missing = header_fields - std::min(header_fields, fields.size());
     if (missing == 0 || missing > 2) return fields;
     if (missing == 2) fields.insert(fields.end() - 1, std::string());  // error_rate_belief, before the status
-    fields.insert(fields.begin() + 7, std::string());                   // avoid_penalty, after bezier_b
+    fields.insert(fields.begin() + 7, std::string());                  // avoid_penalty, after bezier_b
     return fields;
 }
 
@@ -93,20 +93,25 @@ void migrate_trials(Store::Transaction& tx, Store& store) {
         const std::string what = "the trial row of participant " + key.first + ", trial " + std::to_string(key.second);
         if (f.size() != width)
             cannot_migrate(store, what + " has " + std::to_string(f.size()) + " fields, not " + std::to_string(width));
-        const auto whole = [&](std::size_t i) { return int_field(store, f[i], what + ", field " + std::to_string(i + 1)); };
-        const auto real = [&](std::size_t i) { return real_field(store, f[i], what + ", field " + std::to_string(i + 1)); };
+        const auto whole = [&](std::size_t i) {
+            return int_field(store, f[i], what + ", field " + std::to_string(i + 1));
+        };
+        const auto real = [&](std::size_t i) {
+            return real_field(store, f[i], what + ", field " + std::to_string(i + 1));
+        };
         const auto maybe = [&](std::size_t i) {
             return optional_real_field(store, f[i], what + ", field " + std::to_string(i + 1));
         };
         // The CSV has the uncontested counts; the columns, TrialResult's contested ones.
-        tx.run("UPDATE trials SET beta_choice = ?, bezier_b = ?, avoid_penalty = ?, single_tasks = ?, "
-               "robot_single = ?, human_single = ?, both_single = ?, robot_contested = ?, human_contested = ?, "
-               "contested = ?, replans = ?, error_rate = ?, error_rate_belief = ?, status = ? "
-               "WHERE participant = ? AND seq = ?",
-               {real(5), real(6), maybe(7), std::int64_t{whole(9)}, std::int64_t{whole(10)}, std::int64_t{whole(11)},
-                std::int64_t{whole(12)}, std::int64_t{whole(10) - whole(13)}, std::int64_t{whole(11) - whole(14)},
-                std::int64_t{whole(15)}, std::int64_t{whole(16)}, maybe(17), maybe(18), f[19], key.first,
-                std::int64_t{key.second}});
+        tx.run(
+            "UPDATE trials SET beta_choice = ?, bezier_b = ?, avoid_penalty = ?, single_tasks = ?, "
+            "robot_single = ?, human_single = ?, both_single = ?, robot_contested = ?, human_contested = ?, "
+            "contested = ?, replans = ?, error_rate = ?, error_rate_belief = ?, status = ? "
+            "WHERE participant = ? AND seq = ?",
+            {real(5), real(6), maybe(7), std::int64_t{whole(9)}, std::int64_t{whole(10)}, std::int64_t{whole(11)},
+             std::int64_t{whole(12)}, std::int64_t{whole(10) - whole(13)}, std::int64_t{whole(11) - whole(14)},
+             std::int64_t{whole(15)}, std::int64_t{whole(16)}, maybe(17), maybe(18), f[19], key.first,
+             std::int64_t{key.second}});
     }
     // Every row makes its text again from the columns (and the participant's
     // number and condition, which it repeated), or nothing is migrated.
@@ -127,8 +132,8 @@ void migrate_trials(Store::Transaction& tx, Store& store) {
 /// decisions.choice_row into the choices CSV's own columns (those of the
 /// decision; the trial's are its row's); checked against the text, then dropped.
 void migrate_decisions(Store::Transaction& tx, Store& store) {
-    for (const char* column : {"human_x REAL", "human_y REAL", "remaining TEXT", "robot_target TEXT",
-                               "robot_target_visible INTEGER"})
+    for (const char* column :
+         {"human_x REAL", "human_y REAL", "remaining TEXT", "robot_target TEXT", "robot_target_visible INTEGER"})
         tx.run(std::string("ALTER TABLE decisions ADD COLUMN ") + column);
     using Key = std::tuple<std::string, int, int, int>;  // participant, seq, attempt, step
     std::map<Key, std::string> before;
@@ -145,11 +150,12 @@ void migrate_decisions(Store::Transaction& tx, Store& store) {
             cannot_migrate(store, what + " has " + std::to_string(f.size()) + " fields, not " +
                                       std::to_string(std::size(choices_columns)));
         if (f[11] != "0" && f[11] != "1") cannot_migrate(store, what + ": robot_target_visible is not 0 or 1");
-        tx.run("UPDATE decisions SET human_x = ?, human_y = ?, remaining = ?, robot_target = ?, "
-               "robot_target_visible = ? WHERE participant = ? AND seq = ? AND attempt = ? AND step = ?",
-               {real_field(store, f[7], what + ", human_x"), real_field(store, f[8], what + ", human_y"), f[9],
-                f[10].empty() ? Value{} : Value{f[10]}, std::int64_t{f[11] == "1"}, std::get<0>(key),
-                std::int64_t{std::get<1>(key)}, std::int64_t{std::get<2>(key)}, std::int64_t{std::get<3>(key)}});
+        tx.run(
+            "UPDATE decisions SET human_x = ?, human_y = ?, remaining = ?, robot_target = ?, "
+            "robot_target_visible = ? WHERE participant = ? AND seq = ? AND attempt = ? AND step = ?",
+            {real_field(store, f[7], what + ", human_x"), real_field(store, f[8], what + ", human_y"), f[9],
+             f[10].empty() ? Value{} : Value{f[10]}, std::int64_t{f[11] == "1"}, std::get<0>(key),
+             std::int64_t{std::get<1>(key)}, std::int64_t{std::get<2>(key)}, std::int64_t{std::get<3>(key)}});
     }
     // The decisions of finished trials (every one the export has) make their
     // text again; those of trials never finished keep their own columns only
@@ -157,8 +163,8 @@ void migrate_decisions(Store::Transaction& tx, Store& store) {
     for (const DecisionOfTrial& d : read_decisions(store, false)) {
         const auto it = before.find({d.participant, d.seq, d.attempt, d.choice.choice.decision});
         if (it != before.end() && choice_line(d.choice.choice) != it->second)
-            cannot_migrate(store, "the decision of participant " + d.participant + ", trial " +
-                                      std::to_string(d.seq) + ", attempt " + std::to_string(d.attempt) + ", step " +
+            cannot_migrate(store, "the decision of participant " + d.participant + ", trial " + std::to_string(d.seq) +
+                                      ", attempt " + std::to_string(d.attempt) + ", step " +
                                       std::to_string(d.choice.choice.decision) + " does not read back as it was");
     }
     tx.run("ALTER TABLE decisions DROP COLUMN choice_row");
@@ -178,8 +184,8 @@ std::filesystem::path open_study_schema(Store& store, std::ostream* log) {
     const int version = static_cast<int>(store.integer("PRAGMA user_version").value_or(0));
     if (version > study_schema_version)
         throw StoreError(store.path().string() + ": the database is of version " + std::to_string(version) +
-                         ", made by a later hrc; this hrc reads versions 0 to " +
-                         std::to_string(study_schema_version) + " (use the hrc that made it)");
+                         ", made by a later hrc; this hrc reads versions 0 to " + std::to_string(study_schema_version) +
+                         " (use the hrc that made it)");
     const bool empty = store.integer("SELECT count(*) FROM sqlite_master").value_or(0) == 0;
     // (A database of this version has all its tables: nothing written, so an
     // export beside a running server takes no write lock.)

@@ -79,7 +79,8 @@ const std::vector<const char*>& study_schema_statements() {
   finished REAL,
   slot INTEGER,                     -- the design's cell (condition, colours, Latin-square row); NULL: = number
   ended REAL,                       -- left without finishing: when the server ended the session
-  end_reason TEXT))sql",            // timed_out (no request for --abandon-after) | attention (screened out)
+  end_reason TEXT                   -- timed_out (no request for --abandon-after) | attention (screened out)
+))sql",
         R"sql(CREATE TABLE IF NOT EXISTS visitors (
   id TEXT PRIMARY KEY,              -- the key in the URL from the first page load, before consent
   created REAL NOT NULL,
@@ -88,7 +89,8 @@ const std::vector<const char*>& study_schema_statements() {
   platform_study TEXT,              -- STUDY_ID | hitId
   platform_session TEXT,            -- SESSION_ID | assignmentId: what the platform pays by
   platform_return TEXT,             -- mturk's turkSubmitTo
-  declined REAL))sql",              // consent declined
+  declined REAL                     -- consent declined
+))sql",
         "CREATE INDEX IF NOT EXISTS visitors_by_platform_participant ON visitors (platform_participant)",
         R"sql(CREATE TABLE IF NOT EXISTS attempts (
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL, attempt INTEGER NOT NULL,
@@ -149,36 +151,39 @@ const std::vector<const char*>& study_schema_statements() {
 // --- the writes ---------------------------------------------------------------
 
 void StudyWrites::add_visitor(const NewVisitor& v) {
-    unit_.push_back({"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
-                     "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                     {v.id, v.created, std::string(to_string(v.platform)), text_or_null(v.platform_participant),
-                      text_or_null(v.ids.study), text_or_null(v.ids.session), text_or_null(v.ids.return_to)}});
+    unit_.push_back(
+        {"INSERT INTO visitors (id, created, platform, platform_participant, platform_study, "
+         "platform_session, platform_return) VALUES (?, ?, ?, ?, ?, ?, ?)",
+         {v.id, v.created, std::string(to_string(v.platform)), text_or_null(v.platform_participant),
+          text_or_null(v.ids.study), text_or_null(v.ids.session), text_or_null(v.ids.return_to)}});
 }
 
 void StudyWrites::decline(const std::string& id, Platform platform, double at) {
-    unit_.push_back({"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
-                     "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
-                     {id, at, std::string(to_string(platform)), at}});
+    unit_.push_back(
+        {"INSERT INTO visitors (id, created, platform, declined) VALUES (?, ?, ?, ?) "
+         "ON CONFLICT(id) DO UPDATE SET declined = excluded.declined",
+         {id, at, std::string(to_string(platform)), at}});
 }
 
 void StudyWrites::enrol(const Enrolment& e) {
     const std::string condition(to_string(e.condition));
     if (e.had_row)
-        unit_.push_back({"UPDATE participants SET condition = ?, colour_fixed = ?, colour_reactive = ?, "
-                         "colour_predictive = ?, consented = ?, slot = ? WHERE id = ?",
-                         {condition, e.colours[0], e.colours[1], e.colours[2], e.consented, int64(e.slot), e.id}});
+        unit_.push_back(
+            {"UPDATE participants SET condition = ?, colour_fixed = ?, colour_reactive = ?, "
+             "colour_predictive = ?, consented = ?, slot = ? WHERE id = ?",
+             {condition, e.colours[0], e.colours[1], e.colours[2], e.consented, int64(e.slot), e.id}});
     else
-        unit_.push_back({"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
-                         "colour_predictive, created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, "
-                         "(SELECT created FROM visitors WHERE id = ?), ?, ?)",
-                         {e.id, int64(e.number), static_cast<std::int64_t>(e.seed), condition, e.colours[0],
-                          e.colours[1], e.colours[2], e.id, e.consented, int64(e.slot)}});
+        unit_.push_back(
+            {"INSERT INTO participants (id, number, seed, condition, colour_fixed, colour_reactive, "
+             "colour_predictive, created, consented, slot) VALUES (?, ?, ?, ?, ?, ?, ?, "
+             "(SELECT created FROM visitors WHERE id = ?), ?, ?)",
+             {e.id, int64(e.number), static_cast<std::int64_t>(e.seed), condition, e.colours[0], e.colours[1],
+              e.colours[2], e.id, e.consented, int64(e.slot)}});
 }
 
 void StudyWrites::attention(const std::string& id, const std::string& single, const std::string& joint, bool ok) {
-    unit_.push_back(
-        {"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
-         {single, joint, std::int64_t{ok}, id}});
+    unit_.push_back({"UPDATE participants SET attention_single = ?, attention_joint = ?, attention_ok = ? WHERE id = ?",
+                     {single, joint, std::int64_t{ok}, id}});
 }
 
 void StudyWrites::end_session(const std::string& id, double at, const std::string& reason) {
@@ -196,10 +201,10 @@ void StudyWrites::interrupt_attempts(const std::string& id, std::optional<int> s
 }
 
 void StudyWrites::start_attempt(const AttemptStart& a) {
-    unit_.push_back({"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
-                     "VALUES (?, ?, ?, 'running', ?, ?, ?)",
-                     {a.participant, int64(a.seq), int64(a.attempt), a.started, a.cause ? Value{*a.cause} : Value{},
-                      a.speed}});
+    unit_.push_back(
+        {"INSERT INTO attempts (participant, seq, attempt, status, started, cause, speed) "
+         "VALUES (?, ?, ?, 'running', ?, ?, ?)",
+         {a.participant, int64(a.seq), int64(a.attempt), a.started, a.cause ? Value{*a.cause} : Value{}, a.speed}});
 }
 
 void StudyWrites::add_samples(const std::string& id, int seq, int attempt, int batch, const std::string& samples_json,
@@ -212,12 +217,13 @@ void StudyWrites::add_decision(const StoredDecision& d) {
     const ChoiceRecord& c = d.choice;
     std::string remaining;
     for (const auto& task : c.remaining) remaining += (remaining.empty() ? "" : ";") + task;
-    unit_.push_back({"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, at, response_ms, "
-                     "human_x, human_y, remaining, robot_target, robot_target_visible) "
-                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                     {d.participant, int64(d.seq), int64(d.attempt), int64(c.decision), c.chosen, int64(d.side), c.t,
-                      d.at, optional_real(d.response_ms), c.human.x(), c.human.y(), remaining,
-                      text_or_null(c.robot_target), std::int64_t{c.robot_target_visible}}});
+    unit_.push_back(
+        {"INSERT INTO decisions (participant, seq, attempt, step, task, side, t, at, response_ms, "
+         "human_x, human_y, remaining, robot_target, robot_target_visible) "
+         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+         {d.participant, int64(d.seq), int64(d.attempt), int64(c.decision), c.chosen, int64(d.side), c.t, d.at,
+          optional_real(d.response_ms), c.human.x(), c.human.y(), remaining, text_or_null(c.robot_target),
+          std::int64_t{c.robot_target_visible}}});
 }
 
 void StudyWrites::add_trial(const StoredTrial& t) {
@@ -228,12 +234,32 @@ void StudyWrites::add_trial(const StoredTrial& t) {
          "robot_single, human_single, both_single, robot_contested, human_contested, contested, replans, "
          "error_rate, error_rate_belief, status) "
          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-         {t.participant, int64(t.seq), std::int64_t{t.practice}, t.practice ? Value{} : Value{int64(t.block)},
-          t.robot, t.colour, t.layout, static_cast<std::int64_t>(t.seed), int64(t.attempt), r.completion_time,
-          int64(t.bonus_cents), t.task_order, t.finished, t.human.beta_choice, t.human.bezier_b,
-          t.has_avoid_penalty ? Value{t.human.avoid_penalty} : Value{}, int64(r.single_tasks), int64(r.robot_single),
-          int64(r.human_single), int64(r.both_single), int64(r.robot_contested), int64(r.human_contested),
-          int64(r.contested), int64(r.replans), optional_real(r.error_rate), optional_real(r.error_rate_belief),
+         {t.participant,
+          int64(t.seq),
+          std::int64_t{t.practice},
+          t.practice ? Value{} : Value{int64(t.block)},
+          t.robot,
+          t.colour,
+          t.layout,
+          static_cast<std::int64_t>(t.seed),
+          int64(t.attempt),
+          r.completion_time,
+          int64(t.bonus_cents),
+          t.task_order,
+          t.finished,
+          t.human.beta_choice,
+          t.human.bezier_b,
+          t.has_avoid_penalty ? Value{t.human.avoid_penalty} : Value{},
+          int64(r.single_tasks),
+          int64(r.robot_single),
+          int64(r.human_single),
+          int64(r.both_single),
+          int64(r.robot_contested),
+          int64(r.human_contested),
+          int64(r.contested),
+          int64(r.replans),
+          optional_real(r.error_rate),
+          optional_real(r.error_rate_belief),
           std::string(to_string(r.status))}});
     unit_.push_back({"UPDATE attempts SET status = 'finished' WHERE participant = ? AND seq = ? AND attempt = ?",
                      {t.participant, int64(t.seq), int64(t.attempt)}});
@@ -246,12 +272,12 @@ void StudyWrites::add_preference(const std::string& id, int block, int trials, c
 
 void StudyWrites::add_survey_answer(const std::string& id, const std::string& role, const std::string& scale,
                                     const std::string& item, bool reversed, int response) {
-    unit_.push_back({"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, ?, ?)",
-                     {id, role, scale, item, std::int64_t{reversed}, int64(response)}});
+    unit_.push_back(
+        {"INSERT INTO survey (participant, role, scale, item, reversed, response) VALUES (?, ?, ?, ?, ?, ?)",
+         {id, role, scale, item, std::int64_t{reversed}, int64(response)}});
 }
 
-void StudyWrites::finish_session(const std::string& id, const std::string& answer, const std::string& code,
-                                 double at) {
+void StudyWrites::finish_session(const std::string& id, const std::string& answer, const std::string& code, double at) {
     unit_.push_back({"UPDATE participants SET final_attention = ?, completion_code = ?, finished = ? WHERE id = ?",
                      {answer, code, at, id}});
 }
@@ -295,20 +321,22 @@ std::optional<ParticipantRecord> StudyStore::participant(const std::string& id) 
 
 std::vector<PlaceHolder> StudyStore::places() {
     std::vector<PlaceHolder> out;
-    store_.query("SELECT id, coalesce(slot, number), consented IS NOT NULL, final_attention IS NOT NULL, "
-                 "ended IS NOT NULL FROM participants",
-                 {}, [&](Statement& s) {
-                     out.push_back({s.text(0), static_cast<int>(s.integer(1)), s.integer(2) != 0, s.integer(3) != 0,
-                                    s.integer(4) != 0});
-                 });
+    store_.query(
+        "SELECT id, coalesce(slot, number), consented IS NOT NULL, final_attention IS NOT NULL, "
+        "ended IS NOT NULL FROM participants",
+        {}, [&](Statement& s) {
+            out.push_back(
+                {s.text(0), static_cast<int>(s.integer(1)), s.integer(2) != 0, s.integer(3) != 0, s.integer(4) != 0});
+        });
     return out;
 }
 
 std::optional<std::pair<std::string, std::string>> StudyStore::visitor_of_platform(const std::string& hashed) {
     std::optional<std::pair<std::string, std::string>> seen;
-    store_.query("SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
-                 "ORDER BY created LIMIT 1",
-                 {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
+    store_.query(
+        "SELECT id, coalesce(platform_session, '') FROM visitors WHERE platform_participant = ? "
+        "ORDER BY created LIMIT 1",
+        {hashed}, [&](Statement& s) { seen.emplace(s.text(0), s.text(1)); });
     return seen;
 }
 
@@ -488,8 +516,12 @@ StudyTables StudyStore::export_tables() {
         "p.colour_predictive FROM preferences q JOIN participants p ON p.id = q.participant "
         "ORDER BY p.number, q.block",
         {}, [&](Statement& s) {
-            x.preferences.push_back({static_cast<int>(s.integer(0)), s.text(1), static_cast<int>(s.integer(2)),
-                                     static_cast<int>(s.integer(3)), s.text(4), {s.text(5), s.text(6), s.text(7)}});
+            x.preferences.push_back({static_cast<int>(s.integer(0)),
+                                     s.text(1),
+                                     static_cast<int>(s.integer(2)),
+                                     static_cast<int>(s.integer(3)),
+                                     s.text(4),
+                                     {s.text(5), s.text(6), s.text(7)}});
         });
     // Robots in role order, then the items in the table's order, the forced choices last.
     store_.query(

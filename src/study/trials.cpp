@@ -9,8 +9,8 @@
 #include "participant_slot.hpp"
 #include "request_fields.hpp"
 
-#include "hrc/io/layout_json.hpp"
 #include "hrc/experiment.hpp"
+#include "hrc/io/layout_json.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/text.hpp"
 

@@ -9,7 +9,6 @@
 #include "hrc/study/store.hpp"
 #include "hrc/study/study_store.hpp"
 
-
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -128,8 +127,7 @@ TEST_CASE("study store: the migrated database goes on with the study where the r
     CHECK(segment["attempt"] == 2);
     segment = segment["segment"];
     while (segment["pending"].get<bool>())
-        segment = service.act(id, "decide",
-                              {{"seq", 6}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
+        segment = service.act(id, "decide", {{"seq", 6}, {"step", segment["step"]}, {"task", segment["remaining"][0]}});
     CHECK(segment.contains("finished"));
     export_study(copy.db, copy.dir / "out", false);
     // The release's rows, then the new trial's, through the same columns.

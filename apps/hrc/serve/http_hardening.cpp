@@ -49,8 +49,8 @@ httplib::Server::HandlerResponse before_routing(const httplib::Request& req, htt
         // refused again by this thread, never served by a worker.
         res.set_header("Retry-After", std::to_string(full_retry_after));
         send_error_and_close(res, 503,
-                             "the study is full at the moment: every one of the server's " +
-                                 std::to_string(h.threads) + " connections is in use; try again in a few seconds");
+                             "the study is full at the moment: every one of the server's " + std::to_string(h.threads) +
+                                 " connections is in use; try again in a few seconds");
         return httplib::Server::HandlerResponse::Handled;
     }
     // Before the body is read (httplib reads it after this handler): a body
@@ -89,10 +89,9 @@ void harden(httplib::Server& server, const Hardening& h) {
     // Idle and half-sent requests hold a worker thread: both are dropped within seconds.
     server.set_read_timeout(h.read_timeout, 0);
     server.set_keep_alive_timeout(h.keep_alive_timeout);
-    server.set_error_handler(
-        [frame_ancestors = h.frame_ancestors](const httplib::Request&, httplib::Response& res) {
-            answer_error(res, frame_ancestors);
-        });
+    server.set_error_handler([frame_ancestors = h.frame_ancestors](const httplib::Request&, httplib::Response& res) {
+        answer_error(res, frame_ancestors);
+    });
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         send_error(res, 500, "internal error");
     });

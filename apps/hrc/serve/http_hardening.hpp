@@ -15,9 +15,9 @@ namespace hrc::cli {
 inline constexpr std::size_t max_body = 16 * 1024;
 
 struct Hardening {
-    int threads = 64;  // workers: keep-alive connections served at once
-    int read_timeout = 5;        // [s]
-    int keep_alive_timeout = 5;  // [s]
+    int threads = 64;                        // workers: keep-alive connections served at once
+    int read_timeout = 5;                    // [s]
+    int keep_alive_timeout = 5;              // [s]
     std::string frame_ancestors = "'none'";  // the CSP's: who may show the page in a frame
     /// The port the server is bound to (read once it asks for its task queue, after the bind).
     const int* port = nullptr;

@@ -26,7 +26,8 @@ void guarded(httplib::Response& res, F&& f) {
     try {
         send_json(res, 200, f());
     } catch (const RequestError& e) {
-        if (e.retry_after > 0) res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(e.retry_after))));
+        if (e.retry_after > 0)
+            res.set_header("Retry-After", std::to_string(static_cast<int>(std::ceil(e.retry_after))));
         send_error(res, e.status, e.what());
     } catch (const std::exception& e) {
         std::cerr << "hrc serve: error: " << e.what() << "\n";

@@ -33,8 +33,8 @@ void print_ready(const ServeOptions& o, int port, const study::Stimuli& stimuli,
     std::cout << "hrc serve: http://" << shown << ":" << port << "/ (" << stimuli.main.size() << " stimuli from "
               << o.stimuli.string() << ", database " << o.db.string() << "; ready in " << std::fixed
               << std::setprecision(1) << secs << " s)" << std::endl;
-    std::cout << "hrc serve: monitor: http://" << (o.host == "0.0.0.0" || o.host == "::" ? "127.0.0.1" : shown)
-              << ":" << port << "/monitor#" << monitor_token << std::endl;
+    std::cout << "hrc serve: monitor: http://" << (o.host == "0.0.0.0" || o.host == "::" ? "127.0.0.1" : shown) << ":"
+              << port << "/monitor#" << monitor_token << std::endl;
     std::cout << "hrc serve: the consent says about " << service.consent_minutes() << " minutes ("
               << service.consent_basis() << ")" << std::endl;
 }
@@ -60,7 +60,7 @@ int run_server(const ServeOptions& o) {
     const study::Stimuli stimuli =
         study::load_stimuli(o.stimuli, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     study::StudyStore store(o.db, o.sync_full, &std::cerr);  // a database of an earlier hrc: migrated, after a backup
-    store.claim_single_writer();  // the service keeps participants' records in memory
+    store.claim_single_writer();                             // the service keeps participants' records in memory
     study::StudyOptions options = o.study;
     if (options.platform != study::Platform::none)
         options.platform_key =

@@ -87,7 +87,7 @@ struct AttemptStart {
     std::string participant;
     int seq = 0;
     int attempt = 1;
-    double started = 0;          // [unix s]
+    double started = 0;                // [unix s]
     std::optional<std::string> cause;  // start | reload | connection (nullopt: not said)
     double speed = 1;
 };
@@ -100,7 +100,7 @@ struct StoredDecision {
     int attempt = 1;
     int side = 0;  // hrc::Side as a number (docs/model.md §2.4); 0 for a steering participant
     ChoiceRecord choice;
-    double at = 0;                     // [unix s] the server's clock
+    double at = 0;                      // [unix s] the server's clock
     std::optional<double> response_ms;  // the page's measure (nullopt: not said)
 };
 
@@ -109,8 +109,8 @@ struct StoredTrial {
     std::string participant;  // the id
     int seq = 0;
     bool practice = false;
-    int block = 0;  // 1-based; practice: none
-    std::string robot;   // to_string(RobotKind)
+    int block = 0;      // 1-based; practice: none
+    std::string robot;  // to_string(RobotKind)
     std::string colour;
     std::string layout;  // the stimulus's name
     std::uint64_t seed = 0;
@@ -125,10 +125,10 @@ struct StoredTrial {
 
 /// The trial CSV row's participant and condition, as hrc experiment's columns name them.
 struct ExportTrial {
-    int number = 0;          // the participant's
-    std::string condition;   // practice | oracle | bayesian
+    int number = 0;         // the participant's
+    std::string condition;  // practice | oracle | bayesian
     StoredTrial trial;
-    std::string restarts;    // the causes of the attempts after the first, ';'-joined
+    std::string restarts;         // the causes of the attempts after the first, ';'-joined
     std::optional<double> speed;  // the finished attempt's
 };
 
@@ -190,10 +190,10 @@ struct MonitorCounts {
     std::int64_t declined = 0;
     std::int64_t running = 0;  // attempts running of participants still in the study
     std::int64_t interrupted = 0;
-    std::int64_t restarted = 0;        // trials finished at a later attempt
-    std::int64_t main_finished = 0;    // main trials finished
-    std::int64_t failed_check = 0;     // the attention check
-    std::int64_t final_no = 0;         // the final attention question answered no
+    std::int64_t restarted = 0;           // trials finished at a later attempt
+    std::int64_t main_finished = 0;       // main trials finished
+    std::int64_t failed_check = 0;        // the attention check
+    std::int64_t final_no = 0;            // the final attention question answered no
     std::vector<double> session_seconds;  // of those finished, consent to finish, sorted
 };
 
