@@ -8,6 +8,7 @@
 #include "hrc/experiment.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
+#include "hrc/trial_setup.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -81,12 +82,13 @@ struct ActiveTrial {
     int layout_index = -1;  // into Stimuli::main (-1: practice)
     std::uint64_t seed = 0;
     SplitMix64 sides{0};
-    HumanModel human = avatar_model();  // (keys: the open trajectory)
-    std::unique_ptr<Allocator> allocator;
-    std::unique_ptr<ReplanPolicy> policy;
     SegmentRecorder segment;  // what the browser animates between two decisions
     std::vector<std::string> chosen;
-    std::optional<Trial> trial;
+    /// The library's one trial setup (its robot, allocator and engine); it borrows the stimulus's
+    /// layout (the service's for its lifetime) and `segment`, so the ActiveTrial stays put (on the heap).
+    std::optional<TrialSetup> setup;
+    Trial& trial() { return setup->trial(); }
+    const HumanModel& human() const { return setup->settings().human; }
 };
 
 // A participant the server has met since it started: the database's record,

@@ -29,11 +29,11 @@ json take_segment(ActiveTrial& a, bool more) {
     json frames = std::exchange(a.segment.frames, json::array());
     json completed = std::exchange(a.segment.completed, json::array());
     json remaining = json::array();
-    for (TaskIndex t : a.trial->remaining())
+    for (TaskIndex t : a.trial().remaining())
         remaining.push_back(a.layout->layout.tasks[static_cast<std::size_t>(t)].id);
-    if (a.keys) more = !a.trial->finished();
+    if (a.keys) more = !a.trial().finished();
     return {{"seq", a.seq},          {"step", a.step},
-            {"pending", more},       {"time", more ? a.trial->time() : a.trial->result().completion_time},
+            {"pending", more},       {"time", more ? a.trial().time() : a.trial().result().completion_time},
             {"frames", frames},      {"completed", completed},
             {"remaining", remaining}};
 }
@@ -46,7 +46,7 @@ TrialSpec spec_of(const Record& r, const ActiveTrial& a) {
     spec.robot = a.robot;
     spec.layout = a.layout_index;
     spec.seed = a.seed;
-    spec.human = {a.human.beta_choice, a.human.motion.b, a.human.avoid_penalty};
+    spec.human = {a.human().beta_choice, a.human().motion.b, a.human().avoid_penalty};
     return spec;
 }
 
@@ -108,22 +108,24 @@ void place_trial(ActiveTrial& a, const Record& r, const Stimuli& stimuli) {
 /// borrows the stimulus's layout (the service's for its lifetime) and this
 /// attempt's allocator.
 void set_up_trial(ActiveTrial& a) {
-    a.allocator = make_search_allocator();
-    a.policy = make_robot(a.robot, a.layout->layout);
-    TrialOptions options;
+    TrialSettings settings;
+    settings.robot = a.robot;
+    settings.seed = a.seed;
+    settings.human = avatar_model();
     a.segment.layout = &a.layout->layout;
-    options.observer = &a.segment;
-    options.record_decisions = true;
+    settings.trial.observer = &a.segment;
+    settings.trial.record_decisions = true;
+    TrialParts parts;
     if (a.keys) {
         // docs/model.md §3.10: the participant's samples are the human, from the start at t = 0.
-        a.human = HumanModel{};
-        a.human.kind = HumanKind::trajectory;
-        a.human.trajectory = {{0.0, a.layout->layout.human}};
-        a.human.trajectory_open = true;
-        a.trial.emplace(a.layout->layout, *a.policy, a.human, a.seed, a.allocator.get(), options);
+        settings.human = HumanModel{};
+        settings.human.kind = HumanKind::trajectory;
+        settings.human.trajectory = {{0.0, a.layout->layout.human}};
+        settings.human.trajectory_open = true;
     } else {
-        a.trial.emplace(a.layout->layout, *a.policy, a.human, a.seed, a.allocator.get(), options, true);
+        parts.external_decisions = true;  // the participant picks
     }
+    a.setup.emplace(a.layout->layout, std::move(settings), parts);
 }
 
 }  // namespace
@@ -160,7 +162,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
     a->started_at = now();
     a->speed = start.speed;
     set_up_trial(*a);
-    const bool more = a->trial->advance();
+    const bool more = a->trial().advance();
     json out{{"seq", a->seq},
              {"attempt", a->attempt},
              {"practice", a->practice},
@@ -169,7 +171,7 @@ json StudyService::start_trial(Slot& s, const json& body) {
              {"colour", a->colour},
              {"layout", layout_json(a->layout->layout)},
              {"segment", take_segment(*a, more)}};
-    if (a->keys) out["reach_radius"] = a->human.reach_radius;
+    if (a->keys) out["reach_radius"] = a->human().reach_radius;
     s.active = std::move(a);
     return out;
 }
@@ -191,22 +193,22 @@ json StudyService::decide(Slot& s, const json& body) {
         refuse(409, "decide: step " + std::to_string(step) + " is not the next one (" + std::to_string(a->step) + ")");
     const TaskIndex t = find_task(a->layout->layout, task);
     if (t < 0) refuse(400, "decide: the layout has no task \"" + task.substr(0, 40) + "\"");
-    const auto remaining = a->trial->remaining();
+    const auto remaining = a->trial().remaining();
     if (std::find(remaining.begin(), remaining.end(), t) == remaining.end())
         refuse(409, "decide: task \"" + task + "\" is done");
-    if (!a->trial->pending()) refuse(409, "decide: no decision is pending");
+    if (!a->trial().pending()) refuse(409, "decide: no decision is pending");
     // docs/model.md §2.4, §3.6: the side of the movement, drawn after the target, one
     // uniform per pick, as the engine draws it for a simulated human.
     const Side side = uniform01(a->sides) < 0.5 ? Side::left : Side::right;
-    a->trial->decide(t, side);
+    a->trial().decide(t, side);
     const TrialSpec spec = spec_of(*r, *a);
-    const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial->result().decisions);
+    const auto records = choice_records(a->layout->layout, spec, a->layout->name, a->trial().result().decisions);
     StudyWrites writes;
     writes.add_decision({id, a->seq, a->attempt, static_cast<int>(side), records.back(), now(), response_ms});
     store_.commit(std::move(writes));
     a->chosen.push_back(task);
     ++a->step;
-    const bool more = a->trial->advance();
+    const bool more = a->trial().advance();
     json out = take_segment(*a, more);
     if (more) return out;
     finish_trial(s, {}, out);
@@ -247,7 +249,7 @@ json StudyService::samples(Slot& s, const json& body) {
         refuse(400, "samples: batch " + std::to_string(batch) + " reaches t = " + number(batch_samples.back().t) +
                         " s, ahead of the trial's clock (" + number(latest - 1.0) + " s since it started)");
     try {
-        a->trial->add_human_samples(batch_samples);  // all or none; the engine's checks (docs/model.md §3.10)
+        a->trial().add_human_samples(batch_samples);  // all or none; the engine's checks (docs/model.md §3.10)
     } catch (const ParameterError& e) {
         refuse(400, std::string("samples: batch ") + std::to_string(batch) + ": " + e.what());
     }
@@ -255,9 +257,9 @@ json StudyService::samples(Slot& s, const json& body) {
     StudyWrites writes;
     writes.add_samples(id, a->seq, a->attempt, static_cast<int>(batch), list.dump(), now());
     ++a->batches;
-    a->trial->advance();
+    a->trial().advance();
     json out = take_segment(*a, false);
-    if (!a->trial->finished()) {
+    if (!a->trial().finished()) {
         store_.commit(std::move(writes));
         return out;
     }
@@ -270,7 +272,7 @@ void StudyService::finish_trial(Slot& s, StudyWrites writes, json& out) {
     const std::string& id = r->id;
     ActiveTrial* a = s.active.get();
     // The trial is over: its row, its bonus, committed together.
-    const TrialResult& result = a->trial->result();
+    const TrialResult& result = a->trial().result();
     const TrialSpec spec = spec_of(*r, *a);
     if (a->keys) {
         // docs/model.md §3.10: the choices of a participant who steers, known now:
