@@ -204,7 +204,14 @@ std::filesystem::path open_study_schema(Store& store, std::ostream* log) {
     // The copy first (VACUUM INTO: the whole database, what its
     // write-ahead log holds too, as one file), so the data is safe whatever follows.
     const std::filesystem::path backup = free_backup_path(store.path(), version);
-    store.run("VACUUM INTO ?", {backup.string()});
+    try {
+        store.run("VACUUM INTO ?", {backup.string()});
+    } catch (const StoreError& e) {
+        throw StoreError(store.path().string() + ": a database of version " + std::to_string(version) +
+                         ", which this hrc migrates to version " + std::to_string(study_schema_version) +
+                         " after a copy beside it, but the copy " + backup.string() + " cannot be written (" +
+                         e.what() + "); migrate a copy of the database in a folder you can write to");
+    }
     if (log)
         *log << "hrc: " << store.path().string() << ": a database of version " << version << "; copied to "
              << backup.string() << ", migrating it to version " << study_schema_version << std::endl;

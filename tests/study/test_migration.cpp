@@ -183,3 +183,15 @@ TEST_CASE("study store: a database a server is using is not migrated under its f
     StudyStore store(copy.db);  // once it has stopped
     CHECK(user_version(copy.db) == study_schema_version);
 }
+
+TEST_CASE("study store: no migration without its backup", "[study]") {
+    Copy copy("keys");
+    // The backup's name leads nowhere that can be written (a link into a folder that does not exist).
+    const std::filesystem::path backup = copy.db.string() + ".v0.bak";
+    std::filesystem::create_symlink(copy.dir / "missing" / "backup.sqlite", backup);
+    CHECK_THROWS_WITH(StudyStore(copy.db), Catch::Contains("the copy " + backup.string() + " cannot be written") &&
+                                               Catch::Contains("migrates to version 1"));
+    CHECK(user_version(copy.db) == 0);
+    Store raw(copy.db, "");
+    CHECK(has_column(raw, "trials", "csv_row"));
+}
