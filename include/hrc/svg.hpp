@@ -1,4 +1,0 @@
-#pragma once
-// Kept for one release (hrc 0.1 -> 0.2): this header moved to hrc/io/svg.hpp
-// with the rest of hrc::io. Include that instead.
-#include "hrc/io/svg.hpp"
