@@ -12,9 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
-#include <filesystem>
 #include <functional>
-#include <iosfwd>
 #include <limits>
 #include <memory>
 #include <optional>

@@ -1,9 +1,16 @@
 #pragma once
-// hrc's core in one include: the domain, motion, goal inference, allocation,
-// the trial engine, the experiment runner, stimulus selection and the
-// choice-model fit. Header-only with nothing but Eigen and the standard
-// library; with HRC_COMPILED (the CMake target hrc::hrc) the same headers
-// only declare, and the library holds the definitions (hrc/config.hpp).
+// hrc's core for a simulation program in one include: the domain, motion,
+// goal inference, allocation, humans, robots and the Replanner, the trial
+// engine, the experiment runner and stimulus selection. Header-only with
+// nothing but Eigen and the standard library; with HRC_COMPILED (the CMake
+// target hrc::hrc) the same headers only declare, and the library holds the
+// definitions (hrc/config.hpp).
+//
+// Opt-in, not included here: the choice-model fit (hrc/fit.hpp) and the
+// calibration (hrc/calibration.hpp). They are part of hrc::hrc all the same,
+// but header-only they are most of the compile time (Eigen/Dense and the
+// fit's numerics) of a program that only simulates, so a program that fits
+// includes them itself.
 //
 // Files (layout JSON, traces, CSV, run files, SVG) are hrc::io and the MILP
 // allocator is hrc::glpk: both compiled libraries, included one by one
@@ -12,11 +19,9 @@
 #include "hrc/config.hpp"
 
 #include "hrc/allocation.hpp"
-#include "hrc/calibration.hpp"
 #include "hrc/choice_record.hpp"
 #include "hrc/error.hpp"
 #include "hrc/experiment.hpp"
-#include "hrc/fit.hpp"
 #include "hrc/humans.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"

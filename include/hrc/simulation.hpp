@@ -16,7 +16,6 @@
 #include "hrc/trial_observer.hpp"
 
 #include <cstdint>
-#include <iosfwd>
 #include <limits>
 #include <memory>
 #include <optional>

@@ -5,6 +5,7 @@
 // wraps this module, _hrc, with the conveniences (DataFrames, the env).
 
 #include "hrc/hrc.hpp"
+#include "hrc/fit.hpp"  // opt-in, not in hrc.hpp
 #include "hrc/io/fit_json.hpp"
 #include "hrc/io/choices.hpp"
 #include "hrc/io/layout_json.hpp"

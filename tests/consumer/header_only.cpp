@@ -7,6 +7,10 @@
 // Every check knows its answer: a hand computation or a property.
 
 #include <hrc/hrc.hpp>
+// Opt-in, not in hrc.hpp: the fit (choice_probabilities below) and the
+// calibration, included in both units so that their definitions are checked too.
+#include <hrc/calibration.hpp>
+#include <hrc/fit.hpp>
 
 #include <cmath>
 #include <iostream>

@@ -8,7 +8,6 @@
 #include "hrc/impl/util.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 

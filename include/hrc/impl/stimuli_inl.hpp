@@ -13,7 +13,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <set>
 
 namespace hrc {
 namespace detail {
