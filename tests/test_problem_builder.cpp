@@ -72,6 +72,41 @@ TEST_CASE("make_problem rejects impossible states", "[problem_builder]") {
     s = {};
     s.position[index(Agent::robot)] = Vec2(std::nan(""), 0);
     CHECK_THROWS_AS(make_problem(l, s), ProblemError);
+    s = {};
+    s.waiting[index(Agent::robot)] = true;  // waiting, but on no task
+    CHECK_THROWS_WITH(make_problem(l, s), Catch::Contains("robot waiting"));
+}
+
+TEST_CASE("make_problem into a problem: a waiting agent, and the storage reused", "[problem_builder]") {
+    // The Replanner's way (every re-plan): the same problem as the returned
+    // one, whatever the problem held before, a waiting agent's task forced.
+    const Layout l = small_layout();
+    AllocationProblem p = make_problem(l, LayoutState{});
+    p.agent(Agent::human).first = 0;  // left over from an earlier plan: must not survive
+    LayoutState s;
+    s.done = {2};
+    s.first[index(Agent::robot)] = 1;
+    s.waiting[index(Agent::robot)] = true;
+    s.position[index(Agent::robot)] = Vec2(5, 0);
+    make_problem(l, s, p);
+    REQUIRE(p.tasks.size() == 2);
+    CHECK(p.tasks[0].layout_index == 0);
+    CHECK(p.tasks[1].layout_index == 1);
+    CHECK_FALSE(p.agent(Agent::human).first.has_value());
+    CHECK_FALSE(p.agent(Agent::human).waiting);
+    CHECK(p.agent(Agent::robot).first == std::optional<TaskIndex>(1));
+    CHECK(p.agent(Agent::robot).waiting);
+    const AllocationProblem fresh = make_problem(l, s);
+    CHECK(fresh.tasks.size() == p.tasks.size());
+    CHECK(fresh.agent(Agent::robot).waiting);
+    validate_problem(p);
+    // The robot waits at the joint task: the human must come to it first.
+    const Plan plan = make_search_allocator()->solve(p);
+    REQUIRE(plan.status == SolveStatus::optimal);
+    CHECK(plan.of(Agent::robot).front() == 1);
+    // A done task given twice, and a first task done: the error as from the returned form.
+    s.done = {1, 1};
+    CHECK_THROWS_WITH(make_problem(l, s, p), Catch::Contains("\"b\" is done"));
 }
 
 TEST_CASE("require_task names what asked and the layout's ids", "[problem_builder]") {

@@ -12,6 +12,7 @@
 #include "hrc/error.hpp"
 #include "hrc/inference.hpp"
 #include "hrc/layout.hpp"
+#include "hrc/problem_builder.hpp"
 
 #include <array>
 #include <cstdint>
@@ -268,9 +269,11 @@ private:
     std::uint64_t plan_version_ = 1;                  // of robot_plan_ and human_plan_
     double planned_at_ = 0, makespan_ = 0, total_ = 0;
     SolveStatus plan_status_ = SolveStatus::infeasible;
+    /// The state every plan is made from (make_problem): `done` is the previous
+    /// input's, as given (the same tasks as done_); the rest is set by plan().
+    LayoutState state_;
     AllocationProblem problem_;  // reused: re-plans happen thousands of times
     std::vector<TaskIndex> completed_;
-    std::vector<TaskIndex> last_done_;  // the previous input's `done`, as given
 
     // docs/model.md §6.10: the re-plan being computed, and the latest one asked
     // for meanwhile (started when the pending one takes effect).

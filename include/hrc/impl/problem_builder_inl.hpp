@@ -12,42 +12,57 @@
 
 namespace hrc {
 
-HRC_INLINE AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
+HRC_INLINE void make_problem(const Layout& layout, const LayoutState& state, AllocationProblem& problem) {
     const auto n = static_cast<TaskIndex>(layout.tasks.size());
     auto in_range = [n](TaskIndex t) { return t >= 0 && t < n; };
-    std::vector<bool> done(static_cast<std::size_t>(n), false);
+    // Every layout task first, in layout order; a done one is marked by a
+    // layout_index of -1 and dropped at the end: the problem's own storage is
+    // the set of done tasks, so a re-plan allocates nothing.
+    problem.tasks.clear();
+    problem.speed = layout.speed;
+    for (TaskIndex t = 0; t < n; ++t) {
+        const Task& task = layout.tasks[static_cast<std::size_t>(t)];
+        problem.tasks.push_back({task.pos, is_joint(task), t});
+    }
+    int left = static_cast<int>(n);
     for (TaskIndex t : state.done) {
         if (!in_range(t))
             throw ProblemError("done task index " + std::to_string(t) + " is not a task of layout " +
                                json_quoted(layout.name) + " (0.." + std::to_string(n - 1) + ")");
-        done[static_cast<std::size_t>(t)] = true;
+        TaskIndex& mark = problem.tasks[static_cast<std::size_t>(t)].layout_index;
+        if (mark >= 0) mark = -1, --left;  // duplicates are harmless
     }
-    AllocationProblem problem;
-    problem.speed = layout.speed;
-    for (TaskIndex t = 0; t < n; ++t) {
-        if (done[static_cast<std::size_t>(t)]) continue;
-        const Task& task = layout.tasks[static_cast<std::size_t>(t)];
-        problem.tasks.push_back({task.pos, is_joint(task), t});
-    }
-    if (problem.tasks.empty())
+    if (left == 0)
         throw ProblemError("done", "done: all " + std::to_string(n) + " tasks of layout " + json_quoted(layout.name) +
                                        " are done, nothing to allocate");
     for (Agent a : agents) {
         const auto i = static_cast<std::size_t>(index(a));
-        const std::string who(to_string(a));
+        const auto who = [a] { return std::string(to_string(a)); };  // messages only: no string per plan
         AgentStart& start = problem.agent(a);
-        start.pos = state.position[i].value_or(a == Agent::human ? layout.human : layout.robot);
-        if (!start.pos.allFinite()) throw ProblemError(who + " position is not finite");
-        if (!state.first[i]) continue;
+        start = AgentStart{state.position[i].value_or(a == Agent::human ? layout.human : layout.robot), std::nullopt,
+                           false};
+        if (!start.pos.allFinite()) throw ProblemError(who() + " position is not finite");
+        if (!state.first[i]) {
+            if (state.waiting[i]) throw ProblemError(who() + " waiting", who() + " waiting: there is no first task to wait on");
+            continue;
+        }
         const TaskIndex f = *state.first[i];
         if (!in_range(f))
-            throw ProblemError(who + " first task index " + std::to_string(f) + " is not a task of layout " +
+            throw ProblemError(who() + " first task index " + std::to_string(f) + " is not a task of layout " +
                                json_quoted(layout.name));
-        if (done[static_cast<std::size_t>(f)])
-            throw ProblemError(who + " first", who + " first: task " +
-                                                   json_quoted(layout.tasks[static_cast<std::size_t>(f)].id) + " is done");
+        if (problem.tasks[static_cast<std::size_t>(f)].layout_index < 0)
+            throw ProblemError(who() + " first", who() + " first: task " +
+                                                     json_quoted(layout.tasks[static_cast<std::size_t>(f)].id) +
+                                                     " is done");
         start.first = f;
+        start.waiting = state.waiting[i];
     }
+    std::erase_if(problem.tasks, [](const AllocationTask& t) { return t.layout_index < 0; });
+}
+
+HRC_INLINE AllocationProblem make_problem(const Layout& layout, const LayoutState& state) {
+    AllocationProblem problem;
+    make_problem(layout, state, problem);
     return problem;
 }
 

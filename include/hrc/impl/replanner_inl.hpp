@@ -215,7 +215,7 @@ HRC_INLINE Replanner::Replanner(const Replanner& o)
       human_waits_on_(o.human_waits_on_), last_goal_(o.last_goal_), observed_(o.observed_), reason_(o.reason_),
       robot_target_(o.robot_target_), robot_plan_(o.robot_plan_), human_plan_(o.human_plan_), plan_version_(o.plan_version_),
       planned_at_(o.planned_at_), makespan_(o.makespan_), total_(o.total_), plan_status_(o.plan_status_),
-      problem_(o.problem_), last_done_(o.last_done_), pending_(o.pending_), requested_(o.requested_) {}
+      state_(o.state_), problem_(o.problem_), pending_(o.pending_), requested_(o.requested_) {}
 
 HRC_INLINE Replanner& Replanner::operator=(const Replanner& other) {
     if (this != &other) {
@@ -258,30 +258,26 @@ HRC_INLINE bool Replanner::plan(TaskIndex human_first, TaskIndex robot_first, bo
         requested_ = ReplanRequest{human_first, robot_first, reason};
         return false;
     }
-    const Layout& layout = *layout_;
-    AllocationProblem& p = problem_;
-    p.tasks.clear();
-    p.speed = layout.speed;
-    for (std::size_t i = 0; i < layout.tasks.size(); ++i) {
-        if (done_[i]) continue;
-        p.tasks.push_back({layout.tasks[i].pos, is_joint(layout.tasks[i]), static_cast<TaskIndex>(i)});
-    }
-    AgentStart& h = p.agent(Agent::human);
-    h = AgentStart{human_, std::nullopt, false};
+    // The state now: the tasks not done, both agents where they are, a waiting
+    // agent's task forced as its first.
+    LayoutState& s = state_;
+    constexpr auto human = static_cast<std::size_t>(index(Agent::human));
+    constexpr auto robot = static_cast<std::size_t>(index(Agent::robot));
+    s.position[human] = human_, s.position[robot] = robot_;
+    s.first = {}, s.waiting = {};
     const TaskIndex waits_on = activity_ == HumanActivity::waiting ? waited_task() : -1;
     if (waits_on >= 0)
-        h.first = waits_on, h.waiting = true;
+        s.first[human] = waits_on, s.waiting[human] = true;
     else if (human_first >= 0 && !done(human_first))
-        h.first = human_first;
-    AgentStart& r = p.agent(Agent::robot);
-    r = AgentStart{robot_, std::nullopt, false};
+        s.first[human] = human_first;
     if (robot_first >= 0)
-        r.first = robot_first;
+        s.first[robot] = robot_first;
     else if (robot_waiting_ && robot_target_ >= 0 && !done(robot_target_))
-        r.first = robot_target_, r.waiting = true;
+        s.first[robot] = robot_target_, s.waiting[robot] = true;
+    make_problem(*layout_, s, problem_);
 
     const auto started = std::chrono::steady_clock::now();
-    Plan result = allocator_->solve(p);
+    Plan result = allocator_->solve(problem_);
     allocator_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (counted) ++replans_;
     if (delayed) {
@@ -371,9 +367,10 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
     completed_.clear();
     // The usual input (the trial engine's) repeats the last `done` and appends
     // to it: then only the appended entries can be new.
-    const std::size_t known_length = last_done_.size();
+    const std::vector<TaskIndex>& last_done = state_.done;
+    const std::size_t known_length = last_done.size();
     const bool appended =
-        in.done.size() >= known_length && std::equal(last_done_.begin(), last_done_.end(), in.done.begin());
+        in.done.size() >= known_length && std::equal(last_done.begin(), last_done.end(), in.done.begin());
     for (std::size_t i = appended ? known_length : 0; i < in.done.size(); ++i)
         if (in.done[i] < 0 || in.done[i] >= n)
             throw ParameterError("Replanner: done task index " + std::to_string(in.done[i]) + " is not in the layout");
@@ -385,7 +382,7 @@ HRC_INLINE ReplanStatus Replanner::update(const ReplanInput& in, ReplanOutput& o
     } else {
         mark_done(in.done);
     }
-    if (in.done.size() != known_length || !appended) last_done_ = in.done;
+    if (in.done.size() != known_length || !appended) state_.done = in.done;
 
     const HumanActivity activity_before = activity_;
     const TaskIndex waits_on_before = human_waits_on_;
