@@ -12,6 +12,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
+#include "hrc/detail/clone_ptr.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 
@@ -100,50 +101,12 @@ public:
         human_pos_ = layout_->human;
         robot_pos_ = layout_->robot;
         robot_from_ = robot_pos_;
-        replanner_.set_observer(this);
         if (sampled) init_sampled(*sampled);
     }
 
-    Engine(const Engine& o)
-        : layout_(o.layout_),
-          human_(o.human_ ? o.human_->clone() : nullptr),
-          motion_(o.motion_),
-          rng_(o.rng_),
-          owned_allocator_(o.owned_allocator_),
-          allocator_(o.allocator_),
-          replanner_(o.replanner_),
-          options_(o.options_),
-          external_(o.external_),
-          pending_(o.pending_),
-          started_(o.started_),
-          step_(o.step_),
-          done_(o.done_),
-          left_(o.left_),
-          now_(o.now_),
-          last_completion_(o.last_completion_),
-          human_pos_(o.human_pos_),
-          human_target_(o.human_target_),
-          human_waiting_(o.human_waiting_),
-          human_path_(o.human_path_),
-          human_t0_(o.human_t0_),
-          robot_pos_(o.robot_pos_),
-          robot_target_(o.robot_target_),
-          robot_waiting_(o.robot_waiting_),
-          robot_from_(o.robot_from_),
-          robot_t0_(o.robot_t0_),
-          robot_pending_(o.robot_pending_),
-          answered_deadlock_(o.answered_deadlock_),
-          robot_idle_answered_(o.robot_idle_answered_),
-          robot_asked_(o.robot_asked_),
-          human_after_robot_(o.human_after_robot_),
-          ask_arrival_(o.ask_arrival_),
-          ask_step_(o.ask_step_),
-          sampled_(o.sampled_),
-          finished_(o.finished_),
-          input_(o.input_),
-          result_(o.result_) {
-        replanner_.set_observer(this);
-    }
+    // Every member is copied; the Replanner's observer is this Engine, told
+    // again at each update (update_robot), so a copy's Replanner reports to the copy.
+    Engine(const Engine&) = default;
     Engine& operator=(const Engine&) = delete;
 
     bool advance();
@@ -259,6 +222,7 @@ private:
         input_.human_goal = goal >= 0 ? std::optional<TaskIndex>(goal) : std::nullopt;
         input_.observation = observation;
         if (options_.observer) options_.observer->on_replanner_input(input_);
+        replanner_.set_observer(this);  // this Engine, also when it is a copy of the one that set it before
         replanner_.update(input_, output_);
         result_.replans += output_.replans;
         result_.allocator_seconds += output_.allocator_seconds;
@@ -360,7 +324,7 @@ private:
     }
 
     const Layout* layout_;
-    std::unique_ptr<HumanPolicy> human_;
+    detail::ClonePtr<HumanPolicy> human_;  // copied by clone(): the copy's human has its own state
     MotionParams motion_;
     SplitMix64 rng_;
     std::shared_ptr<Allocator> owned_allocator_;  // the one the trial made (null: the caller's), shared by copies
