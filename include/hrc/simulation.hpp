@@ -17,7 +17,6 @@
 #include "hrc/trial_observer.hpp"
 
 #include <cstdint>
-#include <iosfwd>
 #include <limits>
 #include <memory>
 #include <optional>
