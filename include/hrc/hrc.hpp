@@ -6,8 +6,10 @@
 // target hrc::hrc) the same headers only declare, and the library holds the
 // definitions (hrc/config.hpp).
 //
-// Opt-in, not included here: the choice-model fit (hrc/fit.hpp) and the
-// calibration (hrc/calibration.hpp). They are part of hrc::hrc all the same,
+// Opt-in, not included here: the choice-model fit (hrc/fit.hpp), the
+// calibration (hrc/calibration.hpp) and the front-ends' one trial setup
+// (hrc/trial_setup.hpp: TrialSetup, the parameter table; 0.1 s of a
+// header-only compile that example 03 does not need). They are part of hrc::hrc all the same,
 // but header-only they are most of the compile time (Eigen/Dense and the
 // fit's numerics) of a program that only simulates, so a program that fits
 // includes them itself.
