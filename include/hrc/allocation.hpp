@@ -103,6 +103,7 @@ enum class SolveStatus {
     heuristic,
 };
 std::string_view to_string(SolveStatus status);
+SolveStatus parse_solve_status(std::string_view text);  // throws ParameterError
 
 /// When one task of a plan completes.
 struct TaskCompletion {

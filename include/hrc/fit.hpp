@@ -88,6 +88,7 @@ enum class Bound {
     one,             ///< a fraction on its boundary 1 (the likelihood rises toward it)
 };
 std::string_view to_string(Bound bound);  // "interior", "zero", "infinite", "not identified", "fixed", "one"
+Bound parse_bound(std::string_view text);  // throws ParameterError
 
 struct Estimate {
     double value = std::numeric_limits<double>::quiet_NaN();

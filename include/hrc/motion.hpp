@@ -38,6 +38,7 @@ inline constexpr Side side_left = Side::left;
 inline constexpr Side side_right = Side::right;
 inline constexpr Side side_none = Side::none;  ///< straight
 std::string_view to_string(Side side);  // "left", "right", "none"
+Side parse_side(std::string_view text);  // throws ParameterError
 
 /// A movement from a start to a target: a straight segment or a quadratic
 /// Bezier curve, parameterised by arc length. A value type; immutable once made.

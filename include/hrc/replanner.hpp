@@ -30,6 +30,8 @@ enum class HumanActivity {
     waiting,  ///< standing at a joint task, waiting for the robot
     idle,     ///< standing with nothing to do (no task chosen)
 };
+std::string_view to_string(HumanActivity activity);         // "moving", "waiting", "idle"
+HumanActivity parse_human_activity(std::string_view text);  // throws ParameterError
 
 /// What a robot knows at an instant.
 struct ReplanInput {
@@ -53,6 +55,7 @@ struct ReplanInput {
 /// Why a plan was made; the names are the trace's (docs/trace.md).
 enum class ReplanReason { none, initial, start, tasks_completed, human_arrived, human_picked, step, deadlock };
 std::string_view to_string(ReplanReason reason);
+ReplanReason parse_replan_reason(std::string_view text);  // throws ParameterError
 
 enum class ReplanStatus {
     unchanged,  ///< no re-plan was needed
@@ -61,6 +64,7 @@ enum class ReplanStatus {
     finished,   ///< every task is done
 };
 std::string_view to_string(ReplanStatus status);
+ReplanStatus parse_replan_status(std::string_view text);  // throws ParameterError
 
 /// What the robot should do next, and why.
 struct ReplanOutput {

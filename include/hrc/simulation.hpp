@@ -41,6 +41,7 @@ enum class RobotDecisions {
 /// Why the caller is asked now (the first that holds, in this order).
 enum class RobotAsked { none, deadlock, human_arrived, idle, step };
 std::string_view to_string(RobotAsked asked);  // "deadlock", "human_arrived", "idle", "step"; "" for none
+RobotAsked parse_robot_asked(std::string_view text);  // "" is none; throws ParameterError
 
 struct TrialOptions {
     double dt = 0.05;            // observation step [s]
@@ -71,6 +72,7 @@ struct HumanDecision {
 
 enum class TrialStatus { ok, failed };
 std::string_view to_string(TrialStatus status);
+TrialStatus parse_trial_status(std::string_view text);  // throws ParameterError
 
 struct TrialResult {
     TrialStatus status = TrialStatus::ok;

@@ -21,9 +21,11 @@ enum class TrialEventKind {
     deadlock,      ///< both wait on different joint tasks; `task` is the human's
 };
 std::string_view to_string(TrialEventKind kind);
+TrialEventKind parse_trial_event_kind(std::string_view text);  // throws ParameterError
 
 enum class Actor { none, human, robot, both };
 std::string_view to_string(Actor actor);  // "" for none
+Actor parse_actor(std::string_view text);  // "" is none; throws ParameterError
 
 struct TrialEvent {
     double t = 0;  // [s], exact (not on the step grid)

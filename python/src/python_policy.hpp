@@ -154,12 +154,7 @@ inline void bind_python_policy(pybind11::module_& m) {
                                })
         .def_property_readonly("human_activity",
                                [](const PythonContext& c) {
-                                   switch (c.context->human_activity()) {
-                                       case HumanActivity::moving: return "moving";
-                                       case HumanActivity::waiting: return "waiting";
-                                       case HumanActivity::idle: return "idle";
-                                   }
-                                   return "moving";
+                                   return std::string(to_string(c.context->human_activity()));
                                })
         .def_property_readonly("planned_human_first",
                                [](const PythonContext& c) { return c.context->planned_human_first(); })

@@ -37,15 +37,7 @@ void bind_replanner(py::module_& m) {
                 in.human = vec2(human);
                 in.robot = vec2(robot);
                 in.done = done;
-                if (human_activity == "moving")
-                    in.human_activity = HumanActivity::moving;
-                else if (human_activity == "waiting")
-                    in.human_activity = HumanActivity::waiting;
-                else if (human_activity == "idle")
-                    in.human_activity = HumanActivity::idle;
-                else
-                    throw ParameterError("human_activity \"" + human_activity +
-                                         "\" is not one of moving, waiting, idle");
+                in.human_activity = parse_human_activity(human_activity);
                 in.robot_waiting = robot_waiting;
                 in.human_goal = human_goal;
                 in.observation = observation;

@@ -5,6 +5,7 @@
 #include "hrc/allocation.hpp"
 #include "hrc/detail/plans.hpp"
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 #include "hrc/text.hpp"
 
 #include <algorithm>
@@ -13,12 +14,23 @@
 
 namespace hrc {
 
-HRC_INLINE std::string_view to_string(AllocatorKind kind) { return kind == AllocatorKind::search ? "search" : "milp"; }
+namespace detail {
+inline constexpr std::array<EnumName<AllocatorKind>, 2> allocator_kind_names = {
+    {{AllocatorKind::search, "search"}, {AllocatorKind::milp, "milp"}}};
+inline constexpr std::array<EnumName<SolveStatus>, 4> solve_status_names = {{{SolveStatus::optimal, "optimal"},
+                                                                             {SolveStatus::time_limit, "time_limit"},
+                                                                             {SolveStatus::infeasible, "infeasible"},
+                                                                             {SolveStatus::heuristic, "heuristic"}}};
+}  // namespace detail
+
+HRC_INLINE std::string_view to_string(AllocatorKind kind) {
+    return detail::enum_name(detail::allocator_kind_names, kind);
+}
 
 HRC_INLINE AllocatorKind parse_allocator_kind(std::string_view text) {
-    if (text == "search") return AllocatorKind::search;
-    if (text == "milp") return AllocatorKind::milp;
-    throw ParameterError("allocator \"" + std::string(text) + "\" is not one of search, milp");
+    if (const auto kind = detail::enum_value(detail::allocator_kind_names, text)) return *kind;
+    throw ParameterError("allocator \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::allocator_kind_names));
 }
 
 HRC_INLINE void validate(const AllocatorOptions& options) {
@@ -79,13 +91,15 @@ HRC_INLINE std::optional<ProblemIndex> find_problem_task(const AllocationProblem
 }
 
 HRC_INLINE std::string_view to_string(SolveStatus status) {
-    switch (status) {
-        case SolveStatus::optimal: return "optimal";
-        case SolveStatus::time_limit: return "time_limit";
-        case SolveStatus::infeasible: return "infeasible";
-        case SolveStatus::heuristic: return "heuristic";
-    }
-    throw LogicError("SolveStatus " + std::to_string(static_cast<int>(status)) + " has no name");
+    const std::string_view name = detail::enum_name(detail::solve_status_names, status, {});
+    if (name.empty()) throw LogicError("SolveStatus " + std::to_string(static_cast<int>(status)) + " has no name");
+    return name;
+}
+
+HRC_INLINE SolveStatus parse_solve_status(std::string_view text) {
+    if (const auto status = detail::enum_value(detail::solve_status_names, text)) return *status;
+    throw ParameterError("solve status \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::solve_status_names));
 }
 
 HRC_INLINE std::optional<Schedule> schedule_plan(const AllocationProblem& problem, const std::vector<TaskIndex>& human,

@@ -2,6 +2,7 @@
 // Batch experiments (docs/model.md §8): designs, seeds, shards, the parallel runner, CSV.
 
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 #include "hrc/random.hpp"
 #include "hrc/parallel.hpp"
 #include "hrc/text.hpp"
@@ -18,12 +19,16 @@
 
 namespace hrc {
 
-HRC_INLINE std::string_view to_string(Design design) { return design == Design::paper ? "paper" : "all"; }
+namespace detail {
+inline constexpr std::array<EnumName<Design>, 2> design_names = {{{Design::paper, "paper"}, {Design::all, "all"}}};
+}  // namespace detail
+
+HRC_INLINE std::string_view to_string(Design design) { return detail::enum_name(detail::design_names, design); }
 
 HRC_INLINE Design parse_design(std::string_view text) {
-    if (text == "paper") return Design::paper;
-    if (text == "all") return Design::all;
-    throw ParameterError("design \"" + std::string(text) + "\" is not one of paper, all");
+    if (const auto design = detail::enum_value(detail::design_names, text)) return *design;
+    throw ParameterError("design \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::design_names));
 }
 
 HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,

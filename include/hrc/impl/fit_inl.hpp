@@ -16,6 +16,7 @@
 #include "hrc/fit.hpp"
 
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 #include "hrc/text.hpp"
 
 #include <Eigen/Dense>
@@ -744,32 +745,33 @@ HRC_INLINE void check_population_options(const RandomEffectsOptions& o) {
 
 }  // namespace detail
 
+namespace detail {
+inline constexpr std::array<EnumName<ChoiceModel>, 3> choice_model_names = {
+    {{ChoiceModel::blind, "blind"}, {ChoiceModel::sees_robot, "sees-robot"}, {ChoiceModel::mixture, "mixture"}}};
+inline constexpr std::array<EnumName<Bound>, 6> bound_names = {{{Bound::interior, "interior"},
+                                                                {Bound::zero, "zero"},
+                                                                {Bound::infinite, "infinite"},
+                                                                {Bound::not_identified, "not identified"},
+                                                                {Bound::fixed, "fixed"},
+                                                                {Bound::one, "one"}}};
+}  // namespace detail
+
 HRC_INLINE std::string_view to_string(ChoiceModel model) {
-    switch (model) {
-        case ChoiceModel::blind: return "blind";
-        case ChoiceModel::sees_robot: return "sees-robot";
-        case ChoiceModel::mixture: return "mixture";
-    }
-    return "?";
+    return detail::enum_name(detail::choice_model_names, model, "?");
 }
 
 HRC_INLINE ChoiceModel parse_choice_model(std::string_view text) {
-    if (text == "blind") return ChoiceModel::blind;
-    if (text == "sees-robot") return ChoiceModel::sees_robot;
-    if (text == "mixture") return ChoiceModel::mixture;
-    throw ParameterError("unknown choice model " + detail::fit_quote(text) + " (expected blind, sees-robot or mixture)");
+    if (const auto model = detail::enum_value(detail::choice_model_names, text)) return *model;
+    throw ParameterError("unknown choice model " + detail::fit_quote(text) + " (expected " +
+                         detail::enum_names(detail::choice_model_names, " or ") + ")");
 }
 
-HRC_INLINE std::string_view to_string(Bound bound) {
-    switch (bound) {
-        case Bound::interior: return "interior";
-        case Bound::zero: return "zero";
-        case Bound::infinite: return "infinite";
-        case Bound::not_identified: return "not identified";
-        case Bound::fixed: return "fixed";
-        case Bound::one: return "one";
-    }
-    return "?";
+HRC_INLINE std::string_view to_string(Bound bound) { return detail::enum_name(detail::bound_names, bound, "?"); }
+
+HRC_INLINE Bound parse_bound(std::string_view text) {
+    if (const auto bound = detail::enum_value(detail::bound_names, text)) return *bound;
+    throw ParameterError("bound " + detail::fit_quote(text) + " is not one of " +
+                         detail::enum_names(detail::bound_names));
 }
 
 HRC_INLINE ChoiceData prepare_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,

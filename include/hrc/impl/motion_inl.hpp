@@ -44,13 +44,16 @@ HRC_INLINE Path straight_path(Vec2 from, Vec2 to) {
     return p;
 }
 
-HRC_INLINE std::string_view to_string(Side side) {
-    switch (side) {
-        case Side::left: return "left";
-        case Side::right: return "right";
-        case Side::none: return "none";
-    }
-    return "unknown";
+namespace detail {
+inline constexpr std::array<EnumName<Side>, 3> side_names = {
+    {{Side::left, "left"}, {Side::right, "right"}, {Side::none, "none"}}};
+}  // namespace detail
+
+HRC_INLINE std::string_view to_string(Side side) { return detail::enum_name(detail::side_names, side); }
+
+HRC_INLINE Side parse_side(std::string_view text) {
+    if (const auto side = detail::enum_value(detail::side_names, text)) return *side;
+    throw ParameterError("side \"" + std::string(text) + "\" is not one of " + detail::enum_names(detail::side_names));
 }
 
 HRC_INLINE Path make_path(Vec2 from, Vec2 to, Side side, const MotionParams& params) {

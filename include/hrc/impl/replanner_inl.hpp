@@ -149,28 +149,52 @@ HRC_INLINE RobotKind parse_robot_kind(std::string_view text) {
                          detail::enum_names(detail::robot_kind_names));
 }
 
+namespace detail {
+inline constexpr std::array<EnumName<ReplanReason>, 8> replan_reason_names = {
+    {{ReplanReason::none, "none"},
+     {ReplanReason::initial, "initial"},
+     {ReplanReason::start, "start"},
+     {ReplanReason::tasks_completed, "tasks_completed"},
+     {ReplanReason::human_arrived, "human_arrived"},
+     {ReplanReason::human_picked, "human_picked"},
+     {ReplanReason::step, "step"},
+     {ReplanReason::deadlock, "deadlock"}}};
+inline constexpr std::array<EnumName<ReplanStatus>, 4> replan_status_names = {{{ReplanStatus::unchanged, "unchanged"},
+                                                                               {ReplanStatus::replanned, "replanned"},
+                                                                               {ReplanStatus::kept, "kept"},
+                                                                               {ReplanStatus::finished, "finished"}}};
+inline constexpr std::array<EnumName<HumanActivity>, 3> human_activity_names = {
+    {{HumanActivity::moving, "moving"}, {HumanActivity::waiting, "waiting"}, {HumanActivity::idle, "idle"}}};
+}  // namespace detail
+
 HRC_INLINE std::string_view to_string(ReplanReason reason) {
-    switch (reason) {
-        case ReplanReason::none: return "none";
-        case ReplanReason::initial: return "initial";
-        case ReplanReason::start: return "start";
-        case ReplanReason::tasks_completed: return "tasks_completed";
-        case ReplanReason::human_arrived: return "human_arrived";
-        case ReplanReason::human_picked: return "human_picked";
-        case ReplanReason::step: return "step";
-        case ReplanReason::deadlock: return "deadlock";
-    }
-    return "unknown";
+    return detail::enum_name(detail::replan_reason_names, reason);
+}
+
+HRC_INLINE ReplanReason parse_replan_reason(std::string_view text) {
+    if (const auto reason = detail::enum_value(detail::replan_reason_names, text)) return *reason;
+    throw ParameterError("re-plan reason \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::replan_reason_names));
 }
 
 HRC_INLINE std::string_view to_string(ReplanStatus status) {
-    switch (status) {
-        case ReplanStatus::unchanged: return "unchanged";
-        case ReplanStatus::replanned: return "replanned";
-        case ReplanStatus::kept: return "kept";
-        case ReplanStatus::finished: return "finished";
-    }
-    return "unknown";
+    return detail::enum_name(detail::replan_status_names, status);
+}
+
+HRC_INLINE ReplanStatus parse_replan_status(std::string_view text) {
+    if (const auto status = detail::enum_value(detail::replan_status_names, text)) return *status;
+    throw ParameterError("re-plan status \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::replan_status_names));
+}
+
+HRC_INLINE std::string_view to_string(HumanActivity activity) {
+    return detail::enum_name(detail::human_activity_names, activity);
+}
+
+HRC_INLINE HumanActivity parse_human_activity(std::string_view text) {
+    if (const auto activity = detail::enum_value(detail::human_activity_names, text)) return *activity;
+    throw ParameterError("human_activity \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::human_activity_names));
 }
 
 // ---------------------------------------------------------------------------

@@ -11,6 +11,7 @@
 // it says.
 
 #include "hrc/error.hpp"
+#include "hrc/impl/util.hpp"
 #include "hrc/text.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
@@ -790,28 +791,50 @@ HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
     if (step_ == 0 && now_ == 0) trace_step();
 }
 
-HRC_INLINE std::string_view to_string(TrialStatus status) { return status == TrialStatus::ok ? "ok" : "failed"; }
+namespace detail {
+inline constexpr std::array<EnumName<TrialStatus>, 2> trial_status_names = {
+    {{TrialStatus::ok, "ok"}, {TrialStatus::failed, "failed"}}};
+inline constexpr std::array<EnumName<TrialEventKind>, 6> trial_event_kind_names = {
+    {{TrialEventKind::human_target, "human_target"},
+     {TrialEventKind::robot_target, "robot_target"},
+     {TrialEventKind::complete, "complete"},
+     {TrialEventKind::wait, "wait"},
+     {TrialEventKind::vanished, "vanished"},
+     {TrialEventKind::deadlock, "deadlock"}}};
+inline constexpr std::array<EnumName<Actor>, 4> actor_names = {
+    {{Actor::none, ""}, {Actor::human, "human"}, {Actor::robot, "robot"}, {Actor::both, "both"}}};
+inline constexpr std::array<EnumName<RobotAsked>, 5> robot_asked_names = {{{RobotAsked::none, ""},
+                                                                           {RobotAsked::deadlock, "deadlock"},
+                                                                           {RobotAsked::human_arrived, "human_arrived"},
+                                                                           {RobotAsked::idle, "idle"},
+                                                                           {RobotAsked::step, "step"}}};
+}  // namespace detail
 
-HRC_INLINE std::string_view to_string(TrialEventKind kind) {
-    switch (kind) {
-        case TrialEventKind::human_target: return "human_target";
-        case TrialEventKind::robot_target: return "robot_target";
-        case TrialEventKind::complete: return "complete";
-        case TrialEventKind::wait: return "wait";
-        case TrialEventKind::vanished: return "vanished";
-        case TrialEventKind::deadlock: return "deadlock";
-    }
-    return "unknown";
+HRC_INLINE std::string_view to_string(TrialStatus status) {
+    return detail::enum_name(detail::trial_status_names, status);
 }
 
-HRC_INLINE std::string_view to_string(Actor actor) {
-    switch (actor) {
-        case Actor::none: return "";
-        case Actor::human: return "human";
-        case Actor::robot: return "robot";
-        case Actor::both: return "both";
-    }
-    return "";
+HRC_INLINE TrialStatus parse_trial_status(std::string_view text) {
+    if (const auto status = detail::enum_value(detail::trial_status_names, text)) return *status;
+    throw ParameterError("trial status \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::trial_status_names));
+}
+
+HRC_INLINE std::string_view to_string(TrialEventKind kind) {
+    return detail::enum_name(detail::trial_event_kind_names, kind);
+}
+
+HRC_INLINE TrialEventKind parse_trial_event_kind(std::string_view text) {
+    if (const auto kind = detail::enum_value(detail::trial_event_kind_names, text)) return *kind;
+    throw ParameterError("event \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::trial_event_kind_names));
+}
+
+HRC_INLINE std::string_view to_string(Actor actor) { return detail::enum_name(detail::actor_names, actor, ""); }
+
+HRC_INLINE Actor parse_actor(std::string_view text) {
+    if (const auto actor = detail::enum_value(detail::actor_names, text)) return *actor;
+    throw ParameterError("actor \"" + std::string(text) + "\" is not one of human, robot, both or empty (none)");
 }
 
 HRC_INLINE LayoutState planning_state(const Trial& trial) {
@@ -892,14 +915,13 @@ HRC_INLINE Trial& Trial::operator=(Trial&&) noexcept = default;
 HRC_INLINE Trial::~Trial() = default;
 
 HRC_INLINE std::string_view to_string(RobotAsked asked) {
-    switch (asked) {
-        case RobotAsked::none: return "";
-        case RobotAsked::deadlock: return "deadlock";
-        case RobotAsked::human_arrived: return "human_arrived";
-        case RobotAsked::idle: return "idle";
-        case RobotAsked::step: return "step";
-    }
-    return "";
+    return detail::enum_name(detail::robot_asked_names, asked, "");
+}
+
+HRC_INLINE RobotAsked parse_robot_asked(std::string_view text) {
+    if (const auto asked = detail::enum_value(detail::robot_asked_names, text)) return *asked;
+    throw ParameterError("robot_asked \"" + std::string(text) + "\" is not one of " +
+                         detail::enum_names(detail::robot_asked_names) + " (empty: none)");
 }
 
 HRC_INLINE bool Trial::advance() { return engine_->advance(); }

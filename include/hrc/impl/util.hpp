@@ -20,23 +20,23 @@ namespace hrc::detail {
 
 inline bool finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
-/// One name per value of an enum that is printed and parsed (RobotKind,
-/// HumanKind): a table behind both to_string and the parser, so that the two
-/// and the list in the parser's message cannot drift apart. Enums that are
-/// only printed keep a switch, where -Wswitch flags a new enumerator without
-/// a name.
+/// One name per value of an enum: the one table behind its to_string and its
+/// parser (and the list in the parser's message), so that what is written
+/// reads back and the two cannot drift apart. tests/test_enum_names.cpp
+/// checks every value of every enum round-trips through its table.
 template <class E>
 struct EnumName {
     E value;
     std::string_view name;
 };
 
-/// `value`'s name; "unknown" for one not in `names` (cast from a bad int).
+/// `value`'s name; `fallback` for one not in `names` (cast from a bad int).
 template <class E, std::size_t N>
-constexpr std::string_view enum_name(const std::array<EnumName<E>, N>& names, E value) {
+constexpr std::string_view enum_name(const std::array<EnumName<E>, N>& names, E value,
+                                     std::string_view fallback = "unknown") {
     for (const auto& n : names)
         if (n.value == value) return n.name;
-    return "unknown";
+    return fallback;
 }
 
 /// The value called `name`, if one is.
@@ -47,13 +47,14 @@ constexpr std::optional<E> enum_value(const std::array<EnumName<E>, N>& names, s
     return std::nullopt;
 }
 
-/// "a, b, c": the names in table order, for a message that lists the choices.
+/// "a, b, c": the names in table order, for a message that lists the choices;
+/// `last` before the last name ("a, b or c" with " or ").
 template <class E, std::size_t N>
-std::string enum_names(const std::array<EnumName<E>, N>& names) {
+std::string enum_names(const std::array<EnumName<E>, N>& names, std::string_view last = ", ") {
     std::string out;
-    for (const auto& n : names) {
-        if (!out.empty()) out += ", ";
-        out += n.name;
+    for (std::size_t i = 0; i < N; ++i) {
+        if (i > 0) out += i + 1 == N ? last : std::string_view(", ");
+        out += names[i].name;
     }
     return out;
 }
