@@ -106,7 +106,7 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
                 CHECK(t.steps[k].t == (k == 0 ? 0.0 : static_cast<double>(k) * s.trial.dt));
             CHECK(std::count_if(t.replans.begin(), t.replans.end(), [](const TraceReplan& p) { return p.counted; }) ==
                   w.result.replans);
-            CHECK(t.replans.front().reason == "initial");
+            CHECK(t.replans.front().reason == ReplanReason::initial);
 
             // Positions: between consecutive records neither agent moves faster
             // than the layout's speed (so an event's positions are those at its
@@ -132,7 +132,8 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
             for (const TraceEvent& e : t.events) {
                 // Re-plans before this event that left the robot nothing stop it.
                 for (; replan < t.replans.size() && t.replans[replan].line < e.line; ++replan)
-                    if (t.replans[replan].status != "infeasible" && t.replans[replan].robot.empty() && !robot_waiting)
+                    if (t.replans[replan].status != SolveStatus::infeasible && t.replans[replan].robot.empty() &&
+                        !robot_waiting)
                         robot_target = -1;
                 const Vec2 at = layout.tasks[static_cast<std::size_t>(e.task)].pos;
                 const bool single = !is_joint(layout.tasks[static_cast<std::size_t>(e.task)]);
@@ -141,16 +142,16 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
                     case TraceEventKind::robot_target: robot_target = e.task, robot_waiting = false; break;
                     case TraceEventKind::wait:
                         CHECK(!single);
-                        CHECK(((e.by == "human" ? e.human : e.robot) - at).norm() == 0);
-                        (e.by == "human" ? human_waiting : robot_waiting) = true;
+                        CHECK(((e.by == Actor::human ? e.human : e.robot) - at).norm() == 0);
+                        (e.by == Actor::human ? human_waiting : robot_waiting) = true;
                         break;
                     case TraceEventKind::complete:
                         ++completed[static_cast<std::size_t>(e.task)];
-                        if (e.by != "robot") CHECK((e.human - at).norm() == 0);
-                        if (e.by != "human") CHECK((e.robot - at).norm() == 0);
-                        if (single &&
-                            (e.by == "both" || (e.by == "human" && robot_target == e.task && !robot_waiting) ||
-                             (e.by == "robot" && human_target == e.task && !human_waiting)))
+                        if (e.by != Actor::robot) CHECK((e.human - at).norm() == 0);
+                        if (e.by != Actor::human) CHECK((e.robot - at).norm() == 0);
+                        if (single && (e.by == Actor::both ||
+                                       (e.by == Actor::human && robot_target == e.task && !robot_waiting) ||
+                                       (e.by == Actor::robot && human_target == e.task && !human_waiting)))
                             ++contested;
                         if (human_target == e.task) human_target = -1, human_waiting = false;
                         if (robot_target == e.task) robot_target = -1, robot_waiting = false;
@@ -261,6 +262,16 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: \"task\": task \"s9\" is not in the layout"));
     bad[2] = R"({"type":"event","t":0,"event":"complete","task":"s1","human":[0,0],"robot":[0,0]})";
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: a complete event has no \"by\""));
+    bad[2] = R"({"type":"event","t":0,"event":"wait","task":"s1","by":"","human":[0,0],"robot":[0,0]})";
+    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: \"by\" is \"\", not human, robot or both"));
+    bad[2] = R"({"type":"event","t":0,"event":"wait","task":"s1","by":"dog","human":[0,0],"robot":[0,0]})";
+    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: \"by\" is \"dog\", not human, robot or both"));
+    bad[2] = R"({"type":"replan","t":0,"counted":true,"reason":"whim","human_first":"","status":"infeasible"})";
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:3: \"reason\": re-plan reason \"whim\" is not one of none, initial, start,"));
+    bad[2] = R"({"type":"replan","t":0,"counted":true,"reason":"step","human_first":"","status":"lucky"})";
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:3: \"status\": solve status \"lucky\" is not one of optimal, time_limit,"));
     bad[2] = R"({"type":"event","t":0,"event":"wait","task":"s1","by":"human","human":[0,"x"],"robot":[0,0]})";
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:3: \"human\" is not a point [x, y]"));
     bad[2] = R"({"type":"step","t":0})";
@@ -370,9 +381,9 @@ TEST_CASE("svg: a trial picture numbers every pick and labels every completion",
         if (e.kind != TraceEventKind::complete) continue;
         char label[64];
         std::snprintf(label, sizeof label, "#%d %s %.2f s", ++order,
-                      e.by == "human"   ? "H"
-                      : e.by == "robot" ? "R"
-                                        : "H+R",
+                      e.by == Actor::human   ? "H"
+                      : e.by == Actor::robot ? "R"
+                                             : "H+R",
                       e.t);
         CHECK_THAT(svg, Catch::Contains(std::string(">") + label + "</text>"));
     }

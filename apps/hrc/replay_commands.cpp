@@ -87,11 +87,11 @@ ojson trace_json(const Trace& trace, const std::string& file) {
     };
     std::vector<Rec> recs;
     for (const TraceEvent& e : trace.events)
-        recs.push_back({e.line, ojson::array({e.t, to_string(e.kind), e.task, e.by})});
+        recs.push_back({e.line, ojson::array({e.t, to_string(e.kind), e.task, to_string(e.by)})});
     for (const TraceReplan& p : trace.replans)
-        recs.push_back(
-            {p.line, ojson::array({p.t, "replan", p.human_first, p.status, p.human, p.robot,
-                                   p.makespan ? ojson(*p.makespan) : ojson(nullptr), p.reason, p.counted ? 1 : 0})});
+        recs.push_back({p.line, ojson::array({p.t, "replan", p.human_first, to_string(p.status), p.human, p.robot,
+                                              p.makespan ? ojson(*p.makespan) : ojson(nullptr), to_string(p.reason),
+                                              p.counted ? 1 : 0})});
     std::sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) { return a.line < b.line; });
     ojson records = ojson::array();
     for (Rec& r : recs) records.push_back(std::move(r.value));

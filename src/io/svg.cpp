@@ -381,9 +381,9 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
         if (e.kind != TraceEventKind::complete) continue;
         ++order;
         const std::size_t i = static_cast<std::size_t>(e.task);
-        const char* who = e.by == "human" ? "H" : e.by == "robot" ? "R" : "H+R";
+        const char* who = e.by == Actor::human ? "H" : e.by == Actor::robot ? "R" : "H+R";
         done[i] = "#" + std::to_string(order) + " " + who + " " + fmt(e.t) + " s";
-        done_color[i] = e.by == "human" ? "#1565c0" : e.by == "robot" ? "#6a1b9a" : "#2e7d32";
+        done_color[i] = e.by == Actor::human ? "#1565c0" : e.by == Actor::robot ? "#6a1b9a" : "#2e7d32";
     }
     std::vector<Label> labels;
     for (std::size_t i = 0; i < layout.tasks.size(); ++i) {

@@ -83,6 +83,18 @@ public:
         return out;
     }
 
+    /// The value of the enum `parse` reads from the string at `key` (through
+    /// its name table); a name it does not know fails with `parse`'s message.
+    template <class E>
+    E named(const char* key, E (*parse)(std::string_view)) const {
+        const std::string text = string(key);
+        try {
+            return parse(text);
+        } catch (const ParameterError& e) {
+            fail(std::string("\"") + key + "\": " + e.what());
+        }
+    }
+
 private:
     const ojson& j_;
     std::string_view source_;
@@ -91,10 +103,11 @@ private:
 };
 
 TraceEventKind parse_event_kind(const TraceRecord& r, const std::string& text) {
-    for (TraceEventKind k : {TraceEventKind::human_target, TraceEventKind::robot_target, TraceEventKind::complete,
-                             TraceEventKind::wait, TraceEventKind::vanished, TraceEventKind::deadlock})
-        if (to_string(k) == text) return k;
-    r.fail("unknown event \"" + text + "\"");
+    try {
+        return parse_trial_event_kind(text);
+    } catch (const ParameterError&) {
+        r.fail("unknown event \"" + text + "\"");
+    }
 }
 
 void read_header(const ojson& j, std::string_view source, Trace& trace) {
@@ -268,11 +281,15 @@ Trace read_trace(std::istream& in, std::string_view source) {
             e.kind = parse_event_kind(r, r.string("event"));
             e.task = r.task("task", false);
             if (r.has("by")) {
-                e.by = r.string("by");
-                if (e.by != "human" && e.by != "robot" && e.by != "both")
-                    r.fail("\"by\" is \"" + e.by + "\", not human, robot or both");
+                // Written only for an actor: "" (none) is as wrong here as any other name.
+                const std::string by = r.string("by");
+                try {
+                    e.by = parse_actor(by);
+                } catch (const ParameterError&) {
+                }
+                if (e.by == Actor::none) r.fail("\"by\" is \"" + by + "\", not human, robot or both");
             }
-            if ((e.kind == TraceEventKind::complete || e.kind == TraceEventKind::wait) && e.by.empty())
+            if ((e.kind == TraceEventKind::complete || e.kind == TraceEventKind::wait) && e.by == Actor::none)
                 r.fail("a " + std::string(to_string(e.kind)) + " event has no \"by\"");
             e.human = r.point("human");
             e.robot = r.point("robot");
@@ -282,11 +299,11 @@ Trace read_trace(std::istream& in, std::string_view source) {
             p.line = line;
             p.t = t;
             p.counted = r.boolean("counted");
-            p.reason = r.string("reason");
+            p.reason = r.named("reason", parse_replan_reason);
             p.human_first = r.task("human_first", true);
-            p.status = r.string("status");
+            p.status = r.named("status", parse_solve_status);
             p.computed_at = r.has("computed_at") ? r.number("computed_at") : t;
-            if (p.status != "infeasible") {
+            if (p.status != SolveStatus::infeasible) {
                 p.human = r.tasks("human");
                 p.robot = r.tasks("robot");
                 p.makespan = r.number("makespan");

@@ -84,7 +84,7 @@ struct TraceEvent {
     double t = 0;  // [s], exact (not on the step grid)
     TraceEventKind kind = TraceEventKind::complete;
     TaskIndex task = -1;
-    std::string by;                                   // "human", "robot", "both" or empty
+    Actor by = Actor::none;                           // none only for events without a "by"
     Vec2 human = Vec2::Zero(), robot = Vec2::Zero();  // positions at t [units]
 };
 
@@ -95,9 +95,9 @@ struct TraceReplan {
     double computed_at = 0;  // the time of the state it was computed from (t less the re-plan latency) [s]
     bool counted = true;     // false for the initial plan only
     /// Why: initial, start, human_arrived, human_picked, tasks_completed, step, deadlock (docs/trace.md).
-    std::string reason;
-    TaskIndex human_first = -1;           // the task forced as the human's first (-1: none)
-    std::string status;                   // optimal, time_limit, infeasible
+    ReplanReason reason = ReplanReason::none;
+    TaskIndex human_first = -1;                    // the task forced as the human's first (-1: none)
+    SolveStatus status = SolveStatus::infeasible;  // optimal, time_limit, infeasible, heuristic
     std::vector<TaskIndex> human, robot;  // the new plan's sequences (empty when infeasible)
     std::optional<double> makespan;       // [s]; absent when infeasible
 };
