@@ -301,6 +301,11 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     bad = good;
     bad[0].replace(bad[0].find("\"robot\":\"bayesian\""), 18, "\"robot\":\"android\"");
     CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:1: settings: robot \"android\" is not one of"));
+    // The header's layout is checked as a layout file is, from the record's own object.
+    bad = good;
+    bad[0].replace(bad[0].find("\"type\":\"joint\""), 14, "\"type\":\"triple\"");
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:1: the header's layout: tasks[1].type \"triple\" must be \"single\" or"));
     CHECK_THAT(error_of(""), Catch::StartsWith("t.jsonl: empty: no header record"));
     CHECK_THROWS_AS(load_trace("/nonexistent/t.jsonl"), InputError);
 }

@@ -5,6 +5,7 @@
 
 #include "hrc/error.hpp"
 #include "hrc/text.hpp"
+#include "layout_doc.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -89,27 +90,31 @@ Layout parse_layout(std::string_view json_text, std::string_view source, std::st
     } catch (const json::exception&) {
         fail(source, "not valid JSON");
     }
+    return detail::layout_from_document(doc, source, default_name);
+}
+
+Layout detail::layout_from_document(const json& doc, std::string_view source, std::string_view default_name) {
     if (!doc.is_object()) fail(source, "the top level must be a JSON object, got " + std::string(doc.type_name()));
     reject_unknown_keys(doc, {"name", "human", "robot", "speed", "tasks"}, source, "");
 
     Layout layout;
     layout.name = std::string(default_name);
     if (doc.contains("name")) {
-        if (!doc["name"].is_string()) fail(source, "name must be a string, got " + shown(doc["name"]));
-        layout.name = doc["name"].get<std::string>();
+        if (!doc.at("name").is_string()) fail(source, "name must be a string, got " + shown(doc.at("name")));
+        layout.name = doc.at("name").get<std::string>();
     }
     for (const char* key : {"human", "robot", "tasks"})
         if (!doc.contains(key)) fail(source, std::string("missing key \"") + key + "\"");
-    layout.human = read_point(doc["human"], source, "human");
-    layout.robot = read_point(doc["robot"], source, "robot");
+    layout.human = read_point(doc.at("human"), source, "human");
+    layout.robot = read_point(doc.at("robot"), source, "robot");
     if (doc.contains("speed")) {
-        const json& s = doc["speed"];
+        const json& s = doc.at("speed");
         if (!s.is_number()) fail(source, "speed must be a number, got " + shown(s));
         layout.speed = s.get<double>();
         if (!(std::isfinite(layout.speed) && layout.speed > 0))
             fail(source, "speed " + shown(s) + " must be a finite number > 0");
     }
-    const json& tasks = doc["tasks"];
+    const json& tasks = doc.at("tasks");
     if (!tasks.is_array()) fail(source, "tasks must be an array, got " + shown(tasks));
     for (std::size_t i = 0; i < tasks.size(); ++i) {
         const json& t = tasks[i];
@@ -146,7 +151,7 @@ Layout load_layout(const std::filesystem::path& path) {
     return parse_layout(text.str(), path.string(), path.stem().string());
 }
 
-std::string layout_to_json(const Layout& layout) {
+nlohmann::ordered_json detail::layout_document(const Layout& layout) {
     using ojson = nlohmann::ordered_json;  // keeps the file format's key order
     auto point = [](const Vec2& p) { return ojson::array({p.x(), p.y()}); };
     ojson doc;
@@ -162,8 +167,10 @@ std::string layout_to_json(const Layout& layout) {
         task["pos"] = point(t.pos);
         doc["tasks"].push_back(std::move(task));
     }
-    return doc.dump(2) + "\n";
+    return doc;
 }
+
+std::string layout_to_json(const Layout& layout) { return detail::layout_document(layout).dump(2) + "\n"; }
 
 std::string layout_page_json(const Layout& layout, bool with_name) {
     using ojson = nlohmann::ordered_json;

@@ -5,6 +5,7 @@
 #include "hrc/error.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/text.hpp"
+#include "layout_doc.hpp"
 #include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
@@ -127,7 +128,7 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
     trace.hrc_version = r.string("hrc");
     const ojson& layout = r.at("layout");
     if (!layout.is_object()) r.fail("\"layout\" is not an object");
-    trace.layout = parse_layout(layout.dump(), std::string(source) + ":1: the header's layout");
+    trace.layout = detail::layout_from_document(layout, std::string(source) + ":1: the header's layout");
     const ojson& settings = r.at("settings");
     if (!settings.is_object()) r.fail("\"settings\" is not an object");
     const TraceRecord s(settings, source, 1, nullptr);
@@ -146,14 +147,18 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
 
 }  // namespace
 
-std::string trial_settings_json(const TrialSettings& s) {
+namespace {
+ojson trial_settings_document(const TrialSettings& s) {
     ojson j;
     j["robot"] = to_string(s.robot);
     j["seed"] = s.seed;
     detail::add_trial_model_json(j, s.allocator, s.allocator_options, s.trial, s.human);
     j["inference"] = detail::inference_json(s.inference);
-    return j.dump();
+    return j;
 }
+}  // namespace
+
+std::string trial_settings_json(const TrialSettings& s) { return trial_settings_document(s).dump(); }
 
 std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version) {
     ojson j;
@@ -161,8 +166,8 @@ std::string trace_header_record(const Layout& layout, const TrialSettings& setti
     j["format"] = "hrc-trace";
     j["version"] = trace_format_version;
     j["hrc"] = hrc_version;
-    j["layout"] = ojson::parse(layout_to_json(layout));
-    j["settings"] = ojson::parse(trial_settings_json(settings));
+    j["layout"] = detail::layout_document(layout);
+    j["settings"] = trial_settings_document(settings);
     return j.dump();
 }
 
