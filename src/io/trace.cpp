@@ -5,6 +5,7 @@
 #include "hrc/error.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/text.hpp"
+#include "layout_doc.hpp"
 #include "settings_json.hpp"
 
 #include <nlohmann/json.hpp>
@@ -83,6 +84,18 @@ public:
         return out;
     }
 
+    /// The value of the enum `parse` reads from the string at `key` (through
+    /// its name table); a name it does not know fails with `parse`'s message.
+    template <class E>
+    E named(const char* key, E (*parse)(std::string_view)) const {
+        const std::string text = string(key);
+        try {
+            return parse(text);
+        } catch (const ParameterError& e) {
+            fail(std::string("\"") + key + "\": " + e.what());
+        }
+    }
+
 private:
     const ojson& j_;
     std::string_view source_;
@@ -91,10 +104,11 @@ private:
 };
 
 TraceEventKind parse_event_kind(const TraceRecord& r, const std::string& text) {
-    for (TraceEventKind k : {TraceEventKind::human_target, TraceEventKind::robot_target, TraceEventKind::complete,
-                             TraceEventKind::wait, TraceEventKind::vanished, TraceEventKind::deadlock})
-        if (to_string(k) == text) return k;
-    r.fail("unknown event \"" + text + "\"");
+    try {
+        return parse_trial_event_kind(text);
+    } catch (const ParameterError&) {
+        r.fail("unknown event \"" + text + "\"");
+    }
 }
 
 void read_header(const ojson& j, std::string_view source, Trace& trace) {
@@ -114,7 +128,7 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
     trace.hrc_version = r.string("hrc");
     const ojson& layout = r.at("layout");
     if (!layout.is_object()) r.fail("\"layout\" is not an object");
-    trace.layout = parse_layout(layout.dump(), std::string(source) + ":1: the header's layout");
+    trace.layout = detail::layout_from_document(layout, std::string(source) + ":1: the header's layout");
     const ojson& settings = r.at("settings");
     if (!settings.is_object()) r.fail("\"settings\" is not an object");
     const TraceRecord s(settings, source, 1, nullptr);
@@ -133,14 +147,18 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
 
 }  // namespace
 
-std::string trial_settings_json(const TrialSettings& s) {
+namespace {
+ojson trial_settings_document(const TrialSettings& s) {
     ojson j;
     j["robot"] = to_string(s.robot);
     j["seed"] = s.seed;
     detail::add_trial_model_json(j, s.allocator, s.allocator_options, s.trial, s.human);
     j["inference"] = detail::inference_json(s.inference);
-    return j.dump();
+    return j;
 }
+}  // namespace
+
+std::string trial_settings_json(const TrialSettings& s) { return trial_settings_document(s).dump(); }
 
 std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version) {
     ojson j;
@@ -148,8 +166,8 @@ std::string trace_header_record(const Layout& layout, const TrialSettings& setti
     j["format"] = "hrc-trace";
     j["version"] = trace_format_version;
     j["hrc"] = hrc_version;
-    j["layout"] = ojson::parse(layout_to_json(layout));
-    j["settings"] = ojson::parse(trial_settings_json(settings));
+    j["layout"] = detail::layout_document(layout);
+    j["settings"] = trial_settings_document(settings);
     return j.dump();
 }
 
@@ -268,11 +286,15 @@ Trace read_trace(std::istream& in, std::string_view source) {
             e.kind = parse_event_kind(r, r.string("event"));
             e.task = r.task("task", false);
             if (r.has("by")) {
-                e.by = r.string("by");
-                if (e.by != "human" && e.by != "robot" && e.by != "both")
-                    r.fail("\"by\" is \"" + e.by + "\", not human, robot or both");
+                // Written only for an actor: "" (none) is as wrong here as any other name.
+                const std::string by = r.string("by");
+                try {
+                    e.by = parse_actor(by);
+                } catch (const ParameterError&) {
+                }
+                if (e.by == Actor::none) r.fail("\"by\" is \"" + by + "\", not human, robot or both");
             }
-            if ((e.kind == TraceEventKind::complete || e.kind == TraceEventKind::wait) && e.by.empty())
+            if ((e.kind == TraceEventKind::complete || e.kind == TraceEventKind::wait) && e.by == Actor::none)
                 r.fail("a " + std::string(to_string(e.kind)) + " event has no \"by\"");
             e.human = r.point("human");
             e.robot = r.point("robot");
@@ -282,11 +304,11 @@ Trace read_trace(std::istream& in, std::string_view source) {
             p.line = line;
             p.t = t;
             p.counted = r.boolean("counted");
-            p.reason = r.string("reason");
+            p.reason = r.named("reason", parse_replan_reason);
             p.human_first = r.task("human_first", true);
-            p.status = r.string("status");
+            p.status = r.named("status", parse_solve_status);
             p.computed_at = r.has("computed_at") ? r.number("computed_at") : t;
-            if (p.status != "infeasible") {
+            if (p.status != SolveStatus::infeasible) {
                 p.human = r.tasks("human");
                 p.robot = r.tasks("robot");
                 p.makespan = r.number("makespan");
