@@ -38,7 +38,7 @@ double real_field(const Store& store, const std::string& text, const std::string
         cannot_migrate(store, what + ": \"" + text + "\" is not a number");
     return x;
 }
-int int_field(const Store& store, const std::string& text, const std::string& what) {
+int csv_int_field(const Store& store, const std::string& text, const std::string& what) {
     int x = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
     if (ec != std::errc() || end != text.data() + text.size())
@@ -94,7 +94,7 @@ void migrate_trials(Store::Transaction& tx, Store& store) {
         if (f.size() != width)
             cannot_migrate(store, what + " has " + std::to_string(f.size()) + " fields, not " + std::to_string(width));
         const auto whole = [&](std::size_t i) {
-            return int_field(store, f[i], what + ", field " + std::to_string(i + 1));
+            return csv_int_field(store, f[i], what + ", field " + std::to_string(i + 1));
         };
         const auto real = [&](std::size_t i) {
             return real_field(store, f[i], what + ", field " + std::to_string(i + 1));
