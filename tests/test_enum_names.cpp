@@ -10,6 +10,7 @@
 #include "hrc/experiment.hpp"
 #include "hrc/fit.hpp"
 #include "hrc/humans.hpp"
+#include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
 #include "hrc/replanner.hpp"
 #include "hrc/simulation.hpp"
@@ -89,6 +90,10 @@ TEST_CASE("every enum's every value is written and read back through one name ta
                 std::array{RobotAsked::none, RobotAsked::deadlock, RobotAsked::human_arrived, RobotAsked::idle,
                            RobotAsked::step},
                 parse_robot_asked);
+    check_names("RobotDecisions",
+                std::array{RobotDecisions::when_idle, RobotDecisions::at_human_arrivals, RobotDecisions::every_step},
+                parse_robot_decisions);
+    check_names("TaskKind", std::array{TaskKind::single, TaskKind::joint}, parse_task_kind);
     check_names("HumanKind", all_human_kinds, parse_human_kind);
     check_names("RobotKind", all_robot_kinds, parse_robot_kind);
 }
@@ -97,6 +102,7 @@ TEST_CASE("enum names spelt unlike their enumerators stay as traces and files ha
     // Outputs are compared byte for byte with earlier commits (scripts/check-identical):
     // the names that differ from the enumerator's spelling are pinned here.
     CHECK(to_string(ChoiceModel::sees_robot) == "sees-robot");
+    CHECK(to_string(RobotDecisions::at_human_arrivals) == "arrivals");  // hrc.env's decisions=
     CHECK(to_string(Bound::not_identified) == "not identified");
     CHECK(to_string(Actor::none).empty());
     CHECK(to_string(RobotAsked::none).empty());

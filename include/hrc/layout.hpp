@@ -22,6 +22,8 @@ enum class TaskKind {
     single,  ///< done the moment any agent reaches it
     joint,   ///< done only when both agents are on it at once
 };
+std::string_view to_string(TaskKind kind);        // "single", "joint": the layout file's "type"
+TaskKind parse_task_kind(std::string_view text);  // throws ParameterError
 
 struct Task {
     std::string id;

@@ -37,6 +37,8 @@ enum class RobotDecisions {
     at_human_arrivals,  ///< also whenever the human arrives at a task (completing it or starting to wait)
     every_step,         ///< and at every observation step (docs/model.md §2.6)
 };
+std::string_view to_string(RobotDecisions decisions);          // "idle", "arrivals", "steps"
+RobotDecisions parse_robot_decisions(std::string_view text);  // throws ParameterError (parameter "decisions")
 /// Why the caller is asked now (the first that holds, in this order).
 enum class RobotAsked { none, deadlock, human_arrived, idle, step };
 std::string_view to_string(RobotAsked asked);  // "deadlock", "human_arrived", "idle", "step"; "" for none

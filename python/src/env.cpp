@@ -51,15 +51,7 @@ void bind_env(py::module_& m) {
             settings.trial.dt = dt;
             settings.trial.time_limit = time_limit;
             settings.trial.external_robot = true;
-            if (decisions == "idle")
-                settings.trial.robot_decisions = RobotDecisions::when_idle;
-            else if (decisions == "arrivals")
-                settings.trial.robot_decisions = RobotDecisions::at_human_arrivals;
-            else if (decisions == "steps")
-                settings.trial.robot_decisions = RobotDecisions::every_step;
-            else
-                throw ParameterError("decisions",
-                                     "decisions \"" + decisions + "\" is not one of idle, arrivals, steps");
+            settings.trial.robot_decisions = parse_robot_decisions(decisions);
             settings.trial.observer = &e->history;
             try {
                 check_parameters_apply(settings, given, Spelling::python, {"the agent", belief});

@@ -127,12 +127,11 @@ Layout detail::layout_from_document(const json& doc, std::string_view source, st
         if (!t["id"].is_string()) fail(source, where + ".id must be a string, got " + shown(t["id"]));
         task.id = t["id"].get<std::string>();
         const json& type = t["type"];
-        if (type == "single")
-            task.kind = TaskKind::single;
-        else if (type == "joint")
-            task.kind = TaskKind::joint;
-        else
+        try {
+            task.kind = parse_task_kind(type.is_string() ? type.get<std::string>() : std::string());
+        } catch (const ParameterError&) {
             fail(source, where + ".type " + shown(type) + " must be \"single\" or \"joint\"");
+        }
         task.pos = read_point(t["pos"], source, where + ".pos");
         layout.tasks.push_back(std::move(task));
     }
@@ -163,7 +162,7 @@ nlohmann::ordered_json detail::layout_document(const Layout& layout) {
     for (const Task& t : layout.tasks) {
         ojson task;
         task["id"] = t.id;
-        task["type"] = t.kind == TaskKind::joint ? "joint" : "single";
+        task["type"] = to_string(t.kind);
         task["pos"] = point(t.pos);
         doc["tasks"].push_back(std::move(task));
     }

@@ -772,7 +772,21 @@ inline constexpr std::array<EnumName<RobotAsked>, 5> robot_asked_names = {{{Robo
                                                                            {RobotAsked::human_arrived, "human_arrived"},
                                                                            {RobotAsked::idle, "idle"},
                                                                            {RobotAsked::step, "step"}}};
+inline constexpr std::array<EnumName<RobotDecisions>, 3> robot_decisions_names = {
+    {{RobotDecisions::when_idle, "idle"},
+     {RobotDecisions::at_human_arrivals, "arrivals"},
+     {RobotDecisions::every_step, "steps"}}};
 }  // namespace detail
+
+HRC_INLINE std::string_view to_string(RobotDecisions decisions) {
+    return detail::enum_name(detail::robot_decisions_names, decisions);
+}
+
+HRC_INLINE RobotDecisions parse_robot_decisions(std::string_view text) {
+    if (const auto decisions = detail::enum_value(detail::robot_decisions_names, text)) return *decisions;
+    throw ParameterError("decisions", "decisions \"" + std::string(text) + "\" is not one of " +
+                                          detail::enum_names(detail::robot_decisions_names));
+}
 
 HRC_INLINE std::string_view to_string(TrialStatus status) {
     return detail::enum_name(detail::trial_status_names, status);
