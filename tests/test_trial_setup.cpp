@@ -11,7 +11,6 @@
 #include <string>
 
 using namespace hrc;
-using hrc::test::random_layout;
 
 namespace {
 
@@ -154,7 +153,7 @@ TEST_CASE("trial setup: a re-plan latency below the engine's instant is refused"
     CHECK_NOTHROW(validate(o));
     // And a trial at the smallest latency allowed runs to its end (no chain of re-plans at one instant).
     std::mt19937_64 rng(5);
-    const Layout l = random_layout(rng, 6, 0.3);
+    const Layout l = hrc::test::random_layout(rng, 6, 0.3);
     TrialSettings s;
     s.robot = RobotKind::reactive;
     s.trial.replan_latency = 1e-9;
@@ -166,7 +165,7 @@ TEST_CASE("trial setup: the same trial as the engine run by hand, every robot an
     std::mt19937_64 rng(hrc::test::property_seed);
     const int cases = std::max(3, hrc::test::property_cases / 100);  // the MILP makes each slow
     for (int c = 0; c < cases; ++c) {
-        const Layout l = random_layout(rng, 3 + c % 5, 0.3);
+        const Layout l = hrc::test::random_layout(rng, 3 + c % 5, 0.3);
         for (RobotKind robot : all_robot_kinds) {
             for (AllocatorKind kind : {AllocatorKind::search, AllocatorKind::milp}) {
                 if (!allocator_available(kind)) continue;
@@ -194,7 +193,7 @@ TEST_CASE("trial setup: the same trial as the engine run by hand, every robot an
 
 TEST_CASE("trial setup: a borrowed allocator and a policy of the caller's", "[trial_setup]") {
     std::mt19937_64 rng(11);
-    const Layout l = random_layout(rng, 5, 0.4);
+    const Layout l = hrc::test::random_layout(rng, 5, 0.4);
     auto allocator = make_search_allocator();
     const auto reactive = make_robot(RobotKind::reactive, l);
     TrialSettings s;  // names the fixed robot: the caller's policy runs instead
@@ -215,7 +214,7 @@ TEST_CASE("trial setup: a borrowed allocator and a policy of the caller's", "[tr
 
 TEST_CASE("trial setup: bad settings are refused before anything runs", "[trial_setup]") {
     std::mt19937_64 rng(3);
-    const Layout l = random_layout(rng, 4, 0.5);
+    const Layout l = hrc::test::random_layout(rng, 4, 0.5);
     TrialSettings s;
     s.human.beta_choice = -1;
     CHECK_THROWS_WITH(TrialSetup(l, s), "beta_choice -1 must be finite and >= 0");
