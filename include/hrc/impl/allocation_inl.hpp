@@ -28,9 +28,7 @@ HRC_INLINE std::string_view to_string(AllocatorKind kind) {
 }
 
 HRC_INLINE AllocatorKind parse_allocator_kind(std::string_view text) {
-    if (const auto kind = detail::enum_value(detail::allocator_kind_names, text)) return *kind;
-    throw ParameterError("allocator \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::allocator_kind_names));
+    return detail::parse_enum(detail::allocator_kind_names, text, "allocator");
 }
 
 HRC_INLINE void validate(const AllocatorOptions& options) {
@@ -97,9 +95,7 @@ HRC_INLINE std::string_view to_string(SolveStatus status) {
 }
 
 HRC_INLINE SolveStatus parse_solve_status(std::string_view text) {
-    if (const auto status = detail::enum_value(detail::solve_status_names, text)) return *status;
-    throw ParameterError("solve status \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::solve_status_names));
+    return detail::parse_enum(detail::solve_status_names, text, "solve status");
 }
 
 HRC_INLINE std::optional<Schedule> schedule_plan(const AllocationProblem& problem, const std::vector<TaskIndex>& human,

@@ -25,9 +25,7 @@ inline constexpr std::array<EnumName<Design>, 2> design_names = {{{Design::paper
 HRC_INLINE std::string_view to_string(Design design) { return detail::enum_name(detail::design_names, design); }
 
 HRC_INLINE Design parse_design(std::string_view text) {
-    if (const auto design = detail::enum_value(detail::design_names, text)) return *design;
-    throw ParameterError("design \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::design_names));
+    return detail::parse_enum(detail::design_names, text, "design");
 }
 
 HRC_INLINE std::uint64_t trial_seed(std::uint64_t seed, int participant, std::string_view layout,

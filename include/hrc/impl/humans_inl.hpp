@@ -74,9 +74,7 @@ inline constexpr std::array<EnumName<HumanKind>, 7> human_kind_names = {{{HumanK
 HRC_INLINE std::string_view to_string(HumanKind kind) { return detail::enum_name(detail::human_kind_names, kind); }
 
 HRC_INLINE HumanKind parse_human_kind(std::string_view text) {
-    if (const auto kind = detail::enum_value(detail::human_kind_names, text)) return *kind;
-    throw ParameterError("human model \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::human_kind_names));
+    return detail::parse_enum(detail::human_kind_names, text, "human model");
 }
 
 HRC_INLINE void validate(const HumanModel& human) {

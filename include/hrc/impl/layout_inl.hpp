@@ -33,9 +33,7 @@ inline constexpr std::array<EnumName<TaskKind>, 2> task_kind_names = {
 HRC_INLINE std::string_view to_string(TaskKind kind) { return detail::enum_name(detail::task_kind_names, kind); }
 
 HRC_INLINE TaskKind parse_task_kind(std::string_view text) {
-    if (const auto kind = detail::enum_value(detail::task_kind_names, text)) return *kind;
-    throw ParameterError("task type \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::task_kind_names));
+    return detail::parse_enum(detail::task_kind_names, text, "task type");
 }
 
 HRC_INLINE void validate_layout(const Layout& layout, std::string_view source) {

@@ -144,9 +144,7 @@ static_assert(robot_kind_names.size() == all_robot_kinds.size());
 HRC_INLINE std::string_view to_string(RobotKind kind) { return detail::enum_name(detail::robot_kind_names, kind); }
 
 HRC_INLINE RobotKind parse_robot_kind(std::string_view text) {
-    if (const auto kind = detail::enum_value(detail::robot_kind_names, text)) return *kind;
-    throw ParameterError("robot \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::robot_kind_names));
+    return detail::parse_enum(detail::robot_kind_names, text, "robot");
 }
 
 namespace detail {
@@ -172,9 +170,7 @@ HRC_INLINE std::string_view to_string(ReplanReason reason) {
 }
 
 HRC_INLINE ReplanReason parse_replan_reason(std::string_view text) {
-    if (const auto reason = detail::enum_value(detail::replan_reason_names, text)) return *reason;
-    throw ParameterError("re-plan reason \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::replan_reason_names));
+    return detail::parse_enum(detail::replan_reason_names, text, "re-plan reason");
 }
 
 HRC_INLINE std::string_view to_string(ReplanStatus status) {
@@ -182,9 +178,7 @@ HRC_INLINE std::string_view to_string(ReplanStatus status) {
 }
 
 HRC_INLINE ReplanStatus parse_replan_status(std::string_view text) {
-    if (const auto status = detail::enum_value(detail::replan_status_names, text)) return *status;
-    throw ParameterError("re-plan status \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::replan_status_names));
+    return detail::parse_enum(detail::replan_status_names, text, "re-plan status");
 }
 
 HRC_INLINE std::string_view to_string(HumanActivity activity) {
@@ -192,9 +186,7 @@ HRC_INLINE std::string_view to_string(HumanActivity activity) {
 }
 
 HRC_INLINE HumanActivity parse_human_activity(std::string_view text) {
-    if (const auto activity = detail::enum_value(detail::human_activity_names, text)) return *activity;
-    throw ParameterError("human_activity \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::human_activity_names));
+    return detail::parse_enum(detail::human_activity_names, text, "human_activity");
 }
 
 // ---------------------------------------------------------------------------

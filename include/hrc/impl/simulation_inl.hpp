@@ -783,9 +783,7 @@ HRC_INLINE std::string_view to_string(RobotDecisions decisions) {
 }
 
 HRC_INLINE RobotDecisions parse_robot_decisions(std::string_view text) {
-    if (const auto decisions = detail::enum_value(detail::robot_decisions_names, text)) return *decisions;
-    throw ParameterError("decisions", "decisions \"" + std::string(text) + "\" is not one of " +
-                                          detail::enum_names(detail::robot_decisions_names));
+    return detail::parse_enum(detail::robot_decisions_names, text, "decisions", "decisions");
 }
 
 HRC_INLINE std::string_view to_string(TrialStatus status) {
@@ -793,9 +791,7 @@ HRC_INLINE std::string_view to_string(TrialStatus status) {
 }
 
 HRC_INLINE TrialStatus parse_trial_status(std::string_view text) {
-    if (const auto status = detail::enum_value(detail::trial_status_names, text)) return *status;
-    throw ParameterError("trial status \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::trial_status_names));
+    return detail::parse_enum(detail::trial_status_names, text, "trial status");
 }
 
 HRC_INLINE std::string_view to_string(TrialEventKind kind) {
@@ -803,9 +799,7 @@ HRC_INLINE std::string_view to_string(TrialEventKind kind) {
 }
 
 HRC_INLINE TrialEventKind parse_trial_event_kind(std::string_view text) {
-    if (const auto kind = detail::enum_value(detail::trial_event_kind_names, text)) return *kind;
-    throw ParameterError("event \"" + std::string(text) + "\" is not one of " +
-                         detail::enum_names(detail::trial_event_kind_names));
+    return detail::parse_enum(detail::trial_event_kind_names, text, "event");
 }
 
 HRC_INLINE std::string_view to_string(Actor actor) { return detail::enum_name(detail::actor_names, actor, ""); }

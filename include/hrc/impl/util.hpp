@@ -4,6 +4,7 @@
 // `inline` in both modes, so that each impl header can use them whether it is
 // included header-only or compiled into hrc::hrc.
 
+#include "hrc/error.hpp"
 #include "hrc/text.hpp"
 
 #include <Eigen/Core>
@@ -57,6 +58,17 @@ std::string enum_names(const std::array<EnumName<E>, N>& names, std::string_view
         out += names[i].name;
     }
     return out;
+}
+
+/// The value called `text`, or ParameterError (parameter `parameter`, if
+/// any) "WHAT \"TEXT\" is not one of a, b, c": the one shape of the
+/// enums' parsers, their lists from the same table as their names.
+template <class E, std::size_t N>
+E parse_enum(const std::array<EnumName<E>, N>& names, std::string_view text, std::string_view what,
+             std::string_view parameter = {}) {
+    if (const auto value = enum_value(names, text)) return *value;
+    throw ParameterError(std::string(parameter), std::string(what) + " \"" + std::string(text) +
+                                                     "\" is not one of " + enum_names(names));
 }
 
 /// `s` as a JSON string literal, byte for byte what nlohmann::json's dump
