@@ -50,9 +50,7 @@ inline constexpr std::array<EnumName<Side>, 3> side_names = {
 
 HRC_INLINE std::string_view to_string(Side side) { return detail::enum_name(detail::side_names, side); }
 
-HRC_INLINE Side parse_side(std::string_view text) {
-    return detail::parse_enum(detail::side_names, text, "side");
-}
+HRC_INLINE Side parse_side(std::string_view text) { return detail::parse_enum(detail::side_names, text, "side"); }
 
 HRC_INLINE Path make_path(Vec2 from, Vec2 to, Side side, const MotionParams& params) {
     validate(params);

@@ -67,8 +67,8 @@ template <class E, std::size_t N>
 E parse_enum(const std::array<EnumName<E>, N>& names, std::string_view text, std::string_view what,
              std::string_view parameter = {}) {
     if (const auto value = enum_value(names, text)) return *value;
-    throw ParameterError(std::string(parameter), std::string(what) + " \"" + std::string(text) +
-                                                     "\" is not one of " + enum_names(names));
+    throw ParameterError(std::string(parameter),
+                         std::string(what) + " \"" + std::string(text) + "\" is not one of " + enum_names(names));
 }
 
 /// `s` as a JSON string literal, byte for byte what nlohmann::json's dump
