@@ -87,10 +87,10 @@ def simulate(layout: Union[Layout, str, os.PathLike[str]], robot: Any, human: st
              layout_id: Optional[str] = ..., **options: Any) -> dict[str, Any]: ...
 
 def experiment(layouts: Optional[Union[str, os.PathLike[str]]] = ..., participants: int = ..., seed: int = ...,
-               design: str = ..., human: str = ..., beta_choice_spread: float = ..., bezier_b_spread: float = ...,
-               avoiders: float = ..., common_random_numbers: bool = ..., dt: float = ..., time_limit: float = ...,
+               design: str = ..., human: str = ..., beta_choice_spread: Optional[float] = ...,
+               bezier_b_spread: Optional[float] = ..., avoiders: Optional[float] = ..., common_random_numbers: bool = ..., dt: float = ..., time_limit: float = ...,
                replan_latency: float = ..., allocator: str = ..., allocator_time_limit: float = ..., jobs: int = ...,
-               policy: Any = ..., dataframe: Optional[bool] = ..., **options: float) -> Any: ...
+               policy: Any = ..., dataframe: Optional[bool] = ..., **options: Any) -> Any: ...
 
 def fit(choices: Any, layouts: Optional[Union[str, os.PathLike[str]]] = ..., model: str = ...,
         by: Optional[str] = ..., random_effects: bool = ..., quadrature_nodes: int = ...) -> Any: ...
