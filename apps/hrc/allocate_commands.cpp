@@ -49,7 +49,7 @@ void run_allocate(const AllocateArgs& args) {
             validate(args.options);
         },
         allocate_option_names);
-    const auto allocator = allocator_factory(kind, args.options)();
+    const auto allocator = cli_allocator(kind, args.options);
     const Layout layout = load_layout(args.layout);
     // A task id given on the command line that the layout lacks is a usage error.
     const auto option_task = [&](const std::string& id, const char* option) {

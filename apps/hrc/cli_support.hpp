@@ -142,16 +142,22 @@ inline Vec2 parse_point(const std::string& text, const std::string& option) {
 /// Was the option given on the command line?
 inline bool given(const CLI::Option* option) { return option != nullptr && option->count() > 0; }
 
-/// The allocators of `kind` for a batch's workers (make_allocator), one made
-/// here first so that a kind this build lacks is refused before any work.
-inline std::function<std::unique_ptr<Allocator>()> allocator_factory(AllocatorKind kind, AllocatorOptions options) {
+/// The allocator of `kind` (make_allocator), its errors in the options'
+/// terms: bad options a usage error, a kind this build lacks an input error.
+inline std::unique_ptr<Allocator> cli_allocator(AllocatorKind kind, AllocatorOptions options) {
     try {
-        (void)make_allocator(kind, options);
+        return make_allocator(kind, options);
     } catch (const ParameterError& e) {
         throw UsageError(in_option_terms(e));
     } catch (const InputError& e) {
         throw InputError(in_option_terms(e));
     }
+}
+
+/// The allocators of `kind` for a batch's workers, one made here first so
+/// that a kind this build lacks is refused before any work.
+inline std::function<std::unique_ptr<Allocator>()> allocator_factory(AllocatorKind kind, AllocatorOptions options) {
+    (void)cli_allocator(kind, options);
     return [kind, options] { return make_allocator(kind, options); };
 }
 
