@@ -16,6 +16,7 @@
 #include <ostream>
 #include <system_error>
 #include <tuple>
+#include <type_traits>
 
 namespace hrc::study {
 namespace {
@@ -31,19 +32,21 @@ bool has_table(Store& store, const std::string& table) {
                      std::to_string(study_schema_version) + " (it is left as it was): " + why);
 }
 
-double real_field(const Store& store, const std::string& text, const std::string& what) {
-    double x = 0;
+/// A number in the old rows' CSV text (an int or a double): `what` names it when it is not one.
+template <class T>
+T number_field(const Store& store, const std::string& text, const std::string& what) {
+    T x = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
     if (ec != std::errc() || end != text.data() + text.size())
-        cannot_migrate(store, what + ": \"" + text + "\" is not a number");
+        cannot_migrate(store,
+                       what + ": \"" + text + "\" is not a " + (std::is_integral_v<T> ? "whole number" : "number"));
     return x;
 }
+double real_field(const Store& store, const std::string& text, const std::string& what) {
+    return number_field<double>(store, text, what);
+}
 int csv_int_field(const Store& store, const std::string& text, const std::string& what) {
-    int x = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-    if (ec != std::errc() || end != text.data() + text.size())
-        cannot_migrate(store, what + ": \"" + text + "\" is not a whole number");
-    return x;
+    return number_field<int>(store, text, what);
 }
 Value optional_real_field(const Store& store, const std::string& text, const std::string& what) {
     return text.empty() ? Value{} : Value{real_field(store, text, what)};
