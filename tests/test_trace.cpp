@@ -52,8 +52,8 @@ Written write_trace(const Layout& layout, const TrialSettings& s) {
     options.observer = &writer;
     Written w;
     w.result = run_trial(layout, *robot, s.human, s.seed, *allocator, options);
-    w.result_json = trial_result_json(layout, s, w.result);
-    out << trace_result_record(w.result_json) << '\n';
+    w.result_json = trial_record_json(trial_record(layout, s, w.result));
+    out << trace_result_record(trial_record(layout, s, w.result)) << '\n';
     w.text = out.str();
     return w;
 }
@@ -93,12 +93,12 @@ TEST_CASE("trace: a trace reads back and agrees with its trial's result and the 
             CHECK(t.version == trace_format_version);
             CHECK(t.hrc_version == "test");
             CHECK(layout_to_json(t.layout) == layout_to_json(layout));
-            CHECK(t.robot == kind);
-            CHECK(t.seed == s.seed);
-            CHECK(t.dt == s.trial.dt);
-            CHECK(t.settings == trial_settings_json(s));
-            CHECK(t.result == w.result_json);
-            CHECK(t.completion_time == w.result.completion_time);
+            CHECK(t.settings.robot == kind);
+            CHECK(t.settings.seed == s.seed);
+            CHECK(t.settings.trial.dt == s.trial.dt);
+            CHECK(trial_settings_json(t.settings, t.trajectory_samples) == trial_settings_json(s));
+            CHECK(trial_record_json(t.result) == w.result_json);
+            CHECK(t.result.completion_time == w.result.completion_time);
 
             // Steps on the grid t_k = k dt from 0; re-plans counted as the result does.
             REQUIRE(!t.steps.empty());
@@ -223,6 +223,79 @@ TEST_CASE("trace: the header holds every setting", "[trace]") {
             R"("inference":{"beta":2.5,"gamma":0.9,"utility":10.0,"cost":1.0,"headings":16}})"));
 }
 
+TEST_CASE("trace: the settings and the result read back as they were written, for every human", "[trace]") {
+    Layout layout;
+    layout.name = "two";
+    layout.human = Vec2(0, 0);
+    layout.robot = Vec2(4, 0);
+    layout.tasks.push_back({"s1", TaskKind::single, Vec2(1, 0)});
+    layout.tasks.push_back({"j1", TaskKind::joint, Vec2(3, 0)});
+    const std::string step =
+        R"({"type":"step","t":0,"human":[0,0],"robot":[4,0],"human_target":"","robot_target":"",)"
+        R"("human_waiting":false,"robot_waiting":false})";
+    for (HumanKind kind : all_human_kinds) {
+        TrialSettings s;
+        s.robot = RobotKind::bayesian;
+        s.seed = 18446744073709551615ULL;  // the largest seed
+        s.allocator_options.time_limit = 2.5;
+        s.trial.dt = 0.02;
+        s.trial.time_limit = 77;
+        s.trial.replan_latency = 0.125;
+        s.human.kind = kind;
+        s.human.beta_choice = 0.3;
+        s.human.avoid_penalty = kind == HumanKind::sees_robot ? 1.5 : s.human.avoid_penalty;
+        s.human.alpha = 0.25;
+        if (kind == HumanKind::scripted) s.human.script = {1, 0};
+        s.human.motion = {0.5, 0.2};
+        s.human.reach_radius = 0.2;
+        s.human.steering = {60, 0.5, 12};
+        if (kind == HumanKind::trajectory) s.human.trajectory = {{0, Vec2(0, 0)}, {1, Vec2(1, 0)}, {2, Vec2(3, 0)}};
+        s.inference = {2, 0.8, 5, 0.5, 24};
+        TrialRecord r;
+        r.layout = "stem";
+        r.robot = "a Python policy";
+        r.human = kind;
+        r.seed = s.seed;
+        r.status = TrialStatus::failed;
+        r.completion_time = 77;
+        r.robot_single = 1;
+        r.human_single = 2;
+        r.both_single = 3;
+        r.robot_uncontested = 4;
+        r.human_uncontested = 5;
+        r.contested = 6;
+        r.single_tasks = 7;
+        r.replans = 8;
+        r.error_rate_belief = 0.1 + 0.2;  // not exact in binary: read back to the bit
+        r.allocator_ms = 1.0 / 3;
+        const std::string text = trace_header_record(layout, s, "v") + "\n" + step + "\n" + trace_result_record(r) + "\n";
+        INFO(text);
+        const Trace t = read(text);
+        CHECK(trial_settings_json(t.settings, t.trajectory_samples) == trial_settings_json(s));
+        CHECK(t.settings.human.kind == kind);
+        CHECK(t.settings.human.script == s.human.script);
+        CHECK(t.settings.seed == s.seed);
+        CHECK(t.settings.trial.replan_latency == 0.125);
+        CHECK(t.trajectory_samples == s.human.trajectory.size());
+        CHECK(t.settings.human.trajectory.empty());  // a trace keeps the count, not the samples
+        CHECK(trial_record_json(t.result) == trial_record_json(r));
+        CHECK(t.result.robot == "a Python policy");
+        CHECK(!t.result.error_rate);
+        CHECK(t.result.error_rate_belief == r.error_rate_belief);
+        CHECK(t.result.allocator_ms == r.allocator_ms);
+    }
+    // A result written before error_rate_belief existed (format 1 too) reads it as absent.
+    TrialSettings s;
+    TrialRecord r = trial_record(layout, s, TrialResult{});
+    std::string result = trace_result_record(r);
+    const auto at = result.find(",\"error_rate_belief\":null");
+    REQUIRE(at != std::string::npos);
+    result.erase(at, std::string(",\"error_rate_belief\":null").size());
+    const Trace t = read(trace_header_record(layout, s, "v") + "\n" + step + "\n" + result + "\n");
+    CHECK(!t.result.error_rate_belief);
+    CHECK(trial_record_json(t.result) == trial_record_json(r));
+}
+
 TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
     Layout layout;
     layout.name = "two";
@@ -300,7 +373,16 @@ TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
                Catch::StartsWith("t.jsonl:1: trace format version 7 is newer than this hrc reads (1)"));
     bad = good;
     bad[0].replace(bad[0].find("\"robot\":\"bayesian\""), 18, "\"robot\":\"android\"");
-    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:1: settings: robot \"android\" is not one of"));
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:1: settings: \"robot\": robot \"android\" is not one of"));
+    bad = good;
+    const auto beta = bad[0].find("\"beta_choice\":");
+    bad[0].replace(beta, bad[0].find(',', beta) - beta, "\"beta_choice\":\"x\"");
+    CHECK_THAT(error_of(join(bad)),
+               Catch::StartsWith("t.jsonl:1: settings: human: \"beta_choice\" is not a finite number"));
+    bad = good;
+    bad.back().replace(bad.back().find("\"replans\":"), 10, "\"replanz\":");
+    CHECK_THAT(error_of(join(bad)), Catch::StartsWith("t.jsonl:" + n + ": result: no \"replans\""));
     // The header's layout is checked as a layout file is, from the record's own object.
     bad = good;
     bad[0].replace(bad[0].find("\"type\":\"joint\""), 14, "\"type\":\"triple\"");

@@ -8,14 +8,12 @@
 #include "hrc/io/text_file.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/io/svg.hpp"
+#include "hrc/io/replay_data.hpp"
 #include "hrc/io/trace.hpp"
 
 #include "replay_assets.hpp"  // generated from apps/hrc/replay/ (CMakeLists.txt)
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -28,77 +26,6 @@ namespace hrc::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using ojson = nlohmann::ordered_json;
-
-// Positions to 1e-6 units: far below a pixel, and a smaller page than full precision.
-double round_to(double x, double unit) { return std::round(x / unit) * unit; }
-
-/// What the page's script reads for one trace: columns of numbers rather than
-/// records, in the trace's own order (docs/trace.md, "hrc replay").
-ojson trace_json(const Trace& trace, const std::string& file) {
-    ojson j;
-    j["file"] = file;
-    j["robot"] = to_string(trace.robot);
-    j["seed"] = trace.seed;
-    j["dt"] = trace.dt;
-    j["hrc"] = trace.hrc_version;
-    j["settings"] = ojson::parse(trace.settings);
-    j["result"] = ojson::parse(trace.result);
-
-    // Keyframes: every recorded position (steps and events), in record order.
-    struct Key {
-        int line;
-        double t;
-        Vec2 h, r;
-    };
-    std::vector<Key> keys;
-    for (const TraceStep& s : trace.steps) keys.push_back({s.line, s.t, s.human, s.robot});
-    for (const TraceEvent& e : trace.events) keys.push_back({e.line, e.t, e.human, e.robot});
-    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.line < b.line; });
-    ojson kt = ojson::array(), kh = ojson::array(), kr = ojson::array();
-    for (const Key& k : keys) {
-        kt.push_back(k.t);
-        kh.push_back(round_to(k.h.x(), 1e-6)), kh.push_back(round_to(k.h.y(), 1e-6));
-        kr.push_back(round_to(k.r.x(), 1e-6)), kr.push_back(round_to(k.r.y(), 1e-6));
-    }
-    j["keys"] = {{"t", kt}, {"h", kh}, {"r", kr}};
-
-    ojson st = ojson::array(), ht = ojson::array(), rt = ojson::array(), hw = ojson::array(), rw = ojson::array();
-    ojson belief = ojson::array();
-    bool has_belief = false;
-    for (const TraceStep& s : trace.steps) {
-        st.push_back(s.t);
-        ht.push_back(s.human_target);
-        rt.push_back(s.robot_target);
-        hw.push_back(s.human_waiting ? 1 : 0);
-        rw.push_back(s.robot_waiting ? 1 : 0);
-        ojson b = ojson::array();
-        for (double p : s.belief) b.push_back(p);  // exact: the MAP goal is an argmax
-        has_belief = has_belief || !s.belief.empty();
-        belief.push_back(std::move(b));
-    }
-    j["steps"] = {{"t", st}, {"ht", ht}, {"rt", rt}, {"hw", hw}, {"rw", rw}};
-    j["steps"]["belief"] = has_belief ? belief : ojson(nullptr);
-
-    // Events and re-plans, one list in record order.
-    struct Rec {
-        int line;
-        ojson value;
-    };
-    std::vector<Rec> recs;
-    for (const TraceEvent& e : trace.events)
-        recs.push_back({e.line, ojson::array({e.t, to_string(e.kind), e.task, to_string(e.by)})});
-    for (const TraceReplan& p : trace.replans)
-        recs.push_back({p.line, ojson::array({p.t, "replan", p.human_first, to_string(p.status), p.human, p.robot,
-                                              p.makespan ? ojson(*p.makespan) : ojson(nullptr), to_string(p.reason),
-                                              p.counted ? 1 : 0})});
-    std::sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) { return a.line < b.line; });
-    ojson records = ojson::array();
-    for (Rec& r : recs) records.push_back(std::move(r.value));
-    j["records"] = records;
-    return j;
-}
-
 
 /// The template with each marker replaced, markers found in the template
 /// itself (never in a value put in: a layout may be named anything).
@@ -123,20 +50,14 @@ std::string fill_template(std::string_view text, std::vector<std::pair<std::stri
 }
 
 std::string replay_page(const std::vector<Trace>& traces, const std::vector<std::string>& files) {
-    ojson data;
-    data["generator"] = std::string("hrc ") + HRC_VERSION;
-    data["format"] = trace_format_version;
-    data["layout"] = ojson::parse(layout_page_json(traces.front().layout));  // parsed back: the same numbers
-    data["traces"] = ojson::array();
-    for (std::size_t i = 0; i < traces.size(); ++i) data["traces"].push_back(trace_json(traces[i], files[i]));
+    const std::string json = replay_page_data(traces, files, std::string("hrc ") + HRC_VERSION);
     // Inside <script>: no "</script>" or "<!--" can appear once '<' is escaped.
-    std::string json = data.dump();
     std::string safe;
     safe.reserve(json.size());
     for (char c : json) safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
 
     std::string title = "hrc replay: " + traces.front().layout.name;
-    for (const Trace& t : traces) title += std::string(" · ") + std::string(to_string(t.robot));
+    for (const Trace& t : traces) title += std::string(" · ") + std::string(to_string(t.settings.robot));
     return fill_template(replay_assets::html, {{"@HRC_TITLE@", xml_escape(title)},
                                                {"/*@HRC_CSS@*/", replay_assets::css},
                                                {"@HRC_DATA@", safe},
@@ -172,9 +93,9 @@ void replay(const ReplayArgs& a) {
         if (layout_to_json(x.layout) != layout_to_json(y.layout))
             throw InputError(a.traces[1] + ": its layout differs from " + a.traces[0] +
                              "'s; side by side needs two trials of the same layout");
-        if (x.seed != y.seed)
-            std::cerr << "hrc replay: warning: " << a.traces[0] << " has seed " << x.seed << " and " << a.traces[1]
-                      << " seed " << y.seed << ": the two humans make different choices\n";
+        if (x.settings.seed != y.settings.seed)
+            std::cerr << "hrc replay: warning: " << a.traces[0] << " has seed " << x.settings.seed << " and "
+                      << a.traces[1] << " seed " << y.settings.seed << ": the two humans make different choices\n";
     }
     if (!a.svg.empty()) {
         write_text_file(a.svg, trial_svg(traces.front(), a.svg_options), /*force=*/true);  // refused above if need be

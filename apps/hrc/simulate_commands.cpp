@@ -216,9 +216,9 @@ void simulate(SimulateArgs& a) {
     const TrialResult& r = setup.run();
     // The layout as hrc experiment's CSV and seeds name it: the file's stem.
     const std::string layout_id = std::filesystem::path(a.layout).stem().string();
-    const std::string result = trial_result_json(layout, setup.settings(), r, layout_id);
+    const TrialRecord record = trial_record(layout, setup.settings(), r, layout_id);
     if (trace) {
-        *trace << trace_result_record(result) << '\n';
+        *trace << trace_result_record(record) << '\n';
         if (!trace->flush())
             throw InputError((trace_stdout ? std::string("stdout") : a.trace) + ": write error (" + os_reason() + ")");
     }
@@ -238,7 +238,7 @@ void simulate(SimulateArgs& a) {
         write_trajectory_csv(out, Trajectory(samples.begin(), samples.end()));
         if (!out.flush()) throw InputError(a.samples + ": write error (" + os_reason() + ")");
     }
-    (trace_stdout ? std::cerr : std::cout) << result << "\n";
+    (trace_stdout ? std::cerr : std::cout) << trial_record_json(record) << "\n";
 }
 
 // ---------------------------------------------------------------------------

@@ -16,6 +16,9 @@ namespace hrc::detail {
 /// The layout file's object (docs/model.md §1.2), in the file's key order.
 nlohmann::ordered_json layout_document(const Layout& layout);
 
+/// The layout as a page's script reads it (layout_page_json's object).
+nlohmann::ordered_json layout_page_document(const Layout& layout, bool with_name);
+
 /// The layout `doc` describes, checked as parse_layout checks a file's
 /// (InputError "SOURCE: what is wrong").
 Layout layout_from_document(const nlohmann::json& doc, std::string_view source, std::string_view default_name = "");

@@ -171,7 +171,7 @@ nlohmann::ordered_json detail::layout_document(const Layout& layout) {
 
 std::string layout_to_json(const Layout& layout) { return detail::layout_document(layout).dump(2) + "\n"; }
 
-std::string layout_page_json(const Layout& layout, bool with_name) {
+nlohmann::ordered_json detail::layout_page_document(const Layout& layout, bool with_name) {
     using ojson = nlohmann::ordered_json;
     auto point = [](const Vec2& p) { return ojson::array({p.x(), p.y()}); };
     ojson tasks = ojson::array();
@@ -182,7 +182,11 @@ std::string layout_page_json(const Layout& layout, bool with_name) {
     doc["robot"] = point(layout.robot);
     doc["speed"] = layout.speed;
     doc["tasks"] = std::move(tasks);
-    return doc.dump();
+    return doc;
+}
+
+std::string layout_page_json(const Layout& layout, bool with_name) {
+    return detail::layout_page_document(layout, with_name).dump();
 }
 
 bool is_layout_metadata(const std::filesystem::path& file) {

@@ -10,10 +10,15 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstddef>
+#include <optional>
 
 namespace hrc::detail {
 
-inline nlohmann::ordered_json human_model_json(const HumanModel& h) {
+/// `trajectory_samples`: the count a trajectory human's entry names (default
+/// its samples'; a trace read back has the count without the samples).
+inline nlohmann::ordered_json human_model_json(const HumanModel& h,
+                                               std::optional<std::size_t> trajectory_samples = {}) {
     nlohmann::ordered_json j;
     j["model"] = to_string(h.kind);
     j["beta_choice"] = h.beta_choice;
@@ -33,7 +38,7 @@ inline nlohmann::ordered_json human_model_json(const HumanModel& h) {
         j["change_rate"] = h.steering.change_rate;
         j["step_headings"] = h.steering.headings;
     }
-    if (h.kind == HumanKind::trajectory) j["trajectory_samples"] = h.trajectory.size();
+    if (h.kind == HumanKind::trajectory) j["trajectory_samples"] = trajectory_samples.value_or(h.trajectory.size());
     return j;
 }
 
@@ -52,7 +57,7 @@ inline nlohmann::ordered_json inference_json(const InferenceParams& p) {
 /// not 0), human.
 inline void add_trial_model_json(nlohmann::ordered_json& j, AllocatorKind allocator,
                                  const AllocatorOptions& allocator_options, const TrialOptions& trial,
-                                 const HumanModel& human) {
+                                 const HumanModel& human, std::optional<std::size_t> trajectory_samples = {}) {
     j["allocator"] = to_string(allocator);
     j["allocator_time_limit"] = allocator_options.time_limit;
     j["dt"] = trial.dt;
@@ -60,7 +65,7 @@ inline void add_trial_model_json(nlohmann::ordered_json& j, AllocatorKind alloca
     // docs/model.md §6.10; written only when set, so that files of runs without
     // it stay as they were (and resume): absent means 0.
     if (trial.replan_latency != 0) j["replan_latency"] = trial.replan_latency;
-    j["human"] = human_model_json(human);
+    j["human"] = human_model_json(human, trajectory_samples);
 }
 
 }  // namespace hrc::detail

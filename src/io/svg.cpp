@@ -304,8 +304,8 @@ std::string trial_svg(const Trace& trace, const SvgOptions& options) {
     std::string out = svg_open(f.width(), height);
     if (subtitle)
         draw_title(out, f, layout.name,
-                   std::string(to_string(trace.robot)) + " robot, seed " + std::to_string(trace.seed) + ", " +
-                       fmt(trace.completion_time) + " s");
+                   std::string(to_string(trace.settings.robot)) + " robot, seed " + std::to_string(trace.settings.seed) + ", " +
+                       fmt(trace.result.completion_time) + " s");
     else
         draw_title(out, f, options.caption);
     draw_axes(out, f);

@@ -7,13 +7,19 @@
 #include "hrc/text.hpp"
 #include "layout_doc.hpp"
 #include "settings_json.hpp"
+#include "trace_doc.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <istream>
+#include <limits>
+#include <optional>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 
 namespace hrc {
 namespace {
@@ -23,16 +29,43 @@ using ojson = nlohmann::ordered_json;
 // Reads one record's fields; every failure names the trace and the line.
 class TraceRecord {
 public:
-    TraceRecord(const ojson& j, std::string_view source, int line, const Layout* layout)
-        : j_(j), source_(source), line_(line), layout_(layout) {}
+    /// `within`: where `j` is in its record ("settings: human: "), said
+    /// before every failure; empty for a whole record.
+    TraceRecord(const ojson& j, std::string_view source, int line, const Layout* layout, std::string within = "")
+        : j_(j), source_(source), line_(line), layout_(layout), within_(std::move(within)) {}
 
     [[noreturn]] void fail(const std::string& what) const {
-        throw InputError(std::string(source_) + ":" + std::to_string(line_) + ": " + what);
+        throw InputError(std::string(source_) + ":" + std::to_string(line_) + ": " + within_ + what);
     }
     const ojson& at(const char* key) const {
         const auto it = j_.find(key);
-        if (it == j_.end()) fail(type() + " record has no \"" + key + "\"");
+        if (it == j_.end()) fail(within_.empty() ? type() + " record has no \"" + key + "\"" : "no \"" + std::string(key) + "\"");
         return *it;
+    }
+    const ojson& object(const char* key) const {
+        const ojson& v = at(key);
+        if (!v.is_object()) fail(std::string("\"") + key + "\" is not an object");
+        return v;
+    }
+    /// The object at `key`, read with the same source, line and layout.
+    TraceRecord nested(const char* key) const {
+        return TraceRecord(object(key), source_, line_, layout_, within_ + key + ": ");
+    }
+    std::uint64_t unsigned_integer(const char* key) const {
+        const ojson& v = at(key);
+        if (!v.is_number_unsigned()) fail(std::string("\"") + key + "\" is not an unsigned integer");
+        return v.get<std::uint64_t>();
+    }
+    int integer(const char* key) const {
+        const ojson& v = at(key);
+        if (!v.is_number_integer() || v.get<long long>() < std::numeric_limits<int>::min() ||
+            v.get<long long>() > std::numeric_limits<int>::max())
+            fail(std::string("\"") + key + "\" is not an integer");
+        return static_cast<int>(v.get<long long>());
+    }
+    /// A number, or null for none.
+    std::optional<double> number_or_null(const char* key) const {
+        return at(key).is_null() ? std::nullopt : std::optional<double>(number(key));
     }
     bool has(const char* key) const { return j_.contains(key); }
     std::string type() const {
@@ -101,6 +134,7 @@ private:
     std::string_view source_;
     int line_;
     const Layout* layout_;
+    std::string within_;
 };
 
 TraceEventKind parse_event_kind(const TraceRecord& r, const std::string& text) {
@@ -109,6 +143,82 @@ TraceEventKind parse_event_kind(const TraceRecord& r, const std::string& text) {
     } catch (const ParameterError&) {
         r.fail("unknown event \"" + text + "\"");
     }
+}
+
+// The header's settings, every field trial_settings_json writes (the ones
+// written only for some humans, or only when set, read when present).
+void read_settings(const TraceRecord& s, Trace& trace) {
+    TrialSettings& out = trace.settings;
+    out.robot = s.named("robot", parse_robot_kind);
+    out.seed = s.unsigned_integer("seed");
+    out.allocator = s.named("allocator", parse_allocator_kind);
+    out.allocator_options.time_limit = s.number("allocator_time_limit");
+    out.trial.dt = s.number("dt");
+    if (!(out.trial.dt > 0)) s.fail("\"dt\" must be > 0");
+    out.trial.time_limit = s.number("time_limit");
+    if (s.has("replan_latency")) out.trial.replan_latency = s.number("replan_latency");
+
+    const TraceRecord h = s.nested("human");
+    HumanModel& human = out.human;
+    human.kind = h.named("model", parse_human_kind);
+    human.beta_choice = h.number("beta_choice");
+    const ojson& penalty = h.at("avoid_penalty");
+    if (penalty.is_string() && penalty.get<std::string>() == "inf")
+        human.avoid_penalty = std::numeric_limits<double>::infinity();
+    else
+        human.avoid_penalty = h.number("avoid_penalty");
+    human.alpha = h.number("alpha");
+    const ojson& script = h.at("script");
+    if (!script.is_array()) h.fail("\"script\" is not an array of task indices");
+    for (const ojson& task : script) {
+        if (!task.is_number_integer() || task.get<long long>() < 0 ||
+            task.get<long long>() >= static_cast<long long>(trace.layout.tasks.size()))
+            h.fail("\"script\" is not an array of the layout's task indices");
+        human.script.push_back(static_cast<TaskIndex>(task.get<long long>()));
+    }
+    human.motion.a = h.number("a");
+    human.motion.b = h.number("b");
+    if (h.has("reach_radius")) human.reach_radius = h.number("reach_radius");
+    if (h.has("step_beta")) human.steering.beta = h.number("step_beta");
+    if (h.has("change_rate")) human.steering.change_rate = h.number("change_rate");
+    if (h.has("step_headings")) human.steering.headings = h.integer("step_headings");
+    if (h.has("trajectory_samples")) {
+        const std::uint64_t n = h.unsigned_integer("trajectory_samples");
+        trace.trajectory_samples = static_cast<std::size_t>(n);
+    }
+
+    const TraceRecord i = s.nested("inference");
+    out.inference.beta = i.number("beta");
+    out.inference.gamma = i.number("gamma");
+    out.inference.utility = i.number("utility");
+    out.inference.cost = i.number("cost");
+    out.inference.headings = i.integer("headings");
+}
+
+// The result record's object: every field of a TrialRecord, by its names
+// (error_rate_belief may be absent: traces of format 1 written before it).
+TrialRecord read_result(const TraceRecord& r) {
+    TrialRecord out;
+    for_each_field(out, [&r](const char* name, auto& field) {
+        using T = std::remove_cvref_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, std::string>) {
+            field = r.string(name);
+        } else if constexpr (std::is_same_v<T, HumanKind>) {
+            field = r.named(name, parse_human_kind);
+        } else if constexpr (std::is_same_v<T, TrialStatus>) {
+            field = r.named(name, parse_trial_status);
+        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+            field = r.unsigned_integer(name);
+        } else if constexpr (std::is_same_v<T, int>) {
+            field = r.integer(name);
+        } else if constexpr (std::is_same_v<T, double>) {
+            field = r.number(name);
+        } else {
+            static_assert(std::is_same_v<T, std::optional<double>>);
+            if (r.has(name) || std::string_view(name) != "error_rate_belief") field = r.number_or_null(name);
+        }
+    });
+    return out;
 }
 
 void read_header(const ojson& j, std::string_view source, Trace& trace) {
@@ -129,36 +239,42 @@ void read_header(const ojson& j, std::string_view source, Trace& trace) {
     const ojson& layout = r.at("layout");
     if (!layout.is_object()) r.fail("\"layout\" is not an object");
     trace.layout = detail::layout_from_document(layout, std::string(source) + ":1: the header's layout");
-    const ojson& settings = r.at("settings");
-    if (!settings.is_object()) r.fail("\"settings\" is not an object");
-    const TraceRecord s(settings, source, 1, nullptr);
-    try {
-        trace.robot = parse_robot_kind(s.string("robot"));
-    } catch (const ParameterError& e) {
-        r.fail(std::string("settings: ") + e.what());
-    }
-    const ojson& seed = s.at("seed");
-    if (!seed.is_number_unsigned()) r.fail("settings: \"seed\" is not an unsigned integer");
-    trace.seed = seed.get<std::uint64_t>();
-    trace.dt = s.number("dt");
-    if (!(trace.dt > 0)) r.fail("settings: \"dt\" must be > 0");
-    trace.settings = settings.dump();
+    read_settings(TraceRecord(r.object("settings"), source, 1, &trace.layout, "settings: "), trace);
 }
 
 }  // namespace
 
-namespace {
-ojson trial_settings_document(const TrialSettings& s) {
+ojson detail::trial_settings_document(const TrialSettings& s, std::optional<std::size_t> trajectory_samples) {
     ojson j;
     j["robot"] = to_string(s.robot);
     j["seed"] = s.seed;
-    detail::add_trial_model_json(j, s.allocator, s.allocator_options, s.trial, s.human);
+    detail::add_trial_model_json(j, s.allocator, s.allocator_options, s.trial, s.human, trajectory_samples);
     j["inference"] = detail::inference_json(s.inference);
     return j;
 }
+
+ojson detail::trial_record_document(const TrialRecord& record) {
+    ojson out;
+    for_each_field(record, [&out](const char* name, const auto& field) {
+        using T = std::remove_cvref_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, HumanKind> || std::is_same_v<T, TrialStatus>)
+            out[name] = to_string(field);
+        else if constexpr (std::is_same_v<T, std::optional<double>>)
+            out[name] = field ? ojson(*field) : ojson(nullptr);
+        else
+            out[name] = field;
+    });
+    return out;
+}
+
+namespace {
+// On one line; a file stem need not be UTF-8.
+std::string one_line(const ojson& j) { return j.dump(-1, ' ', false, ojson::error_handler_t::replace); }
 }  // namespace
 
-std::string trial_settings_json(const TrialSettings& s) { return trial_settings_document(s).dump(); }
+std::string trial_settings_json(const TrialSettings& s, std::optional<std::size_t> trajectory_samples) {
+    return detail::trial_settings_document(s, trajectory_samples).dump();
+}
 
 std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version) {
     ojson j;
@@ -167,35 +283,17 @@ std::string trace_header_record(const Layout& layout, const TrialSettings& setti
     j["version"] = trace_format_version;
     j["hrc"] = hrc_version;
     j["layout"] = detail::layout_document(layout);
-    j["settings"] = trial_settings_document(settings);
+    j["settings"] = detail::trial_settings_document(settings);
     return j.dump();
 }
 
-std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& r,
-                              std::string_view layout_id) {
-    ojson out;
-    out["layout"] = layout_id.empty() ? layout.name : std::string(layout_id);
-    out["robot"] = to_string(settings.robot);
-    out["human"] = to_string(settings.human.kind);
-    out["seed"] = settings.seed;
-    out["status"] = to_string(r.status);
-    out["completion_time"] = r.completion_time;
-    out["robot_single"] = r.robot_single;
-    out["human_single"] = r.human_single;
-    out["both_single"] = r.both_single;
-    out["robot_uncontested"] = robot_uncontested(r);
-    out["human_uncontested"] = human_uncontested(r);
-    out["contested"] = r.contested;
-    out["single_tasks"] = r.single_tasks;
-    out["replans"] = r.replans;
-    out["error_rate"] = r.error_rate ? ojson(*r.error_rate) : ojson(nullptr);
-    out["error_rate_belief"] = r.error_rate_belief ? ojson(*r.error_rate_belief) : ojson(nullptr);
-    out["allocator_ms"] = r.allocator_seconds * 1e3;
-    return out.dump(-1, ' ', false, ojson::error_handler_t::replace);  // a file stem need not be UTF-8
-}
+std::string trial_record_json(const TrialRecord& record) { return one_line(detail::trial_record_document(record)); }
 
-std::string trace_result_record(std::string_view result_json) {
-    return std::string(R"({"type":"result","result":)") + std::string(result_json) + "}";
+std::string trace_result_record(const TrialRecord& record) {
+    ojson j;
+    j["type"] = "result";
+    j["result"] = detail::trial_record_document(record);
+    return one_line(j);
 }
 
 Trace read_trace(std::istream& in, std::string_view source) {
@@ -236,15 +334,7 @@ Trace read_trace(std::istream& in, std::string_view source) {
         const std::string type = r.string("type");
         if (type == "header") r.fail("a second header record");
         if (type == "result") {
-            const ojson& result = r.at("result");
-            if (!result.is_object()) r.fail("\"result\" is not an object");
-            const TraceRecord res(result, source, line, nullptr);
-            trace.completion_time = res.number("completion_time");
-            // The object as it was written (simulate's stdout), not re-serialised.
-            const std::string prefix = R"({"type":"result","result":)";
-            trace.result = text.rfind(prefix, 0) == 0 && text.back() == '}'
-                               ? text.substr(prefix.size(), text.size() - prefix.size() - 1)
-                               : result.dump();
+            trace.result = read_result(r.nested("result"));
             have_result = true;
             continue;
         }

@@ -11,6 +11,7 @@
 #include "hrc/layout.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/trial_observer.hpp"
+#include "hrc/trial_record.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -28,22 +29,22 @@ inline constexpr int trace_format_version = 1;
 
 /// The settings as one JSON object (text): robot, seed, allocator,
 /// allocator_time_limit, dt, time_limit, human {...}, inference {...}. The
-/// human and inference objects are the ones an experiment's .meta.json holds.
-std::string trial_settings_json(const TrialSettings& settings);
+/// human and inference objects are the ones an experiment's .meta.json holds;
+/// a trajectory human's samples are not in it, only their count
+/// (`trajectory_samples`, default the settings' own).
+std::string trial_settings_json(const TrialSettings& settings, std::optional<std::size_t> trajectory_samples = {});
 
 /// The trace's first record, one line without its newline:
 /// {"type":"header","format":"hrc-trace","version":N,"hrc":VERSION,"layout":{...},"settings":{...}}.
 std::string trace_header_record(const Layout& layout, const TrialSettings& settings, std::string_view hrc_version);
 
-/// The result of a trial as `hrc simulate` prints it: one JSON object, one line.
-/// Its "layout" is `layout_id`, the layout file's stem as hrc experiment's CSV
-/// names it (docs/model.md §7.2); empty: the layout's "name".
-std::string trial_result_json(const Layout& layout, const TrialSettings& settings, const TrialResult& result,
-                              std::string_view layout_id = {});
+/// A trial's record as `hrc simulate` prints it: one JSON object, one line,
+/// its fields in for_each_field's order (hrc/trial_record.hpp).
+std::string trial_record_json(const TrialRecord& record);
 
-/// The trace's last record: {"type":"result","result":RESULT}, RESULT the
-/// text of trial_result_json verbatim.
-std::string trace_result_record(std::string_view result_json);
+/// The trace's last record: {"type":"result","result":RECORD}, RECORD as
+/// trial_record_json writes it.
+std::string trace_result_record(const TrialRecord& record);
 
 /// Writes a running trial's events, steps and plans as the trace's JSON Lines
 /// records (docs/trace.md): pass it as TrialOptions::observer. The header and
@@ -106,16 +107,17 @@ struct Trace {
     int version = 0;          // the format version of the file
     std::string hrc_version;  // the hrc that wrote it
     Layout layout;
-    std::string settings;  // the header's settings object (JSON text)
-    RobotKind robot = RobotKind::fixed;
-    std::uint64_t seed = 0;
-    double dt = 0;  // [s]
+    /// The header's settings. A trajectory human's samples are not in a
+    /// trace (settings.human.trajectory is empty), only their count.
+    TrialSettings settings;
+    std::size_t trajectory_samples = 0;
     std::vector<TraceStep> steps;
     std::vector<TraceEvent> events;
     std::vector<TraceReplan> replans;
-    std::string result;          // the result record's object (JSON text, as hrc simulate printed it)
-    double completion_time = 0;  // [s], from the result
-    int lines = 0;               // records in the file
+    /// The result record. A format-1 trace written before error_rate_belief
+    /// existed reads it as absent, as for a robot without a belief.
+    TrialRecord result;
+    int lines = 0;  // records in the file
 };
 
 /// Parses and checks a whole trace: the header first (a supported version),
