@@ -10,6 +10,7 @@
 #include "hrc/layout.hpp"
 #include "hrc/motion.hpp"
 #include "hrc/text.hpp"
+#include "hrc/trial_record.hpp"
 #include "hrc/trial_setup.hpp"
 
 #include <pybind11/numpy.h>
@@ -18,8 +19,10 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace hrc::python {
@@ -32,6 +35,22 @@ inline Vec2 vec2(const py::sequence& s) {
     return Vec2(s[0].cast<double>(), s[1].cast<double>());
 }
 inline py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+// A trial's record as a dict, hrc simulate's JSON object field for field
+// (its names and order from for_each_field; enums by name, none as None).
+inline py::dict record_dict(const TrialRecord& record) {
+    py::dict out;
+    for_each_field(record, [&out](const char* name, const auto& field) {
+        using T = std::remove_cvref_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, HumanKind> || std::is_same_v<T, TrialStatus>)
+            out[name] = std::string(to_string(field));
+        else if constexpr (std::is_same_v<T, std::optional<double>>)
+            out[name] = field ? py::object(py::float_(*field)) : py::object(py::none());
+        else
+            out[name] = field;
+    });
+    return out;
+}
 
 // A Python number as a double; ParameterError naming the keyword otherwise
 // (a bool is not a number here: True as 1.0 would hide a mistake).

@@ -2,7 +2,6 @@
 
 #include "bindings.hpp"
 
-#include "hrc/io/trace.hpp"
 #include "hrc/problem_builder.hpp"
 #include "hrc/simulation.hpp"
 #include "hrc/trial_observer.hpp"
@@ -110,10 +109,9 @@ void bind_env(py::module_& m) {
                                })
         .def_property_readonly("result", [](const EnvTrial& e) {
             // hrc simulate's record (as hrc.simulate returns it), the robot the agent's.
-            py::object out =
-                json_loads(trial_result_json(e.layout, e.setup->settings(), e.trial().result(), e.layout.name));
-            out["robot"] = "agent";
-            return out;
+            TrialRecord record = trial_record(e.layout, e.setup->settings(), e.trial().result());
+            record.robot = "agent";
+            return record_dict(record);
         });
 }
 

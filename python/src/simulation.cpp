@@ -4,7 +4,6 @@
 
 #include "hrc/experiment.hpp"
 #include "hrc/io/layout_json.hpp"
-#include "hrc/io/trace.hpp"
 #include "hrc/io/trial_csv.hpp"
 #include "hrc/simulation.hpp"
 #include "python_policy.hpp"
@@ -53,10 +52,9 @@ void bind_simulation(py::module_& m) {
                 py::gil_scoped_release release;  // a Python policy takes it back in its hooks
                 setup->run();
             }
-            py::object out =
-                json_loads(trial_result_json(layout, setup->settings(), setup->trial().result(), layout_id));
-            if (policy) out["robot"] = setup->robot_name();
-            return out;
+            TrialRecord record = trial_record(layout, setup->settings(), setup->trial().result(), layout_id);
+            if (policy) record.robot = setup->robot_name();
+            return record_dict(record);
         },
         py::arg("layout"), py::arg("layout_id"), py::arg("robot"), py::arg("human"), py::arg("options"),
         py::arg("seed"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"), py::arg("allocator"),
