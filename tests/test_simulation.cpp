@@ -7,6 +7,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <random>
 
 using namespace hrc;
@@ -245,6 +247,49 @@ TEST_CASE("simulation: external decisions and copies at decision points", "[simu
                 CHECK(copy.result().completion_time == trial.result().completion_time);
                 CHECK(copy.result().replans == trial.result().replans);
             }
+        }
+    }
+}
+
+TEST_CASE("simulation: a caller who picks as the scripted human does, its sides drawn, meets its trial exactly",
+          "[simulation]") {
+    std::mt19937_64 rng(test::property_seed + 14);
+    auto allocator = make_search_allocator();
+    for (int c = 0; c < 20; ++c) {
+        const Layout l = test::random_layout(rng, 4 + c % 3, 0.4);
+        std::vector<TaskIndex> order(l.tasks.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<TaskIndex>(i);
+        std::shuffle(order.begin(), order.end(), rng);
+        for (RobotKind kind : all_robot_kinds) {
+            INFO("case " << c << " robot " << to_string(kind));
+            const auto robot = make_robot(kind, l);
+            HumanModel scripted;  // curved paths (b = 0.35): each side matters
+            scripted.kind = HumanKind::scripted;
+            scripted.script = order;
+            const std::uint64_t seed = 100 + static_cast<std::uint64_t>(c);
+            const TrialResult expected = run_trial(l, *robot, scripted, seed, *allocator);
+
+            Trial trial(l, *robot, HumanModel{}, seed, nullptr, {}, true);
+            int picks = 0;
+            while (trial.advance()) {
+                const auto left = trial.remaining();
+                const auto next = std::find_if(order.begin(), order.end(), [&](TaskIndex t) {
+                    return std::find(left.begin(), left.end(), t) != left.end();
+                });
+                REQUIRE(next != order.end());
+                CHECK_THROWS_AS(trial.decide(static_cast<TaskIndex>(l.tasks.size())), ParameterError);
+                trial.decide(*next);
+                ++picks;
+            }
+            CHECK(picks > 0);
+            const TrialResult& r = trial.result();
+            CHECK(r.completion_time == expected.completion_time);  // exactly: the same sides, drawn alike
+            CHECK(r.replans == expected.replans);
+            CHECK(r.robot_single == expected.robot_single);
+            CHECK(r.human_single == expected.human_single);
+            CHECK(r.contested == expected.contested);
+            CHECK(r.inference_steps == expected.inference_steps);
+            CHECK(r.inference_errors == expected.inference_errors);
         }
     }
 }

@@ -145,6 +145,11 @@ public:
     /// The pending pick: the human heads for `target` (a remaining task), its
     /// path first veering to `side` (docs/model.md §2.4).
     void decide(TaskIndex target, Side side);
+    /// The same, the side drawn from the trial's stream as a model's pick
+    /// draws it after its target (docs/model.md §2.4): a caller that picks as
+    /// a deterministic model would (the optimal or scripted human) meets that
+    /// model's trial exactly.
+    void decide(TaskIndex target);
     /// With TrialOptions::external_robot: whether advance() stopped for the
     /// robot's next task, why, and that task: a remaining one (its own target
     /// keeps it going, or waiting, which answers a deadlock), or -1 to stand

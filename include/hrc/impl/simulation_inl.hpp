@@ -128,6 +128,13 @@ public:
                         : std::span<const TrajectoryPoint>();
     }
     void decide(TaskIndex target, Side side);
+    void decide(TaskIndex target);  // the side drawn
+    void check_decision(TaskIndex target) const {
+        if (!pending_) throw Error("trial: decide() called with no human decision pending");
+        if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
+            throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
+    }
+    Side drawn_side() { return uniform01(rng_) < 0.5 ? Side::left : Side::right; }
     const TrialResult& result() const { return result_; }
     const Layout& layout() const override { return *layout_; }
     std::vector<TaskIndex> remaining() const {
@@ -247,7 +254,7 @@ private:
             throw Error("human model \"" + std::string(human_->name()) + "\" picked task " + std::to_string(t) +
                         ", which is not a remaining task");
         // docs/model.md §2.4, §3.6: the side of each movement is drawn from the trial's stream, after the target.
-        const Side side = t >= 0 ? (uniform01(rng_) < 0.5 ? Side::left : Side::right) : Side::none;
+        const Side side = t >= 0 ? drawn_side() : Side::none;
         apply_pick(t, side);
     }
     void apply_pick(TaskIndex t, Side side) {
@@ -746,10 +753,13 @@ HRC_INLINE void Trial::Engine::decide_robot(TaskIndex target) {
     finish_instant();
 }
 
+HRC_INLINE void Trial::Engine::decide(TaskIndex target) {
+    check_decision(target);
+    decide(target, drawn_side());  // drawn after the target is known good, as a model's pick
+}
+
 HRC_INLINE void Trial::Engine::decide(TaskIndex target, Side side) {
-    if (!pending_) throw Error("trial: decide() called with no human decision pending");
-    if (target < 0 || target >= static_cast<TaskIndex>(done_.size()) || done(target))
-        throw ParameterError("trial: decide(): task " + std::to_string(target) + " is not a remaining task");
+    check_decision(target);
     pending_ = false;
     apply_pick(target, side);
     if (step_ == 0 && now_ == 0) trace_step();
@@ -913,6 +923,7 @@ HRC_INLINE void Trial::add_human_samples(std::span<const TrajectoryPoint> sample
 HRC_INLINE void Trial::close_human_samples() { engine_->close_human_samples(); }
 HRC_INLINE std::span<const TrajectoryPoint> Trial::human_samples() const { return engine_->human_samples(); }
 HRC_INLINE void Trial::decide(TaskIndex target, Side side) { engine_->decide(target, side); }
+HRC_INLINE void Trial::decide(TaskIndex target) { engine_->decide(target); }
 HRC_INLINE Vec2 Trial::human_position() const { return engine_->human_position(); }
 HRC_INLINE std::vector<TaskIndex> Trial::remaining() const { return engine_->remaining(); }
 HRC_INLINE double Trial::time() const { return engine_->time(); }
