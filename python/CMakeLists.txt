@@ -22,16 +22,31 @@ endif()
 target_compile_definitions(hrc_python PRIVATE HRC_VERSION="${PROJECT_VERSION}")
 
 # The shipped layouts (hrc.stimulus): the source tree's data/ from the build
-# tree, <prefix>/share/hrc from an installed package (found relative to it).
+# tree, <prefix>/share/hrc from an installed package (found relative to it);
+# with HRC_PYTHON_BUNDLE_DATA, hrc/data inside the package itself, and no
+# source tree: a wheel (pyproject.toml, setup.py) is installed without the
+# tree it was built from, and beside no share/hrc.
+option(HRC_PYTHON_BUNDLE_DATA "Put the shipped layouts in the Python package (hrc/data/layouts), as the wheel has them" OFF)
 execute_process(COMMAND ${Python3_EXECUTABLE} -c
                 "import sysconfig; print(sysconfig.get_path('platlib', 'posix_prefix', {'base': '', 'platbase': ''}).lstrip('/'))"
                 OUTPUT_VARIABLE hrc_python_default_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(HRC_PYTHON_INSTALL_DIR ${hrc_python_default_dir} CACHE STRING
     "where cmake --install puts the Python package hrc, relative to the prefix")
-file(RELATIVE_PATH hrc_python_to_data ${CMAKE_INSTALL_PREFIX}/${HRC_PYTHON_INSTALL_DIR}/hrc
-     ${CMAKE_INSTALL_PREFIX}/${HRC_INSTALL_DATADIR})
-target_compile_definitions(hrc_python PRIVATE HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-                                              HRC_INSTALLED_DATA="${hrc_python_to_data}")
+if(HRC_PYTHON_BUNDLE_DATA)
+  target_compile_definitions(hrc_python PRIVATE HRC_DATA_DIR="" HRC_INSTALLED_DATA="data")
+  # Copied at every build (a few small files), so the package never holds an old layout set.
+  add_custom_target(hrc_python_data COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/hrc/data
+                    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/data/layouts
+                            ${CMAKE_CURRENT_BINARY_DIR}/hrc/data/layouts
+                    COMMENT "The shipped layouts into the Python package (python/hrc/data)")
+  add_dependencies(hrc_python hrc_python_data)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/layouts DESTINATION ${HRC_PYTHON_INSTALL_DIR}/hrc/data)
+else()
+  file(RELATIVE_PATH hrc_python_to_data ${CMAKE_INSTALL_PREFIX}/${HRC_PYTHON_INSTALL_DIR}/hrc
+       ${CMAKE_INSTALL_PREFIX}/${HRC_INSTALL_DATADIR})
+  target_compile_definitions(hrc_python PRIVATE HRC_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                HRC_INSTALLED_DATA="${hrc_python_to_data}")
+endif()
 
 set(hrc_python_files __init__.py __init__.pyi env.py env.pyi py.typed)
 foreach(f IN LISTS hrc_python_files)
