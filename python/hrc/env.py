@@ -17,7 +17,7 @@ import numpy
 import hrc
 from . import _hrc
 
-__all__ = ["Collaboration", "HrcRobot", "as_gymnasium"]
+__all__ = ["Collaboration", "HrcRobot", "as_gymnasium", "register"]
 
 
 class Collaboration:
@@ -306,3 +306,31 @@ def as_gymnasium(env):
             return env.action_mask().astype(bool)
 
     return Wrapped()
+
+
+def register():
+    """Registers hrc's environments with Gymnasium (installed); returns their ids, e.g. ``["hrc/Collaboration-v0"]``.
+
+    ``gymnasium.make("hrc/Collaboration-v0", human="boltzmann", seed=1)`` is then ``as_gymnasium`` of
+    ``Collaboration(human="boltzmann", seed=1)``: make's keywords are the constructor's. An id already
+    registered is left as it is, so calling this again changes nothing. Without Gymnasium this raises
+    hrc.Error saying so (it is not a dependency: ``pip install gymnasium``).
+    """
+    # Gymnasium's id -> the environment it makes; the entry points are callables (Gymnasium takes them
+    # as well as "module:name" strings), each the environment's constructor wrapped by as_gymnasium.
+    environments = {"hrc/Collaboration-v0": Collaboration}
+    try:
+        import gymnasium
+    except ModuleNotFoundError as error:
+        if error.name != "gymnasium":
+            raise  # Gymnasium is there but lacks something of its own: its error says what
+        raise hrc.Error("hrc.env.register: Gymnasium is not installed (pip install gymnasium); "
+                        "hrc.env.Collaboration works without it") from None
+
+    def entry_point(environment):
+        return lambda **options: as_gymnasium(environment(**options))
+
+    for name, environment in environments.items():
+        if name not in gymnasium.registry:
+            gymnasium.register(id=name, entry_point=entry_point(environment))
+    return list(environments)

@@ -33,6 +33,8 @@ class Collaboration:
 
 def as_gymnasium(env: Collaboration) -> Any: ...
 
+def register() -> List[str]: ...
+
 class HrcRobot:
     env: Collaboration
     kind: str
