@@ -48,6 +48,10 @@ def cmake(args, doing):
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
+        if self.inplace or self.editable_mode:
+            # The module would be built into python/hrc/, without the layouts beside it.
+            sys.exit("setup.py: hrc has no editable install (pip install -e) or in-place build: for a working "
+                     "tree, build with CMake and use build/python (docs/python.md \"Build and install\")")
         module = Path(self.get_ext_fullpath(ext.name)).resolve()  # build_lib/hrc/_hrc.<EXT_SUFFIX>
         build = Path(self.build_temp).resolve()
         args = ["-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_UNITY_BUILD=ON", "-DHRC_PYTHON=ON",
