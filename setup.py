@@ -4,9 +4,8 @@ As pybind11's cmake_example does: setuptools' build_ext configures CMakeLists.tx
 builds the module's target alone (and the libraries it links: not the tests, the CLI, the benchmarks or the
 study server), in Release, as a unity build (as CI builds: fewer, larger translation units, a fresh build
 sooner), on every core; with GLPK's allocator, as the CMake project's HRC_WITH_GLPK has it by default (GLPK
-required). The compiled _hrc and the shipped
-layouts (hrc/data/layouts, -DHRC_PYTHON_BUNDLE_DATA=ON) go into the package beside its Python files, so a
-wheel needs neither the source tree nor a share/hrc.
+required). The compiled _hrc and the shipped layouts (hrc/data/layouts, -DHRC_PYTHON_BUNDLE_DATA=ON) go into
+the package beside its Python files, so a wheel needs neither the source tree nor a share/hrc.
 
 Everything is built under build-pip/ (git-ignored), the only folder this adds to the source tree; a
 developer's CMake build/ is not read or touched. CMAKE_ARGS adds CMake options (-DHRC_WITH_GLPK=OFF without

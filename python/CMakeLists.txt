@@ -26,7 +26,7 @@ target_compile_definitions(hrc_python PRIVATE HRC_VERSION="${PROJECT_VERSION}")
 # with HRC_PYTHON_BUNDLE_DATA, hrc/data inside the package itself, and no
 # source tree: a wheel (pyproject.toml, setup.py) is installed without the
 # tree it was built from, and beside no share/hrc.
-option(HRC_PYTHON_BUNDLE_DATA "Put the shipped layouts in the Python package (hrc/data/layouts), as the wheel has them" OFF)
+option(HRC_PYTHON_BUNDLE_DATA "The shipped layouts in the Python package (hrc/data/layouts), as in the wheel" OFF)
 execute_process(COMMAND ${Python3_EXECUTABLE} -c
                 "import sysconfig; print(sysconfig.get_path('platlib', 'posix_prefix', {'base': '', 'platbase': ''}).lstrip('/'))"
                 OUTPUT_VARIABLE hrc_python_default_dir OUTPUT_STRIP_TRAILING_WHITESPACE)

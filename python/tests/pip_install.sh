@@ -5,11 +5,11 @@
 #   VENV/bin/python -m pip install --no-build-isolation --no-index SOURCE_DIR
 # then `import hrc, hrc.env`, importlib.metadata's version is CMakeLists.txt's (VERSION, CMake's
 # PROJECT_VERSION), the shipped stimuli are found inside the installed package, and hrc.simulate on
-# one of them prints what the build tree's module prints (but the allocator's time). Then: installing again (a reinstall, an
-# incremental build), the wheel `pip wheel` makes (the module, every Python file of python/hrc, the
-# layouts, the version in METADATA), `pip uninstall` (nothing left), and a source tree with nothing
-# new but the ignored build-pip/. The first install builds the module (Release, unity) from scratch
-# in a fresh clone; its time is printed.
+# one of them prints what the build tree's module prints (but the allocator's time). Then:
+# installing again (a reinstall, an incremental build), the wheel `pip wheel` makes (the module,
+# every Python file of python/hrc, the layouts, the version in METADATA), `pip uninstall` (nothing
+# left), and a source tree with nothing new but the ignored build-pip/. The first install builds
+# the module (Release, unity) from scratch in a fresh clone; its time is printed.
 # Usage: bash pip_install.sh SOURCE_DIR PYTHON VERSION BUILD_PYTHON_DIR
 set -euo pipefail
 
@@ -23,7 +23,11 @@ trap 'rm -rf "$tmp"' EXIT
 unset PYTHONPATH HRC_DATA_DIR PIP_INDEX_URL PIP_FIND_LINKS PIP_NO_INDEX
 cd "$tmp"
 
-untracked() { [[ ! -d $src/.git && ! -f $src/.git ]] || git -C "$src" status --porcelain --untracked-files=all | grep '^??' || true; }
+# The source tree's untracked files that git does not ignore (none to compare outside a git checkout).
+untracked() {
+    [[ -e $src/.git ]] || return 0
+    git -C "$src" status --porcelain --untracked-files=all | grep '^??' || true
+}
 untracked_before=$(untracked)
 
 "$python" -m venv --system-site-packages "$tmp/venv"
