@@ -67,8 +67,8 @@ endif()
 if(HRC_BUILD_TESTS)
   # pip install of the source tree into a fresh virtual environment, offline: the package a user
   # gets (pyproject.toml, setup.py), its version, stimuli and results against this build's module.
-  # It builds the module once more (Release, unity: about 100 s of CPU on the 2-core machine of
-  # docs/performance.md, under a minute with both cores free), so it starts first.
+  # It builds the module once more (Release, unity: about 105 s of CPU, user and system, on the
+  # 2-core machine of docs/performance.md), so it starts first.
   add_test(NAME python.pip COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.sh ${PROJECT_SOURCE_DIR}
                                    ${Python3_EXECUTABLE} ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python.pip PROPERTIES TIMEOUT 900 COST 170)
