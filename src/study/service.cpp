@@ -91,7 +91,8 @@ ConsentEstimate estimate_consent(const Stimuli& stimuli, Control control, int gi
     double choice = control == Control::keys ? 0.0 : 3.0;
     std::string basis;
     if (control == Control::keys) {
-        basis = "estimated from the design's motion (with the keys there is no pause to choose)";
+        basis = "estimated from the design's motion (with the keys there is no pause to choose) and a " +
+                number(keys_ready_seconds) + " s ready cue a trial";
     } else if (response.size() >= measured_from) {
         choice = response[response.size() / 2] / 1000;
         basis = "estimated from the design at " + number(std::round(choice * 10) / 10) +
@@ -101,7 +102,8 @@ ConsentEstimate estimate_consent(const Stimuli& stimuli, Control control, int gi
                 " s a choice (a pilot's decisions replace it once " + std::to_string(measured_from) + " are recorded)";
     }
     // Rounded up to 5 minutes: "about 30 minutes" rather than a false precision.
-    return {5 * static_cast<int>(std::ceil(estimate_session(stimuli, choice).total() / 300)), basis};
+    const double ready = control == Control::keys ? keys_ready_seconds : 0.0;
+    return {5 * static_cast<int>(std::ceil(estimate_session(stimuli, choice, ready).total() / 300)), basis};
 }
 
 }  // namespace

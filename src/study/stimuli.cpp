@@ -62,13 +62,13 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs) {
     return s;
 }
 
-SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds) {
+SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds, double ready_seconds) {
     // The screens between the trials [s]: one person's pace through them in our own sessions.
     constexpr double instructions = 90, attention = 15, result_screen = 3, preference = 10, survey = 150, final = 5;
     SessionEstimate out;
     const auto trial = [&](const TrialExpectation& e) {
         out.trials += e.time + e.decisions * choice_seconds;
-        out.screens += result_screen;
+        out.screens += ready_seconds + result_screen;
     };
     TrialExpectation reactive;  // the practice's gray robot is the reactive one: the main trials' mean
     for (std::size_t i = 0; i < stimuli.main.size(); ++i) {

@@ -159,7 +159,11 @@ json StudyService::start_trial(Slot& s, const json& body) {
                            now());
     }
     store_.commit(std::move(writes));
-    a->started_at = now();
+    // The keys study: the page shows "Ready…" for `ready` seconds, then starts
+    // its timer; this attempt's clock starts then too, so that the cue is in no
+    // trial time and the page's clock keeps up with the server's from its start.
+    const double ready = a->keys ? keys_ready_seconds / start.speed : 0.0;  // [s] wall
+    a->started_at = now() + ready;
     a->speed = start.speed;
     set_up_trial(*a);
     const bool more = a->trial().advance();
@@ -171,7 +175,10 @@ json StudyService::start_trial(Slot& s, const json& body) {
              {"colour", a->colour},
              {"layout", layout_json(a->layout->layout)},
              {"segment", take_segment(*a, more)}};
-    if (a->keys) out["reach_radius"] = a->human().reach_radius;
+    if (a->keys) {
+        out["reach_radius"] = a->human().reach_radius;
+        out["ready"] = ready;
+    }
     s.active = std::move(a);
     return out;
 }
@@ -312,7 +319,8 @@ void StudyService::finish_trial(Slot& s, StudyWrites writes, json& out) {
     r->bonus_cents += bonus;
     out["finished"] = {{"completion_time", result.completion_time},
                        {"status", std::string(to_string(result.status))},
-                       {"bonus_cents", bonus}};
+                       {"bonus_cents", bonus},
+                       {"bonus_total_cents", r->bonus_cents}};  // for the page's title at once
     s.active.reset();
 }
 

@@ -369,4 +369,9 @@ TEST_CASE("consent: the session's estimated length against a measured session", 
           27.2 * 0.75);  // and not far off: the screens took the script minutes, not half the session
     // Slower choices, a longer session: 45 + 4 trials of several decisions each.
     CHECK(estimate_session(paper_stimuli(), 3.0).trials > quick.trials + 49 * 1.8 * 2);
+    // The keys study: no pause to choose, and the ready cue once before each of the 49 trials, none of it trial time.
+    const SessionEstimate keys = estimate_session(paper_stimuli(), 0, keys_ready_seconds);
+    const SessionEstimate motion = estimate_session(paper_stimuli(), 0);
+    CHECK(keys.trials == motion.trials);
+    CHECK(keys.screens == Approx(motion.screens + 49 * keys_ready_seconds));
 }

@@ -36,7 +36,8 @@ std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& path
 
 /// A participant who steers: to the nearest remaining task at the layout's
 /// speed, a sample every 1/60 s, five to a batch; standing on a joint task
-/// until it is done. The clock moves with the samples.
+/// until it is done. The clock moves with the samples, from the end of the
+/// ready cue (the trial's clock starts after it).
 struct Steerer {
     StudyService& service;
     std::string id;
@@ -48,7 +49,7 @@ struct Steerer {
         const double speed = layout["speed"];
         double x = layout["human"][0], y = layout["human"][1], t = 0;
         json segment = started["segment"];
-        const double start_clock = clock;
+        const double start_clock = clock + started["ready"].get<double>();
         for (int batch = 0; segment["pending"].get<bool>(); ++batch) {
             REQUIRE(batch < 100000);
             // The nearest remaining task.
@@ -98,7 +99,16 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
         const int seq = practice_trials;
         const json started = service.act(id, "trial", {{"seq", seq}});
         CHECK(started["reach_radius"] == hrc::default_reach_radius);
+        CHECK(started["ready"] == keys_ready_seconds);
         const double hx = started["layout"]["human"][0], hy = started["layout"]["human"][1];
+        // The trial's clock starts after the ready cue: at its end, a sample
+        // 1.5 s in is ahead (it would be within the 1 s allowed of a clock
+        // started with the answer).
+        clock += keys_ready_seconds;
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 0}, {"samples", json::array({json::array({1.5, hx, hy})})}}),
+            Catch::Contains("ahead of the trial's clock"));
         // Refused, by name, and nothing of them taken: a decision, a batch out of
         // order, a sample not after the one before, one too fast, one ahead of the clock.
         CHECK_THROWS_WITH(service.act(id, "decide", {{"seq", seq}, {"step", 0}, {"task", "a"}}),

@@ -279,7 +279,9 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, bo
         double x = layout["human"][0], y = layout["human"][1], t = 0;
         json seg = started["segment"];
         std::string goal;
-        const auto t0 = clock::now();
+        // The trial's clock starts after the ready cue, as a page's does (docs/study.md "The keys study").
+        const auto t0 = clock::now() + std::chrono::duration_cast<clock::duration>(
+                                           std::chrono::duration<double>(started.value("ready", 0.0)));
         auto next = t0;
         for (int batch = 0; seg["pending"].get<bool>(); ++batch) {
             next += std::chrono::microseconds(static_cast<long>(1e6 / rate));

@@ -59,6 +59,12 @@ std::vector<ScheduledTrial> make_schedule(int layouts, int number, std::uint64_t
 inline constexpr int trials_per_block = 9;
 inline constexpr int practice_trials = 4;
 
+/// The keys study's "Ready…" before each trial's timer starts [s] (of wall
+/// time at speed 1; a pilot's ?speed=N shows it for 1/N of that): the
+/// trial's clock, the page's and the server's, starts after it, so it is
+/// counted in no trial time (docs/study.md "The keys study").
+inline constexpr double keys_ready_seconds = 1.0;
+
 /// The post-experiment survey (the paper's Table "Subjective Measures").
 struct LikertItem {
     const char* scale;

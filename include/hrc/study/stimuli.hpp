@@ -36,12 +36,13 @@ Stimuli load_stimuli(const std::filesystem::path& dir, int jobs);
 /// A session's duration, estimated from the design (the consent's "about N
 /// minutes", docs/study.md "Consent"): the trials (every trial's expected
 /// completion time and the human's expected decisions at `choice_seconds`
-/// each, Stimuli::expected) and the screens between them at a person's pace.
+/// each, Stimuli::expected), `ready_seconds` before each trial (the keys
+/// study's cue) and the screens between them at a person's pace.
 struct SessionEstimate {
     double trials = 0;   // [s]
     double screens = 0;  // [s] instructions, results, preferences, survey
     double total() const { return trials + screens; }
 };
-SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds);
+SessionEstimate estimate_session(const Stimuli& stimuli, double choice_seconds, double ready_seconds = 0);
 
 }  // namespace hrc::study
