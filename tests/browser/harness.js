@@ -95,4 +95,55 @@ function readCsv(file) {
   return lines.slice(1).map((l) => { const f = l.split(','); const o = {}; header.forEach((h, i) => { o[h] = f[i]; }); return o; });
 }
 
-module.exports = { requireBrowser, launch, tally, screenshotArgs, startServer, readCsv };
+// The windows the study page must fit (docs/study.md "The procedure"): a
+// small laptop's, a 1366x768 laptop's inside the browser's own bars, a
+// desktop's. The study and keys tests play at `windowSizes[1]`.
+const windowSizes = [{ width: 1280, height: 720 }, { width: 1366, height: 657 }, { width: 1920, height: 1080 }];
+
+// At each of windowSizes, on the screen the page shows now: every button shown,
+// and every task marker of the board, lies inside the window, and the trial
+// screen does not scroll (the keys study takes the arrow keys). Then back to `size`.
+async function checkFits(page, results, what, size) {
+  for (const s of windowSizes) {
+    await page.setViewportSize(s);
+    const out = await page.evaluate(() => {
+      const W = document.documentElement.clientWidth, H = document.documentElement.clientHeight;
+      const outside = [];
+      let buttons = 0, tasks = 0;
+      for (const e of document.querySelectorAll('.screen.active button, .screen.active #board g.task')) {
+        const r = e.getBoundingClientRect();
+        if (r.width === 0 && r.height === 0) continue;  // not shown (display: none)
+        if (e.tagName === 'BUTTON') buttons++; else tasks++;
+        if (r.left < 0 || r.top < 0 || r.right > W || r.bottom > H)
+          outside.push(`${e.id || 'task ' + e.dataset.task} at (${r.left.toFixed(0)}, ${r.top.toFixed(0)})-(${r.right.toFixed(0)}, ${r.bottom.toFixed(0)})`);
+      }
+      const phase = document.body.dataset.phase;
+      const scrolls = phase === 'trial' && document.documentElement.scrollHeight > H;
+      return { W, H, outside, buttons, tasks, scrolls, phase };
+    });
+    (out.outside.length === 0 && !out.scrolls && out.buttons + out.tasks > 0 ? results.ok : results.fail)(
+      `${what} fits ${s.width}x${s.height} (${out.buttons} buttons and ${out.tasks} tasks checked in ${out.W}x${out.H})` +
+      (out.outside.length ? '; outside: ' + out.outside.join(', ') : '') + (out.scrolls ? '; the trial scrolls' : ''));
+  }
+  await page.setViewportSize(size);
+}
+
+// The consent's text as the page shows it, and as docs/study.md shows it for
+// `control` (the block quote after its "<!-- consent: CONTROL -->" line), each
+// with its whitespace and markdown's emphasis collapsed and the minutes as N.
+async function shownConsent(page) {
+  const text = await page.innerText('#screen-consent .consent-text');
+  const minutes = await page.textContent('#consent-minutes');
+  return text.replace(/\s+/g, ' ').trim().replace('about ' + minutes + ' minutes', 'about N minutes');
+}
+function documentedConsent(src, control) {
+  const doc = fs.readFileSync(path.join(src, 'docs', 'study.md'), 'utf8').split('\n');
+  const at = doc.indexOf('<!-- consent: ' + control + ' -->');
+  if (at < 0) return null;
+  const quote = [];
+  for (let i = at + 1; i < doc.length && doc[i].startsWith('>'); i++) quote.push(doc[i].replace(/^> ?/, ''));
+  return quote.join(' ').replace(/\*\*/g, '').replace(/\s+/g, ' ').trim();
+}
+
+module.exports = { requireBrowser, launch, tally, screenshotArgs, startServer, readCsv, windowSizes, checkFits,
+                   shownConsent, documentedConsent };

@@ -18,7 +18,7 @@ const os = require('os');
 const path = require('path');
 
 const harness = require('./harness');
-const { hrc, shots } = harness.screenshotArgs('node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]');
+const { hrc, src, shots } = harness.screenshotArgs('node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]');
 const playwright = harness.requireBrowser();
 const results = harness.tally();
 const { fail, ok, check } = results;
@@ -29,7 +29,8 @@ const db = path.join(tmp, 'study.sqlite');
 async function main() {
   // --pilot: the page's ?speed is honoured (a real study's server runs every trial in real time).
   const { proc, url } = await harness.startServer(hrc, db, ['--pilot']);
-  const browser = await harness.launch(playwright, { width: 1100, height: 900 });
+  const size = harness.windowSizes[1];  // a laptop's window: the screenshots of docs/study.md
+  const browser = await harness.launch(playwright, size);
   const context = browser.context;
   const clicked = { trials: {}, prefs: [], survey: {}, most: null, least: null, code: null };
   try {
@@ -44,22 +45,32 @@ async function main() {
     page.on('request', (r) => { if (!r.url().startsWith(url + '/')) problems.push('request to ' + r.url()); });
     const shot = async (name) => { if (shots) await page.screenshot({ path: path.join(shots, name + '.png'), fullPage: true }); };
     const phase = async (name) => page.waitForFunction((p) => document.body.dataset.phase === p, name, { timeout: 30000 });
+    const fits = (what) => harness.checkFits(page, results, what, size);
 
     await page.goto(url + '/?speed=' + (shots ? 40 : 400));
     await phase('consent');
+    // The choices study's consent says what it records: the chosen tasks and their times, no positions.
+    const consent = await harness.shownConsent(page);
+    check(/the tasks you choose in the game, in order, and how long you take to choose each, the times of the trials/.test(consent) &&
+      !/position|steer|arrow keys/.test(consent), 'the consent says the choices study records the chosen tasks and times: ' + consent);
+    check(consent === harness.documentedConsent(src, 'choices'), 'the consent is the one docs/study.md shows for the choices study');
+    await fits('the consent');
     await shot('1-consent');
     await page.click('#agree');
     await phase('instructions');
+    await fits('the instructions');
     await shot('2-instructions');
     await page.click('#to-attention');
     await phase('attention');
+    await fits('the attention check');
     await page.selectOption('#att-single', 'orange');
     await page.selectOption('#att-joint', 'cyan');
     await shot('3-attention');
     await page.click('#att-submit');
 
     // Trials: click a choosable task whenever the page asks, "Next" when a trial is done.
-    let trialsDone = 0, reloaded = false, decisions = 0, shotTrial = false, shotPractice = false;
+    let trialsDone = 0, reloaded = false, decisions = 0, shotTrial = false, shotPractice = false, bonusSeen = 0;
+    const fitted = new Set();  // the layouts whose trial screen was checked at the three window sizes (their tasks' places)
     const rng = (() => { let s = 12345; return () => (s = (s * 1103515245 + 12345) % 2147483648) / 2147483648; })();
     for (let guard = 0; guard < 5000; guard++) {
       await page.waitForFunction(() => (document.body.dataset.phase === 'trial' &&
@@ -70,7 +81,7 @@ async function main() {
       if (ph === 'preference') {
         const block = Number(await page.getAttribute('#screen-preference', 'data-block'));
         const colour = ['red', 'blue', 'yellow'][Math.floor(rng() * 3)];
-        if (block === 1) await shot('7-preference');
+        if (block === 1) { await fits('the preference question'); await shot('7-preference'); }
         await page.check(`input[name="pref"][value="${colour}"]`);
         await page.click('#pref-submit');
         clicked.prefs.push({ block, colour });
@@ -83,6 +94,14 @@ async function main() {
       const number = Number(title.match(/trial (\d+) of/i)[1]);
       const key = (practice ? 'p' : 't') + number;
       if (await page.evaluate(() => document.body.dataset.trialDone !== undefined)) {
+        if (!practice) {
+          // The bonus so far in the title counts this trial's at once.
+          const won = Number(((await page.textContent('#trial-result')).match(/Bonus for this trial: (\d+)/) || [0, 0])[1]);
+          bonusSeen += won;
+          check(title.endsWith(`bonus so far: ${bonusSeen} cent${bonusSeen === 1 ? '' : 's'}`),
+            `trial ${number}: the title counts its bonus (${won}) at its end: ${title}`);
+        }
+        if (number === 1) await fits(`a finished ${practice ? 'practice' : 'main'} trial`);
         if (!practice && number === 1) await shot('6-trial-done');
         trialsDone++;
         await page.click('#next-trial');
@@ -90,11 +109,19 @@ async function main() {
         continue;
       }
       if (!practice) check(/bonus so far: \d+ cents?$/.test(title), 'the trial title shows the bonus so far: ' + title);
-      // After the reload, trial 2 says that it starts again (until the first click).
-      if (!practice && number === 2 && reloaded && clicked.trials[key].length === 0) {
-        const said = await page.textContent('#status');
-        check(/interrupted and starts again/.test(said) && await page.isVisible('#status'), 'the restart is said: "' + said + '"');
+      // After the reload, trial 2 says that it starts again (until the first click), beside the board.
+      const restarted = !practice && number === 2 && reloaded && clicked.trials[key].length === 0;
+      if (restarted) {
+        const said = await page.textContent('#trial-notice');
+        check(/interrupted and starts again/.test(said) && await page.isVisible('#trial-notice'), 'the restart is said: "' + said + '"');
+        const [notice, ground] = await page.evaluate(() => [document.getElementById('trial-notice').getBoundingClientRect().toJSON(),
+          document.querySelector('#board .ground').getBoundingClientRect().toJSON()]);
+        check(notice.right <= ground.left || ground.right <= notice.left || notice.bottom <= ground.top || ground.bottom <= notice.top,
+          'the restart notice does not cover the board: ' + JSON.stringify([notice, ground]));
       }
+      // Every layout's board (the 4 practice layouts and the 15 stimuli), the first time it is played, at the three sizes.
+      const layout = await page.$$eval('#board g.task', (gs) => gs.map((g) => g.getAttribute('transform')).join());
+      if (!fitted.has(layout)) { fitted.add(layout); await fits(`${key}, asked to choose`); }
       const choosable = await page.$$eval('#board g.task.choosable', (gs) => gs.map((g) => g.dataset.task));
       check(choosable.length > 0, key + ': asked to choose, but no task is choosable');
       if (!clicked.trials[key]) clicked.trials[key] = [];
@@ -137,9 +164,13 @@ async function main() {
       }
       clicked.trials[key].push(task);
       decisions++;
+      if (restarted) {
+        await page.waitForFunction(() => document.getElementById('trial-notice').textContent === '', null, { timeout: 2000 })
+          .then(() => ok('the restart notice goes at the first click'), () => fail('the restart notice stays after the first click'));
+      }
       if (refuse) {
         await page.waitForFunction(() => /^The study is full at the moment; this page tries again by itself/
-          .test(document.getElementById('status').textContent), null, { timeout: 5000 });
+          .test(document.getElementById('trial-notice').textContent), null, { timeout: 5000 });
         await shot('8-full');
       }
       // The next decision is due, or the trial is done (a fast animation may have passed "choosing" already).
@@ -149,14 +180,16 @@ async function main() {
         await page.unroute('**/decide');
         check(decideRequests === 2, `the refused decision was sent again once (${decideRequests} decide requests)`);
         check(expected503 === 0, 'the browser saw the 503');
-        const said = await page.textContent('#status');
-        check(!/full|starts again/.test(said), 'after the retry the status is cleared: "' + said + '"');
+        const said = await page.textContent('#trial-notice') + await page.textContent('#status');
+        check(!/full|starts again/.test(said), 'after the retry the notice is cleared: "' + said + '"');
       }
     }
     check(trialsDone === 49, `${trialsDone} trials finished in the page, expected 4 + 45`);
     check(reloaded, 'the reload happened');
+    check(fitted.size === 4 + 15, `the trial screen was checked with every layout: ${fitted.size} of 4 + 15`);
 
     await phase('survey');
+    await fits('the survey');
     // Continue with one Likert row of the red robot and the "least" question left: both marked, the first in view.
     for (let i = 1; i < 11; i++) await page.check(`input[name="l-red-${i}"][value="4"]`);
     await page.check('input[name="most"][value="blue"]');
@@ -185,9 +218,12 @@ async function main() {
     await shot('8-survey');
     await page.click('#survey-submit');
     await phase('final');
+    await fits('the final question');
     await shot('9-final');
     await page.click('#final-yes');
     await phase('done');
+    check((await page.textContent('#bonus')) === `Your bonus: $${(bonusSeen / 100).toFixed(2)}.`,
+      `the final bonus is the trials' ${bonusSeen} cents: ${await page.textContent('#bonus')}`);
     clicked.code = (await page.textContent('#code')).trim();
     check(/site that recruited you/.test(await page.textContent('#screen-done')), 'the final screen says where the code goes');
     await shot('10-done');

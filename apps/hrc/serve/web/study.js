@@ -30,11 +30,22 @@
   const $ = (id) => document.getElementById(id);
 
   function show(name) {
+    const said = statusText();  // what the page says goes on saying on the next screen, in that screen's place
     for (const s of document.querySelectorAll('.screen')) s.classList.toggle('active', s.id === 'screen-' + name);
     document.body.dataset.phase = name;
+    status(said);
     window.scrollTo(0, 0);
   }
-  function status(text) { const s = $('status'); s.textContent = text || ''; s.classList.toggle('hidden', !text); }
+  // What the page says about the study itself (a restart, a lost connection, a
+  // full server): on the trial screen in the panel beside the board, so that it
+  // never covers a task; elsewhere at the top of the window.
+  function statusBox() { return document.body.dataset.phase === 'trial' ? $('trial-notice') : $('status'); }
+  function status(text) {
+    const box = statusBox();
+    for (const b of [$('status'), $('trial-notice')]) b.textContent = b === box ? text || '' : '';
+    $('status').classList.toggle('hidden', !$('status').textContent);
+  }
+  function statusText() { return statusBox().textContent; }
 
   class HttpError extends Error { constructor(code, message) { super(message); this.code = code; } }
   const fullText = 'The study is full at the moment; this page tries again by itself in a few seconds (or try again in a minute).';
@@ -58,7 +69,7 @@
         await new Promise((r) => setTimeout(r, 1000 * (after > 0 ? Math.min(after, 60) : 3)));
         continue;
       }
-      if (waited && $('status').textContent === fullText) status('');
+      if (waited && statusText() === fullText) status('');
       if (!res.ok) throw new HttpError(res.status, (json && json.error) || res.statusText);
       return json;
     }
@@ -190,6 +201,8 @@
     return e;
   }
 
+  // The board is drawn in the layout's units (the viewBox): the window's size
+  // scales the picture only, never the positions the keys study records.
   function drawBoard(layout, colour) {
     const board = $('board');
     board.replaceChildren();
@@ -197,6 +210,8 @@
     const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
     const lo = Math.min(0, ...xs, ...ys) - 1, hi = Math.max(10, ...xs, ...ys) + 1;
     board.setAttribute('viewBox', `${lo} ${lo} ${hi - lo} ${hi - lo}`);
+    // The svg fills its cell and the square board is fitted into it, centred: this rect is the board.
+    el('rect', { class: 'ground', x: lo, y: lo, width: hi - lo, height: hi - lo }, board);
     const bounds = [lo + 0.3, hi - 0.3];  // where a steered avatar may go: inside the board
     const tasks = {};
     for (const t of layout.tasks) {
@@ -240,6 +255,31 @@
     view.robot.setAttribute('transform', `translate(${rx} ${frame[4]})`);
   }
   function setTimer(t) { $('timer').textContent = t.toFixed(1); }
+  function trialTitle(data, bonus) {
+    return data.practice
+      ? `Practice trial ${data.number} of ${data.of} (gray robot)`
+      : `Trial ${data.number} of ${data.of} · bonus so far: ${bonus} cent${bonus === 1 ? '' : 's'}`;
+  }
+  // A trial's end: its time and bonus, and the bonus so far in the title at once
+  // (the server's total, this trial's included).
+  function showResult(data, f) {
+    $('trial-result').textContent = `All tasks done in ${f.completion_time.toFixed(1)} s.` +
+      (data.practice ? '' : f.bonus_cents > 0 ? ` Bonus for this trial: ${f.bonus_cents} cent${f.bonus_cents > 1 ? 's' : ''}.` : '');
+    $('trial-title').textContent = trialTitle(data, f.bonus_total_cents);
+    $('trial-done').classList.remove('concealed');
+    document.body.dataset.trialDone = String(data.seq);
+  }
+  // A restarted trial says so for a few seconds, or until the participant first
+  // moves (keys) or clicks (choices), whichever comes first.
+  const restartText = 'This trial was interrupted and starts again from its beginning.';
+  const restartShown = 5000;  // [ms]
+  let restartTimer = null;
+  function sayRestarted() {
+    status(restartText);
+    clearTimeout(restartTimer);  // a restart said before does not cut this one short
+    restartTimer = setTimeout(clearRestarted, restartShown);
+  }
+  function clearRestarted() { if (statusText() === restartText) status(''); }
 
   async function startTrial(seq) {
     const cause = recovering && trial && trial.seq === seq ? 'connection' : 'page';
@@ -248,16 +288,17 @@
     if (trial) trial.over = true;  // the trial this page ran before stops its loops
     trial = { seq, data, step: 0, busy: false, view: drawBoard(data.layout, data.colour), t: 0 };
     const bonus = current && current.bonus_cents !== undefined ? current.bonus_cents : 0;
-    $('trial-title').textContent = data.practice
-      ? `Practice trial ${data.number} of ${data.of} (gray robot)`
-      : `Trial ${data.number} of ${data.of} · bonus so far: ${bonus} cent${bonus === 1 ? '' : 's'}`;
-    // A restart is said, not silent: the trial begins again at 0.0 s.
-    status(data.attempt > 1 ? 'This trial was interrupted and starts again from its beginning.' : '');
-    $('trial-done').classList.add('hidden');
+    $('trial-title').textContent = trialTitle(data, bonus);
+    document.body.dataset.trial = data.seq + ':' + data.attempt;  // for tests: the attempt on the screen
+    $('trial-done').classList.add('concealed');
+    $('prompt').textContent = '';
+    cue('');
     const l = data.layout;
     place(trial.view, [0, l.human[0], l.human[1], l.robot[0], l.robot[1]]);
     setTimer(0);
     show('trial');
+    // A restart is said, not silent: the trial begins again at 0.0 s.
+    if (data.attempt > 1) sayRestarted(); else status('');
     if (current && current.control === 'keys') { steer(data); return; }
     await play(data.segment);
   }
@@ -282,15 +323,23 @@
   window.addEventListener('blur', () => held.clear());
   const robotDelay = 0.15;  // [s]
   const batchEvery = 75;    // [ms]
+  const samplesPerSecond = 60;  // at most, on any screen: the consent says "about 60 times a second"
+  const goShown = 600;      // [ms] "Go!" stays this long after the timer starts
 
+  // The trial's clock starts when the "Ready…" cue ends: the server said how
+  // long the cue lasts (`ready` [s], wall time) and starts its own clock for
+  // this attempt after it, so the cue is counted in no trial time.
   function steer(data) {
     const l = data.layout;
+    const ready = 1000 * Math.max(0, Number(data.ready) || 0);  // [ms]
     Object.assign(trial, {
-      keys: true, over: false, x: l.human[0], y: l.human[1], lastT: 0, pending: [], batch: 0, sending: false,
+      keys: true, over: false, x: l.human[0], y: l.human[1], lastT: 0, lastSlot: 0, pending: [], batch: 0,
+      sending: false, moved: false,
       frames: data.segment.frames.length ? data.segment.frames : [[0, l.human[0], l.human[1], l.robot[0], l.robot[1]]],
-      wall0: performance.now(),
+      wall0: performance.now() + ready,
     });
     held.clear();
+    cue(ready > 0 ? 'Ready…' : '');
     for (const c of data.segment.completed) { const g = trial.view.tasks[c[1]]; if (g) g.classList.add('done'); }
     document.body.dataset.batches = '0';
     $('prompt').textContent = 'Steer with the arrow keys (or W A S D). Walk onto a task to do it; stay on a joint ' +
@@ -308,14 +357,30 @@
     return [a[3] + (b[3] - a[3]) * u, a[4] + (b[4] - a[4]) * u];
   }
 
+  function cue(text) {
+    $('ready-cue').textContent = text;
+    $('ready-cue').classList.toggle('hidden', !text);
+    if (text) document.body.dataset.cue = text; else delete document.body.dataset.cue;  // for tests
+  }
+
   function steerFrame(mine, now) {
     if (mine !== trial || mine.over) return;
+    if (now < mine.wall0) {  // the cue: nothing moves, the timer shows 0.0
+      requestAnimationFrame((n) => steerFrame(mine, n));
+      return;
+    }
+    const said = now < mine.wall0 + goShown ? 'Go!' : '';
+    if ((document.body.dataset.cue || '') !== said) cue(said);
     const t = ((now - mine.wall0) / 1000) * speed;
-    if (t > mine.lastT) {
+    // One sample in each 1/60 s of wall time at most: about every frame of a
+    // 60 Hz screen, every second of a 120 Hz one.
+    const slot = Math.floor(((now - mine.wall0) / 1000) * samplesPerSecond);
+    if (slot > mine.lastSlot && t > mine.lastT) {
       let dx = 0, dy = 0;
       for (const k of held) { dx += keyDirections[k][0]; dy += keyDirections[k][1]; }
       const n = Math.hypot(dx, dy);
       if (n > 0) {
+        if (!mine.moved) { mine.moved = true; clearRestarted(); }
         // At most the layout's speed: a diagonal is as fast as a straight line.
         const step = mine.data.layout.speed * (t - mine.lastT);
         const [lo, hi] = mine.view.bounds;
@@ -324,6 +389,7 @@
       }
       mine.pending.push([t, mine.x, mine.y]);
       mine.lastT = t;
+      mine.lastSlot = slot;
     }
     const [rx, ry] = robotAt(mine.frames, t - robotDelay);
     place(mine.view, [t, mine.x, mine.y, rx, ry]);
@@ -359,10 +425,8 @@
     place(mine.view, [f.completion_time, mine.x, mine.y, last[3], last[4]]);
     setTimer(f.completion_time);
     $('prompt').textContent = '';
-    $('trial-result').textContent = `All tasks done in ${f.completion_time.toFixed(1)} s.` +
-      (mine.data.practice ? '' : f.bonus_cents > 0 ? ` Bonus for this trial: ${f.bonus_cents} cent${f.bonus_cents > 1 ? 's' : ''}.` : '');
-    $('trial-done').classList.remove('hidden');
-    document.body.dataset.trialDone = String(mine.seq);
+    cue('');
+    showResult(mine.data, f);
   }
 
   function setChoosing(on, remaining) {
@@ -412,11 +476,7 @@
     document.body.dataset.step = segment.seq + ':' + segment.step;  // for tests: which decision is due
     if (segment.pending) { setChoosing(true, segment.remaining); return; }
     setChoosing(false, []);
-    const f = segment.finished;
-    $('trial-result').textContent = `All tasks done in ${f.completion_time.toFixed(1)} s.` +
-      (trial.data.practice ? '' : f.bonus_cents > 0 ? ` Bonus for this trial: ${f.bonus_cents} cent${f.bonus_cents > 1 ? 's' : ''}.` : '');
-    $('trial-done').classList.remove('hidden');
-    document.body.dataset.trialDone = String(trial.seq);
+    showResult(trial.data, segment.finished);
   }
 
   const choose = guard(async (task) => {
@@ -437,7 +497,7 @@
     }
   });
   $('next-trial').addEventListener('click', guard(async () => {
-    $('trial-done').classList.add('hidden');
+    $('trial-done').classList.add('concealed');
     delete document.body.dataset.trialDone;
     await load();
   }));
