@@ -2,11 +2,17 @@
 // The keys study of `hrc serve --control keys` in headless Chromium (Debian's
 // /usr/bin/chromium, driven by playwright-core), steered with key presses:
 // consent, the keys instructions, the attention check, the four practice
-// trials and three main trials (one reloaded midway, which restarts it). The
+// trials and three main trials (two reloaded midway, which restarts them). The
 // avatar must move with the keys, tasks complete, the robot move and the
-// batches be acknowledged; no console errors, no request elsewhere. Then the
-// export: every main trial's trajectory from trajectories.csv, replayed by
-// `hrc simulate --human trajectory`, gives its row of trials.csv exactly.
+// batches be acknowledged; no console errors, no request elsewhere; the
+// consent is the keys study's (docs/study.md's text); the screens fit the three
+// window sizes of harness.windowSizes; each attempt starts with its ready cue;
+// the restart notice is beside the board and goes at the first move, or by
+// itself; the title's bonus counts each trial's at its end. Then the export:
+// every main trial's trajectory from trajectories.csv, replayed by
+// `hrc simulate --human trajectory`, gives its row of trials.csv exactly, its
+// first sample after the start comes at once (the cue is in no trial time), and
+// it has at most 60 samples a second.
 // Usage: node keys.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.keys)
 'use strict';
 
@@ -100,7 +106,7 @@ async function main() {
     await page.click('#att-submit');
 
     let done = 0, reloads = 0, moved = false, robotMoved = false, shotTrial = false, attempt = null, bonusSeen = 0;
-    let restartAt = null;  // when a restarted trial was shown: [ms], and whether a key was pressed since
+    let restartAt = null;  // a restart just shown: when [ms], whether its notice is yet to be checked, whether to wait for it to go
     const held = new Set();
     const release = async () => { for (const k of [...held]) { await page.keyboard.up(k); held.delete(k); } };
     for (let guard = 0; guard < 200000 && done < 4 + mainTrials; guard++) {

@@ -8,7 +8,11 @@
 // question, the completion code. Then the exported data must hold exactly
 // what was clicked: every chosen task in order, the preferences, every
 // survey answer, the attention answers and the code. Also: no console
-// errors, no request to any other origin.
+// errors, no request to any other origin; the consent is the choices study's
+// (docs/study.md's text); every screen, and the trial screen with every
+// layout, fits the three window sizes of harness.windowSizes; the restart
+// notice is beside the board and goes at the first click; the title's bonus
+// counts each trial's at its end.
 // Usage: node study.test.js HRC_BINARY SOURCE_DIR [--screenshots DIR]   (ctest runs it as browser.study)
 'use strict';
 
