@@ -241,13 +241,20 @@ json StudyService::samples(Slot& s, const json& body) {
                             " must be [t, x, y], three numbers");
         batch_samples.push_back({p[0].get<double>(), Vec2(p[1].get<double>(), p[2].get<double>())});
     }
-    // The page's clock may not run ahead of the server's: a trial's time is at
-    // most the time since it started (at the page's speed), with 1 s for the
-    // network and the page's own start.
-    const double latest = (now() - a->started_at) * a->speed + 1.0;
-    if (batch_samples.back().t > latest)
-        refuse(400, "samples: batch " + std::to_string(batch) + " reaches t = " + number(batch_samples.back().t) +
-                        " s, ahead of the trial's clock (" + number(latest - 1.0) + " s since it started)");
+    // The server's clock is the trial's (docs/study.md "The keys study"): a
+    // batch's last sample may run neither ahead of the time since the attempt
+    // started (at the page's speed), with 1 s for the network and the page's
+    // own start, nor behind it by more than keys_clock_lag [s of wall time],
+    // which bounds what a page that stops its clock gains.
+    const double elapsed = (now() - a->started_at) * a->speed;
+    const double last_t = batch_samples.back().t;
+    if (last_t > elapsed + 1.0)
+        refuse(400, "samples: batch " + std::to_string(batch) + " reaches t = " + number(last_t) +
+                        " s, ahead of the trial's clock (" + number(elapsed) + " s since it started)");
+    if (last_t < elapsed - keys_clock_lag * a->speed)
+        refuse(400, "samples: batch " + std::to_string(batch) + " reaches only t = " + number(last_t) + " s, " +
+                        number(elapsed) + " s after the trial started: more than " + number(keys_clock_lag) +
+                        " s behind the trial's clock (the trial starts again)");
     try {
         a->trial().add_human_samples(batch_samples);  // all or none; the engine's checks (docs/model.md §3.10)
     } catch (const ParameterError& e) {

@@ -36,7 +36,10 @@ std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& path
 
 /// A participant who steers: to the nearest remaining task at the layout's
 /// speed, a sample every 1/60 s, five to a batch; standing on a joint task
-/// until it is done. The clock moves with the samples.
+/// until it is done. The clock moves with the samples, each batch arriving
+/// as a real page's would: 0.1 to 0.4 s after its last sample (the network),
+/// and now and then 2.4 s (a 503 waited out and the batch sent again) or
+/// 3.5 s (that and a background tab's throttled timer), within keys_clock_lag.
 struct Steerer {
     StudyService& service;
     std::string id;
@@ -67,7 +70,8 @@ struct Steerer {
                 if (d > 0.2) x += (gx - x) / d * step, y += (gy - y) / d * step;  // in the disc: stands
                 samples.push_back({t, x, y});
             }
-            clock = start_clock + t;
+            const double delay = batch % 41 == 20 ? 2.4 : batch % 97 == 60 ? 3.5 : 0.1 + 0.05 * (batch % 7);
+            clock = std::max(clock, start_clock + t + delay);  // a late batch's successors catch up
             segment = service.act(id, "samples", {{"seq", seq}, {"batch", batch}, {"samples", samples}});
         }
         return segment;
@@ -125,8 +129,28 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
             Catch::Contains("three numbers"));
         CHECK_THROWS_WITH(service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", json::array()}}),
                           Catch::Contains("1 to 500"));
-        // The good batch is still batch 0; then the trial is played again (a reload: a new attempt).
+        // The good batch is still batch 0.
         service.act(id, "samples", {{"seq", seq}, {"batch", 0}, {"samples", one}});
+        // A page whose clock stopped (issue 35): t = 0.3 s after 10.2 s of the
+        // server's clock is refused, and nothing of it taken; a batch within
+        // keys_clock_lag of the server's clock is not.
+        clock += 10.1;
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({0.3, hx, hy})})}}),
+            Catch::Contains("reaches only t = 0.3 s, 10.2") && Catch::Contains("more than 4 s behind the trial's clock"));
+        const double just_within = 10.2 - hrc::study::keys_clock_lag + 0.05;
+        CHECK_THROWS_WITH(
+            service.act(id, "samples",
+                        {{"seq", seq},
+                         {"batch", 1},
+                         {"samples", json::array({json::array({just_within - 0.1, hx, hy})})}}),
+            Catch::Contains("behind the trial's clock"));
+        CHECK(service.act(id, "samples",
+                          {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({just_within, hx, hy})})}})
+                  .contains("frames"));
+        // Then the trial is played again (a reload: a new attempt).
+
         for (int k = 0; k < 3; ++k) CHECK(who.play(seq + k).contains("finished"));
     }
     export_study(dir / "k.sqlite", dir / "out", false);

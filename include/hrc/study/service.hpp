@@ -72,6 +72,16 @@ struct CreationLimit {
 /// by clicking the next task (the paper's study), or by steering it with the
 /// arrow keys (the paper's future study: its samples are the human, docs/model.md §3.10).
 enum class Control { choices, keys };
+
+/// [s of wall time] how far a keys batch's last sample may lag the server's
+/// clock for its attempt before the batch is refused (docs/study.md "The keys
+/// study"): the page's clock is its own, and a page that stopped it would
+/// give its participant time the robot does not get. The lag a real page
+/// has: a 503's wait and resend of the same batch (the 0.3 s grace and the
+/// 2 s Retry-After), a background tab's timers run at most once a second
+/// (Chromium), and the batch period, a frame at 60 Hz and a slow round trip
+/// (0.075 + 0.017 + 0.5): 3.9 s.
+inline constexpr double keys_clock_lag = 4.0;
 std::string_view to_string(Control control);
 Control parse_control(std::string_view text);  // throws ParameterError
 
