@@ -38,7 +38,7 @@ target_link_libraries(hrc_study_client PRIVATE PkgConfig::HRC_HTTPLIB nlohmann_j
 add_executable(hrc_cli ${hrc_cli_sources} ${hrc_replay_header} ${hrc_serve_dir}/study_server.cpp
                        ${hrc_serve_dir}/stop_signals.cpp ${hrc_serve_dir}/http_hardening.cpp
                        ${hrc_serve_dir}/study_routes.cpp ${hrc_serve_dir}/serve_commands.cpp
-                       ${hrc_serve_dir}/refusing_thread_pool.cpp ${hrc_serve_header} ${hrc_monitor_header})
+                       ${hrc_serve_dir}/connection_server.cpp ${hrc_serve_header} ${hrc_monitor_header})
 set_target_properties(hrc_cli PROPERTIES OUTPUT_NAME hrc)
 target_include_directories(hrc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hrc_cli PRIVATE hrc::hrc hrc::io hrc::study PkgConfig::HRC_HTTPLIB CLI11::CLI11

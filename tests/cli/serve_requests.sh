@@ -2,9 +2,9 @@
 # `hrc serve` against requests that would hold a worker thread (docs/study.md
 # "Requests"): a body announced too large or sent chunked gets the JSON 413 at
 # once, not after reading it (or waiting for it to the read timeout); a
-# Content-Length that is no number a JSON 400; a connection left idle, or a
-# request left half-sent, is closed within --keep-alive-timeout and
-# --read-timeout; every answer carries its security headers once.
+# Content-Length that is no number a JSON 400; a connection left idle is
+# closed within --keep-alive-timeout, a request left half-sent gets its 408
+# within --read-timeout; every answer carries its security headers once.
 # Usage: bash serve_requests.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.serve_requests)
 set -uo pipefail
 
@@ -96,14 +96,15 @@ check_error("a 404", exchange(b"GET /nothing HTTP/1.1\r\nHost: x\r\n\r\n"), 404,
 check_error("a handler's own 400", exchange((post + "Content-Length: 2\r\n\r\n{}").encode()), 400, 0.5)
 
 # Idle and half-sent: the server gives up on it within its timeouts (1 s
-# here): an idle connection is closed, a half-sent request refused (400).
-for name, head in [("an idle connection", b""),
-                   ("a request line and no more", b"POST /api/participants HTTP/1.1\r\nHost: x\r\n"),
-                   ("headers and half the body", (post + "Content-Length: 100\r\n\r\n{\"con").encode())]:
+# here): an idle connection is closed, a half-sent request refused (408).
+for name, head, want in [("an idle connection", b"", None),
+                         ("a request line and no more", b"POST /api/participants HTTP/1.1\r\nHost: x\r\n", 408),
+                         ("headers and half the body", (post + "Content-Length: 100\r\n\r\n{\"con").encode(), 408)]:
     seconds, status, _, _, closed = exchange(head, wait=10)
-    if not (closed or status == 400) or seconds > 3:
-        fail("%s: %s after %.1f s, expected closed or refused within 3 s" %
-             (name, "status %s" % status if status else "closed" if closed else "nothing", seconds))
+    if not (status == want if want else closed and status is None) or seconds > 3:
+        fail("%s: %s after %.1f s, expected %s within 3 s" %
+             (name, "status %s" % status if status else "closed" if closed else "nothing", seconds,
+              "a %d" % want if want else "closed"))
     else:
         print("ok: %s: %s after %.2f s" % (name, "refused (%d)" % status if status else "closed", seconds))
 sys.exit(1 if failures else 0)

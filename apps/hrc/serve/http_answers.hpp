@@ -7,6 +7,8 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace hrc::cli {
 
@@ -19,9 +21,9 @@ inline void send_error(httplib::Response& res, int status, const std::string& me
     send_json(res, status, {{"error", message}});
 }
 
-/// The answer, then the connection's end. httplib 0.11 reads further requests
-/// on a connection whatever its answer's `Connection: close` says, but ends a
-/// connection whose answer's body failed: this body is written whole, then
+/// The answer, then the connection's end: httplib's request handling reports
+/// an answer whose body failed as a connection to end (the accept path,
+/// connection_server.cpp, then closes it), so this body is written whole, then
 /// reported failed.
 inline void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
     res.status = status;
@@ -44,6 +46,23 @@ inline void security_headers(httplib::Response& res, const std::string& frame_an
     res.set_header("X-Content-Type-Options", "nosniff");
     res.set_header("Cache-Control", "no-store");
     res.set_header("Referrer-Policy", "no-referrer");
+}
+
+/// A whole HTTP answer with a JSON error, the security headers and `extra`,
+/// ending its connection: those the accept path sends itself, with no worker
+/// (connection_server.hpp's OwnAnswers).
+inline std::string closing_answer(int status, const char* reason, const std::string& message,
+                                  const std::string& frame_ancestors,
+                                  const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+    httplib::Response res;
+    security_headers(res, frame_ancestors);
+    for (const auto& [name, value] : extra) res.set_header(name.c_str(), value);
+    const std::string body = nlohmann::json{{"error", message}}.dump();
+    std::string text = "HTTP/1.1 " + std::to_string(status) + " " + reason + "\r\n";
+    for (const auto& [name, value] : res.headers) text += name + ": " + value + "\r\n";
+    text += "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+            "\r\nConnection: close\r\n\r\n";
+    return text + body;
 }
 
 }  // namespace hrc::cli

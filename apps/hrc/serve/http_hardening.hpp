@@ -1,8 +1,10 @@
 #pragma once
-// `hrc serve`'s HTTP hardening (docs/study.md "Security and robustness"): a
-// bounded pool that refuses connections it has no worker for, small bodies
-// only, timeouts for idle and half-sent requests, and every error answered
-// as JSON with the security headers.
+// `hrc serve`'s HTTP hardening (docs/study.md "Security and robustness"):
+// small bodies only, refused on their head; every error answered as JSON with
+// the security headers; and the answers the accept path sends itself
+// (connection_server.hpp), which also holds the timeouts and the 503.
+
+#include "connection_server.hpp"
 
 #include <httplib.h>
 
@@ -15,17 +17,20 @@ namespace hrc::cli {
 inline constexpr std::size_t max_body = 16 * 1024;
 
 struct Hardening {
-    int threads = 64;                        // workers: keep-alive connections served at once
-    int read_timeout = 5;                    // [s]
-    int keep_alive_timeout = 5;              // [s]
+    int threads = 64;                        // workers: requests answered at once
+    int keep_alive_timeout = 5;              // [s] what the answers' Keep-Alive header says
     std::string frame_ancestors = "'none'";  // the CSP's: who may show the page in a frame
-    /// The port the server is bound to (read once it asks for its task queue, after the bind).
-    const int* port = nullptr;
+    /// A test hook (tests/cli/serve_capacity.sh, HRC_SERVE_TEST_HOLD=1): a
+    /// request with `X-Test-Hold-Ms: N` holds its worker N ms (at most 10 s),
+    /// as a slow disk or a busy CPU would.
+    bool test_hold = false;
 };
 
-/// Sets `server`'s task queue, limits, timeouts and error, exception and
-/// pre-routing handlers (the last refuses a full server's connections and
-/// too large or chunked bodies before they are read).
+/// Sets `server`'s limits and its error, exception and pre-routing handlers
+/// (the last refuses too large or chunked bodies before they are read).
 void harden(httplib::Server& server, const Hardening& h);
+
+/// The 503, 408 and 431 the accept path sends itself, with their JSON errors and headers.
+OwnAnswers own_answers(const Hardening& h, const ConnectionLimits& limits);
 
 }  // namespace hrc::cli

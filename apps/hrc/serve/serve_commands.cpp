@@ -28,16 +28,25 @@ void register_serve(CLI::App& app) {
         ->capture_default_str();
     serve
         ->add_option("--threads", o->threads,
-                     "HTTP worker threads; a connection holds one while it lasts, and one that finds none free "
-                     "within 0.3 s gets a 503 (its page waits and tries again)")
+                     "HTTP worker threads: requests answered at once (a connection holds one only while its "
+                     "request, in whole, is answered); a request that finds none free within 0.3 s gets a 503 (its "
+                     "page waits and tries again)")
         ->check(CLI::Range(1, 256))
         ->capture_default_str();
+    serve
+        ->add_option("--backlog", o->backlog,
+                     "connections the kernel holds until the server accepts them (more at once wait a second for "
+                     "the client's retry); at most net.core.somaxconn")
+        ->check(CLI::Range(1, 65535))
+        ->capture_default_str();
     serve->add_option("--read-timeout", o->read_timeout,
-                      "seconds a request's headers and body may take to arrive (a half-sent request is dropped)")
+                      "seconds a request's line, headers and body may take to arrive in whole, from its first byte "
+                      "(a half-sent or trickled request gets a 408 and is closed; it holds no thread meanwhile)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
     serve->add_option("--keep-alive-timeout", o->keep_alive_timeout,
-                      "seconds a connection may stay idle between requests before it is closed (its thread freed)")
+                      "seconds a connection may stay idle between requests before it is closed (an idle "
+                      "connection holds no thread)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
     serve

@@ -4,7 +4,6 @@
 
 #include <pthread.h>
 
-#include <chrono>
 #include <csignal>
 #include <iostream>
 
@@ -24,7 +23,7 @@ StopSignals::~StopSignals() {
     thread_.join();
 }
 
-void StopSignals::listening(httplib::Server& server) {
+void StopSignals::listening(ConnectionServer& server) {
     const std::lock_guard lock(mutex_);
     server_ = &server;
 }
@@ -41,19 +40,10 @@ void StopSignals::wait_and_stop() {
     if (ended_) return;  // woken by run_server's own end
     std::cerr << "hrc serve: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
     requested_ = true;
-    // httplib's stop() does nothing until listen_after_bind is running
-    // (yhirose/cpp-httplib#1645): wait for it to run, then stop it once
-    // (a second stop() would close the closed socket again).
-    while (!ended_) {
-        {
-            const std::lock_guard lock(mutex_);
-            if (server_ && server_->is_running()) {
-                server_->stop();
-                return;
-            }
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    // Before the server is handed over, run_server sees requested() and never
+    // runs it; after, stop() holds even before its run() begins.
+    const std::lock_guard lock(mutex_);
+    if (server_) server_->stop();
 }
 
 }  // namespace hrc::cli

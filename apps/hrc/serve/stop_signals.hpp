@@ -3,7 +3,7 @@
 // SIGTERM taken by one thread (sigwait), which stops the server, so that no
 // handler runs inside an HTTP thread or the database.
 
-#include <httplib.h>
+#include "connection_server.hpp"
 
 #include <atomic>
 #include <csignal>
@@ -24,8 +24,8 @@ public:
 
     /// A signal came: the server is not to start listening, or is being stopped.
     bool requested() const { return requested_; }
-    /// `server` is about to listen: a signal from now on stops it.
-    void listening(httplib::Server& server);
+    /// `server` is about to run: a signal from now on stops it.
+    void listening(ConnectionServer& server);
     /// Its listen returned: nothing left to stop.
     void ended();
 
@@ -35,7 +35,7 @@ private:
     sigset_t signals_{};
     std::atomic<bool> requested_{false}, ended_{false};
     std::mutex mutex_;  // guards server_
-    httplib::Server* server_ = nullptr;
+    ConnectionServer* server_ = nullptr;
     std::thread thread_;
 };
 

@@ -18,6 +18,9 @@
 //                                                  speed, a pilot server's); prints the batches' p50/p99 round
 //                                                  trip. --complete: every trial and the questions after them,
 //                                                  to the completion code (a whole keys study's data)
+//   hrc_study_client steer URL ... --new-connections   each request on a connection of its own, as behind a
+//                                                  reverse proxy that keeps no upstream connections (nginx's
+//                                                  proxy_pass as docs/study.md sets it up)
 //   hrc_study_client fuzz URL [--requests N] [--seed S]   random and mutated requests: every answer must be
 //                                                  2xx or 4xx with a JSON body, never 5xx, and the server must live
 // Exit 0 when every check holds, 1 otherwise.
@@ -129,6 +132,7 @@ Latencies latencies(const std::vector<std::vector<double>>& per_participant) {
 }
 
 bool log_events = false;
+bool new_connections = false;  // steer: a connection per request (--new-connections)
 void log_line(const std::string& line) {
     if (!log_events) return;
     std::lock_guard lock(print_mutex);
@@ -233,7 +237,7 @@ bool steer_participant(const Url& url, int trials, double rate, double speed, bo
                        std::vector<double>& batch_ms) {
     using clock = std::chrono::steady_clock;
     httplib::Client c(url.host, url.port);
-    c.set_keep_alive(true);
+    c.set_keep_alive(!new_connections);
     c.set_tcp_nodelay(true);
     c.set_read_timeout(60, 0);
     int status = 0;
@@ -334,11 +338,14 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
     for (auto& t : threads) t.join();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Latencies lat = latencies(ms);
+    std::size_t over = 0;  // batches whose round trip was over 0.25 s: the robot stalls on the screen
+    for (const auto& each : ms) over += static_cast<std::size_t>(std::count_if(each.begin(), each.end(), [](double m) { return m > 250; }));
     std::printf(
-        "steer: %d of %d participants steered %s in %.1f s at %.0f batches/s; %zu batches: "
-        "p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+        "steer: %d of %d participants steered %s in %.1f s at %.0f batches/s%s; %zu batches: "
+        "p50 %.2f ms, p99 %.2f ms, max %.2f ms, %zu over 250 ms\n",
         finished.load(), participants, complete ? "the whole study" : (std::to_string(trials) + " trials each").c_str(),
-        secs, rate, lat.count, lat.p50, lat.p99, lat.max);
+        secs, rate, new_connections ? ", a new connection per request" : "", lat.count, lat.p50, lat.p99, lat.max,
+        over);
     if (finished.load() != participants) fail("not every participant steered through their trials");
     return failures.load() == 0 ? 0 : 1;
 }
@@ -420,7 +427,7 @@ void run_slow(const Url& url, Slowness kind, const SlowLoad& load, const std::at
             }
             if (!ended && send_all(fd, "\r\n\r\n")) {
                 last = clock::now();
-                // Its answer: a 204 from a worker, or a 503 from a refuser, each held for the whole trickle.
+                // Its answer, when the server let it send its whole request (within its read timeout).
                 char answer[13] = {};
                 if (server_ended(fd, 120) && recv(fd, answer, sizeof answer - 1, 0) > 0) {
                     const std::lock_guard<std::mutex> lock(report.mutex);
@@ -483,7 +490,7 @@ int load(const Url& url, int participants, const SlowLoad& slow) {
         std::printf(
             "load: slow clients (%d silent, %d one header per %.0f s, %d trickling for %.0f s): %ld connections; "
             "every silent and slow-header one answered or closed within %.1f s of its last byte; the tricklers "
-            "held a thread up to %.1f s each (%s)\n",
+            "that sent their whole request were answered %.1f s after their first byte at most (%s)\n",
             slow.silent, slow.slow_headers, slow.read_timeout + 1, slow.tricklers, slow.trickle_for,
             slow_report.connections, slow_report.longest_held, slow_report.longest_trickle,
             trickled.empty() ? "none answered" : trickled.c_str());
@@ -644,8 +651,8 @@ int main(int argc, char** argv) {
     if (mode == "finish") return finish(url, std::vector<std::string>(argv + 3, argv + argc));
     for (int i = 3; i < argc; i += 2) {
         const std::string opt = argv[i];
-        if (opt == "--log" || opt == "--complete") {
-            (opt == "--log" ? log_events : complete) = true;
+        if (opt == "--log" || opt == "--complete" || opt == "--new-connections") {
+            (opt == "--log" ? log_events : opt == "--complete" ? complete : new_connections) = true;
             --i;
             continue;
         }

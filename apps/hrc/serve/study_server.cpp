@@ -4,6 +4,7 @@
 
 #include "study_server.hpp"
 
+#include "connection_server.hpp"
 #include "http_hardening.hpp"
 #include "stop_signals.hpp"
 #include "study_routes.hpp"
@@ -39,19 +40,6 @@ void print_ready(const ServeOptions& o, int port, const study::Stimuli& stimuli,
               << service.consent_basis() << ")" << std::endl;
 }
 
-/// Binds `server` to --host and --port (0: any free port); returns the port.
-int bind(httplib::Server& server, const ServeOptions& o) {
-    if (o.port == 0) {
-        const int port = server.bind_to_any_port(o.host);
-        if (port < 0) throw InputError("hrc serve: cannot listen on " + o.host);
-        return port;
-    }
-    if (!server.bind_to_port(o.host, o.port))
-        throw InputError("hrc serve: cannot listen on " + o.host + ":" + std::to_string(o.port) +
-                         " (in use, or not an address of this machine)");
-    return o.port;
-}
-
 }  // namespace
 
 int run_server(const ServeOptions& o) {
@@ -68,30 +56,34 @@ int run_server(const ServeOptions& o) {
     study::StudyService service(store, stimuli, options);
     const std::string monitor_token = study::random_hex(16);
 
-    httplib::Server server;
-    int port = o.port;  // the bound one, known before httplib asks for its task queue
-    Hardening hardening{o.threads, o.read_timeout, o.keep_alive_timeout, "'none'", &port};
+    Hardening hardening{o.threads, o.keep_alive_timeout, "'none'", std::getenv("HRC_SERVE_TEST_HOLD") != nullptr};
     if (options.platform == study::Platform::mturk)
         hardening.frame_ancestors = "https://www.mturk.com https://workersandbox.mturk.com";
-    harden(server, hardening);
-    add_study_routes(server, service, {o.monitor_remote, monitor_token});
-    port = bind(server, o);
+    RequestHandler handler;
+    harden(handler, hardening);
+    add_study_routes(handler, service, {o.monitor_remote, monitor_token});
+    ConnectionLimits limits;
+    limits.workers = o.threads;
+    limits.backlog = o.backlog;
+    limits.request_timeout = std::chrono::seconds(o.read_timeout);
+    limits.idle_timeout = std::chrono::seconds(o.keep_alive_timeout);
+    limits.max_body = max_body;
+    ConnectionServer server(handler, limits, own_answers(hardening, limits));
+    const int port = server.bind(o.host, o.port);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    // Ready, unless a stop was asked during start-up (then it never listens: below).
+    // Ready, unless a stop was asked during start-up (then it never serves: below).
     if (!stop.requested()) print_ready(o, port, stimuli, service, monitor_token, secs);
 
     stop.listening(server);
-    // A signal before this point: never listen (the stopper's loop covers the
-    // moment between this check and the listener's start).
-    bool ok = true;
+    // A signal before this point: never serve (one after it stops the server,
+    // even before its run begins).
     if (!stop.requested()) {
         // A test hook (tests/cli/serve_signals.sh): widens that moment, where a
         // stop was once lost, from microseconds to what a loaded machine gives.
         if (const char* delay = std::getenv("HRC_SERVE_TEST_LISTEN_DELAY_MS"))
             std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(delay)));
-        ok = server.listen_after_bind();
+        server.run();
     }
-    if (!ok) std::cerr << "hrc serve: the listener failed\n";
     stop.ended();
     std::cerr << "hrc serve: stopped; every answer is in " << o.db.string() << std::endl;
     return 0;

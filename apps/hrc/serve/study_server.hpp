@@ -16,11 +16,16 @@ struct ServeOptions {
     std::string host = "127.0.0.1";
     int port = 8080;  // 0: any free port
     std::filesystem::path stimuli;
-    int threads = 64;  // a keep-alive connection holds a thread while it lasts: at least one per participant at once
-                       // (a connection that finds none free within a grace is refused with a 503)
+    int threads = 64;  // requests answered at once (a whole request that finds none free within a grace: a 503)
+    /// Connections the kernel holds until the server accepts them: a burst
+    /// beyond it waits for a SYN retry (1 s, then 3 s). 512: the 64
+    /// participants --threads is sized for, each a page load's 6 connections
+    /// at once (a browser's most per host), and the 64 threads' own (docs/study.md).
+    int backlog = 512;
     bool sync_full = true;  // SQLite synchronous=FULL (else NORMAL)
-    /// [s] a request's headers and body must arrive within this; a connection
-    /// idle between requests this long is closed (docs/study.md).
+    /// [s] a request's line, headers and body must arrive whole within this of
+    /// its first byte (else a 408); a connection idle between requests this
+    /// long is closed (docs/study.md).
     int read_timeout = 5;
     int keep_alive_timeout = 5;
     /// The study: condition, pilot, creation limit, platform and exits,
