@@ -6,8 +6,9 @@
 client="$(dirname "$hrc")/hrc_study_client"
 tmp=$(mktemp -d)
 server_pid=""
-client_pid=""  # a client run in the background, killed at exit with the server
-trap '[[ -n $server_pid ]] && kill -KILL $server_pid 2>/dev/null; [[ -n $client_pid ]] && kill -KILL $client_pid 2>/dev/null; rm -rf "$tmp"' EXIT
+client_pid=""    # a client run in the background, killed at exit with the server
+cleanup_pids=()  # others (a proxy: serve_proxy.sh), ended with SIGTERM at exit
+trap '[[ -n $server_pid ]] && kill -KILL $server_pid 2>/dev/null; [[ -n $client_pid ]] && kill -KILL $client_pid 2>/dev/null; for p in "${cleanup_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 failures=0
 fail() {

@@ -114,6 +114,9 @@ void register_serve(CLI::App& app) {
     serve->add_flag("--monitor-remote", o->monitor_remote,
                     "the monitor (/monitor) answers requests from other hosts too, not only loopback (it always "
                     "needs the token printed at start)");
+    serve->add_flag("--behind-proxy", o->behind_proxy,
+                    "behind a reverse proxy on this machine: every request is taken as from another host, so the "
+                    "monitor answers only with --monitor-remote (docs/study.md \"Running a study\")");
     auto sync = std::make_shared<std::string>("full");
     serve
         ->add_option("--sync", *sync,

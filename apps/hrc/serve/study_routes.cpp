@@ -45,12 +45,12 @@ json body_of(const httplib::Request& req) {
 /// Whether the monitor refuses `req`, and if so its answer sent: a 404 (as
 /// for any unknown path) unless from this machine (or --monitor-remote); for
 /// its figures and switch (`need_token`), a 403 without the token. A request
-/// through a reverse proxy (X-Forwarded-For or Forwarded) is not from this
-/// machine, even if the proxy is.
+/// through a reverse proxy (X-Forwarded-For or Forwarded), or any request with
+/// --behind-proxy, is not from this machine, even if the proxy is.
 bool monitor_refused(const httplib::Request& req, httplib::Response& res, const MonitorAccess& access,
                      bool need_token) {
     const std::string& from = req.remote_addr;
-    const bool local = (from == "127.0.0.1" || from == "::1" || from == "::ffff:127.0.0.1") &&
+    const bool local = !access.behind_proxy && (from == "127.0.0.1" || from == "::1" || from == "::ffff:127.0.0.1") &&
                        !req.has_header("X-Forwarded-For") && !req.has_header("Forwarded");
     if (!local && !access.remote) {
         send_error(res, 404, "not found");

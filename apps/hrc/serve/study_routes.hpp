@@ -13,7 +13,8 @@
 namespace hrc::cli {
 
 struct MonitorAccess {
-    bool remote = false;  // answers other hosts than loopback too
+    bool remote = false;        // answers other hosts than loopback too
+    bool behind_proxy = false;  // every request is from another host (--behind-proxy)
     std::string token;    // X-Monitor-Token's value
 };
 

@@ -61,7 +61,7 @@ int run_server(const ServeOptions& o) {
         hardening.frame_ancestors = "https://www.mturk.com https://workersandbox.mturk.com";
     RequestHandler handler;
     harden(handler, hardening);
-    add_study_routes(handler, service, {o.monitor_remote, monitor_token});
+    add_study_routes(handler, service, {o.monitor_remote, o.behind_proxy, monitor_token});
     ConnectionLimits limits;
     limits.workers = o.threads;
     limits.backlog = o.backlog;

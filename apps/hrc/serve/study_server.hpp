@@ -34,6 +34,10 @@ struct ServeOptions {
     study::StudyOptions study;
     std::filesystem::path key_file;  // the platform ids' hash key; "": beside the database (DB.key)
     bool monitor_remote = false;     // the monitor answers other hosts than loopback too
+    /// Behind a reverse proxy on this machine: every request is taken as
+    /// remote (the proxy's come from loopback, and a proxy may not say
+    /// X-Forwarded-For), so the monitor answers only with monitor_remote.
+    bool behind_proxy = false;
 };
 
 /// Serves until SIGINT or SIGTERM; prints the URL on stdout. Returns 0.
