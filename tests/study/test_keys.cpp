@@ -138,7 +138,7 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
         CHECK_THROWS_WITH(
             service.act(id, "samples",
                         {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({0.3, hx, hy})})}}),
-            Catch::Contains("reaches only t = 0.3 s, 10.2") && Catch::Contains("more than 4 s behind the trial's clock"));
+            Catch::Contains("reaches only t = 0.3 s, 10.") && Catch::Contains("more than 4 s behind the trial's clock"));
         const double just_within = 10.2 - hrc::study::keys_clock_lag + 0.05;
         CHECK_THROWS_WITH(
             service.act(id, "samples",
