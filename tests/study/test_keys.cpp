@@ -138,16 +138,17 @@ TEST_CASE("keys study: steering through practice and trials, replayed exactly fr
         CHECK_THROWS_WITH(
             service.act(id, "samples",
                         {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({0.3, hx, hy})})}}),
-            Catch::Contains("reaches only t = 0.3 s, 10.") && Catch::Contains("more than 4 s behind the trial's clock"));
+            Catch::Contains("reaches only t = 0.3 s, 10.") &&
+                Catch::Contains("more than 4 s behind the trial's clock"));
         const double just_within = 10.2 - hrc::study::keys_clock_lag + 0.05;
         CHECK_THROWS_WITH(
-            service.act(id, "samples",
-                        {{"seq", seq},
-                         {"batch", 1},
-                         {"samples", json::array({json::array({just_within - 0.1, hx, hy})})}}),
+            service.act(
+                id, "samples",
+                {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({just_within - 0.1, hx, hy})})}}),
             Catch::Contains("behind the trial's clock"));
-        CHECK(service.act(id, "samples",
-                          {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({just_within, hx, hy})})}})
+        CHECK(service
+                  .act(id, "samples",
+                       {{"seq", seq}, {"batch", 1}, {"samples", json::array({json::array({just_within, hx, hy})})}})
                   .contains("frames"));
         // Then the trial is played again (a reload: a new attempt).
 

@@ -29,9 +29,9 @@ struct Connection {
     int remote_port = -1, local_port = -1;
     std::chrono::steady_clock::time_point deadline{};  // arriving: its 408; idle: closed; lingering: closed
     std::chrono::steady_clock::time_point queued{};    // whole: its wait for a worker began
-    bool arriving = false;                              // part of a request is in
-    bool last = false;                                  // answer the request in, then close
-    bool lingering = false;                             // closed for writing; what comes in is dropped
+    bool arriving = false;                             // part of a request is in
+    bool last = false;                                 // answer the request in, then close
+    bool lingering = false;                            // closed for writing; what comes in is dropped
     int requests = 0;
 };
 
@@ -136,10 +136,10 @@ private:
 
 }  // namespace
 
-RequestScan scan_request(const std::string& in, std::size_t max_head, std::size_t max_body) {
+RequestScan scan_request(const std::string& in, std::size_t head_limit, std::size_t body_limit) {
     const std::size_t end = in.find("\r\n\r\n");
-    if (end == std::string::npos || end > max_head)
-        return {in.size() > max_head ? Arrival::head_too_large : Arrival::partial, true};
+    if (end == std::string::npos || end > head_limit)
+        return {in.size() > head_limit ? Arrival::head_too_large : Arrival::partial, true};
     std::size_t length = 0;
     int lengths = 0;
     bool coded = false, bad = false;
@@ -162,7 +162,7 @@ RequestScan scan_request(const std::string& in, std::size_t max_head, std::size_
         }
         at = eol + 2;
     }
-    if (coded || bad || lengths > 1 || length > max_body) return {Arrival::whole, true};
+    if (coded || bad || lengths > 1 || length > body_limit) return {Arrival::whole, true};
     return {in.size() >= end + 4 + length ? Arrival::whole : Arrival::partial, false};
 }
 
@@ -170,7 +170,8 @@ ConnectionServer::ConnectionServer(RequestHandler& handler, const ConnectionLimi
     : handler_(handler), limits_(limits), answers_(std::move(answers)) {
     epoll_ = epoll_create1(EPOLL_CLOEXEC);
     wake_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
-    if (epoll_ < 0 || wake_ < 0) throw InputError(std::string("hrc serve: cannot wait for connections: ") + std::strerror(errno));
+    if (epoll_ < 0 || wake_ < 0)
+        throw InputError(std::string("hrc serve: cannot wait for connections: ") + std::strerror(errno));
     epoll_event e{};
     e.events = EPOLLIN;
     e.data.fd = wake_;
@@ -472,8 +473,7 @@ void ConnectionServer::shut_down() {
     std::unique_lock lock(mutex_);
     quitting_ = true;
     work_.notify_all();
-    const bool drained =
-        all_idle_.wait_for(lock, limits_.stop_drain, [&] { return busy_.empty() && queue_.empty(); });
+    const bool drained = all_idle_.wait_for(lock, limits_.stop_drain, [&] { return busy_.empty() && queue_.empty(); });
     // Answers still held (a client reading its answer slower than the write
     // timeout allows, or sending a body a head was refused for): their reads
     // and writes fail now.

@@ -41,8 +41,8 @@ public:
 };
 
 struct ConnectionLimits {
-    int workers = 64;   // requests answered at once
-    int backlog = 512;  // connections the kernel holds for the event thread's next accept
+    int workers = 64;                                 // requests answered at once
+    int backlog = 512;                                // connections the kernel holds for the event thread's next accept
     std::chrono::milliseconds request_timeout{5000};  // a request's head and body, whole, from its first byte
     std::chrono::milliseconds idle_timeout{5000};     // between two requests of a connection
     std::chrono::milliseconds write_timeout{5000};    // an answer, whole
@@ -56,9 +56,9 @@ struct ConnectionLimits {
 
 /// The whole HTTP answers the event thread sends itself, each closing its connection.
 struct OwnAnswers {
-    std::string full;           // 503: no worker free within the grace
-    std::string timed_out;      // 408: the request did not arrive within the read timeout
-    std::string head_too_large; // 431
+    std::string full;            // 503: no worker free within the grace
+    std::string timed_out;       // 408: the request did not arrive within the read timeout
+    std::string head_too_large;  // 431
 };
 
 /// Where a connection's request stands, from the bytes in so far.
@@ -70,7 +70,7 @@ struct RequestScan {
     /// is no number or given twice); httplib refuses it on its head.
     bool last = false;
 };
-RequestScan scan_request(const std::string& in, std::size_t max_head, std::size_t max_body);
+RequestScan scan_request(const std::string& in, std::size_t head_limit, std::size_t body_limit);
 
 struct Connection;  // connection_server.cpp
 
@@ -111,16 +111,16 @@ private:
     ConnectionLimits limits_;
     OwnAnswers answers_;
     int listener_ = -1, epoll_ = -1, wake_ = -1;  // wake_: an eventfd, for stop() and returned connections
-    std::unordered_map<int, Owned> watched_;       // held by the event thread: arriving, idle or lingering
+    std::unordered_map<int, Owned> watched_;      // held by the event thread: arriving, idle or lingering
     std::atomic<bool> stopping_{false};
 
     mutable std::mutex mutex_;  // guards what follows
     std::condition_variable work_;
     std::condition_variable all_idle_;
-    std::deque<Owned> queue_;        // whole requests waiting for a worker
-    std::vector<Owned> returned_;    // answered: back to the event thread
-    std::unordered_set<int> busy_;   // sockets a worker is answering on
-    bool quitting_ = false;          // workers end once the queue is empty
+    std::deque<Owned> queue_;       // whole requests waiting for a worker
+    std::vector<Owned> returned_;   // answered: back to the event thread
+    std::unordered_set<int> busy_;  // sockets a worker is answering on
+    bool quitting_ = false;         // workers end once the queue is empty
     std::vector<std::thread> workers_;
 };
 

@@ -35,7 +35,8 @@ httplib::Server::HandlerResponse before_routing(const httplib::Request& req, htt
     security_headers(res, h.frame_ancestors);
     if (h.test_hold && req.has_header("X-Test-Hold-Ms")) {
         const std::string ms = req.get_header_value("X-Test-Hold-Ms");
-        if (!ms.empty() && ms.size() < 6 && std::all_of(ms.begin(), ms.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        if (!ms.empty() && ms.size() < 6 &&
+            std::all_of(ms.begin(), ms.end(), [](char c) { return c >= '0' && c <= '9'; }))
             std::this_thread::sleep_for(std::chrono::milliseconds(std::min(std::stoi(ms), 10000)));
     }
     // Before the body is read (httplib reads it after this handler): a body
@@ -83,10 +84,10 @@ OwnAnswers own_answers(const Hardening& h, const ConnectionLimits& limits) {
                        "the study is full at the moment: every one of the server's " + std::to_string(h.threads) +
                            " threads is busy; try again in a few seconds",
                        h.frame_ancestors, {{"Retry-After", std::to_string(full_retry_after)}}),
-        closing_answer(408, "Request Timeout",
-                       "the request did not arrive whole within the read timeout (" + seconds(limits.request_timeout) +
-                           " s)",
-                       h.frame_ancestors),
+        closing_answer(
+            408, "Request Timeout",
+            "the request did not arrive whole within the read timeout (" + seconds(limits.request_timeout) + " s)",
+            h.frame_ancestors),
         closing_answer(431, "Request Header Fields Too Large",
                        "the request's line and headers are over " + std::to_string(limits.max_head / 1024) + " KiB",
                        h.frame_ancestors),

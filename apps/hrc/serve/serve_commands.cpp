@@ -39,14 +39,16 @@ void register_serve(CLI::App& app) {
                      "the client's retry); at most net.core.somaxconn")
         ->check(CLI::Range(1, 65535))
         ->capture_default_str();
-    serve->add_option("--read-timeout", o->read_timeout,
-                      "seconds a request's line, headers and body may take to arrive in whole, from its first byte "
-                      "(a half-sent or trickled request gets a 408 and is closed; it holds no thread meanwhile)")
+    serve
+        ->add_option("--read-timeout", o->read_timeout,
+                     "seconds a request's line, headers and body may take to arrive in whole, from its first byte "
+                     "(a half-sent or trickled request gets a 408 and is closed; it holds no thread meanwhile)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
-    serve->add_option("--keep-alive-timeout", o->keep_alive_timeout,
-                      "seconds a connection may stay idle between requests before it is closed (an idle "
-                      "connection holds no thread)")
+    serve
+        ->add_option("--keep-alive-timeout", o->keep_alive_timeout,
+                     "seconds a connection may stay idle between requests before it is closed (an idle "
+                     "connection holds no thread)")
         ->check(CLI::Range(1, 3600))
         ->capture_default_str();
     serve

@@ -339,7 +339,8 @@ int steer(const Url& url, int participants, int trials, double rate, double spee
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Latencies lat = latencies(ms);
     std::size_t over = 0;  // batches whose round trip was over 0.25 s: the robot stalls on the screen
-    for (const auto& each : ms) over += static_cast<std::size_t>(std::count_if(each.begin(), each.end(), [](double m) { return m > 250; }));
+    for (const auto& each : ms)
+        over += static_cast<std::size_t>(std::count_if(each.begin(), each.end(), [](double m) { return m > 250; }));
     std::printf(
         "steer: %d of %d participants steered %s in %.1f s at %.0f batches/s%s; %zu batches: "
         "p50 %.2f ms, p99 %.2f ms, max %.2f ms, %zu over 250 ms\n",

@@ -15,7 +15,7 @@ namespace hrc::cli {
 struct MonitorAccess {
     bool remote = false;        // answers other hosts than loopback too
     bool behind_proxy = false;  // every request is from another host (--behind-proxy)
-    std::string token;    // X-Monitor-Token's value
+    std::string token;          // X-Monitor-Token's value
 };
 
 /// The routes on `server`, each request answered by `service` (which must outlive the server).
