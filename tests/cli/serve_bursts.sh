@@ -31,6 +31,7 @@ grep -q -- "--backlog" err.txt || fail "--backlog 0: $(cat err.txt)"
 
 cat >probe.py <<'EOF'
 import json, select, socket, sys, time
+from collections import Counter
 
 port, threads, read_timeout = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
 failures = 0
@@ -101,12 +102,17 @@ def normal_request():
     s.close()
     return time.monotonic() - start, got[1]
 
+def statuses(answers):
+    """How many got which status, e.g. "64 got 204, 16 got none"."""
+    counts = Counter(a[1] for a in answers)
+    return ", ".join("%d got %s" % (k, status or "none") for status, k in sorted(counts.items(), key=lambda c: str(c[0])))
+
 n = threads + 16
 get = b"GET /favicon.ico HTTP/1.1\r\nHost: x\r\n\r\n"
 answers = burst(get, n)
 slowest = max(a[0] or 99 for a in answers)
 if any(a[1] != 204 for a in answers) or slowest > 0.5:
-    fail("a burst of %d connections: statuses %s, slowest %.3f s" % (n, sorted(set(a[1] for a in answers)), slowest))
+    fail("a burst of %d connections: %s; slowest %.3f s" % (n, statuses(answers), slowest))
 else:
     print("ok: a burst of %d connections: all served, the slowest in %.3f s" % (n, slowest))
 
@@ -119,8 +125,7 @@ refused = [a for a in answers if a[1] == 503]
 slowest = max(a[0] or 99 for a in answers)
 full = all(json.loads(a[2])["error"].startswith("the study is full at the moment") for a in refused)
 if len(served) + len(refused) != n or len(served) < threads or not refused or not full or slowest > 0.5:
-    fail("a burst of %d connections on %d busy threads: %d served, %d refused, others %s; slowest %.3f s" %
-         (n, threads, len(served), len(refused), [a[1] for a in answers if a[1] not in (204, 503)], slowest))
+    fail("a burst of %d connections on %d busy threads: %s; slowest %.3f s" % (n, threads, statuses(answers), slowest))
 else:
     print("ok: a burst of %d connections on %d threads held 0.4 s each: %d served (by %.3f s), %d refused (503, "
           "%.3f to %.3f s); every one answered within %.3f s" %
@@ -186,11 +191,12 @@ stop_server
 
 # 30 participants steering, each request on a new connection: no batch waits
 # for a SYN retry (1 s; 36 of 10,215 batches did behind the proxy with a
-# backlog of 5). In CI one practice trial at 4 times the speed (a pilot);
-# the long version through 4 trials in real time, against the 0.25 s bound.
+# backlog of 5): in CI one practice trial at 4 times the speed (a pilot),
+# no request over 1 s; the long version through 4 trials in real time, no
+# batch over 0.25 s.
 if [[ -n $long ]]; then
     start_server k.sqlite --control keys --threads 40
-    steer=(--participants 30 --trials 4 --rate 15 --bound-ms 250)
+    steer=(--participants 30 --trials 4 --rate 15)
 else
     start_server k.sqlite --control keys --pilot --threads 40
     steer=(--participants 30 --trials 1 --speed 4 --rate 15 --bound-ms 1000)
@@ -200,6 +206,9 @@ before=$(overflows)
 "$client" steer "$url" "${steer[@]}" --new-connections | tee steer.out || fail "the steering run with new connections failed"
 # The machine's counter (other programs' listeners too): reported, not checked.
 echo "listen queue overflows on this machine during the run: $(($(overflows) - before))"
+if [[ -n $long ]]; then
+    grep -q ", 0 over 250 ms" steer.out || fail "batches over 0.25 s: $(grep -o '[0-9]* over 250 ms' steer.out)"
+fi
 stop_server
 ((failures == 0)) && ok "30 participants steering on new connections"
 

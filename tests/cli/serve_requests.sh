@@ -110,6 +110,13 @@ for name, head, want in [("an idle connection", b"", None),
 sys.exit(1 if failures else 0)
 EOF
 python3 probe.py "$port" "$p" || fail "the probe found the failures above"
+# A client that waits for a 100 Continue before its body (curl does, for
+# bodies over 1 KiB; it gives up waiting after 1 s) gets it at once.
+python3 -c 'import json; print(json.dumps({"consent": True, "note": "x" * 3000}))' >big.json
+got=$(curl -sS -o /dev/null -w '%{http_code} %{time_total}' -H 'Expect: 100-continue' \
+    -H 'Content-Type: application/json' --data-binary @big.json "$url/api/participants/$p/consent")
+awk -v got="$got" 'BEGIN {split(got, g, " "); exit !(g[1] == 200 && g[2] < 0.5)}' ||
+    fail "a 3 KB body after Expect: 100-continue: $got (status, seconds)"
 # The server is still well: it answers, and stops cleanly.
 [[ $(curl -sS -o /dev/null -w '%{http_code}' "$url/") == 200 ]] || fail "the server stopped answering"
 stop_server

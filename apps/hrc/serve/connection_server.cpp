@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <iostream>
@@ -32,6 +33,7 @@ struct Connection {
     bool arriving = false;                             // part of a request is in
     bool last = false;                                 // answer the request in, then close
     bool lingering = false;                            // closed for writing; what comes in is dropped
+    bool continued = false;                            // this request's 100 Continue is sent
     int requests = 0;
 };
 
@@ -142,7 +144,7 @@ RequestScan scan_request(const std::string& in, std::size_t head_limit, std::siz
         return {in.size() > head_limit ? Arrival::head_too_large : Arrival::partial, true};
     std::size_t length = 0;
     int lengths = 0;
-    bool coded = false, bad = false;
+    bool coded = false, bad = false, expects = false;
     for (std::size_t at = in.find("\r\n") + 2; at < end + 2;) {
         const std::size_t eol = in.find("\r\n", at);
         if (iequals_prefix(in, at, "content-length:")) {
@@ -159,11 +161,15 @@ RequestScan scan_request(const std::string& in, std::size_t head_limit, std::siz
                 length = std::stoull(value);
         } else if (iequals_prefix(in, at, "transfer-encoding:")) {
             coded = true;
+        } else if (iequals_prefix(in, at, "expect:")) {
+            std::string value = in.substr(at, eol - at);
+            for (char& ch : value) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+            expects = value.find("100-continue") != std::string::npos;
         }
         at = eol + 2;
     }
     if (coded || bad || lengths > 1 || length > body_limit) return {Arrival::whole, true};
-    return {in.size() >= end + 4 + length ? Arrival::whole : Arrival::partial, false};
+    return {in.size() >= end + 4 + length ? Arrival::whole : Arrival::partial, false, expects};
 }
 
 ConnectionServer::ConnectionServer(RequestHandler& handler, const ConnectionLimits& limits, OwnAnswers answers)
@@ -320,7 +326,16 @@ void ConnectionServer::read_from(Connection& c) {
 void ConnectionServer::dispatch_if_whole(Connection& c) {
     if (c.in.empty()) return;
     const RequestScan scan = scan_request(c.in, limits_.max_head, limits_.max_body);
-    if (scan.arrival == Arrival::partial) return;
+    if (scan.arrival == Arrival::partial) {
+        // Its body comes only after a 100 (httplib sends one too, later: a
+        // client takes any number of 1xx before the answer).
+        if (scan.expects_continue && !c.continued) {
+            static constexpr char go_on[] = "HTTP/1.1 100 Continue\r\n\r\n";
+            [[maybe_unused]] const ssize_t n = send(c.fd, go_on, sizeof go_on - 1, MSG_NOSIGNAL);
+            c.continued = true;
+        }
+        return;
+    }
     if (scan.arrival == Arrival::head_too_large) {
         answer_and_close(c, answers_.head_too_large);
         return;
@@ -359,6 +374,7 @@ void ConnectionServer::take_returned() {
         }
         // What the client sent after its request (pipelined) is the next one's start.
         kept.arriving = !kept.in.empty();
+        kept.continued = false;
         kept.deadline = Clock::now() + (kept.arriving ? limits_.request_timeout : limits_.idle_timeout);
         dispatch_if_whole(kept);
     }

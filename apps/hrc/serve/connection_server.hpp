@@ -69,6 +69,9 @@ struct RequestScan {
     /// request (a body announced too large, chunked, or a Content-Length that
     /// is no number or given twice); httplib refuses it on its head.
     bool last = false;
+    /// Its head is in with `Expect: 100-continue`: the client waits for a
+    /// 100 before it sends the body (curl does, for bodies over 1 KiB).
+    bool expects_continue = false;
 };
 RequestScan scan_request(const std::string& in, std::size_t head_limit, std::size_t body_limit);
 

@@ -26,7 +26,7 @@ public:
     bool requested() const { return requested_; }
     /// `server` is about to run: a signal from now on stops it.
     void listening(ConnectionServer& server);
-    /// Its listen returned: nothing left to stop.
+    /// Its run returned: nothing left to stop.
     void ended();
 
 private:

@@ -457,7 +457,7 @@ int load(const Url& url, int participants, const SlowLoad& slow) {
     std::vector<std::thread> threads;
     for (int p = 0; p < participants; ++p)
         threads.emplace_back([&, p] {
-            // Arrivals 10 ms apart: the listen backlog is small, and people do not arrive in one instant.
+            // Arrivals 10 ms apart: people do not arrive in one instant (bursts: tests/cli/serve_bursts.sh).
             std::this_thread::sleep_for(std::chrono::milliseconds(10 * p));
             if (run_participant(url, static_cast<unsigned>(p) + 1, ms[static_cast<std::size_t>(p)])) ++finished;
         });
