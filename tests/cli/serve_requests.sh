@@ -95,6 +95,28 @@ check_error("a 404", exchange(b"GET /nothing HTTP/1.1\r\nHost: x\r\n\r\n"), 404,
 # The security headers once on a handler's own error too (they were sent twice).
 check_error("a handler's own 400", exchange((post + "Content-Length: 2\r\n\r\n{}").encode()), 400, 0.5)
 
+check_error("a request line and headers over 16 KiB",
+            exchange(b"GET / HTTP/1.1\r\nHost: x\r\nX-Long: " + b"a" * 17000 + b"\r\n\r\n"), 431, 0.5)
+# A request httplib cannot read: its 400, and the connection closed (what
+# follows it, a good request here, is not taken as one).
+s = socket.create_connection(("127.0.0.1", port))
+s.settimeout(5)
+s.sendall(b"NOT HTTP\r\n\r\nGET /favicon.ico HTTP/1.1\r\nHost: x\r\n\r\n")
+data = b""
+try:
+    while True:
+        b = s.recv(65536)
+        if not b:
+            break
+        data += b
+except (socket.timeout, ConnectionResetError):
+    pass
+s.close()
+if not data.startswith(b"HTTP/1.1 400") or data.count(b"HTTP/1.1") != 1 or b"\"error\"" not in data:
+    fail("a malformed request line: %r" % data[:300])
+else:
+    print("ok: a malformed request line: 400, then closed")
+
 # Idle and half-sent: the server gives up on it within its timeouts (1 s
 # here): an idle connection is closed, a half-sent request refused (408).
 for name, head, want in [("an idle connection", b"", None),

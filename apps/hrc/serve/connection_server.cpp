@@ -136,7 +136,18 @@ private:
     mutable Clock::time_point write_started_{};
 };
 
+// Set by end_connection, on the worker thread that answers the request.
+thread_local bool ending_connection = false;
+
 }  // namespace
+
+bool RequestHandler::answer(httplib::Stream& stream, bool last, bool& closed) {
+    ending_connection = false;
+    const bool ok = process_request(stream, last, closed, nullptr);
+    return ok && !ending_connection;
+}
+
+void RequestHandler::end_connection() { ending_connection = true; }
 
 RequestScan scan_request(const std::string& in, std::size_t head_limit, std::size_t body_limit) {
     const std::size_t end = in.find("\r\n\r\n");

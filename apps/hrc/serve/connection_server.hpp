@@ -34,10 +34,13 @@ class RequestHandler : public httplib::Server {
 public:
     /// Reads one request from `stream` and answers it (`Connection: close`
     /// when `last`); false when the connection must end (a failed read or
-    /// write, or an answer that ends it); `closed`: the request asked to end it.
-    bool answer(httplib::Stream& stream, bool last, bool& closed) {
-        return process_request(stream, last, closed, nullptr);
-    }
+    /// write, or an answer that called end_connection); `closed`: the request
+    /// asked to end it.
+    bool answer(httplib::Stream& stream, bool last, bool& closed);
+    /// From a handler: the connection ends after this answer (httplib 0.11
+    /// would read on after a request it could not parse, and its content
+    /// providers are not written on its own error answers).
+    static void end_connection();
 };
 
 struct ConnectionLimits {

@@ -2,6 +2,8 @@
 // `hrc serve`'s answers (docs/study.md "Security and robustness"): JSON bodies,
 // JSON errors, and the security headers every answer carries.
 
+#include "connection_server.hpp"
+
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
@@ -21,19 +23,12 @@ inline void send_error(httplib::Response& res, int status, const std::string& me
     send_json(res, status, {{"error", message}});
 }
 
-/// The answer, then the connection's end: httplib's request handling reports
-/// an answer whose body failed as a connection to end (the accept path,
-/// connection_server.cpp, then closes it), so this body is written whole, then
-/// reported failed.
+/// The answer, then the connection's end (the accept path closes it: a
+/// request httplib could not read leaves no way to find the next one).
 inline void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
-    res.status = status;
     res.set_header("Connection", "close");
-    const std::string body = nlohmann::json{{"error", message}}.dump();
-    res.set_content_provider(body.size(), "application/json",
-                             [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-                                 sink.write(body.data() + offset, length);
-                                 return false;
-                             });
+    send_error(res, status, message);
+    RequestHandler::end_connection();
 }
 
 /// `frame_ancestors`: who may show the page in a frame (MTurk shows a HIT's page in one; else nobody).
