@@ -2,9 +2,9 @@
 # `hrc serve` against requests that would hold a worker thread (docs/study.md
 # "Requests"): a body announced too large or sent chunked gets the JSON 413 at
 # once, not after reading it (or waiting for it to the read timeout); a
-# Content-Length that is no number a JSON 400; a connection left idle, or a
-# request left half-sent, is closed within --keep-alive-timeout and
-# --read-timeout; every answer carries its security headers once.
+# Content-Length that is no number a JSON 400; a connection left idle is
+# closed within --keep-alive-timeout, a request left half-sent gets its 408
+# within --read-timeout; every answer carries its security headers once.
 # Usage: bash serve_requests.sh HRC_BINARY SOURCE_DIR   (ctest runs it as cli.serve_requests)
 set -uo pipefail
 
@@ -95,20 +95,50 @@ check_error("a 404", exchange(b"GET /nothing HTTP/1.1\r\nHost: x\r\n\r\n"), 404,
 # The security headers once on a handler's own error too (they were sent twice).
 check_error("a handler's own 400", exchange((post + "Content-Length: 2\r\n\r\n{}").encode()), 400, 0.5)
 
+check_error("a request line and headers over 16 KiB",
+            exchange(b"GET / HTTP/1.1\r\nHost: x\r\nX-Long: " + b"a" * 17000 + b"\r\n\r\n"), 431, 0.5)
+# A request httplib cannot read: its 400, and the connection closed (what
+# follows it, a good request here, is not taken as one).
+s = socket.create_connection(("127.0.0.1", port))
+s.settimeout(5)
+s.sendall(b"NOT HTTP\r\n\r\nGET /favicon.ico HTTP/1.1\r\nHost: x\r\n\r\n")
+data = b""
+try:
+    while True:
+        b = s.recv(65536)
+        if not b:
+            break
+        data += b
+except (socket.timeout, ConnectionResetError):
+    pass
+s.close()
+if not data.startswith(b"HTTP/1.1 400") or data.count(b"HTTP/1.1") != 1 or b"\"error\"" not in data:
+    fail("a malformed request line: %r" % data[:300])
+else:
+    print("ok: a malformed request line: 400, then closed")
+
 # Idle and half-sent: the server gives up on it within its timeouts (1 s
-# here): an idle connection is closed, a half-sent request refused (400).
-for name, head in [("an idle connection", b""),
-                   ("a request line and no more", b"POST /api/participants HTTP/1.1\r\nHost: x\r\n"),
-                   ("headers and half the body", (post + "Content-Length: 100\r\n\r\n{\"con").encode())]:
+# here): an idle connection is closed, a half-sent request refused (408).
+for name, head, want in [("an idle connection", b"", None),
+                         ("a request line and no more", b"POST /api/participants HTTP/1.1\r\nHost: x\r\n", 408),
+                         ("headers and half the body", (post + "Content-Length: 100\r\n\r\n{\"con").encode(), 408)]:
     seconds, status, _, _, closed = exchange(head, wait=10)
-    if not (closed or status == 400) or seconds > 3:
-        fail("%s: %s after %.1f s, expected closed or refused within 3 s" %
-             (name, "status %s" % status if status else "closed" if closed else "nothing", seconds))
+    if not (status == want if want else closed and status is None) or seconds > 3:
+        fail("%s: %s after %.1f s, expected %s within 3 s" %
+             (name, "status %s" % status if status else "closed" if closed else "nothing", seconds,
+              "a %d" % want if want else "closed"))
     else:
         print("ok: %s: %s after %.2f s" % (name, "refused (%d)" % status if status else "closed", seconds))
 sys.exit(1 if failures else 0)
 EOF
 python3 probe.py "$port" "$p" || fail "the probe found the failures above"
+# A client that waits for a 100 Continue before its body (curl does, for
+# bodies over 1 KiB; it gives up waiting after 1 s) gets it at once.
+python3 -c 'import json; print(json.dumps({"consent": True, "note": "x" * 3000}))' >big.json
+got=$(curl -sS -o /dev/null -w '%{http_code} %{time_total}' -H 'Expect: 100-continue' \
+    -H 'Content-Type: application/json' --data-binary @big.json "$url/api/participants/$p/consent")
+awk -v got="$got" 'BEGIN {split(got, g, " "); exit !(g[1] == 200 && g[2] < 0.5)}' ||
+    fail "a 3 KB body after Expect: 100-continue: $got (status, seconds)"
 # The server is still well: it answers, and stops cleanly.
 [[ $(curl -sS -o /dev/null -w '%{http_code}' "$url/") == 200 ]] || fail "the server stopped answering"
 stop_server
