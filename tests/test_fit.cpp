@@ -14,6 +14,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -1019,4 +1020,43 @@ TEST_CASE("fit: hrc fit's selections of models, whole and by participant", "[fit
     CHECK(population.lr);
     CHECK(population.lr_mixture);
     CHECK(population.models[2].model == ChoiceModel::mixture);
+}
+
+TEST_CASE("fit: a caller's stop ends every fit with Stopped, and one never set changes nothing", "[fit]") {
+    const ChoiceData data = population_data(test::property_seed + 13, 30, 10, 1.3, 0.3, 2, 0.6);
+    const std::atomic<bool> go{false}, stop{true};
+    FitOptions pooled;
+    RandomEffectsOptions population;
+    for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot, ChoiceModel::mixture}) {
+        INFO(to_string(m));
+        population.stop = &go;
+        const RandomEffectsResult free = fit_random_effects(data, m);
+        const RandomEffectsResult watched = fit_random_effects(data, m, population);
+        CHECK(watched.log_likelihood == free.log_likelihood);  // bit for bit
+        CHECK(watched.beta_median.value == free.beta_median.value);
+        CHECK(watched.beta_spread.value == free.beta_spread.value);
+        CHECK(watched.iterations == free.iterations);
+        population.stop = &stop;
+        CHECK_THROWS_AS(fit_random_effects(data, m, population), Stopped);
+        if (m == ChoiceModel::mixture) continue;
+        pooled.stop = &go;
+        CHECK(fit_choice_model(data, m, pooled).log_likelihood == fit_choice_model(data, m).log_likelihood);
+        pooled.stop = &stop;
+        CHECK_THROWS_AS(fit_choice_model(data, m, pooled), Stopped);
+    }
+    // What hrc fit runs: the selections, whole, by participant and as a population.
+    std::vector<ChoiceRecord> log = tiny_log();
+    for (ChoiceRecord r : tiny_log()) {
+        r.participant = 7;
+        if (r.decision == 0 && r.chosen == "a") r.chosen = "b";
+        log.push_back(r);
+    }
+    const std::vector<Layout> layouts = {tiny_layout()};
+    const auto both = parse_choice_models("both");
+    CHECK_THROWS_AS(fit_choices(log, layouts, "log", both, pooled), Stopped);
+    CHECK_THROWS_AS(fit_choices_by_participant(log, layouts, "log", both, pooled), Stopped);
+    CHECK_THROWS_AS(fit_population(log, layouts, "log", parse_choice_models("all"), population), Stopped);
+    pooled.stop = &go;
+    CHECK(fit_choices(log, layouts, "log", both, pooled).models[1].log_likelihood ==
+          fit_choices(log, layouts, "log", both).models[1].log_likelihood);
 }

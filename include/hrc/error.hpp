@@ -60,6 +60,13 @@ public:
     using Error::Error;
 };
 
+/// A long call's caller asked it to stop (a stop flag it was given, e.g. at
+/// Ctrl-C): not a failure, and the call returns nothing of its work.
+class Stopped : public Error {
+public:
+    using Error::Error;
+};
+
 /// The OS's reason for the last failed file operation (errno), for messages
 /// such as "out.csv: cannot open for writing (Permission denied)".
 inline std::string os_reason(int err = errno) { return err != 0 ? std::strerror(err) : "unknown reason"; }

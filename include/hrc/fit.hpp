@@ -12,6 +12,7 @@
 #include "hrc/choice_record.hpp"
 #include "hrc/layout.hpp"
 
+#include <atomic>
 #include <limits>
 #include <optional>
 #include <span>
@@ -99,6 +100,8 @@ struct Estimate {
 struct FitOptions {
     int max_iterations = 200;
     double tolerance = 1e-12;  ///< converged when the Newton step is below tolerance * (1 + |parameter|)
+    /// Checked at the start and at every iteration: true throws Stopped (a caller's Ctrl-C; null: never).
+    const std::atomic<bool>* stop = nullptr;
 };
 
 struct FitResult {
@@ -145,6 +148,8 @@ struct RandomEffectsOptions {
     int quadrature_nodes = 16;
     int max_iterations = 100;
     double tolerance = 1e-10;  ///< converged when the Newton step is below tolerance * (1 + |parameter|)
+    /// Checked at the start and at every iteration: true throws Stopped (a caller's Ctrl-C; null: never).
+    const std::atomic<bool>* stop = nullptr;
 };
 
 /// The marginal log-likelihood: the sum over participants of the log of
@@ -213,13 +218,15 @@ struct FitReport {
 /// mixture, a model of participants (fit_population), and InputError as
 /// prepare_choices does.
 FitReport fit_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
-                      const std::string& source_name, std::span<const ChoiceModel> models);
+                      const std::string& source_name, std::span<const ChoiceModel> models,
+                      const FitOptions& options = {});
 
 /// fit_choices for each participant's records on their own, in participant order.
 std::vector<std::pair<int, FitReport>> fit_choices_by_participant(std::span<const ChoiceRecord> records,
                                                                   std::span<const Layout> layouts,
                                                                   const std::string& source_name,
-                                                                  std::span<const ChoiceModel> models);
+                                                                  std::span<const ChoiceModel> models,
+                                                                  const FitOptions& options = {});
 
 /// The population fits of one set of choices (`hrc fit --random-effects`).
 struct PopulationFitReport {

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <map>
 
@@ -93,6 +94,11 @@ inline void fit_add_decision(FitEval& e, std::vector<double>& p, const Decision&
     e.h[0][0] -= var_d;
     e.h[0][1] -= cov_da;  // Cov(-d, -a) = Cov(d, a) = E[a (d - mean_d)]
     e.h[1][1] -= var_a;
+}
+
+/// A caller's stop (FitOptions::stop, RandomEffectsOptions::stop), checked at each iteration.
+HRC_INLINE void check_stop(const std::atomic<bool>* stop) {
+    if (stop && stop->load(std::memory_order_relaxed)) throw Stopped("fit: stopped by its caller");
 }
 
 /// The log-likelihood of all decisions and its derivatives in (beta, mu).
@@ -174,6 +180,7 @@ HRC_INLINE OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const 
     }
     double lo = 0, hi = 1;
     for (;;) {
+        check_stop(options.stop);
         e = fit_evaluate(data, hi, mu, exclude);
         if (e.g[0] <= 0 || hi > 1e300) break;
         lo = hi;
@@ -181,6 +188,7 @@ HRC_INLINE OneD fit_beta(const ChoiceData& data, double mu, bool exclude, const 
     }
     double x = hi;
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
+        check_stop(options.stop);
         if (e.g[0] > 0) lo = x; else hi = x;
         const double newton = e.h[0][0] < 0 ? e.g[0] / -e.h[0][0] : fit_inf;
         if (std::abs(newton) <= options.tolerance * (1 + x) ||
@@ -227,6 +235,7 @@ HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions&
     constexpr double beta_cap = 1e12;  // [1/units]: beyond this the choices are deterministic in distance
     const double spread = distance_spread(data);
     for (r.iterations = 1; r.iterations <= options.max_iterations; ++r.iterations) {
+        check_stop(options.stop);
         r.e = fit_evaluate(data, x[0], x[1], false);
         const FitEval& e = r.e;
         const bool free[2] = {x[0] > 0 || e.g[0] > 0, x[1] > 0 || e.g[1] > 0};
@@ -272,6 +281,7 @@ HRC_INLINE TwoD fit_both(const ChoiceData& data, double beta0, const FitOptions&
         bool accepted = false;
         double next[2] = {x[0], x[1]};
         for (int k = 0; k < 60; ++k, step *= 0.5) {
+            check_stop(options.stop);
             next[0] = std::max(0.0, x[0] + step * p[0]);
             next[1] = std::max(0.0, x[1] + step * p[1]);
             const double gain = e.g[0] * (next[0] - x[0]) + e.g[1] * (next[1] - x[1]);
@@ -615,11 +625,13 @@ HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const
     PopulationFit r;
     const auto coords = [](const Theta& t) { return std::array<double, 3>{t.m, std::log(t.s), t.lambda}; };
     for (int round = 0; round < 10; ++round) {
+        check_stop(o.stop);
         quadrature_centre(q, groups, th, mode, o.quadrature_nodes);
         quadrature_evaluate(q, groups, th.lambda, mode);
         const auto before = coords(th);
         bool inner = false;
         for (int it = 0; it < o.max_iterations; ++it) {
+            check_stop(o.stop);
             ++r.iterations;
             if (fl && q.lambda != th.lambda) quadrature_evaluate(q, groups, th.lambda, mode);
             const MarginalEval e = marginal_evaluate(q, th, fl, true);
@@ -665,6 +677,7 @@ HRC_INLINE PopulationFit population_optimise(const std::vector<std::vector<const
             bool accepted = false;
             Theta next = th;
             for (int ls = 0; ls < 60; ++ls, step *= 0.5) {
+                check_stop(o.stop);
                 next.m = th.m + step * p[0];
                 next.s = std::exp(v[1] + step * p[1]);
                 if (fl) next.lambda = th.lambda + step * p[2];
@@ -1016,6 +1029,7 @@ HRC_INLINE void add_clustered_se(FitResult& r, const ChoiceData& data) {
 
 HRC_INLINE FitResult fit_choice_model(const ChoiceData& data, ChoiceModel model, const FitOptions& options) {
     detail::check_not_mixture(model, "fit_choice_model");
+    detail::check_stop(options.stop);
     FitResult r = detail::fit_pooled(data, model, options);
     detail::add_clustered_se(r, data);
     return r;
@@ -1089,7 +1103,12 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
                                                   const RandomEffectsOptions& options) {
     using detail::LambdaMode;
     detail::check_population_options(options);
+    detail::check_stop(options.stop);
     const auto groups = detail::group_by_participant(data);
+    // The pooled fits it starts from and compares with: the default options, the caller's stop.
+    FitOptions pooled_options;
+    pooled_options.stop = options.stop;
+    const auto pooled_fit = [&](const ChoiceData& d, ChoiceModel m) { return fit_choice_model(d, m, pooled_options); };
     RandomEffectsResult r;
     r.model = model;
     r.participants = static_cast<int>(groups.size());
@@ -1150,7 +1169,7 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
     };
     if (model == ChoiceModel::blind) {
         r.avoiders = {0, std::nullopt, Bound::fixed};
-        return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
+        return fixed_lambda(pooled_fit(data, model), LambdaMode::none);
     }
     int with_visible = 0, chose_visible = 0;
     for (const Decision& d : data.decisions) {
@@ -1171,12 +1190,12 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
             return done();
         };
         if (with_visible == 0)  // nobody could avoid anything: the fraction has no effect
-            return as_mixture(fixed_lambda(fit_choice_model(data, ChoiceModel::blind), LambdaMode::none),
+            return as_mixture(fixed_lambda(pooled_fit(data, ChoiceModel::blind), LambdaMode::none),
                               {detail::fit_nan, std::nullopt, Bound::not_identified});
         if (chose_visible == 0)  // nobody chose a visible target: everyone avoids, the sees-robot population at +inf
-            return as_mixture(fixed_lambda(fit_choice_model(data, ChoiceModel::sees_robot), LambdaMode::exclude),
+            return as_mixture(fixed_lambda(pooled_fit(data, ChoiceModel::sees_robot), LambdaMode::exclude),
                               {1, std::nullopt, Bound::one});
-        const FitResult pooled_blind = fit_choice_model(data, ChoiceModel::blind);
+        const FitResult pooled_blind = pooled_fit(data, ChoiceModel::blind);
         const RandomEffectsResult blind = fixed_lambda(pooled_blind, LambdaMode::none);
         if (pooled_blind.beta.bound != Bound::interior)
             return as_mixture(blind, {detail::fit_nan, std::nullopt, Bound::not_identified});
@@ -1220,11 +1239,11 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
     }
     r.avoiders = {1, std::nullopt, Bound::fixed};
     // As in the pooled fit: lambda without effect, or +inf, is decided by the data.
-    if (with_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::none);
-    if (chose_visible == 0) return fixed_lambda(fit_choice_model(data, model), LambdaMode::exclude);
+    if (with_visible == 0) return fixed_lambda(pooled_fit(data, model), LambdaMode::none);
+    if (chose_visible == 0) return fixed_lambda(pooled_fit(data, model), LambdaMode::exclude);
     // lambda = 0 is the blind population model; it is the maximum exactly
     // when the marginal likelihood does not rise with lambda there.
-    const FitResult pooled_blind = fit_choice_model(data, ChoiceModel::blind);
+    const FitResult pooled_blind = pooled_fit(data, ChoiceModel::blind);
     const RandomEffectsResult blind = fixed_lambda(pooled_blind, LambdaMode::none);
     double lambda_score = 1;
     if (blind.beta_spread.bound == Bound::interior) {
@@ -1243,7 +1262,7 @@ HRC_INLINE RandomEffectsResult fit_random_effects(const ChoiceData& data, Choice
         r.lambda = {0, std::nullopt, Bound::zero};
         return done();
     }
-    const FitResult pooled = fit_choice_model(data, model);
+    const FitResult pooled = pooled_fit(data, model);
     if (pooled.beta.bound != Bound::interior || pooled.lambda.bound != Bound::interior)
         return from_pooled(pooled, Bound::not_identified);
     const double m = std::log(pooled.beta.value);
@@ -1280,7 +1299,8 @@ inline bool has_model(std::span<const ChoiceModel> models, ChoiceModel model) {
 }  // namespace detail
 
 HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::span<const Layout> layouts,
-                                 const std::string& source_name, std::span<const ChoiceModel> models) {
+                                 const std::string& source_name, std::span<const ChoiceModel> models,
+                                 const FitOptions& options) {
     if (detail::has_model(models, ChoiceModel::mixture))
         throw ParameterError(
             "model mixture: the mixture is a model of participants (each an avoider or a racer for "
@@ -1289,7 +1309,7 @@ HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::spa
     f.records = static_cast<int>(records.size());
     const ChoiceData data = prepare_choices(records, layouts, source_name);
     for (ChoiceModel m : {ChoiceModel::blind, ChoiceModel::sees_robot})
-        if (detail::has_model(models, m)) f.models.push_back(fit_choice_model(data, m));
+        if (detail::has_model(models, m)) f.models.push_back(fit_choice_model(data, m, options));
     if (f.models.size() == 2) f.lr = likelihood_ratio_test(f.models[0], f.models[1]);
     return f;
 }
@@ -1297,12 +1317,13 @@ HRC_INLINE FitReport fit_choices(std::span<const ChoiceRecord> records, std::spa
 HRC_INLINE std::vector<std::pair<int, FitReport>> fit_choices_by_participant(std::span<const ChoiceRecord> records,
                                                                              std::span<const Layout> layouts,
                                                                              const std::string& source_name,
-                                                                             std::span<const ChoiceModel> models) {
+                                                                             std::span<const ChoiceModel> models,
+                                                                             const FitOptions& options) {
     std::map<int, std::vector<ChoiceRecord>> by;
     for (const ChoiceRecord& r : records) by[r.participant].push_back(r);
     std::vector<std::pair<int, FitReport>> out;
     for (const auto& [participant, rs] : by)
-        out.emplace_back(participant, fit_choices(rs, layouts, source_name, models));
+        out.emplace_back(participant, fit_choices(rs, layouts, source_name, models, options));
     return out;
 }
 
