@@ -5,7 +5,8 @@ The C++ core does the work (the compiled module ``hrc._hrc``); results are
 what the command line writes, bit for bit: ``simulate`` returns the JSON
 object of ``hrc simulate``, ``experiment`` the rows of ``hrc experiment``
 (a pandas DataFrame with exactly its columns when pandas is installed).
-Errors are ``hrc.Error`` and its subclasses, with the C++ library's messages.
+Errors are ``hrc.Error`` and its subclasses, with the C++ library's messages and
+each naming the argument that is wrong (docs/python.md "Errors").
 """
 
 import csv
@@ -15,6 +16,7 @@ import os
 
 from . import _hrc
 from ._hrc import (  # noqa: F401  (the public names)
+    ArgumentTypeError,
     Error,
     GoalInference,
     InputError,
@@ -36,7 +38,7 @@ from ._hrc import (  # noqa: F401  (the public names)
 __version__ = _hrc.__version__
 
 __all__ = [
-    "Error", "InputError", "ParameterError", "ProblemError", "SolverError", "LogicError",
+    "Error", "InputError", "ParameterError", "ArgumentTypeError", "ProblemError", "SolverError", "LogicError",
     "Layout", "Task", "load_layout", "parse_layout", "layout_from_dict", "stimuli", "stimulus", "stimuli_dir",
     "allocate", "GoalInference", "infer", "Replanner", "ReplanOutput", "ReplanContext",
     "simulate", "experiment", "EXPERIMENT_COLUMNS", "fit",
@@ -60,6 +62,8 @@ def stimuli():
 
 def stimulus(name):
     """A shipped paper stimulus by name, e.g. ``stimulus("candidate-011")``."""
+    if not isinstance(name, str):
+        raise ArgumentTypeError("name: %s is not a stimulus's name (a string)" % _describe(name))
     if name not in stimuli():
         raise InputError('stimulus "%s" is not one of %s' % (name, ", ".join(stimuli())))
     return load_layout(os.path.join(stimuli_dir(), name + ".json"))
@@ -67,7 +71,19 @@ def stimulus(name):
 
 def layout_from_dict(d, source="layout"):
     """A layout from a dict in the file format (docs/model.md §1.2), validated."""
-    return parse_layout(json.dumps(d), source)
+    if not isinstance(d, dict):
+        raise ArgumentTypeError("d: %s is not a dict (a layout file's object)" % _describe(d))
+    try:
+        text = json.dumps(d, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise InputError("%s: not a layout file's object (%s)" % (source, e)) from None
+    return parse_layout(text, source)
+
+
+def _describe(value):
+    """A value as the module's messages show it: its repr, at most 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05, time_limit=1000.0,
@@ -82,10 +98,11 @@ def simulate(layout, robot, human="sees-robot", seed=1, trajectory=None, dt=0.05
     The inference's options (beta, gamma, utility, cost, headings) are keywords too.
     """
     if isinstance(layout, (str, os.PathLike)):
+        path = _hrc._path(layout, "layout")
         if layout_id is None:
-            layout_id = os.path.splitext(os.path.basename(os.fspath(layout)))[0]
-        layout = load_layout(os.fspath(layout))
-    if layout_id is None:
+            layout_id = os.path.splitext(os.path.basename(path))[0]
+        layout = load_layout(path)
+    if layout_id is None and isinstance(layout, Layout):
         layout_id = layout.name
     # The keywords go to the library's one trial setup, which refuses exactly what hrc simulate refuses.
     return _hrc._simulate(layout, layout_id, robot, human, options, seed, dt, time_limit, replan_latency, allocator,
@@ -101,6 +118,24 @@ def _cell(column, text):
             or column in ("single_tasks", "contested", "replans"):
         return int(text)
     return float(text)  # "inf" too
+
+
+def _policy_factory(policy):
+    """experiment's ``policy`` as a function of the slot's robot name: a policy (an object with hooks) in every
+    slot, each trial its own copy; a function without hooks is that function; None, hrc's robots."""
+    if policy is None:
+        return None
+    if callable(policy) and not isinstance(policy, type) and not any(n.startswith("on_") for n in dir(policy)):
+        return policy
+    _hrc._check_policy(policy, "policy")
+
+    def copy_of_policy(_robot):
+        import copy
+        try:
+            return copy.deepcopy(policy)
+        except Exception as e:
+            raise ParameterError("policy: copy.deepcopy(policy) failed (each trial runs a copy of the policy)") from e
+    return copy_of_policy
 
 
 #: hrc experiment's columns, in its order (docs/model.md §7.3).
@@ -120,19 +155,12 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
     beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does, and so do the
     spreads (None: hrc experiment's defaults, 0.3, 0 and 1; one given is refused for a human that lacks it).
     """
-    layouts = stimuli_dir() if layouts is None else os.fspath(layouts)
-    factory = None
-    if policy is not None:
-        if callable(policy) and not any(hasattr(policy, h) for h in
-                                        ("on_start", "on_tasks_completed", "on_human_arrived", "on_goal_announced",
-                                         "on_observation")):
-            factory = policy
-        else:
-            import copy
-            factory = lambda _robot: copy.deepcopy(policy)  # noqa: E731
+    if not (dataframe is None or dataframe is True or dataframe is False):
+        raise ArgumentTypeError("dataframe: %s is not None, True or False" % _describe(dataframe))
+    layouts = stimuli_dir() if layouts is None else layouts
     header, rows = _hrc._experiment(layouts, participants, seed, design, human, options, beta_choice_spread,
                                     bezier_b_spread, avoiders, common_random_numbers, dt, time_limit, replan_latency,
-                                    allocator, allocator_time_limit, jobs, factory)
+                                    allocator, allocator_time_limit, jobs, _policy_factory(policy))
     columns = next(csv.reader([header]))
     if dataframe is not False:
         try:
@@ -157,13 +185,15 @@ def fit(choices, layouts=None, model="both", by=None, random_effects=False, quad
     file). ``layouts``: the folder of the layouts it names by file stem (default: the paper stimuli).
     ``model``: blind, sees-robot or both; with ``random_effects`` (the population model) also mixture and all.
     """
+    if by is not None and not isinstance(by, str):
+        raise ArgumentTypeError("by: %s is not None or \"participant\"" % _describe(by))
     if by not in (None, "participant"):
         raise ParameterError("fit: by %r is not one of None, \"participant\"" % (by,))
-    layouts = stimuli_dir() if layouts is None else os.fspath(layouts)
+    layouts = stimuli_dir() if layouts is None else layouts
     if hasattr(choices, "to_csv"):  # a DataFrame: its CSV, numbers at full precision
         text, is_text, source = choices.to_csv(index=False, lineterminator="\n"), True, "DataFrame"
     else:
-        text = source = os.fspath(choices)
+        text = source = _hrc._path(choices, "choices")
         is_text = False
     out = _hrc._fit(text, is_text, source, layouts, model, by == "participant", random_effects, quadrature_nodes)
     return json.loads(out) if by is None else [json.loads(line) for line in out.splitlines()]

@@ -10,16 +10,20 @@ namespace hrc::python {
 void bind_allocation(py::module_& m) {
     m.def(
         "allocate",
-        [](const Layout& layout, const std::string& allocator, double time_limit, const std::vector<std::string>& done,
-           std::optional<std::string> human_first, std::optional<std::string> robot_first,
-           std::optional<py::sequence> human_pos, std::optional<py::sequence> robot_pos) {
+        [](py::handle layout_arg, py::handle allocator, py::handle time_limit, py::handle done, py::handle human_first,
+           py::handle robot_first, py::handle human_pos, py::handle robot_pos) {
+            const Layout& layout = layout_argument(layout_arg, "layout");
             LayoutState state;
-            for (const auto& id : done) state.done.push_back(require_task(layout, id, "done"));
-            if (human_first) state.first[0] = require_task(layout, *human_first, "human_first");
-            if (robot_first) state.first[1] = require_task(layout, *robot_first, "robot_first");
-            if (human_pos) state.position[0] = vec2(*human_pos);
-            if (robot_pos) state.position[1] = vec2(*robot_pos);
-            auto solver = named_allocator(allocator, time_limit);
+            for (const auto& id : string_list_argument(done, "done"))
+                state.done.push_back(require_task(layout, id, "done"));
+            if (!human_first.is_none())
+                state.first[0] = require_task(layout, string_argument(human_first, "human_first"), "human_first");
+            if (!robot_first.is_none())
+                state.first[1] = require_task(layout, string_argument(robot_first, "robot_first"), "robot_first");
+            if (!human_pos.is_none()) state.position[0] = point_argument(human_pos, "human_pos");
+            if (!robot_pos.is_none()) state.position[1] = point_argument(robot_pos, "robot_pos");
+            auto solver =
+                named_allocator(string_argument(allocator, "allocator"), number_argument(time_limit, "time_limit"));
             const AllocationProblem problem = make_problem(layout, state);
             Plan plan;
             {
@@ -29,8 +33,8 @@ void bind_allocation(py::module_& m) {
             return json_loads(plan_json(layout, plan, solver->name()));
         },
         py::arg("layout"), py::arg("allocator") = "search", py::arg("time_limit") = AllocatorOptions{}.time_limit,
-        py::arg("done") = std::vector<std::string>{}, py::arg("human_first") = py::none(),
-        py::arg("robot_first") = py::none(), py::arg("human_pos") = py::none(), py::arg("robot_pos") = py::none(),
+        py::arg("done") = py::tuple(), py::arg("human_first") = py::none(), py::arg("robot_first") = py::none(),
+        py::arg("human_pos") = py::none(), py::arg("robot_pos") = py::none(),
         "the team's optimal allocation from a state, as hrc allocate prints it (a dict)");
 }
 

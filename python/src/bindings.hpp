@@ -1,9 +1,11 @@
 #pragma once
 // What the module's bindings share (docs/python.md): Python values to and
-// from the library's, the trial parameters from keywords through the
-// library's table (hrc/trial_setup.hpp), and the library's errors in
-// Python's terms. One binder per concept (bind_X in X.cpp) registers its
-// names on the module; module.cpp calls them in order.
+// from the library's (each argument checked: arguments.hpp), the trial
+// parameters from keywords through the library's table (hrc/trial_setup.hpp),
+// and the library's errors in Python's terms. One binder per concept (bind_X
+// in X.cpp) registers its names on the module; module.cpp calls them in order.
+
+#include "arguments.hpp"
 
 #include "hrc/allocator_factory.hpp"
 #include "hrc/error.hpp"
@@ -30,10 +32,6 @@ namespace hrc::python {
 namespace py = pybind11;
 
 inline py::tuple point(const Vec2& p) { return py::make_tuple(p.x(), p.y()); }
-inline Vec2 vec2(const py::sequence& s) {
-    if (py::len(s) != 2) throw ParameterError("a point is two numbers (x, y)");
-    return Vec2(s[0].cast<double>(), s[1].cast<double>());
-}
 inline py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 // A trial's record as a dict, hrc simulate's JSON object field for field
@@ -50,15 +48,6 @@ inline py::dict record_dict(const TrialRecord& record) {
             out[name] = field;
     });
     return out;
-}
-
-// A Python number as a double; ParameterError naming the keyword otherwise
-// (a bool is not a number here: True as 1.0 would hide a mistake).
-inline double number_argument(const py::handle& value, std::string_view keyword) {
-    if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)))
-        throw ParameterError(std::string(keyword),
-                             std::string(keyword) + ": " + py::repr(value).cast<std::string>() + " is not a number");
-    return value.cast<double>();
 }
 
 // The library's error in the module's terms: the parameter it names spelled as Python's keyword.
@@ -159,17 +148,6 @@ inline auto parse_kind(F&& parse, const std::string& text) {
     } catch (const ParameterError& e) {
         rethrow_spelled(e);
     }
-}
-
-inline Trajectory trajectory_of(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-    if (a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 2))
-        throw ParameterError("trajectory: an array of rows (t, x, y), or (x, y), shape (n, 3) or (n, 2)");
-    const auto r = a.unchecked<2>();
-    Trajectory t;
-    const bool timed = a.shape(1) == 3;
-    for (py::ssize_t i = 0; i < a.shape(0); ++i)
-        t.push_back({timed ? r(i, 0) : static_cast<double>(i), Vec2(r(i, timed ? 1 : 0), r(i, timed ? 2 : 1))});
-    return t;
 }
 
 // The binders, in the order module.cpp calls them.

@@ -7,30 +7,42 @@
 namespace hrc::python {
 
 void bind_inference(py::module_& m) {
-    py::class_<GoalInference>(m, "GoalInference", "Boltzmann goal inference over goals (docs/model.md §4)")
-        .def(py::init([](const Layout& layout, const py::dict& params) {
-                 return GoalInference(task_positions(layout), inference_params(params));
+    py::class_<GoalInference>(m, "GoalInference", "Boltzmann goal inference over goals (docs/model.md §4).")
+        .def(py::init([](py::handle layout, py::handle params) {
+                 return GoalInference(task_positions(layout_argument(layout, "layout")),
+                                      inference_params(dict_argument(params, "params")));
              }),
              py::arg("layout"), py::arg("params") = py::dict(), "every task of the layout a goal, uniform")
         .def(
-            "observe", [](GoalInference& g, py::sequence from, py::sequence to) { g.observe(vec2(from), vec2(to)); },
+            "observe",
+            [](GoalInference& g, py::handle from, py::handle to) {
+                g.observe(point_argument(from, "from_"), point_argument(to, "to"));
+            },
             py::arg("from_"), py::arg("to"), "one observed step (docs/model.md §4.2, §4.3)")
-        .def("remove", &GoalInference::remove, py::arg("goal"), "a completed task leaves the belief (§4.4)")
+        .def(
+            "remove",
+            [](GoalInference& g, py::handle goal) {
+                g.remove(task_index_argument(goal, "remove(goal)", g.posterior().size()));
+            },
+            py::arg("goal"), "a completed task leaves the belief (§4.4)")
         .def("restart", &GoalInference::restart, "uniform over the goals still active (§4.4)")
-        .def_property_readonly("posterior",
-                               [](const GoalInference& g) {
-                                   const auto p = g.posterior();
-                                   return py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.data());
-                               })
-        .def_property_readonly("map_goal", &GoalInference::map_goal);
+        .def_property_readonly(
+            "posterior",
+            [](const GoalInference& g) {
+                const auto p = g.posterior();
+                return py::array_t<double>(static_cast<py::ssize_t>(p.size()), p.data());
+            },
+            "P(goal | the steps observed), a numpy array over the layout's tasks (a copy)")
+        .def_property_readonly("map_goal", &GoalInference::map_goal,
+                               "the most probable goal's layout index (-1: no goal left)");
     m.def(
         "infer",
-        [](const Layout& layout, const py::array_t<double, py::array::c_style | py::array::forcecast>& trajectory,
-           const py::dict& params) {
+        [](py::handle layout_arg, py::handle trajectory, py::handle params) {
+            const Layout& layout = layout_argument(layout_arg, "layout");
             std::vector<Vec2> positions;
-            for (const TrajectoryPoint& p : trajectory_of(trajectory)) positions.push_back(p.pos);
+            for (const TrajectoryPoint& p : trajectory_argument(trajectory, "trajectory")) positions.push_back(p.pos);
             const std::vector<Vec2> goals = task_positions(layout);
-            const InferenceParams p = inference_params(params);
+            const InferenceParams p = inference_params(dict_argument(params, "params"));
             BeliefTrace trace;
             {
                 py::gil_scoped_release release;

@@ -7,32 +7,48 @@
 namespace hrc::python {
 
 void bind_layouts(py::module_& m) {
-    py::class_<Task>(m, "Task", "a task of a layout: its id, whether it is joint, its position")
-        .def_readonly("id", &Task::id)
-        .def_property_readonly("joint", [](const Task& t) { return is_joint(t); })
-        .def_property_readonly("pos", [](const Task& t) { return point(t.pos); })
+    py::class_<Task>(m, "Task", "A task of a layout: its id, whether it is joint, its position.")
+        .def(py::init([]() -> Task* { throw ArgumentTypeError("Task: a layout's, not made by hand (Layout.tasks)"); }),
+             "not made by hand: a Layout's tasks are its")
+        .def_readonly("id", &Task::id, "the task's id in its layout file")
+        .def_property_readonly(
+            "joint", [](const Task& t) { return is_joint(t); }, "whether both agents must be there to complete it")
+        .def_property_readonly(
+            "pos", [](const Task& t) { return point(t.pos); }, "its position (x, y) [units]")
         .def("__repr__", [](const Task& t) {
             return "Task(" + t.id + ", " + (is_joint(t) ? "joint" : "single") + ", (" + number(t.pos.x()) + ", " +
                    number(t.pos.y()) + "))";
         });
-    py::class_<Layout>(m, "Layout", "a planar layout (docs/model.md §1): load_layout, parse_layout, stimulus")
-        .def_readonly("name", &Layout::name)
-        .def_readonly("speed", &Layout::speed)
-        .def_property_readonly("human", [](const Layout& l) { return point(l.human); })
-        .def_property_readonly("robot", [](const Layout& l) { return point(l.robot); })
-        .def_readonly("tasks", &Layout::tasks)
+    py::class_<Layout>(m, "Layout", "A planar layout (docs/model.md §1): load_layout, parse_layout, stimulus.")
+        .def(py::init([]() -> Layout* {
+                 throw ArgumentTypeError(
+                     "Layout: made by hrc.load_layout, hrc.parse_layout, hrc.layout_from_dict or "
+                     "hrc.stimulus, not by hand");
+             }),
+             "not made by hand: load_layout, parse_layout, layout_from_dict and stimulus make one")
+        .def_readonly("name", &Layout::name, "the layout's name (its file's, or the JSON's \"name\")")
+        .def_readonly("speed", &Layout::speed, "both agents' speed [units/s]")
+        .def_property_readonly(
+            "human", [](const Layout& l) { return point(l.human); }, "the human's start (x, y)")
+        .def_property_readonly(
+            "robot", [](const Layout& l) { return point(l.robot); }, "the robot's start (x, y)")
+        .def_readonly("tasks", &Layout::tasks, "its tasks, in layout index order (a copy)")
         .def(
-            "task_index", [](const Layout& l, const std::string& id) { return task_index(l, id); },
-            "the layout index of the task with this id (InputError when there is none)")
+            "task_index",
+            [](const Layout& l, py::handle id) { return task_index(l, string_argument(id, "task_index(id)")); },
+            py::arg("id"), "the layout index of the task with this id (InputError when there is none)")
         .def(
             "to_json", [](const Layout& l) { return layout_to_json(l); }, "the layout in its file format")
         .def("__repr__",
              [](const Layout& l) { return "Layout(" + l.name + ", " + std::to_string(l.tasks.size()) + " tasks)"; });
     m.def(
-        "load_layout", [](const std::string& path) { return load_layout(path); }, py::arg("path"),
+        "load_layout", [](py::handle path) { return load_layout(path_argument(path, "path")); }, py::arg("path"),
         "a layout file (JSON, docs/model.md §1.2), validated; InputError names the file and what is wrong");
     m.def(
-        "parse_layout", [](const std::string& text, const std::string& source) { return parse_layout(text, source); },
+        "parse_layout",
+        [](py::handle text, py::handle source) {
+            return parse_layout(string_argument(text, "text"), string_argument(source, "source"));
+        },
         py::arg("text"), py::arg("source") = "layout", "a layout from its JSON text, validated");
 }
 

@@ -27,13 +27,40 @@ PYBIND11_MODULE(_hrc, m) {
         m.attr("_trial_parameters") = parameters;
     }
 
-    // --- errors: hrc::Error's family, the base registered first so the derived are tried first
-    auto error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
-    py::register_exception<InputError>(m, "InputError", error.ptr());
-    py::register_exception<ParameterError>(m, "ParameterError", error.ptr());
-    py::register_exception<ProblemError>(m, "ProblemError", error.ptr());
-    py::register_exception<SolverError>(m, "SolverError", error.ptr());
-    py::register_exception<LogicError>(m, "LogicError", error.ptr());
+    // --- errors: hrc::Error's family (docs/python.md "Errors"), each base registered before the classes
+    // derived from it, whose translators pybind11 then tries first. A wrong value is also a ValueError, a
+    // wrong type also a TypeError, so that Python's own `except ValueError` / `except TypeError` hold.
+    const auto family = [&](auto exception, const char* doc) {
+        exception.attr("__module__") = "hrc";
+        exception.attr("__doc__") = doc;
+        return exception;
+    };
+    const auto error = family(py::register_exception<Error>(m, "Error", PyExc_RuntimeError),
+                              "Every error hrc raises: bad input or settings, with a message naming the culprit.");
+    family(py::register_exception<InputError>(m, "InputError", error),
+           "Malformed or invalid input data: a layout file, a choices table, a value in them.");
+    const auto parameter =
+        family(py::register_exception<ParameterError>(m, "ParameterError",
+                                                      py::make_tuple(error, py::handle(PyExc_ValueError))),
+               "An argument or setting out of its range, or not one of its names (also a ValueError).");
+    family(py::register_exception<ArgumentTypeError>(m, "ArgumentTypeError",
+                                                     py::make_tuple(parameter, py::handle(PyExc_TypeError))),
+           "An argument of the wrong type, e.g. a string where a number goes (a ParameterError, also a TypeError).");
+    family(py::register_exception<ProblemError>(m, "ProblemError", error),
+           "An allocation problem that is malformed (a task index or a forced task that cannot be).");
+    family(py::register_exception<SolverError>(m, "SolverError", error),
+           "A solver failed in a way that is not an expected outcome.");
+    family(py::register_exception<LogicError>(m, "LogicError", error),
+           "A call hrc cannot make sense of: a ReplanContext used after its hook, or a bug in hrc.");
+    // pybind11's own refusal of a value it cannot convert, should a binding still let one through.
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const py::cast_error& e) {
+            const py::object type = py::module_::import("hrc._hrc").attr("ArgumentTypeError");
+            PyErr_SetString(type.ptr(), (std::string("a value of the wrong type (") + e.what() + ")").c_str());
+        }
+    });
 
     bind_layouts(m);
     bind_allocation(m);

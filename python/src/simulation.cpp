@@ -5,38 +5,60 @@
 #include "hrc/experiment.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/io/trial_csv.hpp"
+#include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 #include "python_policy.hpp"
 
+#include <limits>
 #include <optional>
 
 namespace hrc::python {
 
+namespace {
+
+// The trial's timing and allocator keywords, common to simulate and experiment.
+void set_trial_keywords(TrialSettings& t, py::handle dt, py::handle time_limit, py::handle replan_latency,
+                        py::handle allocator_time_limit) {
+    t.trial.dt = number_argument(dt, "dt");
+    t.trial.time_limit = number_argument(time_limit, "time_limit");
+    t.trial.replan_latency = number_argument(replan_latency, "replan_latency");
+    t.allocator_options.time_limit = number_argument(allocator_time_limit, "allocator_time_limit");
+}
+
+}  // namespace
+
 void bind_simulation(py::module_& m) {
     bind_python_policy(m);
     m.def(
+        "_check_policy",
+        [](py::handle policy, py::handle keyword) { check_python_policy(policy, string_argument(keyword, "keyword")); },
+        py::arg("policy"), py::arg("keyword"), "refuses what cannot be a robot policy, naming the keyword");
+    m.def(
+        "_path",
+        [](py::handle value, py::handle keyword) { return path_argument(value, string_argument(keyword, "keyword")); },
+        py::arg("value"), py::arg("keyword"), "a path's text; ArgumentTypeError naming the keyword otherwise");
+    m.def(
         "_simulate",
-        [](const Layout& layout, const std::string& layout_id, const py::object& robot, const std::string& human,
-           const py::dict& options, std::uint64_t seed, double dt, double time_limit, double replan_latency,
-           const std::string& allocator, double allocator_time_limit,
-           std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> trajectory) {
+        [](py::handle layout_arg, py::handle layout_id_arg, py::handle robot, py::handle human, const py::dict& options,
+           py::handle seed, py::handle dt, py::handle time_limit, py::handle replan_latency, py::handle allocator,
+           py::handle allocator_time_limit, py::handle trajectory) {
+            const Layout& layout = layout_argument(layout_arg, "layout");
+            const std::string layout_id = string_argument(layout_id_arg, "layout_id");
             TrialSettings settings;
-            settings.seed = seed;
-            settings.human.kind = parse_kind(parse_human_kind, human);
-            settings.allocator = parse_kind(parse_allocator_kind, allocator);
+            // Any 64-bit seed: hrc.env's trials have such seeds, and hrc.simulate replays them.
+            settings.seed = seed_argument(seed, "seed", std::numeric_limits<std::uint64_t>::max(), "2^64 - 1");
+            settings.human.kind = parse_kind(parse_human_kind, string_argument(human, "human"));
+            settings.allocator = parse_kind(parse_allocator_kind, string_argument(allocator, "allocator"));
             std::optional<PythonPolicy> policy;
-            if (py::isinstance<py::str>(robot))
-                settings.robot = parse_kind(parse_robot_kind, robot.cast<std::string>());
+            if (PyUnicode_Check(robot.ptr()))
+                settings.robot = parse_kind(parse_robot_kind, string_argument(robot, "robot"));
             else
-                policy.emplace(robot);
+                policy.emplace(py::reinterpret_borrow<py::object>(robot), "robot");
             const auto given = set_parameters(settings, options, &layout, false);
-            if (trajectory) settings.human.trajectory = trajectory_of(*trajectory);
-            settings.trial.dt = dt;
-            settings.trial.time_limit = time_limit;
-            settings.trial.replan_latency = replan_latency;
-            settings.allocator_options.time_limit = allocator_time_limit;
+            if (!trajectory.is_none()) settings.human.trajectory = trajectory_argument(trajectory, "trajectory");
+            set_trial_keywords(settings, dt, time_limit, replan_latency, allocator_time_limit);
             std::vector<std::string_view> all_given = given;
-            if (trajectory) all_given.push_back("trajectory");
+            if (!trajectory.is_none()) all_given.push_back("trajectory");
             std::optional<TrialSetup> setup;
             try {
                 check_parameters_apply(settings, all_given, Spelling::python, {policy ? "a Python policy" : "", false});
@@ -61,35 +83,36 @@ void bind_simulation(py::module_& m) {
         py::arg("allocator_time_limit"), py::arg("trajectory") = py::none());
     m.def(
         "_experiment",
-        [](const std::string& layouts_dir, int participants, std::uint64_t seed, const std::string& design,
-           const std::string& human, const py::dict& options, std::optional<double> beta_choice_spread,
-           std::optional<double> bezier_b_spread, std::optional<double> avoiders, bool common_random_numbers, double dt,
-           double time_limit, double replan_latency, const std::string& allocator, double allocator_time_limit,
-           int jobs, const py::object& policy_factory) {
+        [](py::handle layouts_arg, py::handle participants, py::handle seed, py::handle design, py::handle human,
+           const py::dict& options, py::handle beta_choice_spread, py::handle bezier_b_spread, py::handle avoiders,
+           py::handle common_random_numbers, py::handle dt, py::handle time_limit, py::handle replan_latency,
+           py::handle allocator_arg, py::handle allocator_time_limit, py::handle jobs_arg,
+           const py::object& policy_factory) {
+            const std::string layouts_dir = path_argument(layouts_arg, "layouts");
+            const std::string allocator = string_argument(allocator_arg, "allocator");
+            const int jobs = static_cast<int>(integer_argument(jobs_arg, "jobs", -(1 << 30), 1 << 30));
             ExperimentSettings s;
-            s.participants = participants;
-            s.seed = seed;
-            s.design = parse_kind(parse_design, design);
+            s.participants = static_cast<int>(integer_argument(participants, "participants", 1, 1 << 30));
+            s.seed = seed_argument(seed, "seed", max_seed, "2^53 - 1");
+            s.design = parse_kind(parse_design, string_argument(design, "design"));
             s.allocator = parse_kind(parse_allocator_kind, allocator);
             // The trial's parameters through the table, onto the experiment's defaults (the population's human).
             TrialSettings t = trial_settings_of(s);
-            t.human.kind = parse_kind(parse_human_kind, human);
+            t.human.kind = parse_kind(parse_human_kind, string_argument(human, "human"));
             std::vector<std::string_view> given = set_parameters(t, options, nullptr, true);
-            t.trial.dt = dt;
-            t.trial.time_limit = time_limit;
-            t.trial.replan_latency = replan_latency;
-            t.allocator_options.time_limit = allocator_time_limit;
+            set_trial_keywords(t, dt, time_limit, replan_latency, allocator_time_limit);
+            const double allocator_limit = t.allocator_options.time_limit;
             set_trial_settings(s, t);
             // The spreads as hrc experiment's options: a default not given is not refused.
-            const auto spread = [&](std::optional<double> value, double& field, std::string_view name) {
-                if (!value) return;
-                field = *value;
+            const auto spread = [&](py::handle value, double& field, std::string_view name, const char* keyword) {
+                if (value.is_none()) return;
+                field = number_argument(value, keyword);
                 given.push_back(name);
             };
-            spread(beta_choice_spread, s.spread.beta_choice, "beta_choice spread");
-            spread(bezier_b_spread, s.spread.bezier_b, "bezier_b spread");
-            spread(avoiders, s.spread.avoiders, "avoiders");
-            s.common_random_numbers = common_random_numbers;
+            spread(beta_choice_spread, s.spread.beta_choice, "beta_choice spread", "beta_choice_spread");
+            spread(bezier_b_spread, s.spread.bezier_b, "bezier_b spread", "bezier_b_spread");
+            spread(avoiders, s.spread.avoiders, "avoiders", "avoiders");
+            s.common_random_numbers = bool_argument(common_random_numbers, "common_random_numbers");
             std::vector<NamedLayout> layouts;
             std::vector<TrialSpec> trials;
             try {
@@ -100,21 +123,26 @@ void bind_simulation(py::module_& m) {
             } catch (const ParameterError& e) {
                 rethrow_spelled(e);
             }
-            (void)named_allocator(allocator, allocator_time_limit);  // checks the kind before any work
-            const AllocatorFactory make_allocator = [&] { return named_allocator(allocator, allocator_time_limit); };
+            (void)named_allocator(allocator, allocator_limit);  // checks the kind before any work
+            const AllocatorFactory make_allocator = [&] { return named_allocator(allocator, allocator_limit); };
             // A Python factory: called with the slot's robot name; None keeps hrc's own robot there.
             PolicyFactory make_policy;
             if (!policy_factory.is_none()) {
                 make_policy = [&policy_factory](const TrialSpec& spec, const Layout&) -> std::unique_ptr<ReplanPolicy> {
                     PythonCall acquire;
-                    py::object made = policy_factory(std::string(to_string(spec.robot)));
+                    const std::string robot(to_string(spec.robot));
+                    py::object made = policy_factory(robot);
                     if (made.is_none()) return nullptr;
-                    return std::make_unique<PythonPolicy>(made);
+                    check_python_policy(made, "policy",
+                                        "what policy(\"" + robot + "\") returned, " + describe(made) + ",");
+                    return std::make_unique<PythonPolicy>(made, "policy", true);
                 };
             }
             std::vector<std::string> rows(trials.size());
             RunCallbacks callbacks;
-            callbacks.on_row = [&](std::size_t i, const TrialRow& row) { rows[i] = csv_row(row, false); };
+            callbacks.on_row = [&](std::size_t i, const TrialRow& row) {
+                rows[i] = csv_row(row, false);
+            };
             {
                 // The workers' Python thread states, freed once they have ended (after an error too).
                 struct FreeKept {
@@ -129,7 +157,8 @@ void bind_simulation(py::module_& m) {
         py::arg("layouts"), py::arg("participants"), py::arg("seed"), py::arg("design"), py::arg("human"),
         py::arg("options"), py::arg("beta_choice_spread"), py::arg("bezier_b_spread"), py::arg("avoiders"),
         py::arg("common_random_numbers"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"),
-        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"), py::arg("policy_factory"));
+        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"),
+        py::arg("policy_factory"));
 }
 
 }  // namespace hrc::python
