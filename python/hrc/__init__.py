@@ -154,6 +154,7 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
     per trial (None there: hrc's own robot), or None. The options of ``simulate`` are keywords; the human's
     beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does, and so do the
     spreads (None: hrc experiment's defaults, 0.3, 0 and 1; one given is refused for a human that lacks it).
+    Ctrl-C stops it (KeyboardInterrupt) once the trials running then have ended.
     """
     if not (dataframe is None or dataframe is True or dataframe is False):
         raise ArgumentTypeError("dataframe: %s is not None, True or False" % _describe(dataframe))
@@ -195,5 +196,6 @@ def fit(choices, layouts=None, model="both", by=None, random_effects=False, quad
     else:
         text = source = _hrc._path(choices, "choices")
         is_text = False
+    # Ctrl-C stops it (KeyboardInterrupt) within a fraction of a second.
     out = _hrc._fit(text, is_text, source, layouts, model, by == "participant", random_effects, quadrature_nodes)
     return json.loads(out) if by is None else [json.loads(line) for line in out.splitlines()]

@@ -1,6 +1,7 @@
 // hrc fit: the choice model fitted to choices (docs/fitting.md).
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 #include "hrc/fit.hpp"
 #include "hrc/io/choices.hpp"
@@ -26,8 +27,8 @@ void bind_fit(py::module_& m) {
             const std::vector<ChoiceModel> models = parse_choice_models(model);
             if (random_effects && by_participant)
                 throw ParameterError("fit: random effects fit the population, not each participant (by)");
-            {
-                py::gil_scoped_release release;
+            // The reading and the fit on a thread of their own, so that Ctrl-C stops them.
+            return run_interruptible([&](const std::atomic<bool>& stop) {
                 std::vector<ChoiceRecord> records;
                 if (is_text) {
                     std::istringstream in(choices);
@@ -40,16 +41,18 @@ void bind_fit(py::module_& m) {
                 if (random_effects) {
                     RandomEffectsOptions options;
                     options.quadrature_nodes = quadrature_nodes;
+                    options.stop = &stop;
                     return population_fit_json(fit_population(records, layouts, source, models, options), source);
                 }
                 FitOptions options;
+                options.stop = &stop;
                 if (!by_participant) return fit_json(fit_choices(records, layouts, source, models, options), source);
                 std::string lines;
                 for (const auto& [participant, f] :
                      fit_choices_by_participant(records, layouts, source, models, options))
                     lines += participant_fit_json(f, participant) + "\n";
                 return lines;
-            }
+            });
         },
         py::arg("choices"), py::arg("is_text"), py::arg("source"), py::arg("layouts"), py::arg("model"),
         py::arg("by_participant"), py::arg("random_effects"), py::arg("quadrature_nodes"));

@@ -1,9 +1,10 @@
 // hrc's Python module (docs/python.md): the library's value types and entry
 // points through pybind11, results as the CLI writes them (the same io
-// functions, so the same bits), hrc::Error's family as Python exceptions, and
-// the GIL released around long C++ work. The Python package (python/hrc/)
-// wraps this module, _hrc, with the conveniences (DataFrames, the env). Each
-// concept's bindings are in a file of their own (bindings.hpp lists them).
+// functions, so the same bits), hrc::Error's family as Python exceptions, the
+// GIL released around long C++ work and Ctrl-C heeded in it (interrupt.hpp).
+// The Python package (python/hrc/) wraps this module, _hrc, with the
+// conveniences (DataFrames, the env). Each concept's bindings are in a file of
+// their own (bindings.hpp lists them).
 
 #include "bindings.hpp"
 

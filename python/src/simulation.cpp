@@ -1,6 +1,7 @@
 // Trials and experiments, as hrc simulate and hrc experiment (a Python robot policy in them).
 
 #include "bindings.hpp"
+#include "interrupt.hpp"
 
 #include "hrc/experiment.hpp"
 #include "hrc/io/layout_json.hpp"
@@ -143,6 +144,8 @@ void bind_simulation(py::module_& m) {
             callbacks.on_row = [&](std::size_t i, const TrialRow& row) {
                 rows[i] = csv_row(row, false);
             };
+            SignalCheck check_signals;  // Ctrl-C: raises KeyboardInterrupt once the running trials have ended
+            callbacks.on_progress = [&](std::size_t, std::size_t) { check_signals(); };
             {
                 // The workers' Python thread states, freed once they have ended (after an error too).
                 struct FreeKept {
