@@ -145,7 +145,7 @@ EXPERIMENT_COLUMNS = tuple(next(csv.reader([_hrc._experiment_header])))
 def experiment(layouts=None, participants=196, seed=1, design="paper", human="sees-robot", beta_choice_spread=None,
                bezier_b_spread=None, avoiders=None, common_random_numbers=False, dt=0.05, time_limit=1000.0,
                replan_latency=0.0, allocator="search", allocator_time_limit=10.0, jobs=0, policy=None,
-               dataframe=None, **options):
+               dataframe=None, choices=None, **options):
     """A batch of trials, as ``hrc experiment`` with the same settings and seed: its rows, in trial order.
 
     Returns a pandas DataFrame with exactly hrc experiment's columns when pandas is installed (``dataframe``:
@@ -154,14 +154,15 @@ def experiment(layouts=None, participants=196, seed=1, design="paper", human="se
     per trial (None there: hrc's own robot), or None. The options of ``simulate`` are keywords; the human's
     beta_choice defaults to the population median (docs/model.md §8.4), as hrc experiment's does, and so do the
     spreads (None: hrc experiment's defaults, 0.3, 0 and 1; one given is refused for a human that lacks it).
-    Ctrl-C stops it (KeyboardInterrupt) once the trials running then have ended.
+    ``choices``: a path where the human's decisions are written, the table ``hrc experiment --choices`` writes
+    (what ``fit`` reads). Ctrl-C stops it (KeyboardInterrupt) once the trials running then have ended.
     """
     if not (dataframe is None or dataframe is True or dataframe is False):
         raise ArgumentTypeError("dataframe: %s is not None, True or False" % _describe(dataframe))
     layouts = stimuli_dir() if layouts is None else layouts
     header, rows = _hrc._experiment(layouts, participants, seed, design, human, options, beta_choice_spread,
                                     bezier_b_spread, avoiders, common_random_numbers, dt, time_limit, replan_latency,
-                                    allocator, allocator_time_limit, jobs, _policy_factory(policy))
+                                    allocator, allocator_time_limit, jobs, choices, _policy_factory(policy))
     columns = next(csv.reader([header]))
     if dataframe is not False:
         try:

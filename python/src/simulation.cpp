@@ -4,12 +4,14 @@
 #include "interrupt.hpp"
 
 #include "hrc/experiment.hpp"
+#include "hrc/io/choices.hpp"
 #include "hrc/io/layout_json.hpp"
 #include "hrc/io/trial_csv.hpp"
 #include "hrc/random.hpp"
 #include "hrc/simulation.hpp"
 #include "python_policy.hpp"
 
+#include <fstream>
 #include <limits>
 #include <optional>
 
@@ -87,7 +89,7 @@ void bind_simulation(py::module_& m) {
         [](py::handle layouts_arg, py::handle participants, py::handle seed, py::handle design, py::handle human,
            const py::dict& options, py::handle beta_choice_spread, py::handle bezier_b_spread, py::handle avoiders,
            py::handle common_random_numbers, py::handle dt, py::handle time_limit, py::handle replan_latency,
-           py::handle allocator_arg, py::handle allocator_time_limit, py::handle jobs_arg,
+           py::handle allocator_arg, py::handle allocator_time_limit, py::handle jobs_arg, py::handle choices_arg,
            const py::object& policy_factory) {
             const std::string layouts_dir = path_argument(layouts_arg, "layouts");
             const std::string allocator = string_argument(allocator_arg, "allocator");
@@ -114,6 +116,10 @@ void bind_simulation(py::module_& m) {
             spread(bezier_b_spread, s.spread.bezier_b, "bezier_b spread", "bezier_b_spread");
             spread(avoiders, s.spread.avoiders, "avoiders", "avoiders");
             s.common_random_numbers = bool_argument(common_random_numbers, "common_random_numbers");
+            const std::string choices_path = choices_arg.is_none() ? "" : path_argument(choices_arg, "choices");
+            if (!choices_arg.is_none() && choices_path.empty())
+                throw ParameterError("choices", "choices: the path is empty (None: no choices table)");
+            s.trial.record_decisions = !choices_path.empty();
             std::vector<NamedLayout> layouts;
             std::vector<TrialSpec> trials;
             try {
@@ -139,10 +145,23 @@ void bind_simulation(py::module_& m) {
                     return std::make_unique<PythonPolicy>(made, "policy", true);
                 };
             }
+            // hrc experiment --choices: the table's header, then each trial's decisions before its row.
+            std::ofstream choices;
+            if (!choices_path.empty()) {
+                errno = 0;
+                choices.open(choices_path, std::ios::binary | std::ios::trunc);
+                if (!choices)
+                    throw InputError(choices_path + ": cannot open the choices file for writing (" + os_reason() + ")");
+                write_choices_header(choices);
+            }
             std::vector<std::string> rows(trials.size());
             RunCallbacks callbacks;
             callbacks.on_row = [&](std::size_t i, const TrialRow& row) {
                 rows[i] = csv_row(row, false);
+                if (!choices.is_open()) return;
+                const Layout& layout = layouts[static_cast<std::size_t>(row.spec.layout)].layout;
+                for (const ChoiceRecord& c : choice_records(layout, row.spec, row.layout_name, row.result.decisions))
+                    write_choice_row(choices, c);
             };
             SignalCheck check_signals;  // Ctrl-C: raises KeyboardInterrupt once the running trials have ended
             callbacks.on_progress = [&](std::size_t, std::size_t) { check_signals(); };
@@ -155,12 +174,14 @@ void bind_simulation(py::module_& m) {
                 run_trials(s, layouts, trials, jobs > 0 ? jobs : available_cpus(), make_allocator, callbacks,
                            make_policy ? make_policy : PolicyFactory{});
             }
+            if (choices.is_open() && !choices.flush())
+                throw InputError(choices_path + ": write error (" + os_reason() + ")");
             return py::make_tuple(csv_header(false), rows);
         },
         py::arg("layouts"), py::arg("participants"), py::arg("seed"), py::arg("design"), py::arg("human"),
         py::arg("options"), py::arg("beta_choice_spread"), py::arg("bezier_b_spread"), py::arg("avoiders"),
         py::arg("common_random_numbers"), py::arg("dt"), py::arg("time_limit"), py::arg("replan_latency"),
-        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"),
+        py::arg("allocator"), py::arg("allocator_time_limit"), py::arg("jobs"), py::arg("choices"),
         py::arg("policy_factory"));
 }
 

@@ -1,5 +1,6 @@
 """The long calls (docs/python.md "Errors"): hrc.experiment and hrc.fit stop within 0.5 s of Ctrl-C with
-KeyboardInterrupt, timed on a subprocess sent SIGINT."""
+KeyboardInterrupt, timed on a subprocess sent SIGINT; and hrc.experiment(choices=...) writes the table that
+hrc experiment --choices writes, byte for byte."""
 
 import os
 import signal
@@ -29,8 +30,7 @@ hrc.experiment(participants=1000, jobs=2, dataframe=False, policy=Watcher())""",
 def choices(tmp_path_factory):
     # A choices table the population fit takes seconds on (about 4 s of CPU).
     path = tmp_path_factory.mktemp("choices") / "choices.csv"
-    subprocess.run([HRC, "experiment", "--participants", "196", "--seed", "2", "--choices", str(path)], check=True,
-                   capture_output=True)
+    hrc.experiment(participants=196, seed=2, dataframe=False, choices=path)
     return str(path)
 
 
@@ -51,3 +51,28 @@ def test_ctrl_c_stops_a_long_call_within_half_a_second(call, choices):
         p.wait()
     assert err.strip().splitlines()[-1] == "KeyboardInterrupt", err
     assert took < 0.5, "%s stopped %.2f s after SIGINT" % (call, took)
+
+
+@pytest.mark.parametrize("settings", [
+    dict(participants=8, seed=3),
+    dict(participants=3, seed=5, design="all", human="boltzmann", jobs=2),
+], ids=["paper", "all, boltzmann, 2 threads"])
+def test_experiment_writes_the_choices_table_of_hrc_experiment(settings, tmp_path):
+    mine, theirs = tmp_path / "mine.csv", tmp_path / "theirs.csv"
+    rows = hrc.experiment(dataframe=False, choices=mine, **settings)
+    args = [a for k, v in settings.items() for a in ("--" + k.replace("_", "-"), str(v))]
+    subprocess.run([HRC, "experiment", *args, "--choices", str(theirs)], check=True, capture_output=True)
+    assert mine.read_bytes() == theirs.read_bytes()
+    assert mine.read_text().count("\n") > len(rows)  # a header and several decisions a trial
+    # The table is what fit reads, and the rows are those without it.
+    assert rows == hrc.experiment(dataframe=False, **settings)
+    assert hrc.fit(str(mine))["models"][0]["model"] == "blind"
+
+
+def test_a_choices_file_that_cannot_be_written_is_refused_before_any_trial(tmp_path):
+    with pytest.raises(hrc.InputError, match="cannot open the choices file for writing"):
+        hrc.experiment(participants=1, dataframe=False, choices=tmp_path / "no-such-folder" / "c.csv")
+    with pytest.raises(hrc.ArgumentTypeError, match="choices: 3 is not a path"):
+        hrc.experiment(participants=1, dataframe=False, choices=3)
+    with pytest.raises(hrc.ParameterError, match="choices: the path is empty"):
+        hrc.experiment(participants=1, dataframe=False, choices="")
