@@ -10,8 +10,8 @@ namespace hrc::python {
 void bind_allocation(py::module_& m) {
     m.def(
         "allocate",
-        [](py::handle layout_arg, py::handle allocator, py::handle time_limit, py::handle done, py::handle human_first,
-           py::handle robot_first, py::handle human_pos, py::handle robot_pos) {
+        [](py::object layout_arg, py::object allocator, py::object time_limit, py::object done, py::object human_first,
+           py::object robot_first, py::object human_pos, py::object robot_pos) {
             const Layout& layout = layout_argument(layout_arg, "layout");
             LayoutState state;
             for (const auto& id : string_list_argument(done, "done"))

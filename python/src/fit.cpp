@@ -14,8 +14,8 @@ namespace hrc::python {
 void bind_fit(py::module_& m) {
     m.def(
         "_fit",
-        [](py::handle choices_arg, bool is_text, const std::string& source, py::handle layouts_arg,
-           py::handle model_arg, bool by_participant, py::handle random_effects_arg, py::handle quadrature_nodes_arg) {
+        [](py::object choices_arg, bool is_text, const std::string& source, py::object layouts_arg,
+           py::object model_arg, bool by_participant, py::object random_effects_arg, py::object quadrature_nodes_arg) {
             // `choices` is the table's CSV text (is_text, from a DataFrame) or its path.
             const std::string choices =
                 is_text ? string_argument(choices_arg, "choices") : path_argument(choices_arg, "choices");

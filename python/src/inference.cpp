@@ -8,20 +8,20 @@ namespace hrc::python {
 
 void bind_inference(py::module_& m) {
     py::class_<GoalInference>(m, "GoalInference", "Boltzmann goal inference over goals (docs/model.md §4).")
-        .def(py::init([](py::handle layout, py::handle params) {
+        .def(py::init([](py::object layout, py::object params) {
                  return GoalInference(task_positions(layout_argument(layout, "layout")),
                                       inference_params(dict_argument(params, "params")));
              }),
              py::arg("layout"), py::arg("params") = py::dict(), "every task of the layout a goal, uniform")
         .def(
             "observe",
-            [](GoalInference& g, py::handle from, py::handle to) {
+            [](GoalInference& g, py::object from, py::object to) {
                 g.observe(point_argument(from, "from_"), point_argument(to, "to"));
             },
             py::arg("from_"), py::arg("to"), "one observed step (docs/model.md §4.2, §4.3)")
         .def(
             "remove",
-            [](GoalInference& g, py::handle goal) {
+            [](GoalInference& g, py::object goal) {
                 g.remove(task_index_argument(goal, "remove(goal)", g.posterior().size()));
             },
             py::arg("goal"), "a completed task leaves the belief (§4.4)")
@@ -37,7 +37,7 @@ void bind_inference(py::module_& m) {
                                "the most probable goal's layout index (-1: no goal left)");
     m.def(
         "infer",
-        [](py::handle layout_arg, py::handle trajectory, py::handle params) {
+        [](py::object layout_arg, py::object trajectory, py::object params) {
             const Layout& layout = layout_argument(layout_arg, "layout");
             std::vector<Vec2> positions;
             for (const TrajectoryPoint& p : trajectory_argument(trajectory, "trajectory")) positions.push_back(p.pos);

@@ -35,18 +35,18 @@ void bind_layouts(py::module_& m) {
         .def_readonly("tasks", &Layout::tasks, "its tasks, in layout index order (a copy)")
         .def(
             "task_index",
-            [](const Layout& l, py::handle id) { return task_index(l, string_argument(id, "task_index(id)")); },
+            [](const Layout& l, py::object id) { return task_index(l, string_argument(id, "task_index(id)")); },
             py::arg("id"), "the layout index of the task with this id (InputError when there is none)")
         .def(
             "to_json", [](const Layout& l) { return layout_to_json(l); }, "the layout in its file format")
         .def("__repr__",
              [](const Layout& l) { return "Layout(" + l.name + ", " + std::to_string(l.tasks.size()) + " tasks)"; });
     m.def(
-        "load_layout", [](py::handle path) { return load_layout(path_argument(path, "path")); }, py::arg("path"),
+        "load_layout", [](py::object path) { return load_layout(path_argument(path, "path")); }, py::arg("path"),
         "a layout file (JSON, docs/model.md §1.2), validated; InputError names the file and what is wrong");
     m.def(
         "parse_layout",
-        [](py::handle text, py::handle source) {
+        [](py::object text, py::object source) {
             return parse_layout(string_argument(text, "text"), string_argument(source, "source"));
         },
         py::arg("text"), py::arg("source") = "layout", "a layout from its JSON text, validated");

@@ -267,7 +267,7 @@ inline void bind_python_policy(pybind11::module_& m) {
         .def_property_readonly(
             "time", [](const C& c) { return c.get().time(); }, "the trial's time now [s]")
         .def(
-            "done", [](const C& c, py::handle task) { return c.get().done(c.task(task, "done(task)")); },
+            "done", [](const C& c, py::object task) { return c.get().done(c.task(task, "done(task)")); },
             py::arg("task"), "whether the task (a layout index) is completed")
         .def_property_readonly(
             "tasks_left", [](const C& c) { return c.get().tasks_left(); }, "the number of tasks not completed")
@@ -276,7 +276,7 @@ inline void bind_python_policy(pybind11::module_& m) {
             "the number of the layout's tasks (their layout indices are 0 to task_count - 1)")
         .def(
             "task_position",
-            [](const C& c, py::handle task) {
+            [](const C& c, py::object task) {
                 const Vec2 p =
                     c.get().layout().tasks[static_cast<std::size_t>(c.task(task, "task_position(task)"))].pos;
                 return py::make_tuple(p.x(), p.y());
@@ -284,7 +284,7 @@ inline void bind_python_policy(pybind11::module_& m) {
             py::arg("task"), "the task's position (x, y) (a layout index)")
         .def(
             "task_joint",
-            [](const C& c, py::handle task) {
+            [](const C& c, py::object task) {
                 return is_joint(c.get().layout().tasks[static_cast<std::size_t>(c.task(task, "task_joint(task)"))]);
             },
             py::arg("task"), "whether the task (a layout index) is joint")
@@ -306,7 +306,7 @@ inline void bind_python_policy(pybind11::module_& m) {
             "the robot's part of the plan, its tasks' layout indices in order")
         .def(
             "replan",
-            [](const C& c, py::handle human_first) {
+            [](const C& c, py::object human_first) {
                 return c.get().replan(c.task(human_first, "replan(human_first)", true));
             },
             py::arg("human_first") = -1,

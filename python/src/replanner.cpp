@@ -41,7 +41,7 @@ void bind_replanner(py::module_& m) {
         .def_readonly("replan_ready_at", &ReplanOutput::replan_ready_at,
                       "when the re-plan being computed takes effect [s] (docs/model.md §6.10)");
     py::class_<PythonReplanner>(m, "Replanner", "The online re-planner a robot's own code runs (docs/model.md §6.9).")
-        .def(py::init([](py::handle layout, py::handle robot, py::handle inference, py::handle replan_latency) {
+        .def(py::init([](py::object layout, py::object robot, py::object inference, py::object replan_latency) {
                  ReplannerOptions options;
                  options.inference = inference_params(dict_argument(inference, "inference"));
                  options.replan_latency = number_argument(replan_latency, "replan_latency");
@@ -52,8 +52,8 @@ void bind_replanner(py::module_& m) {
              "a re-planner for the robot (fixed, reactive, oracle or bayesian) on the layout")
         .def(
             "update",
-            [](PythonReplanner& r, py::handle time, py::handle human, py::handle robot, py::handle done,
-               py::handle human_activity, py::handle robot_waiting, py::handle human_goal, py::handle observation) {
+            [](PythonReplanner& r, py::object time, py::object human, py::object robot, py::object done,
+               py::object human_activity, py::object robot_waiting, py::object human_goal, py::object observation) {
                 const std::size_t tasks = r.replanner.layout().tasks.size();
                 ReplanInput in;
                 in.time = number_argument(time, "time");

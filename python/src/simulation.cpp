@@ -20,8 +20,8 @@ namespace hrc::python {
 namespace {
 
 // The trial's timing and allocator keywords, common to simulate and experiment.
-void set_trial_keywords(TrialSettings& t, py::handle dt, py::handle time_limit, py::handle replan_latency,
-                        py::handle allocator_time_limit) {
+void set_trial_keywords(TrialSettings& t, py::object dt, py::object time_limit, py::object replan_latency,
+                        py::object allocator_time_limit) {
     t.trial.dt = number_argument(dt, "dt");
     t.trial.time_limit = number_argument(time_limit, "time_limit");
     t.trial.replan_latency = number_argument(replan_latency, "replan_latency");
@@ -34,17 +34,17 @@ void bind_simulation(py::module_& m) {
     bind_python_policy(m);
     m.def(
         "_check_policy",
-        [](py::handle policy, py::handle keyword) { check_python_policy(policy, string_argument(keyword, "keyword")); },
+        [](py::object policy, py::object keyword) { check_python_policy(policy, string_argument(keyword, "keyword")); },
         py::arg("policy"), py::arg("keyword"), "refuses what cannot be a robot policy, naming the keyword");
     m.def(
         "_path",
-        [](py::handle value, py::handle keyword) { return path_argument(value, string_argument(keyword, "keyword")); },
+        [](py::object value, py::object keyword) { return path_argument(value, string_argument(keyword, "keyword")); },
         py::arg("value"), py::arg("keyword"), "a path's text; ArgumentTypeError naming the keyword otherwise");
     m.def(
         "_simulate",
-        [](py::handle layout_arg, py::handle layout_id_arg, py::handle robot, py::handle human, const py::dict& options,
-           py::handle seed, py::handle dt, py::handle time_limit, py::handle replan_latency, py::handle allocator,
-           py::handle allocator_time_limit, py::handle trajectory) {
+        [](py::object layout_arg, py::object layout_id_arg, py::object robot, py::object human, const py::dict& options,
+           py::object seed, py::object dt, py::object time_limit, py::object replan_latency, py::object allocator,
+           py::object allocator_time_limit, py::object trajectory) {
             const Layout& layout = layout_argument(layout_arg, "layout");
             const std::string layout_id = string_argument(layout_id_arg, "layout_id");
             TrialSettings settings;
@@ -86,10 +86,10 @@ void bind_simulation(py::module_& m) {
         py::arg("allocator_time_limit"), py::arg("trajectory") = py::none());
     m.def(
         "_experiment",
-        [](py::handle layouts_arg, py::handle participants, py::handle seed, py::handle design, py::handle human,
-           const py::dict& options, py::handle beta_choice_spread, py::handle bezier_b_spread, py::handle avoiders,
-           py::handle common_random_numbers, py::handle dt, py::handle time_limit, py::handle replan_latency,
-           py::handle allocator_arg, py::handle allocator_time_limit, py::handle jobs_arg, py::handle choices_arg,
+        [](py::object layouts_arg, py::object participants, py::object seed, py::object design, py::object human,
+           const py::dict& options, py::object beta_choice_spread, py::object bezier_b_spread, py::object avoiders,
+           py::object common_random_numbers, py::object dt, py::object time_limit, py::object replan_latency,
+           py::object allocator_arg, py::object allocator_time_limit, py::object jobs_arg, py::object choices_arg,
            const py::object& policy_factory) {
             const std::string layouts_dir = path_argument(layouts_arg, "layouts");
             const std::string allocator = string_argument(allocator_arg, "allocator");
@@ -107,7 +107,7 @@ void bind_simulation(py::module_& m) {
             const double allocator_limit = t.allocator_options.time_limit;
             set_trial_settings(s, t);
             // The spreads as hrc experiment's options: a default not given is not refused.
-            const auto spread = [&](py::handle value, double& field, std::string_view name, const char* keyword) {
+            const auto spread = [&](py::object value, double& field, std::string_view name, const char* keyword) {
                 if (value.is_none()) return;
                 field = number_argument(value, keyword);
                 given.push_back(name);
