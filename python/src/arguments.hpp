@@ -230,8 +230,13 @@ inline Trajectory trajectory_argument(py::handle value, std::string_view keyword
     const auto r = rows.unchecked<2>();
     const bool timed = a.shape(1) == 3;
     Trajectory t;
-    for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+        for (py::ssize_t j = 0; j < a.shape(1); ++j)
+            if (!std::isfinite(r(i, j)))
+                throw ParameterError(std::string(keyword), std::string(keyword) + ": row " + std::to_string(i) +
+                                                               " has " + number(r(i, j)) + ", not a finite number");
         t.push_back({timed ? r(i, 0) : static_cast<double>(i), Vec2(r(i, timed ? 1 : 0), r(i, timed ? 2 : 1))});
+    }
     return t;
 }
 

@@ -50,8 +50,10 @@ inline py::dict record_dict(const TrialRecord& record) {
     return out;
 }
 
-// The library's error in the module's terms: the parameter it names spelled as Python's keyword.
+// The library's error in the module's terms: the parameter it names spelled as Python's keyword (a wrong
+// type, which only the module raises, stays one).
 [[noreturn]] inline void rethrow_spelled(const ParameterError& e) {
+    if (dynamic_cast<const ArgumentTypeError*>(&e)) throw ArgumentTypeError(e.parameter(), e.what());
     throw ParameterError(e.parameter(), spelled_message(e, Spelling::python));
 }
 

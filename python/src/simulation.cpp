@@ -93,9 +93,12 @@ void bind_simulation(py::module_& m) {
            const py::object& policy_factory) {
             const std::string layouts_dir = path_argument(layouts_arg, "layouts");
             const std::string allocator = string_argument(allocator_arg, "allocator");
-            const int jobs = static_cast<int>(integer_argument(jobs_arg, "jobs", -(1 << 30), 1 << 30));
+            // Threads: at most 1024 (more would only wait; thousands fail to start).
+            const int jobs = static_cast<int>(
+                integer_argument(jobs_arg, "jobs", 0, 1024, "a number of threads, 0 to 1024 (0: one per CPU)"));
             ExperimentSettings s;
-            s.participants = static_cast<int>(integer_argument(participants, "participants", 1, 1 << 30));
+            s.participants = static_cast<int>(integer_argument(participants, "participants", 1, 1 << 30,
+                                                               "a number of participants, 1 to 2^30"));
             s.seed = seed_argument(seed, "seed", max_seed, "2^53 - 1");
             s.design = parse_kind(parse_design, string_argument(design, "design"));
             s.allocator = parse_kind(parse_allocator_kind, allocator);
