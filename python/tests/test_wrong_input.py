@@ -6,6 +6,7 @@ one, so that a crash fails that case alone (as "killed by signal N"); it names t
 raise and a phrase of its message, or that it must succeed."""
 
 import copy
+import faulthandler
 import json
 import os
 import select
@@ -474,5 +475,9 @@ def test_the_families_bases():
 
 def test_a_case_that_crashes_fails_alone():
     # The runner tells a crash from an error: a child killed by a signal is reported as such.
-    assert run_forked(lambda: os.kill(os.getpid(), signal.SIGSEGV)) == ["crashed", "killed by signal 11"]
+    def crash():
+        faulthandler.disable()  # pytest's, inherited: its report of this crash would only be noise
+        os.kill(os.getpid(), signal.SIGSEGV)
+
+    assert run_forked(crash) == ["crashed", "killed by signal 11"]
     assert run_forked(lambda: copy.copy(1)) == ["ok", "1"]
