@@ -97,8 +97,8 @@ void bind_simulation(py::module_& m) {
             const int jobs = static_cast<int>(
                 integer_argument(jobs_arg, "jobs", 0, 1024, "a number of threads, 0 to 1024 (0: one per CPU)"));
             ExperimentSettings s;
-            s.participants = static_cast<int>(integer_argument(participants, "participants", 1, 1 << 30,
-                                                               "a number of participants, 1 to 2^30"));
+            s.participants = static_cast<int>(
+                integer_argument(participants, "participants", 1, 1 << 30, "a number of participants, 1 to 2^30"));
             s.seed = seed_argument(seed, "seed", max_seed, "2^53 - 1");
             s.design = parse_kind(parse_design, string_argument(design, "design"));
             s.allocator = parse_kind(parse_allocator_kind, allocator);
