@@ -213,9 +213,10 @@ inline const Layout& layout_argument(py::handle value, std::string_view keyword)
 inline Trajectory trajectory_argument(py::handle value, std::string_view keyword) {
     const std::string what = "an array of rows (t, x, y) or (x, y) of numbers, shape (n, 3) or (n, 2)";
     if (PyUnicode_Check(value.ptr()) || PyBytes_Check(value.ptr())) wrong_type(keyword, value, what);
+    const py::object asarray = py::module_::import("numpy").attr("asarray");  // numpy missing: its own error
     py::array a;
     try {
-        a = py::module_::import("numpy").attr("asarray")(value);
+        a = asarray(value);
     } catch (const py::error_already_set&) {  // ragged rows, say
         wrong_type(keyword, value, what);
     }
