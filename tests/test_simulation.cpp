@@ -650,3 +650,103 @@ TEST_CASE("simulation: an external robot asked at the human's arrivals and at ev
     CHECK(asked == 39);  // 0.05 to 1.95
     CHECK(to_string(steps.robot_asked()) == "deadlock");
 }
+
+TEST_CASE("simulation: an external robot's choices are those that can lead to the end", "[simulation]") {
+    auto allocator = make_search_allocator();
+    TrialOptions options;
+    options.external_robot = true;
+    using Choices = std::vector<TaskIndex>;
+
+    // Joint tasks at 2 and 7: in the deadlock (the human on 2, the robot on 7) neither staying nor
+    // standing can end the trial; going to 2 can.
+    const Layout j = line_layout({{2, true}, {7, true}}, 0, 10);
+    const auto robot = make_watching_robot(j, false);
+    Trial both(j, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    CHECK(both.robot_choices().empty());  // nothing pending yet
+    REQUIRE(both.advance());
+    CHECK(both.robot_choices() == Choices{0, 1, -1});  // the human moves: standing waits for its arrival
+    both.decide_robot(1);
+    REQUIRE(both.advance());
+    REQUIRE(both.robot_asked() == RobotAsked::deadlock);
+    CHECK(both.robot_choices() == Choices{0});
+
+    // Told to stand while the human walks to joint 2: asked again when it waits there, and then
+    // standing is no choice (it would wait for an arrival that never comes).
+    Trial stands(j, *robot, straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(stands.advance());
+    stands.decide_robot(-1);
+    REQUIRE(stands.advance());
+    CHECK(stands.time() == Approx(2.0).margin(1e-12));
+    CHECK(stands.robot_asked() == RobotAsked::idle);
+    CHECK(stands.human_waits_on() == 0);
+    CHECK(stands.robot_choices() == Choices{0, 1});
+
+    // The optimal human leaves singles at 9 and 11 to the robot (at 10): it has nothing to do, so
+    // standing is no choice; stood all the same, the robot is asked again at once.
+    const Layout s = line_layout({{9, false}, {11, false}}, 0, 10);
+    HumanModel optimal;
+    optimal.kind = HumanKind::optimal;
+    optimal.motion.b = 0;
+    Trial idle(s, *make_watching_robot(s, false), optimal, 1, allocator.get(), options);
+    REQUIRE(idle.advance());
+    CHECK(idle.robot_choices() == Choices{0, 1});
+    idle.decide_robot(-1);
+    REQUIRE(idle.advance());
+    CHECK(idle.time() == 0.0);
+    CHECK(idle.robot_asked() == RobotAsked::idle);
+    idle.decide_robot(0);  // at 9 at t = 1, where the human looks again after the robot's decision
+    REQUIRE(idle.advance());
+    CHECK(idle.time() == Approx(1.0).margin(1e-12));
+    CHECK(idle.robot_choices() == Choices{1, -1});  // its pick is to come
+    idle.decide_robot(-1);                          // it picks nothing: the robot is asked again
+    REQUIRE(idle.advance());
+    CHECK(idle.time() == Approx(1.0).margin(1e-12));
+    CHECK(idle.robot_asked() == RobotAsked::idle);
+    CHECK(idle.robot_choices() == Choices{1});
+    idle.decide_robot(1);
+    CHECK(!idle.advance());
+    CHECK(idle.result().completion_time == Approx(3.0).margin(1e-12));
+    CHECK(idle.result().robot_single == 2);
+
+    // In a deadlock among three joint tasks, neither staying nor the third: the robot would only
+    // wait again.
+    const Layout j3 = line_layout({{2, true}, {7, true}, {9, true}}, 0, 10);
+    Trial three(j3, *make_watching_robot(j3, false), straight_scripted({0, 1, 2}), 1, allocator.get(), options);
+    REQUIRE(three.advance());
+    CHECK(three.robot_choices() == Choices{0, 1, 2, -1});
+    three.decide_robot(1);
+    REQUIRE(three.advance());
+    REQUIRE(three.robot_asked() == RobotAsked::deadlock);
+    CHECK(three.robot_choices() == Choices{0});
+    const Layout mixed = line_layout({{2, true}, {7, true}, {-3, false}}, 0, 10);
+    Trial single(mixed, *make_watching_robot(mixed, false), straight_scripted({0, 1, 2}), 1, allocator.get(), options);
+    REQUIRE(single.advance());
+    single.decide_robot(1);
+    REQUIRE(single.advance());
+    REQUIRE(single.robot_asked() == RobotAsked::deadlock);
+    CHECK(single.robot_choices() == Choices{0, 2});  // a single task stays a choice
+
+    // At the human's arrival its pick comes after the robot's decision: standing is a choice then.
+    options.robot_decisions = RobotDecisions::at_human_arrivals;
+    const Layout l = line_layout({{3, false}, {-3, false}}, 0, 10);
+    Trial arrival(l, *make_watching_robot(l, false), straight_scripted({0, 1}), 1, allocator.get(), options);
+    REQUIRE(arrival.advance());
+    arrival.decide_robot(1);
+    REQUIRE(arrival.advance());
+    REQUIRE(arrival.robot_asked() == RobotAsked::human_arrived);
+    CHECK(arrival.robot_choices() == Choices{1, -1});
+
+    // A task ends a stand: the robot, asked at a step after it stood, is asked again the moment
+    // that task is done (the human still on its way), not at the next step.
+    options.robot_decisions = RobotDecisions::every_step;
+    const Layout near = line_layout({{9.5, false}, {-3, false}}, 0, 10);
+    Trial steps(near, *make_watching_robot(near, false), straight_scripted({1, 0}), 1, allocator.get(), options);
+    REQUIRE(steps.advance());
+    steps.decide_robot(-1);
+    REQUIRE(steps.advance());
+    REQUIRE(steps.robot_asked() == RobotAsked::step);
+    steps.decide_robot(0);  // 0.5 away: done at 0.55
+    while (steps.advance() && steps.robot_asked() == RobotAsked::step) steps.decide_robot(0);
+    CHECK(steps.robot_asked() == RobotAsked::idle);
+    CHECK(steps.time() == Approx(0.55).margin(1e-12));
+}

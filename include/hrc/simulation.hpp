@@ -35,11 +35,13 @@ namespace hrc {
 enum class RobotDecisions {
     when_idle,          ///< only then
     at_human_arrivals,  ///< also whenever the human arrives at a task (completing it or starting to wait)
-    every_step,         ///< and at every observation step (docs/model.md §2.6)
+    every_step,         ///< and at every observation step while the human moves (docs/model.md §2.6, §6.5)
 };
 std::string_view to_string(RobotDecisions decisions);          // "idle", "arrivals", "steps"
 RobotDecisions parse_robot_decisions(std::string_view text);  // throws ParameterError (parameter "decisions")
-/// Why the caller is asked now (the first that holds, in this order).
+/// Why the caller is asked now (the first that holds, in this order). `idle`:
+/// the robot has no task (at the start, its task done, or it stood while the
+/// human has nothing to do either).
 enum class RobotAsked { none, deadlock, human_arrived, idle, step };
 std::string_view to_string(RobotAsked asked);  // "deadlock", "human_arrived", "idle", "step"; "" for none
 RobotAsked parse_robot_asked(std::string_view text);  // "" is none; throws ParameterError
@@ -52,8 +54,9 @@ struct TrialOptions {
     bool record_decisions = false;  // fill TrialResult::decisions
     /// The caller decides the robot's every next task (Trial::decide_robot):
     /// the trial stops whenever the robot has none (and was not told to stand
-    /// since the human's last arrival at a task), when both agents wait on
-    /// different joint tasks, and as `robot_decisions` says. The robot policy
+    /// since the human's last arrival at a task, unless the human has nothing
+    /// to do either), when both agents wait on different joint tasks, and as
+    /// `robot_decisions` says. The robot policy
     /// still sees what the robot sees (a belief can be read from it), but its
     /// targets are ignored. For learning agents (hrc.env in Python, docs/python.md).
     bool external_robot = false;
@@ -157,6 +160,18 @@ public:
     bool robot_pending() const;
     RobotAsked robot_asked() const;
     void decide_robot(TaskIndex target);
+    /// At a pending robot decision, the choices that lead on to the trial's
+    /// end (hrc.env's action mask, docs/python.md "The environment"): every
+    /// remaining task, but in a deadlock only the human's joint task and the
+    /// single ones (hrc's humans never leave the joint task they wait on,
+    /// docs/model.md §6.6: staying, or another joint task, would only have the
+    /// robot wait again); and -1 unless the human waits on a joint task or has
+    /// nothing to do (standing waits for its next arrival). decide_robot takes
+    /// the others too. Empty when no decision is pending.
+    std::vector<TaskIndex> robot_choices() const;
+    /// The observer this trial reports to from now on (a copy reports to its
+    /// original's until told otherwise); null: none.
+    void set_observer(TrialObserver* observer);
     Vec2 human_position() const;
     Vec2 robot_position() const;
     TaskIndex human_waits_on() const;  // the joint task it waits at for the other agent (-1: none)

@@ -115,7 +115,9 @@ public:
     bool finished() const { return finished_; }
     bool robot_pending() const { return robot_pending_; }
     RobotAsked robot_asked() const { return robot_asked_; }
+    std::vector<TaskIndex> robot_choices() const;
     void decide_robot(TaskIndex target);
+    void set_observer(TrialObserver* observer) { options_.observer = observer; }
     Vec2 robot_position() const { return robot_at(now_); }
     TaskIndex human_waits_on() const { return human_waiting_ ? human_target_ : -1; }
     TaskIndex robot_waits_on() const { return robot_waiting_ ? robot_target_ : -1; }
@@ -380,13 +382,21 @@ private:
         if (!options_.external_robot || left_ == 0) return false;
         const bool deadlock = robot_waiting_ && human_waiting_ && human_target_ != robot_target_ &&
                               answered_deadlock_ != std::pair<TaskIndex, TaskIndex>{human_target_, robot_target_};
-        robot_asked_ = deadlock                                      ? RobotAsked::deadlock
-                       : ask_arrival_                                ? RobotAsked::human_arrived
-                       : robot_target_ < 0 && !robot_idle_answered_ ? RobotAsked::idle
-                       : ask_step_                                   ? RobotAsked::step
-                                                                     : RobotAsked::none;
+        // A robot told to stand waits for the human's next arrival, unless the human has nothing to
+        // do either (an optimal or epsilon human whose plan left it none): then none would come.
+        const bool idle = robot_target_ < 0 && (!robot_idle_answered_ || human_has_nothing_to_do());
+        robot_asked_ = deadlock       ? RobotAsked::deadlock
+                       : ask_arrival_ ? RobotAsked::human_arrived
+                       : idle         ? RobotAsked::idle
+                       : ask_step_    ? RobotAsked::step
+                                      : RobotAsked::none;
         robot_pending_ = robot_asked_ != RobotAsked::none;
         return robot_pending_;
+    }
+    /// No target, not waiting and not about to pick at this instant: it looks
+    /// again only when a task is completed (docs/model.md §3.1).
+    bool human_has_nothing_to_do() const {
+        return !sampled_ && human_target_ < 0 && !human_waiting_ && !human_after_robot_.picks && !pending_;
     }
 
     std::optional<detail::SampledHuman> sampled_;  // a human given by its motion (docs/model.md §3.10)
@@ -539,6 +549,8 @@ HRC_INLINE bool Trial::Engine::advance() {
         if (pending_) return true;
         trace_step();
         if (robot_decision_due()) return true;
+    } else if (robot_decision_due()) {
+        return true;  // the caller's robot stood while the human has nothing to do: asked again at once
     }
     const bool observes = replanner_.policy().observes();
     const bool estimates = replanner_.policy().estimates_goal();
@@ -596,7 +608,9 @@ HRC_INLINE bool Trial::Engine::advance() {
         trace_step();
         if (sampled_ && sampled_->steers && left_ > 0) steer(step_ + 2);
         ++step_;
-        if (options_.robot_decisions == RobotDecisions::every_step) {
+        // Only while the human moves (when a bayesian robot may re-plan, docs/model.md §6.5): a step
+        // it waits through, or stands with nothing to do, shows nothing new to decide on.
+        if (options_.robot_decisions == RobotDecisions::every_step && (sampled_ ? !human_waiting_ : human_moving())) {
             ask_step_ = true;
             if (robot_decision_due()) return true;
         }
@@ -742,8 +756,8 @@ HRC_INLINE void Trial::Engine::decide_robot(TaskIndex target) {
     robot_pending_ = false;
     const RobotAsked asked = std::exchange(robot_asked_, RobotAsked::none);
     ask_arrival_ = ask_step_ = false;
-    if (target < 0) {  // stands where it is until the human next arrives at a task
-        robot_idle_answered_ = true;
+    robot_idle_answered_ = target < 0;  // a task ends a stand: once it is done, the robot is asked again
+    if (target < 0) {                   // stands where it is until the human next arrives at a task
         if (robot_target_ >= 0) set_robot_target(-1);
     } else if (target == robot_target_) {  // it keeps going, or waiting where it is
         if (asked == RobotAsked::deadlock) answered_deadlock_ = {human_target_, robot_target_};
@@ -751,6 +765,27 @@ HRC_INLINE void Trial::Engine::decide_robot(TaskIndex target) {
         set_robot_target(target);
     }
     finish_instant();
+}
+
+HRC_INLINE std::vector<TaskIndex> Trial::Engine::robot_choices() const {
+    std::vector<TaskIndex> choices;
+    if (!robot_pending_) return choices;
+    // In a deadlock, the human's joint task or a single one: hrc's humans never leave the joint
+    // task they wait on (docs/model.md §6.6), so staying, or another joint task, would only have
+    // the robot wait again.
+    const bool deadlock = robot_waiting_ && human_waiting_ && human_target_ != robot_target_;
+    for (std::size_t i = 0; i < done_.size(); ++i) {
+        const auto t = static_cast<TaskIndex>(i);
+        if (!done_[i] && !(deadlock && t != human_target_ && is_joint(layout_->tasks[i]))) choices.push_back(t);
+    }
+    // Standing waits for the human's next arrival, which comes only if it moves (or picks at this
+    // instant: a pick of nothing has the robot asked again). A human given by its motion moves
+    // unless it waits; waiting, the steering human may be on its way through a joint task's disc,
+    // but standing is left out then too (it would only wait for it).
+    const bool human_will_arrive =
+        sampled_ ? !human_waiting_ : (human_target_ >= 0 && !human_waiting_) || human_after_robot_.picks || pending_;
+    if (human_will_arrive) choices.push_back(-1);
+    return choices;
 }
 
 HRC_INLINE void Trial::Engine::decide(TaskIndex target) {
@@ -911,7 +946,9 @@ HRC_INLINE bool Trial::pending() const { return engine_->pending(); }
 HRC_INLINE bool Trial::finished() const { return engine_->finished(); }
 HRC_INLINE bool Trial::robot_pending() const { return engine_->robot_pending(); }
 HRC_INLINE RobotAsked Trial::robot_asked() const { return engine_->robot_asked(); }
+HRC_INLINE std::vector<TaskIndex> Trial::robot_choices() const { return engine_->robot_choices(); }
 HRC_INLINE void Trial::decide_robot(TaskIndex target) { engine_->decide_robot(target); }
+HRC_INLINE void Trial::set_observer(TrialObserver* observer) { engine_->set_observer(observer); }
 HRC_INLINE Vec2 Trial::robot_position() const { return engine_->robot_position(); }
 HRC_INLINE TaskIndex Trial::human_waits_on() const { return engine_->human_waits_on(); }
 HRC_INLINE TaskIndex Trial::robot_waits_on() const { return engine_->robot_waits_on(); }
