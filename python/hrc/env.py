@@ -2,13 +2,21 @@
 
 The agent is the robot, choosing its next task; the human is one of hrc's
 simulated people; the reward is minus the time that passes; ``info`` carries
-the exact optimum from the current state, a bound no policy can beat.
+the exact optimum from the current state, a bound no policy can beat. Every
+valid action can lead to the episode's end (the actions that could only wait
+for ever are masked), the observation has a fixed size with the tasks in
+slots of one canonical order, and the environment pickles and deep-copies
+mid-episode, so that a planner can branch.
 
 Gymnasium is not a dependency (Debian 12 does not package it): the spaces are
 described in plain Python, and ``hrc.env.as_gymnasium(env)`` wraps the
 environment as a ``gymnasium.Env`` where Gymnasium is installed.
 """
 
+import copy
+import math
+import numbers
+import operator
 import os
 import random
 
@@ -18,6 +26,46 @@ import hrc
 from . import _hrc
 
 __all__ = ["Collaboration", "HrcRobot", "as_gymnasium", "register"]
+
+OBSERVATIONS = ("slots", "raw")
+SLOT_FEATURES = ("present", "x", "y", "joint", "remaining", "robot_target", "human_waits", "robot_waits")
+RESET_OPTIONS = ("layout",)
+
+
+def _integer(value, what):
+    """``value`` as an int (a numpy integer too); a bool, a float or anything else is refused."""
+    if not isinstance(value, (bool, numpy.bool_)):
+        try:
+            return operator.index(value)
+        except TypeError:
+            pass
+    raise hrc.ParameterError("%s: %r is not an integer" % (what, value))
+
+
+def _number(value, what):
+    if isinstance(value, (bool, numpy.bool_)) or not isinstance(value, numbers.Real):
+        raise hrc.ParameterError("%s: %r is not a number" % (what, value))
+    return float(value)
+
+
+def _flag(value, what):
+    if not isinstance(value, (bool, numpy.bool_)):
+        raise hrc.ParameterError("%s: %r is not True or False" % (what, value))
+    return bool(value)
+
+
+def _seed(value, what):
+    return None if value is None else _integer(value, what)
+
+
+def slot_order(layout):
+    """The layout indices of ``layout``'s tasks in the canonical slot order: by distance from the
+    robot's start, then from the human's start, then by id (docs/python.md "Observations")."""
+    rx, ry = layout.robot
+    hx, hy = layout.human
+    keys = [(math.hypot(t.pos[0] - rx, t.pos[1] - ry), math.hypot(t.pos[0] - hx, t.pos[1] - hy), t.id, i)
+            for i, t in enumerate(layout.tasks)]
+    return [i for *_, i in sorted(keys)]
 
 
 class Collaboration:
@@ -29,45 +77,56 @@ class Collaboration:
     (docs/model.md §3). ``seed``: the episodes' stream (layouts and trial seeds). ``belief``: add the
     bayesian robot's belief to the observation. ``history``: how many of the human's last observed
     positions the observation holds. ``dt``, ``time_limit``: the trial's (docs/model.md §2.6).
-    ``inference``: the belief's options (``beta``, ``gamma``, ...; docs/model.md §4).
+    ``inference``: the belief's options (``beta``, ``gamma``, ...; docs/model.md §4). ``decisions``:
+    when the agent is asked (below). ``observation``: ``"slots"`` (default), a fixed-size vector for
+    learners, or ``"raw"``, a dict of arrays in layout units. ``max_tasks``: the number of task slots
+    (default the most tasks of ``layouts``; a layout with more is refused).
 
     The agent decides whenever the robot has no task (at the start; when its task was completed, by
-    either agent) and when both agents wait on different joint tasks (it may stay, once, or leave);
-    with ``decisions="arrivals"`` also whenever the human arrives at a task, and with ``"steps"`` at
-    every observation step too (every ``dt``). Otherwise the robot goes straight to its task and, at a
-    joint one, waits for the human. At an instant the robot decides first, then the human picks (as
-    with hrc's own robots).
+    either agent; when it stood and the human has nothing to do either) and when both agents wait on
+    different joint tasks; with ``decisions="arrivals"`` also whenever the human arrives at a task,
+    and with ``"steps"`` at every observation step too (every ``dt``). Otherwise the robot goes
+    straight to its task and, at a joint one, waits for the human. At an instant the robot decides
+    first, then the human picks (as with hrc's own robots).
 
-    Action: a task's index in the layout, the robot's next task (its current one keeps it going, or
-    waiting), or ``stand`` (= ``n``, the last
-    action): stand where it is, leaving any task, until the human next arrives at a task, when the
-    agent is asked again. The tasks not done and ``stand`` are valid (``action_mask()``,
-    ``info["action_mask"]``); any other raises ValueError.
+    Action (``Discrete(n + 1)``, ``n = max_tasks``): a task, by its slot (``observation="slots"``)
+    or its layout index (``"raw"``), the robot's next task (its current one keeps it going, or
+    waiting), or ``stand`` (= ``n``): stand where it is, leaving any task, until the human next
+    arrives at a task. Valid (``info["action_mask"]``) are the tasks not done but the joint task the
+    robot waits on in a deadlock, and ``stand`` unless the human waits on a joint task or has
+    nothing to do: the others could only wait for ever, since hrc's humans never leave a joint task
+    they wait on (docs/model.md §6.6). Every valid action can lead to the end; any other raises
+    ParameterError. ``env.slots`` maps slots to layout indices.
 
-    Observation (a dict of numpy arrays; ``n`` is the most tasks of any layout, a smaller layout's
-    rows past its own are zero): ``human``, ``robot`` (x, y); ``tasks`` (n, 2) the task positions;
-    ``joint`` (n,) 1 for a joint task; ``remaining`` (n,) 1 for a task not done; ``history``
-    (history, 2) the human's positions at the last step boundaries, oldest first (the first repeated
-    until there are enough); ``waiting`` (2,) whether the human and the robot wait at a joint task;
-    ``time`` (1,) the trial's time [s]; with ``belief=True``, ``belief`` (n,) the bayesian robot's
-    posterior over the tasks, as hrc's bayesian robot would hold it in this trial.
+    Observation, ``"slots"``: ``{"observation": float64 vector, "action_mask": int8 (n + 1,)}``,
+    the vector ``global_features`` then ``n`` slots of ``slot_features`` (docs/python.md), positions
+    as (p - the layout's lower-left corner) / its extent, times as t * speed / extent. ``"raw"``: a
+    dict of numpy arrays (rows past a layout's tasks zero): ``human``, ``robot`` (x, y); ``tasks``
+    (n, 2); ``joint``, ``remaining`` (n,); ``history`` (history, 2) the human's positions at the last
+    step boundaries, oldest first; ``waiting`` (2,) whether the human and the robot wait at a joint
+    task; ``time`` (1,) [s]; with ``belief=True``, ``belief`` (n,).
 
     Reward: minus the simulated seconds from one decision to the next (to the last completion at the
     end), so an episode's return is minus its completion time. ``terminated``: every task done.
-    ``truncated``: the trial reached ``time_limit`` (as when the agent stays in a deadlock).
+    ``truncated``: the trial reached ``time_limit`` (a policy that loops, such as one sending the
+    robot from joint task to joint task while the human waits on a third).
 
-    ``info``: ``action_mask``, ``time``, ``layout`` (its name), ``seed`` (the trial's: with hrc's own
-    robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human), and
-    while tasks remain ``asked`` (why: ``deadlock``, ``human_arrived``, ``idle`` or ``step``),
-    ``robot_target`` (the robot's task now, choosing which keeps it going; -1 for none),
-    ``optimal_makespan``, the team-optimal plan's makespan from the current state (positions and tasks
-    done; docs/model.md §5), with ``optimal_robot`` its robot's task sequence (indices) and
-    ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end, ``result``: the trial's
-    record as ``hrc.simulate`` returns it (its ``robot`` "agent").
+    ``info``: ``action_mask``, ``time`` [s], ``layout`` (its name), ``seed`` (the trial's: with hrc's
+    own robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human),
+    ``human``, ``robot`` (the positions, exact, in layout units), and while tasks remain ``asked``
+    (why: ``deadlock``, ``human_arrived``, ``idle`` or ``step``), ``robot_target`` (the robot's task
+    now as an action, -1 for none), ``optimal_makespan``, the team-optimal plan's makespan from the
+    current state (docs/model.md §5), with ``optimal_robot`` its robot's task sequence (as actions)
+    and ``optimal_completion`` = time + makespan: no policy finishes earlier. At the end,
+    ``result``: the trial's record as ``hrc.simulate`` returns it (its ``robot`` "agent").
+
+    ``pickle`` and ``copy.deepcopy`` take the episode as it stands: stepped with the same actions, a
+    copy gives the same observations, rewards and infos as the original.
     """
 
     def __init__(self, layouts=None, human="sees-robot", seed=None, belief=False, history=10, dt=0.05,
-                 time_limit=1000.0, inference=None, decisions="idle", **human_options):
+                 time_limit=1000.0, inference=None, decisions="idle", observation="slots", max_tasks=None,
+                 **human_options):
         if layouts is None:
             layouts = [hrc.stimulus(n) for n in hrc.stimuli()]
         elif isinstance(layouts, hrc.Layout):
@@ -78,139 +137,327 @@ class Collaboration:
                 raise hrc.InputError("%s: not a folder of layouts" % folder)
             layouts = [hrc.load_layout(os.path.join(folder, f)) for f in sorted(os.listdir(folder))
                        if f.endswith(".json") and f not in ("selection.json", "generation.json")]
-        self.layouts = list(layouts)
+        try:
+            self.layouts = list(layouts)
+        except TypeError:
+            raise hrc.ParameterError("Collaboration: layouts %r is not a Layout, a list of them or a folder"
+                                     % (layouts,)) from None
+        for i, layout in enumerate(self.layouts):
+            if not isinstance(layout, hrc.Layout):
+                raise hrc.ParameterError("Collaboration: layouts[%d] %r is not an hrc.Layout" % (i, layout))
         if not self.layouts:
             raise hrc.ParameterError("Collaboration: no layouts")
+        if not isinstance(human, str):
+            raise hrc.ParameterError("Collaboration: human %r is not a human model's name" % (human,))
         if human == "trajectory":
             raise hrc.ParameterError("Collaboration: a trajectory human does not respond to the robot; "
                                      "replay it with hrc.simulate(..., human=\"trajectory\")")
-        if int(history) < 1:
+        if not isinstance(decisions, str):
+            raise hrc.ParameterError("Collaboration: decisions %r is not one of idle, arrivals, steps" % (decisions,))
+        if observation not in OBSERVATIONS:
+            raise hrc.ParameterError("Collaboration: observation %r is not one of %s"
+                                     % (observation, ", ".join('"%s"' % o for o in OBSERVATIONS)))
+        if inference is not None and not isinstance(inference, dict):
+            raise hrc.ParameterError("Collaboration: inference %r is not a dict of the inference's options"
+                                     % (inference,))
+        self.history = _integer(history, "Collaboration: history")
+        if self.history < 1:
             raise hrc.ParameterError("Collaboration: history %r must be at least 1" % (history,))
+        most = max(self.layouts, key=lambda l: len(l.tasks))
+        n = len(most.tasks) if max_tasks is None else _integer(max_tasks, "Collaboration: max_tasks")
+        if n < len(most.tasks):
+            raise hrc.ParameterError("Collaboration: max_tasks %d is below the %d tasks of layout %s"
+                                     % (n, len(most.tasks), most.name))
         self.human = human
         self.human_options = dict(human_options)
-        self.belief = bool(belief)
-        self.history = int(history)
-        self.dt = float(dt)
-        self.time_limit = float(time_limit)
+        self.belief = _flag(belief, "Collaboration: belief")
+        self.dt = _number(dt, "Collaboration: dt")
+        self.time_limit = _number(time_limit, "Collaboration: time_limit")
         self.inference = dict(inference or {})
         self.decisions = decisions
-        n = max(len(l.tasks) for l in self.layouts)
+        self.observation = observation
+        self.max_tasks = n
         self.stand = n  # the action after the tasks': stand where it is
         self.action_space = {"type": "discrete", "n": n + 1}
-        self.observation_space = {
-            "human": {"shape": (2,), "dtype": "float64"},
-            "robot": {"shape": (2,), "dtype": "float64"},
-            "tasks": {"shape": (n, 2), "dtype": "float64"},
-            "joint": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
-            "remaining": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
-            "history": {"shape": (self.history, 2), "dtype": "float64"},
-            "waiting": {"shape": (2,), "dtype": "int8", "low": 0, "high": 1},
-            "time": {"shape": (1,), "dtype": "float64", "low": 0.0},
-        }
-        if self.belief:
-            self.observation_space["belief"] = {"shape": (n,), "dtype": "float64", "low": 0.0, "high": 1.0}
-        self._rng = random.Random(seed)
+        self.global_features = ("human_x", "human_y", "robot_x", "robot_y", "time") + tuple(
+            "history_%d_%s" % (k, axis) for k in range(self.history) for axis in "xy")
+        self.slot_features = SLOT_FEATURES + (("belief",) if self.belief else ())
+        self.observation_space = self._spaces()
+        self._rng = random.Random(_seed(seed, "Collaboration: seed"))
         self._trial = None
         self._layout = None
         # Check the settings now, not at the first reset.
-        _hrc._EnvTrial(self.layouts[0], self.human, self.human_options, 1, self.dt, self.time_limit,
-                       self.history, self.belief, self.inference, self.decisions)
+        self._make_trial(self.layouts[0], 1)
 
     # --- the Gymnasium contract -------------------------------------------------------
     def reset(self, seed=None, options=None):
         """A new episode -> (observation, info). ``seed`` restarts the stream; ``options={"layout": L}``
-        plays the Layout L (or the index of one of ``layouts``) instead of a drawn one."""
+        plays L, a Layout, the index of one of ``layouts`` or the name of one, instead of a drawn one."""
+        seed = _seed(seed, "reset: seed")
+        layout = self._layout_option(options)  # checked before the stream moves
         if seed is not None:
             self._rng = random.Random(seed)
-        layout = (options or {}).get("layout")
         drawn = self._rng.randrange(len(self.layouts))  # drawn always, so the stream does not depend on options
-        if layout is None:
-            layout = self.layouts[drawn]
-        elif isinstance(layout, int):
-            layout = self.layouts[layout]
-        self._layout = layout
-        n = self.stand
-        self._tasks = numpy.zeros((n, 2))
-        self._joint = numpy.zeros(n, dtype=numpy.int8)
-        self._ids = [t.id for t in layout.tasks]
-        for i, t in enumerate(layout.tasks):
-            self._tasks[i] = t.pos
-            self._joint[i] = t.joint
-        self._seed = self._rng.getrandbits(63)
-        self._trial = _hrc._EnvTrial(layout, self.human, self.human_options, self._seed, self.dt,
-                                     self.time_limit, self.history, self.belief, self.inference, self.decisions)
+        self._start(self.layouts[drawn] if layout is None else layout, self._rng.getrandbits(63))
         self._trial.advance()
-        return self._observation(), self._info()
+        self._read()
+        return self._observe(), self._info()
 
     def step(self, action):
         """The robot heads for task ``action`` -> (observation, reward, terminated, truncated, info)."""
         if self._trial is None:
             raise hrc.LogicError("step() before reset()")
-        if self._trial.finished:
+        if self._finished:
             raise hrc.LogicError("step() after the episode ended: call reset()")
-        task = int(action)
-        if task != action or (task != self.stand and task not in self._trial.remaining):
-            raise ValueError("action %r is neither a remaining task of %s nor %d, stand (see action_mask())"
-                             % (action, self._layout.name, self.stand))
-        before = self._trial.time
-        self._trial.decide_robot(-1 if task == self.stand else task)
+        task = self._task_of(action)
+        before = self._state[0]
+        self._trial.decide_robot(task)
+        self._decisions.append(task)
         self._trial.advance()
-        result = self._trial.result if self._trial.finished else None  # one record, made once
-        after = result["completion_time"] if result else self._trial.time
+        self._read()
+        result = self._trial.result if self._finished else None  # one record, made once
+        after = result["completion_time"] if result else self._state[0]
         terminated = result is not None and result["status"] == "ok"
         truncated = result is not None and not terminated
-        return self._observation(), -(after - before), terminated, truncated, self._info(result)
+        return self._observe(), -(after - before), terminated, truncated, self._info(result)
 
     def action_mask(self):
-        """1 for each valid action (a task not done, and stand), as int8."""
-        mask = numpy.zeros(self.action_space["n"], dtype=numpy.int8)
-        if self._trial is not None and not self._trial.finished:
-            mask[self._trial.remaining] = 1
-            mask[self.stand] = 1
-        return mask
+        """1 for each valid action (every one can lead to the end), as int8."""
+        if self._trial is None:
+            return numpy.zeros(self.action_space["n"], dtype=numpy.int8)
+        return self._mask.copy()
 
     @property
     def layout(self):
         """The episode's layout."""
         return self._layout
 
+    @property
+    def slots(self):
+        """The layout index of each slot's task, in slot order (the identity with ``observation="raw"``)."""
+        return list(self._slots)
+
+    # --- pickling and copying: the episode as it stands ---------------------------------
+    def __getstate__(self):
+        # The trial is played again from its seed and the decisions so far (the engine is
+        # deterministic): its whole state, the human's and the belief's included, without a format.
+        state = self.__dict__.copy()
+        state["_trial"] = None
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        if self._layout is not None:
+            self._trial = self._make_trial(self._layout, self._seed)
+            self._trial.advance()
+            for task in self._decisions:
+                self._trial.decide_robot(task)
+                self._trial.advance()
+
+    def __deepcopy__(self, memo):
+        new = type(self).__new__(type(self))
+        memo[id(self)] = new
+        for layout in self.layouts + [self._layout]:
+            memo[id(layout)] = layout  # shared: a Layout cannot be changed
+        for key, value in self.__dict__.items():
+            new.__dict__[key] = value.copy() if key == "_trial" and value is not None else copy.deepcopy(value, memo)
+        return new
+
     # --- inside ---------------------------------------------------------------------------
-    def _observation(self):
-        n = self.stand
-        trial = self._trial
+    def _make_trial(self, layout, seed):
+        return _hrc._EnvTrial(layout, self.human, self.human_options, seed, self.dt, self.time_limit, self.history,
+                              self.belief, self.inference, self.decisions)
+
+    def _layout_option(self, options):
+        if options is None:
+            return None
+        if not isinstance(options, dict):
+            raise hrc.ParameterError("reset: options %r is not a dict" % (options,))
+        for key in options:
+            if key not in RESET_OPTIONS:
+                raise hrc.ParameterError("reset: unknown option %r (the options: %s)" % (key, ", ".join(RESET_OPTIONS)))
+        layout = options.get("layout")
+        if layout is None or isinstance(layout, hrc.Layout):
+            pass
+        elif isinstance(layout, str):
+            named = [l for l in self.layouts if l.name == layout]
+            if len(named) != 1:
+                raise hrc.ParameterError('reset: options["layout"] "%s" is %s of the environment\'s layouts (%s)' % (
+                    layout, "not the name of one" if not named else "the name of more than one",
+                    ", ".join(l.name for l in self.layouts)))
+            layout = named[0]
+        else:
+            i = _integer(layout, 'reset: options["layout"]')
+            if not 0 <= i < len(self.layouts):
+                raise hrc.ParameterError('reset: options["layout"] %d is not the index of one of the environment\'s '
+                                         '%d layouts (0 to %d)' % (i, len(self.layouts), len(self.layouts) - 1))
+            layout = self.layouts[i]
+        if layout is not None and len(layout.tasks) > self.max_tasks:
+            raise hrc.ParameterError('reset: options["layout"] %s has %d tasks, more than the environment\'s '
+                                     'max_tasks %d' % (layout.name, len(layout.tasks), self.max_tasks))
+        return layout
+
+    def _spaces(self):
+        n = self.max_tasks
+        mask = {"shape": (n + 1,), "dtype": "int8", "low": 0, "high": 1}
+        if self.observation == "raw":
+            spaces = {
+                "human": {"shape": (2,), "dtype": "float64"},
+                "robot": {"shape": (2,), "dtype": "float64"},
+                "tasks": {"shape": (n, 2), "dtype": "float64"},
+                "joint": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
+                "remaining": {"shape": (n,), "dtype": "int8", "low": 0, "high": 1},
+                "history": {"shape": (self.history, 2), "dtype": "float64"},
+                "waiting": {"shape": (2,), "dtype": "int8", "low": 0, "high": 1},
+                "time": {"shape": (1,), "dtype": "float64", "low": 0.0},
+            }
+            if self.belief:
+                spaces["belief"] = {"shape": (n,), "dtype": "float64", "low": 0.0, "high": 1.0}
+            return spaces
+        # Positions are unbounded (the human's curved paths may leave the layout's box), the
+        # time is >= 0, the rest 0 to 1.
+        g, f = len(self.global_features), len(self.slot_features)
+        low = numpy.zeros(g + n * f, dtype=numpy.float64)
+        high = numpy.ones(g + n * f, dtype=numpy.float64)
+        positions = [k for k, name in enumerate(self.global_features) if name != "time"]
+        positions += [g + s * f + k for s in range(n) for k in (1, 2)]
+        low[positions], high[positions] = -numpy.inf, numpy.inf
+        high[self.global_features.index("time")] = numpy.inf
+        return {"observation": {"shape": (g + n * f,), "dtype": "float64", "low": low, "high": high},
+                "action_mask": mask}
+
+    def _start(self, layout, seed):
+        """The episode's constants: its layout, seed and trial, the slots and the frame."""
+        self._layout, self._seed, self._decisions = layout, seed, []
+        tasks = layout.tasks
+        k, n = len(tasks), self.max_tasks
+        self._slots = slot_order(layout) if self.observation == "slots" else list(range(k))
+        self._slot_of = [0] * k  # layout index -> action (a list: indexed at every step)
+        for slot, task in enumerate(self._slots):
+            self._slot_of[task] = slot
+        pos = numpy.array([t.pos for t in tasks])
+        joint = numpy.array([t.joint for t in tasks], dtype=numpy.int8)
+        if self.observation == "raw":
+            self._tasks = numpy.zeros((n, 2))
+            self._tasks[:k] = pos
+            self._joint = numpy.zeros(n, dtype=numpy.int8)
+            self._joint[:k] = joint
+        else:
+            # The frame (docs/python.md): the box around the tasks and both starts, its lower-left
+            # corner the origin and its larger side (1 when all coincide) the unit of length.
+            points = numpy.vstack([pos, [layout.human, layout.robot]])
+            self._origin = points.min(axis=0)
+            extent = float((points.max(axis=0) - self._origin).max())
+            self._extent = extent if extent > 0 else 1.0
+            self._time_unit = self._extent / layout.speed  # [s]
+            self._origin = tuple(float(v) for v in self._origin)
+            g, f = len(self.global_features), len(self.slot_features)
+            base = g + numpy.array(self._slot_of) * f  # each layout task's slot in the vector
+            template = numpy.zeros(g + n * f, dtype=numpy.float64)
+            template[base] = 1.0  # present
+            template[base + 1] = (pos[:, 0] - self._origin[0]) / self._extent
+            template[base + 2] = (pos[:, 1] - self._origin[1]) / self._extent
+            template[base + 3] = joint
+            # Where each layout task's dynamic features go (numpy's fancy indexing, set at every step).
+            self._template, self._base = template, base.tolist()
+            self._remaining_at, self._belief_at = base + 4, base + 8
+        self._trial = self._make_trial(layout, seed)
+
+    def _read(self):
+        """The trial's state after a decision's run: the mask from its choices."""
+        state = self._state = self._trial.state()
+        self._finished = state[10]
+        mask = self._mask = numpy.zeros(self.max_tasks + 1, dtype=numpy.int8)
+        for task in state[9]:
+            mask[self.stand if task < 0 else self._slot_of[task]] = 1
+
+    def _task_of(self, action):
+        """The layout index (-1: stand) a valid action stands for; ParameterError naming why not."""
+        a = _integer(action, "step: action")
+        n, k, layout = self.max_tasks, len(self._layout.tasks), self._layout
+        if not 0 <= a <= n:
+            raise hrc.ParameterError("step: action %d is not one of 0 to %d (%d, stand)" % (a, n, n))
+        if self._mask[a]:
+            return -1 if a == n else self._slots[a]
+        _, _, _, _, _, done, human_waits, robot_waits, *_ = self._state
+        if a == n:
+            why = ("the human waits on joint task %s and never leaves it" % layout.tasks[human_waits].id
+                   if human_waits >= 0 else "the human has nothing to do either")
+            raise hrc.ParameterError("step: action %d, stand, is not valid now: %s, so standing would wait for ever "
+                                     "(see info[\"action_mask\"])" % (a, why))
+        if a >= k:
+            raise hrc.ParameterError("step: action %d is no task of %s, which has %d (see info[\"action_mask\"])"
+                                     % (a, layout.name, k))
+        task = layout.tasks[self._slots[a]].id
+        if done[self._slots[a]]:
+            raise hrc.ParameterError("step: action %d, task %s, is done (see info[\"action_mask\"])" % (a, task))
+        raise hrc.ParameterError("step: action %d, task %s, is not valid now: in the deadlock, the human waits on joint "
+                                 "task %s, which it never leaves, so the robot would only wait again at %s (see "
+                                 "info[\"action_mask\"])" % (a, task, layout.tasks[human_waits].id, task))
+
+    def _observe(self):
+        if self.observation == "raw":
+            return self._observe_raw()
+        # Python floats and lists into a copy of the episode's template: numpy's functions cost
+        # microseconds a call here, more than the arithmetic (docs/performance.md "Python").
+        trial, state = self._trial, self._state
+        time, hx, hy, rx, ry, done, human_waits, robot_waits, target = state[:9]
+        o = self._template.copy()
+        ox, oy = self._origin
+        unit = self._extent
+        o[0:5] = ((hx - ox) / unit, (hy - oy) / unit, (rx - ox) / unit, (ry - oy) / unit, time / self._time_unit)
+        history = [v for _, x, y in trial.history for v in ((x - ox) / unit, (y - oy) / unit)]
+        if len(history) < 2 * self.history:  # the first repeated until there are enough
+            first = history[:2] or [(hx - ox) / unit, (hy - oy) / unit]
+            history = first * (self.history - len(history) // 2) + history
+        o[5:5 + 2 * self.history] = history
+        o[self._remaining_at] = [1 - d for d in done]
+        base = self._base
+        for task, feature in ((target, 5), (human_waits, 6), (robot_waits, 7)):
+            if task >= 0:
+                o[base[task] + feature] = 1.0
+        if self.belief:
+            o[self._belief_at] = trial.belief
+        return {"observation": o, "action_mask": self._mask.copy()}
+
+    def _observe_raw(self):
+        n = self.max_tasks
+        trial, state = self._trial, self._state
+        time, hx, hy, rx, ry, done, human_waits, robot_waits = state[:8]
         remaining = numpy.zeros(n, dtype=numpy.int8)
-        remaining[trial.remaining] = 1
-        history = [(x, y) for _, x, y in trial.history] or [trial.human]
+        remaining[:len(done)] = numpy.frombuffer(done, dtype=numpy.int8) == 0
+        history = [(x, y) for _, x, y in trial.history] or [(hx, hy)]
         history = [history[0]] * (self.history - len(history)) + history
-        obs = {"human": numpy.array(trial.human), "robot": numpy.array(trial.robot), "tasks": self._tasks.copy(),
+        obs = {"human": numpy.array([hx, hy]), "robot": numpy.array([rx, ry]), "tasks": self._tasks.copy(),
                "joint": self._joint.copy(), "remaining": remaining, "history": numpy.array(history),
-               "waiting": numpy.array([trial.human_waits_on >= 0, trial.robot_waits_on >= 0], dtype=numpy.int8),
-               "time": numpy.array([trial.time])}
+               "waiting": numpy.array([human_waits >= 0, robot_waits >= 0], dtype=numpy.int8),
+               "time": numpy.array([time])}
         if self.belief:
             belief = numpy.zeros(n)
-            belief[:len(self._ids)] = trial.belief
+            belief[:len(done)] = trial.belief
             obs["belief"] = belief
         return obs
 
     def _info(self, result=None):  # result: the finished trial's record, made once by step
-        trial, layout = self._trial, self._layout
-        info = {"action_mask": self.action_mask(), "time": trial.time, "layout": layout.name, "seed": self._seed}
-        if trial.finished:
+        time, hx, hy, rx, ry, _, _, _, target, _, finished, asked = self._state
+        info = {"action_mask": self._mask.copy(), "time": time, "layout": self._layout.name, "seed": self._seed,
+                "human": (hx, hy), "robot": (rx, ry)}
+        if finished:
             info["result"] = result
             return info
-        info["asked"] = trial.asked
-        info["robot_target"] = trial.robot_target
-        makespan, robot = trial.optimum()  # the waiting human's task forced first, the robot's not
+        info["asked"] = asked
+        info["robot_target"] = self._slot_of[target] if target >= 0 else -1
+        makespan, robot = self._trial.optimum()  # the waiting human's task forced first, the robot's not
         info["optimal_makespan"] = makespan
-        info["optimal_completion"] = trial.time + makespan
-        info["optimal_robot"] = robot
+        info["optimal_completion"] = time + makespan
+        info["optimal_robot"] = [self._slot_of[t] for t in robot]
         return info
 
 
 class HrcRobot:
     """A policy for ``env`` that moves the robot as hrc's own robot ``kind`` does (docs/model.md §6):
-    a baseline beside a learner in the environment's own episodes. Call it as ``policy(observation,
-    info) -> action``; it notices a new episode by itself.
+    a baseline beside a learner in the environment's own episodes, with either observation. Call it
+    as ``policy(observation, info) -> action``; it notices a new episode by itself.
 
     ``fixed`` (any ``decisions``) plays its plan's robot part, skipping what is done, and plans anew
     when that is empty and a task was completed; ``reactive`` (``decisions="arrivals"`` or
@@ -225,7 +472,7 @@ class HrcRobot:
     def __init__(self, env, kind):
         needs = {"fixed": ("idle", "arrivals", "steps"), "reactive": ("arrivals", "steps"), "bayesian": ("steps",)}
         if kind not in needs:
-            raise hrc.ParameterError("HrcRobot: robot \"%s\" is not one of fixed, reactive, bayesian" % kind)
+            raise hrc.ParameterError("HrcRobot: robot \"%s\" is not one of fixed, reactive, bayesian" % (kind,))
         if env.decisions not in needs[kind]:
             raise hrc.ParameterError("HrcRobot: the %s robot needs decisions=%s (the environment's is \"%s\")"
                                      % (kind, " or ".join('"%s"' % d for d in needs[kind]), env.decisions))
@@ -235,43 +482,64 @@ class HrcRobot:
         self._episode = None
 
     def __call__(self, observation, info):
-        mask = info["action_mask"]
         new_episode = (info["seed"], info["layout"]) != self._episode or info["time"] < self._time
         self._episode, self._time = (info["seed"], info["layout"]), info["time"]
         if new_episode:
             self._ids = [t.id for t in self.env.layout.tasks]  # layout.tasks is a new list at every access
-        waits = [self._waiting_task(observation, who) if observation["waiting"][k] else None
-                 for k, who in enumerate(("human", "robot"))]
-        left = int(observation["remaining"].sum())
+            self._slots = self.env.slots
+        remaining, belief, waits = self._read(observation, info)  # in layout order
+        left = int(remaining.sum())
         if new_episode:
             self._plan = {"robot": [], "human": []}
-            self._replan(observation, info)
+            self._replan(info, remaining)
         elif info["asked"] == "deadlock":
-            self._replan(observation, info, waits[0], waits[0])
+            self._replan(info, remaining, waits[0], waits[0])
         elif info["asked"] == "human_arrived" and self.kind != "fixed":
-            self._replan(observation, info, waits[0], waits[1])
+            self._replan(info, remaining, waits[0], waits[1])
         elif info["asked"] == "step" and self.kind == "bayesian" and waits[0] is None:
-            belief = numpy.where(observation["remaining"] == 1, observation["belief"], -1.0)
-            goal = int(numpy.argmax(belief))
-            human = [t for t in self._plan["human"] if mask[t]]
+            belief = numpy.where(remaining == 1, belief, -1.0)
+            goal = int(numpy.argmax(belief))  # the first of equals in layout order, as the robot's MAP goal
+            human = [t for t in self._plan["human"] if remaining[t]]
             if belief[goal] > (belief[human[0]] if human else 0.0):
-                self._replan(observation, info, self._ids[goal], waits[1])
+                self._replan(info, remaining, self._ids[goal], waits[1])
         for agent in ("robot", "human"):
-            self._plan[agent] = [t for t in self._plan[agent] if mask[t]]
+            self._plan[agent] = [t for t in self._plan[agent] if remaining[t]]
         if self.kind == "fixed" and not self._plan["robot"] and not new_episode and left < self._left:
-            self._replan(observation, info, waits[0], None)
+            self._replan(info, remaining, waits[0], None)
         self._left = left
-        return self._plan["robot"][0] if self._plan["robot"] else self.env.stand
+        if not self._plan["robot"]:
+            return self.env.stand
+        return self._slots.index(self._plan["robot"][0])
 
-    def _waiting_task(self, observation, who):
-        """The joint task a waiting agent stands at."""
-        near = numpy.linalg.norm(observation["tasks"][:len(self._ids)] - observation[who], axis=1)  # not the padding
-        return self._ids[int(numpy.argmin(near))]
+    def _read(self, observation, info):
+        """(remaining 0/1, the belief or None, the ids of the joint tasks the human and the robot wait
+        on or None), each task in layout order, from either observation."""
+        k = len(self._ids)
+        if self.env.observation == "raw":
+            belief = observation["belief"][:k] if self.env.belief else None
+            waits = [self._nearest(observation["tasks"][:k], observation[who]) if observation["waiting"][j] else None
+                     for j, who in enumerate(("human", "robot"))]
+            return observation["remaining"][:k], belief, waits
+        env = self.env
+        slots = observation["observation"][len(env.global_features):].reshape(env.max_tasks, len(env.slot_features))
+        slots = slots[numpy.argsort(self._slots)]  # layout order
+        feature = env.slot_features.index
+        belief = slots[:, feature("belief")] if env.belief else None
+        waits = [self._flagged(slots[:, feature(name)]) for name in ("human_waits", "robot_waits")]
+        return slots[:, feature("remaining")].astype(numpy.int8), belief, waits
 
-    def _replan(self, observation, info, human_first=None, robot_first=None):
-        done = [t for i, t in enumerate(self._ids) if not info["action_mask"][i]]
+    def _nearest(self, tasks, position):
+        """The joint task a waiting agent stands at (raw observations hold positions, not it)."""
+        return self._ids[int(numpy.argmin(numpy.linalg.norm(tasks - position, axis=1)))]
+
+    def _flagged(self, column):
+        held = numpy.flatnonzero(column)
+        return self._ids[int(held[0])] if len(held) else None
+
+    def _replan(self, info, remaining, human_first=None, robot_first=None):
+        done = [t for i, t in enumerate(self._ids) if not remaining[i]]
         plan = hrc.allocate(self.env.layout, done=done, human_first=human_first, robot_first=robot_first,
-                            human_pos=observation["human"], robot_pos=observation["robot"])
+                            human_pos=info["human"], robot_pos=info["robot"])
         if plan["status"] == "infeasible":
             return  # the plan is kept, as hrc's re-planner keeps it
         index = {t: i for i, t in enumerate(self._ids)}

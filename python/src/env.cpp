@@ -7,6 +7,8 @@
 #include "hrc/trial_observer.hpp"
 
 #include <deque>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 namespace hrc::python {
@@ -23,13 +25,35 @@ struct StepHistory final : TrialObserver {
     }
 };
 
+// A trial and what its copies share (a copy is the whole trial as it stands, for a planner to
+// branch: copy.deepcopy of the env). On the heap, never moved: the trial reports to `history`.
 struct EnvTrial {
-    Layout layout;  // the setup borrows it (EnvTrial lives on the heap, so it stays put)
+    std::shared_ptr<const Layout> layout;  // every copy's trial points to it
+    std::shared_ptr<TrialSetup> setup;     // the settings (the result record's) and the allocator, shared
+    // One call at a time into the trials that share the allocator (itself stateful): the long ones
+    // release the GIL, so two Python threads could otherwise step one trial, or two copies, at once.
+    std::shared_ptr<std::mutex> lock;
     StepHistory history;
-    std::optional<TrialSetup> setup;  // its settings are what the result record names (its robot: the agent)
-    Trial& trial() { return setup->trial(); }
-    const Trial& trial() const { return setup->trial(); }
+    std::optional<Trial> trial;  // its own: the setup's, copied once
+
+    std::unique_ptr<EnvTrial> copy() const {
+        std::lock_guard<std::mutex> hold(*lock);
+        auto c = std::make_unique<EnvTrial>();
+        c->layout = layout, c->setup = setup, c->lock = lock, c->history = history;
+        c->trial.emplace(*trial);
+        c->trial->set_observer(&c->history);
+        return c;
+    }
 };
+
+// f() with the GIL released and the trial's lock held (the lock is let go before the GIL is
+// taken back, so a thread holding the GIL and waiting for the lock cannot block its holder).
+template <class F>
+auto released(EnvTrial& e, F&& f) {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> hold(*e.lock);
+    return f();
+}
 
 }  // namespace
 
@@ -39,69 +63,135 @@ void bind_env(py::module_& m) {
                          std::uint64_t seed, double dt, double time_limit, int history, bool belief,
                          const py::dict& inference, const std::string& decisions) {
             auto e = std::make_unique<EnvTrial>();
-            e->layout = layout;
+            e->layout = std::make_shared<const Layout>(layout);
+            e->lock = std::make_shared<std::mutex>();
             e->history.keep = static_cast<std::size_t>(std::max(1, history));
             TrialSettings settings;
             settings.seed = seed;
             settings.human.kind = parse_kind(parse_human_kind, human);
             py::dict options = human_options;
             for (const auto& [key, value] : inference) options[key] = value;
-            const auto given = set_parameters(settings, options, &e->layout, false);
+            const auto given = set_parameters(settings, options, e->layout.get(), false);
             settings.trial.dt = dt;
             settings.trial.time_limit = time_limit;
             settings.trial.external_robot = true;
-            settings.trial.robot_decisions = parse_robot_decisions(decisions);
-            settings.trial.observer = &e->history;
+            settings.trial.robot_decisions = parse_kind(parse_robot_decisions, decisions);
             try {
                 check_parameters_apply(settings, given, Spelling::python, {"the agent", belief});
-                const auto watching = make_watching_robot(e->layout, belief, settings.inference);
+                const auto watching = make_watching_robot(*e->layout, belief, settings.inference);
                 TrialParts parts;
                 parts.robot = watching.get();
-                e->setup.emplace(e->layout, settings, parts);
+                e->setup = std::make_shared<TrialSetup>(*e->layout, settings, parts);
             } catch (const ParameterError& err) {
                 rethrow_spelled(err);
             }
+            e->trial.emplace(e->setup->trial());
+            e->trial->set_observer(&e->history);
             return e;
         }))
         .def("advance",
              [](EnvTrial& e) {
-                 py::gil_scoped_release release;
-                 while (e.trial().advance())
-                     if (e.trial().robot_pending()) return true;
-                 return false;
+                 return released(e, [&] {
+                     while (e.trial->advance())
+                         if (e.trial->robot_pending()) return true;
+                     return false;
+                 });
              })
-        .def("decide_robot", [](EnvTrial& e, TaskIndex task) { e.trial().decide_robot(task); })
-        .def_property_readonly("robot_pending", [](const EnvTrial& e) { return e.trial().robot_pending(); })
+        .def("decide_robot",  // the optimal and epsilon humans pick after it, through the allocator
+             [](EnvTrial& e, TaskIndex task) { released(e, [&] { e.trial->decide_robot(task); }); })
+        .def(
+            "copy", [](const EnvTrial& e) { return e.copy(); }, "the trial as it stands, to be stepped on its own")
+        .def("__deepcopy__", [](const EnvTrial& e, const py::dict&) { return e.copy(); })
+        .def_property_readonly("choices",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->robot_choices();
+                               })
+        .def("state",
+             [](const EnvTrial& e) {
+                 // What an observation and its info show, in one call (one lock, one crossing):
+                 // time, both positions, the tasks done (bytes, 0/1 per layout task), the tasks the
+                 // human and the robot wait on and the robot's target (-1: none), the choices
+                 // (robot_choices), whether the trial has ended and why the robot is asked.
+                 std::lock_guard<std::mutex> hold(*e.lock);
+                 const Trial& t = *e.trial;
+                 const Vec2 h = t.human_position(), r = t.robot_position();
+                 std::vector<std::int8_t> done(e.layout->tasks.size(), 1);
+                 for (TaskIndex i : t.remaining()) done[static_cast<std::size_t>(i)] = 0;
+                 return py::make_tuple(t.time(), h.x(), h.y(), r.x(), r.y(),
+                                       py::bytes(reinterpret_cast<const char*>(done.data()), done.size()),
+                                       t.human_waits_on(), t.robot_waits_on(), t.robot_target(), t.robot_choices(),
+                                       t.finished(), std::string(to_string(t.robot_asked())));
+             })
+        .def_property_readonly("robot_pending",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->robot_pending();
+                               })
         .def_property_readonly("asked",
-                               [](const EnvTrial& e) { return std::string(to_string(e.trial().robot_asked())); })
-        .def_property_readonly("finished", [](const EnvTrial& e) { return e.trial().finished(); })
-        .def_property_readonly("time", [](const EnvTrial& e) { return e.trial().time(); })
-        .def_property_readonly("human", [](const EnvTrial& e) { return point(e.trial().human_position()); })
-        .def_property_readonly("robot", [](const EnvTrial& e) { return point(e.trial().robot_position()); })
-        .def_property_readonly("remaining", [](const EnvTrial& e) { return e.trial().remaining(); })
-        .def_property_readonly("human_waits_on", [](const EnvTrial& e) { return e.trial().human_waits_on(); })
-        .def_property_readonly("robot_waits_on", [](const EnvTrial& e) { return e.trial().robot_waits_on(); })
-        .def_property_readonly("robot_target", [](const EnvTrial& e) { return e.trial().robot_target(); })
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return std::string(to_string(e.trial->robot_asked()));
+                               })
+        .def_property_readonly("finished",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->finished();
+                               })
+        .def_property_readonly("time",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->time();
+                               })
+        .def_property_readonly("human",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return point(e.trial->human_position());
+                               })
+        .def_property_readonly("robot",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return point(e.trial->robot_position());
+                               })
+        .def_property_readonly("remaining",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->remaining();
+                               })
+        .def_property_readonly("human_waits_on",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->human_waits_on();
+                               })
+        .def_property_readonly("robot_waits_on",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->robot_waits_on();
+                               })
+        .def_property_readonly("robot_target",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->robot_target();
+                               })
         .def_property_readonly("belief",
                                [](const EnvTrial& e) {
-                                   const auto b = e.trial().belief();
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   const auto b = e.trial->belief();
                                    return std::vector<double>(b.begin(), b.end());
                                })
         .def(
             "optimum",
             [](EnvTrial& e) {
-                const LayoutState state = planning_state(e.trial());  // docs/model.md §5.1, §5.5
-                Plan plan;
-                {
-                    py::gil_scoped_release release;
-                    plan = e.setup->allocator().solve(make_problem(e.layout, state));
-                }
+                const Plan plan = released(e, [&] {  // docs/model.md §5.1, §5.5
+                    return e.setup->allocator().solve(make_problem(*e.layout, planning_state(*e.trial)));
+                });
                 if (plan.status == SolveStatus::infeasible) throw LogicError("env: no plan from the current state");
                 return py::make_tuple(plan.makespan, plan.of(Agent::robot));
             },
             "(makespan, the robot's task indices) of the team-optimal plan from now")
         .def_property_readonly("history",
                                [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
                                    py::list out;
                                    for (const auto& [t, p] : e.history.human)
                                        out.append(py::make_tuple(t, p.x(), p.y()));
@@ -109,7 +199,11 @@ void bind_env(py::module_& m) {
                                })
         .def_property_readonly("result", [](const EnvTrial& e) {
             // hrc simulate's record (as hrc.simulate returns it), the robot the agent's.
-            TrialRecord record = trial_record(e.layout, e.setup->settings(), e.trial().result());
+            TrialRecord record;
+            {
+                std::lock_guard<std::mutex> hold(*e.lock);
+                record = trial_record(*e.layout, e.setup->settings(), e.trial->result());
+            }
             record.robot = "agent";
             return record_dict(record);
         });

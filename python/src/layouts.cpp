@@ -27,7 +27,42 @@ void bind_layouts(py::module_& m) {
         .def(
             "to_json", [](const Layout& l) { return layout_to_json(l); }, "the layout in its file format")
         .def("__repr__",
-             [](const Layout& l) { return "Layout(" + l.name + ", " + std::to_string(l.tasks.size()) + " tasks)"; });
+             [](const Layout& l) { return "Layout(" + l.name + ", " + std::to_string(l.tasks.size()) + " tasks)"; })
+        .def(py::pickle(
+            [](const Layout& l) {  // the fields themselves: exact, no text in between
+                py::list tasks;
+                for (const Task& t : l.tasks)
+                    tasks.append(py::make_tuple(t.id, std::string(to_string(t.kind)), t.pos.x(), t.pos.y()));
+                return py::make_tuple(l.name, l.speed, point(l.human), point(l.robot), tasks);
+            },
+            [](const py::tuple& state) {
+                const std::string source = "a pickled hrc.Layout";
+                const auto point_of = [&](const py::handle& p) {
+                    const auto xy = p.cast<py::sequence>();
+                    if (py::len(xy) != 2) throw InputError(source + ": a position is not (x, y)");
+                    return Vec2(xy[0].cast<double>(), xy[1].cast<double>());
+                };
+                Layout l;
+                try {
+                    if (py::len(state) != 5) throw InputError(source + ": not the 5 fields of a layout");
+                    l.name = state[0].cast<std::string>();
+                    l.speed = state[1].cast<double>();
+                    l.human = point_of(state[2]);
+                    l.robot = point_of(state[3]);
+                    for (const auto& item : state[4].cast<py::list>()) {
+                        const auto t = item.cast<py::tuple>();
+                        if (py::len(t) != 4) throw InputError(source + ": a task is not (id, type, x, y)");
+                        l.tasks.push_back({t[0].cast<std::string>(), parse_task_kind(t[1].cast<std::string>()),
+                                           Vec2(t[2].cast<double>(), t[3].cast<double>())});
+                    }
+                } catch (const py::cast_error&) {
+                    throw InputError(source + ": a field of the wrong type");
+                } catch (const ParameterError& e) {  // a task type that is not one
+                    throw InputError(source + ": " + e.what());
+                }
+                validate_layout(l, source);
+                return l;
+            }));
     m.def(
         "load_layout", [](const std::string& path) { return load_layout(path); }, py::arg("path"),
         "a layout file (JSON, docs/model.md §1.2), validated; InputError names the file and what is wrong");
