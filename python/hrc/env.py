@@ -85,18 +85,19 @@ class Collaboration:
     The agent decides whenever the robot has no task (at the start; when its task was completed, by
     either agent; when it stood and the human has nothing to do either) and when both agents wait on
     different joint tasks; with ``decisions="arrivals"`` also whenever the human arrives at a task,
-    and with ``"steps"`` at every observation step too (every ``dt``). Otherwise the robot goes
+    and with ``"steps"`` at every observation step too (every ``dt``) while the human moves.
+    Otherwise the robot goes
     straight to its task and, at a joint one, waits for the human. At an instant the robot decides
     first, then the human picks (as with hrc's own robots).
 
     Action (``Discrete(n + 1)``, ``n = max_tasks``): a task, by its slot (``observation="slots"``)
     or its layout index (``"raw"``), the robot's next task (its current one keeps it going, or
     waiting), or ``stand`` (= ``n``): stand where it is, leaving any task, until the human next
-    arrives at a task. Valid (``info["action_mask"]``) are the tasks not done but the joint task the
-    robot waits on in a deadlock, and ``stand`` unless the human waits on a joint task or has
-    nothing to do: the others could only wait for ever, since hrc's humans never leave a joint task
-    they wait on (docs/model.md §6.6). Every valid action can lead to the end; any other raises
-    ParameterError. ``env.slots`` maps slots to layout indices.
+    arrives at a task. Valid (``info["action_mask"]``) are the tasks not done (in a deadlock only the
+    human's joint task and the single ones), and ``stand`` unless the human waits on a joint task or
+    has nothing to do: the others could only wait for ever, since hrc's humans never leave a joint
+    task they wait on (docs/model.md §6.6). Every sequence of valid actions ends the episode; any
+    other action raises ParameterError. ``env.slots`` maps slots to layout indices.
 
     Observation, ``"slots"``: ``{"observation": float64 vector, "action_mask": int8 (n + 1,)}``,
     the vector ``global_features`` then ``n`` slots of ``slot_features`` (docs/python.md), positions
@@ -108,8 +109,8 @@ class Collaboration:
 
     Reward: minus the simulated seconds from one decision to the next (to the last completion at the
     end), so an episode's return is minus its completion time. ``terminated``: every task done.
-    ``truncated``: the trial reached ``time_limit`` (a policy that loops, such as one sending the
-    robot from joint task to joint task while the human waits on a third).
+    ``truncated``: the trial reached ``time_limit`` (a policy slower than the limit: one that stands
+    whenever it may, say, with a short limit).
 
     ``info``: ``action_mask``, ``time`` [s], ``layout`` (its name), ``seed`` (the trial's: with hrc's
     own robot in the agent's place, ``hrc.simulate(layout, robot, seed=seed)`` meets the same human),
@@ -186,6 +187,7 @@ class Collaboration:
         self._rng = random.Random(_seed(seed, "Collaboration: seed"))
         self._trial = None
         self._layout = None
+        self._slots = []
         # Check the settings now, not at the first reset.
         self._make_trial(self.layouts[0], 1)
 
@@ -222,7 +224,7 @@ class Collaboration:
         return self._observe(), -(after - before), terminated, truncated, self._info(result)
 
     def action_mask(self):
-        """1 for each valid action (every one can lead to the end), as int8."""
+        """1 for each valid action (the actions that lead on to the end), as int8."""
         if self._trial is None:
             return numpy.zeros(self.action_space["n"], dtype=numpy.int8)
         return self._mask.copy()
