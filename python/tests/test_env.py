@@ -471,6 +471,24 @@ def test_a_copy_or_a_pickle_mid_episode_goes_on_as_the_original(observation, dec
         same_steps(ahead, go_on(copies[1], picks))
 
 
+def test_copies_before_and_after_an_episode():
+    env = hrc.env.Collaboration(seed=6, observation="raw")
+    fresh = [copy.deepcopy(env), pickle.loads(pickle.dumps(env))]  # never reset: nothing to play again
+    for e in fresh:
+        with pytest.raises(hrc.LogicError, match="before reset"):
+            e.step(0)
+    first = [e.reset()[1] for e in [env] + fresh]
+    assert len({(i["layout"], i["seed"]) for i in first}) == 1  # the stream was copied too
+    steps, _ = play(env, plan_following(env), seed=6)
+    ended = [copy.deepcopy(env), pickle.loads(pickle.dumps(env))]
+    following = env.reset()[1]
+    for e in ended:
+        with pytest.raises(hrc.LogicError, match="after the episode ended"):
+            e.step(0)
+        assert not e.action_mask().any()
+        assert (e.reset()[1]["layout"], e._seed) == (following["layout"], following["seed"])
+
+
 def test_a_layout_pickles_exactly():
     for name in hrc.stimuli()[:3]:
         layout = hrc.stimulus(name)
