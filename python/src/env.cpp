@@ -102,11 +102,6 @@ void bind_env(py::module_& m) {
         .def(
             "copy", [](const EnvTrial& e) { return e.copy(); }, "the trial as it stands, to be stepped on its own")
         .def("__deepcopy__", [](const EnvTrial& e, const py::dict&) { return e.copy(); })
-        .def_property_readonly("choices",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->robot_choices();
-                               })
         .def("state",
              [](const EnvTrial& e) {
                  // What an observation and its info show, in one call (one lock, one crossing):
@@ -123,55 +118,10 @@ void bind_env(py::module_& m) {
                                        t.human_waits_on(), t.robot_waits_on(), t.robot_target(), t.robot_choices(),
                                        t.finished(), std::string(to_string(t.robot_asked())));
              })
-        .def_property_readonly("robot_pending",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->robot_pending();
-                               })
-        .def_property_readonly("asked",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return std::string(to_string(e.trial->robot_asked()));
-                               })
-        .def_property_readonly("finished",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->finished();
-                               })
         .def_property_readonly("time",
                                [](const EnvTrial& e) {
                                    std::lock_guard<std::mutex> hold(*e.lock);
                                    return e.trial->time();
-                               })
-        .def_property_readonly("human",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return point(e.trial->human_position());
-                               })
-        .def_property_readonly("robot",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return point(e.trial->robot_position());
-                               })
-        .def_property_readonly("remaining",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->remaining();
-                               })
-        .def_property_readonly("human_waits_on",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->human_waits_on();
-                               })
-        .def_property_readonly("robot_waits_on",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->robot_waits_on();
-                               })
-        .def_property_readonly("robot_target",
-                               [](const EnvTrial& e) {
-                                   std::lock_guard<std::mutex> hold(*e.lock);
-                                   return e.trial->robot_target();
                                })
         .def_property_readonly("belief",
                                [](const EnvTrial& e) {
