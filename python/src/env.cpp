@@ -1,4 +1,5 @@
-// hrc.env's trial: one trial whose robot the caller moves (docs/python.md "The environment").
+// hrc.env's trial: one trial whose robot the caller moves (docs/python.md "The environment"), or
+// whose human the caller moves beside hrc's robot, or both (hrc.env.Team, "Two agents").
 
 #include "bindings.hpp"
 
@@ -59,9 +60,13 @@ auto released(EnvTrial& e, F&& f) {
 
 void bind_env(py::module_& m) {
     py::class_<EnvTrial>(m, "_EnvTrial")
+        // human_agent: the caller picks the human's every task (TrialParts::external_decisions), moving
+        // as the human kind `human` moves (docs/model.md §2.4); robot: "agent" the caller's robot, or
+        // the hrc robot kind the engine runs itself.
         .def(py::init([](const Layout& layout, const std::string& human, const py::dict& human_options,
                          std::uint64_t seed, double dt, double time_limit, int history, bool belief,
-                         const py::dict& inference, const std::string& decisions) {
+                         const py::dict& inference, const std::string& decisions, bool human_agent,
+                         const std::string& robot) {
             auto e = std::make_unique<EnvTrial>();
             e->layout = std::make_shared<const Layout>(layout);
             e->lock = std::make_shared<std::mutex>();
@@ -74,13 +79,22 @@ void bind_env(py::module_& m) {
             const auto given = set_parameters(settings, options, e->layout.get(), false);
             settings.trial.dt = dt;
             settings.trial.time_limit = time_limit;
-            settings.trial.external_robot = true;
+            const bool robot_agent = robot == "agent";
+            settings.trial.external_robot = robot_agent;
             settings.trial.robot_decisions = parse_kind(parse_robot_decisions, decisions);
+            if (!robot_agent) settings.robot = parse_kind(parse_robot_kind, robot);
+            if (human_agent && moves_by_samples(settings.human.kind))
+                throw ParameterError("human", "human \"" + human +
+                                                  "\" cannot be the caller's human: it is given by its motion, "
+                                                  "not by tasks picked one at a time (docs/model.md §3.10-3.11)");
             try {
-                check_parameters_apply(settings, given, Spelling::python, {"the agent", belief});
-                const auto watching = make_watching_robot(*e->layout, belief, settings.inference);
+                check_parameters_apply(settings, given, Spelling::python,
+                                       robot_agent ? RobotChoice{"the agent", belief} : RobotChoice{});
                 TrialParts parts;
-                parts.robot = watching.get();
+                parts.external_decisions = human_agent;
+                std::unique_ptr<ReplanPolicy> watching;
+                if (robot_agent) watching = make_watching_robot(*e->layout, belief, settings.inference);
+                parts.robot = watching.get();  // null: settings.robot's, made by the setup
                 e->setup = std::make_shared<TrialSetup>(*e->layout, settings, parts);
             } catch (const ParameterError& err) {
                 rethrow_spelled(err);
@@ -88,13 +102,42 @@ void bind_env(py::module_& m) {
             e->trial.emplace(e->setup->trial());
             e->trial->set_observer(&e->history);
             return e;
-        }))
-        .def("advance",
+        }),
+             py::arg("layout"), py::arg("human"), py::arg("human_options"), py::arg("seed"), py::arg("dt"),
+             py::arg("time_limit"), py::arg("history"), py::arg("belief"), py::arg("inference"),
+             py::arg("decisions"), py::arg("human_agent") = false, py::arg("robot") = "agent")
+        .def("advance",  // to the next decision of the caller's (true) or the end (false)
              [](EnvTrial& e) {
                  return released(e, [&] {
                      while (e.trial->advance())
-                         if (e.trial->robot_pending()) return true;
+                         if (e.trial->robot_pending() || e.trial->pending()) return true;
                      return false;
+                 });
+             })
+        .def_property_readonly("human_pending",
+                               [](const EnvTrial& e) {
+                                   std::lock_guard<std::mutex> hold(*e.lock);
+                                   return e.trial->pending();
+                               })
+        .def_property_readonly(
+            "human_after_robot",
+            [](const EnvTrial& e) {
+                // At a pending robot decision: whether the human picks at this same instant once the
+                // robot has decided (the engine decides the robot first, docs/model.md §2.7), so that
+                // both are asked in one step. A copy is told any choice: none completes a task, so
+                // whether the human picks does not depend on which.
+                std::lock_guard<std::mutex> hold(*e.lock);
+                if (!e.trial->robot_pending()) return false;
+                Trial probe(*e.trial);
+                probe.set_observer(nullptr);
+                probe.decide_robot(probe.robot_choices().front());
+                return probe.pending();
+            })
+        .def("decide_human",  // the side drawn as a model's pick draws it (Trial::decide)
+             [](EnvTrial& e, TaskIndex task) {
+                 released(e, [&] {
+                     if (!e.trial->pending()) throw LogicError("env: no human decision is pending");
+                     e.trial->decide(task);
                  });
              })
         .def("decide_robot",  // the optimal and epsilon humans pick after it, through the allocator
@@ -204,7 +247,7 @@ void bind_env(py::module_& m) {
                 std::lock_guard<std::mutex> hold(*e.lock);
                 record = trial_record(*e.layout, e.setup->settings(), e.trial->result());
             }
-            record.robot = "agent";
+            if (e.setup->settings().trial.external_robot) record.robot = "agent";
             return record_dict(record);
         });
 }
