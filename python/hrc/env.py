@@ -25,11 +25,13 @@ import numpy
 import hrc
 from . import _hrc
 
-__all__ = ["Collaboration", "HrcRobot", "as_gymnasium", "register"]
+__all__ = ["Collaboration", "HrcRobot", "Team", "as_gymnasium", "register"]
 
 OBSERVATIONS = ("slots", "raw")
 SLOT_FEATURES = ("present", "x", "y", "joint", "remaining", "robot_target", "human_waits", "robot_waits")
 RESET_OPTIONS = ("layout",)
+AGENTS = ("human", "robot")
+ROBOTS = ("fixed", "reactive", "oracle", "bayesian")
 
 
 def _integer(value, what):
@@ -544,6 +546,301 @@ class HrcRobot:
             return  # the plan is kept, as hrc's re-planner keeps it
         index = {t: i for i, t in enumerate(self._ids)}
         self._plan = {agent: [index[t] for t in plan[agent]] for agent in ("robot", "human")}
+
+
+class _TeamEpisode(Collaboration):
+    """Collaboration's episodes (layouts, slots, frame, observation, info) over a trial whose sides
+    are Team's: the caller's human (``human_agent``) and the caller's robot or hrc's (``robot``)."""
+
+    def __init__(self, human_agent, robot, **settings):
+        self._human_agent, self._robot = human_agent, robot
+        super().__init__(**settings)
+
+    def _make_trial(self, layout, seed):
+        return _hrc._EnvTrial(layout, self.human, self.human_options, seed, self.dt, self.time_limit, self.history,
+                              self.belief, self.inference, self.decisions, self._human_agent, self._robot)
+
+
+class Team:
+    """Both agents of one trial an episode, each the caller's or one of hrc's models, in PettingZoo's
+    parallel shape (plain Python; docs/python.md "Two agents").
+
+    ``human``: ``"agent"`` (the default), the caller picks the human's every task, moving as the human
+    model ``human_model`` moves (default ``sees-robot``; its motion options as keywords, docs/model.md
+    §2.4; ``steering`` and ``trajectory`` are refused, they pick no tasks), or one of hrc's human models
+    with its options, as ``Collaboration``'s ``human``. ``robot``: ``"agent"`` (the default), the
+    caller's, asked as ``Collaboration``'s agent (``decisions``, ``belief``), or one of hrc's robots
+    (``fixed``, ``reactive``, ``oracle``, ``bayesian``) run by the engine itself. The other settings are
+    ``Collaboration``'s.
+
+    ``possible_agents`` is ``["human", "robot"]``; ``agents``, the caller's agents asked now, whose
+    actions the next ``step`` takes in one dict: the robot agent when ``Collaboration``'s would be, the
+    human agent whenever it must pick (at the start, and when its task is done or gone). When both are
+    asked at an instant both act in that one call, the robot's action applied first, then the human's,
+    as the engine orders them (docs/model.md §2.7; at the start the human's first, as the engine
+    does: the robot's first target cannot be seen at that instant, §3.9). With hrc's models on both
+    sides nobody is asked: ``reset`` plays ``hrc.simulate``'s trial to its end and ``agents`` is empty.
+
+    Spaces: both agents observe ``Collaboration``'s observation; the robot acts as its agent
+    (``Discrete(n + 1)``, ``stand`` = ``n``), the human by a task's slot (``Discrete(n)``): its mask is the
+    tasks not done; it never stands, since a standing human beside a robot waiting on a joint task
+    would wait for ever (docs/python.md). Every dict returned is keyed by both agents (an agent not
+    asked has an all-zero mask). Rewards: minus the seconds that pass, to both (a team reward), so each
+    return is minus the completion time. ``infos``: ``Collaboration``'s, each with its agent's mask; at
+    the end ``result``, ``hrc.simulate``'s record (``human``/``robot`` ``"agent"`` for the caller's).
+    """
+
+    def __init__(self, layouts=None, human="agent", robot="agent", seed=None, human_model=None, belief=False,
+                 history=10, dt=0.05, time_limit=1000.0, inference=None, decisions="idle", observation="slots",
+                 max_tasks=None, **human_options):
+        if not isinstance(human, str):
+            raise hrc.ParameterError("Team: human %r is not \"agent\" or a human model's name" % (human,))
+        if not isinstance(robot, str) or robot not in ("agent",) + ROBOTS:
+            raise hrc.ParameterError("Team: robot %r is not \"agent\" or one of %s" % (robot, ", ".join(ROBOTS)))
+        human_agent = human == "agent"
+        if not human_agent and human_model is not None:
+            raise hrc.ParameterError("Team: human_model %r applies to the caller's human (human=\"agent\") only"
+                                     % (human_model,))
+        if robot != "agent":
+            if belief is not False:
+                raise hrc.ParameterError("Team: belief applies to the caller's robot (robot=\"agent\") only")
+            if decisions != "idle":
+                raise hrc.ParameterError("Team: decisions %r applies to the caller's robot (robot=\"agent\") only"
+                                         % (decisions,))
+        model = (human_model if human_model is not None else "sees-robot") if human_agent else human
+        self.possible_agents = list(AGENTS)
+        self.agents = []
+        self.human, self.robot = human, robot
+        self.human_model = model if human_agent else None
+        self._episode = _TeamEpisode(human_agent, robot, layouts=layouts, human=model, seed=seed, belief=belief,
+                                     history=history, dt=dt, time_limit=time_limit, inference=inference,
+                                     decisions=decisions, observation=observation, max_tasks=max_tasks,
+                                     **human_options)
+        self._controlled = [a for a, mine in zip(AGENTS, (human_agent, robot == "agent")) if mine]
+        n = self._episode.max_tasks
+        self._spaces = {"robot": self._episode.observation_space, "human": dict(self._episode.observation_space)}
+        if "action_mask" in self._spaces["human"]:
+            self._spaces["human"]["action_mask"] = {"shape": (n,), "dtype": "int8", "low": 0, "high": 1}
+        self._actions = {"robot": {"type": "discrete", "n": n + 1}, "human": {"type": "discrete", "n": n}}
+        self._masks = None
+
+    # --- PettingZoo's parallel contract ---------------------------------------------------
+    def observation_space(self, agent):
+        """The observation's space for ``agent`` (``"human"`` or ``"robot"``): Collaboration's, the
+        human's mask without ``stand``."""
+        return self._spaces[self._agent(agent)]
+
+    def action_space(self, agent):
+        """``{"type": "discrete", "n": ...}``: the robot's ``max_tasks + 1`` (``stand`` last), the human's ``max_tasks``."""
+        return self._actions[self._agent(agent)]
+
+    def reset(self, seed=None, options=None):
+        """A new episode -> (observations, infos), keyed by agent; ``seed`` and ``options`` as
+        ``Collaboration.reset``'s."""
+        e = self._episode
+        seed = _seed(seed, "reset: seed")
+        layout = e._layout_option(options)  # checked before the stream moves
+        if seed is not None:
+            e._rng = random.Random(seed)
+        drawn = e._rng.randrange(len(e.layouts))  # Collaboration's stream: the same episodes from a seed
+        e._start(e.layouts[drawn] if layout is None else layout, e._rng.getrandbits(63))
+        e._trial.advance()
+        e._read()
+        self._start_of_episode = True
+        self._ask()
+        result = self._result() if self._episode._finished else None
+        return self._observations(), self._infos(result)
+
+    def step(self, actions):
+        """Each asked agent's action, ``{"human": slot, "robot": slot or stand}`` -> (observations,
+        rewards, terminations, truncations, infos), each keyed by agent."""
+        e = self._episode
+        if e._trial is None:
+            raise hrc.LogicError("step() before reset()")
+        if e._finished:
+            raise hrc.LogicError("step() after the episode ended: call reset()")
+        tasks = self._checked(actions)  # all checked before any is applied: a refusal changes nothing
+        trial = e._trial
+        before = e._state[0]
+        if trial.human_pending:  # the start: the engine has the human pick first
+            trial.decide_human(tasks["human"])
+            if "robot" in tasks:
+                trial.advance()
+                trial.decide_robot(tasks["robot"])
+        else:
+            trial.decide_robot(tasks["robot"])
+            if "human" in tasks:
+                trial.decide_human(tasks["human"])
+        self._start_of_episode = False
+        trial.advance()
+        e._read()
+        self._ask()
+        result = self._result() if e._finished else None
+        after = result["completion_time"] if result else e._state[0]
+        terminated = result is not None and result["status"] == "ok"
+        truncated = result is not None and not terminated
+        return (self._observations(), {a: -(after - before) for a in AGENTS}, {a: terminated for a in AGENTS},
+                {a: truncated for a in AGENTS}, self._infos(result))
+
+    # --- what HrcRobot and a caller read, as Collaboration's -------------------------------
+    @property
+    def layout(self):
+        """The episode's layout."""
+        return self._episode.layout
+
+    @property
+    def slots(self):
+        """The layout index of each slot's task (both agents' actions are slots)."""
+        return self._episode.slots
+
+    @property
+    def layouts(self):
+        """The layouts episodes are drawn from."""
+        return self._episode.layouts
+
+    @property
+    def decisions(self):
+        """When the caller's robot is asked (Collaboration's ``decisions``)."""
+        return self._episode.decisions
+
+    @property
+    def belief(self):
+        """Whether the observation holds the belief (the caller's robot's)."""
+        return self._episode.belief
+
+    @property
+    def observation(self):
+        """``"slots"`` or ``"raw"``, as Collaboration's."""
+        return self._episode.observation
+
+    @property
+    def max_tasks(self):
+        """The number of task slots."""
+        return self._episode.max_tasks
+
+    @property
+    def stand(self):
+        """The robot's action to stand."""
+        return self._episode.stand
+
+    @property
+    def global_features(self):
+        """The observation vector's global features, in order."""
+        return self._episode.global_features
+
+    @property
+    def slot_features(self):
+        """Each slot's features, in order."""
+        return self._episode.slot_features
+
+    # The episode's trial is stepped by two callers' decisions, which Collaboration's replay does not
+    # hold: refused rather than copied wrong.
+    def __reduce_ex__(self, protocol):
+        raise hrc.Error("Team does not pickle (Collaboration does)")
+
+    def __deepcopy__(self, memo):
+        raise hrc.Error("Team does not deep-copy (Collaboration does)")
+
+    # --- inside ------------------------------------------------------------------------------
+    def _agent(self, agent):
+        if agent not in AGENTS:
+            raise hrc.ParameterError("Team: agent %r is not one of %s" % (agent, ", ".join(AGENTS)))
+        return agent
+
+    def _ask(self):
+        """Who is asked now (agents) and each agent's mask."""
+        e = self._episode
+        trial, n = e._trial, e.max_tasks
+        human = numpy.zeros(n, dtype=numpy.int8)
+        robot = e._mask  # the robot's choices when it is asked
+        self._robot_asked = None  # why, when the trial is not asking it yet (the start)
+        asked = []
+        if not e._finished:
+            human_asked = "human" in self._controlled and (
+                trial.human_pending or (trial.robot_pending and trial.human_after_robot))
+            if human_asked:
+                asked.append("human")
+                for task in trial.remaining:
+                    human[e._slot_of[task]] = 1
+            if trial.robot_pending:
+                asked.append("robot")
+            elif trial.human_pending and self._start_of_episode and "robot" in self._controlled:
+                # The robot is asked once the human has picked, at the same instant (the start): its
+                # choices then, from a copy told any pick (the robot's do not depend on which).
+                probe = trial.copy()
+                probe.decide_human(trial.remaining[0])
+                probe.advance()
+                robot = numpy.zeros(n + 1, dtype=numpy.int8)
+                for task in probe.choices:
+                    robot[e.stand if task < 0 else e._slot_of[task]] = 1
+                e._mask = robot
+                self._robot_asked = probe.asked
+                asked.append("robot")
+        self.agents = asked
+        self._masks = {"human": human, "robot": robot if "robot" in asked else numpy.zeros(n + 1, dtype=numpy.int8)}
+
+    def _checked(self, actions):
+        """The layout index (-1: stand) each asked agent's action stands for; ParameterError naming the agent."""
+        if not isinstance(actions, dict):
+            raise hrc.ParameterError("step: actions %r is not a dict of the asked agents' actions (%s)"
+                                     % (actions, ", ".join(self.agents)))
+        for agent in actions:
+            if agent not in AGENTS:
+                raise hrc.ParameterError("step: %r is not an agent (the agents: %s)" % (agent, ", ".join(AGENTS)))
+            if agent not in self.agents:
+                raise hrc.ParameterError("step: the %s is not asked now (asked: %s)"
+                                         % (agent, ", ".join(self.agents) or "none"))
+        for agent in self.agents:
+            if agent not in actions:
+                raise hrc.ParameterError("step: no action for the %s, which is asked now (asked: %s)"
+                                         % (agent, ", ".join(self.agents)))
+        e = self._episode
+        tasks = {}
+        if "robot" in actions:
+            try:
+                tasks["robot"] = e._task_of(actions["robot"])
+            except hrc.ParameterError as error:
+                raise hrc.ParameterError(str(error).replace("step: action", "step: the robot's action", 1)) from None
+        if "human" in actions:
+            a = _integer(actions["human"], "step: the human's action")
+            n, k, layout = e.max_tasks, len(e._layout.tasks), e._layout
+            if not 0 <= a < n:
+                raise hrc.ParameterError("step: the human's action %d is not one of 0 to %d (the human never stands)"
+                                         % (a, n - 1))
+            if a >= k:
+                raise hrc.ParameterError("step: the human's action %d is no task of %s, which has %d"
+                                         % (a, layout.name, k))
+            if not self._masks["human"][a]:
+                raise hrc.ParameterError("step: the human's action %d, task %s, is done (see info[\"action_mask\"])"
+                                         % (a, layout.tasks[e._slots[a]].id))
+            tasks["human"] = e._slots[a]
+        return tasks
+
+    def _result(self):
+        result = self._episode._trial.result
+        if "human" in self._controlled:
+            result["human"] = "agent"
+        return result
+
+    def _observations(self):
+        o = self._episode._observe()
+        if self._episode.observation == "raw":
+            return {"human": o, "robot": copy.deepcopy(o)}
+        return {"human": {"observation": o["observation"].copy(), "action_mask": self._masks["human"].copy()},
+                "robot": {"observation": o["observation"], "action_mask": self._masks["robot"].copy()}}
+
+    def _infos(self, result):
+        base = self._episode._info(result)
+        infos = {}
+        for agent in AGENTS:
+            info = dict(base)
+            info["action_mask"] = self._masks[agent].copy()
+            if agent == "human":
+                info.pop("asked", None)  # the robot's reason
+            elif self._robot_asked is not None:
+                info["asked"] = self._robot_asked
+            infos[agent] = info
+        return infos
 
 
 def as_gymnasium(env):
