@@ -32,6 +32,8 @@ SLOT_FEATURES = ("present", "x", "y", "joint", "remaining", "robot_target", "hum
 RESET_OPTIONS = ("layout",)
 AGENTS = ("human", "robot")
 ROBOTS = ("fixed", "reactive", "oracle", "bayesian")
+# The human models' keywords for their picks (docs/model.md §3), which a caller's human makes itself.
+CHOICE_OPTIONS = ("beta_choice", "avoid_penalty", "alpha", "order", "step_beta", "change_rate", "reach_radius")
 
 
 def _integer(value, what):
@@ -566,8 +568,10 @@ class Team:
     parallel shape (plain Python; docs/python.md "Two agents").
 
     ``human``: ``"agent"`` (the default), the caller picks the human's every task, moving as the human
-    model ``human_model`` moves (default ``sees-robot``; its motion options as keywords, docs/model.md
-    §2.4; ``steering`` and ``trajectory`` are refused, they pick no tasks), or one of hrc's human models
+    model ``human_model`` moves (default ``sees-robot``; its motion options ``bezier_a``, ``bezier_b`` as
+    keywords, docs/model.md §2.4; the options of a model's picks, ``CHOICE_OPTIONS``, and ``scripted``
+    are refused, since the caller picks, and ``steering`` and ``trajectory``, which pick no tasks one at
+    a time), or one of hrc's human models
     with its options, as ``Collaboration``'s ``human``. ``robot``: ``"agent"`` (the default), the
     caller's, asked as ``Collaboration``'s agent (``decisions``, ``belief``), or one of hrc's robots
     (``fixed``, ``reactive``, ``oracle``, ``bayesian``) run by the engine itself. The other settings are
@@ -608,6 +612,15 @@ class Team:
                 raise hrc.ParameterError("Team: decisions %r applies to the caller's robot (robot=\"agent\") only"
                                          % (decisions,))
         model = (human_model if human_model is not None else "sees-robot") if human_agent else human
+        if human_agent:
+            # The caller makes the picks: the model's choice settings would be ignored.
+            if model == "scripted":
+                raise hrc.ParameterError("Team: human_model \"scripted\": the caller's human picks its own order; "
+                                         "every path-moving model (sees-robot, the default) moves as it does")
+            chosen = [k for k in human_options if k in CHOICE_OPTIONS]
+            if chosen:
+                raise hrc.ParameterError("Team: %s sets how hrc's human picks; the caller's human (human=\"agent\") "
+                                         "picks for itself (its motion's options: bezier_a, bezier_b)" % chosen[0])
         self.possible_agents = list(AGENTS)
         self.agents = []
         self.human, self.robot = human, robot

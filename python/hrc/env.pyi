@@ -13,6 +13,7 @@ SLOT_FEATURES: Tuple[str, ...]
 RESET_OPTIONS: Tuple[str, ...]
 AGENTS: Tuple[str, ...]
 ROBOTS: Tuple[str, ...]
+CHOICE_OPTIONS: Tuple[str, ...]
 
 def slot_order(layout: Layout) -> List[int]: ...
 

@@ -153,6 +153,9 @@ def test_bad_settings_are_refused():
     layout = hrc.stimulus(hrc.stimuli()[0])
     for settings, message in [({"robot": "nobody"}, "robot 'nobody'"), ({"human": 3}, "human 3"),
                               ({"human_model": "steering"}, "cannot be the caller's human"),
+                              ({"human_model": "scripted"}, "picks its own order"),
+                              ({"beta_choice": 2.0}, "beta_choice sets how hrc's human picks"),
+                              ({"human": "boltzmann", "bezier_b": -1.0}, "motion parameter b"),
                               ({"human": "boltzmann", "human_model": "optimal"}, "human_model"),
                               ({"robot": "fixed", "decisions": "steps"}, "decisions"),
                               ({"robot": "fixed", "belief": True}, "belief")]:
