@@ -644,7 +644,8 @@ class Team:
         return self._spaces[self._agent(agent)]
 
     def action_space(self, agent):
-        """``{"type": "discrete", "n": ...}``: the robot's ``max_tasks + 1`` (``stand`` last), the human's ``max_tasks``."""
+        """``{"type": "discrete", "n": ...}``: the robot's ``max_tasks + 1`` (``stand`` last), the
+        human's ``max_tasks``."""
         return self._actions[self._agent(agent)]
 
     def reset(self, seed=None, options=None):
@@ -675,7 +676,7 @@ class Team:
         tasks = self._checked(actions)  # all checked before any is applied: a refusal changes nothing
         trial = e._trial
         before = e._state[0]
-        if trial.human_pending:  # the start: the engine has the human pick first
+        if trial.human_pending:  # the human alone, or first at the start (the engine has it pick first then)
             trial.decide_human(tasks["human"])
             if "robot" in tasks:
                 trial.advance()
