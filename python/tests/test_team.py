@@ -83,7 +83,6 @@ def test_a_caller_s_robot_meets_collaboration_s_episodes(robot, decisions):
     collaboration = hrc.env.Collaboration(seed=5, decisions=decisions, belief=belief)
     mover, reference = hrc.env.HrcRobot(team, robot), hrc.env.HrcRobot(collaboration, robot)
     first_valid = lambda obs, info: int(numpy.flatnonzero(info["action_mask"])[0])
-    first_valid = lambda obs, info: int(numpy.flatnonzero(info["action_mask"])[0])
     for policy, other in ((mover, reference), (first_valid, first_valid)):
         for _ in range(4):  # the two side by side, step for step
             team_obs, infos = team.reset()
@@ -101,6 +100,7 @@ def test_a_caller_s_robot_meets_collaboration_s_episodes(robot, decisions):
             assert terminated or truncated
             same_trial(infos["robot"]["result"], info["result"])
 
+
 def test_random_agents_on_both_sides_end_every_episode():
     env = hrc.env.Team(seed=11, decisions="arrivals")
     rng = random.Random(3)
@@ -115,7 +115,7 @@ def test_random_agents_on_both_sides_end_every_episode():
             obs, rewards, terminations, truncations, infos = env.step({a: pick(obs[a], infos[a]) for a in env.agents})
         assert terminations["robot"] and not truncations["robot"], infos["robot"]["result"]
         assert infos["human"]["result"]["status"] == "ok"
-    assert both >= 200  # both agents are asked at once at every start, and at instants later on
+    assert both > 200  # both agents are asked at once at every start, and at instants later on
 
 
 def test_bad_actions_are_refused_naming_the_agent_and_change_nothing():
@@ -132,6 +132,12 @@ def test_bad_actions_are_refused_naming_the_agent_and_change_nothing():
     for actions, message in cases:
         with pytest.raises(hrc.ParameterError, match=message):
             env.step(actions)
+    fresh = hrc.env.Team(hrc.stimulus(hrc.stimuli()[0]), seed=2)
+    fresh.reset()
+    # The refusals changed nothing: the same step as a fresh episode's.
+    (obs, _, _, _, infos), (fresh_obs, _, _, _, fresh_infos) = [t.step({"human": 0, "robot": 0}) for t in (env, fresh)]
+    numpy.testing.assert_array_equal(obs["robot"]["observation"], fresh_obs["robot"]["observation"])
+    assert infos["robot"]["time"] == fresh_infos["robot"]["time"] > 0
     # Play on until one agent alone is asked, with a task it may not take.
     k, rng = len(env.layout.tasks), random.Random(1)
     while len(env.agents) != 1 or infos[env.agents[0]]["action_mask"][:k].all():
