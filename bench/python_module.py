@@ -138,3 +138,42 @@ for r in range(repeats):
     per_step.append(step_time / steps)
 print("hrc.env, decisions=\"steps\", belief: %d steps in %d episodes: env.step median %.1f us"
       % (steps, episodes, statistics.median(per_step) * 1e6))
+
+# hrc.env.Team (docs/python.md "Two agents"): the same episodes with the robot the caller's (HrcRobot,
+# fixed) and hrc's human, beside Collaboration's above; then the human the caller's, picking the
+# first task in slot order, beside hrc's fixed robot. Team.step timed on its own.
+def play_team(env, policies, episodes):
+    """Plays `episodes` from the env's seed 5 -> (steps, seconds in Team.step)."""
+    env.reset(seed=5)
+    steps, step_time = 0, 0.0
+    for e in range(episodes):
+        obs, infos = env.reset()
+        while env.agents:
+            actions = {a: policies[a](obs[a], infos[a]) for a in env.agents}
+            t = time.perf_counter()
+            obs, rewards, terminations, truncations, infos = env.step(actions)
+            step_time += time.perf_counter() - t
+            steps += 1
+    return steps, step_time
+
+
+def first_task(obs, info):
+    return int(info["action_mask"].argmax())
+
+
+for label, settings, agent in (("the robot the caller's (fixed), the human sees-robot",
+                                {"human": "sees-robot"}, "robot"),
+                               ("the human the caller's (first slot), the robot fixed", {"robot": "fixed"}, "human")):
+    team = hrc.env.Team(seed=5, **settings)
+    policy = hrc.env.HrcRobot(team, "fixed") if agent == "robot" else first_task
+    collaboration = hrc.env.Collaboration(seed=5)
+    per_step, beside = [], []
+    for r in range(repeats):
+        steps, step_time = play_team(team, {agent: policy}, episodes)
+        per_step.append(step_time / steps)
+        if agent == "robot":
+            c_steps, _, c_step_time, _ = play_timed(collaboration, hrc.env.HrcRobot(collaboration, "fixed"), episodes)
+            beside.append(c_step_time / c_steps)
+    print("hrc.env.Team, %s: %d steps in %d episodes: Team.step median %.1f us%s"
+          % (label, steps, episodes, statistics.median(per_step) * 1e6,
+             ", Collaboration.step %.1f us on the same episodes" % (statistics.median(beside) * 1e6) if beside else ""))
