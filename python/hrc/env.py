@@ -772,25 +772,30 @@ class Team:
         self._robot_asked = None  # why, when the trial is not asking it yet (the start)
         asked = []
         if not e._finished:
+            # The trial's state in one call (_EnvTrial.state): the tasks done, the robot's choices, why it is asked.
+            state = trial.state()
+            remaining = [i for i, done in enumerate(state[5]) if not done]
+            robot_pending = state[11] != ""
             human_asked = "human" in self._controlled and (
-                trial.human_pending or (trial.robot_pending and trial.human_after_robot))
+                trial.human_pending or (robot_pending and trial.human_after_robot))
             if human_asked:
                 asked.append("human")
-                for task in trial.remaining:
+                for task in remaining:
                     human[e._slot_of[task]] = 1
-            if trial.robot_pending:
+            if robot_pending:
                 asked.append("robot")
             elif trial.human_pending and self._start_of_episode and "robot" in self._controlled:
                 # The robot is asked once the human has picked, at the same instant (the start): its
                 # choices then, from a copy told any pick (the robot's do not depend on which).
                 probe = trial.copy()
-                probe.decide_human(trial.remaining[0])
+                probe.decide_human(remaining[0])
                 probe.advance()
+                probe_state = probe.state()
                 robot = numpy.zeros(n + 1, dtype=numpy.int8)
-                for task in probe.choices:
+                for task in probe_state[9]:
                     robot[e.stand if task < 0 else e._slot_of[task]] = 1
                 e._mask = robot
-                self._robot_asked = probe.asked
+                self._robot_asked = probe_state[11]
                 asked.append("robot")
         self.agents = asked
         self._masks = {"human": human, "robot": robot if "robot" in asked else numpy.zeros(n + 1, dtype=numpy.int8)}

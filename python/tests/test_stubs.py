@@ -13,8 +13,9 @@ import pytest
 import hrc
 
 HERE = os.path.dirname(os.path.realpath(hrc.__file__))
-# Names of the stubs that are not at runtime by design: hrc.env's type aliases exist for type checkers only.
-ALLOWLIST = ["hrc.env.Info", "hrc.env.Observation"]
+# Names of the stubs that are not at runtime by design: none (hrc.env's type aliases are private, _Info and
+# _Observation, which stubtest leaves).
+ALLOWLIST: list = []
 
 
 def test_stubtest_passes(tmp_path):
