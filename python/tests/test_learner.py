@@ -50,12 +50,12 @@ def test_training_improves_on_the_untrained_policy(learner):
     uniform = [learner.play(env, numpy.zeros(len(learner.FEATURES)), seed=s, rng=rng)[0] for s in seeds]
     trained = [learner.play(env, weights, seed=s)[0] for s in seeds]
     assert curve[-1][1] == pytest.approx(numpy.mean(trained))
-    # Uniform over the valid actions averages about 31 s on these 40 episodes, 300 episodes' policy
-    # about 26 (the reactive robot 23.7 over 200); paired on the same episodes, the trained policy
-    # must win by 3 s, about 3 standard errors of the uniform mean's episode-to-episode spread.
+    # Uniform over the valid actions averages 37.4 s on these 40 episodes, 300 episodes' greedy
+    # policy 25.6 (the reactive robot 23.7 over 200): 11.9 s better, paired on the same episodes,
+    # the paired differences' standard error 1.3 s. Required: 6 s, and 4 standard errors.
     difference = numpy.array(uniform) - numpy.array(trained)
-    assert difference.mean() > 3.0, (numpy.mean(uniform), numpy.mean(trained))
-    assert difference.mean() > 3 * difference.std(ddof=1) / numpy.sqrt(len(seeds))
+    assert difference.mean() > 6.0, (numpy.mean(uniform), numpy.mean(trained))
+    assert difference.mean() > 4 * difference.std(ddof=1) / numpy.sqrt(len(seeds))
 
 
 def test_training_is_deterministic_with_a_seed(learner):
