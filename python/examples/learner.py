@@ -53,7 +53,7 @@ def action_features(env, observation):
     slots = vector[g:].reshape(env.max_tasks, len(names))
     column = {name: slots[:, k] for k, name in enumerate(names)}
     human, robot = vector[0:2], vector[2:4]
-    history = vector[5:g].reshape(-1, 2)
+    history = vector[5:g].reshape(-1, 2)  # make_env's default history of 10 steps, oldest first
     # The human's heading over the last few steps (dt each): where it goes next, which a single task
     # the robot also heads for would waste one of the two trips to.
     velocity = human - history[-3]
@@ -102,8 +102,9 @@ def greedy_completion(robot, human, tasks, joint, left, first, human_task):
     """A rough time to the end [box sides / speed] if the robot heads for task ``first`` (None: it
     stands until the human's next arrival): whenever an agent is free it takes the nearest task the
     other has not taken, but the joint task the other heads for or waits on, which needs both; the
-    human starts with the joint task it waits on, or the nearest. A hand-made look-ahead from the
-    observation, not the planner: straight paths, no model of the human's choices, no search."""
+    human starts with the joint task it waits on, or the nearest, and never takes the robot's single
+    task (docs/model.md §3.9). A hand-made look-ahead from the observation, not the planner:
+    straight paths, the nearest task where the human draws one (§3.2), no search."""
     position, free, plan, there = [robot, human], [0.0, 0.0], [first, human_task], [False, False]
     left, standing, end = set(left), first is None, 0.0
     while left:
