@@ -86,7 +86,7 @@ void bind_env(py::module_& m) {
             if (human_agent && moves_by_samples(settings.human.kind))
                 throw ParameterError("human", "human \"" + human +
                                                   "\" cannot be the caller's human: it is given by its motion, "
-                                                  "not by tasks picked one at a time (docs/model.md §3.10-3.11)");
+                                                  "not by tasks picked one at a time (docs/model.md §3.10-§3.11)");
             try {
                 check_parameters_apply(settings, given, Spelling::python,
                                        robot_agent ? RobotChoice{"the agent", belief} : RobotChoice{});

@@ -117,11 +117,13 @@ async function main() {
         const result = await page.textContent('#trial-result');
         check(/All tasks done in \d+\.\d s/.test(result), 'a trial ends with its time: ' + result);
         if (!/^Practice/.test(title)) {
-          // The bonus so far in the title counts this trial's at once.
+          // The bonus so far in the title counts this trial's at once (the title read again: the
+          // one above may be from just before the trial ended).
+          const titleAtEnd = await page.textContent('#trial-title');
           const won = Number((result.match(/Bonus for this trial: (\d+)/) || [0, 0])[1]);
           bonusSeen += won;
-          check(title.endsWith(`bonus so far: ${bonusSeen} cent${bonusSeen === 1 ? '' : 's'}`),
-            `the title counts the trial's bonus (${won}) at its end: ${title}`);
+          check(titleAtEnd.endsWith(`bonus so far: ${bonusSeen} cent${bonusSeen === 1 ? '' : 's'}`),
+            `the title counts the trial's bonus (${won}) at its end: ${titleAtEnd}`);
         }
         if (done === 0 || done === 4) await fits(`a finished ${done ? 'main' : 'practice'} trial`);
         done++;
@@ -244,9 +246,11 @@ async function main() {
     // The ready cue is in no trial time: the page's first sample comes a frame after its timer started.
     check(Number(mine[1].t) < 0.5, `trial ${i + 1}: the first sample after the start at t = ${mine[1].t}`);
     // About 60 a second, as the consent says, and no more: one in each 1/60 s of the page's clock.
+    // Counted to the trial's end: the page sends on until the answer that ended it arrives.
     const wall = Number(row.completion_time) / speed;  // [s]
-    check(mine.length - 1 <= 60 * wall + 1,
-      `trial ${i + 1}: ${mine.length - 1} samples in ${wall.toFixed(2)} s of wall time, at most 60 a second`);
+    const within = mine.filter((s) => Number(s.t) <= Number(row.completion_time));
+    check(within.length - 1 <= 60 * wall + 1,
+      `trial ${i + 1}: ${within.length - 1} samples in ${wall.toFixed(2)} s of wall time, at most 60 a second`);
     const file = path.join(tmp, `trial-${i + 1}.csv`);
     fs.writeFileSync(file, 't,x,y\n' + mine.map((s) => `${s.t},${s.x},${s.y}`).join('\n') + '\n');
     const result = JSON.parse(execFileSync(hrc, ['simulate', path.join(stimuli, row.layout + '.json'), '--robot', row.robot,
