@@ -21,6 +21,17 @@ using namespace hrc;
 
 namespace {
 
+// A single task and a joint one on a line between the two agents.
+Layout two_tasks() {
+    Layout layout;
+    layout.name = "two";
+    layout.human = Vec2(0, 0);
+    layout.robot = Vec2(4, 0);
+    layout.tasks.push_back({"s1", TaskKind::single, Vec2(1, 0)});
+    layout.tasks.push_back({"j1", TaskKind::joint, Vec2(3, 0)});
+    return layout;
+}
+
 Layout random_layout(std::mt19937_64& rng, int n, double p_joint) {
     const AllocationProblem p = test::random_problem(rng, n, p_joint);
     Layout l;
@@ -224,12 +235,7 @@ TEST_CASE("trace: the header holds every setting", "[trace]") {
 }
 
 TEST_CASE("trace: the settings and the result read back as they were written, for every human", "[trace]") {
-    Layout layout;
-    layout.name = "two";
-    layout.human = Vec2(0, 0);
-    layout.robot = Vec2(4, 0);
-    layout.tasks.push_back({"s1", TaskKind::single, Vec2(1, 0)});
-    layout.tasks.push_back({"j1", TaskKind::joint, Vec2(3, 0)});
+    const Layout layout = two_tasks();
     const std::string step =
         R"({"type":"step","t":0,"human":[0,0],"robot":[4,0],"human_target":"","robot_target":"",)"
         R"("human_waiting":false,"robot_waiting":false})";
@@ -297,12 +303,7 @@ TEST_CASE("trace: the settings and the result read back as they were written, fo
 }
 
 TEST_CASE("trace: a broken trace is an error naming its line", "[trace]") {
-    Layout layout;
-    layout.name = "two";
-    layout.human = Vec2(0, 0);
-    layout.robot = Vec2(4, 0);
-    layout.tasks.push_back({"s1", TaskKind::single, Vec2(1, 0)});
-    layout.tasks.push_back({"j1", TaskKind::joint, Vec2(3, 0)});
+    const Layout layout = two_tasks();
     TrialSettings s;
     s.robot = RobotKind::bayesian;
     const std::vector<std::string> good = lines_of(write_trace(layout, s).text);
